@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.22)
+project(noisevo VERSION 0.1.0 LANGUAGES CXX)
+
+# noisevo: a simulation and test bench for the noise models of feature-based stereo visual odometry.
+# Layers (each folder one library, each may use only the ones above it):
+#   estimators/geometry -> noisevo::geometry    (Eigen)
+#   estimators          -> noisevo::estimators  (geometry, Ceres)
+#   sim                 -> noisevo::sim         (geometry)
+#   tools/io            -> noisevo_io           (files and scenario YAML; yaml-cpp, nlohmann-json)
+#   tools               -> the noisevo program  (CLI11)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(NOISEVO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NOISEVO_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(NOISEVO_WERROR "Treat warnings as errors" OFF)
+option(NOISEVO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only.
+add_library(noisevo_warnings INTERFACE)
+target_compile_options(noisevo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                                  $<$<BOOL:${NOISEVO_WERROR}>:-Werror>)
+if(NOISEVO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Where the shared reference data lives (beside the project); tests skip when it is absent.
+set(NOISEVO_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Reference data folder")
+
+add_subdirectory(estimators)
+add_subdirectory(sim)
+add_subdirectory(tools)
+
+if(NOISEVO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(NOISEVO_BUILD_BENCHMARKS)
+  add_subdirectory(tests/bench)
+endif()
+
+# Install and export the libraries so another project can find_package(noisevo).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS noisevo_geometry noisevo_estimators noisevo_sim
+        EXPORT noisevoTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY estimators sim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/noisevo
+        FILES_MATCHING PATTERN "*.h" PATTERN "*_test.cc" EXCLUDE)
+install(EXPORT noisevoTargets NAMESPACE noisevo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/noisevo)
+configure_package_config_file(cmake/noisevoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/noisevoConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/noisevo)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/noisevoConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/noisevoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/noisevoConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/noisevo)

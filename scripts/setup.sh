@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages noisevo needs to build, test and plot.
+# Run as root (or with sudo) on a fresh machine; it is safe to run again.
+set -euo pipefail
+packages=(
+  cmake ninja-build g++ git             # toolchain
+  libeigen3-dev                         # Eigen 3.4: all linear algebra
+  libceres-dev                          # Ceres 2.1: refinement
+  libopencv-dev                         # OpenCV 4.6: image front end and the solvePnPRansac comparison only
+  libyaml-cpp-dev                       # scenario and sweep files
+  nlohmann-json3-dev                    # JSON reports
+  libcli11-dev                          # command line
+  libgtest-dev libgmock-dev             # tests
+  libbenchmark-dev                      # benchmarks
+  python3 python3-matplotlib python3-numpy  # the plot command
+)
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${packages[@]}" >/dev/null
+echo "setup: installed ${#packages[@]} Debian packages"

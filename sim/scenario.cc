@@ -1,0 +1,83 @@
+#include "sim/scenario.h"
+
+#include <cmath>
+
+namespace noisevo::sim {
+
+const char* ToString(OutlierKind kind) {
+  switch (kind) {
+    case OutlierKind::kNone:
+      return "none";
+    case OutlierKind::kUniform:
+      return "uniform";
+    case OutlierKind::kNearMiss:
+      return "near_miss";
+    case OutlierKind::kWrongDisparity:
+      return "wrong_disparity";
+    case OutlierKind::kCluster:
+      return "cluster";
+  }
+  return "?";
+}
+
+std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
+  std::string why;
+  if (!s.rig.IsValid(&why)) return ScenarioIssue{"rig", why};
+  if (!(s.rig.f + s.bias.focal_px > 0))
+    return ScenarioIssue{"calibration_bias.focal_px", "leaves a non-positive true focal length"};
+  if (!(s.rig.baseline + s.bias.baseline_m > 0))
+    return ScenarioIssue{"calibration_bias.baseline_m", "leaves a non-positive true baseline"};
+  const auto& t = s.trajectory;
+  if (t.type != TrajectoryType::kReplay && t.frames < 2)
+    return ScenarioIssue{"trajectory.frames", "must be >= 2"};
+  if (!(t.frame_rate_hz > 0)) return ScenarioIssue{"trajectory.frame_rate_hz", "must be > 0"};
+  if (!(t.yaw_period_s > 0)) return ScenarioIssue{"trajectory.yaw_period_s", "must be > 0"};
+  if (!(t.speed_mps >= 0)) return ScenarioIssue{"trajectory.speed_mps", "must be >= 0"};
+  if (!(t.step_m >= 0)) return ScenarioIssue{"trajectory.step_m", "must be >= 0"};
+  if (!(t.pitch_jitter_deg >= 0 && t.roll_jitter_deg >= 0))
+    return ScenarioIssue{"trajectory.pitch_jitter_deg", "(and roll_jitter_deg) must be >= 0"};
+  const auto& sc = s.scene;
+  if (sc.points_per_pair < 1 || sc.points_per_pair > 1000000)
+    return ScenarioIssue{"scene.points_per_pair", "must be in [1, 1000000]"};
+  if (!(sc.min_depth_m > 0)) return ScenarioIssue{"scene.min_depth_m", "must be > 0"};
+  if (!(sc.max_depth_m > sc.min_depth_m))
+    return ScenarioIssue{"scene.max_depth_m", "must be > scene.min_depth_m"};
+  if (!(sc.camera_height_m > 0)) return ScenarioIssue{"scene.camera_height_m", "must be > 0"};
+  if (!(sc.left_facade_m > 0 && sc.right_facade_m > 0))
+    return ScenarioIssue{"scene.left_facade_m", "and right_facade_m distances must be > 0"};
+  const auto& n = s.noise;
+  if (!(n.sigma_px >= 0)) return ScenarioIssue{"noise.sigma_px", "must be >= 0"};
+  if (n.covariance_px2) {
+    const Eigen::Matrix3d& C = *n.covariance_px2;
+    if (!C.allFinite() || (C - C.transpose()).cwiseAbs().maxCoeff() > 1e-12)
+      return ScenarioIssue{"noise.covariance_px2", "must be symmetric"};
+    if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvalues().minCoeff() < 0)
+      return ScenarioIssue{"noise.covariance_px2", "must be positive semi-definite"};
+  }
+  if (!(n.student_t_dof > 2)) return ScenarioIssue{"noise.student_t_dof", "must be > 2 (finite variance)"};
+  if (!(n.radial_gain >= 0)) return ScenarioIssue{"noise.radial_gain", "must be >= 0"};
+  if (!(n.episode_probability >= 0 && n.episode_probability <= 1))
+    return ScenarioIssue{"noise.episode_probability", "must be in [0, 1]"};
+  if (!(n.episode_factor > 0)) return ScenarioIssue{"noise.episode_factor", "must be > 0"};
+  const auto& o = s.outliers;
+  if (!(o.rate >= 0 && o.rate <= 1)) return ScenarioIssue{"outliers.rate", "must be in [0, 1]"};
+  const double w = o.weight_uniform + o.weight_near_miss + o.weight_wrong_disparity + o.weight_cluster;
+  if (!(o.weight_uniform >= 0 && o.weight_near_miss >= 0 && o.weight_wrong_disparity >= 0 &&
+        o.weight_cluster >= 0))
+    return ScenarioIssue{"outliers.weights", "must be >= 0"};
+  if (o.rate > 0 && !(w > 0))
+    return ScenarioIssue{"outliers.weights", "need at least one positive weight when rate > 0"};
+  if (!(o.near_miss_min_px > 0 && o.near_miss_max_px >= o.near_miss_min_px))
+    return ScenarioIssue{"outliers.near_miss_px", "must be 0 < min <= max"};
+  if (!(o.wrong_disparity_min_px > 0 && o.wrong_disparity_max_px >= o.wrong_disparity_min_px))
+    return ScenarioIssue{"outliers.wrong_disparity_px", "must be 0 < min <= max"};
+  if (!(o.cluster_radius_px > 0)) return ScenarioIssue{"outliers.cluster_radius_px", "must be > 0"};
+  return std::nullopt;
+}
+
+std::string CheckScenario(const Scenario& s) {
+  const auto issue = FindScenarioIssue(s);
+  return issue ? issue->key + " " + issue->what : std::string();
+}
+
+}  // namespace noisevo::sim

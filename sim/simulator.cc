@@ -1,0 +1,257 @@
+#include "sim/simulator.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "estimators/geometry/random.h"
+#include "estimators/geometry/so3.h"
+#include "sim/trajectory.h"
+
+namespace noisevo::sim {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+// How many draws per requested point before a pair is declared impossible.
+constexpr int kAttemptsPerPoint = 500;
+
+// Everything one pair's draws need, so that the helpers below stay small.
+struct PairContext {
+  const Scenario& s;
+  const TrueStereoCamera& camera;
+  Rigid3 curr_from_prev;
+  Eigen::Matrix3d noise_sqrt;  // L with L L^T = Sigma
+  double episode_prev_factor;
+  double episode_curr_factor;
+};
+
+double SampleDepth(const SceneOptions& o, Rng& rng) {
+  const double a = o.min_depth_m, b = o.max_depth_m;
+  switch (o.depth_distribution) {
+    case DepthDistribution::kUniform:
+      return rng.Uniform(a, b);
+    case DepthDistribution::kInverseUniform:
+      return 1.0 / rng.Uniform(1.0 / b, 1.0 / a);  // uniform in disparity, as image features are
+    case DepthDistribution::kLogUniform:
+      return std::exp(rng.Uniform(std::log(a), std::log(b)));
+  }
+  return a;
+}
+
+// Depth along the ray (x, y, 1) of pixel (u, v) to the first street surface, or a negative value for sky.
+double StreetDepth(const SceneOptions& o, const Eigen::Vector3d& ray) {
+  double best = -1.0;
+  auto consider = [&](double t, double y_hit) {
+    if (t > 0 && y_hit <= o.camera_height_m + 1e-9 && y_hit >= o.camera_height_m - o.facade_height_m &&
+        (best < 0 || t < best))
+      best = t;
+  };
+  if (ray.y() > 0) consider(o.camera_height_m / ray.y(), o.camera_height_m);
+  if (ray.x() < 0) consider(-o.left_facade_m / ray.x(), -o.left_facade_m / ray.x() * ray.y());
+  if (ray.x() > 0) consider(o.right_facade_m / ray.x(), o.right_facade_m / ray.x() * ray.y());
+  return best;
+}
+
+bool InDepthRange(const SceneOptions& o, double z) { return z >= o.min_depth_m && z <= o.max_depth_m; }
+
+// A static scene point in frame k-1 that both frames see, in both images, inside the depth range.
+bool SampleStaticPoint(const PairContext& c, Rng& rng, Eigen::Vector3d* Y) {
+  const StereoRig& rig = c.s.rig;
+  const Eigen::Vector3d ray((rng.Uniform(0, rig.width) - rig.cx) / rig.f,
+                            (rng.Uniform(0, rig.height) - rig.cy) / rig.f, 1.0);
+  const double depth =
+      c.s.scene.type == SceneType::kStreet ? StreetDepth(c.s.scene, ray) : SampleDepth(c.s.scene, rng);
+  if (!InDepthRange(c.s.scene, depth)) return false;
+  const Eigen::Vector3d point = ray * depth;
+  const Eigen::Vector3d curr = c.curr_from_prev * point;
+  Eigen::Vector3d z;
+  if (!InDepthRange(c.s.scene, curr.z()) || !c.camera.Sees(point, &z) || !c.camera.Sees(curr, &z))
+    return false;
+  *Y = point;
+  return true;
+}
+
+Eigen::Vector3d DrawNoise(const PairContext& c, const Eigen::Vector3d& clean, double frame_factor, Rng& rng) {
+  const NoiseOptions& n = c.s.noise;
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  switch (n.distribution) {
+    case NoiseDistribution::kGaussian:
+      w << rng.Normal(), rng.Normal(), rng.Normal();
+      break;
+    case NoiseDistribution::kStudentT: {
+      w << rng.Normal(), rng.Normal(), rng.Normal();
+      w /= std::sqrt(rng.ChiSquare(n.student_t_dof) / n.student_t_dof);
+      break;
+    }
+    case NoiseDistribution::kLaplace: {
+      const double b = std::sqrt(0.5);  // unit variance: 2 b^2 = 1
+      w << rng.Laplace(b), rng.Laplace(b), rng.Laplace(b);
+      break;
+    }
+  }
+  double scale = frame_factor;
+  if (n.radial_gain > 0) {
+    const StereoRig& rig = c.s.rig;
+    const double r_max = 0.5 * std::hypot(rig.width, rig.height);
+    const double r = std::hypot(clean.x() - rig.cx, clean.z() - rig.cy);
+    scale *= 1.0 + n.radial_gain * (r / r_max) * (r / r_max);
+  }
+  return scale * (c.noise_sqrt * w);
+}
+
+OutlierKind DrawOutlierKind(const OutlierOptions& o, Rng& rng) {
+  const double total = o.weight_uniform + o.weight_near_miss + o.weight_wrong_disparity + o.weight_cluster;
+  double x = rng.Uniform01() * total;
+  if ((x -= o.weight_uniform) < 0) return OutlierKind::kUniform;
+  if ((x -= o.weight_near_miss) < 0) return OutlierKind::kNearMiss;
+  if ((x -= o.weight_wrong_disparity) < 0) return OutlierKind::kWrongDisparity;
+  return o.weight_cluster > 0 ? OutlierKind::kCluster : OutlierKind::kUniform;
+}
+
+bool Triangulable(const StereoRig& rig, const Eigen::Vector3d& z) {
+  return z.x() - z.y() > 1e-3 && rig.InBothImages(z);
+}
+
+// A measurement uniform over the image and the disparity range (0, D], D = f B / min_depth.
+Eigen::Vector3d UniformMeasurement(const PairContext& c, Rng& rng) {
+  const StereoRig& rig = c.s.rig;
+  const double D = rig.DisparityAtDepth(c.s.scene.min_depth_m);
+  while (true) {
+    const double ul = rng.Uniform(0, rig.width);
+    const double ur = ul - rng.Uniform(0.5, std::max(D, 1.0));
+    if (ur >= 0) return {ul, ur, rng.Uniform(0, rig.height)};
+  }
+}
+
+// Corrupts a row into an outlier of the given kind; false when this draw cannot make one (the caller draws
+// again).
+bool MakeOutlier(const PairContext& c, OutlierKind kind, Rng& rng, StereoMatch* m) {
+  const OutlierOptions& o = c.s.outliers;
+  switch (kind) {
+    case OutlierKind::kUniform:
+      m->curr = UniformMeasurement(c, rng);
+      return true;
+    case OutlierKind::kNearMiss: {
+      // The same feature found a few px off in both images (repeated texture), so the disparity stays
+      // plausible.
+      const double r = rng.Uniform(o.near_miss_min_px, o.near_miss_max_px);
+      const double a = rng.Uniform(0, 2 * M_PI);
+      m->curr += Eigen::Vector3d(r * std::cos(a), r * std::cos(a), r * std::sin(a));
+      return Triangulable(c.s.rig, m->curr);
+    }
+    case OutlierKind::kWrongDisparity: {
+      // A wrong left-right match in one of the two frames: uR off by +-[min, max] px.
+      Eigen::Vector3d& z = rng.Bernoulli(0.5) ? m->prev : m->curr;
+      const double delta = rng.Uniform(o.wrong_disparity_min_px, o.wrong_disparity_max_px);
+      z.y() += rng.Bernoulli(0.5) ? delta : -delta;
+      return Triangulable(c.s.rig, z);
+    }
+    case OutlierKind::kCluster:
+    case OutlierKind::kNone:
+      break;
+  }
+  return true;
+}
+
+}  // namespace
+
+SequenceSimulator::SequenceSimulator(Scenario scenario)
+    : scenario_(std::move(scenario)), camera_(scenario_.rig, scenario_.bias) {
+  const std::string why = CheckScenario(scenario_);
+  if (!why.empty()) throw std::invalid_argument(why);
+  world_from_cam_ = MakeTrajectory(scenario_.trajectory, scenario_.seed);
+}
+
+bool SequenceSimulator::IsEpisode(int k, std::uint64_t trial) const {
+  const double p = scenario_.noise.episode_probability;
+  if (p <= 0) return false;
+  return Rng::For(scenario_.seed, k, trial, RngPurpose::kEpisode).Bernoulli(p);
+}
+
+SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const {
+  if (k < 1 || k >= num_frames())
+    throw std::out_of_range("pair index " + std::to_string(k) + " outside the sequence");
+  SimulatedPair pair;
+  pair.frame = k;
+  pair.curr_from_prev = CurrFromPrev(world_from_cam_, k);
+  pair.episode_prev = IsEpisode(k - 1, trial);
+  pair.episode_curr = IsEpisode(k, trial);
+  const Scenario& s = scenario_;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(s.noise.Covariance());
+  // L = P^T L_ldlt sqrt(D): a square root that also works for a semi-definite (e.g. zero) covariance.
+  Eigen::Matrix3d noise_sqrt = ldlt.transpositionsP().transpose() * Eigen::Matrix3d(ldlt.matrixL()) *
+                               ldlt.vectorD().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  const PairContext c{s,
+                      camera_,
+                      pair.curr_from_prev,
+                      noise_sqrt,
+                      pair.episode_prev ? s.noise.episode_factor : 1.0,
+                      pair.episode_curr ? s.noise.episode_factor : 1.0};
+
+  Rng scene_rng = Rng::For(s.seed, k, trial, RngPurpose::kScene);
+  Rng noise_rng = Rng::For(s.seed, k, trial, RngPurpose::kInlierNoise);
+  Rng outlier_rng = Rng::For(s.seed, k, trial, RngPurpose::kOutliers);
+
+  const int n = s.scene.points_per_pair;
+  const long max_attempts = static_cast<long>(kAttemptsPerPoint) * (n + 10);
+  long attempts = 0;
+  auto give_up = [&]() {
+    throw std::runtime_error(
+        "pair " + std::to_string(k) + ": the scene could not supply " + std::to_string(n) +
+        " points seen by both frames inside the depth range (check scene and trajectory keys)");
+  };
+
+  // The independently moving object, if any: its centre point and its own motion in frame k-1 coordinates.
+  const bool has_cluster = s.outliers.rate > 0 && s.outliers.weight_cluster > 0;
+  Eigen::Vector3d cluster_centre = Eigen::Vector3d::Zero();
+  const Rigid3 object_motion(ExpSO3(Eigen::Vector3d(0, s.outliers.cluster_rotation_deg * kDeg, 0)),
+                             s.outliers.cluster_translation_m);
+  if (has_cluster) {
+    while (!SampleStaticPoint(c, scene_rng, &cluster_centre))
+      if (++attempts > max_attempts) give_up();
+  }
+
+  pair.matches.reserve(n);
+  pair.truth.reserve(n);
+  while (static_cast<int>(pair.matches.size()) < n) {
+    if (++attempts > max_attempts) give_up();
+    const bool outlier = outlier_rng.Bernoulli(s.outliers.rate);
+    const OutlierKind kind = outlier ? DrawOutlierKind(s.outliers, outlier_rng) : OutlierKind::kNone;
+    MatchTruth truth;
+    truth.inlier = !outlier;
+    truth.kind = kind;
+    Eigen::Vector3d moved_curr = Eigen::Vector3d::Zero();  // where a cluster point really is in frame k
+    if (kind == OutlierKind::kCluster) {
+      // A point on the object: near the centre in the image, at about its depth; it must be seen after
+      // moving.
+      const Eigen::Vector3d zc = s.rig.Project(cluster_centre);
+      const double r = s.outliers.cluster_radius_px * std::sqrt(scene_rng.Uniform01());
+      const double a = scene_rng.Uniform(0, 2 * M_PI);
+      const double depth = cluster_centre.z() * scene_rng.Uniform(0.95, 1.05);
+      const Eigen::Vector3d ray((zc.x() + r * std::cos(a) - s.rig.cx) / s.rig.f,
+                                (zc.z() + r * std::sin(a) - s.rig.cy) / s.rig.f, 1.0);
+      truth.point_prev = ray * depth;
+      if (!camera_.Sees(truth.point_prev, &truth.clean_prev) ||
+          !camera_.Sees(pair.curr_from_prev * (object_motion * truth.point_prev), &moved_curr))
+        continue;
+    } else if (!SampleStaticPoint(c, scene_rng, &truth.point_prev)) {
+      continue;
+    }
+    truth.clean_prev = camera_.Project(truth.point_prev);
+    truth.clean_curr = camera_.Project(pair.curr_from_prev * truth.point_prev);
+
+    StereoMatch m;
+    m.prev = truth.clean_prev + DrawNoise(c, truth.clean_prev, c.episode_prev_factor, noise_rng);
+    const Eigen::Vector3d& seen_curr = kind == OutlierKind::kCluster ? moved_curr : truth.clean_curr;
+    m.curr = seen_curr + DrawNoise(c, seen_curr, c.episode_curr_factor, noise_rng);
+    if (outlier && !MakeOutlier(c, kind, outlier_rng, &m)) continue;
+    // Every row must be a usable putative match: positive disparity in both frames.
+    if (!(m.prev.x() - m.prev.y() > 1e-3) || !(m.curr.x() - m.curr.y() > 1e-3)) continue;
+    pair.matches.push_back(m);
+    pair.truth.push_back(truth);
+  }
+  return pair;
+}
+
+}  // namespace noisevo::sim

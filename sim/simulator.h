@@ -1,0 +1,66 @@
+// The sequence simulator: exact stereo correspondences of a scene along a trajectory, with inlier noise,
+// outliers and calibration bias, and the exact truth of every row.
+//
+// Pairs are independent draws: pair k (frames k-1 -> k) has its own points, sampled in the field of view of
+// frame k-1 and kept only when both frames see them in both images inside the depth range. Every random draw
+// of pair k, trial j comes from the streams (seed, k, j, purpose), so a pair can be regenerated alone, in any
+// order, on any thread.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "estimators/geometry/rigid3.h"
+#include "estimators/geometry/stereo_rig.h"
+#include "sim/scenario.h"
+#include "sim/true_camera.h"
+
+namespace noisevo::sim {
+
+// What is exactly known of one row.
+struct MatchTruth {
+  bool inlier = true;
+  OutlierKind kind = OutlierKind::kNone;
+  Eigen::Vector3d point_prev = Eigen::Vector3d::Zero();  // the row's 3D point in frame k-1 coordinates (m)
+  // The noise-free measurements a perfect detector would make of that point through the true rig, in frame
+  // k-1 and frame k if it were a static inlier. measured - clean is the inlier noise, or for an outlier its
+  // displacement.
+  Eigen::Vector3d clean_prev = Eigen::Vector3d::Zero();
+  Eigen::Vector3d clean_curr = Eigen::Vector3d::Zero();
+};
+
+struct SimulatedPair {
+  int frame = 0;  // k: the pair k-1 -> k
+  Rigid3 curr_from_prev;
+  std::vector<StereoMatch> matches;
+  std::vector<MatchTruth> truth;  // one per match
+  bool episode_prev = false;      // frame k-1 / k is a noisy episode
+  bool episode_curr = false;
+};
+
+class SequenceSimulator {
+ public:
+  // Throws std::invalid_argument when the scenario is invalid (CheckScenario) or its trajectory cannot be
+  // built.
+  explicit SequenceSimulator(Scenario scenario);
+
+  const Scenario& scenario() const { return scenario_; }
+  const std::vector<Rigid3>& world_from_cam() const { return world_from_cam_; }
+  int num_frames() const { return static_cast<int>(world_from_cam_.size()); }
+  const StereoRig& nominal_rig() const { return scenario_.rig; }
+  const TrueStereoCamera& camera() const { return camera_; }
+
+  // Pair k (1 <= k < num_frames) of Monte-Carlo trial `trial`. Throws std::runtime_error when the scene
+  // cannot supply enough visible points for the pair (e.g. a depth range the motion leaves no room for).
+  SimulatedPair SimulatePair(int k, std::uint64_t trial = 0) const;
+
+  // Whether frame k is a noise episode (a property of the frame, shared by the two pairs that use it).
+  bool IsEpisode(int k, std::uint64_t trial = 0) const;
+
+ private:
+  Scenario scenario_;
+  TrueStereoCamera camera_;
+  std::vector<Rigid3> world_from_cam_;
+};
+
+}  // namespace noisevo::sim

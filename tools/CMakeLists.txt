@@ -1,0 +1,18 @@
+# noisevo_io: files (KITTI calib/poses, matches CSV, sequence folders) and scenario YAML. Outside the core libraries.
+# The default scenario is compiled in, so the main job runs with no file at hand.
+file(READ ${PROJECT_SOURCE_DIR}/scenarios/kitti_like.yaml NOISEVO_DEFAULT_SCENARIO)
+configure_file(io/embedded_scenario.cc.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenario.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/kitti_like.yaml)
+
+add_library(noisevo_io
+  io/atomic_file.cc
+  io/kitti_files.cc
+  io/matches_csv.cc
+  io/scenario_yaml.cc
+  io/sequence_folder.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenario.cc)
+target_link_libraries(noisevo_io PUBLIC noisevo_sim noisevo_estimators yaml-cpp nlohmann_json::nlohmann_json
+                                 PRIVATE noisevo_warnings)
+
+add_executable(noisevo noisevo_main.cc)
+target_link_libraries(noisevo PRIVATE noisevo_io CLI11::CLI11 Threads::Threads noisevo_warnings)

@@ -1,0 +1,80 @@
+#include "tools/io/sequence_folder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "estimators/geometry/so3.h"
+#include "estimators/geometry/two_view_point.h"
+#include "tools/io/atomic_file.h"
+#include "tools/io/kitti_files.h"
+#include "tools/io/matches_csv.h"
+#include "tools/io/scenario_yaml.h"
+
+namespace noisevo::io {
+namespace fs = std::filesystem;
+
+std::vector<double> TrueMotionReprojectionErrors(const sim::SimulatedPair& pair, const StereoRig& nominal) {
+  std::vector<double> errors;
+  errors.reserve(pair.matches.size());
+  for (const StereoMatch& m : pair.matches) {
+    const TwoViewPoint p = RefinePointTwoView(nominal, pair.curr_from_prev, m);
+    errors.push_back(p.ok ? p.residual.norm() : std::numeric_limits<double>::quiet_NaN());
+  }
+  return errors;
+}
+
+SequenceSummary WriteSequence(const sim::SequenceSimulator& simulator, const fs::path& out) {
+  StagedDirectory staged(out, "scenario.yaml");
+  const fs::path dir = staged.path();
+  fs::create_directory(dir / "matches");
+  const StereoRig& rig = simulator.nominal_rig();
+  SequenceSummary summary;
+  summary.frames = simulator.num_frames();
+  double noise_sq = 0;
+  long noise_n = 0;
+  std::vector<double> inlier_errors;
+  double border_sum = 0, centre_sum = 0;
+  long border_n = 0, centre_n = 0;
+  for (int k = 1; k < simulator.num_frames(); ++k) {
+    const sim::SimulatedPair pair = simulator.SimulatePair(k);
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.csv", k);
+    WriteFileAtomic(dir / "matches" / name, FormatSimulatedMatches(pair));
+    summary.path_length_m += pair.curr_from_prev.translation.norm();
+    summary.mean_rotation_deg_per_frame += LogQuaternion(pair.curr_from_prev.rotation).norm() * 180.0 / M_PI;
+    const std::vector<double> errors = TrueMotionReprojectionErrors(pair, rig);
+    for (size_t i = 0; i < pair.matches.size(); ++i) {
+      ++summary.rows;
+      if (!pair.truth[i].inlier) continue;
+      ++summary.inliers;
+      noise_sq += (pair.matches[i].prev - pair.truth[i].clean_prev).squaredNorm() +
+                  (pair.matches[i].curr - pair.truth[i].clean_curr).squaredNorm();
+      noise_n += 6;
+      if (!std::isfinite(errors[i])) continue;
+      inlier_errors.push_back(errors[i]);
+      const double u = pair.matches[i].curr.x() / rig.width;
+      if (u < 0.1 || u > 0.9) border_sum += errors[i], ++border_n;
+      if (u > 0.4 && u < 0.6) centre_sum += errors[i], ++centre_n;
+    }
+  }
+  const int pairs = std::max(1, simulator.num_frames() - 1);
+  summary.mean_rotation_deg_per_frame /= pairs;
+  summary.inlier_noise_rms_px = noise_n ? std::sqrt(noise_sq / noise_n) : 0.0;
+  if (!inlier_errors.empty()) {
+    auto mid = inlier_errors.begin() + inlier_errors.size() / 2;
+    std::nth_element(inlier_errors.begin(), mid, inlier_errors.end());
+    summary.reprojection_median_px = *mid;
+  }
+  if (border_n && centre_n && centre_sum > 0)
+    summary.reprojection_border_over_centre = (border_sum / border_n) / (centre_sum / centre_n);
+
+  WriteFileAtomic(dir / "calib.txt", FormatCalib(rig));
+  WriteFileAtomic(dir / "poses.txt", FormatPoses(simulator.world_from_cam()));
+  WriteFileAtomic(dir / "scenario.yaml", ScenarioToYaml(simulator.scenario()));
+  staged.Commit();
+  return summary;
+}
+
+}  // namespace noisevo::io
