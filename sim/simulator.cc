@@ -154,7 +154,44 @@ bool MakeOutlier(const PairContext& c, OutlierKind kind, Rng& rng, StereoMatch* 
   return true;
 }
 
+// One row of the given kind; false when this draw must be retried (point not seen, outlier not triangulable).
+bool DrawRow(const PairContext& c, OutlierKind kind, const Eigen::Vector3d& cluster_centre, const Rigid3& object_motion,
+             Rng& scene_rng, Rng& noise_rng, Rng& outlier_rng, StereoMatch* m, MatchTruth* truth) {
+  const Scenario& s = c.s;
+  truth->inlier = kind == OutlierKind::kNone;
+  truth->kind = kind;
+  Eigen::Vector3d moved_curr = Eigen::Vector3d::Zero();  // where a cluster point really is in frame k
+  if (kind == OutlierKind::kCluster) {
+    // A point on the object: near its centre in the image, at about its depth; it must be seen after moving.
+    const Eigen::Vector3d zc = s.rig.Project(cluster_centre);
+    const double r = s.outliers.cluster_radius_px * std::sqrt(scene_rng.Uniform01());
+    const double a = scene_rng.Uniform(0, 2 * M_PI);
+    const double depth = cluster_centre.z() * scene_rng.Uniform(0.95, 1.05);
+    const Eigen::Vector3d ray((zc.x() + r * std::cos(a) - s.rig.cx) / s.rig.f,
+                              (zc.z() + r * std::sin(a) - s.rig.cy) / s.rig.f, 1.0);
+    truth->point_prev = ray * depth;
+    Eigen::Vector3d seen;
+    if (!c.camera.Sees(truth->point_prev, &seen) ||
+        !c.camera.Sees(c.curr_from_prev * (object_motion * truth->point_prev), &moved_curr))
+      return false;
+  } else if (!SampleStaticPoint(c, scene_rng, &truth->point_prev)) {
+    return false;
+  }
+  truth->clean_prev = c.camera.Project(truth->point_prev);
+  truth->clean_curr = c.camera.Project(c.curr_from_prev * truth->point_prev);
+  m->prev = truth->clean_prev + DrawNoise(c, truth->clean_prev, c.episode_prev_factor, noise_rng);
+  const Eigen::Vector3d& seen_curr = kind == OutlierKind::kCluster ? moved_curr : truth->clean_curr;
+  m->curr = seen_curr + DrawNoise(c, seen_curr, c.episode_curr_factor, noise_rng);
+  if (kind != OutlierKind::kNone && !MakeOutlier(c, kind, outlier_rng, m)) return false;
+  // Every row must be a usable putative match: positive disparity in both frames.
+  return m->prev.x() - m->prev.y() > 1e-3 && m->curr.x() - m->curr.y() > 1e-3;
+}
+
 }  // namespace
+
+Rigid3 ClusterObjectMotion(const OutlierOptions& o) {
+  return Rigid3(ExpSO3(Eigen::Vector3d(0, o.cluster_rotation_deg * kDeg, 0)), o.cluster_translation_m);
+}
 
 SequenceSimulator::SequenceSimulator(Scenario scenario)
     : scenario_(std::move(scenario)), camera_(scenario_.rig, scenario_.bias) {
@@ -205,8 +242,7 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
   // The independently moving object, if any: its centre point and its own motion in frame k-1 coordinates.
   const bool has_cluster = s.outliers.rate > 0 && s.outliers.weight_cluster > 0;
   Eigen::Vector3d cluster_centre = Eigen::Vector3d::Zero();
-  const Rigid3 object_motion(ExpSO3(Eigen::Vector3d(0, s.outliers.cluster_rotation_deg * kDeg, 0)),
-                             s.outliers.cluster_translation_m);
+  const Rigid3 object_motion = ClusterObjectMotion(s.outliers);
   if (has_cluster) {
     while (!SampleStaticPoint(c, scene_rng, &cluster_centre))
       if (++attempts > max_attempts) give_up();
@@ -215,41 +251,20 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
   pair.matches.reserve(n);
   pair.truth.reserve(n);
   while (static_cast<int>(pair.matches.size()) < n) {
-    if (++attempts > max_attempts) give_up();
+    // The row's status is drawn once and kept while its geometry is retried, so the outlier fraction is exactly
+    // Bernoulli(rate) per row whatever the kinds' acceptance rates.
     const bool outlier = outlier_rng.Bernoulli(s.outliers.rate);
     const OutlierKind kind = outlier ? DrawOutlierKind(s.outliers, outlier_rng) : OutlierKind::kNone;
-    MatchTruth truth;
-    truth.inlier = !outlier;
-    truth.kind = kind;
-    Eigen::Vector3d moved_curr = Eigen::Vector3d::Zero();  // where a cluster point really is in frame k
-    if (kind == OutlierKind::kCluster) {
-      // A point on the object: near the centre in the image, at about its depth; it must be seen after
-      // moving.
-      const Eigen::Vector3d zc = s.rig.Project(cluster_centre);
-      const double r = s.outliers.cluster_radius_px * std::sqrt(scene_rng.Uniform01());
-      const double a = scene_rng.Uniform(0, 2 * M_PI);
-      const double depth = cluster_centre.z() * scene_rng.Uniform(0.95, 1.05);
-      const Eigen::Vector3d ray((zc.x() + r * std::cos(a) - s.rig.cx) / s.rig.f,
-                                (zc.z() + r * std::sin(a) - s.rig.cy) / s.rig.f, 1.0);
-      truth.point_prev = ray * depth;
-      if (!camera_.Sees(truth.point_prev, &truth.clean_prev) ||
-          !camera_.Sees(pair.curr_from_prev * (object_motion * truth.point_prev), &moved_curr))
-        continue;
-    } else if (!SampleStaticPoint(c, scene_rng, &truth.point_prev)) {
-      continue;
+    while (true) {
+      if (++attempts > max_attempts) give_up();
+      StereoMatch m;
+      MatchTruth truth;
+      if (DrawRow(c, kind, cluster_centre, object_motion, scene_rng, noise_rng, outlier_rng, &m, &truth)) {
+        pair.matches.push_back(m);
+        pair.truth.push_back(truth);
+        break;
+      }
     }
-    truth.clean_prev = camera_.Project(truth.point_prev);
-    truth.clean_curr = camera_.Project(pair.curr_from_prev * truth.point_prev);
-
-    StereoMatch m;
-    m.prev = truth.clean_prev + DrawNoise(c, truth.clean_prev, c.episode_prev_factor, noise_rng);
-    const Eigen::Vector3d& seen_curr = kind == OutlierKind::kCluster ? moved_curr : truth.clean_curr;
-    m.curr = seen_curr + DrawNoise(c, seen_curr, c.episode_curr_factor, noise_rng);
-    if (outlier && !MakeOutlier(c, kind, outlier_rng, &m)) continue;
-    // Every row must be a usable putative match: positive disparity in both frames.
-    if (!(m.prev.x() - m.prev.y() > 1e-3) || !(m.curr.x() - m.curr.y() > 1e-3)) continue;
-    pair.matches.push_back(m);
-    pair.truth.push_back(truth);
   }
   return pair;
 }

@@ -38,6 +38,10 @@ struct SimulatedPair {
   bool episode_curr = false;
 };
 
+// The independently moving object's own motion per frame, in frame k-1 coordinates: its points Y move to
+// O * Y before the camera's motion applies, so they are seen at pi(curr_from_prev * O * Y).
+Rigid3 ClusterObjectMotion(const OutlierOptions& o);
+
 class SequenceSimulator {
  public:
   // Throws std::invalid_argument when the scenario is invalid (CheckScenario) or its trajectory cannot be

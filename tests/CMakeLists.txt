@@ -1,1 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# One test binary per module; every TEST is registered with CTest on its own.
+function(noisevo_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main noisevo_warnings)
+  target_compile_definitions(${name} PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}"
+                                             NOISEVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+noisevo_test(geometry_test SOURCES geometry_test.cc LIBS noisevo::geometry)
+noisevo_test(sim_test SOURCES sim_test.cc LIBS noisevo::sim)
+noisevo_test(io_test SOURCES io_test.cc LIBS noisevo_io)
+
+# The command line as a user meets it: exit codes, error lines, and the sequence folder checked by an outside script
+# that knows only CONVENTIONS.md.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
+                               ${Python3_EXECUTABLE})
+set_tests_properties(cli_test PROPERTIES TIMEOUT 600)
+
+# Another CMake project finds the installed noisevo and links noisevo::estimators.
+add_test(NAME find_package_consumer_test
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(find_package_consumer_test PROPERTIES TIMEOUT 900)

@@ -12,15 +12,24 @@ namespace noisevo::io {
 namespace fs = std::filesystem;
 
 namespace {
+// ".NAME.TAG-UNIQUE": a hidden sibling name. (Built with append: GCC 12 warns falsely on "." + std::string.)
+std::string HiddenSibling(const fs::path& p, const char* tag);
+
 // Unique within this machine: process id and a per-process counter.
 std::string Unique() {
   static std::atomic<unsigned> counter{0};
   return std::to_string(::getpid()) + "-" + std::to_string(counter++);
 }
+std::string HiddenSibling(const fs::path& p, const char* tag) {
+  std::string name(".");
+  name.append(p.filename().string()).append(tag).append(Unique());
+  return name;
+}
+
 }  // namespace
 
 void WriteFileAtomic(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp-" + Unique());
+  const fs::path tmp = path.parent_path() / HiddenSibling(path, ".tmp-");
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path.string() + ": cannot be written (folder missing or not writable)");
@@ -53,7 +62,7 @@ StagedDirectory::StagedDirectory(fs::path destination, std::string marker_file) 
   const fs::path parent = destination_.has_parent_path() ? destination_.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   if (ec) throw InputError(parent.string() + ": cannot create folder: " + ec.message());
-  staging_ = parent / ("." + destination_.filename().string() + ".partial-" + Unique());
+  staging_ = parent / HiddenSibling(destination_, ".partial-");
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec) || ec)
     throw InputError(staging_.string() + ": cannot create folder: " + ec.message());
@@ -70,7 +79,7 @@ void StagedDirectory::Commit() {
   std::error_code ec;
   fs::path old;
   if (fs::exists(destination_)) {
-    old = destination_.parent_path() / ("." + destination_.filename().string() + ".old-" + Unique());
+    old = destination_.parent_path() / HiddenSibling(destination_, ".old-");
     fs::rename(destination_, old, ec);
     if (ec) throw InputError(destination_.string() + ": cannot be replaced: " + ec.message());
   }
