@@ -29,6 +29,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+include(GNUInstallDirs)
+
 # Warnings for our own targets only.
 add_library(noisevo_warnings INTERFACE)
 target_compile_options(noisevo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
@@ -54,7 +56,6 @@ if(NOISEVO_BUILD_BENCHMARKS)
 endif()
 
 # Install and export the libraries so another project can find_package(noisevo).
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS noisevo_geometry noisevo_estimators noisevo_sim
         EXPORT noisevoTargets

@@ -26,5 +26,6 @@ set_tests_properties(cli_test PROPERTIES TIMEOUT 600)
 add_test(NAME find_package_consumer_test
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
+                 -DCONSUMER_FLAGS=$<$<BOOL:${NOISEVO_SANITIZE}>:-fsanitize=address,undefined>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(find_package_consumer_test PROPERTIES TIMEOUT 900)
