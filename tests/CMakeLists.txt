@@ -29,3 +29,5 @@ add_test(NAME find_package_consumer_test
                  -DCONSUMER_FLAGS=$<$<BOOL:${NOISEVO_SANITIZE}>:-fsanitize=address,undefined>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(find_package_consumer_test PROPERTIES TIMEOUT 900)
+
+noisevo_test(solvers_test SOURCES solvers_test.cc LIBS noisevo::estimators)

@@ -68,8 +68,9 @@ int SolveP3PGao(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings_
   const double r = 2.0 * y[0].dot(y[1]);
   const double a = bc2 / ab2, b = ac2 / ab2;
   // Conic 1: A1 y^2 + B1(x) y + C1(x); conic 2: A2 y^2 + B2(x) y + C2(x) (coefficients by increasing power of x).
-  const double A1 = 1.0 - a, A2 = -b;
-  // P = A1 C2 - A2 C1, Q = A1 B2 - A2 B1, S = B1 C2 - B2 C1; resultant = P^2 - Q S (degree 4 in x).
+  // A1 = 1 - a, A2 = -b are constants. P = A1 C2 - A2 C1, Q = A1 B2 - A2 B1, S = B1 C2 - B2 C1; the resultant in y
+  // is P^2 - Q S, of degree 4 in x.
+  const double A1 = 1.0 - a;
   const double P[3] = {A1 + b, -A1 * q, A1 * (1.0 - b) - a * b};
   const double Q[2] = {-b * p, b * r};
   const double S[4] = {-p, p * q + a * r - b * r, -p * (1.0 - b) - a * r * q, a * r};

@@ -9,8 +9,8 @@
 //       (1 - a) y^2 + (a r x - p) y + 1 - a x^2 = 0,     -b y^2 + b r x y + (1 - b) x^2 - q x + 1 = 0.
 //   Their resultant in y is a quartic in x; each real root gives y linearly (the y^2 terms cancel in a combination of
 //   the two conics), then |PC| = |AB| / sqrt(x^2 + y^2 - x y r). Known weakness: the elimination is ill-conditioned when
-//   the linear coefficient of y vanishes and near the "danger cylinder"; it loses roots there (the tests measure how
-//   often: about 99.8% exact on random configurations).
+//   the linear coefficient of y vanishes and near the "danger cylinder"; it loses roots there (measured by the tests: 99.95% of
+//   10 000 random KITTI-like configurations exact to 1e-6 deg and 1e-6 m, against 100% for Lambda Twist).
 // * SolveP3PLambdaTwist: Persson & Nordberg, "Lambda Twist: An Accurate Fast Robust Perspective Three Point (P3P)
 //   Solver", ECCV 2018. The three equations |l_i y_i - l_j y_j|^2 = |x_i - x_j|^2 are combined into two homogeneous
 //   conics D1, D2; a root g of the cubic det(D1 + g D2) = 0 makes D0 = D1 + g D2 degenerate (a pair of lines through

@@ -1,0 +1,78 @@
+#include "estimators/robust/erode.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "estimators/geometry/so3.h"
+#include "estimators/robust/residuals.h"
+
+namespace noisevo {
+namespace {
+
+double PseudoHuberCost(const PreparedMatches& m, const Rigid3& X, double b, std::vector<double>* sq) {
+  ComputeResiduals<false>(m, X, sq->data());
+  const double b2 = b * b;
+  double cost = 0;
+  for (int i = 0; i < m.size(); ++i) cost += m.weight[i] * 2.0 * b2 * (std::sqrt(1.0 + (*sq)[i] / b2) - 1.0);
+  return cost;
+}
+
+}  // namespace
+
+PseudoHuberResult MinimisePseudoHuber(const PreparedMatches& m, const Rigid3& start, double b, int max_iterations) {
+  PseudoHuberResult result;
+  result.curr_from_prev = start;
+  std::vector<double> sq(m.size());
+  double cost = PseudoHuberCost(m, start, b, &sq);
+  double mu = 1e-4;
+  const double b2 = b * b;
+  for (int it = 0; it < max_iterations; ++it) {
+    result.iterations = it + 1;
+    const Rigid3& X = result.curr_from_prev;
+    const Eigen::Matrix3d R = X.R();
+    Matrix6d H = Matrix6d::Zero();
+    Vector6d g = Vector6d::Zero();
+    for (int i = 0; i < m.size(); ++i) {
+      const Eigen::Vector3d Yc = R * m.point_prev[i] + X.translation;
+      if (!(Yc.z() > 0)) continue;
+      const Eigen::Vector3d z(m.ul[i], m.ur[i], m.v[i]);
+      const Eigen::Vector3d e = z - m.rig.Project(Yc);
+      const double omega = m.weight[i] / std::sqrt(1.0 + e.squaredNorm() / b2);  // IRLS weight rho'(|e|^2)
+      Eigen::Matrix<double, 3, 6> A;
+      A.leftCols<3>() = -Hat(Yc);
+      A.rightCols<3>().setIdentity();
+      A = m.rig.ProjectJacobian(Yc) * A;  // e(delta) ~ e - A delta
+      H.noalias() += omega * A.transpose() * A;
+      g.noalias() += omega * A.transpose() * e;
+    }
+    bool improved = false;
+    while (!improved && mu < 1e10) {
+      Matrix6d Hd = H;
+      Hd.diagonal() *= (1.0 + mu);
+      const Vector6d delta = Hd.ldlt().solve(g);
+      if (!delta.allFinite()) {
+        mu *= 10;
+        continue;
+      }
+      const Eigen::Quaterniond dq = ExpQuaternion(delta.head<3>());
+      const Rigid3 candidate(dq * X.rotation, dq * X.translation + delta.tail<3>());
+      const double candidate_cost = PseudoHuberCost(m, candidate, b, &sq);
+      if (candidate_cost < cost) {
+        const double gain = cost - candidate_cost;
+        result.curr_from_prev = candidate;
+        cost = candidate_cost;
+        mu = std::max(mu / 3.0, 1e-10);
+        improved = true;
+        if (gain < 1e-12 * cost || delta.norm() < 1e-12) result.converged = true;
+      } else {
+        mu *= 4.0;
+      }
+    }
+    if (!improved) result.converged = true;  // no descent direction left: a (local) minimum
+    if (result.converged) break;
+  }
+  result.cost = cost;
+  return result;
+}
+
+}  // namespace noisevo

@@ -1,0 +1,113 @@
+// The hypothesise-and-test loop: a template over the minimal solver and the scorer (the noise model).
+//
+// For each minimal sample of the shared SampleSequence: solve, compute the residuals of all rows into a reused buffer,
+// score, keep the best by the scorer's IsLeftBetter. Nothing is allocated per hypothesis and no call per row is
+// virtual. Options: the usual adaptive termination, k = log(1 - p) / log(1 - w^Ns) with w the best hypothesis's inlier
+// ratio, and ORSA (for AC-RANSAC): once a meaningful model exists, the last 10% of the iterations draw their samples
+// from its inliers only (Moisan & Stival 2004).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "estimators/geometry/random.h"
+#include "estimators/robust/prepared_matches.h"
+#include "estimators/robust/residuals.h"
+#include "estimators/robust/sampler.h"
+#include "estimators/robust/scorers.h"
+
+namespace noisevo {
+
+struct LoopOptions {
+  bool adaptive = false;
+  double confidence = 0.999;
+  bool orsa = false;
+  std::uint64_t seed = 1;  // for the ORSA samples only; the main samples come from the SampleSequence
+};
+
+// Residual buffers sized once for n rows.
+struct ResidualBuffers {
+  explicit ResidualBuffers(int n) : sq(n), eu(n), er(n), ev(n) {}
+  std::vector<double> sq, eu, er, ev;
+  ResidualView View(const PreparedMatches& m) const {
+    return {sq.data(), eu.data(), er.data(), ev.data(), m.weighted ? m.weight.data() : nullptr, m.size()};
+  }
+};
+
+template <typename Scorer>
+struct LoopResult {
+  bool found = false;
+  Rigid3 best;
+  typename Scorer::Support support;
+  int iterations = 0;
+  int hypotheses = 0;
+  std::uint64_t sample_hash = 1469598103934665603ull;
+};
+
+template <typename Scorer>
+inline void Residuals(const PreparedMatches& m, const Rigid3& motion, ResidualBuffers* b) {
+  ComputeResiduals<Scorer::kNeedsComponents>(m, motion, b->sq.data(), b->eu.data(), b->er.data(), b->ev.data());
+}
+
+template <typename Solver, typename Scorer>
+LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequence& samples, Scorer& scorer,
+                                      const LoopOptions& options, ResidualBuffers* buffers) {
+  constexpr int k = Solver::kSampleSize;
+  LoopResult<Scorer> result;
+  const int n = m.size();
+  const ResidualView view = buffers->View(m);
+  int max_iterations = samples.iterations();
+  const int orsa_start = options.orsa ? max_iterations - max_iterations / 10 : max_iterations;
+  std::vector<int> pool;  // ORSA: the best model's inliers
+  std::vector<char> mask;
+  Rng orsa_rng = Rng::For(options.seed, 1, 0, RngPurpose::kSampler);
+  int orsa_sample[k];
+  for (int it = 0; it < max_iterations; ++it) {
+    const int* sample = samples.sample(it);
+    if (it >= orsa_start && result.found && static_cast<int>(pool.size()) > k) {
+      for (int j = 0; j < k; ++j) {
+        bool fresh;
+        do {
+          orsa_sample[j] = pool[orsa_rng.UniformInt(pool.size())];
+          fresh = true;
+          for (int i = 0; i < j; ++i) fresh &= orsa_sample[i] != orsa_sample[j];
+        } while (!fresh);
+      }
+      sample = orsa_sample;
+    }
+    result.sample_hash = HashIndices(sample, k, result.sample_hash);
+    ++result.iterations;
+    Rigid3 hypothesis;
+    if (Solver::Solve(m, sample, &hypothesis) == 0) continue;
+    ++result.hypotheses;
+    Residuals<Scorer>(m, hypothesis, buffers);
+    const typename Scorer::Support support = scorer.Score(view);
+    if (!(result.found ? Scorer::IsLeftBetter(support, result.support)
+                       : Scorer::IsLeftBetter(support, typename Scorer::Support{})))
+      continue;
+    result.found = true;
+    result.best = hypothesis;
+    result.support = support;
+    scorer.OnNewBest(support);
+    if (options.orsa) {
+      scorer.Classify(view, support, &mask);
+      pool.clear();
+      for (int i = 0; i < n; ++i)
+        if (mask[i]) pool.push_back(i);
+    }
+    if (options.adaptive) {
+      const double w = std::clamp(scorer.InlierRatio(support, n), 1e-9, 1.0);
+      const double miss = 1.0 - std::pow(w, k);
+      if (miss <= 0.0) {
+        max_iterations = std::min(max_iterations, it + 1);
+      } else {
+        const double needed = std::ceil(std::log(1.0 - options.confidence) / std::log(miss));
+        if (needed < max_iterations) max_iterations = std::max(it + 1, static_cast<int>(needed));
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace noisevo

@@ -1,0 +1,186 @@
+#include "estimators/robust/initialise.h"
+
+#include <algorithm>
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "estimators/robust/erode.h"
+#include "estimators/robust/hypothesise_and_test.h"
+
+namespace noisevo {
+namespace {
+
+constexpr int kSampleSize = 4;
+
+const InitMethod kAllMethods[] = {InitMethod::kRansac, InitMethod::kMsac, InitMethod::kMlesac,
+                                  InitMethod::kAmlesac, InitMethod::kAcRansac, InitMethod::kErode};
+
+InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) {
+  InitReport r;
+  r.method = ToString(o.method);
+  r.solver = o.method == InitMethod::kErode ? "none" : ToString(o.solver);
+  r.rows_used = m.size();
+  r.rows_rejected = rows_total - m.size();
+  return r;
+}
+
+void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitReport* r) {
+  r->inliers.clear();
+  for (int i = 0; i < m.size(); ++i)
+    if (mask[i]) r->inliers.push_back(m.row[i]);
+  std::sort(r->inliers.begin(), r->inliers.end());
+}
+
+template <typename Solver, typename Scorer>
+InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o, Scorer& scorer) {
+  const SampleSequence samples(o.seed, m.size(), Solver::kSampleSize, o.iterations);
+  ResidualBuffers buffers(m.size());
+  LoopOptions loop;
+  loop.adaptive = o.adaptive;
+  loop.confidence = o.confidence;
+  loop.orsa = o.orsa && o.method == InitMethod::kAcRansac;
+  loop.seed = o.seed;
+  const LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
+  r.iterations = result.iterations;
+  r.hypotheses = result.hypotheses;
+  r.sample_hash = result.sample_hash;
+  if (!result.found) {
+    r.failure = o.method == InitMethod::kAcRansac ? "no meaningful model: log10 NFA >= 0 for every hypothesis"
+                                                  : "no hypothesis: every minimal sample was degenerate";
+    return r;
+  }
+  Residuals<Scorer>(m, result.best, &buffers);
+  std::vector<char> mask;
+  r.threshold_px = scorer.Classify(buffers.View(m), result.support, &mask);
+  FillInliers(m, mask, &r);
+  scorer.Describe(result.support, &r);
+  r.curr_from_prev = result.best;
+  r.success = true;
+  return r;
+}
+
+template <typename Scorer>
+InitReport RunScorer(const PreparedMatches& m, const InitReport& r, const InitOptions& o, Scorer scorer) {
+  switch (o.solver) {
+    case MinimalSolver::kGaoP3P:
+      return RunWith<GaoP3PSolver>(m, r, o, scorer);
+    case MinimalSolver::kLambdaTwist:
+      return RunWith<LambdaTwistSolver>(m, r, o, scorer);
+    case MinimalSolver::kStereo3D:
+      return RunWith<Stereo3DSolver>(m, r, o, scorer);
+  }
+  return r;
+}
+
+InitReport RunErode(const PreparedMatches& m, InitReport r, const InitOptions& o) {
+  const PseudoHuberResult ph = MinimisePseudoHuber(m, Rigid3::Identity(), o.erode_b_px, o.erode_max_iterations);
+  std::vector<double> sq(m.size());
+  ComputeResiduals<false>(m, ph.curr_from_prev, sq.data());
+  std::vector<char> mask(m.size());
+  const double t2 = o.threshold_px * o.threshold_px;
+  int count = 0;
+  for (int i = 0; i < m.size(); ++i) count += (mask[i] = sq[i] < t2);
+  FillInliers(m, mask, &r);
+  r.curr_from_prev = ph.curr_from_prev;
+  r.threshold_px = o.threshold_px;
+  r.score = ph.cost;
+  r.iterations = ph.iterations;
+  r.hypotheses = 1;
+  r.success = count >= kSampleSize;
+  if (!r.success) r.failure = "no consensus: " + std::to_string(count) + " rows within the threshold at the minimum";
+  return r;
+}
+
+}  // namespace
+
+const char* ToString(InitMethod m) {
+  switch (m) {
+    case InitMethod::kRansac:
+      return "ransac";
+    case InitMethod::kMsac:
+      return "msac";
+    case InitMethod::kMlesac:
+      return "mlesac";
+    case InitMethod::kAmlesac:
+      return "amlesac";
+    case InitMethod::kAcRansac:
+      return "acransac";
+    case InitMethod::kErode:
+      return "erode";
+  }
+  return "?";
+}
+
+bool ParseInitMethod(const std::string& text, InitMethod* m) {
+  for (InitMethod c : kAllMethods) {
+    if (text == ToString(c)) {
+      *m = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string InitOptions::Check() const {
+  if (iterations < 1 || iterations > 10000000) return "iterations must be in [1, 10000000]";
+  if (!(threshold_px > 0) || !std::isfinite(threshold_px)) return "threshold must be a positive number of px";
+  if (!(confidence > 0 && confidence < 1)) return "confidence must be in (0, 1)";
+  if (!(mlesac_sigma_px > 0) || !std::isfinite(mlesac_sigma_px)) return "sigma must be a positive number of px";
+  if (mlesac_covariance) {
+    Eigen::LLT<Eigen::Matrix3d> llt(*mlesac_covariance);
+    if (llt.info() != Eigen::Success || !mlesac_covariance->allFinite()) return "covariance must be positive definite";
+  }
+  if (mlesac_em_iterations < 1 || amlesac_em_iterations < 1) return "EM iterations must be >= 1";
+  if (!(amlesac_min_sigma_px > 0)) return "the AMLESAC sigma floor must be > 0";
+  if (!(min_depth_m > 0) || !std::isfinite(min_depth_m)) return "min depth must be a positive number of m";
+  if (!(acransac_max_threshold_px > 0)) return "the AC-RANSAC maximum threshold must be > 0";
+  if (!(erode_b_px > 0) || !std::isfinite(erode_b_px)) return "the ERODE b must be a positive number of px";
+  if (erode_max_iterations < 1) return "ERODE iterations must be >= 1";
+  return "";
+}
+
+double OutlierVolume(const StereoRig& rig, double min_depth_m) {
+  return static_cast<double>(rig.width) * rig.height * rig.DisparityAtDepth(min_depth_m);
+}
+
+InitReport Initialise(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitOptions& options) {
+  return Initialise(PrepareMatches(matches, rig, options.viso2_weights), static_cast<int>(matches.size()), options);
+}
+
+InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOptions& o) {
+  InitReport r = Base(m, rows_total, o);
+  const std::string why = o.Check();
+  if (!why.empty()) {
+    r.failure = "invalid options: " + why;
+    return r;
+  }
+  if (m.size() < kSampleSize) {
+    r.failure = "too few points: " + std::to_string(m.size()) + " usable rows (need " + std::to_string(kSampleSize) +
+                "), " + std::to_string(r.rows_rejected) + " rejected";
+    return r;
+  }
+  if (o.method == InitMethod::kErode) return RunErode(m, r, o);
+  const double nu = OutlierVolume(m.rig, o.min_depth_m);
+  const Eigen::Matrix3d sigma =
+      o.mlesac_covariance ? *o.mlesac_covariance
+                          : Eigen::Matrix3d(o.mlesac_sigma_px * o.mlesac_sigma_px * Eigen::Matrix3d::Identity());
+  switch (o.method) {
+    case InitMethod::kRansac:
+      return RunScorer(m, r, o, RansacScorer(o.threshold_px));
+    case InitMethod::kMsac:
+      return RunScorer(m, r, o, MsacScorer(o.threshold_px));
+    case InitMethod::kMlesac:
+      return RunScorer(m, r, o, MlesacScorer(sigma, nu, o.mlesac_em_iterations, m.size()));
+    case InitMethod::kAmlesac:
+      return RunScorer(m, r, o,
+                       AmlesacScorer(sigma, nu, o.amlesac_em_iterations, o.amlesac_min_sigma_px, m.size()));
+    case InitMethod::kAcRansac:
+      return RunScorer(m, r, o,
+                       AcRansacScorer(m.size(), kSampleSize, 4.0 * M_PI / (3.0 * nu), o.acransac_max_threshold_px));
+    case InitMethod::kErode:
+      break;
+  }
+  return r;
+}
+
+}  // namespace noisevo

@@ -1,0 +1,41 @@
+#include "estimators/robust/prepared_matches.h"
+
+namespace noisevo {
+
+PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig, bool viso2_weights) {
+  PreparedMatches p;
+  p.rig = rig;
+  p.weighted = viso2_weights;
+  const size_t n = matches.size();
+  for (auto* v : {&p.X, &p.Y, &p.Z, &p.ul, &p.ur, &p.v, &p.weight}) v->reserve(n);
+  p.row.reserve(n);
+  double weight_sum = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const StereoMatch& m = matches[i];
+    Eigen::Vector3d prev, curr;
+    if (!rig.Triangulate(m.prev, &prev) || !rig.Triangulate(m.curr, &curr)) {
+      ++p.rows_rejected;
+      continue;
+    }
+    p.row.push_back(static_cast<int>(i));
+    p.X.push_back(prev.x());
+    p.Y.push_back(prev.y());
+    p.Z.push_back(prev.z());
+    p.ul.push_back(m.curr.x());
+    p.ur.push_back(m.curr.y());
+    p.v.push_back(m.curr.z());
+    p.bearing.emplace_back((m.curr.x() - rig.cx) / rig.f, (m.curr.z() - rig.cy) / rig.f, 1.0);
+    p.point_prev.push_back(prev);
+    p.point_curr.push_back(curr);
+    const double w = viso2_weights ? Viso2Weight(m.curr.x(), rig.cx) : 1.0;
+    p.weight.push_back(w);
+    weight_sum += w;
+  }
+  if (viso2_weights && weight_sum > 0) {
+    const double scale = p.size() / weight_sum;
+    for (double& w : p.weight) w *= scale;
+  }
+  return p;
+}
+
+}  // namespace noisevo

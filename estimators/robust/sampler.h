@@ -1,0 +1,33 @@
+// The sequence of minimal samples: drawn once from a seed and shared by every scorer, so that differences between
+// noise models come from the models alone (the paper: "using the same set of minimal correspondences at each
+// iteration").
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace noisevo {
+
+class SampleSequence {
+ public:
+  // `iterations` samples of `sample_size` distinct indices in [0, n), uniformly, from the stream (seed, kSampler).
+  // n must be >= sample_size.
+  SampleSequence(std::uint64_t seed, int n, int sample_size, int iterations);
+
+  const int* sample(int iteration) const { return indices_.data() + static_cast<size_t>(iteration) * sample_size_; }
+  int sample_size() const { return sample_size_; }
+  int iterations() const { return iterations_; }
+  // FNV-1a over every index: equal hashes mean equal sequences (reports carry it, tests compare it).
+  std::uint64_t Hash() const;
+
+ private:
+  int sample_size_;
+  int iterations_;
+  std::vector<int> indices_;
+};
+
+// FNV-1a of a run of indices, chained from `h`.
+std::uint64_t HashIndices(const int* indices, int count, std::uint64_t h = 1469598103934665603ull);
+
+}  // namespace noisevo

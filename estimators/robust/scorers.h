@@ -1,0 +1,176 @@
+// The noise models of hypothesise-and-test, as scorers: residuals in, a Support out, and IsLeftBetter to compare two.
+//
+// A scorer sees only the buffer of residuals of one hypothesis (squared norms, and the components where the model needs
+// a covariance), never the geometry, so adding a noise model touches no loop (COLMAP's support measurers). Each keeps
+// its own scratch buffers, sized once, so scoring allocates nothing. Equations are the paper's (eq. labels in
+// ../shared/paper/noise-models-stereo-vo.tex). Weights, when on, are the mean-normalised LIBVISO2 weights (eq.
+// viso_weight) multiplying each row's cost; classification into inliers never uses them.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "estimators/robust/report.h"
+
+namespace noisevo {
+
+struct ResidualView {
+  const double* sq = nullptr;  // squared norms |e_i|^2
+  const double* eu = nullptr;  // components, when the scorer asks for them
+  const double* er = nullptr;
+  const double* ev = nullptr;
+  const double* w = nullptr;   // per-row cost weights, or null
+  int n = 0;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// RANSAC (eq. ransac_rho): rho = 0 if |e|^2 < T^2 else 1; the cost is the (weighted) number of outliers.
+class RansacScorer {
+ public:
+  static constexpr bool kNeedsComponents = false;
+  struct Support {
+    double cost = kInf;
+    int num_inliers = 0;
+  };
+  explicit RansacScorer(double threshold_px) : t2_(threshold_px * threshold_px), t_(threshold_px) {}
+  Support Score(const ResidualView& r);
+  static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
+  void OnNewBest(const Support&) {}
+  double InlierRatio(const Support& s, int n) const { return static_cast<double>(s.num_inliers) / n; }
+  // Inliers and the threshold of the final classification.
+  double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
+  void Describe(const Support& s, InitReport* report) const { report->score = s.cost; }
+
+ private:
+  double t2_, t_;
+};
+
+// MSAC (eq. msac_rho): rho = |e|^2 if |e|^2 < T^2 else T^2 (truncated quadratic).
+class MsacScorer {
+ public:
+  static constexpr bool kNeedsComponents = false;
+  using Support = RansacScorer::Support;
+  explicit MsacScorer(double threshold_px) : t2_(threshold_px * threshold_px), t_(threshold_px) {}
+  Support Score(const ResidualView& r);
+  static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
+  void OnNewBest(const Support&) {}
+  double InlierRatio(const Support& s, int n) const { return static_cast<double>(s.num_inliers) / n; }
+  double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
+  void Describe(const Support& s, InitReport* report) const { report->score = s.cost; }
+
+ private:
+  double t2_, t_;
+};
+
+// MLESAC (eq. mlesac): rho = -log[gamma N(e; 0, Sigma) + (1 - gamma) / nu], Gaussian normalisation kept, nu = W H D
+// the volume of (uL, v, disparity) space. gamma is found per hypothesis by EM from 0.5 (Torr & Zisserman 2000):
+// z_i = gamma p_i / (gamma p_i + (1 - gamma)/nu), gamma <- mean z_i, until |change| < 1e-4 or `em_iterations`.
+// Inliers: posterior z_i > 1/2.
+class MlesacScorer {
+ public:
+  static constexpr bool kNeedsComponents = true;
+  struct Support {
+    double cost = kInf;  // negative log-likelihood
+    double gamma = 0.5;
+    int num_inliers = 0;
+  };
+  MlesacScorer(const Eigen::Matrix3d& sigma, double volume_nu, int em_iterations, int n);
+  Support Score(const ResidualView& r);
+  static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
+  void OnNewBest(const Support&) {}
+  double InlierRatio(const Support& s, int) const { return s.gamma; }
+  double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
+  void Describe(const Support& s, InitReport* report) const;
+
+ private:
+  // ratio_i = p_in(e_i) / p_out, from the Mahalanobis distances.
+  void Ratios(const ResidualView& r, double* ratio) const;
+  Eigen::Matrix3d sigma_inv_;
+  Eigen::Matrix3d sigma_;
+  double log_ratio_offset_;  // log nu - log((2 pi)^(3/2) |Sigma|^(1/2))
+  double log_nu_;
+  int em_iterations_;
+  std::vector<double> ratio_;
+};
+
+// AMLESAC (Konouchine et al. 2005): MLESAC whose inlier covariance Sigma is also estimated by EM, per hypothesis, from
+// (gamma, Sigma) = (0.5, Sigma_0): E-step z_i as MLESAC; M-step gamma = mean z, Sigma = sum z e e^T / sum z, with its
+// eigenvalues floored at min_sigma_px^2 (a sample's own points fit it exactly and would otherwise collapse Sigma).
+// Every hypothesis runs the full EM (`em_iterations`, default 10): the most accurate and the most expensive choice
+// (docs/performance.md has its cost).
+class AmlesacScorer {
+ public:
+  static constexpr bool kNeedsComponents = true;
+  struct Support {
+    double cost = kInf;
+    double gamma = 0.5;
+    Eigen::Matrix3d sigma = Eigen::Matrix3d::Identity();
+    int num_inliers = 0;
+  };
+  AmlesacScorer(const Eigen::Matrix3d& sigma0, double volume_nu, int em_iterations, double min_sigma_px, int n);
+  Support Score(const ResidualView& r);
+  static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
+  void OnNewBest(const Support&) {}
+  double InlierRatio(const Support& s, int) const { return s.gamma; }
+  double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
+  void Describe(const Support& s, InitReport* report) const;
+
+ private:
+  Eigen::Matrix3d sigma0_;
+  double log_nu_;
+  int em_iterations_;
+  double min_var_;
+  std::vector<double> ratio_;
+};
+
+// AC-RANSAC (eqs. ac_ransac_cost, ac_ransac; Moisan & Stival 2004, Moulon et al. 2012): for the residual radii sorted
+// e_(1) <= ... <= e_(N),
+//   log10 NFA(q) = log10(N - Ns) + log10 C(N, q) + log10 C(q, Ns) + (q - Ns) (log10 alpha0 + d log10(e_(q) + eps)),
+// d = 3, alpha0 = 4 pi / (3 W H D), eps = DBL_EPSILON, q = Ns+1 .. N; a hypothesis's NFA is its minimum over q and the
+// q reaching it gives the adaptive threshold e_(q). A model is meaningful when log10 NFA < log10(epsilon) = 0.
+// As in OpenMVG's acransac_nfa_internal: log-combinatorial tables built once, the sample's own points counted in the
+// sort, one model per sample (the fourth point picks one P3P solution).
+// Speed: residuals are sorted by a two-pass radix sort on their float bits plus an insertion pass (exact order, linear
+// time), and a hypothesis's NFA is computed only when some q can beat the best NFA so far: a table of squared-radius
+// bounds per q, rebuilt when the best improves, turns the test into comparisons, with no logarithm per row. The best
+// hypothesis and its threshold are exactly those of the full computation.
+class AcRansacScorer {
+ public:
+  static constexpr bool kNeedsComponents = false;
+  struct Support {
+    double log10_nfa = kInf;
+    double threshold = kInf;  // e_(q*)
+    int num_inliers = 0;      // q*
+  };
+  AcRansacScorer(int n, int sample_size, double alpha0, double max_threshold_px);
+  Support Score(const ResidualView& r);
+  static bool IsLeftBetter(const Support& a, const Support& b) { return a.log10_nfa < b.log10_nfa; }
+  void OnNewBest(const Support& s);
+  double InlierRatio(const Support& s, int n) const { return static_cast<double>(s.num_inliers) / n; }
+  double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
+  void Describe(const Support& s, InitReport* report) const {
+    report->score = s.log10_nfa;
+    report->log10_nfa = s.log10_nfa;
+  }
+  // log10 NFA(q) for one sorted radius e_(q); exposed for tests.
+  double Log10Nfa(int q, double radius) const;
+  // The full minimum over q of sorted radii (no pruning); exposed for tests.
+  Support Evaluate(const double* sorted_radii, int count) const;
+
+ private:
+  void RebuildBounds(double best_log10_nfa);
+  void SortedSquares(const ResidualView& r);
+
+  int n_, ns_;
+  double log_alpha0_, loge0_, max_sq_;
+  std::vector<double> logc_n_, logc_k_;  // log10 C(n, q), log10 C(q, ns)
+  std::vector<double> bound_sq_;         // a hypothesis can beat the best at q only if e_(q)^2 < bound_sq_[q]
+  std::vector<std::uint64_t> keys_, tmp_;
+  std::vector<double> sorted_sq_;
+  int sorted_count_ = 0;
+};
+
+}  // namespace noisevo

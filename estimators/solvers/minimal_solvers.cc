@@ -1,0 +1,27 @@
+#include "estimators/solvers/minimal_solvers.h"
+
+namespace noisevo {
+
+const char* ToString(MinimalSolver s) {
+  switch (s) {
+    case MinimalSolver::kGaoP3P:
+      return "gao";
+    case MinimalSolver::kLambdaTwist:
+      return "lambdatwist";
+    case MinimalSolver::kStereo3D:
+      return "stereo3d";
+  }
+  return "?";
+}
+
+bool ParseMinimalSolver(const std::string& text, MinimalSolver* s) {
+  for (MinimalSolver c : {MinimalSolver::kGaoP3P, MinimalSolver::kLambdaTwist, MinimalSolver::kStereo3D}) {
+    if (text == ToString(c)) {
+      *s = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace noisevo
