@@ -31,3 +31,4 @@ add_test(NAME find_package_consumer_test
 set_tests_properties(find_package_consumer_test PROPERTIES TIMEOUT 900)
 
 noisevo_test(solvers_test SOURCES solvers_test.cc LIBS noisevo::estimators)
+noisevo_test(robust_test SOURCES robust_test.cc LIBS noisevo::estimators noisevo::sim)

@@ -47,7 +47,7 @@ struct InitOptions {
   double min_depth_m = 1.0;       // D = f B / min_depth, the disparity range of nu = W H D and alpha0 = 4 pi / (3 W H D)
   double acransac_max_threshold_px = std::numeric_limits<double>::infinity();  // AC-RANSAC: ignore residuals above this (OpenMVG's "precision")
   bool orsa = false;              // AC-RANSAC: ORSA's last 10% of samples from the best inliers
-  double erode_b_px = 2.0;        // ERODE: pseudo-Huber b (the paper's figure uses b = 2)
+  double erode_b_px = 1.0;        // ERODE: pseudo-Huber b (docs/noise-models.md: b = 1 halves the outlier bias of 2)
   int erode_max_iterations = 100;
   bool viso2_weights = false;     // LIBVISO2 weights in scoring (eq. viso_weight)
   std::uint64_t seed = 1;         // the sample sequence's stream

@@ -305,9 +305,10 @@ AcRansacScorer::Support AcRansacScorer::Score(const ResidualView& r) {
   const int count = sorted_count_;
   // Can any q beat the best NFA so far? Only comparisons here.
   bool candidate = false;
-  for (int q = ns_ + 1; q <= count && !candidate; ++q) candidate = sorted_sq_[q - 1] < bound_sq_[q];
+  constexpr double kFloorSq = kResolutionPx * kResolutionPx;
+  for (int q = ns_ + 1; q <= count && !candidate; ++q) candidate = std::max(sorted_sq_[q - 1], kFloorSq) < bound_sq_[q];
   if (!candidate) return Support{};
-  for (int i = 0; i < count; ++i) sorted_sq_[i] = std::sqrt(sorted_sq_[i]);
+  for (int i = 0; i < count; ++i) sorted_sq_[i] = std::max(std::sqrt(sorted_sq_[i]), kResolutionPx);
   return Evaluate(sorted_sq_.data(), count);
 }
 

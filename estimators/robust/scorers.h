@@ -132,7 +132,10 @@ class AmlesacScorer {
 // d = 3, alpha0 = 4 pi / (3 W H D), eps = DBL_EPSILON, q = Ns+1 .. N; a hypothesis's NFA is its minimum over q and the
 // q reaching it gives the adaptive threshold e_(q). A model is meaningful when log10 NFA < log10(epsilon) = 0.
 // As in OpenMVG's acransac_nfa_internal: log-combinatorial tables built once, the sample's own points counted in the
-// sort, one model per sample (the fourth point picks one P3P solution).
+// sort, one model per sample (the fourth point picks one P3P solution). One addition: radii below kResolutionPx =
+// 1e-6 px count as 1e-6 px. On exact data the inliers' residuals are solver round-off spread over 1e-13..1e-8 px, and
+// since NFA(q) charges every one of the q rows the largest radius e_(q), the minimum would cut off the exact inliers
+// with the largest round-off; no real feature noise is anywhere near 1e-6 px, so real data is unaffected.
 // Speed: residuals are sorted by a two-pass radix sort on their float bits plus an insertion pass (exact order, linear
 // time), and a hypothesis's NFA is computed only when some q can beat the best NFA so far: a table of squared-radius
 // bounds per q, rebuilt when the best improves, turns the test into comparisons, with no logarithm per row. The best
@@ -140,6 +143,7 @@ class AmlesacScorer {
 class AcRansacScorer {
  public:
   static constexpr bool kNeedsComponents = false;
+  static constexpr double kResolutionPx = 1e-6;
   struct Support {
     double log10_nfa = kInf;
     double threshold = kInf;  // e_(q*)

@@ -1,0 +1,379 @@
+// The robust initialisers on simulated data with exact truth (the simulator is a test dependency only; the
+// estimators never see it). Fixed seeds; every bound is stated with the measurement it guards.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+#include "estimators/robust/hypothesise_and_test.h"
+#include "estimators/robust/initialise.h"
+#include "estimators/robust/sampler.h"
+#include "estimators/robust/scorers.h"
+#include "sim/simulator.h"
+
+namespace noisevo {
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+const InitMethod kSampling[] = {InitMethod::kRansac, InitMethod::kMsac, InitMethod::kMlesac, InitMethod::kAmlesac,
+                                InitMethod::kAcRansac};
+
+sim::Scenario KittiLike(double sigma, double rate) {
+  sim::Scenario s;
+  s.trajectory.frames = 11;
+  s.noise.sigma_px = sigma;
+  s.outliers.rate = rate;
+  return s;
+}
+
+sim::Scenario TsukubaLike(double sigma, double rate) {
+  sim::Scenario s = KittiLike(sigma, rate);
+  s.rig = TsukubaRig();
+  s.trajectory.type = sim::TrajectoryType::kHandheld;
+  s.scene.type = sim::SceneType::kRandom;
+  s.scene.min_depth_m = 1;
+  s.scene.max_depth_m = 8;
+  return s;
+}
+
+std::vector<int> TrueInliers(const sim::SimulatedPair& p) {
+  std::vector<int> in;
+  for (size_t i = 0; i < p.truth.size(); ++i)
+    if (p.truth[i].inlier) in.push_back(static_cast<int>(i));
+  return in;
+}
+
+// RMS per coordinate of the true inliers' residuals under a motion.
+double InlierResidualRms(const sim::SimulatedPair& p, const StereoRig& rig, const Rigid3& motion) {
+  double s = 0;
+  int n = 0;
+  for (size_t i = 0; i < p.matches.size(); ++i) {
+    if (!p.truth[i].inlier) continue;
+    Eigen::Vector3d Y;
+    if (!rig.Triangulate(p.matches[i].prev, &Y)) continue;
+    s += (p.matches[i].curr - rig.Project(motion * Y)).squaredNorm();
+    n += 3;
+  }
+  return std::sqrt(s / n);
+}
+
+TEST(Initialise, NoiseFreeDataGivesTheExactMotionAndExactlyTheTrueInliers) {
+  for (double rate : {0.0, 0.3, 0.6}) {
+    const sim::Scenario s = KittiLike(0.0, rate);
+    const sim::SequenceSimulator simulator(s);
+    for (int k : {1, 5}) {
+      const sim::SimulatedPair p = simulator.SimulatePair(k);
+      const std::vector<int> truth = TrueInliers(p);
+      for (InitMethod method : kSampling) {
+        for (MinimalSolver solver : {MinimalSolver::kGaoP3P, MinimalSolver::kLambdaTwist, MinimalSolver::kStereo3D}) {
+          if (solver != MinimalSolver::kGaoP3P && method != InitMethod::kMsac) continue;
+          InitOptions o;
+          o.method = method;
+          o.solver = solver;
+          o.seed = k;
+          const InitReport r = Initialise(p.matches, s.rig, o);
+          SCOPED_TRACE(std::string(ToString(method)) + "/" + ToString(solver) + " rate " + std::to_string(rate));
+          ASSERT_TRUE(r.success) << r.failure;
+          EXPECT_LT(RotationDistance(r.curr_from_prev, p.curr_from_prev) * kDeg, 1e-6);
+          EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+          EXPECT_EQ(r.inliers, truth);
+        }
+      }
+    }
+  }
+}
+
+TEST(Initialise, GaussianNoiseEveryScorerNearTheTruthAndItsNoiseParameters) {
+  // sigma = 0.5 px, 30% outliers, N = 1000, ten KITTI-like pairs (1 m/frame). A minimal-sample hypothesis (no
+  // refinement) measured 0.05-0.09 deg and 1.3-1.8 cm of mean error for every scorer; the bounds allow 2x that.
+  const sim::Scenario s = KittiLike(0.5, 0.3);
+  const sim::SequenceSimulator simulator(s);
+  for (InitMethod method : kSampling) {
+    double rot = 0, trans = 0;
+    for (int k = 1; k <= 10; ++k) {
+      const sim::SimulatedPair p = simulator.SimulatePair(k);
+      InitOptions o;
+      o.method = method;
+      o.seed = k;
+      const InitReport r = Initialise(p.matches, s.rig, o);
+      ASSERT_TRUE(r.success) << r.failure;
+      rot += RotationDistance(r.curr_from_prev, p.curr_from_prev) * kDeg / 10;
+      trans += TranslationDistance(r.curr_from_prev, p.curr_from_prev) / 10;
+      const double true_ratio = static_cast<double>(TrueInliers(p).size()) / p.matches.size();
+      if (method == InitMethod::kMlesac) {
+        EXPECT_NEAR(r.gamma, true_ratio, 0.03) << "pair " << k;
+      }
+      if (method == InitMethod::kAmlesac) {
+        EXPECT_NEAR(r.gamma, true_ratio, 0.03) << "pair " << k;
+        // EM estimates the covariance of the inliers' residuals under the hypothesis it scores.
+        const double own = InlierResidualRms(p, s.rig, r.curr_from_prev);
+        EXPECT_NEAR(std::sqrt(r.sigma.trace() / 3), own, 0.02 * own) << "pair " << k;
+      }
+    }
+    EXPECT_LT(rot, 0.18) << ToString(method);
+    EXPECT_LT(trans, 0.036) << ToString(method);
+  }
+}
+
+TEST(Initialise, AmlesacRecoversTheInlierNoise) {
+  // The inlier noise AMLESAC sees is the residual noise, not the pixel noise: the triangulation error of frame k-1
+  // adds to it (sigma = 0.5 px gives 0.72 px RMS here, 0.95 px under KITTI-like forward motion). Truth: the RMS of the
+  // true inliers' residuals under the true motion. At Tsukuba-like motion the best minimal-sample hypothesis adds
+  // about 6% to it (at KITTI-like motion 5-15%, as its translation error is larger next to the noise).
+  // Per pair the ratio estimate / truth measured 1.00-1.105 (the chosen hypothesis's own error); its mean over ten pairs
+  // must be within 10% of 1.
+  const sim::Scenario s = TsukubaLike(0.5, 0.3);
+  const sim::SequenceSimulator simulator(s);
+  double ratio = 0;
+  for (int k = 1; k <= 10; ++k) {
+    const sim::SimulatedPair p = simulator.SimulatePair(k);
+    InitOptions o;
+    o.method = InitMethod::kAmlesac;
+    o.seed = k;
+    const InitReport r = Initialise(p.matches, s.rig, o);
+    ASSERT_TRUE(r.success) << r.failure;
+    ratio += std::sqrt(r.sigma.trace() / 3) / InlierResidualRms(p, s.rig, p.curr_from_prev) / 10;
+    EXPECT_NEAR(r.gamma, static_cast<double>(TrueInliers(p).size()) / p.matches.size(), 0.03);
+  }
+  RecordProperty("amlesac_sigma_over_truth", std::to_string(ratio));
+  EXPECT_NEAR(ratio, 1.0, 0.10);
+}
+
+TEST(Initialise, AcRansacThresholdFollowsSigma) {
+  double previous = 0;
+  for (double sigma : {0.25, 0.5, 1.0, 2.0}) {
+    const sim::Scenario s = KittiLike(sigma, 0.3);
+    const sim::SequenceSimulator simulator(s);
+    double threshold = 0;
+    for (int k = 1; k <= 5; ++k) {
+      InitOptions o;
+      o.method = InitMethod::kAcRansac;
+      o.seed = k;
+      const InitReport r = Initialise(simulator.SimulatePair(k).matches, s.rig, o);
+      ASSERT_TRUE(r.success) << r.failure;
+      EXPECT_LT(r.log10_nfa, 0.0);
+      threshold += r.threshold_px / 5;
+    }
+    EXPECT_GT(threshold, previous) << "sigma " << sigma;
+    previous = threshold;
+  }
+}
+
+TEST(AcRansac, Log10NfaOfAHandWorkedExample) {
+  // N = 6 rows, Ns = 4, alpha0 = 1e-3, sorted radii (0, 0, 0, 0, 1, 2) px, d = 3, eps = DBL_EPSILON.
+  //   q = 5: log10(N - Ns) + log10 C(6,5) + log10 C(5,4) + 1 * (log10 1e-3 + 3 log10 1)
+  //        = log10 2 + log10 6 + log10 5 - 3 = 0.301030 + 0.778151 + 0.698970 - 3 = -1.221849
+  //   q = 6: log10 2 + log10 C(6,6) + log10 C(6,4) + 2 * (-3 + 3 log10 2)
+  //        = 0.301030 + 0 + 1.176091 + 2 * (-2.096910) = -2.716699
+  // so the minimum is at q = 6, threshold 2 px, log10 NFA = log10(2 * 15) - 6 + 6 log10 2.
+  const AcRansacScorer scorer(6, 4, 1e-3, kInf);
+  EXPECT_NEAR(scorer.Log10Nfa(5, 1.0), std::log10(2.0) + std::log10(6.0) + std::log10(5.0) - 3.0, 1e-12);
+  EXPECT_NEAR(scorer.Log10Nfa(5, 1.0), -1.221849, 1e-6);
+  EXPECT_NEAR(scorer.Log10Nfa(6, 2.0), -2.716699, 1e-6);
+  const double radii[6] = {0, 0, 0, 0, 1, 2};
+  const AcRansacScorer::Support best = scorer.Evaluate(radii, 6);
+  EXPECT_EQ(best.num_inliers, 6);
+  EXPECT_EQ(best.threshold, 2.0);
+  EXPECT_NEAR(best.log10_nfa, std::log10(30.0) - 6.0 + 6.0 * std::log10(2.0), 1e-12);
+}
+
+TEST(AcRansac, PrunedSearchFindsExactlyTheBestOfTheFullComputation) {
+  // Brute force: every hypothesis of the same sample sequence, its NFA over all q, no pruning, no radix sort.
+  const sim::Scenario s = KittiLike(0.7, 0.4);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(3);
+  const PreparedMatches m = PrepareMatches(p.matches, s.rig, false);
+  InitOptions o;
+  o.method = InitMethod::kAcRansac;
+  o.iterations = 300;
+  o.seed = 9;
+  const InitReport r = Initialise(m, m.size(), o);
+  ASSERT_TRUE(r.success);
+  const AcRansacScorer reference(m.size(), 4, 4 * M_PI / (3 * OutlierVolume(s.rig, o.min_depth_m)), kInf);
+  const SampleSequence samples(o.seed, m.size(), 4, o.iterations);
+  std::vector<double> sq(m.size());
+  double best = kInf, best_threshold = 0;
+  for (int it = 0; it < o.iterations; ++it) {
+    Rigid3 h;
+    if (!GaoP3PSolver::Solve(m, samples.sample(it), &h)) continue;
+    ComputeResiduals<false>(m, h, sq.data());
+    std::vector<double> radii;
+    for (double x : sq)
+      if (x < kBehindCamera) radii.push_back(std::max(std::sqrt(x), AcRansacScorer::kResolutionPx));
+    std::sort(radii.begin(), radii.end());
+    const auto support = reference.Evaluate(radii.data(), static_cast<int>(radii.size()));
+    if (support.log10_nfa < best) best = support.log10_nfa, best_threshold = support.threshold;
+  }
+  EXPECT_NEAR(r.log10_nfa, best, 1e-9);
+  EXPECT_NEAR(r.threshold_px, best_threshold, 1e-12);
+}
+
+TEST(Erode, ExactForSmallMotionWithoutOutliers) {
+  const sim::Scenario s = TsukubaLike(0.0, 0.0);
+  const sim::SequenceSimulator simulator(s);
+  for (int k = 1; k <= 3; ++k) {
+    const sim::SimulatedPair p = simulator.SimulatePair(k);
+    InitOptions o;
+    o.method = InitMethod::kErode;
+    const InitReport r = Initialise(p.matches, s.rig, o);
+    ASSERT_TRUE(r.success) << r.failure;
+    EXPECT_LT(RotationDistance(r.curr_from_prev, p.curr_from_prev) * kDeg, 1e-6);
+    EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+    EXPECT_EQ(r.inliers, TrueInliers(p));
+  }
+}
+
+// Mean translation and rotation error of ERODE and of MSAC over `pairs` pairs.
+struct Versus {
+  double erode_t = 0, erode_r = 0, msac_t = 0, msac_r = 0;
+};
+Versus ErodeVersusMsac(const sim::Scenario& s, int pairs) {
+  const sim::SequenceSimulator simulator(s);
+  Versus v;
+  for (int k = 1; k <= pairs; ++k) {
+    const sim::SimulatedPair p = simulator.SimulatePair(k);
+    InitOptions o;
+    o.seed = k;
+    o.method = InitMethod::kErode;
+    const InitReport e = Initialise(p.matches, s.rig, o);
+    o.method = InitMethod::kMsac;
+    const InitReport m = Initialise(p.matches, s.rig, o);
+    v.erode_t += TranslationDistance(e.curr_from_prev, p.curr_from_prev);
+    v.erode_r += RotationDistance(e.curr_from_prev, p.curr_from_prev);
+    v.msac_t += TranslationDistance(m.curr_from_prev, p.curr_from_prev);
+    v.msac_r += RotationDistance(m.curr_from_prev, p.curr_from_prev);
+  }
+  return v;
+}
+
+TEST(Erode, WorseThanMsacAtKittiLikeMotionWithinTwiceAtTsukubaLike) {
+  // KITTI-like: 1 m and 3 deg per frame, 30% outliers of which half are a vehicle driving ahead at the camera's own
+  // speed (it looks static from the identity start). Measured over 20 pairs: ERODE's translation error 1.83x MSAC's.
+  sim::Scenario kitti = KittiLike(0.5, 0.3);
+  kitti.trajectory.frames = 21;
+  kitti.trajectory.yaw_rate_mean_deg_s = 30;
+  kitti.trajectory.yaw_rate_amplitude_deg_s = 0;
+  kitti.outliers.weight_cluster = 1;
+  kitti.outliers.cluster_radius_px = 150;
+  kitti.outliers.cluster_translation_m = Eigen::Vector3d(0, 0, 1);
+  kitti.outliers.cluster_rotation_deg = -3;
+  const Versus k = ErodeVersusMsac(kitti, 20);
+  EXPECT_GT(k.erode_t, 1.5 * k.msac_t) << k.erode_t / 20 << " vs " << k.msac_t / 20;
+  // Tsukuba-like: 1 cm and 0.2 deg per frame, 30% uniform outliers. Measured: translation 1.53x, rotation 0.21x.
+  sim::Scenario tsukuba = TsukubaLike(0.5, 0.3);
+  tsukuba.trajectory.frames = 21;
+  const Versus t = ErodeVersusMsac(tsukuba, 20);
+  EXPECT_LT(t.erode_t, 2.0 * t.msac_t);
+  EXPECT_LT(t.erode_r, 2.0 * t.msac_r);
+}
+
+TEST(Initialise, SameSeedSameReportAndEveryScorerSeesTheSameSamples) {
+  const sim::Scenario s = KittiLike(0.5, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  const PreparedMatches m = PrepareMatches(p.matches, s.rig, false);
+  InitOptions o;
+  o.seed = 42;
+  const std::uint64_t expected = SampleSequence(42, m.size(), 4, o.iterations).Hash();
+  for (InitMethod method : kSampling) {
+    o.method = method;
+    const InitReport a = Initialise(p.matches, s.rig, o), b = Initialise(p.matches, s.rig, o);
+    EXPECT_EQ(a.sample_hash, expected) << ToString(method);
+    EXPECT_EQ(a.curr_from_prev.rotation.coeffs(), b.curr_from_prev.rotation.coeffs());
+    EXPECT_EQ(a.curr_from_prev.translation, b.curr_from_prev.translation);
+    EXPECT_EQ(a.inliers, b.inliers);
+    EXPECT_EQ(a.score, b.score);
+  }
+  o.seed = 43;
+  EXPECT_NE(Initialise(p.matches, s.rig, o).sample_hash, expected);
+}
+
+TEST(Initialise, BadInputGivesAFailedReportOrCountedRowsNeverACrash) {
+  const sim::Scenario s = KittiLike(0.0, 0.0);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  for (InitMethod method : {InitMethod::kRansac, InitMethod::kMsac, InitMethod::kMlesac, InitMethod::kAmlesac,
+                            InitMethod::kAcRansac, InitMethod::kErode}) {
+    InitOptions o;
+    o.method = method;
+    SCOPED_TRACE(ToString(method));
+    // Fewer than N_s = 4 rows.
+    const std::vector<StereoMatch> three(p.matches.begin(), p.matches.begin() + 3);
+    InitReport r = Initialise(three, s.rig, o);
+    EXPECT_FALSE(r.success);
+    EXPECT_NE(r.failure.find("too few points"), std::string::npos);
+    // Nothing at all.
+    EXPECT_FALSE(Initialise(std::vector<StereoMatch>{}, s.rig, o).success);
+    // NaN rows and zero-disparity rows are dropped and counted; the rest still give the exact motion.
+    std::vector<StereoMatch> dirty(p.matches.begin(), p.matches.begin() + 200);
+    dirty[3].curr.x() = NAN;
+    dirty[7].prev.z() = INFINITY;
+    dirty[11].prev.y() = dirty[11].prev.x();  // zero disparity
+    dirty[13].curr.y() = dirty[13].curr.x() + 5;  // negative disparity
+    r = Initialise(dirty, s.rig, o);
+    ASSERT_TRUE(r.success) << r.failure;
+    EXPECT_EQ(r.rows_rejected, 4);
+    EXPECT_EQ(r.rows_used, 196);
+    for (int bad : {3, 7, 11, 13}) EXPECT_EQ(std::count(r.inliers.begin(), r.inliers.end(), bad), 0);
+    EXPECT_EQ(r.inliers.size(), 196u);
+    EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+    // All rows unusable.
+    std::vector<StereoMatch> all_bad(10);
+    for (auto& m : all_bad) m.prev = m.curr = Eigen::Vector3d(100, 100, 100);
+    r = Initialise(all_bad, s.rig, o);
+    EXPECT_FALSE(r.success);
+    EXPECT_EQ(r.rows_rejected, 10);
+  }
+  InitOptions bad;
+  bad.threshold_px = -1;
+  EXPECT_NE(Initialise(p.matches, s.rig, bad).failure.find("threshold"), std::string::npos);
+}
+
+TEST(Initialise, AdaptiveTerminationStopsEarlyAndOrsaKeepsAccuracy) {
+  const sim::Scenario s = KittiLike(0.0, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(4);
+  InitOptions o;
+  o.adaptive = true;
+  for (InitMethod method : kSampling) {
+    o.method = method;
+    const InitReport r = Initialise(p.matches, s.rig, o);
+    ASSERT_TRUE(r.success);
+    // 70% inliers, Ns = 4, p = 0.999: log(0.001) / log(1 - 0.7^4) = 25 samples suffice once the best is found.
+    EXPECT_LT(r.iterations, 200) << ToString(method);
+    EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+  }
+  const sim::Scenario noisy = KittiLike(0.5, 0.3);
+  const sim::SequenceSimulator simulator(noisy);
+  double plain = 0, orsa = 0;
+  for (int k = 1; k <= 10; ++k) {
+    const sim::SimulatedPair q = simulator.SimulatePair(k);
+    InitOptions a;
+    a.method = InitMethod::kAcRansac;
+    a.seed = k;
+    plain += TranslationDistance(Initialise(q.matches, noisy.rig, a).curr_from_prev, q.curr_from_prev);
+    a.orsa = true;
+    const InitReport r = Initialise(q.matches, noisy.rig, a);
+    ASSERT_TRUE(r.success);
+    orsa += TranslationDistance(r.curr_from_prev, q.curr_from_prev);
+  }
+  // ORSA's last 100 samples come from the inliers: it can only find a better NFA, and its motion is as good.
+  EXPECT_LT(orsa, 1.2 * plain);
+}
+
+TEST(Initialise, Viso2WeightsInScoringKeepExactAnswers) {
+  const sim::Scenario s = KittiLike(0.0, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  for (InitMethod method : kSampling) {
+    InitOptions o;
+    o.method = method;
+    o.viso2_weights = true;
+    const InitReport r = Initialise(p.matches, s.rig, o);
+    ASSERT_TRUE(r.success);
+    EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6) << ToString(method);
+    EXPECT_EQ(r.inliers, TrueInliers(p));
+  }
+  // The weight is (|uL - u0| / u0 + 0.05)^-1: 20 at the principal point, 1/1.05 at uL = 0.
+  EXPECT_DOUBLE_EQ(Viso2Weight(607.0, 607.0), 20.0);
+  EXPECT_NEAR(Viso2Weight(0.0, 607.0), 1.0 / 1.05, 1e-15);
+}
+
+}  // namespace
+}  // namespace noisevo
