@@ -54,6 +54,38 @@ diff -r "$work/exact" "$work/exact2" >/dev/null || { echo "FAIL same seed gave d
 check simulate_seed 0 "$noisevo" simulate "$work/exact.yaml" --out "$work/exact2" --seed 7
 diff -q "$work/exact/matches/000001.csv" "$work/exact2/matches/000001.csv" >/dev/null &&
   { echo "FAIL --seed did not change the data"; failures=$((failures + 1)); }
+# estimate: the JSON of CONVENTIONS.md for every method, and clear errors.
+for method in ransac msac mlesac amlesac acransac erode; do
+  check "estimate_$method" 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" \
+    --init "$method" --threshold 2.79 --iterations 300 --seed 3
+  "$python" - "$work/out" "$method" <<'PY' || failures=$((failures + 1))
+import json, sys
+d = json.load(open(sys.argv[1]))
+for key in ("R", "t", "inliers", "threshold_px", "iterations"):
+    assert key in d, key
+assert len(d["R"]) == 3 and all(len(r) == 3 for r in d["R"]) and len(d["t"]) == 3
+assert d["success"] and len(d["inliers"]) > 500, (sys.argv[2], d.get("failure"), len(d["inliers"]))
+assert abs(d["t"][2] + 1.0) < 0.1, d["t"]  # 1 m forward: t_z = -1 for curr_from_prev
+PY
+done
+check estimate_bad_method 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init lmeds
+expect_stderr estimate_bad_method "--init: 'lmeds' is not one of"
+check estimate_bad_threshold 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --threshold -3
+expect_stderr estimate_bad_threshold "threshold"
+check estimate_bad_size 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --image-size 12by3
+expect_stderr estimate_bad_size "--image-size"
+check estimate_missing 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/none.csv"
+printf 'ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5\n' >"$work/short.csv"
+check estimate_short_row 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/short.csv"
+expect_stderr estimate_short_row "short.csv:2: row has 5 fields"
+printf 'ul_prev,ur_prev,v_prev,ul,ur,v\n' >"$work/empty.csv"
+check estimate_empty 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/empty.csv"
+expect_stderr estimate_empty "empty.csv: no data rows"
+printf 'ul_prev,ur_prev,v_prev,ul,ur,v\n500,480,100,501,481,100\nnan,1,1,1,1,1\n' >"$work/two.csv"
+check estimate_too_few 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/two.csv"
+grep -q '"success": false' "$work/out" && grep -q '"rows_rejected": 1' "$work/out" ||
+  { echo "FAIL estimate_too_few: expected a failed report with 1 rejected row"; cat "$work/out"; failures=$((failures + 1)); }
+
 check demo 0 "$noisevo" demo --out "$work/demo"
 grep -q "wrote" "$work/out" || { echo "FAIL demo does not say where files went"; failures=$((failures + 1)); }
 

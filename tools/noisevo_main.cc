@@ -2,62 +2,46 @@
 // Exit status: 0 done; 2 bad input or usage (one line on stderr naming the file, line or option); 1 internal failure.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <filesystem>
-#include <iostream>
 #include <optional>
 
-#include "sim/simulator.h"
+#include "tools/commands.h"
 #include "tools/io/input_error.h"
-#include "tools/io/scenario_yaml.h"
-#include "tools/io/sequence_folder.h"
 
-namespace noisevo {
+namespace noisevo::cli {
 namespace {
 
-namespace fs = std::filesystem;
-
-sim::Scenario LoadScenarioOrDefault(const std::string& path, std::optional<std::uint64_t> seed) {
-  sim::Scenario s = path.empty() ? io::ParseScenario(io::EmbeddedDefaultScenarioYaml(), "(embedded kitti_like.yaml)",
-                                                     fs::current_path())
-                                 : io::LoadScenarioFile(path);
-  if (seed) s.seed = *seed;
-  return s;
-}
-
-void PrintSummary(const sim::Scenario& s, const io::SequenceSummary& m, const fs::path& out) {
-  std::printf("scenario %s (seed %llu): %d frames, %d pairs, %.1f m travelled, %.2f deg/frame\n", s.name.c_str(),
-              static_cast<unsigned long long>(s.seed), m.frames, m.frames - 1, m.path_length_m,
-              m.mean_rotation_deg_per_frame);
-  std::printf("  %ld correspondences, %.1f%% inliers; inlier noise RMS %.3f px per coordinate\n", m.rows,
-              m.rows ? 100.0 * m.inliers / m.rows : 0.0, m.inlier_noise_rms_px);
-  std::printf("  reprojection error of inliers under the true motion (nominal rig): median %.3f px, "
-              "border/centre ratio %.2f\n",
-              m.reprojection_median_px, m.reprojection_border_over_centre);
-  std::printf("  wrote %s/{calib.txt, poses.txt, scenario.yaml, matches/000001..%06d.csv}\n", out.string().c_str(),
-              m.frames - 1);
-}
-
-int RunSimulate(const std::string& scenario_path, const std::string& out, std::optional<std::uint64_t> seed) {
-  const sim::Scenario s = LoadScenarioOrDefault(scenario_path, seed);
-  const sim::SequenceSimulator simulator(s);
-  const io::SequenceSummary summary = io::WriteSequence(simulator, out);
-  PrintSummary(s, summary, out);
-  return 0;
-}
-
-int RunDemo(const std::string& out) {
-  const fs::path dir = out;
-  std::printf("noisevo demo: the embedded default scenario (scenarios/kitti_like.yaml)\n");
-  const int code = RunSimulate("", (dir / "sequence").string(), std::nullopt);
-  std::printf("next: run the test suite (bash scripts/test.sh); docs/ explains every file written\n");
-  return code;
+// The estimator options shared by every estimating subcommand.
+void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
+  cmd->add_option("--init", f->init, "robust initialiser: ransac msac mlesac amlesac acransac erode viso2")
+      ->capture_default_str();
+  cmd->add_option("--refine", f->refine, "refinement: none motion ba ba_noise")->capture_default_str();
+  cmd->add_option("--solver", f->solver, "minimal solver: gao (P3P, paper), lambdatwist (P3P), stereo3d (3D-3D)")
+      ->capture_default_str();
+  cmd->add_option("--threshold", f->threshold_px, "inlier threshold T, px, on |e| with d = 3 (default 2; 2.79 is the "
+                                                  "chi-square 95% value for sigma = 1 px)");
+  cmd->add_option("--iterations", f->iterations, "minimal samples drawn")->capture_default_str();
+  cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str();
+  cmd->add_option("--weights", f->weights, "feature weights: none, viso2 (LIBVISO2's, eq. viso_weight)")
+      ->capture_default_str();
+  cmd->add_option("--sigma", f->sigma_px, "MLESAC inlier sigma (px), and AMLESAC's starting value")
+      ->capture_default_str();
+  cmd->add_option("--min-depth", f->min_depth_m, "nearest depth (m): disparity range D = f B / min depth")
+      ->capture_default_str();
+  cmd->add_flag("--adaptive", f->adaptive, "stop sampling once --confidence is reached");
+  cmd->add_option("--confidence", f->confidence, "confidence of the adaptive termination")->capture_default_str();
+  cmd->add_flag("--orsa", f->orsa, "AC-RANSAC: ORSA, the last 10% of samples from the best inliers");
+  cmd->add_option("--erode-b", f->erode_b_px, "ERODE pseudo-Huber b (px)")->capture_default_str();
+  cmd->add_option("--acransac-max-threshold", f->acransac_max_threshold_px,
+                  "AC-RANSAC: ignore residuals above this (px)");
+  cmd->add_option("--image-size", f->image_size, "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
 }
 
 }  // namespace
-}  // namespace noisevo
+}  // namespace noisevo::cli
 
 int main(int argc, char** argv) {
   using namespace noisevo;
+  using namespace noisevo::cli;
   CLI::App app{"noisevo: simulation and test bench for the noise models of feature-based stereo visual odometry"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "help for every subcommand");
@@ -74,6 +58,13 @@ int main(int argc, char** argv) {
   auto* demo = app.add_subcommand("demo", "the main job: the embedded default scenario, simulated and summarised");
   demo->add_option("--out", demo_out, "output folder")->capture_default_str();
 
+  std::string calib, matches;
+  EstimatorFlags flags;
+  auto* estimate = app.add_subcommand("estimate", "estimate one pair's motion from a matches file; prints JSON");
+  estimate->add_option("--calib", calib, "KITTI calib.txt (P0, P1)")->required()->check(CLI::ExistingFile);
+  estimate->add_option("--matches", matches, "matches CSV")->required()->check(CLI::ExistingFile);
+  AddEstimatorFlags(estimate, &flags);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -83,6 +74,7 @@ int main(int argc, char** argv) {
   try {
     if (*simulate) return RunSimulate(scenario_path, out, seed);
     if (*demo) return RunDemo(demo_out);
+    if (*estimate) return RunEstimate(calib, matches, flags);
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "noisevo: %s\n", e.what());
     return 2;

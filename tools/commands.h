@@ -1,0 +1,39 @@
+// The subcommands of the noisevo program. Each returns the exit status; bad input throws io::InputError (exit 2).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "estimators/robust/initialise.h"
+
+namespace noisevo::cli {
+
+int RunSimulate(const std::string& scenario_path, const std::string& out, std::optional<std::uint64_t> seed);
+int RunDemo(const std::string& out);
+
+// The estimator options every estimating command shares (estimate, vo, sweep).
+struct EstimatorFlags {
+  std::string init = "msac";
+  std::string refine = "none";
+  std::string solver = "gao";
+  std::string weights = "none";
+  std::optional<double> threshold_px;
+  int iterations = 1000;
+  std::uint64_t seed = 1;
+  double sigma_px = 1.0;
+  double min_depth_m = 1.0;
+  bool adaptive = false;
+  double confidence = 0.999;
+  bool orsa = false;
+  double erode_b_px = 1.0;
+  std::optional<double> acransac_max_threshold_px;
+  std::string image_size;  // "WxH"; calib.txt has none
+};
+
+// Checks the flags and turns them into library options; throws InputError naming the option.
+InitOptions ToInitOptions(const EstimatorFlags& flags);
+
+int RunEstimate(const std::string& calib, const std::string& matches, const EstimatorFlags& flags);
+
+}  // namespace noisevo::cli
