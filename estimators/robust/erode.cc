@@ -13,7 +13,10 @@ double PseudoHuberCost(const PreparedMatches& m, const Rigid3& X, double b, std:
   ComputeResiduals<false>(m, X, sq->data());
   const double b2 = b * b;
   double cost = 0;
-  for (int i = 0; i < m.size(); ++i) cost += m.weight[i] * 2.0 * b2 * (std::sqrt(1.0 + (*sq)[i] / b2) - 1.0);
+  for (int i = 0; i < m.size(); ++i) {
+    const double s = InFront((*sq)[i]) ? (*sq)[i] : kBehindCamera;  // NaN (depth exactly 0) counts as behind
+    cost += m.weight[i] * 2.0 * b2 * (std::sqrt(1.0 + s / b2) - 1.0);
+  }
   return cost;
 }
 

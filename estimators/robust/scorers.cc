@@ -33,15 +33,16 @@ double PosteriorHalfRadius(const Eigen::Matrix3d& sigma, double gamma, double lo
 // ---------------------------------------------------------------- RANSAC, MSAC
 RansacScorer::Support RansacScorer::Score(const ResidualView& r) {
   Support s;
-  double cost = 0.0;
   int inliers = 0;
-  for (int i = 0; i < r.n; ++i) {
-    const bool in = r.sq[i] < t2_;
-    inliers += in;
-    cost += in ? 0.0 : (r.w ? r.w[i] : 1.0);
-  }
-  s.cost = cost;
+  for (int i = 0; i < r.n; ++i) inliers += r.sq[i] < t2_;
   s.num_inliers = inliers;
+  if (!r.w) {
+    s.cost = r.n - inliers;
+    return s;
+  }
+  double cost = 0.0;
+  for (int i = 0; i < r.n; ++i) cost += r.sq[i] < t2_ ? 0.0 : r.w[i];
+  s.cost = cost;
   return s;
 }
 
@@ -53,20 +54,20 @@ double RansacScorer::Classify(const ResidualView& r, const Support&, std::vector
 
 MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
   Support s;
-  double cost = 0.0;
+  // Four partial sums: floating-point addition is not associative, so the compiler will not split one chain itself.
+  double c[4] = {0, 0, 0, 0};
   int inliers = 0;
+  const double* __restrict sq = r.sq;
+  const int n4 = r.n & ~3;
   if (r.w) {
-    for (int i = 0; i < r.n; ++i) {
-      inliers += r.sq[i] < t2_;
-      cost += r.w[i] * std::min(r.sq[i], t2_);
-    }
+    for (int i = 0; i < r.n; ++i) c[i & 3] += r.w[i] * (sq[i] < t2_ ? sq[i] : t2_);
   } else {
-    for (int i = 0; i < r.n; ++i) {
-      inliers += r.sq[i] < t2_;
-      cost += std::min(r.sq[i], t2_);
-    }
+    for (int i = 0; i < n4; i += 4)
+      for (int k = 0; k < 4; ++k) c[k] += sq[i + k] < t2_ ? sq[i + k] : t2_;
+    for (int i = n4; i < r.n; ++i) c[0] += sq[i] < t2_ ? sq[i] : t2_;
   }
-  s.cost = cost;
+  for (int i = 0; i < r.n; ++i) inliers += sq[i] < t2_;
+  s.cost = (c[0] + c[1]) + (c[2] + c[3]);
   s.num_inliers = inliers;
   return s;
 }
@@ -85,7 +86,7 @@ MlesacScorer::MlesacScorer(const Eigen::Matrix3d& sigma, double volume_nu, int e
 
 void MlesacScorer::Ratios(const ResidualView& r, double* ratio) const {
   for (int i = 0; i < r.n; ++i) {
-    const double m = r.sq[i] >= kBehindCamera ? kInf : Mahalanobis(sigma_inv_, r.eu[i], r.er[i], r.ev[i]);
+    const double m = !InFront(r.sq[i]) ? kInf : Mahalanobis(sigma_inv_, r.eu[i], r.er[i], r.ev[i]);
     ratio[i] = std::exp(-0.5 * m + log_ratio_offset_);
   }
 }
@@ -146,7 +147,7 @@ AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
     const Eigen::Matrix3d S_inv = S.inverse();
     const double offset = log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(S.determinant());
     for (int i = 0; i < r.n; ++i) {
-      const double m = r.sq[i] >= kBehindCamera ? kInf : Mahalanobis(S_inv, r.eu[i], r.er[i], r.ev[i]);
+      const double m = !InFront(r.sq[i]) ? kInf : Mahalanobis(S_inv, r.eu[i], r.er[i], r.ev[i]);
       ratio[i] = std::exp(-0.5 * m + offset);
     }
   };
@@ -196,7 +197,7 @@ double AmlesacScorer::Classify(const ResidualView& r, const Support& s, std::vec
   const double odds = (1.0 - s.gamma) / s.gamma;
   inlier->assign(r.n, 0);
   for (int i = 0; i < r.n; ++i) {
-    if (r.sq[i] >= kBehindCamera) continue;
+    if (!InFront(r.sq[i])) continue;
     (*inlier)[i] = std::exp(-0.5 * Mahalanobis(S_inv, r.eu[i], r.er[i], r.ev[i]) + offset) > odds;
   }
   return PosteriorHalfRadius(s.sigma, s.gamma, log_nu_);
@@ -242,6 +243,7 @@ void AcRansacScorer::RebuildBounds(double best) {
     const double radius = std::pow(10.0, level) - DBL_EPSILON;
     bound_sq_[q] = radius > 0 ? radius * radius : -1.0;
   }
+  max_bound_sq_ = *std::max_element(bound_sq_.begin(), bound_sq_.end());
 }
 
 void AcRansacScorer::OnNewBest(const Support& s) { RebuildBounds(s.log10_nfa); }
@@ -262,13 +264,20 @@ AcRansacScorer::Support AcRansacScorer::Evaluate(const double* sorted_radii, int
 void AcRansacScorer::SortedSquares(const ResidualView& r) {
   // Keys: the top 22 bits of the float of |e|^2 (sign is 0, so the bits order as the values), index below.
   int count = 0;
+  const double keep_below = std::min(max_sq_ * (1 + 1e-15), max_bound_sq_);
   for (int i = 0; i < r.n; ++i) {
     const double s = r.sq[i];
-    if (!(s <= max_sq_) || s >= kBehindCamera) continue;
+    if (!(s < keep_below)) continue;  // also drops NaN and points behind the camera
     const float f = static_cast<float>(s);
     std::uint32_t bits;
     std::memcpy(&bits, &f, sizeof bits);
     keys_[count++] = (static_cast<std::uint64_t>(bits >> 9) << 32) | static_cast<std::uint32_t>(i);
+  }
+  sorted_count_ = count;
+  if (count < 64) {  // small: insertion sort of the values directly
+    for (int i = 0; i < count; ++i) sorted_sq_[i] = r.sq[keys_[i] & 0xffffffffu];
+    std::sort(sorted_sq_.begin(), sorted_sq_.begin() + count);
+    return;
   }
   // Two LSD radix passes of 11 bits: bits 32-42, then 43-53.
   std::uint32_t hist[2][2048] = {};
@@ -297,7 +306,6 @@ void AcRansacScorer::SortedSquares(const ResidualView& r) {
     }
     sorted_sq_[j] = x;
   }
-  sorted_count_ = count;
 }
 
 AcRansacScorer::Support AcRansacScorer::Score(const ResidualView& r) {
@@ -315,7 +323,7 @@ AcRansacScorer::Support AcRansacScorer::Score(const ResidualView& r) {
 double AcRansacScorer::Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const {
   inlier->assign(r.n, 0);
   // The same arithmetic as the scoring (square roots of the squares), so the q* rows are exactly the inliers.
-  for (int i = 0; i < r.n; ++i) (*inlier)[i] = r.sq[i] < kBehindCamera && std::sqrt(r.sq[i]) <= s.threshold;
+  for (int i = 0; i < r.n; ++i) (*inlier)[i] = InFront(r.sq[i]) && std::sqrt(r.sq[i]) <= s.threshold;
   return s.threshold;
 }
 

@@ -136,10 +136,11 @@ class AmlesacScorer {
 // 1e-6 px count as 1e-6 px. On exact data the inliers' residuals are solver round-off spread over 1e-13..1e-8 px, and
 // since NFA(q) charges every one of the q rows the largest radius e_(q), the minimum would cut off the exact inliers
 // with the largest round-off; no real feature noise is anywhere near 1e-6 px, so real data is unaffected.
-// Speed: residuals are sorted by a two-pass radix sort on their float bits plus an insertion pass (exact order, linear
-// time), and a hypothesis's NFA is computed only when some q can beat the best NFA so far: a table of squared-radius
-// bounds per q, rebuilt when the best improves, turns the test into comparisons, with no logarithm per row. The best
-// hypothesis and its threshold are exactly those of the full computation.
+// Speed, with the same result as the full computation: a hypothesis can beat the best NFA so far at q only if
+// e_(q)^2 < bound(q), a table rebuilt when the best improves; so only residuals below max_q bound(q) can matter (their
+// ranks are unchanged by dropping the larger ones), only those are sorted (two 11-bit radix passes on their float bits
+// and an insertion pass: exact order, linear time), the test is comparisons, and logarithms are taken only for a
+// hypothesis that will become the new best.
 class AcRansacScorer {
  public:
   static constexpr bool kNeedsComponents = false;
@@ -172,6 +173,7 @@ class AcRansacScorer {
   double log_alpha0_, loge0_, max_sq_;
   std::vector<double> logc_n_, logc_k_;  // log10 C(n, q), log10 C(q, ns)
   std::vector<double> bound_sq_;         // a hypothesis can beat the best at q only if e_(q)^2 < bound_sq_[q]
+  double max_bound_sq_ = kInf;           // max over q of bound_sq_
   std::vector<std::uint64_t> keys_, tmp_;
   std::vector<double> sorted_sq_;
   int sorted_count_ = 0;
