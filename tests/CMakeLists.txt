@@ -32,3 +32,4 @@ set_tests_properties(find_package_consumer_test PROPERTIES TIMEOUT 900)
 
 noisevo_test(solvers_test SOURCES solvers_test.cc LIBS noisevo::estimators)
 noisevo_test(robust_test SOURCES robust_test.cc LIBS noisevo::estimators noisevo::sim)
+noisevo_test(refine_test SOURCES refine_test.cc LIBS noisevo::estimators noisevo::sim)

@@ -14,5 +14,5 @@ add_library(noisevo_io
 target_link_libraries(noisevo_io PUBLIC noisevo_sim noisevo_estimators yaml-cpp nlohmann_json::nlohmann_json
                                  PRIVATE noisevo_warnings)
 
-add_executable(noisevo noisevo_main.cc cmd_simulate.cc cmd_estimate.cc)
+add_executable(noisevo noisevo_main.cc progress.cc cmd_simulate.cc cmd_estimate.cc cmd_vo.cc)
 target_link_libraries(noisevo PRIVATE noisevo_io CLI11::CLI11 Threads::Threads noisevo_warnings)

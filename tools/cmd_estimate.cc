@@ -12,6 +12,8 @@
 namespace noisevo::cli {
 namespace {
 
+}  // namespace
+
 void ApplyImageSize(const std::string& text, StereoRig* rig) {
   if (text.empty()) return;
   int w = 0, h = 0;
@@ -21,6 +23,8 @@ void ApplyImageSize(const std::string& text, StereoRig* rig) {
   rig->width = w;
   rig->height = h;
 }
+
+namespace {
 
 void PutIfFinite(nlohmann::json& j, const char* key, double v) {
   if (std::isfinite(v)) j[key] = v;
@@ -36,11 +40,9 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
     throw io::InputError("--solver: '" + f.solver + "' is not one of gao, lambdatwist, stereo3d");
   if (f.weights != "none" && f.weights != "viso2")
     throw io::InputError("--weights: '" + f.weights + "' is not one of none, viso2");
-  if (f.refine != "none")
-    throw io::InputError("--refine: '" + f.refine + "' is not available in this build (only none)");
   o.viso2_weights = f.weights == "viso2";
   if (f.threshold_px) o.threshold_px = *f.threshold_px;
-  o.iterations = f.iterations;
+  o.iterations = f.iterations ? *f.iterations : (o.method == InitMethod::kViso2 ? 200 : 1000);
   o.seed = f.seed;
   o.mlesac_sigma_px = f.sigma_px;
   o.min_depth_m = f.min_depth_m;
@@ -54,25 +56,42 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
   return o;
 }
 
+RefineOptions ToRefineOptions(const EstimatorFlags& f) {
+  RefineOptions o;
+  if (!ParseRefineStrategy(f.refine, &o.strategy))
+    throw io::InputError("--refine: '" + f.refine + "' is not one of none, motion, ba, ba_noise");
+  o.viso2_weights = f.weights == "viso2";
+  return o;
+}
+
+nlohmann::json Matrix3Json(const Eigen::Matrix3d& M) {
+  return {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}, {M(2, 0), M(2, 1), M(2, 2)}};
+}
+
 int RunEstimate(const std::string& calib, const std::string& matches_path, const EstimatorFlags& flags) {
   const InitOptions options = ToInitOptions(flags);
+  const RefineOptions refine_options = ToRefineOptions(flags);
   StereoRig rig = io::ReadCalib(calib);
   ApplyImageSize(flags.image_size, &rig);
   const io::MatchesTable table = io::ReadMatches(matches_path);
   if (table.matches.empty()) throw io::InputError(matches_path + ": no data rows");
-  const auto start = std::chrono::steady_clock::now();
+  auto start = std::chrono::steady_clock::now();
   const InitReport r = Initialise(table.matches, rig, options);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double init_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  start = std::chrono::steady_clock::now();
+  const RefineReport f = Refine(table.matches, rig, r, options, refine_options);
+  const double refine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const bool success = r.success && f.success;
+  const Rigid3 motion = f.success ? f.curr_from_prev : r.curr_from_prev;
 
   nlohmann::json j;
-  j["success"] = r.success;
-  if (!r.success) j["failure"] = r.failure;
+  j["success"] = success;
+  if (!success) j["failure"] = r.success ? f.failure : r.failure;
   j["method"] = r.method;
   j["solver"] = r.solver;
-  const Eigen::Matrix3d R = r.curr_from_prev.R();
-  j["R"] = {{R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}};
-  const Eigen::Vector3d& t = r.curr_from_prev.translation;
-  j["t"] = {t.x(), t.y(), t.z()};
+  j["refine"] = f.strategy;
+  j["R"] = Matrix3Json(motion.R());
+  j["t"] = {motion.translation.x(), motion.translation.y(), motion.translation.z()};
   j["inliers"] = r.inliers;
   j["threshold_px"] = std::isfinite(r.threshold_px) ? nlohmann::json(r.threshold_px) : nlohmann::json(nullptr);
   j["iterations"] = r.iterations;
@@ -80,18 +99,35 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   PutIfFinite(j, "score", r.score);
   PutIfFinite(j, "gamma", r.gamma);
   PutIfFinite(j, "log10_nfa", r.log10_nfa);
-  if (r.sigma.allFinite())
-    j["sigma_px2"] = {{r.sigma(0, 0), r.sigma(0, 1), r.sigma(0, 2)},
-                      {r.sigma(1, 0), r.sigma(1, 1), r.sigma(1, 2)},
-                      {r.sigma(2, 0), r.sigma(2, 1), r.sigma(2, 2)}};
+  if (r.sigma.allFinite()) j["sigma_px2"] = Matrix3Json(r.sigma);
   j["rows"] = table.matches.size();
   j["rows_used"] = r.rows_used;
   j["rows_rejected"] = r.rows_rejected;
   j["weights"] = flags.weights;
   j["seed"] = flags.seed;
-  j["time_ms"] = ms;
+  if (f.success && f.strategy != "none") {
+    nlohmann::json g;
+    g["cost"] = f.cost;
+    g["rows"] = f.rows.size();
+    g["iterations"] = f.iterations;
+    g["initial_cost"] = f.initial_cost;
+    g["final_cost"] = f.final_cost;
+    g["termination"] = f.termination;
+    if (f.sigma.allFinite()) g["sigma_px2"] = Matrix3Json(f.sigma);
+    if (f.motion_covariance.allFinite()) {
+      nlohmann::json c = nlohmann::json::array();
+      for (int a = 0; a < 6; ++a) {
+        nlohmann::json row = nlohmann::json::array();
+        for (int b = 0; b < 6; ++b) row.push_back(f.motion_covariance(a, b));
+        c.push_back(row);
+      }
+      g["motion_covariance"] = c;  // tangent (w, t): rad and m
+    }
+    j["refinement"] = g;
+  }
+  j["time_ms"] = {{"init", init_ms}, {"refine", refine_ms}};
   std::cout << j.dump(2) << "\n";
-  if (!r.success) std::fprintf(stderr, "noisevo: estimate failed: %s\n", r.failure.c_str());
+  if (!success) std::fprintf(stderr, "noisevo: estimate failed: %s\n", j["failure"].get<std::string>().c_str());
   return 0;
 }
 

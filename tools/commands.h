@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
 
 namespace noisevo::cli {
@@ -19,7 +20,7 @@ struct EstimatorFlags {
   std::string solver = "gao";
   std::string weights = "none";
   std::optional<double> threshold_px;
-  int iterations = 1000;
+  std::optional<int> iterations;  // default 1000 (the paper), 200 for viso2 (LIBVISO2)
   std::uint64_t seed = 1;
   double sigma_px = 1.0;
   double min_depth_m = 1.0;
@@ -31,9 +32,22 @@ struct EstimatorFlags {
   std::string image_size;  // "WxH"; calib.txt has none
 };
 
-// Checks the flags and turns them into library options; throws InputError naming the option.
+// Check the flags and turn them into library options; throw InputError naming the option.
 InitOptions ToInitOptions(const EstimatorFlags& flags);
+RefineOptions ToRefineOptions(const EstimatorFlags& flags);
+// "WxH" into the rig's image size (nothing when empty).
+void ApplyImageSize(const std::string& text, StereoRig* rig);
 
 int RunEstimate(const std::string& calib, const std::string& matches, const EstimatorFlags& flags);
+
+struct VoFlags {
+  std::string sequence;    // a sequence folder (CONVENTIONS.md)
+  std::string kitti_root;  // or a KITTI Odometry root ...
+  std::string seq;         // ... and its sequence number
+  std::string out;         // estimated poses (KITTI format)
+  std::string report;      // optional per-pair JSON
+  EstimatorFlags estimator;
+};
+int RunVoCommand(const VoFlags& flags);
 
 }  // namespace noisevo::cli

@@ -19,7 +19,7 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
       ->capture_default_str();
   cmd->add_option("--threshold", f->threshold_px, "inlier threshold T, px, on |e| with d = 3 (default 2; 2.79 is the "
                                                   "chi-square 95% value for sigma = 1 px)");
-  cmd->add_option("--iterations", f->iterations, "minimal samples drawn")->capture_default_str();
+  cmd->add_option("--iterations", f->iterations, "minimal samples drawn (default 1000; viso2: 200)");
   cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str();
   cmd->add_option("--weights", f->weights, "feature weights: none, viso2 (LIBVISO2's, eq. viso_weight)")
       ->capture_default_str();
@@ -65,6 +65,15 @@ int main(int argc, char** argv) {
   estimate->add_option("--matches", matches, "matches CSV")->required()->check(CLI::ExistingFile);
   AddEstimatorFlags(estimate, &flags);
 
+  VoFlags vo_flags;
+  auto* vo = app.add_subcommand("vo", "run stereo VO pair by pair over a sequence; writes the estimated poses");
+  vo->add_option("--sequence", vo_flags.sequence, "sequence folder (CONVENTIONS.md: calib.txt, matches/)");
+  vo->add_option("--kitti", vo_flags.kitti_root, "KITTI Odometry root (with --seq)");
+  vo->add_option("--seq", vo_flags.seq, "KITTI sequence number, e.g. 00");
+  vo->add_option("--out", vo_flags.out, "estimated poses file (KITTI format)")->required();
+  vo->add_option("--report", vo_flags.report, "also write a per-pair JSON report here");
+  AddEstimatorFlags(vo, &vo_flags.estimator);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -75,6 +84,7 @@ int main(int argc, char** argv) {
     if (*simulate) return RunSimulate(scenario_path, out, seed);
     if (*demo) return RunDemo(demo_out);
     if (*estimate) return RunEstimate(calib, matches, flags);
+    if (*vo) return RunVoCommand(vo_flags);
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "noisevo: %s\n", e.what());
     return 2;

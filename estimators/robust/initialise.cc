@@ -6,19 +6,20 @@
 
 #include "estimators/robust/erode.h"
 #include "estimators/robust/hypothesise_and_test.h"
+#include "estimators/robust/viso2.h"
 
 namespace noisevo {
 namespace {
 
 constexpr int kSampleSize = 4;
 
-const InitMethod kAllMethods[] = {InitMethod::kRansac, InitMethod::kMsac, InitMethod::kMlesac,
-                                  InitMethod::kAmlesac, InitMethod::kAcRansac, InitMethod::kErode};
+const InitMethod kAllMethods[] = {InitMethod::kRansac,  InitMethod::kMsac,  InitMethod::kMlesac, InitMethod::kAmlesac,
+                                  InitMethod::kAcRansac, InitMethod::kErode, InitMethod::kViso2};
 
 InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) {
   InitReport r;
   r.method = ToString(o.method);
-  r.solver = o.method == InitMethod::kErode ? "none" : ToString(o.solver);
+  r.solver = o.method == InitMethod::kErode ? "none" : o.method == InitMethod::kViso2 ? "gauss_newton_3" : ToString(o.solver);
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
   return r;
@@ -107,6 +108,8 @@ const char* ToString(InitMethod m) {
       return "acransac";
     case InitMethod::kErode:
       return "erode";
+    case InitMethod::kViso2:
+      return "viso2";
   }
   return "?";
 }
@@ -160,6 +163,14 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
     return r;
   }
   if (o.method == InitMethod::kErode) return RunErode(m, r, o);
+  if (o.method == InitMethod::kViso2) {
+    Viso2Options v;
+    v.iterations = o.iterations;
+    v.threshold_px = o.threshold_px;
+    v.weights = o.viso2_weights;
+    v.seed = o.seed;
+    return EstimateViso2(m, rows_total, v);
+  }
   const double nu = OutlierVolume(m.rig, o.min_depth_m);
   const Eigen::Matrix3d sigma =
       o.mlesac_covariance ? *o.mlesac_covariance
@@ -178,6 +189,7 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
       return RunScorer(m, r, o,
                        AcRansacScorer(m.size(), kSampleSize, 4.0 * M_PI / (3.0 * nu), o.acransac_max_threshold_px));
     case InitMethod::kErode:
+    case InitMethod::kViso2:
       break;
   }
   return r;

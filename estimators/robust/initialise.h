@@ -2,6 +2,7 @@
 //
 //   InitReport report = Initialise(matches, rig, options);
 //
+// kViso2 is the LIBVISO2 baseline (robust/viso2.h): samples of 3, Gauss-Newton fits, its own final refinement.
 // RANSAC, MSAC, MLESAC, AMLESAC and AC-RANSAC are hypothesise-and-test on minimal samples of N_s = 4 rows (Gao P3P with
 // a fourth point, or Lambda Twist, or the stereo 3D-3D solver), all drawn from one SampleSequence seeded by
 // options.seed, so that every scorer sees the same samples. ERODE minimises the pseudo-Huber cost from the identity.
@@ -22,7 +23,7 @@
 
 namespace noisevo {
 
-enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode };
+enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode, kViso2 };
 
 const char* ToString(InitMethod m);
 bool ParseInitMethod(const std::string& text, InitMethod* m);
@@ -35,7 +36,7 @@ constexpr double kThresholdChiSquare95Px = 2.79;
 struct InitOptions {
   InitMethod method = InitMethod::kMsac;
   MinimalSolver solver = MinimalSolver::kGaoP3P;
-  int iterations = 1000;          // samples drawn (the paper: 1000)
+  int iterations = 1000;          // samples drawn (the paper: 1000; LIBVISO2 uses 200)
   bool adaptive = false;          // stop early once `confidence` is reached for the best inlier ratio
   double confidence = 0.999;
   double threshold_px = kThresholdPaperPx;  // RANSAC, MSAC, ERODE: inlier threshold T on |e| (d = 3)

@@ -1,6 +1,7 @@
 #include "estimators/robust/scorers.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cfloat>

@@ -1,0 +1,59 @@
+#include "estimators/vo/stereo_vo.h"
+
+#include <chrono>
+
+#include "estimators/geometry/random.h"
+
+namespace noisevo {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoRig& rig, const VoConfig& config,
+                          int frame, std::uint64_t trial) {
+  PairEstimate p;
+  InitOptions init = config.init;
+  init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial, static_cast<std::uint64_t>(RngPurpose::kSampler));
+  auto start = std::chrono::steady_clock::now();
+  p.init = Initialise(matches, rig, init);
+  p.init_ms = MsSince(start);
+  if (!p.init.success) {
+    p.failure = p.init.failure;
+    return p;
+  }
+  start = std::chrono::steady_clock::now();
+  p.refine = Refine(matches, rig, p.init, init, config.refine);
+  p.refine_ms = MsSince(start);
+  if (!p.refine.success) {
+    p.failure = p.refine.failure;
+    return p;
+  }
+  p.curr_from_prev = p.refine.curr_from_prev;
+  p.success = true;
+  return p;
+}
+
+VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)>& load, const StereoRig& rig,
+               const VoConfig& config, const std::function<void(int)>& progress) {
+  VoResult result;
+  result.world_from_cam.push_back(Rigid3::Identity());
+  Rigid3 previous_motion = Rigid3::Identity();
+  for (int k = 1; k < num_frames; ++k) {
+    PairEstimate p = EstimatePair(load(k), rig, config, k);
+    if (!p.success) {
+      ++result.failed_pairs;
+      p.curr_from_prev = previous_motion;  // constant velocity
+    }
+    previous_motion = p.curr_from_prev;
+    result.world_from_cam.push_back(result.world_from_cam.back() * p.curr_from_prev.Inverse());
+    result.pairs.push_back(std::move(p));
+    if (progress) progress(k);
+  }
+  return result;
+}
+
+}  // namespace noisevo

@@ -1,0 +1,396 @@
+// Refinement: exact answers on exact data, accuracy gains under noise, the Gauss-Newton covariance against Monte-Carlo,
+// the inlier-noise model (Cauchy, full Sigma) and its log-det term, the analytic Jacobians, and the LIBVISO2 weights.
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/gradient_checker.h>
+#include <ceres/manifold.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "estimators/geometry/random.h"
+#include "estimators/geometry/so3.h"
+#include "estimators/refine/noise_costs.h"
+#include "estimators/refine/refine.h"
+#include "estimators/refine/stereo_costs.h"
+#include "estimators/vo/stereo_vo.h"
+#include "sim/simulator.h"
+
+namespace noisevo {
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+const InitMethod kAllInit[] = {InitMethod::kRansac, InitMethod::kMsac,  InitMethod::kMlesac, InitMethod::kAmlesac,
+                               InitMethod::kAcRansac, InitMethod::kErode, InitMethod::kViso2};
+const RefineStrategy kStrategies[] = {RefineStrategy::kMotion, RefineStrategy::kBundle, RefineStrategy::kBundleNoise};
+
+sim::Scenario KittiLike(double sigma, double rate, int points = 1000) {
+  sim::Scenario s;
+  s.trajectory.frames = 6;
+  s.noise.sigma_px = sigma;
+  s.outliers.rate = rate;
+  s.scene.points_per_pair = points;
+  return s;
+}
+
+sim::Scenario TsukubaLike(double sigma, double rate, int points = 1000) {
+  sim::Scenario s = KittiLike(sigma, rate, points);
+  s.rig = TsukubaRig();
+  s.trajectory.type = sim::TrajectoryType::kHandheld;
+  s.scene.type = sim::SceneType::kRandom;
+  s.scene.min_depth_m = 1;
+  s.scene.max_depth_m = 8;
+  return s;
+}
+
+// Error of an estimate in the (w, t) tangent of Rigid3: R = Exp(w) R_true, t = Exp(w) t_true + dt.
+Vector6d TangentError(const Rigid3& estimate, const Rigid3& truth) {
+  const Eigen::Quaterniond dq = estimate.rotation * truth.rotation.conjugate();
+  Vector6d e;
+  e << LogQuaternion(dq), estimate.translation - dq * truth.translation;
+  return e;
+}
+
+struct Estimate {
+  InitReport init;
+  RefineReport refine;
+};
+
+Estimate RunPipeline(const sim::SimulatedPair& p, const StereoRig& rig, InitMethod method, RefineStrategy strategy,
+             std::uint64_t seed, bool weights = false) {
+  InitOptions io;
+  io.method = method;
+  io.seed = seed;
+  io.viso2_weights = weights;
+  if (method == InitMethod::kViso2) io.iterations = 200;
+  Estimate e;
+  e.init = Initialise(p.matches, rig, io);
+  RefineOptions ro;
+  ro.strategy = strategy;
+  ro.viso2_weights = weights;
+  e.refine = Refine(p.matches, rig, e.init, io, ro);
+  return e;
+}
+
+TEST(Refine, ExactDataGivesTheExactMotionAndPointsForEveryStrategy) {
+  // 30% outliers, except for ERODE: its pseudo-Huber never ignores an outlier, so with outliers its minimum is not
+  // the true motion even on exact data (that is the model, docs/noise-models.md); it is tested without them.
+  for (double rate : {0.3, 0.0})
+  for (const sim::Scenario& s : {KittiLike(0.0, rate, 300), TsukubaLike(0.0, rate, 300)}) {
+    const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+    for (InitMethod method : kAllInit) {
+      if ((method == InitMethod::kErode) != (rate == 0.0)) continue;
+      for (RefineStrategy strategy : kStrategies) {
+        SCOPED_TRACE(std::string(ToString(method)) + " + " + ToString(strategy));
+        const Estimate e = RunPipeline(p, s.rig, method, strategy, 3);
+        ASSERT_TRUE(e.init.success) << e.init.failure;
+        ASSERT_TRUE(e.refine.success) << e.refine.failure;
+        EXPECT_LT(RotationDistance(e.refine.curr_from_prev, p.curr_from_prev) * kDeg, 1e-6);
+        EXPECT_LT(TranslationDistance(e.refine.curr_from_prev, p.curr_from_prev), 1e-6);
+        if (strategy == RefineStrategy::kBundle) {
+          ASSERT_EQ(e.refine.points.size(), e.refine.rows.size());
+          for (size_t i = 0; i < e.refine.rows.size(); ++i) {
+            const int row = e.refine.rows[i];
+            if (!p.truth[row].inlier) continue;
+            EXPECT_LT((e.refine.points[i] - p.truth[row].point_prev).norm(), 1e-6 * p.truth[row].point_prev.norm());
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
+  // sigma = 0.5 px, 500 correspondences, no outliers, 200 trials of one KITTI-like pair, MSAC initialisation.
+  // Measured (mean over trials): init 0.0443 deg / 10.87 mm; motion-only 0.0122 deg / 3.59 mm (ratios to init 0.28,
+  // 0.33); BA 0.0115 deg / 3.03 mm (ratios to motion-only 0.94, 0.84).
+  const sim::Scenario s = KittiLike(0.5, 0.0, 500);
+  const sim::SequenceSimulator simulator(s);
+  double err[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+  for (int trial = 0; trial < 200; ++trial) {
+    const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
+    InitOptions io;
+    io.seed = trial;
+    const InitReport init = Initialise(p.matches, s.rig, io);
+    ASSERT_TRUE(init.success);
+    RefineOptions ro;
+    ro.estimate_covariance = false;
+    ro.strategy = RefineStrategy::kMotion;
+    const RefineReport motion = Refine(p.matches, s.rig, init, io, ro);
+    ro.strategy = RefineStrategy::kBundle;
+    const RefineReport ba = Refine(p.matches, s.rig, init, io, ro);
+    ASSERT_TRUE(motion.success && ba.success);
+    const Rigid3* est[3] = {&init.curr_from_prev, &motion.curr_from_prev, &ba.curr_from_prev};
+    for (int k = 0; k < 3; ++k) {
+      err[k][0] += RotationDistance(*est[k], p.curr_from_prev) * kDeg / 200;
+      err[k][1] += TranslationDistance(*est[k], p.curr_from_prev) / 200;
+    }
+  }
+  std::printf("init %.4f deg %.2f mm | motion %.4f deg %.2f mm | BA %.4f deg %.2f mm\n", err[0][0], 1e3 * err[0][1],
+              err[1][0], 1e3 * err[1][1], err[2][0], 1e3 * err[2][1]);
+  EXPECT_LT(err[1][0], 0.5 * err[0][0]);
+  EXPECT_LT(err[1][1], 0.5 * err[0][1]);
+  EXPECT_LT(err[2][0], err[1][0]);
+  EXPECT_LT(err[2][1], err[1][1]);
+}
+
+TEST(Refine, GaussNewtonCovarianceMatchesTheMonteCarloCovariance) {
+  // BA on the inliers with |e|^2 (RANSAC initialisation, no outliers), sigma = 0.5 px, 500 correspondences, 500 trials
+  // of one pair: the mean predicted covariance and the empirical covariance of the tangent errors agree in trace
+  // within 20% (the empirical trace of 500 draws has a relative sd of about sqrt(2/500) = 6%).
+  const sim::Scenario s = KittiLike(0.5, 0.0, 500);
+  const sim::SequenceSimulator simulator(s);
+  Matrix6d predicted = Matrix6d::Zero(), empirical = Matrix6d::Zero();
+  Vector6d mean = Vector6d::Zero();
+  std::vector<Vector6d> errors;
+  const int trials = 500;
+  for (int trial = 0; trial < trials; ++trial) {
+    const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
+    InitOptions io;
+    io.method = InitMethod::kRansac;
+    io.seed = trial;
+    io.threshold_px = 4.0;  // every inlier kept (no outliers here)
+    const InitReport init = Initialise(p.matches, s.rig, io);
+    RefineOptions ro;
+    ro.strategy = RefineStrategy::kBundle;
+    const RefineReport ba = Refine(p.matches, s.rig, init, io, ro);
+    ASSERT_TRUE(ba.success);
+    ASSERT_TRUE(ba.motion_covariance.allFinite());
+    predicted += ba.motion_covariance / trials;
+    errors.push_back(TangentError(ba.curr_from_prev, p.curr_from_prev));
+    mean += errors.back() / trials;
+  }
+  for (const Vector6d& e : errors) empirical += (e - mean) * (e - mean).transpose() / (trials - 1);
+  std::printf("trace: predicted %.4g, empirical %.4g (ratio %.3f)\n", predicted.trace(), empirical.trace(),
+              predicted.trace() / empirical.trace());
+  EXPECT_NEAR(predicted.trace() / empirical.trace(), 1.0, 0.20);
+  // Rotation and translation parts separately too.
+  const double rotation_ratio =
+      predicted.topLeftCorner(3, 3).trace() / empirical.topLeftCorner(3, 3).trace();
+  EXPECT_NEAR(rotation_ratio, 1.0, 0.25);
+}
+
+// The Cauchy scale of Gaussian data. Each row's two-view residual after its point is fitted is, for small motion,
+// e_prev = -e_curr = u = (n_prev - n_curr)/2 with u ~ N(0, Q), Q = C/2 (the Neyman-Scott effect of one point per row).
+// The d = 6 Cauchy fixed point Sigma = (7/2N) sum (e_p e_p^T + e_c e_c^T) / (1 + m), m = 2 u^T Sigma^-1 u, then gives
+// Sigma = kappa Q with kappa = 7 E[g1^2 / (1 + 2|g|^2/kappa)] = (7/3) E[x / (1 + 2x/kappa)], x ~ chi2(3) (density
+// sqrt(x) exp(-x/2) / sqrt(2 pi)). Solved here by quadrature.
+double CauchyScaleOfGaussian() {
+  double kappa = 0.5;
+  for (int it = 0; it < 200; ++it) {
+    double integral = 0;
+    const double h = 1e-3;
+    for (double x = h / 2; x < 100; x += h) integral += x / (1 + 2 * x / kappa) * std::sqrt(x) * std::exp(-x / 2);
+    kappa = 7.0 / 3.0 * integral * h / std::sqrt(2 * M_PI);
+  }
+  return kappa;
+}
+
+RefineReport RefineAllRowsWithNoise(const sim::Scenario& s, const sim::SimulatedPair& p) {
+  InitOptions io;
+  InitReport init = Initialise(p.matches, s.rig, io);
+  init.inliers.clear();
+  for (int i = 0; i < static_cast<int>(p.matches.size()); ++i) init.inliers.push_back(i);  // outliers left in
+  RefineOptions ro;
+  ro.strategy = RefineStrategy::kBundleNoise;
+  return Refine(p.matches, s.rig, init, io, ro);
+}
+
+TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers) {
+  // Pixel noise sigma_u = 0.3 px (uL and uR correlated 0.6) and sigma_v = 0.8 px, 2000 correspondences, Tsukuba-like
+  // motion. The expected Sigma is kappa C/2 (see CauchyScaleOfGaussian); every entry must be within 15% of
+  // sqrt(E_ii E_jj).
+  sim::Scenario s = TsukubaLike(0.0, 0.0, 2000);
+  Eigen::Matrix3d C;
+  C << 0.09, 0.054, 0.0, 0.054, 0.09, 0.0, 0.0, 0.0, 0.64;
+  s.noise.covariance_px2 = C;
+  const RefineReport clean = RefineAllRowsWithNoise(s, sim::SequenceSimulator(s).SimulatePair(1));
+  ASSERT_TRUE(clean.success) << clean.failure;
+  const double kappa = CauchyScaleOfGaussian();
+  const Eigen::Matrix3d expected = kappa * C / 2;
+  std::printf("kappa = %.4f; Sigma diag %.4f %.4f %.4f, uL-uR %.4f; expected %.4f %.4f %.4f, %.4f\n", kappa,
+              clean.sigma(0, 0), clean.sigma(1, 1), clean.sigma(2, 2), clean.sigma(0, 1), expected(0, 0),
+              expected(1, 1), expected(2, 2), expected(0, 1));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(clean.sigma(i, j), expected(i, j), 0.15 * std::sqrt(expected(i, i) * expected(j, j)))
+          << i << "," << j << "\n" << clean.sigma << "\nexpected\n" << expected;
+  // 10% outliers (uniform and near misses) left in the refined rows: the motion stays accurate and Sigma is inflated,
+  // not broken (the multivariate-t scatter estimate breaks down near 1/(d + 1) = 14% contamination; measured 1.5-1.9x).
+  s.outliers.rate = 0.1;
+  s.outliers.weight_near_miss = 1.0;
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  const RefineReport dirty = RefineAllRowsWithNoise(s, p);
+  ASSERT_TRUE(dirty.success) << dirty.failure;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(dirty.sigma(i, i), 0.9 * clean.sigma(i, i));
+    EXPECT_LT(dirty.sigma(i, i), 2.5 * clean.sigma(i, i));
+  }
+  EXPECT_LT(RotationDistance(dirty.curr_from_prev, p.curr_from_prev) * kDeg, 0.05);
+  EXPECT_LT(TranslationDistance(dirty.curr_from_prev, p.curr_from_prev), 0.002);
+}
+
+TEST(BundleNoise, LogDetTermIsNeeded) {
+  // Without -N/(d+1) log|Sigma^-1| every log(1 + e^T Sigma^-1 e) falls by letting Sigma grow: the estimate explodes.
+  sim::Scenario s = TsukubaLike(0.5, 0.0, 500);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  InitOptions io;
+  const InitReport init = Initialise(p.matches, s.rig, io);
+  RefineOptions ro;
+  ro.strategy = RefineStrategy::kBundleNoise;
+  const RefineReport with = Refine(p.matches, s.rig, init, io, ro);
+  ro.log_det_term = false;
+  const RefineReport without = Refine(p.matches, s.rig, init, io, ro);
+  ASSERT_TRUE(with.success);
+  const double sigma_with = std::sqrt(with.sigma.trace() / 3);
+  const double sigma_without = without.success ? std::sqrt(without.sigma.trace() / 3) : INFINITY;
+  std::printf("sigma with the term %.3f px, without %.3g px\n", sigma_with, sigma_without);
+  EXPECT_GT(sigma_with, 0.05);
+  EXPECT_LT(sigma_with, 1.0);
+  EXPECT_GT(sigma_without, 100 * sigma_with);
+}
+
+TEST(BundleNoise, LogDetTermGradientIsRight) {
+  // ceres::GradientChecker compares the analytic Jacobian with central differences.
+  const LogDetNormaliserCost cost(250.0, 250.0 * (0.3 + 50.0));
+  double s[kNoiseParameters] = {0.1, -0.2, 0.4, 0.05, -0.1, 0.2};
+  const std::vector<const double*> parameters = {s};
+  ceres::NumericDiffOptions numeric;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(parameters.data(), 1e-7, &results)) << results.error_log;
+  // 1/2 r^2 = C - a (d0 + d1 + d2): its gradient is exactly -a on the log-diagonal and 0 elsewhere.
+  double r, J[kNoiseParameters];
+  double* jac[] = {J};
+  ASSERT_TRUE(cost.Evaluate(parameters.data(), &r, jac));
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r * J[i], -250.0, 1e-9);
+  for (int i = 3; i < kNoiseParameters; ++i) EXPECT_EQ(J[i], 0.0);
+  EXPECT_NEAR(0.5 * r * r, 250.0 * (0.3 + 50.0) - 250.0 * 0.3, 1e-9);
+  // And Sigma <-> parameters round trip.
+  Eigen::Matrix3d C;
+  C << 0.09, 0.054, 0.01, 0.054, 0.09, 0.0, 0.01, 0.0, 0.64;
+  ParametersFromCovariance(C, s);
+  EXPECT_LT((InverseCovarianceFromParameters(s).inverse() - C).norm(), 1e-12);
+}
+
+TEST(Jacobians, AnalyticStereoCostsMatchAutomaticDifferentiation) {
+  const StereoRig rig = KittiRig();
+  Rng rng(5);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Quaterniond q = ExpQuaternion(Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()) * 0.05);
+    double qa[4] = {q.x(), q.y(), q.z(), q.w()};
+    double t[3] = {rng.Normal() * 0.3, rng.Normal() * 0.1, -1.0};
+    double Y[3] = {rng.Uniform(-5, 5), rng.Uniform(-1, 2), rng.Uniform(4, 40)};
+    const Eigen::Vector3d z(600 + rng.Normal() * 50, 560 + rng.Normal() * 50, 180 + rng.Normal() * 30);
+    Eigen::Matrix3d W = Eigen::Matrix3d::Identity();
+    W(0, 1) = 0.3;
+    W(2, 2) = 1.7;
+    const CurrViewCost analytic(rig, z, W);
+    ceres::AutoDiffCostFunction<CurrViewResidualAutoDiff, 3, 4, 3, 3> automatic(
+        new CurrViewResidualAutoDiff{rig, z, W});
+    const double* params[] = {qa, t, Y};
+    double ra[3], rb[3], Ja0[12], Ja1[9], Ja2[9], Jb0[12], Jb1[9], Jb2[9];
+    double* ja[] = {Ja0, Ja1, Ja2};
+    double* jb[] = {Jb0, Jb1, Jb2};
+    ASSERT_TRUE(analytic.Evaluate(params, ra, ja));
+    ASSERT_TRUE(automatic.Evaluate(params, rb, jb));
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(ra[i], rb[i], 1e-9);
+    for (int i = 0; i < 12; ++i) EXPECT_NEAR(Ja0[i], Jb0[i], 1e-6 * (1 + std::abs(Jb0[i])));
+    for (int i = 0; i < 9; ++i) {
+      EXPECT_NEAR(Ja1[i], Jb1[i], 1e-9 * (1 + std::abs(Jb1[i])));
+      EXPECT_NEAR(Ja2[i], Jb2[i], 1e-9 * (1 + std::abs(Jb2[i])));
+    }
+    // The fixed-point motion cost against automatic differentiation and against central differences in the ambient
+    // quaternion coordinates (ceres::GradientChecker's manifold path differentiates through Plus and disagrees with
+    // both by ~1% here, so it is not used for the quaternion block).
+    const MotionCost motion(rig, Eigen::Vector3d(Y[0], Y[1], Y[2]), z, W);
+    ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3> motion_auto(
+        new MotionResidualAutoDiff{rig, Eigen::Vector3d(Y[0], Y[1], Y[2]), z, W});
+    double Jm0[12], Jm1[9], Jn0[12], Jn1[9];
+    double* jm[] = {Jm0, Jm1};
+    double* jn[] = {Jn0, Jn1};
+    ASSERT_TRUE(motion.Evaluate(params, ra, jm));
+    ASSERT_TRUE(motion_auto.Evaluate(params, rb, jn));
+    for (int i = 0; i < 12; ++i) EXPECT_NEAR(Jm0[i], Jn0[i], 1e-6 * (1 + std::abs(Jn0[i])));
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(Jm1[i], Jn1[i], 1e-9 * (1 + std::abs(Jn1[i])));
+    for (int c = 0; c < 4; ++c) {
+      double qp[4], qm[4];
+      std::copy(qa, qa + 4, qp);
+      std::copy(qa, qa + 4, qm);
+      qp[c] += 1e-6;
+      qm[c] -= 1e-6;
+      const double* pp[] = {qp, t};
+      const double* pm[] = {qm, t};
+      double rp[3], rm[3];
+      ASSERT_TRUE(motion.Evaluate(pp, rp, nullptr) && motion.Evaluate(pm, rm, nullptr));
+      for (int row = 0; row < 3; ++row)
+        EXPECT_NEAR(Jm0[row * 4 + c], (rp[row] - rm[row]) / 2e-6, 1e-4 * (1 + std::abs(Jm0[row * 4 + c])));
+    }
+    ceres::GradientChecker::ProbeResults results;
+    const PrevViewCost prev(rig, z, W);
+    const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+    ceres::GradientChecker prev_checker(&prev, no_manifolds, ceres::NumericDiffOptions());
+    const double* prev_params[] = {Y};
+    EXPECT_TRUE(prev_checker.Probe(prev_params, 1e-6, &results)) << results.error_log;
+  }
+}
+
+TEST(Refine, Viso2WeightsHelpWithCalibrationBiasAndNotWithout) {
+  // kitti_border_bias's bias (k1 = -0.08, right camera yaw 0.02 deg), sigma = 0.5 px, 30% outliers, 20 pairs; MSAC +
+  // motion-only and MSAC + BA with and without the LIBVISO2 weights. Measured mean translation errors: biased, motion
+  // 21.8 -> 13.8 mm and BA 30.3 -> 16.6 mm with the weights; unbiased, motion 2.75 -> 5.81 mm and BA 2.39 -> 5.53 mm
+  // (the weights throw away the border rows' information when nothing is wrong with them).
+  for (bool biased : {true, false}) {
+    sim::Scenario s;
+    s.trajectory.frames = 21;
+    if (biased) {
+      s.bias.k1 = -0.08;
+      s.bias.right_rotation_deg = Eigen::Vector3d(0, 0.02, 0);
+    }
+    const sim::SequenceSimulator simulator(s);
+    for (RefineStrategy strategy : {RefineStrategy::kMotion, RefineStrategy::kBundle}) {
+      double plain = 0, weighted = 0;
+      for (int k = 1; k <= 20; ++k) {
+        const sim::SimulatedPair p = simulator.SimulatePair(k);
+        plain += TranslationDistance(RunPipeline(p, s.rig, InitMethod::kMsac, strategy, k, false).refine.curr_from_prev,
+                                     p.curr_from_prev) / 20;
+        weighted += TranslationDistance(RunPipeline(p, s.rig, InitMethod::kMsac, strategy, k, true).refine.curr_from_prev,
+                                        p.curr_from_prev) / 20;
+      }
+      std::printf("%s, %s: translation error %.2f mm without weights, %.2f mm with\n", biased ? "biased" : "unbiased",
+                  ToString(strategy), 1e3 * plain, 1e3 * weighted);
+      if (biased) {
+        EXPECT_LT(weighted, 0.8 * plain) << ToString(strategy);
+      } else {
+        EXPECT_GT(weighted, 0.95 * plain) << ToString(strategy);
+      }
+    }
+  }
+}
+
+TEST(Vo, ChainsPairsAndStandsInForAFailedPair) {
+  sim::Scenario s = KittiLike(0.5, 0.3, 400);
+  s.trajectory.frames = 8;
+  const sim::SequenceSimulator simulator(s);
+  VoConfig config;
+  config.refine.strategy = RefineStrategy::kMotion;
+  const VoResult r = RunVo(
+      simulator.num_frames(),
+      [&](int k) {
+        auto m = simulator.SimulatePair(k).matches;
+        if (k == 4) m.resize(3);  // too few rows: a failed pair
+        return m;
+      },
+      s.rig, config);
+  ASSERT_EQ(r.world_from_cam.size(), 8u);
+  EXPECT_EQ(r.failed_pairs, 1);
+  EXPECT_FALSE(r.pairs[3].success);
+  // Pair 4 reuses pair 3's motion (constant velocity).
+  EXPECT_LT(RotationDistance(r.pairs[3].curr_from_prev, r.pairs[2].curr_from_prev), 1e-15);
+  // The other poses follow the truth closely: T_k = T_{k-1} X_k^-1.
+  EXPECT_LT(TranslationDistance(r.world_from_cam[3], simulator.world_from_cam()[3]), 0.05);
+  EXPECT_LT((r.world_from_cam[1].translation - simulator.world_from_cam()[1].translation).norm(), 0.02);
+}
+
+}  // namespace
+}  // namespace noisevo
