@@ -86,6 +86,20 @@ check estimate_too_few 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --mat
 grep -q '"success": false' "$work/out" && grep -q '"rows_rejected": 1' "$work/out" ||
   { echo "FAIL estimate_too_few: expected a failed report with 1 rejected row"; cat "$work/out"; failures=$((failures + 1)); }
 
+# vo over the 50-frame sequence: a poses file with as many frames as the ground truth, and a per-pair report.
+check vo 0 "$noisevo" vo --sequence "$work/seq" --init msac --refine motion --out "$work/est.txt" --report "$work/vo.json"
+[ "$(grep -vc '^#' "$work/est.txt")" -eq "$(grep -vc '^#' "$work/seq/poses.txt")" ] ||
+  { echo "FAIL vo: frame count differs from poses.txt"; failures=$((failures + 1)); }
+"$python" -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['pairs']) == 49 and d['failed_pairs'] == 0" \
+  "$work/vo.json" || { echo "FAIL vo report"; failures=$((failures + 1)); }
+check vo_viso2 0 "$noisevo" vo --sequence "$work/seq" --init viso2 --weights viso2 --out "$work/est2.txt"
+check vo_bad_refine 2 "$noisevo" vo --sequence "$work/seq" --refine everything --out "$work/est3.txt"
+expect_stderr vo_bad_refine "--refine: 'everything' is not one of"
+[ -e "$work/est3.txt" ] && { echo "FAIL vo_bad_refine left output"; failures=$((failures + 1)); }
+check vo_no_sequence 2 "$noisevo" vo --sequence "$work/nowhere" --out "$work/est4.txt"
+check estimate_refined 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine ba
+grep -q '"motion_covariance"' "$work/out" || { echo "FAIL estimate --refine ba: no covariance"; failures=$((failures + 1)); }
+
 check demo 0 "$noisevo" demo --out "$work/demo"
 grep -q "wrote" "$work/out" || { echo "FAIL demo does not say where files went"; failures=$((failures + 1)); }
 

@@ -8,6 +8,7 @@
 #include <ceres/solver.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -265,7 +266,14 @@ Eigen::Matrix3d SolveBundleNoise(const std::vector<Row>& rows, const StereoRig& 
     e_prev.push_back(row.z_prev - rig.Project(s->points.back()));
     e_curr.push_back(row.z_curr - rig.Project(X * s->points.back()));
   }
-  ParametersFromCovariance(RobustStartCovariance(e_prev, e_curr), noise);
+  const Eigen::Matrix3d start = RobustStartCovariance(e_prev, e_curr);
+  ParametersFromCovariance(start, noise);
+  // Sigma^-1 = L L^T is bounded entry-wise by 4 / sigma_min of the start: with free points and a full Sigma the joint
+  // likelihood is unbounded (each point can zero its residual along one direction in both views, and Sigma then
+  // collapses along it); the bound keeps Sigma above about a tenth of its robust start in every direction
+  // (docs/refinement.md, "A degeneracy").
+  const double sigma_min = std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(start).eigenvalues()(0), 1e-12));
+  const double bound = 4.0 / sigma_min;
 
   ceres::Problem problem(ProblemOptions());
   ceres::CauchyLoss cauchy(1.0);  // rho(s) = log(1 + s)
@@ -285,6 +293,13 @@ Eigen::Matrix3d SolveBundleNoise(const std::vector<Row>& rows, const StereoRig& 
   const double a = 2.0 * weight2_sum / 7.0;
   if (o.log_det_term)
     problem.AddResidualBlock(new LogDetNormaliserCost(a, a * (noise[0] + noise[1] + noise[2] + 50.0)), nullptr, noise);
+  if (o.log_det_term) {
+    for (int i = 0; i < 3; ++i) problem.SetParameterUpperBound(noise, i, std::log(bound));
+    for (int i = 3; i < kNoiseParameters; ++i) {
+      problem.SetParameterLowerBound(noise, i, -bound);
+      problem.SetParameterUpperBound(noise, i, bound);
+    }
+  }
   ordering->AddElementToGroup(s->q, 1);
   ordering->AddElementToGroup(s->t, 1);
   ordering->AddElementToGroup(noise, 1);
