@@ -33,7 +33,9 @@ include(GNUInstallDirs)
 
 # Warnings for our own targets only.
 add_library(noisevo_warnings INTERFACE)
+# -Wno-restrict: GCC 12 reports false overlaps in std::string concatenation (GCC bug 105329).
 target_compile_options(noisevo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                                  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
                                                   $<$<BOOL:${NOISEVO_WERROR}>:-Werror>)
 if(NOISEVO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -57,7 +59,7 @@ endif()
 
 # Install and export the libraries so another project can find_package(noisevo).
 include(CMakePackageConfigHelpers)
-install(TARGETS noisevo_geometry noisevo_estimators noisevo_sim
+install(TARGETS noisevo_geometry noisevo_estimators noisevo_sim noisevo_eval
         EXPORT noisevoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

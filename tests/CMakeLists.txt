@@ -33,3 +33,7 @@ set_tests_properties(find_package_consumer_test PROPERTIES TIMEOUT 900)
 noisevo_test(solvers_test SOURCES solvers_test.cc LIBS noisevo::estimators)
 noisevo_test(robust_test SOURCES robust_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(refine_test SOURCES refine_test.cc LIBS noisevo::estimators noisevo::sim)
+noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
+add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
+                                 ${Python3_EXECUTABLE})
+set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)

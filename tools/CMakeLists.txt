@@ -11,8 +11,12 @@ add_library(noisevo_io
   io/scenario_yaml.cc
   io/sequence_folder.cc
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenario.cc)
-target_link_libraries(noisevo_io PUBLIC noisevo_sim noisevo_estimators yaml-cpp nlohmann_json::nlohmann_json
+target_link_libraries(noisevo_io PUBLIC noisevo_eval noisevo_sim noisevo_estimators yaml-cpp nlohmann_json::nlohmann_json
                                  PRIVATE noisevo_warnings)
 
-add_executable(noisevo noisevo_main.cc progress.cc cmd_simulate.cc cmd_estimate.cc cmd_vo.cc)
+file(READ ${PROJECT_SOURCE_DIR}/scenarios/sweeps/demo.yaml NOISEVO_DEMO_SWEEP)
+configure_file(embedded_sweep.cc.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/sweeps/demo.yaml)
+add_executable(noisevo noisevo_main.cc progress.cc sweep.cc cmd_simulate.cc cmd_estimate.cc cmd_vo.cc cmd_evaluate.cc
+                       cmd_sweep.cc ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
 target_link_libraries(noisevo PRIVATE noisevo_io CLI11::CLI11 Threads::Threads noisevo_warnings)

@@ -41,12 +41,4 @@ int RunSimulate(const std::string& scenario_path, const std::string& out, std::o
   return 0;
 }
 
-int RunDemo(const std::string& out) {
-  const fs::path dir = out;
-  std::printf("noisevo demo: the embedded default scenario (scenarios/kitti_like.yaml)\n");
-  const int code = RunSimulate("", (dir / "sequence").string(), std::nullopt);
-  std::printf("next: run the test suite (bash scripts/test.sh); docs/ explains every file written\n");
-  return code;
-}
-
 }  // namespace noisevo::cli

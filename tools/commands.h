@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
@@ -49,5 +50,12 @@ struct VoFlags {
   EstimatorFlags estimator;
 };
 int RunVoCommand(const VoFlags& flags);
+
+int RunEvaluate(const std::string& gt, const std::string& est, const std::string& lengths);
+
+int RunSweepCommand(const std::string& path, const std::string& out, int threads, const std::string& shard);
+int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out);
+// The demo sweep compiled into the program (scenarios/sweeps/demo.yaml).
+const std::string& EmbeddedDemoSweepYaml();
 
 }  // namespace noisevo::cli

@@ -74,6 +74,28 @@ int main(int argc, char** argv) {
   vo->add_option("--report", vo_flags.report, "also write a per-pair JSON report here");
   AddEstimatorFlags(vo, &vo_flags.estimator);
 
+  std::string gt, est, lengths = "kitti";
+  auto* evaluate = app.add_subcommand("evaluate", "KITTI odometry metric (and ATE/RPE) of estimated poses; prints JSON");
+  evaluate->add_option("--gt", gt, "ground-truth poses (KITTI format)")->required()->check(CLI::ExistingFile);
+  evaluate->add_option("--est", est, "estimated poses (KITTI format), same frame count")->required()->check(CLI::ExistingFile);
+  evaluate->add_option("--lengths", lengths, "segment lengths: kitti (100..800 m), paper (100, 150, ..., 800 m), "
+                                             "tsukuba (0.05, 0.1, 0.5, 1, ..., 4 m) or L1,L2,... in m")
+      ->capture_default_str();
+
+  std::string sweep_path, sweep_out, shard;
+  int threads = 0;
+  auto* sweep = app.add_subcommand("sweep", "run a Monte-Carlo sweep (docs/sweeps.md); resumes an interrupted one");
+  sweep->add_option("sweep", sweep_path, "sweep YAML")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--out", sweep_out, "output folder")->required();
+  sweep->add_option("--threads", threads, "worker threads (0: all cores)")->capture_default_str();
+  sweep->add_option("--shard", shard, "I/N: run the cells with index % N == I (0 <= I < N), e.g. on a Slurm array");
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  auto* merge = app.add_subcommand("merge", "join the folders of a sharded sweep; checks that no cell is missing or doubled");
+  merge->add_option("dirs", merge_dirs, "shard output folders")->required()->check(CLI::ExistingDirectory);
+  merge->add_option("--out", merge_out, "merged folder (default: the first folder's name + _merged)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -85,6 +107,13 @@ int main(int argc, char** argv) {
     if (*demo) return RunDemo(demo_out);
     if (*estimate) return RunEstimate(calib, matches, flags);
     if (*vo) return RunVoCommand(vo_flags);
+    if (*evaluate) return RunEvaluate(gt, est, lengths);
+    if (*sweep) return RunSweepCommand(sweep_path, sweep_out, threads, shard);
+    if (*merge) {
+      std::string first = merge_dirs.front();
+      while (first.size() > 1 && first.back() == '/') first.pop_back();
+      return RunMergeCommand(merge_dirs, merge_out.empty() ? first + "_merged" : merge_out);
+    }
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "noisevo: %s\n", e.what());
     return 2;

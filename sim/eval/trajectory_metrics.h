@@ -1,0 +1,23 @@
+// Trajectory errors as evo reports them (evo_ape / evo_rpe), for users who compare with evo.
+//   ATE: the estimate aligned to the ground truth by the SE(3) Umeyama fit of their positions (evo's `-a`, no scale:
+//        stereo has metric scale), then the RMSE / mean / max of the position differences.
+//   RPE: per frame pair (delta = 1 frame), E_k = (G_{k-1}^-1 G_k)^-1 (P_{k-1}^-1 P_k); RMSE of |t_E| and of the rotation
+//        angle of E in degrees.
+#pragma once
+
+#include <vector>
+
+#include "estimators/geometry/rigid3.h"
+
+namespace noisevo::eval {
+
+struct TrajectoryErrors {
+  double ate_rmse_m = 0, ate_mean_m = 0, ate_max_m = 0;
+  double rpe_trans_rmse_m = 0, rpe_rot_rmse_deg = 0;
+  Rigid3 alignment;  // gt_from_est
+};
+
+// Same count required (throws std::invalid_argument otherwise).
+TrajectoryErrors CompareTrajectories(const std::vector<Rigid3>& gt, const std::vector<Rigid3>& est);
+
+}  // namespace noisevo::eval

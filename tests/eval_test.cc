@@ -1,0 +1,145 @@
+// Metrics against exact truth: the KITTI odometry metric (known answers and its segment rule at the edges), ATE/RPE,
+// and the Cramer-Rao bound against the Monte-Carlo covariance of the maximum-likelihood estimate.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "estimators/geometry/so3.h"
+#include "estimators/refine/refine.h"
+#include "sim/eval/kitti_metric.h"
+#include "sim/eval/pair_metrics.h"
+#include "sim/eval/trajectory_metrics.h"
+#include "sim/simulator.h"
+
+namespace noisevo::eval {
+namespace {
+
+// A straight path along z, 1 m per frame.
+std::vector<Rigid3> Straight(int frames) {
+  std::vector<Rigid3> p;
+  for (int k = 0; k < frames; ++k) p.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, k));
+  return p;
+}
+
+TEST(KittiMetric, TruthGivesZero) {
+  const auto gt = Straight(1000);
+  const KittiResult r = KittiOdometryError(gt, gt, KittiLengths());
+  EXPECT_GT(r.segments, 0);
+  EXPECT_EQ(r.t_err_percent, 0.0);
+  EXPECT_EQ(r.r_err_deg_per_m, 0.0);
+}
+
+TEST(KittiMetric, ConstantScaleDriftGivesItsKnownError) {
+  // The estimate travels 1.01 m per true metre: over a segment of length L (the true distance covered is L + 1 m: the
+  // first frame whose distance exceeds L), the error is 0.01 x that distance. Straight path: no rotation error.
+  const auto gt = Straight(1000);
+  std::vector<Rigid3> est;
+  for (const Rigid3& p : gt) est.emplace_back(p.rotation, 1.01 * p.translation);
+  const KittiResult r = KittiOdometryError(gt, est, {100.0});
+  // Segment from f ends at the first frame with dist > dist[f] + 100, i.e. f + 101: 101 m covered, error 1.01 m.
+  EXPECT_NEAR(r.t_err_percent, 100.0 * 1.01 / 100.0, 1e-9);
+  EXPECT_EQ(r.r_err_deg_per_m, 0.0);
+  // Starts every 10 frames while a segment fits: f + 101 <= 999, f = 0, 10, ..., 890: 90 segments.
+  EXPECT_EQ(r.segments, 90);
+}
+
+TEST(KittiMetric, ConstantYawDriftGivesItsKnownRotationError) {
+  // The estimate turns 0.001 rad per frame where the truth goes straight; over a segment of n frames the rotation error
+  // is n * 0.001 rad. For L = 100 m: n = 101 frames, r_err = 0.101 rad / 100 m.
+  const auto gt = Straight(400);
+  std::vector<Rigid3> est = {Rigid3::Identity()};
+  const Rigid3 step(ExpQuaternion(Eigen::Vector3d(0, 0.001, 0)), Eigen::Vector3d(0, 0, 1));
+  for (int k = 1; k < 400; ++k) est.push_back(est.back() * step);
+  const KittiResult r = KittiOdometryError(gt, est, {100.0});
+  EXPECT_NEAR(r.r_err_deg_per_m, 0.101 / 100.0 * 180.0 / M_PI, 1e-9);
+}
+
+TEST(KittiMetric, SegmentRuleAtItsEdges) {
+  // dist = 0, 1, 2, ...: the end of a 5 m segment from frame 0 is the first frame with dist > 5, frame 6 (not 5).
+  const std::vector<double> dist = TrajectoryDistances(Straight(10));
+  EXPECT_EQ(LastFrameFromSegmentLength(dist, 0, 5.0), 6);
+  EXPECT_EQ(LastFrameFromSegmentLength(dist, 0, 4.999), 5);
+  EXPECT_EQ(LastFrameFromSegmentLength(dist, 3, 5.0), 9);   // the last frame still qualifies
+  EXPECT_EQ(LastFrameFromSegmentLength(dist, 4, 5.0), -1);  // would need frame 10: no segment
+  EXPECT_EQ(LastFrameFromSegmentLength(dist, 0, 9.0), -1);  // dist 9 is not > 9
+  // With 11 frames (0..10 m) and L = 5: starts at 0 (ends 6) only, since start 10 cannot reach 15 m.
+  const KittiResult r = KittiOdometryError(Straight(11), Straight(11), {5.0, 20.0});
+  EXPECT_EQ(r.segments, 1);
+  EXPECT_EQ(r.per_length[0].segments, 1);
+  EXPECT_EQ(r.per_length[1].segments, 0);
+  EXPECT_THROW(KittiOdometryError(Straight(11), Straight(12), {5.0}), std::invalid_argument);
+}
+
+TEST(KittiMetric, LengthSets) {
+  EXPECT_EQ(KittiLengths().size(), 8u);
+  EXPECT_EQ(PaperLengths().size(), 15u);  // 100, 150, ..., 800
+  EXPECT_EQ(PaperLengths()[1], 150.0);
+  const auto t = TsukubaLengths();
+  ASSERT_EQ(t.size(), 10u);  // 0.05, 0.1, 0.5, 1, 1.5, ..., 4
+  EXPECT_EQ(t[2], 0.5);
+  EXPECT_EQ(t.back(), 4.0);
+  std::vector<double> l;
+  EXPECT_TRUE(ParseLengths("1,2.5", &l));
+  EXPECT_EQ(l, (std::vector<double>{1.0, 2.5}));
+  EXPECT_FALSE(ParseLengths("1,-2", &l));
+  EXPECT_FALSE(ParseLengths("miles", &l));
+}
+
+TEST(TrajectoryMetrics, AlignedRigidCopyHasNoErrorAndDriftHasTheKnownOne) {
+  const auto gt = Straight(50);
+  const Rigid3 offset(ExpQuaternion(Eigen::Vector3d(0.1, 0.2, 0.3)), Eigen::Vector3d(5, -2, 1));
+  std::vector<Rigid3> moved;
+  for (const Rigid3& p : gt) moved.push_back(offset * p);
+  // A straight line is degenerate for the alignment's rotation about it, but its positions still align exactly.
+  std::vector<Rigid3> curve;
+  for (int k = 0; k < 50; ++k) curve.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(std::sin(0.1 * k), 0.01 * k * k, k));
+  std::vector<Rigid3> curve_moved;
+  for (const Rigid3& p : curve) curve_moved.push_back(offset * p);
+  const TrajectoryErrors e = CompareTrajectories(curve, curve_moved);
+  EXPECT_LT(e.ate_rmse_m, 1e-9);
+  EXPECT_LT(e.rpe_trans_rmse_m, 1e-9);
+  std::vector<Rigid3> drift;
+  for (const Rigid3& p : gt) drift.emplace_back(p.rotation, 1.01 * p.translation);
+  EXPECT_NEAR(CompareTrajectories(gt, drift).rpe_trans_rmse_m, 0.01, 1e-12);
+}
+
+TEST(CramerRao, MaximumLikelihoodCovarianceReachesTheBound) {
+  // BA with |e|^2 on the true inliers is the maximum-likelihood estimate under Gaussian noise; over 1000 trials
+  // (sigma = 0.5 px, N = 500, no outliers) its empirical covariance must be within 10% of the bound in trace. The
+  // empirical trace of 1000 draws has a relative standard deviation of about sqrt(2/1000)/sqrt(dof) < 4.5%.
+  sim::Scenario s;
+  s.trajectory.frames = 3;
+  s.noise.sigma_px = 0.5;
+  s.outliers.rate = 0.0;
+  s.scene.points_per_pair = 500;
+  const sim::SequenceSimulator simulator(s);
+  const int trials = 1000;
+  Matrix6d crlb = Matrix6d::Zero(), empirical = Matrix6d::Zero();
+  std::vector<Vector6d> errors;
+  Vector6d mean = Vector6d::Zero();
+  for (int trial = 0; trial < trials; ++trial) {
+    const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
+    InitReport init;
+    init.success = true;
+    init.method = "ransac";
+    init.curr_from_prev = p.curr_from_prev;  // start at the truth: the bound is about the estimate, not the search
+    for (int i = 0; i < static_cast<int>(p.matches.size()); ++i) init.inliers.push_back(i);
+    RefineOptions ro;
+    ro.strategy = RefineStrategy::kBundle;
+    ro.estimate_covariance = false;
+    const RefineReport r = Refine(p.matches, s.rig, init, InitOptions(), ro);
+    ASSERT_TRUE(r.success);
+    crlb += PairCramerRaoBound(s, p) / trials;
+    errors.push_back(TangentError(r.curr_from_prev, p.curr_from_prev));
+    mean += errors.back() / trials;
+  }
+  for (const Vector6d& e : errors) empirical += (e - mean) * (e - mean).transpose() / (trials - 1);
+  const double ratio = crlb.trace() / empirical.trace();
+  std::printf("efficiency tr(CRLB)/tr(cov) = %.3f (rotation %.3f, translation %.3f)\n", ratio,
+              crlb.topLeftCorner<3, 3>().trace() / empirical.topLeftCorner<3, 3>().trace(),
+              crlb.bottomRightCorner<3, 3>().trace() / empirical.bottomRightCorner<3, 3>().trace());
+  EXPECT_NEAR(ratio, 1.0, 0.10);
+}
+
+}  // namespace
+}  // namespace noisevo::eval
