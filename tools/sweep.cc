@@ -573,7 +573,7 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
   std::vector<std::thread> pool;
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
   while (done < tasks && !stop) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (!o.quiet) progress.Update(done);
   }
   for (auto& t : pool) t.join();

@@ -1,0 +1,281 @@
+#!/usr/bin/python3
+"""Figures from noisevo's outputs (PNG, matplotlib). Every figure has labelled axes with units.
+
+  plot.py sweep SWEEP_DIR [--out DIR]          error vs swept value per configuration (95% CI bands), efficiency vs
+                                               the Cramer-Rao bound, inlier F1; bars when the sweep has no axis
+  plot.py costs [--out DIR]                    the paper's cost-function figure: RANSAC, MSAC, MLESAC, ERODE (b = 2)
+                                               and least squares
+  plot.py thresholds REPORT.json [--out DIR]   AC-RANSAC adaptive threshold per frame, mean +- sd (noisevo vo --report)
+  plot.py trajectories GT.txt EST.txt... [--out DIR]   trajectories seen from above (x-z plane)
+  plot.py border SEQUENCE_DIR [--out DIR]      reprojection error under the true motion against image column
+                                               (the border-bias picture) and its histogram
+
+`plot.py SWEEP_DIR` is short for `plot.py sweep SWEEP_DIR`. Output defaults to DIR/figures for sweeps and sequences,
+./figures otherwise. Needs python3-matplotlib and python3-numpy (scripts/setup.sh installs them).
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def save(fig, out, name):
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    print("wrote", path)
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def number(text):
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def plot_sweep(folder, out):
+    rows = read_csv(os.path.join(folder, "summary.csv"))
+    if not rows:
+        sys.exit("plot: %s has no summary rows" % folder)
+    fixed = {"cell", "config"}
+    axes = [k for k in rows[0].keys() if k not in fixed and not any(
+        k.startswith(p) for p in ("trials", "success", "rot_err", "trans_err", "bias_", "cov_", "crlb_", "efficiency",
+                                  "f1", "precision", "recall", "threshold", "init_ms", "refine_ms"))]
+    configs = list(dict.fromkeys(r["config"] for r in rows))
+    metrics = [("rot_err_deg", "rotation error (deg)", 1.0), ("trans_err_m", "translation error (mm)", 1e3)]
+    if not axes or all(len({r[a] for r in rows}) == 1 for a in axes):
+        # No swept value: one bar per configuration.
+        for key, label, scale in metrics:
+            fig, ax = plt.subplots(figsize=(8, 4.5))
+            means = [scale * float(next(r for r in rows if r["config"] == c)[key + "_mean"]) for c in configs]
+            hi = [scale * float(next(r for r in rows if r["config"] == c)[key + "_ci95_hi"]) for c in configs]
+            ax.bar(range(len(configs)), means, yerr=[h - m for h, m in zip(hi, means)], capsize=3, color="tab:blue")
+            ax.set_xticks(range(len(configs)))
+            ax.set_xticklabels(configs, rotation=45, ha="right", fontsize=8)
+            ax.set_ylabel("mean " + label + ", 95% CI")
+            save(fig, out, "bars_%s.png" % key)
+        return
+    for axis in axes:
+        others = [a for a in axes if a != axis]
+        groups = {}
+        for r in rows:
+            groups.setdefault(tuple(r[a] for a in others), []).append(r)
+        for gkey, grows in groups.items():
+            suffix = "".join("_%s=%s" % (a.split(".")[-1], v) for a, v in zip(others, gkey)).replace("/", "-")
+            title = ", ".join("%s = %s" % (a, v) for a, v in zip(others, gkey))
+            for key, label, scale in metrics + [("efficiency_trans", "efficiency tr(CRLB)/tr(cov), translation", 1.0),
+                                                ("f1_mean", "inlier F1", 1.0)]:
+                fig, ax = plt.subplots(figsize=(8, 5))
+                for c in configs:
+                    pts = sorted((number(r[axis]), r) for r in grows if r["config"] == c and number(r[axis]) is not None)
+                    if not pts:
+                        continue
+                    x = [p[0] for p in pts]
+                    if key.endswith("_mean") or key.startswith("efficiency"):
+                        y = [scale * float(p[1][key]) for p in pts]
+                        ax.plot(x, y, marker="o", label=c)
+                    else:
+                        y = [scale * float(p[1][key + "_mean"]) for p in pts]
+                        lo = [scale * float(p[1][key + "_ci95_lo"]) for p in pts]
+                        hi = [scale * float(p[1][key + "_ci95_hi"]) for p in pts]
+                        line, = ax.plot(x, y, marker="o", label=c)
+                        ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.15)
+                ax.set_xlabel(axis)
+                ax.set_ylabel(("mean " if key in ("rot_err_deg", "trans_err_m") else "") + label +
+                              (" (95% CI band)" if key in ("rot_err_deg", "trans_err_m") else ""))
+                if key in ("rot_err_deg", "trans_err_m"):
+                    ax.set_yscale("log")
+                if key.startswith("efficiency"):
+                    ax.axhline(1.0, color="k", lw=0.8, ls="--")
+                    ax.set_ylim(0, 1.1)
+                if title:
+                    ax.set_title(title, fontsize=9)
+                ax.legend(fontsize=7, ncol=2)
+                ax.grid(alpha=0.3)
+                save(fig, out, "%s_vs_%s%s.png" % (key.replace("_mean", ""), axis.split(".")[-1], suffix))
+
+
+def plot_costs(out):
+    e = np.linspace(-6, 6, 1201)
+    s = e * e
+    T, b = 2.0, 2.0
+    gamma, sigma, nu = 0.5, 1.0, 50.0  # MLESAC shape in one dimension, for illustration
+    mlesac = -np.log(gamma * np.exp(-s / (2 * sigma ** 2)) / math.sqrt(2 * math.pi * sigma ** 2) + (1 - gamma) / nu)
+    mlesac -= mlesac.min()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(e, np.where(s < T * T, 0.0, 1.0), label="RANSAC (T = 2)")
+    ax.plot(e, np.minimum(s, T * T), label="MSAC (T = 2)")
+    ax.plot(e, mlesac, label="MLESAC (gamma = 0.5, sigma = 1, nu = 50)")
+    ax.plot(e, 2 * b * b * (np.sqrt(1 + s / (b * b)) - 1), label="ERODE pseudo-Huber (b = 2)")
+    ax.plot(e, s, "k--", lw=0.8, label="least squares")
+    ax.set_ylim(0, 12)
+    ax.set_xlabel("residual e (px)")
+    ax.set_ylabel("cost rho(e)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    save(fig, out, "cost_functions.png")
+
+
+def plot_thresholds(report, out):
+    d = json.load(open(report))
+    pairs = [p for p in d["pairs"] if "threshold_px" in p]
+    if not pairs:
+        sys.exit("plot: %s has no thresholds" % report)
+    k = [p["pair"] for p in pairs]
+    t = np.array([p["threshold_px"] for p in pairs])
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(k, t, ".", color="tab:blue", label="threshold per frame")
+    for y, ls in ((t.mean(), "-"), (t.mean() + t.std(), "--"), (t.mean() - t.std(), "--")):
+        ax.axhline(y, color="tab:blue", ls=ls, lw=1)
+    ax.set_xlabel("frame")
+    ax.set_ylabel("%s threshold (px)" % d.get("init", ""))
+    ax.set_title("mean %.3f px, sd %.3f px" % (t.mean(), t.std()), fontsize=9)
+    ax.grid(alpha=0.3)
+    save(fig, out, "thresholds_%s.png" % os.path.splitext(os.path.basename(report))[0])
+
+
+def read_poses(path):
+    xs = []
+    for line in open(path):
+        if line.strip() and not line.lstrip().startswith("#"):
+            v = [float(x) for x in line.split()]
+            xs.append((v[3], v[11]))
+    return np.array(xs)
+
+
+def plot_trajectories(files, out):
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    for i, f in enumerate(files):
+        p = read_poses(f)
+        ax.plot(p[:, 0], p[:, 1], "k-" if i == 0 else "-", lw=1.5 if i == 0 else 1,
+                label=("ground truth: " if i == 0 else "") + os.path.basename(f))
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_aspect("equal", "datalim")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    save(fig, out, "trajectories.png")
+
+
+def read_calib(path):
+    rows = {}
+    for line in open(path):
+        if ":" in line:
+            k, v = line.split(":", 1)
+            rows[k.strip()] = [float(x) for x in v.split()]
+    f, cx, cy = rows["P0"][0], rows["P0"][2], rows["P0"][6]
+    return f, cx, cy, -rows["P1"][3] / rows["P1"][0]
+
+
+def project(f, cx, cy, B, Y):
+    return np.stack([f * Y[:, 0] / Y[:, 2] + cx, f * (Y[:, 0] - B) / Y[:, 2] + cx, f * Y[:, 1] / Y[:, 2] + cy], 1)
+
+
+def plot_border(seq, out):
+    """The two-view residual under the true motion (docs/geometry.md), inliers, against the current uL."""
+    f, cx, cy, B = read_calib(os.path.join(seq, "calib.txt"))
+    poses = []
+    for line in open(os.path.join(seq, "poses.txt")):
+        if line.strip() and not line.startswith("#"):
+            v = np.array([float(x) for x in line.split()]).reshape(3, 4)
+            T = np.eye(4)
+            T[:3] = v
+            poses.append(T)
+    cols, errs = [], []
+    for k in range(1, len(poses)):
+        path = os.path.join(seq, "matches", "%06d.csv" % k)
+        rows = [r for r in read_csv(path) if r.get("inlier", "1") == "1"]
+        if not rows:
+            continue
+        z0 = np.array([[float(r[c]) for c in ("ul_prev", "ur_prev", "v_prev")] for r in rows])
+        z1 = np.array([[float(r[c]) for c in ("ul", "ur", "v")] for r in rows])
+        X = np.linalg.inv(poses[k]) @ poses[k - 1]
+        R, t = X[:3, :3], X[:3, 3]
+        d = z0[:, 0] - z0[:, 1]
+        Z = f * B / d
+        Y = np.stack([(z0[:, 0] - cx) * Z / f, (z0[:, 2] - cy) * Z / f, Z], 1)
+        for _ in range(5):  # Gauss-Newton on each point, both views, motion fixed at the truth
+            Yc = Y @ R.T + t
+            r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
+            def jac(P):
+                iz = 1 / P[:, 2]
+                J = np.zeros((len(P), 3, 3))
+                J[:, 0, 0] = f * iz
+                J[:, 0, 2] = -f * P[:, 0] * iz * iz
+                J[:, 1, 0] = f * iz
+                J[:, 1, 2] = -f * (P[:, 0] - B) * iz * iz
+                J[:, 2, 1] = f * iz
+                J[:, 2, 2] = -f * P[:, 1] * iz * iz
+                return J
+            J = np.concatenate([jac(Y), jac(Yc) @ R], 1)
+            step = np.linalg.solve(np.einsum("nki,nkj->nij", J, J), np.einsum("nki,nk->ni", J, r))
+            Y = Y + step
+        Yc = Y @ R.T + t
+        r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
+        cols.append(z1[:, 0])
+        errs.append(np.linalg.norm(r, axis=1))
+    u, e = np.concatenate(cols), np.concatenate(errs)
+    width = 2 * cx
+    bins = np.linspace(0, width, 21)
+    idx = np.digitize(u, bins) - 1
+    centres = 0.5 * (bins[1:] + bins[:-1])
+    means = [e[idx == i].mean() if np.any(idx == i) else np.nan for i in range(20)]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    ax[0].plot(u, e, ",", alpha=0.3, color="tab:gray")
+    ax[0].plot(centres, means, "o-", color="tab:red", label="mean per 5% of columns")
+    ax[0].set_xlabel("image column uL (px)")
+    ax[0].set_ylabel("reprojection error under the true motion (px)")
+    ax[0].set_ylim(0, np.percentile(e, 99.5))
+    ax[0].legend(fontsize=8)
+    ax[0].grid(alpha=0.3)
+    ax[1].hist(e, bins=80, range=(0, np.percentile(e, 99.5)), color="tab:blue")
+    ax[1].set_xlabel("reprojection error under the true motion (px)")
+    ax[1].set_ylabel("rows")
+    save(fig, out, "border_%s.png" % os.path.basename(os.path.normpath(seq)))
+
+
+def main():
+    argv = sys.argv[1:]
+    if argv and argv[0] not in ("sweep", "costs", "thresholds", "trajectories", "border", "-h", "--help"):
+        argv = ["sweep"] + argv
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("what", choices=["sweep", "costs", "thresholds", "trajectories", "border"])
+    p.add_argument("inputs", nargs="*")
+    p.add_argument("--out", default=None)
+    a = p.parse_args(argv)
+    need = {"sweep": 1, "thresholds": 1, "border": 1, "trajectories": 2, "costs": 0}[a.what]
+    if len(a.inputs) < need:
+        p.error("%s needs %d input(s)" % (a.what, need))
+    for f in a.inputs:
+        if not os.path.exists(f):
+            print("plot: %s: no such file or folder" % f, file=sys.stderr)
+            sys.exit(2)
+    if a.what == "sweep":
+        plot_sweep(a.inputs[0], a.out or os.path.join(a.inputs[0], "figures"))
+    elif a.what == "costs":
+        plot_costs(a.out or "figures")
+    elif a.what == "thresholds":
+        plot_thresholds(a.inputs[0], a.out or "figures")
+    elif a.what == "trajectories":
+        plot_trajectories(a.inputs, a.out or "figures")
+    else:
+        plot_border(a.inputs[0], a.out or os.path.join(a.inputs[0], "figures"))
+
+
+if __name__ == "__main__":
+    main()
