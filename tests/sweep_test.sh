@@ -30,6 +30,17 @@ rows=$(($(wc -l <"$work/one/results.csv") - 1))
 [ "$(($(wc -l <"$work/one/summary.csv") - 1))" -eq 12 ] || fail "expected 12 summary rows"
 grep -q '"sweep_hash"' "$work/one/manifest.json" || fail "manifest has no sweep hash"
 
+# The figures of a sweep (when Debian's matplotlib is there, as scripts/setup.sh installs it).
+if /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
+  /usr/bin/python3 "$src/tools/plot.py" sweep "$work/one" --out "$work/fig" >/dev/null 2>&1 || fail "plot.py sweep"
+  /usr/bin/python3 "$src/tools/plot.py" costs --out "$work/fig" >/dev/null 2>&1 || fail "plot.py costs"
+  n=$(ls "$work/fig"/*.png 2>/dev/null | wc -l)
+  [ "$n" -ge 9 ] || fail "expected at least 9 figures, got $n"
+  /usr/bin/python3 "$src/tools/plot.py" sweep "$work/nowhere" >/dev/null 2>&1; [ $? -eq 2 ] || fail "plot.py on a missing folder"
+else
+  echo "skip: /usr/bin/python3 has no matplotlib (scripts/setup.sh installs python3-matplotlib)"
+fi
+
 # Shards: 0/2 and 1/2, merged, equal the single run.
 "$noisevo" sweep "$sweep" --out "$work/s0" --shard 0/2 >/dev/null 2>&1 || fail "shard 0/2"
 "$noisevo" sweep "$sweep" --out "$work/s1" --shard 1/2 >/dev/null 2>&1 || fail "shard 1/2"
