@@ -37,3 +37,4 @@ noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})
 set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)
+noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)

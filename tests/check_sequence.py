@@ -77,6 +77,7 @@ def main():
         fail("scenario.yaml missing")
     if len(poses) < 2:
         fail("fewer than 2 poses")
+    # (poses.txt is the truth; a real-data folder without one is checked by its matches alone.)
     if max(abs(poses[0][i][j] - (i == j)) for i in range(3) for j in range(4)) > 1e-9:
         fail("T_0 is not the identity")
     worst = 0.0
@@ -96,9 +97,9 @@ def main():
                 z = [float(row[c]) for c in ("ul_prev", "ur_prev", "v_prev", "ul", "ur", "v")]
                 if not all(math.isfinite(x) for x in z) or z[0] - z[1] <= 0 or z[3] - z[4] <= 0:
                     fail(f"{path}: bad row {row}")
-                if row.get("inlier") not in ("0", "1"):
+                if "inlier" in row and row["inlier"] not in ("0", "1"):
                     fail(f"{path}: inlier column must be 0/1")
-                if exact and row["inlier"] == "1":
+                if exact and row.get("inlier", "1") == "1":
                     Z = f * B / (z[0] - z[1])
                     Y = [(z[0] - cx) * Z / f, (z[2] - cy) * Z / f, Z]
                     Yc = [sum(X[i][j] * Y[j] for j in range(3)) + X[i][3] for i in range(3)]

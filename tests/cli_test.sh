@@ -100,6 +100,39 @@ check vo_no_sequence 2 "$noisevo" vo --sequence "$work/nowhere" --out "$work/est
 check estimate_refined 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine ba
 grep -q '"motion_covariance"' "$work/out" || { echo "FAIL estimate --refine ba: no covariance"; failures=$((failures + 1)); }
 
+# Real images (skipped without ../shared/data): a KITTI-layout fixture of three identical stereo frames of sequence 00,
+# so the true motion is zero.
+data="$src/../shared/data/kitti"
+if [ -f "$data/seq00_stereo_pair/left.png" ]; then
+  fx="$work/kitti"
+  mkdir -p "$fx/sequences/00/image_0" "$fx/sequences/00/image_1"
+  for k in 000000 000001 000002; do
+    cp "$data/seq00_stereo_pair/left.png" "$fx/sequences/00/image_0/$k.png"
+    cp "$data/seq00_stereo_pair/right.png" "$fx/sequences/00/image_1/$k.png"
+  done
+  cp "$data/calib/calib_00-02.txt" "$fx/sequences/00/calib.txt"
+  check matches 0 "$noisevo" matches --kitti "$fx" --seq 00 --out "$work/real"
+  [ -f "$work/real/matches/000002.csv" ] || { echo "FAIL matches wrote no pair 2"; failures=$((failures + 1)); }
+  check vo_kitti 0 "$noisevo" vo --kitti "$fx" --seq 00 --init msac --refine motion --out "$work/real_est.txt"
+  "$python" - "$work/real_est.txt" <<'PY' || { echo "FAIL vo --kitti: identical frames should give zero motion"; failures=$((failures + 1)); }
+import sys
+lines = [l.split() for l in open(sys.argv[1]) if l.strip()]
+assert len(lines) == 3
+for l in lines:
+    v = [float(x) for x in l]
+    assert abs(v[3]) < 1e-6 and abs(v[7]) < 1e-6 and abs(v[11]) < 1e-6, v
+PY
+  check vo_sequence_from_matches 0 "$noisevo" vo --sequence "$work/real" --out "$work/real_est2.txt"
+  check stereo_stats 0 "$noisevo" stereo-stats --left "$data/seq00_stereo_pair/left.png" --right "$data/seq00_stereo_pair/right.png"
+  grep -q "robust sigma" "$work/out" || { echo "FAIL stereo-stats output"; failures=$((failures + 1)); }
+  check temporal_stats 0 "$noisevo" temporal-stats "$data/seq00_stereo_pair/left.png" "$data/seq00_stereo_pair/000001.png"
+  check matches_bad_seq 2 "$noisevo" matches --kitti "$fx" --seq 09 --out "$work/real9"
+  expect_stderr matches_bad_seq "sequences/09: no such KITTI sequence folder"
+  check matches_bad_range 2 "$noisevo" matches --kitti "$fx" --seq 00 --first 1 --last 7 --out "$work/real9"
+else
+  echo "skip real-image checks: ../shared/data is absent"
+fi
+
 check demo 0 "$noisevo" demo --out "$work/demo"
 grep -q "wrote" "$work/out" || { echo "FAIL demo does not say where files went"; failures=$((failures + 1)); }
 

@@ -18,5 +18,12 @@ file(READ ${PROJECT_SOURCE_DIR}/scenarios/sweeps/demo.yaml NOISEVO_DEMO_SWEEP)
 configure_file(embedded_sweep.cc.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/sweeps/demo.yaml)
 add_executable(noisevo noisevo_main.cc progress.cc sweep.cc cmd_simulate.cc cmd_estimate.cc cmd_vo.cc cmd_evaluate.cc
-                       cmd_sweep.cc ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
+                       cmd_sweep.cc cmd_frontend.cc ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
 target_link_libraries(noisevo PRIVATE noisevo_io CLI11::CLI11 Threads::Threads noisevo_warnings)
+
+# noisevo_frontend: dataset readers and the A-KAZE stereo front end; the only library that uses OpenCV.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.cc)
+target_include_directories(noisevo_frontend SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(noisevo_frontend PUBLIC noisevo_io ${OpenCV_LIBS} PRIVATE noisevo_warnings)
+target_link_libraries(noisevo PRIVATE noisevo_frontend)

@@ -64,9 +64,8 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
 }  // namespace
 
 int RunVoCommand(const VoFlags& flags) {
-  if (!flags.kitti_root.empty())
-    throw io::InputError("--kitti: the image front end is not part of this build yet; use --sequence DIR");
-  if (flags.sequence.empty()) throw io::InputError("vo: give --sequence DIR");
+  if (!flags.kitti_root.empty() && !flags.sequence.empty()) throw io::InputError("vo: give --sequence or --kitti, not both");
+  if (flags.sequence.empty()) throw io::InputError("vo: give --sequence DIR or --kitti ROOT --seq NN");
   const fs::path dir = flags.sequence;
   if (!fs::is_directory(dir)) throw io::InputError(dir.string() + ": not a folder");
   VoConfig config;

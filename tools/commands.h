@@ -8,6 +8,7 @@
 
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
+#include "tools/frontend/stereo_frontend.h"
 
 namespace noisevo::cli {
 
@@ -50,6 +51,18 @@ struct VoFlags {
   EstimatorFlags estimator;
 };
 int RunVoCommand(const VoFlags& flags);
+
+// The image front end (tools/frontend): its options, the real-image commands.
+struct FrontendFlags {
+  std::string kitti_root, seq, out;
+  int first = 0, last = -1;
+  frontend::FrontendOptions options;
+};
+int RunMatches(const FrontendFlags& flags);
+int RunVoKitti(const VoFlags& vo, const FrontendFlags& frontend);
+int RunStereoStats(const std::string& left, const std::string& right, const std::string& out_csv,
+                   const frontend::FrontendOptions& options);
+int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& options);
 
 int RunEvaluate(const std::string& gt, const std::string& est, const std::string& lengths);
 

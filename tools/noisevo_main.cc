@@ -10,6 +10,17 @@
 namespace noisevo::cli {
 namespace {
 
+void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
+  cmd->add_option("--akaze-threshold", o->akaze_threshold, "A-KAZE detector threshold")->capture_default_str();
+  cmd->add_option("--max-features", o->max_features, "keypoints kept per image, strongest first (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--max-row-diff", o->max_row_diff_px, "stereo matches: |vL - vR| bound (px)")->capture_default_str();
+  cmd->add_option("--min-disparity", o->min_disparity_px, "stereo matches: smallest disparity (px)")->capture_default_str();
+  cmd->add_option("--max-disparity", o->max_disparity_px, "stereo matches: largest disparity (px)")->capture_default_str();
+  cmd->add_option("--bucket-size", o->bucket_size_px, "bucketing cell (px; 0: none)")->capture_default_str();
+  cmd->add_option("--bucket-max", o->bucket_max, "matches kept per cell")->capture_default_str();
+}
+
 // The estimator options shared by every estimating subcommand.
 void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
   cmd->add_option("--init", f->init, "robust initialiser: ransac msac mlesac amlesac acransac erode viso2")
@@ -73,6 +84,33 @@ int main(int argc, char** argv) {
   vo->add_option("--out", vo_flags.out, "estimated poses file (KITTI format)")->required();
   vo->add_option("--report", vo_flags.report, "also write a per-pair JSON report here");
   AddEstimatorFlags(vo, &vo_flags.estimator);
+  FrontendFlags vo_frontend;
+  vo->add_option("--first", vo_frontend.first, "--kitti: first frame")->capture_default_str();
+  vo->add_option("--last", vo_frontend.last, "--kitti: last frame (-1: the last)")->capture_default_str();
+  AddFrontendFlags(vo, &vo_frontend.options);
+
+  FrontendFlags mf;
+  auto* matches_cmd = app.add_subcommand("matches", "the A-KAZE front end's matches of a KITTI sequence, as a sequence folder");
+  matches_cmd->add_option("--kitti", mf.kitti_root, "KITTI Odometry root")->required();
+  matches_cmd->add_option("--seq", mf.seq, "sequence number, e.g. 00")->required();
+  matches_cmd->add_option("--out", mf.out, "output sequence folder")->required();
+  matches_cmd->add_option("--first", mf.first, "first frame")->capture_default_str();
+  matches_cmd->add_option("--last", mf.last, "last frame (-1: the last)")->capture_default_str();
+  AddFrontendFlags(matches_cmd, &mf.options);
+
+  std::string ss_left, ss_right, ss_csv;
+  frontend::FrontendOptions ss_options;
+  auto* stereo_stats = app.add_subcommand("stereo-stats", "real feature noise: vL - vR of the A-KAZE stereo matches of a rectified pair");
+  stereo_stats->add_option("--left", ss_left, "left image")->required()->check(CLI::ExistingFile);
+  stereo_stats->add_option("--right", ss_right, "right image")->required()->check(CLI::ExistingFile);
+  stereo_stats->add_option("--csv", ss_csv, "write every mutual match here");
+  AddFrontendFlags(stereo_stats, &ss_options);
+
+  std::vector<std::string> ts_images;
+  frontend::FrontendOptions ts_options;
+  auto* temporal_stats = app.add_subcommand("temporal-stats", "A-KAZE left-image matches between consecutive images");
+  temporal_stats->add_option("images", ts_images, "images in order")->required()->check(CLI::ExistingFile);
+  AddFrontendFlags(temporal_stats, &ts_options);
 
   std::string gt, est, lengths = "kitti";
   auto* evaluate = app.add_subcommand("evaluate", "KITTI odometry metric (and ATE/RPE) of estimated poses; prints JSON");
@@ -106,7 +144,10 @@ int main(int argc, char** argv) {
     if (*simulate) return RunSimulate(scenario_path, out, seed);
     if (*demo) return RunDemo(demo_out);
     if (*estimate) return RunEstimate(calib, matches, flags);
-    if (*vo) return RunVoCommand(vo_flags);
+    if (*vo) return vo_flags.kitti_root.empty() ? RunVoCommand(vo_flags) : RunVoKitti(vo_flags, vo_frontend);
+    if (*matches_cmd) return RunMatches(mf);
+    if (*stereo_stats) return RunStereoStats(ss_left, ss_right, ss_csv, ss_options);
+    if (*temporal_stats) return RunTemporalStats(ts_images, ts_options);
     if (*evaluate) return RunEvaluate(gt, est, lengths);
     if (*sweep) return RunSweepCommand(sweep_path, sweep_out, threads, shard);
     if (*merge) {

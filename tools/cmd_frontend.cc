@@ -1,0 +1,208 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "estimators/vo/stereo_vo.h"
+#include "sim/eval/kitti_metric.h"
+#include "tools/commands.h"
+#include "tools/frontend/kitti_dataset.h"
+#include "tools/frontend/stereo_frontend.h"
+#include "tools/io/atomic_file.h"
+#include "tools/io/input_error.h"
+#include "tools/io/kitti_files.h"
+#include "tools/progress.h"
+
+namespace noisevo::cli {
+namespace fs = std::filesystem;
+namespace {
+
+cv::Mat ReadGray(const std::string& path) {
+  const cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw io::InputError(path + ": not a readable image");
+  return m;
+}
+
+void CheckFrontend(const frontend::FrontendOptions& o) {
+  const std::string why = o.Check();
+  if (!why.empty()) throw io::InputError(why);
+}
+
+std::string MatchesCsv(const std::vector<StereoMatch>& matches) {
+  std::string s = "id,ul_prev,ur_prev,v_prev,ul,ur,v\n";
+  char buf[256];
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const auto& m = matches[i];
+    std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", i, m.prev.x(), m.prev.y(), m.prev.z(),
+                  m.curr.x(), m.curr.y(), m.curr.z());
+    s += buf;
+  }
+  return s;
+}
+
+// Frames [first, last] of a KITTI sequence (last < 0: to the end).
+void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b) {
+  const int n = static_cast<int>(s.left.size());
+  *a = first;
+  *b = last < 0 ? n - 1 : last;
+  if (*a < 0 || *b >= n || *b <= *a)
+    throw io::InputError("--first/--last: [" + std::to_string(*a) + ", " + std::to_string(*b) + "] is outside the " +
+                         std::to_string(n) + " frames of " + s.directory);
+}
+
+// Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair`.
+template <typename F>
+void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend::FrontendOptions& o, F on_pair) {
+  frontend::StereoFrame prev = frontend::DetectStereo(ReadGray(s.left[a]), ReadGray(s.right[a]), o);
+  Progress progress("front end", b - a);
+  for (int k = a + 1; k <= b; ++k) {
+    frontend::StereoFrame curr = frontend::DetectStereo(ReadGray(s.left[k]), ReadGray(s.right[k]), o);
+    on_pair(k - a, frontend::MatchTemporal(prev, curr, o));
+    prev = std::move(curr);
+    progress.Update(k - a);
+  }
+  progress.Finish();
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int RunMatches(const FrontendFlags& f) {
+  CheckFrontend(f.options);
+  const frontend::KittiSequence s = frontend::OpenKittiSequence(f.kitti_root, f.seq);
+  int a, b;
+  Range(s, f.first, f.last, &a, &b);
+  io::StagedDirectory staged(f.out, "scenario.yaml");
+  const fs::path dir = staged.path();
+  fs::create_directory(dir / "matches");
+  long rows = 0;
+  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.csv", k);
+    io::WriteFileAtomic(dir / "matches" / name, MatchesCsv(m));
+    rows += static_cast<long>(m.size());
+  });
+  io::WriteFileAtomic(dir / "calib.txt", io::FormatCalib(s.rig));
+  if (!s.ground_truth.empty()) {
+    std::vector<Rigid3> gt(s.ground_truth.begin() + a, s.ground_truth.begin() + b + 1);
+    const Rigid3 inv = gt.front().Inverse();
+    for (Rigid3& p : gt) p = inv * p;
+    io::WriteFileAtomic(dir / "poses.txt", io::FormatPoses(gt));
+  }
+  // A minimal scenario.yaml: the real rig and its image size (what `noisevo vo --sequence` reads).
+  char yaml[512];
+  std::snprintf(yaml, sizeof yaml,
+                "# Front-end matches of %s, frames %d..%d (noisevo matches); only the rig is meaningful here.\n"
+                "name: kitti_%s_frontend\nrig:\n  preset: custom\n  f: %.10g\n  cx: %.10g\n  cy: %.10g\n"
+                "  baseline_m: %.10g\n  width: %d\n  height: %d\n",
+                s.directory.c_str(), a, b, f.seq.c_str(), s.rig.f, s.rig.cx, s.rig.cy, s.rig.baseline, s.rig.width,
+                s.rig.height);
+  io::WriteFileAtomic(dir / "scenario.yaml", yaml);
+  staged.Commit();
+  std::printf("matches: %d pairs of %s, %ld temporal matches (%.0f a pair); wrote %s/{calib.txt, matches/%s%s}\n",
+              b - a, s.directory.c_str(), rows, static_cast<double>(rows) / (b - a), f.out.c_str(),
+              s.ground_truth.empty() ? "" : "poses.txt, ", "scenario.yaml");
+  return 0;
+}
+
+int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
+  CheckFrontend(f.options);
+  VoConfig config;
+  config.init = ToInitOptions(flags.estimator);
+  config.refine = ToRefineOptions(flags.estimator);
+  config.seed = flags.estimator.seed;
+  const frontend::KittiSequence s = frontend::OpenKittiSequence(flags.kitti_root, flags.seq);
+  int a, b;
+  Range(s, f.first, f.last, &a, &b);
+  std::vector<Rigid3> poses = {Rigid3::Identity()};
+  Rigid3 previous;
+  int failed = 0;
+  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m) {
+    PairEstimate p = EstimatePair(m, s.rig, config, k);
+    if (!p.success) {
+      ++failed;
+      p.curr_from_prev = previous;
+    }
+    previous = p.curr_from_prev;
+    poses.push_back(poses.back() * p.curr_from_prev.Inverse());
+  });
+  io::WriteFileAtomic(flags.out, io::FormatPoses(poses));
+  std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s\n", s.directory.c_str(), a,
+              b, b - a, failed, flags.out.c_str());
+  if (!s.ground_truth.empty()) {
+    std::vector<Rigid3> gt(s.ground_truth.begin() + a, s.ground_truth.begin() + b + 1);
+    const Rigid3 inv = gt.front().Inverse();
+    for (Rigid3& p : gt) p = inv * p;
+    const eval::KittiResult r = eval::KittiOdometryError(gt, poses, eval::KittiLengths());
+    std::printf("  KITTI metric (100..800 m): %.3f %%, %.5f deg/m over %d segments\n", r.t_err_percent,
+                r.r_err_deg_per_m, r.segments);
+  }
+  return 0;
+}
+
+int RunStereoStats(const std::string& left, const std::string& right, const std::string& out_csv,
+                   const frontend::FrontendOptions& o) {
+  CheckFrontend(o);
+  std::vector<frontend::StereoFeature> all;
+  const frontend::StereoFrame frame = frontend::DetectStereo(ReadGray(left), ReadGray(right), o, &all);
+  std::vector<double> dv, adv;
+  for (const auto& f : all) dv.push_back(f.vl - f.vr), adv.push_back(std::abs(f.vl - f.vr));
+  // Robust sigma over the plausible matches (|dv| < 5 px): 1.4826 x the median absolute deviation.
+  std::vector<double> core;
+  for (double x : dv)
+    if (std::abs(x) < 5) core.push_back(x);
+  const double med = Median(core);
+  std::vector<double> dev;
+  for (double x : core) dev.push_back(std::abs(x - med));
+  const double sigma = 1.4826 * Median(dev);
+  auto frac = [&](double t) {
+    return static_cast<double>(std::count_if(adv.begin(), adv.end(), [&](double x) { return x > t; })) / adv.size();
+  };
+  std::printf("stereo pair %s | %s\n", left.c_str(), right.c_str());
+  std::printf("  A-KAZE keypoints: %d left, %d right; mutual matches %d; kept by |vL - vR| <= %.1f px and disparity: %zu\n",
+              frame.left_keypoints, frame.right_keypoints, frame.mutual_matches, o.max_row_diff_px,
+              frame.features.size());
+  std::printf("  vL - vR over the mutual matches: median %.3f px, robust sigma %.3f px (1.4826 MAD, |dv| < 5 px)\n", med,
+              sigma);
+  std::printf("  tails: |dv| > 1 px %.1f%%, > 2 px %.1f%%, > 5 px %.1f%% (outliers: the truth is 0)\n", 100 * frac(1),
+              100 * frac(2), 100 * frac(5));
+  std::printf("  matches with |dv| < 1 px: %.0f\n", adv.size() * (1 - frac(1)));
+  if (!out_csv.empty()) {
+    std::string csv = "ul,ur,vl,vr,dv,response,octave\n";
+    char buf[160];
+    for (const auto& f : all) {
+      std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%.4f,%.4f,%.6g,%d\n", f.ul, f.ur, f.vl, f.vr, f.vl - f.vr,
+                    f.response, f.octave);
+      csv += buf;
+    }
+    io::WriteFileAtomic(out_csv, csv);
+    std::printf("  wrote %s\n", out_csv.c_str());
+  }
+  return 0;
+}
+
+int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& o) {
+  CheckFrontend(o);
+  if (images.size() < 2) throw io::InputError("temporal-stats: give at least two images");
+  std::printf("%-40s %8s %12s %12s %12s\n", "pair", "matches", "median |d|", "p90 |d|", "median dv");
+  for (size_t i = 1; i < images.size(); ++i) {
+    const auto d = frontend::MatchLeftOnly(ReadGray(images[i - 1]), ReadGray(images[i]), o);
+    std::vector<double> mag, dv;
+    for (const auto& p : d) mag.push_back(std::hypot(p.x, p.y)), dv.push_back(p.y);
+    std::vector<double> sorted = mag;
+    std::sort(sorted.begin(), sorted.end());
+    const double p90 = sorted.empty() ? NAN : sorted[static_cast<size_t>(0.9 * (sorted.size() - 1))];
+    std::printf("%-40s %8zu %10.2f px %10.2f px %10.2f px\n",
+                (fs::path(images[i - 1]).filename().string() + " -> " + fs::path(images[i]).filename().string()).c_str(),
+                d.size(), Median(mag), p90, Median(dv));
+  }
+  return 0;
+}
+
+}  // namespace noisevo::cli

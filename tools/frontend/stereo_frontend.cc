@@ -1,0 +1,106 @@
+#include "tools/frontend/stereo_frontend.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/features2d.hpp>
+
+namespace noisevo::frontend {
+namespace {
+
+void Detect(const cv::Mat& image, const FrontendOptions& o, std::vector<cv::KeyPoint>* keypoints, cv::Mat* descriptors) {
+  cv::Ptr<cv::AKAZE> akaze = cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, o.akaze_threshold);
+  akaze->detect(image, *keypoints);
+  if (o.max_features > 0 && static_cast<int>(keypoints->size()) > o.max_features) {
+    std::stable_sort(keypoints->begin(), keypoints->end(),
+                     [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+    keypoints->resize(o.max_features);
+  }
+  akaze->compute(image, *keypoints, *descriptors);
+}
+
+std::vector<cv::DMatch> MutualMatches(const cv::Mat& query, const cv::Mat& train) {
+  std::vector<cv::DMatch> matches;
+  if (query.empty() || train.empty()) return matches;
+  cv::BFMatcher matcher(cv::NORM_HAMMING, /*crossCheck=*/true);  // mutual nearest neighbours
+  matcher.match(query, train, matches);
+  return matches;
+}
+
+}  // namespace
+
+std::string FrontendOptions::Check() const {
+  if (!(akaze_threshold > 0)) return "--akaze-threshold must be > 0";
+  if (max_features < 0) return "--max-features must be >= 0";
+  if (!(max_row_diff_px >= 0)) return "--max-row-diff must be >= 0";
+  if (!(min_disparity_px >= 0) || !(max_disparity_px > min_disparity_px)) return "--min/max-disparity: need 0 <= min < max";
+  if (bucket_size_px < 0 || bucket_max < 1) return "--bucket-size must be >= 0 and --bucket-max >= 1";
+  return "";
+}
+
+StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const FrontendOptions& o,
+                         std::vector<StereoFeature>* all_mutual) {
+  StereoFrame frame;
+  std::vector<cv::KeyPoint> kl, kr;
+  cv::Mat dl, dr;
+  Detect(left, o, &kl, &dl);
+  Detect(right, o, &kr, &dr);
+  frame.left_keypoints = static_cast<int>(kl.size());
+  frame.right_keypoints = static_cast<int>(kr.size());
+  const std::vector<cv::DMatch> matches = MutualMatches(dl, dr);
+  frame.mutual_matches = static_cast<int>(matches.size());
+  std::vector<int> rows;
+  for (const cv::DMatch& m : matches) {
+    const cv::KeyPoint& a = kl[m.queryIdx];
+    const cv::KeyPoint& b = kr[m.trainIdx];
+    const StereoFeature f{a.pt.x, b.pt.x, a.pt.y, b.pt.y, a.response, a.octave};
+    if (all_mutual) all_mutual->push_back(f);
+    const double disparity = f.ul - f.ur;
+    if (std::abs(f.vl - f.vr) > o.max_row_diff_px || !(disparity > o.min_disparity_px) || disparity > o.max_disparity_px)
+      continue;
+    frame.features.push_back(f);
+    rows.push_back(m.queryIdx);
+  }
+  frame.descriptors = cv::Mat(static_cast<int>(rows.size()), dl.cols, dl.type());
+  for (size_t i = 0; i < rows.size(); ++i) dl.row(rows[i]).copyTo(frame.descriptors.row(static_cast<int>(i)));
+  return frame;
+}
+
+std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr, const FrontendOptions& o) {
+  std::vector<cv::DMatch> matches = MutualMatches(prev.descriptors, curr.descriptors);
+  if (o.bucket_size_px > 0) {
+    // Keep the best (lowest distance; ties by index, so the result is deterministic) bucket_max per cell of frame k.
+    std::stable_sort(matches.begin(), matches.end(),
+                     [](const cv::DMatch& a, const cv::DMatch& b) { return a.distance < b.distance; });
+    std::map<std::pair<int, int>, int> used;
+    std::vector<cv::DMatch> kept;
+    for (const cv::DMatch& m : matches) {
+      const StereoFeature& f = curr.features[m.trainIdx];
+      const auto cell = std::make_pair(static_cast<int>(f.ul) / o.bucket_size_px, static_cast<int>(f.vl) / o.bucket_size_px);
+      if (used[cell]++ < o.bucket_max) kept.push_back(m);
+    }
+    std::sort(kept.begin(), kept.end(), [](const cv::DMatch& a, const cv::DMatch& b) { return a.queryIdx < b.queryIdx; });
+    matches.swap(kept);
+  }
+  std::vector<StereoMatch> out;
+  out.reserve(matches.size());
+  for (const cv::DMatch& m : matches) {
+    const StereoFeature& p = prev.features[m.queryIdx];
+    const StereoFeature& c = curr.features[m.trainIdx];
+    out.push_back({Eigen::Vector3d(p.ul, p.ur, p.vl), Eigen::Vector3d(c.ul, c.ur, c.vl)});
+  }
+  return out;
+}
+
+std::vector<cv::Point2d> MatchLeftOnly(const cv::Mat& prev, const cv::Mat& curr, const FrontendOptions& o) {
+  std::vector<cv::KeyPoint> ka, kb;
+  cv::Mat da, db;
+  Detect(prev, o, &ka, &da);
+  Detect(curr, o, &kb, &db);
+  std::vector<cv::Point2d> d;
+  for (const cv::DMatch& m : MutualMatches(da, db))
+    d.emplace_back(kb[m.trainIdx].pt.x - ka[m.queryIdx].pt.x, kb[m.trainIdx].pt.y - ka[m.queryIdx].pt.y);
+  return d;
+}
+
+}  // namespace noisevo::frontend
