@@ -9,6 +9,9 @@
   plot.py trajectories GT.txt EST.txt... [--out DIR]   trajectories seen from above (x-z plane)
   plot.py border SEQUENCE_DIR [--out DIR]      reprojection error under the true motion against image column
                                                (the border-bias picture) and its histogram
+  plot.py vdiff MATCHES.csv [--out DIR]        real feature noise: vL - vR of the stereo matches (noisevo stereo-stats
+                                               --csv) against column and row, and its histogram with Gaussian and
+                                               Laplace fits of the same robust scale
 
 `plot.py SWEEP_DIR` is short for `plot.py sweep SWEEP_DIR`. Output defaults to DIR/figures for sweeps and sequences,
 ./figures otherwise. Needs python3-matplotlib and python3-numpy (scripts/setup.sh installs them).
@@ -249,16 +252,52 @@ def plot_border(seq, out):
     save(fig, out, "border_%s.png" % os.path.basename(os.path.normpath(seq)))
 
 
+def plot_vdiff(path, out):
+    r = read_csv(path)
+    u = np.array([float(x["ul"]) for x in r])
+    v = np.array([float(x["vl"]) for x in r])
+    d = np.array([float(x["dv"]) for x in r])
+    core = np.abs(d) < 5
+    med = np.median(d[core])
+    s = 1.4826 * np.median(np.abs(d[core] - med))
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4))
+    for a, x, name in ((ax[0], u, "image column uL (px)"), (ax[1], v, "image row vL (px)")):
+        a.plot(x[core], d[core], ".", ms=2, alpha=0.5)
+        bins = np.linspace(x.min(), x.max(), 9)
+        idx = np.digitize(x, bins) - 1
+        c = 0.5 * (bins[1:] + bins[:-1])
+        a.plot(c, [np.median(d[core & (idx == i)]) if np.any(core & (idx == i)) else np.nan for i in range(8)], "o-",
+               color="tab:red", label="median per bin")
+        a.set_xlabel(name)
+        a.set_ylabel("vL - vR (px)")
+        a.set_ylim(-5, 5)
+        a.legend(fontsize=8)
+        a.grid(alpha=0.3)
+    h = ax[2]
+    h.hist(d[core], bins=100, range=(-5, 5), density=True, color="tab:blue", alpha=0.7, label="measured (|dv| < 5 px)")
+    x = np.linspace(-5, 5, 400)
+    h.plot(x, np.exp(-0.5 * ((x - med) / s) ** 2) / (s * math.sqrt(2 * math.pi)), "k--", label="Gaussian, robust sigma")
+    b = np.median(np.abs(d[core] - med)) / math.log(2)  # Laplace with the same MAD: MAD = b ln 2
+    h.plot(x, np.exp(-np.abs(x - med) / b) / (2 * b), "g-", label="Laplace, same MAD")
+    h.set_yscale("log")
+    h.set_ylim(1e-3, None)
+    h.set_xlabel("vL - vR (px)")
+    h.set_ylabel("density")
+    h.set_title("median %.2f px, robust sigma %.2f px, %d matches" % (med, s, core.sum()), fontsize=9)
+    h.legend(fontsize=8)
+    save(fig, out, "vdiff_%s.png" % os.path.splitext(os.path.basename(path))[0])
+
+
 def main():
     argv = sys.argv[1:]
-    if argv and argv[0] not in ("sweep", "costs", "thresholds", "trajectories", "border", "-h", "--help"):
+    if argv and argv[0] not in ("sweep", "costs", "thresholds", "trajectories", "border", "vdiff", "-h", "--help"):
         argv = ["sweep"] + argv
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=["sweep", "costs", "thresholds", "trajectories", "border"])
+    p.add_argument("what", choices=["sweep", "costs", "thresholds", "trajectories", "border", "vdiff"])
     p.add_argument("inputs", nargs="*")
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)
-    need = {"sweep": 1, "thresholds": 1, "border": 1, "trajectories": 2, "costs": 0}[a.what]
+    need = {"sweep": 1, "thresholds": 1, "border": 1, "trajectories": 2, "costs": 0, "vdiff": 1}[a.what]
     if len(a.inputs) < need:
         p.error("%s needs %d input(s)" % (a.what, need))
     for f in a.inputs:
@@ -273,6 +312,8 @@ def main():
         plot_thresholds(a.inputs[0], a.out or "figures")
     elif a.what == "trajectories":
         plot_trajectories(a.inputs, a.out or "figures")
+    elif a.what == "vdiff":
+        plot_vdiff(a.inputs[0], a.out or "figures")
     else:
         plot_border(a.inputs[0], a.out or os.path.join(a.inputs[0], "figures"))
 
