@@ -8,7 +8,12 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "estimators/geometry/two_view_point.h"
+#include "estimators/vo/stereo_vo.h"
+#include "sim/eval/kitti_metric.h"
+#include "sim/simulator.h"
 #include "tools/frontend/kitti_dataset.h"
+#include "tools/frontend/renderer.h"
 #include "tools/frontend/stereo_frontend.h"
 #include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
@@ -131,6 +136,86 @@ TEST(TsukubaReader, CameraTrackInTheKittiConvention) {
   EXPECT_LT((poses[1].R() - expected_R).norm(), 1e-12);
   std::ofstream(p) << "1, 2, 3\n";
   EXPECT_NE(ErrorOf([&] { ReadTsukubaCameraTrack(p.string()); }).find(":1: expected 6 numbers"), std::string::npos);
+}
+
+// A KITTI-sized street (1241 x 376, the KITTI 00 rig), 30 frames at 1 m per frame.
+sim::Scenario RenderScenario() {
+  sim::Scenario s;
+  s.trajectory.frames = 30;
+  s.trajectory.yaw_rate_amplitude_deg_s = 10;
+  return s;
+}
+
+RenderOptions Texture() {
+  RenderOptions o;
+  const fs::path t = kShared / "kitti/seq07_left/image_0/000000.png";
+  if (fs::exists(t)) o.texture_path = t.string();  // else procedural
+  return o;
+}
+
+struct RenderedRun {
+  std::vector<Rigid3> truth, estimate;
+  double border = 0, centre = 0;  // mean two-view residual under the true motion, outer / central 20% of columns
+};
+
+RenderedRun RunRendered(const sim::Scenario& s) {
+  const sim::SequenceSimulator simulator(s);
+  const StreetRenderer renderer(s, simulator.world_from_cam(), Texture());
+  FrontendOptions fo;
+  RenderedRun run;
+  run.truth = simulator.world_from_cam();
+  run.estimate = {Rigid3::Identity()};
+  VoConfig config;
+  config.refine.strategy = RefineStrategy::kBundle;
+  RenderedFrame f = renderer.Render(0);
+  StereoFrame prev = DetectStereo(f.left, f.right, fo);
+  std::vector<double> b, c;
+  for (int k = 1; k < renderer.num_frames(); ++k) {
+    f = renderer.Render(k);
+    StereoFrame curr = DetectStereo(f.left, f.right, fo);
+    const std::vector<StereoMatch> matches = MatchTemporal(prev, curr, fo);
+    const PairEstimate p = EstimatePair(matches, s.rig, config, k);
+    run.estimate.push_back(run.estimate.back() * p.curr_from_prev.Inverse());
+    const Rigid3 true_motion = run.truth[k].Inverse() * run.truth[k - 1];
+    for (const StereoMatch& m : matches) {
+      const TwoViewPoint tv = RefinePointTwoView(s.rig, true_motion, m);
+      if (!tv.ok || tv.residual.norm() > 5) continue;  // front-end mismatches are not calibration bias
+      const double u = m.curr.x() / s.rig.width;
+      if (u < 0.1 || u > 0.9) b.push_back(tv.residual.norm());
+      if (u > 0.4 && u < 0.6) c.push_back(tv.residual.norm());
+    }
+    prev = std::move(curr);
+  }
+  for (double x : b) run.border += x / b.size();
+  for (double x : c) run.centre += x / c.size();
+  return run;
+}
+
+TEST(Rendered, FrontEndPlusMsacAndBundleAdjustmentTrackTheRenderedSequence) {
+  // 30 rendered KITTI-sized frames (29 pairs, 29 m): A-KAZE + MSAC + BA. Measured: 0.139% and 0.0029 deg/m on the 8
+  // segments of 4, 8 and 16 m, border/centre 0.99; the bounds are 1% and 1.2.
+  const RenderedRun run = RunRendered(RenderScenario());
+  const eval::KittiResult r = eval::KittiOdometryError(run.truth, run.estimate, {4.0, 8.0, 16.0});
+  std::printf("rendered: %.3f %% and %.5f deg/m over %d segments; border/centre %.2f\n", r.t_err_percent,
+              r.r_err_deg_per_m, r.segments, run.border / run.centre);
+  EXPECT_EQ(r.segments, 8);
+  EXPECT_LT(r.t_err_percent, 1.0);
+  // Without a calibration bias the reprojection error under the true motion does not grow toward the borders.
+  EXPECT_LT(run.border / run.centre, 1.2);
+}
+
+TEST(Rendered, CalibrationBiasInThePixelsShowsAtTheBorders) {
+  // The kitti_border_bias bias (k1 = -0.08, right camera yaw 0.02 deg) rendered into the images; estimators and the
+  // residual use the nominal rig. Measured border/centre ratio of the two-view residual: 2.33 (1.60 px against
+  // 0.69 px), against 0.99 for the same street rendered without the bias.
+  sim::Scenario s = RenderScenario();
+  s.trajectory.frames = 12;
+  s.bias.k1 = -0.08;
+  s.bias.right_rotation_deg = Eigen::Vector3d(0, 0.02, 0);
+  const RenderedRun run = RunRendered(s);
+  std::printf("rendered with bias: border/centre %.2f (border %.3f px, centre %.3f px)\n", run.border / run.centre,
+              run.border, run.centre);
+  EXPECT_GT(run.border / run.centre, 1.5);
 }
 
 }  // namespace

@@ -23,7 +23,8 @@ target_link_libraries(noisevo PRIVATE noisevo_io CLI11::CLI11 Threads::Threads n
 
 # noisevo_frontend: dataset readers and the A-KAZE stereo front end; the only library that uses OpenCV.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
-add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.cc)
+add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.cc frontend/renderer.cc)
 target_include_directories(noisevo_frontend SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(noisevo_frontend PUBLIC noisevo_io ${OpenCV_LIBS} PRIVATE noisevo_warnings)
+target_link_libraries(noisevo_frontend PUBLIC noisevo_io noisevo_sim ${OpenCV_LIBS} PRIVATE noisevo_warnings)
 target_link_libraries(noisevo PRIVATE noisevo_frontend)
+target_compile_definitions(noisevo PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}")

@@ -8,6 +8,7 @@
 
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
+#include "tools/frontend/renderer.h"
 #include "tools/frontend/stereo_frontend.h"
 
 namespace noisevo::cli {
@@ -63,6 +64,9 @@ int RunVoKitti(const VoFlags& vo, const FrontendFlags& frontend);
 int RunStereoStats(const std::string& left, const std::string& right, const std::string& out_csv,
                    const frontend::FrontendOptions& options);
 int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& options);
+int RunRender(const std::string& scenario, const std::string& out, const frontend::RenderOptions& options,
+              std::optional<std::uint64_t> seed);
+int RunFrontendNoise(const FrontendFlags& flags, const std::string& out_csv);
 
 int RunEvaluate(const std::string& gt, const std::string& est, const std::string& lengths);
 

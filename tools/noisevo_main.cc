@@ -2,6 +2,7 @@
 // Exit status: 0 done; 2 bad input or usage (one line on stderr naming the file, line or option); 1 internal failure.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 
 #include "tools/commands.h"
@@ -106,6 +107,33 @@ int main(int argc, char** argv) {
   stereo_stats->add_option("--csv", ss_csv, "write every mutual match here");
   AddFrontendFlags(stereo_stats, &ss_options);
 
+  std::string render_scenario, render_out;
+  std::optional<std::uint64_t> render_seed;
+  frontend::RenderOptions render_options;
+  auto* render = app.add_subcommand("render", "render stereo images of a simulated street in the KITTI layout");
+  render->add_option("scenario", render_scenario, "scenario YAML (trajectory, rig, calibration bias)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  render->add_option("--out", render_out, "KITTI Odometry root to write")->required();
+  render->add_option("--seed", render_seed, "replaces the scenario's seed");
+  render->add_option("--sensor-noise", render_options.sensor_noise, "pixel noise sigma (gray levels)")->capture_default_str();
+  render->add_option("--blur", render_options.blur_sigma_px, "Gaussian blur sigma (px)")->capture_default_str();
+  render->add_option("--exposure-jitter", render_options.exposure_jitter, "per-frame gain sd")->capture_default_str();
+  render->add_option("--texture", render_options.texture_path, "texture image (default: KITTI 07 frame 0 if present, "
+                                                               "else procedural)");
+  render->add_option("--texture-scale", render_options.texture_px_per_m, "texture pixels per metre")->capture_default_str();
+
+  FrontendFlags fn;
+  std::string fn_csv;
+  auto* frontend_noise = app.add_subcommand("frontend-noise", "A-KAZE localisation error on a rendered sequence against exact projections");
+  frontend_noise->add_option("--kitti", fn.kitti_root, "root written by noisevo render")->required();
+  frontend_noise->add_option("--seq", fn.seq, "sequence")->capture_default_str();
+  frontend_noise->add_option("--first", fn.first, "first frame")->capture_default_str();
+  frontend_noise->add_option("--last", fn.last, "last frame (-1: the last)")->capture_default_str();
+  frontend_noise->add_option("--csv", fn_csv, "write every match's errors here");
+  fn.seq = "00";
+  AddFrontendFlags(frontend_noise, &fn.options);
+
   std::vector<std::string> ts_images;
   frontend::FrontendOptions ts_options;
   auto* temporal_stats = app.add_subcommand("temporal-stats", "A-KAZE left-image matches between consecutive images");
@@ -148,6 +176,14 @@ int main(int argc, char** argv) {
     if (*matches_cmd) return RunMatches(mf);
     if (*stereo_stats) return RunStereoStats(ss_left, ss_right, ss_csv, ss_options);
     if (*temporal_stats) return RunTemporalStats(ts_images, ts_options);
+    if (*render) {
+      if (render_options.texture_path.empty()) {
+        const std::string kitti07 = std::string(NOISEVO_SHARED_DATA) + "/kitti/seq07_left/image_0/000000.png";
+        if (std::filesystem::exists(kitti07)) render_options.texture_path = kitti07;
+      }
+      return RunRender(render_scenario, render_out, render_options, render_seed);
+    }
+    if (*frontend_noise) return RunFrontendNoise(fn, fn_csv);
     if (*evaluate) return RunEvaluate(gt, est, lengths);
     if (*sweep) return RunSweepCommand(sweep_path, sweep_out, threads, shard);
     if (*merge) {
