@@ -118,6 +118,32 @@ TEST(KittiReader, ReadsTheLayoutAndNamesWhatIsMissing) {
   EXPECT_NE(ErrorOf([&] { OpenKittiSequence(no_calib.string(), "00"); }).find("calib.txt"), std::string::npos);
 }
 
+TEST(TsukubaReader, ImageFoldersAndTrack) {
+  const fs::path root = fs::temp_directory_path() / ("noisevo_tsukuba_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "illumination/daylight/left");
+  fs::create_directories(root / "illumination/daylight/right");
+  fs::create_directories(root / "groundtruth");
+  cv::Mat image(48, 64, CV_8UC1, cv::Scalar(100));
+  for (int k = 1; k <= 3; ++k) {
+    char l[64], r[64];
+    std::snprintf(l, sizeof l, "tsukuba_daylight_L_%05d.png", k);
+    std::snprintf(r, sizeof r, "tsukuba_daylight_R_%05d.png", k);
+    cv::imwrite((root / "illumination/daylight/left" / l).string(), image);
+    cv::imwrite((root / "illumination/daylight/right" / r).string(), image);
+  }
+  std::ofstream(root / "groundtruth/camera_track.txt") << "0,0,0,0,0,0\n0,0,-1,0,0,0\n0,0,-2,0,0,0\n0,0,-3,0,0,0\n";
+  const KittiSequence s = OpenTsukubaSequence(root.string(), "daylight");
+  EXPECT_EQ(s.left.size(), 3u);
+  EXPECT_NE(s.left[0].find("L_00001"), std::string::npos);
+  EXPECT_EQ(s.rig.width, 640);
+  ASSERT_EQ(s.ground_truth.size(), 3u);  // the track is cut to the frames
+  EXPECT_NEAR(s.ground_truth[2].translation.z(), 0.02, 1e-12);  // 2 cm forward along -z of the renderer
+  EXPECT_NE(ErrorOf([&] { OpenTsukubaSequence(root.string(), "lamps"); }).find("lamps/left: missing"), std::string::npos);
+  fs::remove(root / "illumination/daylight/right/tsukuba_daylight_R_00003.png");
+  EXPECT_NE(ErrorOf([&] { OpenTsukubaSequence(root.string(), "daylight"); }).find("3 left and 2 right"), std::string::npos);
+}
+
 TEST(TsukubaReader, CameraTrackInTheKittiConvention) {
   const fs::path p = fs::temp_directory_path() / ("noisevo_track_" + std::to_string(::getpid()) + ".txt");
   // Frame 0 at the origin; frame 1 moved 10 cm along the renderer's -z (forward) and yawed 90 deg about its y (up).

@@ -71,11 +71,17 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+frontend::KittiSequence Open(const FrontendFlags& f) {
+  if (!f.tsukuba_root.empty()) return frontend::OpenTsukubaSequence(f.tsukuba_root, f.illumination);
+  if (f.kitti_root.empty()) throw io::InputError("give --kitti ROOT --seq NN or --tsukuba ROOT [--illumination NAME]");
+  return frontend::OpenKittiSequence(f.kitti_root, f.seq);
+}
+
 }  // namespace
 
 int RunMatches(const FrontendFlags& f) {
   CheckFrontend(f.options);
-  const frontend::KittiSequence s = frontend::OpenKittiSequence(f.kitti_root, f.seq);
+  const frontend::KittiSequence s = Open(f);
   int a, b;
   Range(s, f.first, f.last, &a, &b);
   io::StagedDirectory staged(f.out, "scenario.yaml");
@@ -117,7 +123,10 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   config.init = ToInitOptions(flags.estimator);
   config.refine = ToRefineOptions(flags.estimator);
   config.seed = flags.estimator.seed;
-  const frontend::KittiSequence s = frontend::OpenKittiSequence(flags.kitti_root, flags.seq);
+  FrontendFlags opened = f;
+  opened.kitti_root = flags.kitti_root;
+  opened.seq = flags.seq;
+  const frontend::KittiSequence s = Open(opened);
   int a, b;
   Range(s, f.first, f.last, &a, &b);
   std::vector<Rigid3> poses = {Rigid3::Identity()};

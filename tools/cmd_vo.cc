@@ -65,7 +65,7 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
 
 int RunVoCommand(const VoFlags& flags) {
   if (!flags.kitti_root.empty() && !flags.sequence.empty()) throw io::InputError("vo: give --sequence or --kitti, not both");
-  if (flags.sequence.empty()) throw io::InputError("vo: give --sequence DIR or --kitti ROOT --seq NN");
+  if (flags.sequence.empty()) throw io::InputError("vo: give --sequence DIR, --kitti ROOT --seq NN or --tsukuba ROOT");
   const fs::path dir = flags.sequence;
   if (!fs::is_directory(dir)) throw io::InputError(dir.string() + ": not a folder");
   VoConfig config;

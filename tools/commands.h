@@ -56,6 +56,7 @@ int RunVoCommand(const VoFlags& flags);
 // The image front end (tools/frontend): its options, the real-image commands.
 struct FrontendFlags {
   std::string kitti_root, seq, out;
+  std::string tsukuba_root, illumination = "daylight";  // instead of kitti_root and seq
   int first = 0, last = -1;
   frontend::FrontendOptions options;
 };

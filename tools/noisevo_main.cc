@@ -86,14 +86,18 @@ int main(int argc, char** argv) {
   vo->add_option("--report", vo_flags.report, "also write a per-pair JSON report here");
   AddEstimatorFlags(vo, &vo_flags.estimator);
   FrontendFlags vo_frontend;
+  vo->add_option("--tsukuba", vo_frontend.tsukuba_root, "New Tsukuba root (illumination/..., groundtruth/camera_track.txt)");
+  vo->add_option("--illumination", vo_frontend.illumination, "New Tsukuba illumination")->capture_default_str();
   vo->add_option("--first", vo_frontend.first, "--kitti: first frame")->capture_default_str();
   vo->add_option("--last", vo_frontend.last, "--kitti: last frame (-1: the last)")->capture_default_str();
   AddFrontendFlags(vo, &vo_frontend.options);
 
   FrontendFlags mf;
   auto* matches_cmd = app.add_subcommand("matches", "the A-KAZE front end's matches of a KITTI sequence, as a sequence folder");
-  matches_cmd->add_option("--kitti", mf.kitti_root, "KITTI Odometry root")->required();
-  matches_cmd->add_option("--seq", mf.seq, "sequence number, e.g. 00")->required();
+  matches_cmd->add_option("--kitti", mf.kitti_root, "KITTI Odometry root");
+  matches_cmd->add_option("--seq", mf.seq, "sequence number, e.g. 00");
+  matches_cmd->add_option("--tsukuba", mf.tsukuba_root, "or a New Tsukuba root");
+  matches_cmd->add_option("--illumination", mf.illumination, "New Tsukuba illumination")->capture_default_str();
   matches_cmd->add_option("--out", mf.out, "output sequence folder")->required();
   matches_cmd->add_option("--first", mf.first, "first frame")->capture_default_str();
   matches_cmd->add_option("--last", mf.last, "last frame (-1: the last)")->capture_default_str();
@@ -172,7 +176,9 @@ int main(int argc, char** argv) {
     if (*simulate) return RunSimulate(scenario_path, out, seed);
     if (*demo) return RunDemo(demo_out);
     if (*estimate) return RunEstimate(calib, matches, flags);
-    if (*vo) return vo_flags.kitti_root.empty() ? RunVoCommand(vo_flags) : RunVoKitti(vo_flags, vo_frontend);
+    if (*vo)
+      return vo_flags.kitti_root.empty() && vo_frontend.tsukuba_root.empty() ? RunVoCommand(vo_flags)
+                                                                               : RunVoKitti(vo_flags, vo_frontend);
     if (*matches_cmd) return RunMatches(mf);
     if (*stereo_stats) return RunStereoStats(ss_left, ss_right, ss_csv, ss_options);
     if (*temporal_stats) return RunTemporalStats(ts_images, ts_options);

@@ -61,6 +61,37 @@ KittiSequence OpenKittiSequence(const std::string& root, const std::string& seq)
   return s;
 }
 
+KittiSequence OpenTsukubaSequence(const std::string& root, const std::string& illumination) {
+  KittiSequence s;
+  const fs::path dir = fs::path(root) / "illumination" / illumination;
+  s.directory = dir.string();
+  auto list = [&](const char* side) {
+    const fs::path d = dir / side;
+    if (!fs::is_directory(d)) throw io::InputError(d.string() + ": missing (New Tsukuba layout)");
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.path().extension() == ".png") files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    return files;
+  };
+  s.left = list("left");
+  s.right = list("right");
+  if (s.left.size() != s.right.size())
+    throw io::InputError(dir.string() + ": " + std::to_string(s.left.size()) + " left and " +
+                         std::to_string(s.right.size()) + " right images");
+  if (s.left.size() < 2) throw io::InputError((dir / "left").string() + ": fewer than 2 images");
+  s.rig = TsukubaRig();
+  const fs::path track = fs::path(root) / "groundtruth" / "camera_track.txt";
+  if (fs::exists(track)) {
+    s.ground_truth = ReadTsukubaCameraTrack(track.string(), s.rig.baseline);
+    if (s.ground_truth.size() < s.left.size())
+      throw io::InputError(track.string() + ": " + std::to_string(s.ground_truth.size()) + " poses for " +
+                           std::to_string(s.left.size()) + " frames");
+    s.ground_truth.resize(s.left.size());
+  }
+  return s;
+}
+
 std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double baseline_m) {
   std::ifstream in(path);
   if (!in) throw io::InputError(path + ": cannot be opened");

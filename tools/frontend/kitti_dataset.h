@@ -23,6 +23,11 @@ struct KittiSequence {
 
 KittiSequence OpenKittiSequence(const std::string& root, const std::string& seq);
 
+// New Tsukuba: ROOT/illumination/ILLUM/{left,right}/*.png (sorted by name; the dataset names them
+// tsukuba_ILLUM_L_00001.png, ...) and ROOT/groundtruth/camera_track.txt; the rig is the dataset's (640 x 480,
+// f = 615, (320, 240), B = 0.10 m). Returned in the same struct (times empty).
+KittiSequence OpenTsukubaSequence(const std::string& root, const std::string& illumination);
+
 // world_from_cam of the LEFT camera per frame, in the KITTI camera convention (x right, y down, z forward), frame 0
 // rebased to the identity; `baseline_m` moves the midpoint to the left camera.
 std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double baseline_m = 0.10);
