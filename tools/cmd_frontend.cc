@@ -51,14 +51,19 @@ void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b
                          std::to_string(n) + " frames of " + s.directory);
 }
 
-// Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair`.
+// Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair(k, matches, octaves)` (the A-KAZE
+// octave of each match's frame-k left feature).
 template <typename F>
 void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend::FrontendOptions& o, F on_pair) {
   frontend::StereoFrame prev = frontend::DetectStereo(ReadGray(s.left[a]), ReadGray(s.right[a]), o);
   Progress progress("front end", b - a);
   for (int k = a + 1; k <= b; ++k) {
     frontend::StereoFrame curr = frontend::DetectStereo(ReadGray(s.left[k]), ReadGray(s.right[k]), o);
-    on_pair(k - a, frontend::MatchTemporal(prev, curr, o));
+    std::vector<int> index;
+    const std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, o, &index);
+    std::vector<int> octaves;
+    for (int i : index) octaves.push_back(curr.features[i].octave);
+    on_pair(k - a, matches, octaves);
     prev = std::move(curr);
     progress.Update(k - a);
   }
@@ -88,7 +93,7 @@ int RunMatches(const FrontendFlags& f) {
   const fs::path dir = staged.path();
   fs::create_directory(dir / "matches");
   long rows = 0;
-  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m) {
+  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m, const std::vector<int>&) {
     char name[32];
     std::snprintf(name, sizeof name, "%06d.csv", k);
     io::WriteFileAtomic(dir / "matches" / name, MatchesCsv(m));
@@ -132,7 +137,7 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   std::vector<Rigid3> poses = {Rigid3::Identity()};
   Rigid3 previous;
   int failed = 0;
-  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m) {
+  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m, const std::vector<int>&) {
     PairEstimate p = EstimatePair(m, s.rig, config, k);
     if (!p.success) {
       ++failed;
@@ -298,11 +303,11 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
   int a, b;
   Range(s, f.first, f.last, &a, &b);
   const StereoRig& rig = s.rig;
-  std::string csv = "frame,ul,v,disparity,e_disparity,e_row,e_ul_prev,e_ur_prev,e_v_prev\n";
+  std::string csv = "frame,ul,v,disparity,octave,e_disparity,e_ul_prev,e_ur_prev,e_v_prev\n";
   std::vector<double> ed, er, eu_prev;
   long total = 0, known = 0;
   char buf[256];
-  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& matches) {
+  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& matches, const std::vector<int>& octaves) {
     const int frame = a + k;
     char name[32];
     std::snprintf(name, sizeof name, "%06d.png", frame);
@@ -310,7 +315,8 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
     if (depth.empty() || depth.type() != CV_16U)
       throw io::InputError((fs::path(s.directory) / "depth_0" / name).string() + ": needed (noisevo render writes it)");
     const Rigid3 prev_from_curr = s.ground_truth[frame - 1].Inverse() * s.ground_truth[frame];
-    for (const StereoMatch& m : matches) {
+    for (size_t i = 0; i < matches.size(); ++i) {
+      const StereoMatch& m = matches[i];
       ++total;
       const double Z = DepthAt(depth, m.curr.x(), m.curr.z());
       if (!(Z > 0)) continue;
@@ -323,8 +329,8 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
       const Eigen::Vector3d e_prev = m.prev - rig.Project(Yp);
       ed.push_back(e_disp);
       eu_prev.push_back(e_prev.x());
-      std::snprintf(buf, sizeof buf, "%d,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f\n", frame, m.curr.x(), m.curr.z(),
-                    m.curr.x() - m.curr.y(), e_disp, 0.0, e_prev.x(), e_prev.y(), e_prev.z());
+      std::snprintf(buf, sizeof buf, "%d,%.3f,%.3f,%.3f,%d,%.4f,%.4f,%.4f,%.4f\n", frame, m.curr.x(), m.curr.z(),
+                    m.curr.x() - m.curr.y(), octaves[i], e_disp, e_prev.x(), e_prev.y(), e_prev.z());
       csv += buf;
     }
   });

@@ -66,7 +66,8 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
   return frame;
 }
 
-std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr, const FrontendOptions& o) {
+std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr, const FrontendOptions& o,
+                                       std::vector<int>* curr_index) {
   std::vector<cv::DMatch> matches = MutualMatches(prev.descriptors, curr.descriptors);
   if (o.bucket_size_px > 0) {
     // Keep the best (lowest distance; ties by index, so the result is deterministic) bucket_max per cell of frame k.
@@ -88,6 +89,7 @@ std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFram
     const StereoFeature& p = prev.features[m.queryIdx];
     const StereoFeature& c = curr.features[m.trainIdx];
     out.push_back({Eigen::Vector3d(p.ul, p.ur, p.vl), Eigen::Vector3d(c.ul, c.ur, c.vl)});
+    if (curr_index) curr_index->push_back(m.trainIdx);
   }
   return out;
 }
