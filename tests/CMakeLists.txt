@@ -38,3 +38,10 @@ add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh 
                                  ${Python3_EXECUTABLE})
 set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)
 noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)
+
+# The paper's study, quick variant: the claims that must hold on synthetic data with exact truth (tools/reproduce.py
+# exits 1 when one does not). Needs Debian's python3 with matplotlib (scripts/setup.sh installs it).
+add_test(NAME reproduce_quick_test
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/reproduce.py --noisevo $<TARGET_FILE:noisevo>
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce_quick --quick)
+set_tests_properties(reproduce_quick_test PROPERTIES TIMEOUT 1200)

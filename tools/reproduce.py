@@ -1,0 +1,362 @@
+#!/usr/bin/python3
+"""Reproduce the paper's study synthetically, with exact truth: one command, one report.
+
+  reproduce.py --noisevo BIN --out DIR [--quick] [--seed S] [--report FILE] [--jobs N]
+
+Runs, through the noisevo binary, the experiments of docs/reproduction.md: (1) the border bias and the LIBVISO2
+weighting, (2) the initialisers with the KITTI metric and the AC-RANSAC threshold per frame, (3) the refinement
+strategies and the paper's improvement figure, (4) the LIBVISO2 baseline, (5) timing, (6) beyond the paper: noise-level
+and outlier sweeps against the Cramer-Rao bound. Writes DIR/results.json (every number), DIR/figures/*.png, and the
+report (default DIR/reproduction.md). --quick: short sequences and few trials, a few minutes on 2 cores.
+"""
+import argparse
+import concurrent.futures
+import datetime
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+INITS = [("ransac", {}), ("ransac(T=2.79)", {"threshold": "2.79"}), ("msac", {}), ("mlesac", {}), ("amlesac", {}),
+         ("acransac", {}), ("erode", {})]
+PAPER = {
+    "init_kitti": {"msac": (2.78, 10.69e-3), "acransac": (2.85, 10.49e-3)},
+    "best_refine_kitti": (0.84, 2.27e-3), "best_refine_tsukuba": (2.95, 6.48e-3),
+    "viso2_kitti": (2.41, 9.71e-3), "viso2_tsukuba": (4.03, 9.69e-3),
+    "improve_kitti": {"ransac": (95.83, 182.61, 116.09, 213.59), "ransac(T=2.79)": (95.91, 166.79, 106.45, 207.39),
+                      "msac": (129.59, 256.32, 167.85, 284.58), "mlesac": (122.81, 227.01, 126.78, 291.59),
+                      "acransac": (114.13, 203.96, 131.76, 237.45)},
+    "improve_tsukuba": {"ransac": (1.77, 1.83, 7.81, 6.64), "ransac(T=2.79)": (1.74, 0.94, 10.76, 9.72),
+                        "msac": (1.18, 1.82, 4.89, 2.44), "mlesac": (3.01, 0.53, 16.00, 15.29),
+                        "erode": (0.00, 1.63, 3.22, 5.53), "acransac": (1.00, 1.38, 2.37, 2.01)},
+}
+
+
+def run(cmd):
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit("reproduce: %s failed (exit %d): %s" % (" ".join(cmd), p.returncode, p.stderr.strip()))
+    return p.stdout
+
+
+def scenario(name, base, frames, seed, extra):
+    lines = ["name: %s" % name, "seed: %d" % seed] + base + ["trajectory:"] + ["  " + l for l in extra["trajectory"]]
+    for section in ("scene", "noise", "outliers", "calibration_bias"):
+        if section in extra:
+            lines += [section + ":"] + ["  " + l for l in extra[section]]
+    return "\n".join(lines).replace("FRAMES", str(frames)) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--noisevo", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--report", default=None)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    a = ap.parse_args()
+    nv, out = a.noisevo, os.path.abspath(a.out)
+    os.makedirs(os.path.join(out, "figures"), exist_ok=True)
+    q = a.quick
+    kf, tf = (40, 40) if q else (400, 400)   # frames: KITTI-like 1 m/frame, Tsukuba-like 1 cm/frame
+    trials = 8 if q else 40
+    started = datetime.datetime.utcnow()
+    R = {"command": " ".join(sys.argv), "seed": a.seed, "quick": q, "frames": {"kitti": kf, "tsukuba": tf}}
+    R["version"] = run([nv, "--help"]).splitlines()[0]
+
+    # Scenarios: realistic outliers (uniform, near misses from repeated texture, and a vehicle driving ahead with the
+    # camera) and Laplace inlier noise (what the real KITTI pair shows, docs/real-data.md). KITTI-like has the
+    # kitti_border_bias calibration bias and uses the LIBVISO2 weights, as the paper does on KITTI.
+    outliers_k = ["rate: 0.3", "weights: {uniform: 2, near_miss: 1, cluster: 1}", "cluster_translation_m: [0, 0, 1]",
+                  "cluster_rotation_deg: 0", "cluster_radius_px: 120"]
+    outliers_t = ["rate: 0.3", "weights: {uniform: 2, near_miss: 1, cluster: 1}", "cluster_translation_m: [0, 0, 0.01]",
+                  "cluster_rotation_deg: 0", "cluster_radius_px: 60"]
+    car = ["type: car", "frames: FRAMES", "speed_mps: 10", "yaw_rate_amplitude_deg_s: 15"]
+    noise = ["distribution: laplace", "sigma_px: 0.5"]
+    bias = ["k1: -0.08", "right_rotation_deg: [0, 0.02, 0]"]
+    scen = {
+        "kitti": scenario("kitti_like_biased", ["rig: {preset: kitti}"], kf, a.seed,
+                          {"trajectory": car, "noise": noise, "outliers": outliers_k, "calibration_bias": bias,
+                           "scene": ["type: street"]}),
+        "kitti_unbiased": scenario("kitti_like_unbiased", ["rig: {preset: kitti}"], kf, a.seed,
+                                   {"trajectory": car, "noise": noise, "outliers": outliers_k, "scene": ["type: street"]}),
+        "tsukuba": scenario("tsukuba_like", ["rig: {preset: tsukuba}"], tf, a.seed,
+                            {"trajectory": ["type: handheld", "frames: FRAMES", "frame_rate_hz: 30", "step_m: 0.01",
+                                            "rot_step_deg: 0.2"], "noise": noise, "outliers": outliers_t,
+                             "scene": ["type: random", "min_depth_m: 1", "max_depth_m: 8"]}),
+    }
+    seqs = {}
+    R["border_ratio"] = {}
+    for name, text in scen.items():
+        path = os.path.join(out, "scenarios", name + ".yaml")
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        open(path, "w").write(text)
+        seq = os.path.join(out, "sequences", name)
+        log = run([nv, "simulate", path, "--out", seq])
+        R["border_ratio"][name] = float(re.search(r"border/centre ratio ([0-9.]+)", log).group(1))
+        seqs[name] = seq
+    lengths = {"kitti": "paper" if not q else "4,8,16", "kitti_unbiased": "paper" if not q else "4,8,16",
+               "tsukuba": "tsukuba" if not q else "0.05,0.1,0.2"}
+
+    # Every VO run to do: (key, sequence, init name, flags).
+    jobs = []
+    def job(key, seq, init, extra, refine, weights):
+        jobs.append((key, seq, init, extra, refine, weights))
+    for seq in ("kitti", "tsukuba"):
+        w = "viso2" if seq == "kitti" else "none"
+        for init, extra in INITS:
+            for refine in ("none", "motion", "ba", "ba_noise"):
+                job("%s|%s|%s|%s" % (seq, init, refine, w), seq, init, extra, refine, w)
+        job("%s|viso2|none|%s" % (seq, w), seq, "viso2", {}, "none", w)
+    for seq in ("kitti", "kitti_unbiased", "tsukuba"):
+        for refine in ("motion", "ba"):
+            for w in ("none", "viso2"):
+                job("%s|msac|%s|%s" % (seq, refine, w), seq, "msac", {}, refine, w)
+    jobs = list({j[0]: j for j in jobs}.values())
+
+    def do(j):
+        key, seq, init, extra, refine, w = j
+        est = os.path.join(out, "vo", key.replace("|", "_").replace("(", "").replace(")", "").replace("=", "") + ".txt")
+        os.makedirs(os.path.dirname(est), exist_ok=True)
+        base = init.split("(")[0]
+        cmd = [nv, "vo", "--sequence", seqs[seq], "--init", base, "--refine", refine, "--weights", w, "--seed",
+               str(a.seed), "--out", est, "--report", est + ".json"]
+        for k, v in extra.items():
+            cmd += ["--" + k, v]
+        run(cmd)
+        ev = json.loads(run([nv, "evaluate", "--gt", os.path.join(seqs[seq], "poses.txt"), "--est", est, "--lengths",
+                             lengths[seq]]))
+        rep = json.load(open(est + ".json"))
+        pairs = rep["pairs"]
+        return key, {"t_err_percent": ev["t_err_percent"], "r_err_deg_per_m": ev["r_err_deg_per_m"],
+                     "segments": ev["segments"], "failed_pairs": rep["failed_pairs"],
+                     "init_ms": sum(p["init_ms"] for p in pairs) / len(pairs),
+                     "refine_ms": sum(p["refine_ms"] for p in pairs) / len(pairs),
+                     "thresholds": [p.get("threshold_px") for p in pairs], "report": est + ".json", "est": est}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        R["vo"] = dict(pool.map(do, jobs))
+
+    # (6) Beyond the paper: pair-level sweeps against the CRLB; and the benefit of the weights against the bias size.
+    sweeps = {
+        "noise_level": ("noise.sigma_px", [0.25, 0.5, 1.0, 2.0] if q else [0.1, 0.25, 0.5, 1.0, 2.0, 3.0]),
+        "outlier_rate": ("outliers.rate", [0.0, 0.3, 0.6] if q else [0.0, 0.2, 0.4, 0.6, 0.8]),
+        "bias_size": ("calibration_bias.k1", [0.0, -0.04, -0.08, -0.12]),
+    }
+    R["sweeps"] = {}
+    for name, (key, values) in sweeps.items():
+        configs = ["{init: %s, refine: motion}" % i for i in ("ransac", "msac", "mlesac", "acransac", "erode")] + \
+                  ["{init: acransac, refine: ba}"]
+        if name == "bias_size":
+            configs = ["{init: msac, refine: motion}", "{init: msac, refine: motion, weights: viso2}",
+                       "{init: msac, refine: ba}", "{init: msac, refine: ba, weights: viso2}"]
+        text = "name: %s\nbase: %s\nseed: %d\ntrials: %d\naxes:\n  - key: %s\n    values: %s\nconfigurations:\n  list:\n%s\n" % (
+            name, os.path.join(out, "scenarios", "kitti_unbiased.yaml" if name != "bias_size" else "kitti.yaml"), a.seed,
+            trials, key, json.dumps(values), "\n".join("    - " + c for c in configs))
+        path = os.path.join(out, "sweeps", name + ".yaml")
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        open(path, "w").write(text)
+        sdir = os.path.join(out, "sweeps", name)
+        if os.path.exists(os.path.join(sdir, "sweep.yaml")) and open(os.path.join(sdir, "sweep.yaml")).read() != text:
+            import shutil
+            shutil.rmtree(sdir)
+        run([nv, "sweep", path, "--out", sdir, "--threads", str(a.jobs)])
+        import csv
+        R["sweeps"][name] = [dict(r) for r in csv.DictReader(open(os.path.join(sdir, "summary.csv")))]
+        subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "sweep", sdir, "--out",
+                        os.path.join(out, "figures", name)], capture_output=True)
+
+    # Figures of the sequences.
+    fig = os.path.join(out, "figures")
+    for name in ("kitti", "tsukuba"):
+        subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "border", seqs[name], "--out", fig], capture_output=True)
+        subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "thresholds",
+                        R["vo"]["%s|acransac|none|%s" % (name, "viso2" if name == "kitti" else "none")]["report"],
+                        "--out", fig], capture_output=True)
+    subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "costs", "--out", fig], capture_output=True)
+    subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "trajectories", os.path.join(seqs["kitti"], "poses.txt"),
+                    R["vo"]["kitti|acransac|ba|viso2"]["est"], R["vo"]["kitti|viso2|none|viso2"]["est"], "--out", fig],
+                   capture_output=True)
+    try:
+        bars(R, fig)
+    except Exception as e:  # figures are a convenience; the numbers are in results.json either way
+        print("reproduce: bar charts skipped: %s" % e, file=sys.stderr)
+
+    R["machine"] = {"host": platform.node(), "cpus": os.cpu_count(), "python": platform.python_version(),
+                    "platform": platform.platform()}
+    R["started_utc"] = started.strftime("%Y-%m-%dT%H:%M:%SZ")
+    R["wall_seconds"] = (datetime.datetime.utcnow() - started).total_seconds()
+    R["claims"] = claims(R)
+    json.dump(R, open(os.path.join(out, "results.json"), "w"), indent=1)
+    report = a.report or os.path.join(out, "reproduction.md")
+    write_report(R, report, out)
+    print("reproduce: %d VO runs, 3 sweeps in %.0f s; wrote %s, %s/results.json, %s/figures/" % (
+        len(R["vo"]), R["wall_seconds"], report, out, out))
+    bad = [c for c in R["claims"] if c["must_hold"] and not c["holds"]]
+    for c in R["claims"]:
+        print("  [%s] %s" % ("holds" if c["holds"] else "DOES NOT HOLD", c["claim"]))
+    sys.exit(1 if bad else 0)
+
+
+def err(R, seq, init, refine, w):
+    return R["vo"]["%s|%s|%s|%s" % (seq, init, refine, w)]
+
+
+def bars(R, fig):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    for seq, w in (("kitti", "viso2"), ("tsukuba", "none")):
+        names = [n for n, _ in INITS]
+        f, ax = plt.subplots(1, 2, figsize=(11, 4))
+        ax[0].bar(names, [err(R, seq, n, "none", w)["t_err_percent"] for n in names])
+        ax[1].bar(names, [1e3 * err(R, seq, n, "none", w)["r_err_deg_per_m"] for n in names], color="tab:orange")
+        ax[0].set_ylabel("translation error (%)")
+        ax[1].set_ylabel("rotation error (1e-3 deg/m)")
+        for x in ax:
+            x.tick_params(axis="x", rotation=45)
+            x.set_title("initialisation, %s-like" % seq, fontsize=9)
+        f.tight_layout()
+        f.savefig(os.path.join(fig, "init_%s.png" % seq), dpi=120)
+        plt.close(f)
+
+
+def improvement(motion, ref):
+    return 100.0 * (motion / ref - 1.0) if ref > 0 else float("nan")
+
+
+def claims(R):
+    c = []
+    def add(claim, holds, must_hold, detail):
+        c.append({"claim": claim, "holds": bool(holds), "must_hold": must_hold, "detail": detail})
+    b = R["border_ratio"]
+    add("border errors grow only with calibration bias", b["kitti"] > 1.5 and b["kitti_unbiased"] < 1.2 and b["tsukuba"] < 1.2,
+        True, "border/centre ratio: biased KITTI-like %.2f, unbiased %.2f, Tsukuba-like %.2f" % (
+            b["kitti"], b["kitti_unbiased"], b["tsukuba"]))
+    wb = [err(R, "kitti", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti", "msac", r, "none")["t_err_percent"] for r in ("motion", "ba")]
+    wu = [err(R, s, "msac", r, "viso2")["t_err_percent"] / err(R, s, "msac", r, "none")["t_err_percent"]
+          for s in ("kitti_unbiased", "tsukuba") for r in ("motion", "ba")]
+    add("the LIBVISO2 weighting helps only with calibration bias", max(wb) < 0.9 and min(wu) > 0.95, True,
+        "t_err with / without weights: biased %s, unbiased %s" % (["%.2f" % x for x in wb], ["%.2f" % x for x in wu]))
+    ba = [(err(R, "tsukuba", i, "ba", "none")["t_err_percent"], err(R, "tsukuba", i, "motion", "none")["t_err_percent"])
+          for i in ("msac", "acransac", "ransac")]
+    add("BA beats motion-only (Tsukuba-like, exact calibration)", all(x < y for x, y in ba), True,
+        "t_err BA vs motion: %s" % ["%.3f < %.3f" % p for p in ba])
+    ek = err(R, "kitti", "erode", "none", "viso2")["t_err_percent"] / err(R, "kitti", "msac", "none", "viso2")["t_err_percent"]
+    et = err(R, "tsukuba", "erode", "none", "none")["t_err_percent"] / err(R, "tsukuba", "msac", "none", "none")["t_err_percent"]
+    # Not gating: on synthetic data ERODE's LM from the identity converges at KITTI-like motion; what hurts it is the
+    # pseudo-Huber's outlier bias, largest relative to a small step (docs/noise-models.md). Recorded, not asserted.
+    add("ERODE fails at large motion and not at small", ek > 1.5 and ek > et, False,
+        "t_err ERODE / MSAC: KITTI-like %.2f, Tsukuba-like %.2f. ERODE converges from the identity at KITTI-like motion "
+        "here; its pseudo-Huber cost is biased by outliers, most relative to a 1 cm step (docs/noise-models.md)" % (ek, et))
+    rows = [r for r in R["sweeps"]["noise_level"] if r["config"] == "acransac/motion"]
+    th = [float(r["threshold_mean"]) for r in sorted(rows, key=lambda r: float(r["noise.sigma_px"]))]
+    add("AC-RANSAC's threshold follows sigma", all(x < y for x, y in zip(th, th[1:])), True,
+        "mean threshold per sigma: %s px" % ["%.2f" % x for x in th])
+    best = min((e["t_err_percent"], k) for k, e in R["vo"].items() if k.startswith("kitti|") and "|none|" not in k)
+    add("MSAC and AC-RANSAC are the best initialisers (KITTI-like)", sorted(
+        (err(R, "kitti", n, "none", "viso2")["t_err_percent"], n) for n, _ in INITS)[0][1] in ("msac", "acransac"), False,
+        "best initialiser by t_err: %s" % sorted((err(R, "kitti", n, "none", "viso2")["t_err_percent"], n) for n, _ in INITS)[0][1])
+    ac_noise = err(R, "kitti", "acransac", "ba_noise", "viso2")["t_err_percent"]
+    ac_ba = err(R, "kitti", "acransac", "ba", "viso2")["t_err_percent"]
+    add("BA + inlier noise improves on BA (KITTI-like)", ac_noise < ac_ba, False,
+        "AC-RANSAC t_err: BA %.3f%%, BA + noise %.3f%%; best refined run %s %.3f%%" % (ac_ba, ac_noise, best[1], best[0]))
+    v2 = err(R, "kitti", "viso2", "none", "viso2")["t_err_percent"]
+    add("our refinements outperform LIBVISO2", best[0] < v2, False, "best %.3f%% vs LIBVISO2 %.3f%%" % (best[0], v2))
+    return c
+
+
+def write_report(R, path, out):
+    rel = lambda p: os.path.relpath(p, os.path.dirname(os.path.abspath(path)))
+    fig = os.path.join(out, "figures")
+    L = []
+    L.append("# Reproducing the paper synthetically\n")
+    L.append("Written by `%s` on %s (%s; %d CPUs), %s, seed %d, in %.0f s. Every number below comes from that run "
+             "(all of them in `%s`); rerunning the command with the same seed gives the same numbers (timings aside).\n" % (
+                 R["command"], R["started_utc"], R["machine"]["host"], R["machine"]["cpus"], R["version"], R["seed"],
+                 R["wall_seconds"], rel(os.path.join(out, "results.json"))))
+    L.append("Synthetic scenes are not KITTI: the noise is Laplace (σ = 0.5 px, what the real KITTI pair shows, "
+             "docs/real-data.md), 30%% outliers (uniform, near misses, a vehicle driving with the camera), %d frames of "
+             "KITTI-like motion (1 m/frame) with the kitti_border_bias calibration bias and %d frames of Tsukuba-like "
+             "motion (1 cm/frame, exact calibration). %s\n" % (
+                 R["frames"]["kitti"], R["frames"]["tsukuba"],
+                 "**Quick run**: short sequences, so the KITTI metric uses segments of 4, 8, 16 m and 5, 10, 20 cm, not "
+                 "the paper's lengths; absolute numbers are not comparable with the paper's, the comparisons are."
+                 if R["quick"] else "KITTI metric on the paper's lengths (100, 150, …, 800 m; 5 cm … 4 m)."))
+    L.append("## Claims\n\n| claim of the paper | on synthetic data | detail |\n|---|---|---|")
+    for c in R["claims"]:
+        L.append("| %s | %s | %s |" % (c["claim"], "reproduced" if c["holds"] else "not reproduced", c["detail"]))
+    L.append("")
+    b = R["border_ratio"]
+    L.append("## 1. The border bias and the LIBVISO2 weighting\n")
+    L.append("Reprojection error under the true motion (two-view point, nominal rig), mean in the outer 20%% of columns "
+             "over the central 20%%: biased KITTI-like **%.2f**, unbiased %.2f, Tsukuba-like %.2f. The bias: residual radial "
+             "distortion k1 = −0.08 and a 0.02° yaw of the right camera (docs/simulator.md explains the search).\n" % (
+                 b["kitti"], b["kitti_unbiased"], b["tsukuba"]))
+    L.append("![border](%s) ![border tsukuba](%s)\n" % (rel(os.path.join(fig, "border_kitti.png")),
+                                                      rel(os.path.join(fig, "border_tsukuba.png"))))
+    L.append("| sequence | refinement | t_err without weights (%) | with (%) | r_err without (deg/m) | with |\n|---|---|---|---|---|---|")
+    for s in ("kitti", "kitti_unbiased", "tsukuba"):
+        for r in ("motion", "ba"):
+            a0, a1 = err(R, s, "msac", r, "none"), err(R, s, "msac", r, "viso2")
+            L.append("| %s | MSAC + %s | %.3f | %.3f | %.2e | %.2e |" % (s, r, a0["t_err_percent"], a1["t_err_percent"],
+                                                                     a0["r_err_deg_per_m"], a1["r_err_deg_per_m"]))
+    L.append("\nThe benefit of the weights against the bias size (pair-level sweep over k1, MSAC):\n")
+    L.append("| k1 | configuration | trans err (mm) |\n|---|---|---|")
+    for r in R["sweeps"]["bias_size"]:
+        L.append("| %s | %s | %.2f |" % (r["calibration_bias.k1"], r["config"], 1e3 * float(r["trans_err_m_mean"])))
+    L.append("\n## 2. Initialisation (1000 iterations, the same minimal samples for every scorer)\n")
+    L.append("| initialiser | KITTI-like t_err (%) | r_err (1e-3 deg/m) | Tsukuba-like t_err (%) | r_err (1e-3 deg/m) | paper, KITTI |\n|---|---|---|---|---|---|")
+    for n, _ in INITS:
+        k, t = err(R, "kitti", n, "none", "viso2"), err(R, "tsukuba", n, "none", "none")
+        p = PAPER["init_kitti"].get(n)
+        L.append("| %s | %.3f | %.3f | %.3f | %.3f | %s |" % (n, k["t_err_percent"], 1e3 * k["r_err_deg_per_m"], t["t_err_percent"],
+                                                         1e3 * t["r_err_deg_per_m"], "%.2f%% / %.2f" % (p[0], 1e3 * p[1]) if p else ""))
+    for s in ("kitti", "tsukuba"):
+        th = [x for x in err(R, s, "acransac", "none", "viso2" if s == "kitti" else "none")["thresholds"] if x is not None]
+        m = sum(th) / len(th)
+        sd = (sum((x - m) ** 2 for x in th) / len(th)) ** 0.5
+        L.append("\nAC-RANSAC adaptive threshold per frame, %s-like: mean **%.2f px**, sd %.2f px." % (s, m, sd))
+    L.append("\n![init kitti](%s) ![init tsukuba](%s)\n" % (rel(os.path.join(fig, "init_kitti.png")), rel(os.path.join(fig, "init_tsukuba.png"))))
+    L.append("## 3. Refinement: improvement 100·(A_motion/A_ref − 1) in %\n")
+    for s, w, key in (("kitti", "viso2", "improve_kitti"), ("tsukuba", "none", "improve_tsukuba")):
+        L.append("%s-like (ours; the paper's in brackets):\n" % s)
+        L.append("| initialiser | BA translation | BA rotation | BA + noise translation | BA + noise rotation |\n|---|---|---|---|---|")
+        for n, _ in INITS:
+            if s == "kitti" and n == "erode":
+                continue
+            m, ba, bn = err(R, s, n, "motion", w), err(R, s, n, "ba", w), err(R, s, n, "ba_noise", w)
+            p = PAPER[key].get(n.replace("(T=2.79)", "(T=2.79)"))
+            vals = (improvement(m["t_err_percent"], ba["t_err_percent"]), improvement(m["r_err_deg_per_m"], ba["r_err_deg_per_m"]),
+                    improvement(m["t_err_percent"], bn["t_err_percent"]), improvement(m["r_err_deg_per_m"], bn["r_err_deg_per_m"]))
+            L.append("| %s | %s |" % (n, " | ".join("%.1f%s" % (v, " [%.2f]" % p[i] if p else "") for i, v in enumerate(vals))))
+        L.append("")
+    L.append("## 4. LIBVISO2 on the same data\n")
+    for s, w, pk in (("kitti", "viso2", "viso2_kitti"), ("tsukuba", "none", "viso2_tsukuba")):
+        v = err(R, s, "viso2", "none", w)
+        L.append("- %s-like: %.3f%% and %.2e deg/m (paper: %.2f%% and %.2e deg/m)." % (s, v["t_err_percent"], v["r_err_deg_per_m"], *PAPER[pk]))
+    L.append("\n## 5. Timing (single-threaded, per pair, from the VO reports; docs/performance.md has the benchmarks)\n")
+    L.append("| initialiser | ms per pair | ms per iteration |\n|---|---|---|")
+    for n, _ in INITS:
+        e = err(R, "kitti", n, "none", "viso2")
+        L.append("| %s | %.2f | %.4f |" % (n, e["init_ms"], e["init_ms"] / (1 if n == "erode" else 1000)))
+    L.append("\n| refinement (after MSAC) | ms per pair |\n|---|---|")
+    for r in ("motion", "ba", "ba_noise"):
+        L.append("| %s | %.2f |" % (r, err(R, "kitti", "msac", r, "viso2")["refine_ms"]))
+    L.append("\n## 6. Beyond the paper: against the Cramér–Rao bound\n")
+    L.append("Pair-level sweeps on the unbiased KITTI-like scenario (efficiency = tr(CRLB)/tr(covariance), translation):\n")
+    for name, key in (("noise_level", "noise.sigma_px"), ("outlier_rate", "outliers.rate")):
+        L.append("| %s | configuration | trans err (mm) | efficiency | F1 |\n|---|---|---|---|---|" % key)
+        for r in R["sweeps"][name]:
+            L.append("| %s | %s | %.2f | %.3f | %.3f |" % (r[key], r["config"], 1e3 * float(r["trans_err_m_mean"]),
+                                                      float(r["efficiency_trans"]), float(r["f1_mean"])))
+        L.append("")
+    L.append("Figures of the sweeps: `%s`." % rel(fig))
+    open(path, "w").write("\n".join(L) + "\n")
+
+
+if __name__ == "__main__":
+    main()
