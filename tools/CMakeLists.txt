@@ -27,4 +27,5 @@ add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.
 target_include_directories(noisevo_frontend SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(noisevo_frontend PUBLIC noisevo_io noisevo_sim ${OpenCV_LIBS} PRIVATE noisevo_warnings)
 target_link_libraries(noisevo PRIVATE noisevo_frontend)
-target_compile_definitions(noisevo PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}")
+target_compile_definitions(noisevo PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}"
+                                           NOISEVO_VERSION="${PROJECT_VERSION}")

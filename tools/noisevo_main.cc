@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   CLI::App app{"noisevo: simulation and test bench for the noise models of feature-based stereo visual odometry"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "help for every subcommand");
+  app.set_version_flag("--version", "noisevo " NOISEVO_VERSION);
 
   std::string scenario_path, out;
   std::optional<std::uint64_t> seed;

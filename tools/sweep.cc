@@ -29,7 +29,7 @@ namespace noisevo::cli {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kVersion = "noisevo 0.1.0";
+constexpr const char* kVersion = "noisevo " NOISEVO_VERSION;
 
 std::string ReadText(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
