@@ -14,6 +14,7 @@
 #include "estimators/refine/stereo_costs.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
+#include "tests/test_scenarios.h"
 
 namespace noisevo {
 namespace {
@@ -23,24 +24,9 @@ const InitMethod kAllInit[] = {InitMethod::kRansac, InitMethod::kMsac,  InitMeth
                                InitMethod::kAcRansac, InitMethod::kErode, InitMethod::kViso2};
 const RefineStrategy kStrategies[] = {RefineStrategy::kMotion, RefineStrategy::kBundle, RefineStrategy::kBundleNoise};
 
-sim::Scenario KittiLike(double sigma, double rate, int points = 1000) {
-  sim::Scenario s;
-  s.trajectory.frames = 6;
-  s.noise.sigma_px = sigma;
-  s.outliers.rate = rate;
-  s.scene.points_per_pair = points;
-  return s;
-}
-
-sim::Scenario TsukubaLike(double sigma, double rate, int points = 1000) {
-  sim::Scenario s = KittiLike(sigma, rate, points);
-  s.rig = TsukubaRig();
-  s.trajectory.type = sim::TrajectoryType::kHandheld;
-  s.scene.type = sim::SceneType::kRandom;
-  s.scene.min_depth_m = 1;
-  s.scene.max_depth_m = 8;
-  return s;
-}
+using testing::KittiLike;
+using testing::TrueInliers;
+using testing::TsukubaLike;
 
 // Error of an estimate in the (w, t) tangent of Rigid3: R = Exp(w) R_true, t = Exp(w) t_true + dt.
 Vector6d TangentError(const Rigid3& estimate, const Rigid3& truth) {

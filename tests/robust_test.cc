@@ -11,6 +11,7 @@
 #include "estimators/robust/sampler.h"
 #include "estimators/robust/scorers.h"
 #include "sim/simulator.h"
+#include "tests/test_scenarios.h"
 
 namespace noisevo {
 namespace {
@@ -19,30 +20,9 @@ constexpr double kDeg = 180.0 / M_PI;
 const InitMethod kSampling[] = {InitMethod::kRansac, InitMethod::kMsac, InitMethod::kMlesac, InitMethod::kAmlesac,
                                 InitMethod::kAcRansac};
 
-sim::Scenario KittiLike(double sigma, double rate) {
-  sim::Scenario s;
-  s.trajectory.frames = 11;
-  s.noise.sigma_px = sigma;
-  s.outliers.rate = rate;
-  return s;
-}
-
-sim::Scenario TsukubaLike(double sigma, double rate) {
-  sim::Scenario s = KittiLike(sigma, rate);
-  s.rig = TsukubaRig();
-  s.trajectory.type = sim::TrajectoryType::kHandheld;
-  s.scene.type = sim::SceneType::kRandom;
-  s.scene.min_depth_m = 1;
-  s.scene.max_depth_m = 8;
-  return s;
-}
-
-std::vector<int> TrueInliers(const sim::SimulatedPair& p) {
-  std::vector<int> in;
-  for (size_t i = 0; i < p.truth.size(); ++i)
-    if (p.truth[i].inlier) in.push_back(static_cast<int>(i));
-  return in;
-}
+using testing::KittiLike;
+using testing::TrueInliers;
+using testing::TsukubaLike;
 
 // RMS per coordinate of the true inliers' residuals under a motion.
 double InlierResidualRms(const sim::SimulatedPair& p, const StereoRig& rig, const Rigid3& motion) {

@@ -29,6 +29,33 @@ double PosteriorHalfRadius(const Eigen::Matrix3d& sigma, double gamma, double lo
   return m > 0 ? std::exp(log_det / 6.0) * std::sqrt(m) : 0.0;
 }
 
+// ratio_i = p_in(e_i) / p_out = exp(-m_i / 2 + offset) for the Gaussian (inverse covariance S_inv) and the uniform;
+// offset = log nu - log((2 pi)^(3/2) |Sigma|^(1/2)). Points behind the camera get 0.
+void GaussianUniformRatios(const ResidualView& r, const Eigen::Matrix3d& S_inv, double offset, double* ratio) {
+  for (int i = 0; i < r.n; ++i) {
+    const double m = !InFront(r.sq[i]) ? kInf : Mahalanobis(S_inv, r.eu[i], r.er[i], r.ev[i]);
+    ratio[i] = std::exp(-0.5 * m + offset);
+  }
+}
+
+// The mixture's negative log-likelihood, -log[gamma p_in + (1 - gamma)/nu] = log nu - log(gamma r + 1 - gamma), summed
+// (weighted), and the rows whose posterior of being an inlier exceeds 1/2.
+void MixtureCost(const ResidualView& r, const double* ratio, double gamma, double log_nu, double* cost, int* inliers) {
+  const double odds = (1.0 - gamma) / gamma;
+  *cost = 0.0;
+  *inliers = 0;
+  for (int i = 0; i < r.n; ++i) {
+    *cost += (r.w ? r.w[i] : 1.0) * (log_nu - std::log(gamma * ratio[i] + 1.0 - gamma));
+    *inliers += ratio[i] > odds;
+  }
+}
+
+double ThresholdClassify(const ResidualView& r, double t2, std::vector<char>* inlier) {
+  inlier->assign(r.n, 0);
+  for (int i = 0; i < r.n; ++i) (*inlier)[i] = r.sq[i] < t2;
+  return std::sqrt(t2);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- RANSAC, MSAC
@@ -48,8 +75,7 @@ RansacScorer::Support RansacScorer::Score(const ResidualView& r) {
 }
 
 double RansacScorer::Classify(const ResidualView& r, const Support&, std::vector<char>* inlier) const {
-  inlier->assign(r.n, 0);
-  for (int i = 0; i < r.n; ++i) (*inlier)[i] = r.sq[i] < t2_;
+  ThresholdClassify(r, t2_, inlier);
   return t_;
 }
 
@@ -74,8 +100,7 @@ MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
 }
 
 double MsacScorer::Classify(const ResidualView& r, const Support&, std::vector<char>* inlier) const {
-  inlier->assign(r.n, 0);
-  for (int i = 0; i < r.n; ++i) (*inlier)[i] = r.sq[i] < t2_;
+  ThresholdClassify(r, t2_, inlier);
   return t_;
 }
 
@@ -86,10 +111,7 @@ MlesacScorer::MlesacScorer(const Eigen::Matrix3d& sigma, double volume_nu, int e
 }
 
 void MlesacScorer::Ratios(const ResidualView& r, double* ratio) const {
-  for (int i = 0; i < r.n; ++i) {
-    const double m = !InFront(r.sq[i]) ? kInf : Mahalanobis(sigma_inv_, r.eu[i], r.er[i], r.ev[i]);
-    ratio[i] = std::exp(-0.5 * m + log_ratio_offset_);
-  }
+  GaussianUniformRatios(r, sigma_inv_, log_ratio_offset_, ratio);
 }
 
 MlesacScorer::Support MlesacScorer::Score(const ResidualView& r) {
@@ -105,18 +127,9 @@ MlesacScorer::Support MlesacScorer::Score(const ResidualView& r) {
     gamma = next;
     if (done) break;
   }
-  // -log[gamma p_in + (1 - gamma)/nu] = log nu - log(gamma r + 1 - gamma).
   Support s;
   s.gamma = gamma;
-  double cost = 0.0;
-  int inliers = 0;
-  const double odds = (1.0 - gamma) / gamma;
-  for (int i = 0; i < r.n; ++i) {
-    cost += (r.w ? r.w[i] : 1.0) * (log_nu_ - std::log(gamma * ratio[i] + 1.0 - gamma));
-    inliers += ratio[i] > odds;
-  }
-  s.cost = cost;
-  s.num_inliers = inliers;
+  MixtureCost(r, ratio, gamma, log_nu_, &s.cost, &s.num_inliers);
   return s;
 }
 
@@ -145,12 +158,7 @@ AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
   Eigen::Matrix3d sigma = sigma0_;
   double* ratio = ratio_.data();
   auto compute_ratios = [&](const Eigen::Matrix3d& S) {
-    const Eigen::Matrix3d S_inv = S.inverse();
-    const double offset = log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(S.determinant());
-    for (int i = 0; i < r.n; ++i) {
-      const double m = !InFront(r.sq[i]) ? kInf : Mahalanobis(S_inv, r.eu[i], r.er[i], r.ev[i]);
-      ratio[i] = std::exp(-0.5 * m + offset);
-    }
+    GaussianUniformRatios(r, S.inverse(), log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(S.determinant()), ratio);
   };
   for (int it = 0; it < em_iterations_; ++it) {
     compute_ratios(sigma);
@@ -180,27 +188,17 @@ AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
   Support s;
   s.gamma = gamma;
   s.sigma = sigma;
-  double cost = 0.0;
-  int inliers = 0;
-  const double odds = (1.0 - gamma) / gamma;
-  for (int i = 0; i < r.n; ++i) {
-    cost += (r.w ? r.w[i] : 1.0) * (log_nu_ - std::log(gamma * ratio[i] + 1.0 - gamma));
-    inliers += ratio[i] > odds;
-  }
-  s.cost = cost;
-  s.num_inliers = inliers;
+  MixtureCost(r, ratio, gamma, log_nu_, &s.cost, &s.num_inliers);
   return s;
 }
 
 double AmlesacScorer::Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const {
-  const Eigen::Matrix3d S_inv = s.sigma.inverse();
-  const double offset = log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(s.sigma.determinant());
+  std::vector<double> ratio(r.n);
+  GaussianUniformRatios(r, s.sigma.inverse(), log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(s.sigma.determinant()),
+                        ratio.data());
   const double odds = (1.0 - s.gamma) / s.gamma;
   inlier->assign(r.n, 0);
-  for (int i = 0; i < r.n; ++i) {
-    if (!InFront(r.sq[i])) continue;
-    (*inlier)[i] = std::exp(-0.5 * Mahalanobis(S_inv, r.eu[i], r.er[i], r.ev[i]) + offset) > odds;
-  }
+  for (int i = 0; i < r.n; ++i) (*inlier)[i] = ratio[i] > odds;
   return PosteriorHalfRadius(s.sigma, s.gamma, log_nu_);
 }
 
