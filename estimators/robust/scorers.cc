@@ -74,7 +74,7 @@ RansacScorer::Support RansacScorer::Score(const ResidualView& r) {
   return s;
 }
 
-double RansacScorer::Classify(const ResidualView& r, const Support&, std::vector<char>* inlier) const {
+double ThresholdScorer::Classify(const ResidualView& r, const Support&, std::vector<char>* inlier) const {
   ThresholdClassify(r, t2_, inlier);
   return t_;
 }
@@ -97,11 +97,6 @@ MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
   s.cost = (c[0] + c[1]) + (c[2] + c[3]);
   s.num_inliers = inliers;
   return s;
-}
-
-double MsacScorer::Classify(const ResidualView& r, const Support&, std::vector<char>* inlier) const {
-  ThresholdClassify(r, t2_, inlier);
-  return t_;
 }
 
 // ---------------------------------------------------------------- MLESAC

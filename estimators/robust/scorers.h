@@ -27,16 +27,16 @@ struct ResidualView {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// RANSAC (eq. ransac_rho): rho = 0 if |e|^2 < T^2 else 1; the cost is the (weighted) number of outliers.
-class RansacScorer {
+// What RANSAC and MSAC share: a threshold T on |e| (d = 3), inliers |e| < T, the same Support. Not virtual: the loop is
+// a template over the scorer.
+class ThresholdScorer {
  public:
   static constexpr bool kNeedsComponents = false;
   struct Support {
     double cost = kInf;
     int num_inliers = 0;
   };
-  explicit RansacScorer(double threshold_px) : t2_(threshold_px * threshold_px), t_(threshold_px) {}
-  Support Score(const ResidualView& r);
+  explicit ThresholdScorer(double threshold_px) : t2_(threshold_px * threshold_px), t_(threshold_px) {}
   static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
   void OnNewBest(const Support&) {}
   double InlierRatio(const Support& s, int n) const { return static_cast<double>(s.num_inliers) / n; }
@@ -44,25 +44,22 @@ class RansacScorer {
   double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
   void Describe(const Support& s, InitReport* report) const { report->score = s.cost; }
 
- private:
+ protected:
   double t2_, t_;
 };
 
-// MSAC (eq. msac_rho): rho = |e|^2 if |e|^2 < T^2 else T^2 (truncated quadratic).
-class MsacScorer {
+// RANSAC (eq. ransac_rho): rho = 0 if |e|^2 < T^2 else 1; the cost is the (weighted) number of outliers.
+class RansacScorer : public ThresholdScorer {
  public:
-  static constexpr bool kNeedsComponents = false;
-  using Support = RansacScorer::Support;
-  explicit MsacScorer(double threshold_px) : t2_(threshold_px * threshold_px), t_(threshold_px) {}
+  using ThresholdScorer::ThresholdScorer;
   Support Score(const ResidualView& r);
-  static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
-  void OnNewBest(const Support&) {}
-  double InlierRatio(const Support& s, int n) const { return static_cast<double>(s.num_inliers) / n; }
-  double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
-  void Describe(const Support& s, InitReport* report) const { report->score = s.cost; }
+};
 
- private:
-  double t2_, t_;
+// MSAC (eq. msac_rho): rho = |e|^2 if |e|^2 < T^2 else T^2 (truncated quadratic).
+class MsacScorer : public ThresholdScorer {
+ public:
+  using ThresholdScorer::ThresholdScorer;
+  Support Score(const ResidualView& r);
 };
 
 // MLESAC (eq. mlesac): rho = -log[gamma N(e; 0, Sigma) + (1 - gamma) / nu], Gaussian normalisation kept, nu = W H D
