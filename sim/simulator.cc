@@ -155,8 +155,9 @@ bool MakeOutlier(const PairContext& c, OutlierKind kind, Rng& rng, StereoMatch* 
 }
 
 // One row of the given kind; false when this draw must be retried (point not seen, outlier not triangulable).
-bool DrawRow(const PairContext& c, OutlierKind kind, const Eigen::Vector3d& cluster_centre, const Rigid3& object_motion,
-             Rng& scene_rng, Rng& noise_rng, Rng& outlier_rng, StereoMatch* m, MatchTruth* truth) {
+bool DrawRow(const PairContext& c, OutlierKind kind, const Eigen::Vector3d& cluster_centre,
+             const Rigid3& object_motion, Rng& scene_rng, Rng& noise_rng, Rng& outlier_rng, StereoMatch* m,
+             MatchTruth* truth) {
   const Scenario& s = c.s;
   truth->inlier = kind == OutlierKind::kNone;
   truth->kind = kind;
@@ -251,8 +252,8 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
   pair.matches.reserve(n);
   pair.truth.reserve(n);
   while (static_cast<int>(pair.matches.size()) < n) {
-    // The row's status is drawn once and kept while its geometry is retried, so the outlier fraction is exactly
-    // Bernoulli(rate) per row whatever the kinds' acceptance rates.
+    // The row's status is drawn once and kept while its geometry is retried, so the outlier fraction is
+    // exactly Bernoulli(rate) per row whatever the kinds' acceptance rates.
     const bool outlier = outlier_rng.Bernoulli(s.outliers.rate);
     const OutlierKind kind = outlier ? DrawOutlierKind(s.outliers, outlier_rng) : OutlierKind::kNone;
     while (true) {

@@ -1,5 +1,5 @@
-// Metrics against exact truth: the KITTI odometry metric (known answers and its segment rule at the edges), ATE/RPE,
-// and the Cramer-Rao bound against the Monte-Carlo covariance of the maximum-likelihood estimate.
+// Metrics against exact truth: the KITTI odometry metric (known answers and its segment rule at the edges),
+// ATE/RPE, and the Cramer-Rao bound against the Monte-Carlo covariance of the maximum-likelihood estimate.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,13 +30,15 @@ TEST(KittiMetric, TruthGivesZero) {
 }
 
 TEST(KittiMetric, ConstantScaleDriftGivesItsKnownError) {
-  // The estimate travels 1.01 m per true metre: over a segment of length L (the true distance covered is L + 1 m: the
-  // first frame whose distance exceeds L), the error is 0.01 x that distance. Straight path: no rotation error.
+  // The estimate travels 1.01 m per true metre: over a segment of length L (the true distance covered is L +
+  // 1 m: the first frame whose distance exceeds L), the error is 0.01 x that distance. Straight path: no
+  // rotation error.
   const auto gt = Straight(1000);
   std::vector<Rigid3> est;
   for (const Rigid3& p : gt) est.emplace_back(p.rotation, 1.01 * p.translation);
   const KittiResult r = KittiOdometryError(gt, est, {100.0});
-  // Segment from f ends at the first frame with dist > dist[f] + 100, i.e. f + 101: 101 m covered, error 1.01 m.
+  // Segment from f ends at the first frame with dist > dist[f] + 100, i.e. f + 101: 101 m covered, error 1.01
+  // m.
   EXPECT_NEAR(r.t_err_percent, 100.0 * 1.01 / 100.0, 1e-9);
   EXPECT_EQ(r.r_err_deg_per_m, 0.0);
   // Starts every 10 frames while a segment fits: f + 101 <= 999, f = 0, 10, ..., 890: 90 segments.
@@ -44,8 +46,8 @@ TEST(KittiMetric, ConstantScaleDriftGivesItsKnownError) {
 }
 
 TEST(KittiMetric, ConstantYawDriftGivesItsKnownRotationError) {
-  // The estimate turns 0.001 rad per frame where the truth goes straight; over a segment of n frames the rotation error
-  // is n * 0.001 rad. For L = 100 m: n = 101 frames, r_err = 0.101 rad / 100 m.
+  // The estimate turns 0.001 rad per frame where the truth goes straight; over a segment of n frames the
+  // rotation error is n * 0.001 rad. For L = 100 m: n = 101 frames, r_err = 0.101 rad / 100 m.
   const auto gt = Straight(400);
   std::vector<Rigid3> est = {Rigid3::Identity()};
   const Rigid3 step(ExpQuaternion(Eigen::Vector3d(0, 0.001, 0)), Eigen::Vector3d(0, 0, 1));
@@ -55,7 +57,8 @@ TEST(KittiMetric, ConstantYawDriftGivesItsKnownRotationError) {
 }
 
 TEST(KittiMetric, SegmentRuleAtItsEdges) {
-  // dist = 0, 1, 2, ...: the end of a 5 m segment from frame 0 is the first frame with dist > 5, frame 6 (not 5).
+  // dist = 0, 1, 2, ...: the end of a 5 m segment from frame 0 is the first frame with dist > 5, frame 6 (not
+  // 5).
   const std::vector<double> dist = TrajectoryDistances(Straight(10));
   EXPECT_EQ(LastFrameFromSegmentLength(dist, 0, 5.0), 6);
   EXPECT_EQ(LastFrameFromSegmentLength(dist, 0, 4.999), 5);
@@ -90,9 +93,11 @@ TEST(TrajectoryMetrics, AlignedRigidCopyHasNoErrorAndDriftHasTheKnownOne) {
   const Rigid3 offset(ExpQuaternion(Eigen::Vector3d(0.1, 0.2, 0.3)), Eigen::Vector3d(5, -2, 1));
   std::vector<Rigid3> moved;
   for (const Rigid3& p : gt) moved.push_back(offset * p);
-  // A straight line is degenerate for the alignment's rotation about it, but its positions still align exactly.
+  // A straight line is degenerate for the alignment's rotation about it, but its positions still align
+  // exactly.
   std::vector<Rigid3> curve;
-  for (int k = 0; k < 50; ++k) curve.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(std::sin(0.1 * k), 0.01 * k * k, k));
+  for (int k = 0; k < 50; ++k)
+    curve.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(std::sin(0.1 * k), 0.01 * k * k, k));
   std::vector<Rigid3> curve_moved;
   for (const Rigid3& p : curve) curve_moved.push_back(offset * p);
   const TrajectoryErrors e = CompareTrajectories(curve, curve_moved);
@@ -104,9 +109,10 @@ TEST(TrajectoryMetrics, AlignedRigidCopyHasNoErrorAndDriftHasTheKnownOne) {
 }
 
 TEST(CramerRao, MaximumLikelihoodCovarianceReachesTheBound) {
-  // BA with |e|^2 on the true inliers is the maximum-likelihood estimate under Gaussian noise; over 1000 trials
-  // (sigma = 0.5 px, N = 500, no outliers) its empirical covariance must be within 10% of the bound in trace. The
-  // empirical trace of 1000 draws has a relative standard deviation of about sqrt(2/1000)/sqrt(dof) < 4.5%.
+  // BA with |e|^2 on the true inliers is the maximum-likelihood estimate under Gaussian noise; over 1000
+  // trials (sigma = 0.5 px, N = 500, no outliers) its empirical covariance must be within 10% of the bound in
+  // trace. The empirical trace of 1000 draws has a relative standard deviation of about
+  // sqrt(2/1000)/sqrt(dof) < 4.5%.
   sim::Scenario s;
   s.trajectory.frames = 3;
   s.noise.sigma_px = 0.5;
@@ -122,7 +128,8 @@ TEST(CramerRao, MaximumLikelihoodCovarianceReachesTheBound) {
     InitReport init;
     init.success = true;
     init.method = "ransac";
-    init.curr_from_prev = p.curr_from_prev;  // start at the truth: the bound is about the estimate, not the search
+    init.curr_from_prev =
+        p.curr_from_prev;  // start at the truth: the bound is about the estimate, not the search
     for (int i = 0; i < static_cast<int>(p.matches.size()); ++i) init.inliers.push_back(i);
     RefineOptions ro;
     ro.strategy = RefineStrategy::kBundle;

@@ -1,5 +1,5 @@
-// The image front end and the dataset readers: on the real KITTI pair in ../shared/data (skipped when absent) and on
-// small KITTI-layout fixtures written by the test.
+// The image front end and the dataset readers: on the real KITTI pair in ../shared/data (skipped when absent)
+// and on small KITTI-layout fixtures written by the test.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -67,7 +67,8 @@ TEST(Frontend, BucketingKeepsAtMostTheLimitPerCell) {
   o.bucket_max = 2;
   const std::vector<StereoMatch> kept = MatchTemporal(frame, frame, o);
   std::map<std::pair<int, int>, int> per_cell;
-  for (const StereoMatch& m : kept) ++per_cell[{static_cast<int>(m.curr.x()) / 50, static_cast<int>(m.curr.z()) / 50}];
+  for (const StereoMatch& m : kept)
+    ++per_cell[{static_cast<int>(m.curr.x()) / 50, static_cast<int>(m.curr.z()) / 50}];
   for (const auto& [cell, n] : per_cell) EXPECT_LE(n, 2);
   EXPECT_LT(kept.size(), frame.features.size());
   EXPECT_GT(kept.size(), 50u);
@@ -103,7 +104,8 @@ TEST(KittiReader, ReadsTheLayoutAndNamesWhatIsMissing) {
   EXPECT_EQ(s.rig.width, 80);  // from the image: calib.txt has no size
   EXPECT_EQ(s.rig.height, 60);
   EXPECT_NEAR(s.rig.baseline, KittiRig().baseline, 1e-9);
-  EXPECT_NE(ErrorOf([&] { OpenKittiSequence(root.string(), "05"); }).find("sequences/05: no such"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { OpenKittiSequence(root.string(), "05"); }).find("sequences/05: no such"),
+            std::string::npos);
   fs::remove(root / "sequences/00/image_1/000002.png");
   EXPECT_NE(ErrorOf([&] { OpenKittiSequence(root.string(), "00"); }).find("image_1/000002.png: missing"),
             std::string::npos);
@@ -112,10 +114,12 @@ TEST(KittiReader, ReadsTheLayoutAndNamesWhatIsMissing) {
   EXPECT_NE(ErrorOf([&] { OpenKittiSequence(bad.string(), "00"); }).find("times.txt:2"), std::string::npos);
   const fs::path short_gt = Fixture("short_gt");
   std::ofstream(short_gt / "poses/00.txt") << io::FormatPoses({Rigid3()});
-  EXPECT_NE(ErrorOf([&] { OpenKittiSequence(short_gt.string(), "00"); }).find("1 poses for 3 frames"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { OpenKittiSequence(short_gt.string(), "00"); }).find("1 poses for 3 frames"),
+            std::string::npos);
   const fs::path no_calib = Fixture("no_calib");
   fs::remove(no_calib / "sequences/00/calib.txt");
-  EXPECT_NE(ErrorOf([&] { OpenKittiSequence(no_calib.string(), "00"); }).find("calib.txt"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { OpenKittiSequence(no_calib.string(), "00"); }).find("calib.txt"),
+            std::string::npos);
 }
 
 TEST(TsukubaReader, ImageFoldersAndTrack) {
@@ -132,36 +136,41 @@ TEST(TsukubaReader, ImageFoldersAndTrack) {
     cv::imwrite((root / "illumination/daylight/left" / l).string(), image);
     cv::imwrite((root / "illumination/daylight/right" / r).string(), image);
   }
-  std::ofstream(root / "groundtruth/camera_track.txt") << "0,0,0,0,0,0\n0,0,-1,0,0,0\n0,0,-2,0,0,0\n0,0,-3,0,0,0\n";
+  std::ofstream(root / "groundtruth/camera_track.txt")
+      << "0,0,0,0,0,0\n0,0,-1,0,0,0\n0,0,-2,0,0,0\n0,0,-3,0,0,0\n";
   const KittiSequence s = OpenTsukubaSequence(root.string(), "daylight");
   EXPECT_EQ(s.left.size(), 3u);
   EXPECT_NE(s.left[0].find("L_00001"), std::string::npos);
   EXPECT_EQ(s.rig.width, 640);
-  ASSERT_EQ(s.ground_truth.size(), 3u);  // the track is cut to the frames
+  ASSERT_EQ(s.ground_truth.size(), 3u);                         // the track is cut to the frames
   EXPECT_NEAR(s.ground_truth[2].translation.z(), 0.02, 1e-12);  // 2 cm forward along -z of the renderer
-  EXPECT_NE(ErrorOf([&] { OpenTsukubaSequence(root.string(), "lamps"); }).find("lamps/left: missing"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { OpenTsukubaSequence(root.string(), "lamps"); }).find("lamps/left: missing"),
+            std::string::npos);
   fs::remove(root / "illumination/daylight/right/tsukuba_daylight_R_00003.png");
-  EXPECT_NE(ErrorOf([&] { OpenTsukubaSequence(root.string(), "daylight"); }).find("3 left and 2 right"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { OpenTsukubaSequence(root.string(), "daylight"); }).find("3 left and 2 right"),
+            std::string::npos);
 }
 
 TEST(TsukubaReader, CameraTrackInTheKittiConvention) {
   const fs::path p = fs::temp_directory_path() / ("noisevo_track_" + std::to_string(::getpid()) + ".txt");
-  // Frame 0 at the origin; frame 1 moved 10 cm along the renderer's -z (forward) and yawed 90 deg about its y (up).
+  // Frame 0 at the origin; frame 1 moved 10 cm along the renderer's -z (forward) and yawed 90 deg about its y
+  // (up).
   std::ofstream(p) << "0, 0, 0, 0, 0, 0\n0, 0, -10, 0, 90, 0\n";
   const std::vector<Rigid3> poses = ReadTsukubaCameraTrack(p.string(), 0.10);
   ASSERT_EQ(poses.size(), 2u);
   EXPECT_LT(poses[0].translation.norm(), 1e-12);
   // Worked by hand: in the KITTI frame (F = diag(1, -1, -1)) the midpoint of frame 1 is at (0, 0, 0.10) m and
   // world_R_cam = F Ry(90) F = [0 0 -1; 0 1 0; 1 0 0]; its left camera is half a baseline along its -x axis:
-  // (0, 0, 0.10) + world_R_cam (-0.05, 0, 0) = (0, 0, 0.05). Frame 0's left camera is at (-0.05, 0, 0); rebased on it,
-  // frame 1 is at (0.05, 0, 0.05).
+  // (0, 0, 0.10) + world_R_cam (-0.05, 0, 0) = (0, 0, 0.05). Frame 0's left camera is at (-0.05, 0, 0);
+  // rebased on it, frame 1 is at (0.05, 0, 0.05).
   EXPECT_NEAR(RotationDistance(poses[0], poses[1]) * 180 / M_PI, 90.0, 1e-9);
   EXPECT_LT((poses[1].translation - Eigen::Vector3d(0.05, 0.0, 0.05)).norm(), 1e-12);
   Eigen::Matrix3d expected_R;
   expected_R << 0, 0, -1, 0, 1, 0, 1, 0, 0;
   EXPECT_LT((poses[1].R() - expected_R).norm(), 1e-12);
   std::ofstream(p) << "1, 2, 3\n";
-  EXPECT_NE(ErrorOf([&] { ReadTsukubaCameraTrack(p.string()); }).find(":1: expected 6 numbers"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadTsukubaCameraTrack(p.string()); }).find(":1: expected 6 numbers"),
+            std::string::npos);
 }
 
 // A KITTI-sized street (1241 x 376, the KITTI 00 rig), 30 frames at 1 m per frame.
@@ -181,7 +190,8 @@ RenderOptions Texture() {
 
 struct RenderedRun {
   std::vector<Rigid3> truth, estimate;
-  double border = 0, centre = 0;  // mean two-view residual under the true motion, outer / central 20% of columns
+  double border = 0,
+         centre = 0;  // mean two-view residual under the true motion, outer / central 20% of columns
 };
 
 RenderedRun RunRendered(const sim::Scenario& s) {
@@ -218,8 +228,8 @@ RenderedRun RunRendered(const sim::Scenario& s) {
 }
 
 TEST(Rendered, FrontEndPlusMsacAndBundleAdjustmentTrackTheRenderedSequence) {
-  // 30 rendered KITTI-sized frames (29 pairs, 29 m): A-KAZE + MSAC + BA. Measured: 0.139% and 0.0029 deg/m on the 8
-  // segments of 4, 8 and 16 m, border/centre 0.99; the bounds are 1% and 1.2.
+  // 30 rendered KITTI-sized frames (29 pairs, 29 m): A-KAZE + MSAC + BA. Measured: 0.139% and 0.0029 deg/m on
+  // the 8 segments of 4, 8 and 16 m, border/centre 0.99; the bounds are 1% and 1.2.
   const RenderedRun run = RunRendered(RenderScenario());
   const eval::KittiResult r = eval::KittiOdometryError(run.truth, run.estimate, {4.0, 8.0, 16.0});
   std::printf("rendered: %.3f %% and %.5f deg/m over %d segments; border/centre %.2f\n", r.t_err_percent,
@@ -231,16 +241,16 @@ TEST(Rendered, FrontEndPlusMsacAndBundleAdjustmentTrackTheRenderedSequence) {
 }
 
 TEST(Rendered, CalibrationBiasInThePixelsShowsAtTheBorders) {
-  // The kitti_border_bias bias (k1 = -0.08, right camera yaw 0.02 deg) rendered into the images; estimators and the
-  // residual use the nominal rig. Measured border/centre ratio of the two-view residual: 2.33 (1.60 px against
-  // 0.69 px), against 0.99 for the same street rendered without the bias.
+  // The kitti_border_bias bias (k1 = -0.08, right camera yaw 0.02 deg) rendered into the images; estimators
+  // and the residual use the nominal rig. Measured border/centre ratio of the two-view residual: 2.33 (1.60
+  // px against 0.69 px), against 0.99 for the same street rendered without the bias.
   sim::Scenario s = RenderScenario();
   s.trajectory.frames = 12;
   s.bias.k1 = -0.08;
   s.bias.right_rotation_deg = Eigen::Vector3d(0, 0.02, 0);
   const RenderedRun run = RunRendered(s);
-  std::printf("rendered with bias: border/centre %.2f (border %.3f px, centre %.3f px)\n", run.border / run.centre,
-              run.border, run.centre);
+  std::printf("rendered with bias: border/centre %.2f (border %.3f px, centre %.3f px)\n",
+              run.border / run.centre, run.border, run.centre);
   EXPECT_GT(run.border / run.centre, 1.5);
 }
 

@@ -1,4 +1,5 @@
-// Property tests of the geometry layer, in the style of Sophus and Ceres: every invariant on many random cases.
+// Property tests of the geometry layer, in the style of Sophus and Ceres: every invariant on many random
+// cases.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +13,9 @@
 namespace noisevo {
 namespace {
 
-Eigen::Vector3d RandomUnit(Rng& rng) { return Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()).normalized(); }
+Eigen::Vector3d RandomUnit(Rng& rng) {
+  return Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()).normalized();
+}
 
 // Rotation vectors of every size that matters: tiny, ordinary, and within 1e-6 of pi.
 Eigen::Vector3d RandomRotationVector(Rng& rng, int i) {
@@ -72,7 +75,8 @@ TEST(Rigid3, InverseAndComposition) {
 // Points the KITTI rig sees, 1.5 m to 80 m away.
 Eigen::Vector3d RandomVisiblePoint(const StereoRig& rig, Rng& rng) {
   const double z = rng.Uniform(1.5, 80.0);
-  return {(rng.Uniform(0, rig.width) - rig.cx) * z / rig.f, (rng.Uniform(0, rig.height) - rig.cy) * z / rig.f, z};
+  return {(rng.Uniform(0, rig.width) - rig.cx) * z / rig.f, (rng.Uniform(0, rig.height) - rig.cy) * z / rig.f,
+          z};
 }
 
 TEST(StereoRig, ProjectionMatchesConventions) {
@@ -162,8 +166,8 @@ TEST(TwoViewPoint, ExactDataGivesZeroResidualAndTheExactPoint) {
 }
 
 TEST(TwoViewPoint, NoiseLeavesThreeDegreesOfFreedom) {
-  // With Gaussian noise sigma per coordinate, E|r|^2 = sigma^2 (6 - 3) at the optimum. Over n = 4000 rows the mean of
-  // |r|^2 / sigma^2 ~ chi2(3n)/n has standard deviation sqrt(6/n) = 0.039; allow 4 of them.
+  // With Gaussian noise sigma per coordinate, E|r|^2 = sigma^2 (6 - 3) at the optimum. Over n = 4000 rows the
+  // mean of |r|^2 / sigma^2 ~ chi2(3n)/n has standard deviation sqrt(6/n) = 0.039; allow 4 of them.
   const StereoRig rig = KittiRig();
   Rng rng(52);
   const Rigid3 motion(ExpQuaternion(Eigen::Vector3d(0, 0.02, 0)), Eigen::Vector3d(0, 0, 1.0));
@@ -193,8 +197,9 @@ TEST(Random, SameKeySameNumbersDifferentKeyDifferent) {
 }
 
 TEST(Random, DistributionsHaveTheirMoments) {
-  // n = 200000 draws: the sample mean of a unit-variance variable has sd 1/sqrt(n) = 0.0022; the sample variance of a
-  // normal has sd sqrt(2/n) = 0.0032 (Laplace: sqrt((kurtosis - 1)/n) = sqrt(5/n) = 0.005). Bounds are 5 sd.
+  // n = 200000 draws: the sample mean of a unit-variance variable has sd 1/sqrt(n) = 0.0022; the sample
+  // variance of a normal has sd sqrt(2/n) = 0.0032 (Laplace: sqrt((kurtosis - 1)/n) = sqrt(5/n) = 0.005).
+  // Bounds are 5 sd.
   Rng rng(61);
   const int n = 200000;
   double sn = 0, sn2 = 0, sl = 0, sl2 = 0, sg = 0, su = 0;

@@ -1,7 +1,6 @@
-// Files in and out: KITTI calib/poses, matches CSV, scenario YAML (every rejection names file, line and key), and the
-// sequence folder (byte-for-byte deterministic, written whole or not at all).
+// Files in and out: KITTI calib/poses, matches CSV, scenario YAML (every rejection names file, line and key),
+// and the sequence folder (byte-for-byte deterministic, written whole or not at all).
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -85,7 +84,8 @@ TEST(KittiFiles, BadCalibNamesFileAndLine) {
   EXPECT_NE(ErrorOf([&] { ReadCalib(q.string()); }).find("no P1"), std::string::npos);
   const fs::path r = WriteText("neg_b.txt", "P0: 7 0 3 0 0 7 2 0 0 0 1 0\nP1: 7 0 3 7 0 7 2 0 0 0 1 0\n");
   EXPECT_NE(ErrorOf([&] { ReadCalib(r.string()); }).find("neg_b.txt:2"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ReadCalib("/nonexistent/calib.txt"); }).find("cannot be opened"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadCalib("/nonexistent/calib.txt"); }).find("cannot be opened"),
+            std::string::npos);
 }
 
 TEST(KittiFiles, PosesRoundTripAndRealSequence) {
@@ -128,7 +128,8 @@ TEST(MatchesCsv, ColumnsInAnyOrderOptionalAndExtraColumns) {
 
 TEST(MatchesCsv, MalformedFilesNameFileAndLine) {
   const fs::path a = WriteText("a.csv", "ul_prev,ur_prev,v_prev,ul,ur\n1,2,3,4,5\n");
-  EXPECT_NE(ErrorOf([&] { ReadMatches(a.string()); }).find("a.csv:1: header has no 'v' column"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadMatches(a.string()); }).find("a.csv:1: header has no 'v' column"),
+            std::string::npos);
   const fs::path b = WriteText("b.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5,6\n1,2,3\n");
   EXPECT_NE(ErrorOf([&] { ReadMatches(b.string()); }).find("b.csv:3: row has 3 fields"), std::string::npos);
   const fs::path c = WriteText("c.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,five,6\n");
@@ -141,7 +142,8 @@ TEST(Scenario, EveryShippedScenarioLoadsAndRoundTrips) {
   int loaded = 0;
   for (const auto& entry : fs::directory_iterator(kSource / "scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
-    if (entry.path().filename() == "kitti_00_replay.yaml" && !fs::exists(kShared / "kitti/poses/00.txt")) continue;
+    if (entry.path().filename() == "kitti_00_replay.yaml" && !fs::exists(kShared / "kitti/poses/00.txt"))
+      continue;
     SCOPED_TRACE(entry.path().string());
     const sim::Scenario s = LoadScenarioFile(entry.path().string());
     // The resolved YAML reads back to the same scenario: same text when written again.
@@ -186,11 +188,14 @@ TEST(Scenario, BadFilesAreRejectedNamingFileLineAndKey) {
       {"name: x\nnoise:\n  sigma: 0.5\n", "bad.yaml:3: key 'noise.sigma': unknown key"},
       {"name: x\nnoise:\n  sigma_px: lots\n", "bad.yaml:3: key 'noise.sigma_px': expects a number"},
       {"name: x\nnoise:\n  sigma_px: -0.5\n", "bad.yaml:3: key 'noise.sigma_px': must be >= 0"},
-      {"name: x\nscene:\n  points_per_pair: 10.5\n", "bad.yaml:3: key 'scene.points_per_pair': expects an integer"},
+      {"name: x\nscene:\n  points_per_pair: 10.5\n",
+       "bad.yaml:3: key 'scene.points_per_pair': expects an integer"},
       {"colour: red\n", "bad.yaml:1: key 'colour': unknown key"},
-      {"trajectory:\n  type: boat\n", "bad.yaml:2: key 'trajectory.type': 'boat' is not one of: car, handheld, replay"},
+      {"trajectory:\n  type: boat\n",
+       "bad.yaml:2: key 'trajectory.type': 'boat' is not one of: car, handheld, replay"},
       {"outliers:\n  rate: 1.2\n", "bad.yaml:2: key 'outliers.rate': must be in [0, 1]"},
-      {"calibration_bias:\n  right_rotation_deg: [1, 2]\n", "key 'calibration_bias.right_rotation_deg': expects a list of 3"},
+      {"calibration_bias:\n  right_rotation_deg: [1, 2]\n",
+       "key 'calibration_bias.right_rotation_deg': expects a list of 3"},
       {"noise:\n  covariance_px2: [[1, 0, 0], [0, 1, 0]]\n", "key 'noise.covariance_px2': expects a 3x3"},
       {"noise:\n  covariance_px2: [[1, 2, 0], [2, 1, 0], [0, 0, 1]]\n", "must be positive semi-definite"},
       {"scene: [1, 2]\n", "bad.yaml:1: key 'scene': expects a map"},
@@ -213,7 +218,8 @@ TEST(SequenceFolder, SameSeedSameBytesDifferentSeedDifferentBytes) {
   WriteSequence(sim::SequenceSimulator(s), b);
   s.seed = 99;
   WriteSequence(sim::SequenceSimulator(s), c);
-  for (const char* f : {"calib.txt", "poses.txt", "scenario.yaml", "matches/000001.csv", "matches/000003.csv"}) {
+  for (const char* f :
+       {"calib.txt", "poses.txt", "scenario.yaml", "matches/000001.csv", "matches/000003.csv"}) {
     ASSERT_TRUE(fs::exists(a / f)) << f;
     EXPECT_EQ(ReadText(a / f), ReadText(b / f)) << f;
   }

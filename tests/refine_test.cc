@@ -1,5 +1,8 @@
-// Refinement: exact answers on exact data, accuracy gains under noise, the Gauss-Newton covariance against Monte-Carlo,
-// the inlier-noise model (Cauchy, full Sigma) and its log-det term, the analytic Jacobians, and the LIBVISO2 weights.
+// Refinement: exact answers on exact data, accuracy gains under noise, the Gauss-Newton covariance against
+// Monte-Carlo, the inlier-noise model (Cauchy, full Sigma) and its log-det term, the analytic Jacobians, and
+// the LIBVISO2 weights.
+#include "estimators/refine/refine.h"
+
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/gradient_checker.h>
 #include <ceres/manifold.h>
@@ -10,7 +13,6 @@
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/noise_costs.h"
-#include "estimators/refine/refine.h"
 #include "estimators/refine/stereo_costs.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
@@ -20,9 +22,11 @@ namespace noisevo {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
-const InitMethod kAllInit[] = {InitMethod::kRansac, InitMethod::kMsac,  InitMethod::kMlesac, InitMethod::kAmlesac,
-                               InitMethod::kAcRansac, InitMethod::kErode, InitMethod::kViso2};
-const RefineStrategy kStrategies[] = {RefineStrategy::kMotion, RefineStrategy::kBundle, RefineStrategy::kBundleNoise};
+const InitMethod kAllInit[] = {InitMethod::kRansac,  InitMethod::kMsac,     InitMethod::kMlesac,
+                               InitMethod::kAmlesac, InitMethod::kAcRansac, InitMethod::kErode,
+                               InitMethod::kViso2};
+const RefineStrategy kStrategies[] = {RefineStrategy::kMotion, RefineStrategy::kBundle,
+                                      RefineStrategy::kBundleNoise};
 
 using testing::KittiLike;
 using testing::TrueInliers;
@@ -41,8 +45,8 @@ struct Estimate {
   RefineReport refine;
 };
 
-Estimate RunPipeline(const sim::SimulatedPair& p, const StereoRig& rig, InitMethod method, RefineStrategy strategy,
-             std::uint64_t seed, bool weights = false) {
+Estimate RunPipeline(const sim::SimulatedPair& p, const StereoRig& rig, InitMethod method,
+                     RefineStrategy strategy, std::uint64_t seed, bool weights = false) {
   InitOptions io;
   io.method = method;
   io.seed = seed;
@@ -58,37 +62,39 @@ Estimate RunPipeline(const sim::SimulatedPair& p, const StereoRig& rig, InitMeth
 }
 
 TEST(Refine, ExactDataGivesTheExactMotionAndPointsForEveryStrategy) {
-  // 30% outliers, except for ERODE: its pseudo-Huber never ignores an outlier, so with outliers its minimum is not
-  // the true motion even on exact data (that is the model, docs/noise-models.md); it is tested without them.
+  // 30% outliers, except for ERODE: its pseudo-Huber never ignores an outlier, so with outliers its minimum
+  // is not the true motion even on exact data (that is the model, docs/noise-models.md); it is tested without
+  // them.
   for (double rate : {0.3, 0.0})
-  for (const sim::Scenario& s : {KittiLike(0.0, rate, 300), TsukubaLike(0.0, rate, 300)}) {
-    const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
-    for (InitMethod method : kAllInit) {
-      if ((method == InitMethod::kErode) != (rate == 0.0)) continue;
-      for (RefineStrategy strategy : kStrategies) {
-        SCOPED_TRACE(std::string(ToString(method)) + " + " + ToString(strategy));
-        const Estimate e = RunPipeline(p, s.rig, method, strategy, 3);
-        ASSERT_TRUE(e.init.success) << e.init.failure;
-        ASSERT_TRUE(e.refine.success) << e.refine.failure;
-        EXPECT_LT(RotationDistance(e.refine.curr_from_prev, p.curr_from_prev) * kDeg, 1e-6);
-        EXPECT_LT(TranslationDistance(e.refine.curr_from_prev, p.curr_from_prev), 1e-6);
-        if (strategy == RefineStrategy::kBundle) {
-          ASSERT_EQ(e.refine.points.size(), e.refine.rows.size());
-          for (size_t i = 0; i < e.refine.rows.size(); ++i) {
-            const int row = e.refine.rows[i];
-            if (!p.truth[row].inlier) continue;
-            EXPECT_LT((e.refine.points[i] - p.truth[row].point_prev).norm(), 1e-6 * p.truth[row].point_prev.norm());
+    for (const sim::Scenario& s : {KittiLike(0.0, rate, 300), TsukubaLike(0.0, rate, 300)}) {
+      const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+      for (InitMethod method : kAllInit) {
+        if ((method == InitMethod::kErode) != (rate == 0.0)) continue;
+        for (RefineStrategy strategy : kStrategies) {
+          SCOPED_TRACE(std::string(ToString(method)) + " + " + ToString(strategy));
+          const Estimate e = RunPipeline(p, s.rig, method, strategy, 3);
+          ASSERT_TRUE(e.init.success) << e.init.failure;
+          ASSERT_TRUE(e.refine.success) << e.refine.failure;
+          EXPECT_LT(RotationDistance(e.refine.curr_from_prev, p.curr_from_prev) * kDeg, 1e-6);
+          EXPECT_LT(TranslationDistance(e.refine.curr_from_prev, p.curr_from_prev), 1e-6);
+          if (strategy == RefineStrategy::kBundle) {
+            ASSERT_EQ(e.refine.points.size(), e.refine.rows.size());
+            for (size_t i = 0; i < e.refine.rows.size(); ++i) {
+              const int row = e.refine.rows[i];
+              if (!p.truth[row].inlier) continue;
+              EXPECT_LT((e.refine.points[i] - p.truth[row].point_prev).norm(),
+                        1e-6 * p.truth[row].point_prev.norm());
+            }
           }
         }
       }
     }
-  }
 }
 
 TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
   // sigma = 0.5 px, 500 correspondences, no outliers, 200 trials of one KITTI-like pair, MSAC initialisation.
-  // Measured (mean over trials): init 0.0443 deg / 10.87 mm; motion-only 0.0122 deg / 3.59 mm (ratios to init 0.28,
-  // 0.33); BA 0.0115 deg / 3.03 mm (ratios to motion-only 0.94, 0.84).
+  // Measured (mean over trials): init 0.0443 deg / 10.87 mm; motion-only 0.0122 deg / 3.59 mm (ratios to init
+  // 0.28, 0.33); BA 0.0115 deg / 3.03 mm (ratios to motion-only 0.94, 0.84).
   const sim::Scenario s = KittiLike(0.5, 0.0, 500);
   const sim::SequenceSimulator simulator(s);
   double err[3][2] = {{0, 0}, {0, 0}, {0, 0}};
@@ -111,8 +117,8 @@ TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
       err[k][1] += TranslationDistance(*est[k], p.curr_from_prev) / 200;
     }
   }
-  std::printf("init %.4f deg %.2f mm | motion %.4f deg %.2f mm | BA %.4f deg %.2f mm\n", err[0][0], 1e3 * err[0][1],
-              err[1][0], 1e3 * err[1][1], err[2][0], 1e3 * err[2][1]);
+  std::printf("init %.4f deg %.2f mm | motion %.4f deg %.2f mm | BA %.4f deg %.2f mm\n", err[0][0],
+              1e3 * err[0][1], err[1][0], 1e3 * err[1][1], err[2][0], 1e3 * err[2][1]);
   EXPECT_LT(err[1][0], 0.5 * err[0][0]);
   EXPECT_LT(err[1][1], 0.5 * err[0][1]);
   EXPECT_LT(err[2][0], err[1][0]);
@@ -120,9 +126,9 @@ TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
 }
 
 TEST(Refine, GaussNewtonCovarianceMatchesTheMonteCarloCovariance) {
-  // BA on the inliers with |e|^2 (RANSAC initialisation, no outliers), sigma = 0.5 px, 500 correspondences, 500 trials
-  // of one pair: the mean predicted covariance and the empirical covariance of the tangent errors agree in trace
-  // within 20% (the empirical trace of 500 draws has a relative sd of about sqrt(2/500) = 6%).
+  // BA on the inliers with |e|^2 (RANSAC initialisation, no outliers), sigma = 0.5 px, 500 correspondences,
+  // 500 trials of one pair: the mean predicted covariance and the empirical covariance of the tangent errors
+  // agree in trace within 20% (the empirical trace of 500 draws has a relative sd of about sqrt(2/500) = 6%).
   const sim::Scenario s = KittiLike(0.5, 0.0, 500);
   const sim::SequenceSimulator simulator(s);
   Matrix6d predicted = Matrix6d::Zero(), empirical = Matrix6d::Zero();
@@ -150,22 +156,22 @@ TEST(Refine, GaussNewtonCovarianceMatchesTheMonteCarloCovariance) {
               predicted.trace() / empirical.trace());
   EXPECT_NEAR(predicted.trace() / empirical.trace(), 1.0, 0.20);
   // Rotation and translation parts separately too.
-  const double rotation_ratio =
-      predicted.topLeftCorner(3, 3).trace() / empirical.topLeftCorner(3, 3).trace();
+  const double rotation_ratio = predicted.topLeftCorner(3, 3).trace() / empirical.topLeftCorner(3, 3).trace();
   EXPECT_NEAR(rotation_ratio, 1.0, 0.25);
 }
 
-// The Cauchy scale of Gaussian data. Each row's two-view residual after its point is fitted is, for small motion,
-// e_prev = -e_curr = u = (n_prev - n_curr)/2 with u ~ N(0, Q), Q = C/2 (the Neyman-Scott effect of one point per row).
-// The d = 6 Cauchy fixed point Sigma = (7/2N) sum (e_p e_p^T + e_c e_c^T) / (1 + m), m = 2 u^T Sigma^-1 u, then gives
-// Sigma = kappa Q with kappa = 7 E[g1^2 / (1 + 2|g|^2/kappa)] = (7/3) E[x / (1 + 2x/kappa)], x ~ chi2(3) (density
-// sqrt(x) exp(-x/2) / sqrt(2 pi)). Solved here by quadrature.
+// The Cauchy scale of Gaussian data. Each row's two-view residual after its point is fitted is, for small
+// motion, e_prev = -e_curr = u = (n_prev - n_curr)/2 with u ~ N(0, Q), Q = C/2 (the Neyman-Scott effect of
+// one point per row). The d = 6 Cauchy fixed point Sigma = (7/2N) sum (e_p e_p^T + e_c e_c^T) / (1 + m), m =
+// 2 u^T Sigma^-1 u, then gives Sigma = kappa Q with kappa = 7 E[g1^2 / (1 + 2|g|^2/kappa)] = (7/3) E[x / (1 +
+// 2x/kappa)], x ~ chi2(3) (density sqrt(x) exp(-x/2) / sqrt(2 pi)). Solved here by quadrature.
 double CauchyScaleOfGaussian() {
   double kappa = 0.5;
   for (int it = 0; it < 200; ++it) {
     double integral = 0;
     const double h = 1e-3;
-    for (double x = h / 2; x < 100; x += h) integral += x / (1 + 2 * x / kappa) * std::sqrt(x) * std::exp(-x / 2);
+    for (double x = h / 2; x < 100; x += h)
+      integral += x / (1 + 2 * x / kappa) * std::sqrt(x) * std::exp(-x / 2);
     kappa = 7.0 / 3.0 * integral * h / std::sqrt(2 * M_PI);
   }
   return kappa;
@@ -182,9 +188,9 @@ RefineReport RefineAllRowsWithNoise(const sim::Scenario& s, const sim::Simulated
 }
 
 TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers) {
-  // Pixel noise sigma_u = 0.3 px (uL and uR correlated 0.6) and sigma_v = 0.8 px, 2000 correspondences, Tsukuba-like
-  // motion. The expected Sigma is kappa C/2 (see CauchyScaleOfGaussian); every entry must be within 15% of
-  // sqrt(E_ii E_jj).
+  // Pixel noise sigma_u = 0.3 px (uL and uR correlated 0.6) and sigma_v = 0.8 px, 2000 correspondences,
+  // Tsukuba-like motion. The expected Sigma is kappa C/2 (see CauchyScaleOfGaussian); every entry must be
+  // within 15% of sqrt(E_ii E_jj).
   sim::Scenario s = TsukubaLike(0.0, 0.0, 2000);
   Eigen::Matrix3d C;
   C << 0.09, 0.054, 0.0, 0.054, 0.09, 0.0, 0.0, 0.0, 0.64;
@@ -199,9 +205,12 @@ TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers)
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       EXPECT_NEAR(clean.sigma(i, j), expected(i, j), 0.15 * std::sqrt(expected(i, i) * expected(j, j)))
-          << i << "," << j << "\n" << clean.sigma << "\nexpected\n" << expected;
-  // 10% outliers (uniform and near misses) left in the refined rows: the motion stays accurate and Sigma is inflated,
-  // not broken (the multivariate-t scatter estimate breaks down near 1/(d + 1) = 14% contamination; measured 1.5-1.9x).
+          << i << "," << j << "\n"
+          << clean.sigma << "\nexpected\n"
+          << expected;
+  // 10% outliers (uniform and near misses) left in the refined rows: the motion stays accurate and Sigma is
+  // inflated, not broken (the multivariate-t scatter estimate breaks down near 1/(d + 1) = 14% contamination;
+  // measured 1.5-1.9x).
   s.outliers.rate = 0.1;
   s.outliers.weight_near_miss = 1.0;
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
@@ -216,7 +225,8 @@ TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers)
 }
 
 TEST(BundleNoise, LogDetTermIsNeeded) {
-  // Without -N/(d+1) log|Sigma^-1| every log(1 + e^T Sigma^-1 e) falls by letting Sigma grow: the estimate explodes.
+  // Without -N/(d+1) log|Sigma^-1| every log(1 + e^T Sigma^-1 e) falls by letting Sigma grow: the estimate
+  // explodes.
   sim::Scenario s = TsukubaLike(0.5, 0.0, 500);
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
   InitOptions io;
@@ -263,7 +273,8 @@ TEST(Jacobians, AnalyticStereoCostsMatchAutomaticDifferentiation) {
   const StereoRig rig = KittiRig();
   Rng rng(5);
   for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::Quaterniond q = ExpQuaternion(Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()) * 0.05);
+    const Eigen::Quaterniond q =
+        ExpQuaternion(Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()) * 0.05);
     double qa[4] = {q.x(), q.y(), q.z(), q.w()};
     double t[3] = {rng.Normal() * 0.3, rng.Normal() * 0.1, -1.0};
     double Y[3] = {rng.Uniform(-5, 5), rng.Uniform(-1, 2), rng.Uniform(4, 40)};
@@ -286,9 +297,9 @@ TEST(Jacobians, AnalyticStereoCostsMatchAutomaticDifferentiation) {
       EXPECT_NEAR(Ja1[i], Jb1[i], 1e-9 * (1 + std::abs(Jb1[i])));
       EXPECT_NEAR(Ja2[i], Jb2[i], 1e-9 * (1 + std::abs(Jb2[i])));
     }
-    // The fixed-point motion cost against automatic differentiation and against central differences in the ambient
-    // quaternion coordinates (ceres::GradientChecker's manifold path differentiates through Plus and disagrees with
-    // both by ~1% here, so it is not used for the quaternion block).
+    // The fixed-point motion cost against automatic differentiation and against central differences in the
+    // ambient quaternion coordinates (ceres::GradientChecker's manifold path differentiates through Plus and
+    // disagrees with both by ~1% here, so it is not used for the quaternion block).
     const MotionCost motion(rig, Eigen::Vector3d(Y[0], Y[1], Y[2]), z, W);
     ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3> motion_auto(
         new MotionResidualAutoDiff{rig, Eigen::Vector3d(Y[0], Y[1], Y[2]), z, W});
@@ -322,10 +333,11 @@ TEST(Jacobians, AnalyticStereoCostsMatchAutomaticDifferentiation) {
 }
 
 TEST(Refine, Viso2WeightsHelpWithCalibrationBiasAndNotWithout) {
-  // kitti_border_bias's bias (k1 = -0.08, right camera yaw 0.02 deg), sigma = 0.5 px, 30% outliers, 20 pairs; MSAC +
-  // motion-only and MSAC + BA with and without the LIBVISO2 weights. Measured mean translation errors: biased, motion
-  // 21.8 -> 13.8 mm and BA 30.3 -> 16.6 mm with the weights; unbiased, motion 2.75 -> 5.81 mm and BA 2.39 -> 5.53 mm
-  // (the weights throw away the border rows' information when nothing is wrong with them).
+  // kitti_border_bias's bias (k1 = -0.08, right camera yaw 0.02 deg), sigma = 0.5 px, 30% outliers, 20 pairs;
+  // MSAC + motion-only and MSAC + BA with and without the LIBVISO2 weights. Measured mean translation errors:
+  // biased, motion 21.8 -> 13.8 mm and BA 30.3 -> 16.6 mm with the weights; unbiased, motion 2.75 -> 5.81 mm
+  // and BA 2.39 -> 5.53 mm (the weights throw away the border rows' information when nothing is wrong with
+  // them).
   for (bool biased : {true, false}) {
     sim::Scenario s;
     s.trajectory.frames = 21;
@@ -338,13 +350,17 @@ TEST(Refine, Viso2WeightsHelpWithCalibrationBiasAndNotWithout) {
       double plain = 0, weighted = 0;
       for (int k = 1; k <= 20; ++k) {
         const sim::SimulatedPair p = simulator.SimulatePair(k);
-        plain += TranslationDistance(RunPipeline(p, s.rig, InitMethod::kMsac, strategy, k, false).refine.curr_from_prev,
-                                     p.curr_from_prev) / 20;
-        weighted += TranslationDistance(RunPipeline(p, s.rig, InitMethod::kMsac, strategy, k, true).refine.curr_from_prev,
-                                        p.curr_from_prev) / 20;
+        plain += TranslationDistance(
+                     RunPipeline(p, s.rig, InitMethod::kMsac, strategy, k, false).refine.curr_from_prev,
+                     p.curr_from_prev) /
+                 20;
+        weighted += TranslationDistance(
+                        RunPipeline(p, s.rig, InitMethod::kMsac, strategy, k, true).refine.curr_from_prev,
+                        p.curr_from_prev) /
+                    20;
       }
-      std::printf("%s, %s: translation error %.2f mm without weights, %.2f mm with\n", biased ? "biased" : "unbiased",
-                  ToString(strategy), 1e3 * plain, 1e3 * weighted);
+      std::printf("%s, %s: translation error %.2f mm without weights, %.2f mm with\n",
+                  biased ? "biased" : "unbiased", ToString(strategy), 1e3 * plain, 1e3 * weighted);
       if (biased) {
         EXPECT_LT(weighted, 0.8 * plain) << ToString(strategy);
       } else {

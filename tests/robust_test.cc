@@ -17,8 +17,8 @@ namespace noisevo {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
-const InitMethod kSampling[] = {InitMethod::kRansac, InitMethod::kMsac, InitMethod::kMlesac, InitMethod::kAmlesac,
-                                InitMethod::kAcRansac};
+const InitMethod kSampling[] = {InitMethod::kRansac, InitMethod::kMsac, InitMethod::kMlesac,
+                                InitMethod::kAmlesac, InitMethod::kAcRansac};
 
 using testing::KittiLike;
 using testing::TrueInliers;
@@ -46,14 +46,16 @@ TEST(Initialise, NoiseFreeDataGivesTheExactMotionAndExactlyTheTrueInliers) {
       const sim::SimulatedPair p = simulator.SimulatePair(k);
       const std::vector<int> truth = TrueInliers(p);
       for (InitMethod method : kSampling) {
-        for (MinimalSolver solver : {MinimalSolver::kGaoP3P, MinimalSolver::kLambdaTwist, MinimalSolver::kStereo3D}) {
+        for (MinimalSolver solver :
+             {MinimalSolver::kGaoP3P, MinimalSolver::kLambdaTwist, MinimalSolver::kStereo3D}) {
           if (solver != MinimalSolver::kGaoP3P && method != InitMethod::kMsac) continue;
           InitOptions o;
           o.method = method;
           o.solver = solver;
           o.seed = k;
           const InitReport r = Initialise(p.matches, s.rig, o);
-          SCOPED_TRACE(std::string(ToString(method)) + "/" + ToString(solver) + " rate " + std::to_string(rate));
+          SCOPED_TRACE(std::string(ToString(method)) + "/" + ToString(solver) + " rate " +
+                       std::to_string(rate));
           ASSERT_TRUE(r.success) << r.failure;
           EXPECT_LT(RotationDistance(r.curr_from_prev, p.curr_from_prev) * kDeg, 1e-6);
           EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
@@ -66,7 +68,8 @@ TEST(Initialise, NoiseFreeDataGivesTheExactMotionAndExactlyTheTrueInliers) {
 
 TEST(Initialise, GaussianNoiseEveryScorerNearTheTruthAndItsNoiseParameters) {
   // sigma = 0.5 px, 30% outliers, N = 1000, ten KITTI-like pairs (1 m/frame). A minimal-sample hypothesis (no
-  // refinement) measured 0.05-0.09 deg and 1.3-1.8 cm of mean error for every scorer; the bounds allow 2x that.
+  // refinement) measured 0.05-0.09 deg and 1.3-1.8 cm of mean error for every scorer; the bounds allow 2x
+  // that.
   const sim::Scenario s = KittiLike(0.5, 0.3);
   const sim::SequenceSimulator simulator(s);
   for (InitMethod method : kSampling) {
@@ -97,12 +100,12 @@ TEST(Initialise, GaussianNoiseEveryScorerNearTheTruthAndItsNoiseParameters) {
 }
 
 TEST(Initialise, AmlesacRecoversTheInlierNoise) {
-  // The inlier noise AMLESAC sees is the residual noise, not the pixel noise: the triangulation error of frame k-1
-  // adds to it (sigma = 0.5 px gives 0.72 px RMS here, 0.95 px under KITTI-like forward motion). Truth: the RMS of the
-  // true inliers' residuals under the true motion. At Tsukuba-like motion the best minimal-sample hypothesis adds
-  // about 6% to it (at KITTI-like motion 5-15%, as its translation error is larger next to the noise).
-  // Per pair the ratio estimate / truth measured 1.00-1.105 (the chosen hypothesis's own error); its mean over ten pairs
-  // must be within 10% of 1.
+  // The inlier noise AMLESAC sees is the residual noise, not the pixel noise: the triangulation error of
+  // frame k-1 adds to it (sigma = 0.5 px gives 0.72 px RMS here, 0.95 px under KITTI-like forward motion).
+  // Truth: the RMS of the true inliers' residuals under the true motion. At Tsukuba-like motion the best
+  // minimal-sample hypothesis adds about 6% to it (at KITTI-like motion 5-15%, as its translation error is
+  // larger next to the noise). Per pair the ratio estimate / truth measured 1.00-1.105 (the chosen
+  // hypothesis's own error); its mean over ten pairs must be within 10% of 1.
   const sim::Scenario s = TsukubaLike(0.5, 0.3);
   const sim::SequenceSimulator simulator(s);
   double ratio = 0;
@@ -227,8 +230,9 @@ Versus ErodeVersusMsac(const sim::Scenario& s, int pairs) {
 }
 
 TEST(Erode, WorseThanMsacAtKittiLikeMotionWithinTwiceAtTsukubaLike) {
-  // KITTI-like: 1 m and 3 deg per frame, 30% outliers of which half are a vehicle driving ahead at the camera's own
-  // speed (it looks static from the identity start). Measured over 20 pairs: ERODE's translation error 1.83x MSAC's.
+  // KITTI-like: 1 m and 3 deg per frame, 30% outliers of which half are a vehicle driving ahead at the
+  // camera's own speed (it looks static from the identity start). Measured over 20 pairs: ERODE's translation
+  // error 1.83x MSAC's.
   sim::Scenario kitti = KittiLike(0.5, 0.3);
   kitti.trajectory.frames = 21;
   kitti.trajectory.yaw_rate_mean_deg_s = 30;
@@ -239,7 +243,8 @@ TEST(Erode, WorseThanMsacAtKittiLikeMotionWithinTwiceAtTsukubaLike) {
   kitti.outliers.cluster_rotation_deg = -3;
   const Versus k = ErodeVersusMsac(kitti, 20);
   EXPECT_GT(k.erode_t, 1.5 * k.msac_t) << k.erode_t / 20 << " vs " << k.msac_t / 20;
-  // Tsukuba-like: 1 cm and 0.2 deg per frame, 30% uniform outliers. Measured: translation 1.53x, rotation 0.21x.
+  // Tsukuba-like: 1 cm and 0.2 deg per frame, 30% uniform outliers. Measured: translation 1.53x, rotation
+  // 0.21x.
   sim::Scenario tsukuba = TsukubaLike(0.5, 0.3);
   tsukuba.trajectory.frames = 21;
   const Versus t = ErodeVersusMsac(tsukuba, 20);
@@ -286,7 +291,7 @@ TEST(Initialise, BadInputGivesAFailedReportOrCountedRowsNeverACrash) {
     std::vector<StereoMatch> dirty(p.matches.begin(), p.matches.begin() + 200);
     dirty[3].curr.x() = NAN;
     dirty[7].prev.z() = INFINITY;
-    dirty[11].prev.y() = dirty[11].prev.x();  // zero disparity
+    dirty[11].prev.y() = dirty[11].prev.x();      // zero disparity
     dirty[13].curr.y() = dirty[13].curr.x() + 5;  // negative disparity
     r = Initialise(dirty, s.rig, o);
     ASSERT_TRUE(r.success) << r.failure;
@@ -316,7 +321,8 @@ TEST(Initialise, AdaptiveTerminationStopsEarlyAndOrsaKeepsAccuracy) {
     o.method = method;
     const InitReport r = Initialise(p.matches, s.rig, o);
     ASSERT_TRUE(r.success);
-    // 70% inliers, Ns = 4, p = 0.999: log(0.001) / log(1 - 0.7^4) = 25 samples suffice once the best is found.
+    // 70% inliers, Ns = 4, p = 0.999: log(0.001) / log(1 - 0.7^4) = 25 samples suffice once the best is
+    // found.
     EXPECT_LT(r.iterations, 200) << ToString(method);
     EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
   }

@@ -1,5 +1,5 @@
-// Known-answer and statistical tests of the simulator. Every statistical bound is derived in a comment; seeds are
-// fixed so a failure replays.
+// Known-answer and statistical tests of the simulator. Every statistical bound is derived in a comment; seeds
+// are fixed so a failure replays.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -96,8 +96,9 @@ TEST(Simulator, StreetPointsLieOnTheRoadOrAFacade) {
 }
 
 TEST(Simulator, GaussianSigmaIsMeasuredBackWithinAChiSquareBound) {
-  // n zero-mean samples of N(0, sigma^2): n s^2 / sigma^2 ~ chi2(n), so s^2 / sigma^2 has mean 1 and sd sqrt(2/n).
-  // With n = 2 * 6 * 2000 = 24000 per axis, sd = 0.0091; we allow 4.5 sd (two-sided p ~ 7e-6) on the variance.
+  // n zero-mean samples of N(0, sigma^2): n s^2 / sigma^2 ~ chi2(n), so s^2 / sigma^2 has mean 1 and sd
+  // sqrt(2/n). With n = 2 * 6 * 2000 = 24000 per axis, sd = 0.0091; we allow 4.5 sd (two-sided p ~ 7e-6) on
+  // the variance.
   Scenario s = Quiet();
   s.scene.points_per_pair = 2000;
   s.trajectory.frames = 7;
@@ -114,7 +115,8 @@ TEST(Simulator, GaussianSigmaIsMeasuredBackWithinAChiSquareBound) {
 }
 
 TEST(Simulator, AnisotropicNoiseReproducesItsCovariance) {
-  // Sample covariance entry S_ij of n zero-mean Gaussian vectors: variance (Sigma_ii Sigma_jj + Sigma_ij^2) / n.
+  // Sample covariance entry S_ij of n zero-mean Gaussian vectors: variance (Sigma_ii Sigma_jj + Sigma_ij^2) /
+  // n.
   Scenario s = Quiet();
   s.scene.points_per_pair = 2000;
   s.trajectory.frames = 7;
@@ -128,10 +130,12 @@ TEST(Simulator, AnisotropicNoiseReproducesItsCovariance) {
   S /= n;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR(S(i, j), C(i, j), 4.5 * std::sqrt((C(i, i) * C(j, j) + C(i, j) * C(i, j)) / n)) << i << "," << j;
+      EXPECT_NEAR(S(i, j), C(i, j), 4.5 * std::sqrt((C(i, i) * C(j, j) + C(i, j) * C(i, j)) / n))
+          << i << "," << j;
 }
 
-// Median of |e| over one axis: the sample median of n draws has sd sqrt(1/4n) / g(m), g the density of |e| at m.
+// Median of |e| over one axis: the sample median of n draws has sd sqrt(1/4n) / g(m), g the density of |e| at
+// m.
 double MedianAbs(const std::vector<Eigen::Vector3d>& e, int axis) {
   std::vector<double> a;
   for (const auto& v : e) a.push_back(std::abs(v(axis)));
@@ -140,8 +144,9 @@ double MedianAbs(const std::vector<Eigen::Vector3d>& e, int axis) {
 }
 
 TEST(Simulator, StudentTNoiseHasItsScale) {
-  // Each component is sigma * t_nu. For nu = 3: median |t_3| = t_{3, 0.75} = 0.7648923, the t_3 density there is
-  // 0.367553 (1 + x^2/3)^-2 = 0.25738, so |e| has density g = 2 * 0.25738 / sigma at its median sigma * 0.7648923.
+  // Each component is sigma * t_nu. For nu = 3: median |t_3| = t_{3, 0.75} = 0.7648923, the t_3 density there
+  // is 0.367553 (1 + x^2/3)^-2 = 0.25738, so |e| has density g = 2 * 0.25738 / sigma at its median sigma *
+  // 0.7648923.
   Scenario s = Quiet();
   s.scene.points_per_pair = 2000;
   s.trajectory.frames = 7;
@@ -156,8 +161,8 @@ TEST(Simulator, StudentTNoiseHasItsScale) {
 }
 
 TEST(Simulator, LaplaceNoiseHasItsScale) {
-  // Component = sigma * Laplace(b = 1/sqrt 2): variance sigma^2, median |e| = sigma b ln 2, density of |e| at its
-  // median = exp(-ln 2) / (sigma b) = 1 / (2 sigma b).
+  // Component = sigma * Laplace(b = 1/sqrt 2): variance sigma^2, median |e| = sigma b ln 2, density of |e| at
+  // its median = exp(-ln 2) / (sigma b) = 1 / (2 sigma b).
   Scenario s = Quiet();
   s.scene.points_per_pair = 2000;
   s.trajectory.frames = 7;
@@ -171,7 +176,8 @@ TEST(Simulator, LaplaceNoiseHasItsScale) {
 }
 
 TEST(Simulator, RadialGainAndEpisodesScaleTheNoiseAsDocumented) {
-  // Dividing each noise vector by its documented scale s(u, v) * s_frame must leave unit-sigma Gaussian noise.
+  // Dividing each noise vector by its documented scale s(u, v) * s_frame must leave unit-sigma Gaussian
+  // noise.
   Scenario s = Quiet();
   s.scene.points_per_pair = 2000;
   s.trajectory.frames = 7;
@@ -284,8 +290,8 @@ TEST(Simulator, OutlierKindsDisplaceAsSpecified) {
   for (int kind = 0; kind <= 4; ++kind) EXPECT_GT(seen[kind], 0) << kind;
 }
 
-// Mean reprojection error under the true motion (two-view point, nominal rig) of the inliers in the outer 20% and the
-// central 20% of image columns, with their standard errors.
+// Mean reprojection error under the true motion (two-view point, nominal rig) of the inliers in the outer 20%
+// and the central 20% of image columns, with their standard errors.
 struct BorderCentre {
   double border, centre, border_se, centre_se;
 };
@@ -319,7 +325,8 @@ BorderCentre MeasureBorderCentre(const Scenario& s, int pairs) {
 }
 
 TEST(Simulator, CalibrationBiasMakesBorderErrorsGrow) {
-  // The kitti_border_bias scenario's bias: residual radial distortion k1 = -0.08 and a 0.02 deg yaw of the right camera.
+  // The kitti_border_bias scenario's bias: residual radial distortion k1 = -0.08 and a 0.02 deg yaw of the
+  // right camera.
   Scenario s;
   s.trajectory.frames = 11;
   s.outliers.rate = 0.0;
@@ -328,8 +335,8 @@ TEST(Simulator, CalibrationBiasMakesBorderErrorsGrow) {
   s.bias.right_rotation_deg = Eigen::Vector3d(0, 0.02, 0);
   const BorderCentre biased = MeasureBorderCentre(s, 10);
   EXPECT_GE(biased.border, 2.0 * biased.centre) << biased.border << " vs " << biased.centre;
-  // Without bias both means estimate the same E|r| (the residual has 3 dof everywhere): they agree within 4.5 standard
-  // errors of their difference.
+  // Without bias both means estimate the same E|r| (the residual has 3 dof everywhere): they agree within 4.5
+  // standard errors of their difference.
   s.bias = CalibrationBias();
   const BorderCentre exact = MeasureBorderCentre(s, 10);
   EXPECT_NEAR(exact.border, exact.centre, 4.5 * std::hypot(exact.border_se, exact.centre_se));

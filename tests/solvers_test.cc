@@ -1,5 +1,5 @@
-// Minimal solvers on exact data over many random configurations (PoseLib-style: a problem generator, a validator, and
-// the success rate), degenerate input, and the polynomial root finders they rest on.
+// Minimal solvers on exact data over many random configurations (PoseLib-style: a problem generator, a
+// validator, and the success rate), degenerate input, and the polynomial root finders they rest on.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -75,8 +75,8 @@ TEST(P3P, LambdaTwistRecoversTheExactMotionOnAtLeast99Point9Percent) {
 }
 
 TEST(P3P, BothSolversAgreeOnTheSameData) {
-  // Cross-check: where both find the exact motion they find the same one; every Gao solution that satisfies the
-  // three equations is also one of Lambda Twist's.
+  // Cross-check: where both find the exact motion they find the same one; every Gao solution that satisfies
+  // the three equations is also one of Lambda Twist's.
   Rng rng(2);
   int compared = 0;
   for (int t = 0; t < 2000; ++t) {
@@ -84,7 +84,8 @@ TEST(P3P, BothSolversAgreeOnTheSameData) {
     Rigid3 g[4], l[4];
     const int ng = SolveP3PGao(p.prev, p.bearing, g), nl = SolveP3PLambdaTwist(p.prev, p.bearing, l);
     for (int i = 0; i < ng; ++i) {
-      // Gao's solution i, if consistent (all three points reproject on their bearings), must be among Lambda Twist's.
+      // Gao's solution i, if consistent (all three points reproject on their bearings), must be among Lambda
+      // Twist's.
       bool consistent = true;
       for (int k = 0; k < 3; ++k) {
         const Eigen::Vector3d c = g[i] * p.prev[k];
@@ -111,7 +112,8 @@ TEST(P3P, DegenerateInputGivesNoSolutionAndNoNaN) {
     EXPECT_EQ(solve(coincident, b, s), 0);
     EXPECT_EQ(solve(with_nan, b, s), 0);
     const int n = solve(collinear, b, s);
-    for (int i = 0; i < n; ++i) EXPECT_TRUE(s[i].translation.allFinite() && s[i].rotation.coeffs().allFinite());
+    for (int i = 0; i < n; ++i)
+      EXPECT_TRUE(s[i].translation.allFinite() && s[i].rotation.coeffs().allFinite());
     const Eigen::Vector3d parallel[3] = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
     const Eigen::Vector3d pts[3] = {{0, 0, 10}, {1, 0, 10}, {0, 1, 12}};
     EXPECT_EQ(solve(pts, parallel, s), 0);

@@ -1,5 +1,6 @@
-// Scenarios shared by the estimator tests: KITTI-like (the default rig, car at 1 m/frame through a street) and
-// Tsukuba-like (its rig, hand-held 1 cm/frame, a room-sized random scene), with a given noise and outlier rate.
+// Scenarios shared by the estimator tests: KITTI-like (the default rig, car at 1 m/frame through a street)
+// and Tsukuba-like (its rig, hand-held 1 cm/frame, a room-sized random scene), with a given noise and outlier
+// rate.
 #pragma once
 
 #include <vector>

@@ -10,15 +10,14 @@
 #include "tools/io/matches_csv.h"
 
 namespace noisevo::cli {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 void ApplyImageSize(const std::string& text, StereoRig* rig) {
   if (text.empty()) return;
   int w = 0, h = 0;
   char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 ||
+      h <= 0)
     throw io::InputError("--image-size: expected WIDTHxHEIGHT in px, e.g. 1241x376, got '" + text + "'");
   rig->width = w;
   rig->height = h;
@@ -35,7 +34,8 @@ void PutIfFinite(nlohmann::json& j, const char* key, double v) {
 InitOptions ToInitOptions(const EstimatorFlags& f) {
   InitOptions o;
   if (!ParseInitMethod(f.init, &o.method))
-    throw io::InputError("--init: '" + f.init + "' is not one of ransac, msac, mlesac, amlesac, acransac, erode, viso2");
+    throw io::InputError("--init: '" + f.init +
+                         "' is not one of ransac, msac, mlesac, amlesac, acransac, erode, viso2");
   if (!ParseMinimalSolver(f.solver, &o.solver))
     throw io::InputError("--solver: '" + f.solver + "' is not one of gao, lambdatwist, stereo3d");
   if (f.weights != "none" && f.weights != "viso2")
@@ -77,10 +77,12 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   if (table.matches.empty()) throw io::InputError(matches_path + ": no data rows");
   auto start = std::chrono::steady_clock::now();
   const InitReport r = Initialise(table.matches, rig, options);
-  const double init_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double init_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   start = std::chrono::steady_clock::now();
   const RefineReport f = Refine(table.matches, rig, r, options, refine_options);
-  const double refine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double refine_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const bool success = r.success && f.success;
   const Rigid3 motion = f.success ? f.curr_from_prev : r.curr_from_prev;
 
@@ -93,7 +95,8 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   j["R"] = Matrix3Json(motion.R());
   j["t"] = {motion.translation.x(), motion.translation.y(), motion.translation.z()};
   j["inliers"] = r.inliers;
-  j["threshold_px"] = std::isfinite(r.threshold_px) ? nlohmann::json(r.threshold_px) : nlohmann::json(nullptr);
+  j["threshold_px"] =
+      std::isfinite(r.threshold_px) ? nlohmann::json(r.threshold_px) : nlohmann::json(nullptr);
   j["iterations"] = r.iterations;
   j["hypotheses"] = r.hypotheses;
   PutIfFinite(j, "score", r.score);
@@ -127,7 +130,8 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   }
   j["time_ms"] = {{"init", init_ms}, {"refine", refine_ms}};
   std::cout << j.dump(2) << "\n";
-  if (!success) std::fprintf(stderr, "noisevo: estimate failed: %s\n", j["failure"].get<std::string>().c_str());
+  if (!success)
+    std::fprintf(stderr, "noisevo: estimate failed: %s\n", j["failure"].get<std::string>().c_str());
   return 0;
 }
 

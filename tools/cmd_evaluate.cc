@@ -13,8 +13,8 @@ namespace noisevo::cli {
 int RunEvaluate(const std::string& gt_path, const std::string& est_path, const std::string& lengths_text) {
   std::vector<double> lengths;
   if (!eval::ParseLengths(lengths_text, &lengths))
-    throw io::InputError("--lengths: expected kitti, paper, tsukuba or positive metres L1,L2,..., got '" + lengths_text +
-                         "'");
+    throw io::InputError("--lengths: expected kitti, paper, tsukuba or positive metres L1,L2,..., got '" +
+                         lengths_text + "'");
   const std::vector<Rigid3> gt = io::ReadPoses(gt_path);
   const std::vector<Rigid3> est = io::ReadPoses(est_path);
   if (gt.size() != est.size())

@@ -34,8 +34,8 @@ std::string MatchesCsv(const std::vector<StereoMatch>& matches) {
   char buf[256];
   for (size_t i = 0; i < matches.size(); ++i) {
     const auto& m = matches[i];
-    std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", i, m.prev.x(), m.prev.y(), m.prev.z(),
-                  m.curr.x(), m.curr.y(), m.curr.z());
+    std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", i, m.prev.x(), m.prev.y(),
+                  m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z());
     s += buf;
   }
   return s;
@@ -47,14 +47,15 @@ void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b
   *a = first;
   *b = last < 0 ? n - 1 : last;
   if (*a < 0 || *b >= n || *b <= *a)
-    throw io::InputError("--first/--last: [" + std::to_string(*a) + ", " + std::to_string(*b) + "] is outside the " +
-                         std::to_string(n) + " frames of " + s.directory);
+    throw io::InputError("--first/--last: [" + std::to_string(*a) + ", " + std::to_string(*b) +
+                         "] is outside the " + std::to_string(n) + " frames of " + s.directory);
 }
 
-// Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair(k, matches, octaves)` (the A-KAZE
-// octave of each match's frame-k left feature).
+// Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair(k, matches, octaves)` (the
+// A-KAZE octave of each match's frame-k left feature).
 template <typename F>
-void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend::FrontendOptions& o, F on_pair) {
+void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend::FrontendOptions& o,
+                 F on_pair) {
   frontend::StereoFrame prev = frontend::DetectStereo(ReadGray(s.left[a]), ReadGray(s.right[a]), o);
   Progress progress("front end", b - a);
   for (int k = a + 1; k <= b; ++k) {
@@ -78,7 +79,8 @@ double Median(std::vector<double> v) {
 
 frontend::KittiSequence Open(const FrontendFlags& f) {
   if (!f.tsukuba_root.empty()) return frontend::OpenTsukubaSequence(f.tsukuba_root, f.illumination);
-  if (f.kitti_root.empty()) throw io::InputError("give --kitti ROOT --seq NN or --tsukuba ROOT [--illumination NAME]");
+  if (f.kitti_root.empty())
+    throw io::InputError("give --kitti ROOT --seq NN or --tsukuba ROOT [--illumination NAME]");
   return frontend::OpenKittiSequence(f.kitti_root, f.seq);
 }
 
@@ -108,17 +110,19 @@ int RunMatches(const FrontendFlags& f) {
   }
   // A minimal scenario.yaml: the real rig and its image size (what `noisevo vo --sequence` reads).
   char yaml[512];
-  std::snprintf(yaml, sizeof yaml,
-                "# Front-end matches of %s, frames %d..%d (noisevo matches); only the rig is meaningful here.\n"
-                "name: kitti_%s_frontend\nrig:\n  preset: custom\n  f: %.10g\n  cx: %.10g\n  cy: %.10g\n"
-                "  baseline_m: %.10g\n  width: %d\n  height: %d\n",
-                s.directory.c_str(), a, b, f.seq.c_str(), s.rig.f, s.rig.cx, s.rig.cy, s.rig.baseline, s.rig.width,
-                s.rig.height);
+  std::snprintf(
+      yaml, sizeof yaml,
+      "# Front-end matches of %s, frames %d..%d (noisevo matches); only the rig is meaningful here.\n"
+      "name: kitti_%s_frontend\nrig:\n  preset: custom\n  f: %.10g\n  cx: %.10g\n  cy: %.10g\n"
+      "  baseline_m: %.10g\n  width: %d\n  height: %d\n",
+      s.directory.c_str(), a, b, f.seq.c_str(), s.rig.f, s.rig.cx, s.rig.cy, s.rig.baseline, s.rig.width,
+      s.rig.height);
   io::WriteFileAtomic(dir / "scenario.yaml", yaml);
   staged.Commit();
-  std::printf("matches: %d pairs of %s, %ld temporal matches (%.0f a pair); wrote %s/{calib.txt, matches/%s%s}\n",
-              b - a, s.directory.c_str(), rows, static_cast<double>(rows) / (b - a), f.out.c_str(),
-              s.ground_truth.empty() ? "" : "poses.txt, ", "scenario.yaml");
+  std::printf(
+      "matches: %d pairs of %s, %ld temporal matches (%.0f a pair); wrote %s/{calib.txt, matches/%s%s}\n",
+      b - a, s.directory.c_str(), rows, static_cast<double>(rows) / (b - a), f.out.c_str(),
+      s.ground_truth.empty() ? "" : "poses.txt, ", "scenario.yaml");
   return 0;
 }
 
@@ -147,8 +151,8 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
     poses.push_back(poses.back() * p.curr_from_prev.Inverse());
   });
   io::WriteFileAtomic(flags.out, io::FormatPoses(poses));
-  std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s\n", s.directory.c_str(), a,
-              b, b - a, failed, flags.out.c_str());
+  std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s\n",
+              s.directory.c_str(), a, b, b - a, failed, flags.out.c_str());
   if (!s.ground_truth.empty()) {
     std::vector<Rigid3> gt(s.ground_truth.begin() + a, s.ground_truth.begin() + b + 1);
     const Rigid3 inv = gt.front().Inverse();
@@ -160,7 +164,8 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
     if (path < 200) {
       lengths = {path / 8, path / 4, path / 2};
       char buf[96];
-      std::snprintf(buf, sizeof buf, "%.3g, %.3g, %.3g m (the path is %.1f m)", lengths[0], lengths[1], lengths[2], path);
+      std::snprintf(buf, sizeof buf, "%.3g, %.3g, %.3g m (the path is %.1f m)", lengths[0], lengths[1],
+                    lengths[2], path);
       which = buf;
     }
     const eval::KittiResult r = eval::KittiOdometryError(gt, poses, lengths);
@@ -186,23 +191,27 @@ int RunStereoStats(const std::string& left, const std::string& right, const std:
   for (double x : core) dev.push_back(std::abs(x - med));
   const double sigma = 1.4826 * Median(dev);
   auto frac = [&](double t) {
-    return static_cast<double>(std::count_if(adv.begin(), adv.end(), [&](double x) { return x > t; })) / adv.size();
+    return static_cast<double>(std::count_if(adv.begin(), adv.end(), [&](double x) { return x > t; })) /
+           adv.size();
   };
   std::printf("stereo pair %s | %s\n", left.c_str(), right.c_str());
-  std::printf("  A-KAZE keypoints: %d left, %d right; mutual matches %d; kept by |vL - vR| <= %.1f px and disparity: %zu\n",
-              frame.left_keypoints, frame.right_keypoints, frame.mutual_matches, o.max_row_diff_px,
-              frame.features.size());
-  std::printf("  vL - vR over the mutual matches: median %.3f px, robust sigma %.3f px (1.4826 MAD, |dv| < 5 px)\n", med,
-              sigma);
-  std::printf("  tails: |dv| > 1 px %.1f%%, > 2 px %.1f%%, > 5 px %.1f%% (outliers: the truth is 0)\n", 100 * frac(1),
-              100 * frac(2), 100 * frac(5));
+  std::printf(
+      "  A-KAZE keypoints: %d left, %d right; mutual matches %d; kept by |vL - vR| <= %.1f px and disparity: "
+      "%zu\n",
+      frame.left_keypoints, frame.right_keypoints, frame.mutual_matches, o.max_row_diff_px,
+      frame.features.size());
+  std::printf(
+      "  vL - vR over the mutual matches: median %.3f px, robust sigma %.3f px (1.4826 MAD, |dv| < 5 px)\n",
+      med, sigma);
+  std::printf("  tails: |dv| > 1 px %.1f%%, > 2 px %.1f%%, > 5 px %.1f%% (outliers: the truth is 0)\n",
+              100 * frac(1), 100 * frac(2), 100 * frac(5));
   std::printf("  matches with |dv| < 1 px: %.0f\n", adv.size() * (1 - frac(1)));
   if (!out_csv.empty()) {
     std::string csv = "ul,ur,vl,vr,dv,response,octave\n";
     char buf[160];
     for (const auto& f : all) {
-      std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%.4f,%.4f,%.6g,%d\n", f.ul, f.ur, f.vl, f.vr, f.vl - f.vr,
-                    f.response, f.octave);
+      std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%.4f,%.4f,%.6g,%d\n", f.ul, f.ur, f.vl, f.vr,
+                    f.vl - f.vr, f.response, f.octave);
       csv += buf;
     }
     io::WriteFileAtomic(out_csv, csv);
@@ -222,9 +231,11 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
     std::vector<double> sorted = mag;
     std::sort(sorted.begin(), sorted.end());
     const double p90 = sorted.empty() ? NAN : sorted[static_cast<size_t>(0.9 * (sorted.size() - 1))];
-    std::printf("%-40s %8zu %10.2f px %10.2f px %10.2f px\n",
-                (fs::path(images[i - 1]).filename().string() + " -> " + fs::path(images[i]).filename().string()).c_str(),
-                d.size(), Median(mag), p90, Median(dv));
+    std::printf(
+        "%-40s %8zu %10.2f px %10.2f px %10.2f px\n",
+        (fs::path(images[i - 1]).filename().string() + " -> " + fs::path(images[i]).filename().string())
+            .c_str(),
+        d.size(), Median(mag), p90, Median(dv));
   }
   return 0;
 }
@@ -238,8 +249,8 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
 
 namespace noisevo::cli {
 
-int RunRender(const std::string& scenario_path, const std::string& out, const frontend::RenderOptions& options,
-              std::optional<std::uint64_t> seed) {
+int RunRender(const std::string& scenario_path, const std::string& out,
+              const frontend::RenderOptions& options, std::optional<std::uint64_t> seed) {
   sim::Scenario s = io::LoadScenarioFile(scenario_path);
   if (seed) s.seed = *seed;
   const sim::SequenceSimulator simulator(s);  // checks the scenario, builds the trajectory
@@ -259,7 +270,8 @@ int RunRender(const std::string& scenario_path, const std::string& out, const fr
     std::snprintf(name, sizeof name, "%06d.png", k);
     cv::Mat depth_mm;
     f.depth_left.convertTo(depth_mm, CV_16U, 1000.0);  // millimetres, 0 = sky
-    if (!cv::imwrite((seq / "image_0" / name).string(), f.left) || !cv::imwrite((seq / "image_1" / name).string(), f.right) ||
+    if (!cv::imwrite((seq / "image_0" / name).string(), f.left) ||
+        !cv::imwrite((seq / "image_1" / name).string(), f.right) ||
         !cv::imwrite((seq / "depth_0" / name).string(), depth_mm))
       throw io::InputError((seq / name).string() + ": cannot be written");
     char t[32];
@@ -273,16 +285,18 @@ int RunRender(const std::string& scenario_path, const std::string& out, const fr
   io::WriteFileAtomic(staged.path() / "poses" / "00.txt", io::FormatPoses(simulator.world_from_cam()));
   io::WriteFileAtomic(staged.path() / "scenario.yaml", io::ScenarioToYaml(s));
   staged.Commit();
-  std::printf("render: %d stereo frames of %s (%dx%d, true rig %s), wrote %s/{sequences/00/{image_0,image_1,depth_0,"
-              "calib.txt,times.txt}, poses/00.txt, scenario.yaml}\n",
-              renderer.num_frames(), s.name.c_str(), s.rig.width, s.rig.height, s.bias.IsZero() ? "= nominal" : "biased",
-              out.c_str());
+  std::printf(
+      "render: %d stereo frames of %s (%dx%d, true rig %s), wrote %s/{sequences/00/{image_0,image_1,depth_0,"
+      "calib.txt,times.txt}, poses/00.txt, scenario.yaml}\n",
+      renderer.num_frames(), s.name.c_str(), s.rig.width, s.rig.height,
+      s.bias.IsZero() ? "= nominal" : "biased", out.c_str());
   return 0;
 }
 
 namespace {
 
-// Depth (m) at a sub-pixel position of a depth_0 image (millimetres), nearest pixel; 0 when unknown or on an edge.
+// Depth (m) at a sub-pixel position of a depth_0 image (millimetres), nearest pixel; 0 when unknown or on an
+// edge.
 double DepthAt(const cv::Mat& depth_mm, double u, double v) {
   const int x = static_cast<int>(u), y = static_cast<int>(v);
   if (x < 1 || y < 1 || x >= depth_mm.cols - 1 || y >= depth_mm.rows - 1) return 0;
@@ -299,7 +313,8 @@ double DepthAt(const cv::Mat& depth_mm, double u, double v) {
 int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
   CheckFrontend(f.options);
   const frontend::KittiSequence s = frontend::OpenKittiSequence(f.kitti_root, f.seq);
-  if (s.ground_truth.empty()) throw io::InputError(f.kitti_root + "/poses/" + f.seq + ".txt: needed (exact poses)");
+  if (s.ground_truth.empty())
+    throw io::InputError(f.kitti_root + "/poses/" + f.seq + ".txt: needed (exact poses)");
   int a, b;
   Range(s, f.first, f.last, &a, &b);
   const StereoRig& rig = s.rig;
@@ -307,33 +322,39 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
   std::vector<double> ed, er, eu_prev;
   long total = 0, known = 0;
   char buf[256];
-  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& matches, const std::vector<int>& octaves) {
-    const int frame = a + k;
-    char name[32];
-    std::snprintf(name, sizeof name, "%06d.png", frame);
-    const cv::Mat depth = cv::imread((fs::path(s.directory) / "depth_0" / name).string(), cv::IMREAD_UNCHANGED);
-    if (depth.empty() || depth.type() != CV_16U)
-      throw io::InputError((fs::path(s.directory) / "depth_0" / name).string() + ": needed (noisevo render writes it)");
-    const Rigid3 prev_from_curr = s.ground_truth[frame - 1].Inverse() * s.ground_truth[frame];
-    for (size_t i = 0; i < matches.size(); ++i) {
-      const StereoMatch& m = matches[i];
-      ++total;
-      const double Z = DepthAt(depth, m.curr.x(), m.curr.z());
-      if (!(Z > 0)) continue;
-      ++known;
-      // The true surface point behind the measured left pixel of frame k, and its exact projections.
-      const Eigen::Vector3d Yc((m.curr.x() - rig.cx) * Z / rig.f, (m.curr.z() - rig.cy) * Z / rig.f, Z);
-      const double e_disp = (m.curr.x() - m.curr.y()) - rig.f * rig.baseline / Z;
-      const Eigen::Vector3d Yp = prev_from_curr * Yc;
-      if (!(Yp.z() > 0)) continue;
-      const Eigen::Vector3d e_prev = m.prev - rig.Project(Yp);
-      ed.push_back(e_disp);
-      eu_prev.push_back(e_prev.x());
-      std::snprintf(buf, sizeof buf, "%d,%.3f,%.3f,%.3f,%d,%.4f,%.4f,%.4f,%.4f\n", frame, m.curr.x(), m.curr.z(),
-                    m.curr.x() - m.curr.y(), octaves[i], e_disp, e_prev.x(), e_prev.y(), e_prev.z());
-      csv += buf;
-    }
-  });
+  ForEachPair(s, a, b, f.options,
+              [&](int k, const std::vector<StereoMatch>& matches, const std::vector<int>& octaves) {
+                const int frame = a + k;
+                char name[32];
+                std::snprintf(name, sizeof name, "%06d.png", frame);
+                const cv::Mat depth =
+                    cv::imread((fs::path(s.directory) / "depth_0" / name).string(), cv::IMREAD_UNCHANGED);
+                if (depth.empty() || depth.type() != CV_16U)
+                  throw io::InputError((fs::path(s.directory) / "depth_0" / name).string() +
+                                       ": needed (noisevo render writes it)");
+                const Rigid3 prev_from_curr = s.ground_truth[frame - 1].Inverse() * s.ground_truth[frame];
+                for (size_t i = 0; i < matches.size(); ++i) {
+                  const StereoMatch& m = matches[i];
+                  ++total;
+                  const double Z = DepthAt(depth, m.curr.x(), m.curr.z());
+                  if (!(Z > 0)) continue;
+                  ++known;
+                  // The true surface point behind the measured left pixel of frame k, and its exact
+                  // projections.
+                  const Eigen::Vector3d Yc((m.curr.x() - rig.cx) * Z / rig.f,
+                                           (m.curr.z() - rig.cy) * Z / rig.f, Z);
+                  const double e_disp = (m.curr.x() - m.curr.y()) - rig.f * rig.baseline / Z;
+                  const Eigen::Vector3d Yp = prev_from_curr * Yc;
+                  if (!(Yp.z() > 0)) continue;
+                  const Eigen::Vector3d e_prev = m.prev - rig.Project(Yp);
+                  ed.push_back(e_disp);
+                  eu_prev.push_back(e_prev.x());
+                  std::snprintf(buf, sizeof buf, "%d,%.3f,%.3f,%.3f,%d,%.4f,%.4f,%.4f,%.4f\n", frame,
+                                m.curr.x(), m.curr.z(), m.curr.x() - m.curr.y(), octaves[i], e_disp,
+                                e_prev.x(), e_prev.y(), e_prev.z());
+                  csv += buf;
+                }
+              });
   auto robust = [](std::vector<double> v, double* median, double* outliers) {
     std::sort(v.begin(), v.end());
     *median = v.empty() ? NAN : v[v.size() / 2];
@@ -341,20 +362,26 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
     for (double x : v) dev.push_back(std::abs(x - *median));
     std::sort(dev.begin(), dev.end());
     const double sigma = dev.empty() ? NAN : 1.4826 * dev[dev.size() / 2];
-    *outliers = v.empty() ? NAN
-                          : static_cast<double>(std::count_if(v.begin(), v.end(),
-                                                              [&](double x) { return std::abs(x - *median) > 3 * sigma + 1; })) /
-                                v.size();
+    *outliers =
+        v.empty()
+            ? NAN
+            : static_cast<double>(std::count_if(
+                  v.begin(), v.end(), [&](double x) { return std::abs(x - *median) > 3 * sigma + 1; })) /
+                  v.size();
     return sigma;
   };
   double m1, o1, m2, o2;
   const double s1 = robust(ed, &m1, &o1), s2 = robust(eu_prev, &m2, &o2);
-  std::printf("front-end localisation noise against exact projections (%s, frames %d..%d)\n", s.directory.c_str(), a, b);
+  std::printf("front-end localisation noise against exact projections (%s, frames %d..%d)\n",
+              s.directory.c_str(), a, b);
   std::printf("  %ld temporal matches, %ld with a known depth (not on a depth edge)\n", total, known);
-  std::printf("  disparity error uL - uR - fB/Z: median %.3f px, robust sigma %.3f px, outliers %.1f%%\n", m1, s1, 100 * o1);
-  std::printf("  previous-frame uL error (true point moved by the true motion): median %.3f px, robust sigma %.3f px, "
-              "outliers %.1f%%\n",
-              m2, s2, 100 * o2);
+  std::printf("  disparity error uL - uR - fB/Z: median %.3f px, robust sigma %.3f px, outliers %.1f%%\n", m1,
+              s1, 100 * o1);
+  std::printf(
+      "  previous-frame uL error (true point moved by the true motion): median %.3f px, robust sigma %.3f "
+      "px, "
+      "outliers %.1f%%\n",
+      m2, s2, 100 * o2);
   if (!out_csv.empty()) {
     io::WriteFileAtomic(out_csv, csv);
     std::printf("  wrote %s\n", out_csv.c_str());

@@ -64,8 +64,10 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
 }  // namespace
 
 int RunVoCommand(const VoFlags& flags) {
-  if (!flags.kitti_root.empty() && !flags.sequence.empty()) throw io::InputError("vo: give --sequence or --kitti, not both");
-  if (flags.sequence.empty()) throw io::InputError("vo: give --sequence DIR, --kitti ROOT --seq NN or --tsukuba ROOT");
+  if (!flags.kitti_root.empty() && !flags.sequence.empty())
+    throw io::InputError("vo: give --sequence or --kitti, not both");
+  if (flags.sequence.empty())
+    throw io::InputError("vo: give --sequence DIR, --kitti ROOT --seq NN or --tsukuba ROOT");
   const fs::path dir = flags.sequence;
   if (!fs::is_directory(dir)) throw io::InputError(dir.string() + ": not a folder");
   VoConfig config;
@@ -101,7 +103,8 @@ int RunVoCommand(const VoFlags& flags) {
     j["seed"] = flags.estimator.seed;
     j["failed_pairs"] = result.failed_pairs;
     j["pairs"] = nlohmann::json::array();
-    for (size_t k = 0; k < result.pairs.size(); ++k) j["pairs"].push_back(PairJson(static_cast<int>(k + 1), result.pairs[k]));
+    for (size_t k = 0; k < result.pairs.size(); ++k)
+      j["pairs"].push_back(PairJson(static_cast<int>(k + 1), result.pairs[k]));
     io::WriteFileAtomic(flags.report, j.dump(1) + "\n");
   }
   double ms = 0, rot = 0, trans = 0;
@@ -116,7 +119,8 @@ int RunVoCommand(const VoFlags& flags) {
     }
     std::printf("  against poses.txt: mean per-pair error %.4f deg, %.4f m\n", rot / pairs, trans / pairs);
   }
-  std::printf("  wrote %s%s%s\n", flags.out.c_str(), flags.report.empty() ? "" : " and ", flags.report.c_str());
+  std::printf("  wrote %s%s%s\n", flags.out.c_str(), flags.report.empty() ? "" : " and ",
+              flags.report.c_str());
   return 0;
 }
 

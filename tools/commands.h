@@ -1,4 +1,5 @@
-// The subcommands of the noisevo program. Each returns the exit status; bad input throws io::InputError (exit 2).
+// The subcommands of the noisevo program. Each returns the exit status; bad input throws io::InputError (exit
+// 2).
 #pragma once
 
 #include <cstdint>

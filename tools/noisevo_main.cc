@@ -1,5 +1,6 @@
 // The noisevo program: one binary, one subcommand per task (CONVENTIONS.md).
-// Exit status: 0 done; 2 bad input or usage (one line on stderr naming the file, line or option); 1 internal failure.
+// Exit status: 0 done; 2 bad input or usage (one line on stderr naming the file, line or option); 1 internal
+// failure.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -12,12 +13,16 @@ namespace noisevo::cli {
 namespace {
 
 void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
-  cmd->add_option("--akaze-threshold", o->akaze_threshold, "A-KAZE detector threshold")->capture_default_str();
+  cmd->add_option("--akaze-threshold", o->akaze_threshold, "A-KAZE detector threshold")
+      ->capture_default_str();
   cmd->add_option("--max-features", o->max_features, "keypoints kept per image, strongest first (0: all)")
       ->capture_default_str();
-  cmd->add_option("--max-row-diff", o->max_row_diff_px, "stereo matches: |vL - vR| bound (px)")->capture_default_str();
-  cmd->add_option("--min-disparity", o->min_disparity_px, "stereo matches: smallest disparity (px)")->capture_default_str();
-  cmd->add_option("--max-disparity", o->max_disparity_px, "stereo matches: largest disparity (px)")->capture_default_str();
+  cmd->add_option("--max-row-diff", o->max_row_diff_px, "stereo matches: |vL - vR| bound (px)")
+      ->capture_default_str();
+  cmd->add_option("--min-disparity", o->min_disparity_px, "stereo matches: smallest disparity (px)")
+      ->capture_default_str();
+  cmd->add_option("--max-disparity", o->max_disparity_px, "stereo matches: largest disparity (px)")
+      ->capture_default_str();
   cmd->add_option("--bucket-size", o->bucket_size_px, "bucketing cell (px; 0: none)")->capture_default_str();
   cmd->add_option("--bucket-max", o->bucket_max, "matches kept per cell")->capture_default_str();
 }
@@ -27,10 +32,12 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
   cmd->add_option("--init", f->init, "robust initialiser: ransac msac mlesac amlesac acransac erode viso2")
       ->capture_default_str();
   cmd->add_option("--refine", f->refine, "refinement: none motion ba ba_noise")->capture_default_str();
-  cmd->add_option("--solver", f->solver, "minimal solver: gao (P3P, paper), lambdatwist (P3P), stereo3d (3D-3D)")
+  cmd->add_option("--solver", f->solver,
+                  "minimal solver: gao (P3P, paper), lambdatwist (P3P), stereo3d (3D-3D)")
       ->capture_default_str();
-  cmd->add_option("--threshold", f->threshold_px, "inlier threshold T, px, on |e| with d = 3 (default 2; 2.79 is the "
-                                                  "chi-square 95% value for sigma = 1 px)");
+  cmd->add_option("--threshold", f->threshold_px,
+                  "inlier threshold T, px, on |e| with d = 3 (default 2; 2.79 is the "
+                  "chi-square 95% value for sigma = 1 px)");
   cmd->add_option("--iterations", f->iterations, "minimal samples drawn (default 1000; viso2: 200)");
   cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str();
   cmd->add_option("--weights", f->weights, "feature weights: none, viso2 (LIBVISO2's, eq. viso_weight)")
@@ -40,12 +47,14 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
   cmd->add_option("--min-depth", f->min_depth_m, "nearest depth (m): disparity range D = f B / min depth")
       ->capture_default_str();
   cmd->add_flag("--adaptive", f->adaptive, "stop sampling once --confidence is reached");
-  cmd->add_option("--confidence", f->confidence, "confidence of the adaptive termination")->capture_default_str();
+  cmd->add_option("--confidence", f->confidence, "confidence of the adaptive termination")
+      ->capture_default_str();
   cmd->add_flag("--orsa", f->orsa, "AC-RANSAC: ORSA, the last 10% of samples from the best inliers");
   cmd->add_option("--erode-b", f->erode_b_px, "ERODE pseudo-Huber b (px)")->capture_default_str();
   cmd->add_option("--acransac-max-threshold", f->acransac_max_threshold_px,
                   "AC-RANSAC: ignore residuals above this (px)");
-  cmd->add_option("--image-size", f->image_size, "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
+  cmd->add_option("--image-size", f->image_size,
+                  "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
 }
 
 }  // namespace
@@ -54,32 +63,37 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
 int main(int argc, char** argv) {
   using namespace noisevo;
   using namespace noisevo::cli;
-  CLI::App app{"noisevo: simulation and test bench for the noise models of feature-based stereo visual odometry"};
+  CLI::App app{
+      "noisevo: simulation and test bench for the noise models of feature-based stereo visual odometry"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "help for every subcommand");
   app.set_version_flag("--version", "noisevo " NOISEVO_VERSION);
 
   std::string scenario_path, out;
   std::optional<std::uint64_t> seed;
-  auto* simulate = app.add_subcommand("simulate", "simulate a stereo sequence (CONVENTIONS.md sequence folder)");
+  auto* simulate =
+      app.add_subcommand("simulate", "simulate a stereo sequence (CONVENTIONS.md sequence folder)");
   simulate->add_option("scenario", scenario_path, "scenario YAML (default: the embedded kitti_like scenario)")
       ->check(CLI::ExistingFile);
   simulate->add_option("--out", out, "output sequence folder")->required();
   simulate->add_option("--seed", seed, "replaces the scenario's seed");
 
   std::string demo_out = "results/demo";
-  auto* demo = app.add_subcommand("demo", "the main job: the embedded default scenario, simulated and summarised");
+  auto* demo =
+      app.add_subcommand("demo", "the main job: the embedded default scenario, simulated and summarised");
   demo->add_option("--out", demo_out, "output folder")->capture_default_str();
 
   std::string calib, matches;
   EstimatorFlags flags;
-  auto* estimate = app.add_subcommand("estimate", "estimate one pair's motion from a matches file; prints JSON");
+  auto* estimate =
+      app.add_subcommand("estimate", "estimate one pair's motion from a matches file; prints JSON");
   estimate->add_option("--calib", calib, "KITTI calib.txt (P0, P1)")->required()->check(CLI::ExistingFile);
   estimate->add_option("--matches", matches, "matches CSV")->required()->check(CLI::ExistingFile);
   AddEstimatorFlags(estimate, &flags);
 
   VoFlags vo_flags;
-  auto* vo = app.add_subcommand("vo", "run stereo VO pair by pair over a sequence; writes the estimated poses");
+  auto* vo =
+      app.add_subcommand("vo", "run stereo VO pair by pair over a sequence; writes the estimated poses");
   vo->add_option("--sequence", vo_flags.sequence, "sequence folder (CONVENTIONS.md: calib.txt, matches/)");
   vo->add_option("--kitti", vo_flags.kitti_root, "KITTI Odometry root (with --seq)");
   vo->add_option("--seq", vo_flags.seq, "KITTI sequence number, e.g. 00");
@@ -87,18 +101,22 @@ int main(int argc, char** argv) {
   vo->add_option("--report", vo_flags.report, "also write a per-pair JSON report here");
   AddEstimatorFlags(vo, &vo_flags.estimator);
   FrontendFlags vo_frontend;
-  vo->add_option("--tsukuba", vo_frontend.tsukuba_root, "New Tsukuba root (illumination/..., groundtruth/camera_track.txt)");
-  vo->add_option("--illumination", vo_frontend.illumination, "New Tsukuba illumination")->capture_default_str();
+  vo->add_option("--tsukuba", vo_frontend.tsukuba_root,
+                 "New Tsukuba root (illumination/..., groundtruth/camera_track.txt)");
+  vo->add_option("--illumination", vo_frontend.illumination, "New Tsukuba illumination")
+      ->capture_default_str();
   vo->add_option("--first", vo_frontend.first, "--kitti: first frame")->capture_default_str();
   vo->add_option("--last", vo_frontend.last, "--kitti: last frame (-1: the last)")->capture_default_str();
   AddFrontendFlags(vo, &vo_frontend.options);
 
   FrontendFlags mf;
-  auto* matches_cmd = app.add_subcommand("matches", "the A-KAZE front end's matches of a KITTI sequence, as a sequence folder");
+  auto* matches_cmd = app.add_subcommand(
+      "matches", "the A-KAZE front end's matches of a KITTI sequence, as a sequence folder");
   matches_cmd->add_option("--kitti", mf.kitti_root, "KITTI Odometry root");
   matches_cmd->add_option("--seq", mf.seq, "sequence number, e.g. 00");
   matches_cmd->add_option("--tsukuba", mf.tsukuba_root, "or a New Tsukuba root");
-  matches_cmd->add_option("--illumination", mf.illumination, "New Tsukuba illumination")->capture_default_str();
+  matches_cmd->add_option("--illumination", mf.illumination, "New Tsukuba illumination")
+      ->capture_default_str();
   matches_cmd->add_option("--out", mf.out, "output sequence folder")->required();
   matches_cmd->add_option("--first", mf.first, "first frame")->capture_default_str();
   matches_cmd->add_option("--last", mf.last, "last frame (-1: the last)")->capture_default_str();
@@ -106,7 +124,8 @@ int main(int argc, char** argv) {
 
   std::string ss_left, ss_right, ss_csv;
   frontend::FrontendOptions ss_options;
-  auto* stereo_stats = app.add_subcommand("stereo-stats", "real feature noise: vL - vR of the A-KAZE stereo matches of a rectified pair");
+  auto* stereo_stats = app.add_subcommand(
+      "stereo-stats", "real feature noise: vL - vR of the A-KAZE stereo matches of a rectified pair");
   stereo_stats->add_option("--left", ss_left, "left image")->required()->check(CLI::ExistingFile);
   stereo_stats->add_option("--right", ss_right, "right image")->required()->check(CLI::ExistingFile);
   stereo_stats->add_option("--csv", ss_csv, "write every mutual match here");
@@ -115,22 +134,29 @@ int main(int argc, char** argv) {
   std::string render_scenario, render_out;
   std::optional<std::uint64_t> render_seed;
   frontend::RenderOptions render_options;
-  auto* render = app.add_subcommand("render", "render stereo images of a simulated street in the KITTI layout");
+  auto* render =
+      app.add_subcommand("render", "render stereo images of a simulated street in the KITTI layout");
   render->add_option("scenario", render_scenario, "scenario YAML (trajectory, rig, calibration bias)")
       ->required()
       ->check(CLI::ExistingFile);
   render->add_option("--out", render_out, "KITTI Odometry root to write")->required();
   render->add_option("--seed", render_seed, "replaces the scenario's seed");
-  render->add_option("--sensor-noise", render_options.sensor_noise, "pixel noise sigma (gray levels)")->capture_default_str();
-  render->add_option("--blur", render_options.blur_sigma_px, "Gaussian blur sigma (px)")->capture_default_str();
-  render->add_option("--exposure-jitter", render_options.exposure_jitter, "per-frame gain sd")->capture_default_str();
-  render->add_option("--texture", render_options.texture_path, "texture image (default: KITTI 07 frame 0 if present, "
-                                                               "else procedural)");
-  render->add_option("--texture-scale", render_options.texture_px_per_m, "texture pixels per metre")->capture_default_str();
+  render->add_option("--sensor-noise", render_options.sensor_noise, "pixel noise sigma (gray levels)")
+      ->capture_default_str();
+  render->add_option("--blur", render_options.blur_sigma_px, "Gaussian blur sigma (px)")
+      ->capture_default_str();
+  render->add_option("--exposure-jitter", render_options.exposure_jitter, "per-frame gain sd")
+      ->capture_default_str();
+  render->add_option("--texture", render_options.texture_path,
+                     "texture image (default: KITTI 07 frame 0 if present, "
+                     "else procedural)");
+  render->add_option("--texture-scale", render_options.texture_px_per_m, "texture pixels per metre")
+      ->capture_default_str();
 
   FrontendFlags fn;
   std::string fn_csv;
-  auto* frontend_noise = app.add_subcommand("frontend-noise", "A-KAZE localisation error on a rendered sequence against exact projections");
+  auto* frontend_noise = app.add_subcommand(
+      "frontend-noise", "A-KAZE localisation error on a rendered sequence against exact projections");
   frontend_noise->add_option("--kitti", fn.kitti_root, "root written by noisevo render")->required();
   frontend_noise->add_option("--seq", fn.seq, "sequence")->capture_default_str();
   frontend_noise->add_option("--first", fn.first, "first frame")->capture_default_str();
@@ -141,29 +167,38 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> ts_images;
   frontend::FrontendOptions ts_options;
-  auto* temporal_stats = app.add_subcommand("temporal-stats", "A-KAZE left-image matches between consecutive images");
+  auto* temporal_stats =
+      app.add_subcommand("temporal-stats", "A-KAZE left-image matches between consecutive images");
   temporal_stats->add_option("images", ts_images, "images in order")->required()->check(CLI::ExistingFile);
   AddFrontendFlags(temporal_stats, &ts_options);
 
   std::string gt, est, lengths = "kitti";
-  auto* evaluate = app.add_subcommand("evaluate", "KITTI odometry metric (and ATE/RPE) of estimated poses; prints JSON");
+  auto* evaluate =
+      app.add_subcommand("evaluate", "KITTI odometry metric (and ATE/RPE) of estimated poses; prints JSON");
   evaluate->add_option("--gt", gt, "ground-truth poses (KITTI format)")->required()->check(CLI::ExistingFile);
-  evaluate->add_option("--est", est, "estimated poses (KITTI format), same frame count")->required()->check(CLI::ExistingFile);
-  evaluate->add_option("--lengths", lengths, "segment lengths: kitti (100..800 m), paper (100, 150, ..., 800 m), "
-                                             "tsukuba (0.05, 0.1, 0.5, 1, ..., 4 m) or L1,L2,... in m")
+  evaluate->add_option("--est", est, "estimated poses (KITTI format), same frame count")
+      ->required()
+      ->check(CLI::ExistingFile);
+  evaluate
+      ->add_option("--lengths", lengths,
+                   "segment lengths: kitti (100..800 m), paper (100, 150, ..., 800 m), "
+                   "tsukuba (0.05, 0.1, 0.5, 1, ..., 4 m) or L1,L2,... in m")
       ->capture_default_str();
 
   std::string sweep_path, sweep_out, shard;
   int threads = 0;
-  auto* sweep = app.add_subcommand("sweep", "run a Monte-Carlo sweep (docs/sweeps.md); resumes an interrupted one");
+  auto* sweep =
+      app.add_subcommand("sweep", "run a Monte-Carlo sweep (docs/sweeps.md); resumes an interrupted one");
   sweep->add_option("sweep", sweep_path, "sweep YAML")->required()->check(CLI::ExistingFile);
   sweep->add_option("--out", sweep_out, "output folder")->required();
   sweep->add_option("--threads", threads, "worker threads (0: all cores)")->capture_default_str();
-  sweep->add_option("--shard", shard, "I/N: run the cells with index % N == I (0 <= I < N), e.g. on a Slurm array");
+  sweep->add_option("--shard", shard,
+                    "I/N: run the cells with index % N == I (0 <= I < N), e.g. on a Slurm array");
 
   std::vector<std::string> merge_dirs;
   std::string merge_out;
-  auto* merge = app.add_subcommand("merge", "join the folders of a sharded sweep; checks that no cell is missing or doubled");
+  auto* merge = app.add_subcommand(
+      "merge", "join the folders of a sharded sweep; checks that no cell is missing or doubled");
   merge->add_option("dirs", merge_dirs, "shard output folders")->required()->check(CLI::ExistingDirectory);
   merge->add_option("--out", merge_out, "merged folder (default: the first folder's name + _merged)");
 
@@ -178,8 +213,9 @@ int main(int argc, char** argv) {
     if (*demo) return RunDemo(demo_out);
     if (*estimate) return RunEstimate(calib, matches, flags);
     if (*vo)
-      return vo_flags.kitti_root.empty() && vo_frontend.tsukuba_root.empty() ? RunVoCommand(vo_flags)
-                                                                               : RunVoKitti(vo_flags, vo_frontend);
+      return vo_flags.kitti_root.empty() && vo_frontend.tsukuba_root.empty()
+                 ? RunVoCommand(vo_flags)
+                 : RunVoKitti(vo_flags, vo_frontend);
     if (*matches_cmd) return RunMatches(mf);
     if (*stereo_stats) return RunStereoStats(ss_left, ss_right, ss_csv, ss_options);
     if (*temporal_stats) return RunTemporalStats(ts_images, ts_options);

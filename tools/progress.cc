@@ -7,8 +7,11 @@
 namespace noisevo::cli {
 
 Progress::Progress(std::string what, long total)
-    : what_(std::move(what)), total_(total), tty_(::isatty(STDERR_FILENO) == 1),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : what_(std::move(what)),
+      total_(total),
+      tty_(::isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 void Progress::Update(long done) {
   const auto now = std::chrono::steady_clock::now();

@@ -1,4 +1,5 @@
-// Progress of a long run on stderr: a bar with an ETA on a terminal, plain periodic lines otherwise (logs, CI).
+// Progress of a long run on stderr: a bar with an ETA on a terminal, plain periodic lines otherwise (logs,
+// CI).
 #pragma once
 
 #include <chrono>

@@ -53,7 +53,8 @@ void CheckKeys(const std::string& source, const YAML::Node& map, const std::stri
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
       for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      Fail(source, kv.first, "key '" + (where.empty() ? key : where + "." + key) + "': unknown key (allowed: " + list + ")");
+      Fail(source, kv.first,
+           "key '" + (where.empty() ? key : where + "." + key) + "': unknown key (allowed: " + list + ")");
     }
   }
 }
@@ -80,20 +81,33 @@ std::string Label(const YAML::Node& v) {
   return s;
 }
 
-// The estimator keys of a configuration, into the CLI flags (and through them the same checks as the command line).
-void ApplyConfigKey(const std::string& source, const YAML::Node& value, const std::string& key, EstimatorFlags* f) {
+// The estimator keys of a configuration, into the CLI flags (and through them the same checks as the command
+// line).
+void ApplyConfigKey(const std::string& source, const YAML::Node& value, const std::string& key,
+                    EstimatorFlags* f) {
   try {
-    if (key == "init") f->init = value.as<std::string>();
-    else if (key == "refine") f->refine = value.as<std::string>();
-    else if (key == "solver") f->solver = value.as<std::string>();
-    else if (key == "weights") f->weights = value.as<std::string>();
-    else if (key == "threshold") f->threshold_px = value.as<double>();
-    else if (key == "iterations") f->iterations = value.as<int>();
-    else if (key == "sigma") f->sigma_px = value.as<double>();
-    else if (key == "min_depth") f->min_depth_m = value.as<double>();
-    else if (key == "adaptive") f->adaptive = value.as<bool>();
-    else if (key == "orsa") f->orsa = value.as<bool>();
-    else if (key == "erode_b") f->erode_b_px = value.as<double>();
+    if (key == "init")
+      f->init = value.as<std::string>();
+    else if (key == "refine")
+      f->refine = value.as<std::string>();
+    else if (key == "solver")
+      f->solver = value.as<std::string>();
+    else if (key == "weights")
+      f->weights = value.as<std::string>();
+    else if (key == "threshold")
+      f->threshold_px = value.as<double>();
+    else if (key == "iterations")
+      f->iterations = value.as<int>();
+    else if (key == "sigma")
+      f->sigma_px = value.as<double>();
+    else if (key == "min_depth")
+      f->min_depth_m = value.as<double>();
+    else if (key == "adaptive")
+      f->adaptive = value.as<bool>();
+    else if (key == "orsa")
+      f->orsa = value.as<bool>();
+    else if (key == "erode_b")
+      f->erode_b_px = value.as<double>();
   } catch (const YAML::Exception&) {
     Fail(source, value, "configuration key '" + key + "': wrong type");
   }
@@ -121,9 +135,9 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
   }
 }
 
-const std::initializer_list<std::string_view> kConfigKeys = {"name", "init", "refine", "solver", "weights", "threshold",
-                                                            "iterations", "sigma", "min_depth", "adaptive", "orsa",
-                                                            "erode_b"};
+const std::initializer_list<std::string_view> kConfigKeys = {
+    "name",       "init",  "refine",    "solver",   "weights", "threshold",
+    "iterations", "sigma", "min_depth", "adaptive", "orsa",    "erode_b"};
 
 }  // namespace
 
@@ -145,7 +159,8 @@ Sweep ParseSweep(const std::string& text, const std::string& source, const std::
   }
   if (!root.IsMap()) throw io::InputError(source + ": a sweep file is a map of keys (docs/sweeps.md)");
   CheckKeys(source, root, "",
-            {"name", "description", "base", "base_scenario", "overrides", "seed", "trials", "axes", "configurations"});
+            {"name", "description", "base", "base_scenario", "overrides", "seed", "trials", "axes",
+             "configurations"});
   try {
     if (root["name"]) s.name = root["name"].as<std::string>();
     if (root["description"]) s.description = root["description"].as<std::string>();
@@ -154,12 +169,14 @@ Sweep ParseSweep(const std::string& text, const std::string& source, const std::
   } catch (const YAML::Exception& e) {
     Fail(source, root, std::string("wrong type: ") + e.what());
   }
-  if (s.trials < 1 || s.trials > 1000000) Fail(source, root["trials"], "key 'trials': must be in [1, 1000000]");
+  if (s.trials < 1 || s.trials > 1000000)
+    Fail(source, root["trials"], "key 'trials': must be in [1, 1000000]");
   // The base scenario: a file, inline, or the embedded default.
   YAML::Node base;
   std::string base_source = "(embedded kitti_like.yaml)";
   fs::path scenario_dir = base_dir;
-  if (root["base"] && root["base_scenario"]) Fail(source, root["base"], "give either 'base' or 'base_scenario'");
+  if (root["base"] && root["base_scenario"])
+    Fail(source, root["base"], "give either 'base' or 'base_scenario'");
   if (root["base"]) {
     fs::path p = root["base"].as<std::string>();
     if (p.is_relative()) p = fs::path(base_dir) / p;
@@ -176,8 +193,10 @@ Sweep ParseSweep(const std::string& text, const std::string& source, const std::
   } else {
     base = YAML::Load(io::EmbeddedDefaultScenarioYaml());
   }
-  // overrides: a map of dotted scenario keys to values, applied to every cell (checked with the cell's scenario).
-  if (root["overrides"] && !root["overrides"].IsMap()) Fail(source, root["overrides"], "key 'overrides': expects a map");
+  // overrides: a map of dotted scenario keys to values, applied to every cell (checked with the cell's
+  // scenario).
+  if (root["overrides"] && !root["overrides"].IsMap())
+    Fail(source, root["overrides"], "key 'overrides': expects a map");
   // Axes.
   if (root["axes"]) {
     if (!root["axes"].IsSequence()) Fail(source, root["axes"], "key 'axes': expects a list of {key, values}");
@@ -222,9 +241,10 @@ Sweep ParseSweep(const std::string& text, const std::string& source, const std::
       if (check.num_frames() < 2) throw io::InputError("fewer than 2 frames");
     } catch (const std::exception& e) {
       std::string where;
-      for (size_t a = 0; a < s.axes.size(); ++a) where += (a ? ", " : "") + s.axes[a].key + " = " + cell.labels[a];
-      Fail(source, root["axes"] ? root["axes"] : root, "cell " + std::to_string(c) + (where.empty() ? "" : " (" + where + ")") +
-                                                           ": " + e.what());
+      for (size_t a = 0; a < s.axes.size(); ++a)
+        where += (a ? ", " : "") + s.axes[a].key + " = " + cell.labels[a];
+      Fail(source, root["axes"] ? root["axes"] : root,
+           "cell " + std::to_string(c) + (where.empty() ? "" : " (" + where + ")") + ": " + e.what());
     }
     s.cells.push_back(std::move(cell));
   }
@@ -267,7 +287,8 @@ Sweep ParseSweep(const std::string& text, const std::string& source, const std::
       CheckKeys(source, item, "configurations.list[]", kConfigKeys);
       SweepConfig config;
       for (const auto& kv : item)
-        if (kv.first.as<std::string>() != "name") ApplyConfigKey(source, kv.second, kv.first.as<std::string>(), &config.flags);
+        if (kv.first.as<std::string>() != "name")
+          ApplyConfigKey(source, kv.second, kv.first.as<std::string>(), &config.flags);
       config.name = item["name"] ? item["name"].as<std::string>() : DefaultName(config.flags);
       CheckConfig(source, item, config);
       s.configs.push_back(config);
@@ -309,11 +330,13 @@ std::string CellCsv(const Sweep& s, const SweepCell& cell, const std::vector<Tri
     for (const auto& l : cell.labels) prefix += "," + l;
     const auto& m = r.m;
     std::snprintf(buf, sizeof buf,
-                  ",%s,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.4f,%.4f\n",
-                  s.configs[r.config].name.c_str(), r.trial, r.frame, m.success ? 1 : 0, m.rot_err_deg, m.trans_err_m,
-                  m.trans_err_percent, m.signed_error(0), m.signed_error(1), m.signed_error(2), m.signed_error(3),
-                  m.signed_error(4), m.signed_error(5), m.inliers_found, m.precision, m.recall, m.f1,
-                  std::isfinite(m.threshold_px) ? m.threshold_px : 0.0, r.crlb_rot, r.crlb_trans, m.init_ms, m.refine_ms);
+                  ",%s,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%."
+                  "9g,%.4f,%.4f\n",
+                  s.configs[r.config].name.c_str(), r.trial, r.frame, m.success ? 1 : 0, m.rot_err_deg,
+                  m.trans_err_m, m.trans_err_percent, m.signed_error(0), m.signed_error(1), m.signed_error(2),
+                  m.signed_error(3), m.signed_error(4), m.signed_error(5), m.inliers_found, m.precision,
+                  m.recall, m.f1, std::isfinite(m.threshold_px) ? m.threshold_px : 0.0, r.crlb_rot,
+                  r.crlb_trans, m.init_ms, m.refine_ms);
     out += prefix + buf;
   }
   return out;
@@ -402,7 +425,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
     for (const auto& row : ReadCsv(p, &header)) {
       const std::string config = row[1 + s.axes.size()];
       auto& g = groups[{cell.index, config}];
-      for (size_t c = 2 + s.axes.size(); c < row.size(); ++c) g[header[c]].push_back(std::atof(row[c].c_str()));
+      for (size_t c = 2 + s.axes.size(); c < row.size(); ++c)
+        g[header[c]].push_back(std::atof(row[c].c_str()));
     }
     labels[cell.index] = cell.labels;
   }
@@ -411,10 +435,14 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
   for (const auto& a : s.axes) summary += "," + a.key;
   summary += ",config,trials,success_rate";
   for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"})
-    for (const char* st : {"mean", "median", "rmse", "std", "ci95_lo", "ci95_hi"}) summary += std::string(",") + m + "_" + st;
-  for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"}) summary += std::string(",bias_") + c + ",bias_" + c + "_ci95";
-  summary += ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_mean,"
-             "precision_mean,recall_mean,threshold_mean,threshold_std,init_ms_mean,refine_ms_mean\n";
+    for (const char* st : {"mean", "median", "rmse", "std", "ci95_lo", "ci95_hi"})
+      summary += std::string(",") + m + "_" + st;
+  for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"})
+    summary += std::string(",bias_") + c + ",bias_" + c + "_ci95";
+  summary +=
+      ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_"
+      "mean,"
+      "precision_mean,recall_mean,threshold_mean,threshold_std,init_ms_mean,refine_ms_mean\n";
   char buf[64];
   auto num = [&](double x) {
     std::snprintf(buf, sizeof buf, ",%.9g", x);
@@ -432,7 +460,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
       line += num(Describe(g["success"]).mean);
       for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"}) {
         const Stats st = Describe(g[m]);
-        line += num(st.mean) + num(st.median) + num(st.rmse) + num(st.sd) + num(st.mean - st.ci) + num(st.mean + st.ci);
+        line += num(st.mean) + num(st.median) + num(st.rmse) + num(st.sd) + num(st.mean - st.ci) +
+                num(st.mean + st.ci);
       }
       for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"}) {
         const Stats st = Describe(g[c]);
@@ -441,12 +470,15 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
       double cov_rot = 0, cov_trans = 0;
       for (const char* c : {"e_wx", "e_wy", "e_wz"}) cov_rot += std::pow(Describe(g[c]).sd, 2);
       for (const char* c : {"e_tx", "e_ty", "e_tz"}) cov_trans += std::pow(Describe(g[c]).sd, 2);
-      const double crlb_rot = Describe(g["crlb_rot_trace"]).mean, crlb_trans = Describe(g["crlb_trans_trace"]).mean;
+      const double crlb_rot = Describe(g["crlb_rot_trace"]).mean,
+                   crlb_trans = Describe(g["crlb_trans_trace"]).mean;
       line += num(cov_rot) + num(cov_trans) + num(crlb_rot) + num(crlb_trans);
       line += num(cov_rot > 0 ? crlb_rot / cov_rot : NAN) + num(cov_trans > 0 ? crlb_trans / cov_trans : NAN);
-      line += num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) + num(Describe(g["recall"]).mean);
+      line +=
+          num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) + num(Describe(g["recall"]).mean);
       const Stats th = Describe(g["threshold_px"]);
-      line += num(th.mean) + num(th.sd) + num(Describe(g["init_ms"]).mean) + num(Describe(g["refine_ms"]).mean);
+      line +=
+          num(th.mean) + num(th.sd) + num(Describe(g["init_ms"]).mean) + num(Describe(g["refine_ms"]).mean);
       summary += line + "\n";
     }
   }
@@ -463,7 +495,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
   for (const auto& c : s.configs) manifest["configurations"].push_back(c.name);
   manifest["machine"] = nlohmann::json::parse(MachineJson());
   manifest["scenarios_resolved"] = nlohmann::json::array();
-  for (const auto& cell : s.cells) manifest["scenarios_resolved"].push_back(io::ScenarioToYaml(cell.scenario));
+  for (const auto& cell : s.cells)
+    manifest["scenarios_resolved"].push_back(io::ScenarioToYaml(cell.scenario));
   io::WriteFileAtomic(out / "manifest.json", manifest.dump(1) + "\n");
   return present;
 }
@@ -484,7 +517,8 @@ void PrepareOutput(const Sweep& s, const fs::path& out) {
   fs::create_directories(out / "cells");
   io::WriteFileAtomic(out / "sweep.yaml", s.text);
   if (!fs::exists(out / "manifest.json")) {
-    nlohmann::json j = {{"sweep_hash", std::to_string(s.Hash())}, {"version", kVersion}, {"status", "running"}};
+    nlohmann::json j = {
+        {"sweep_hash", std::to_string(s.Hash())}, {"version", kVersion}, {"status", "running"}};
     io::WriteFileAtomic(out / "manifest.json", j.dump(1) + "\n");
   }
 }
@@ -558,7 +592,8 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
           row.crlb_rot = crlb.topLeftCorner<3, 3>().trace();
           row.crlb_trans = crlb.bottomRightCorner<3, 3>().trace();
         }
-        if (remaining[c]->fetch_sub(1) == 1) io::WriteFileAtomic(CellPath(out, c), CellCsv(s, s.cells[c], results[c]));
+        if (remaining[c]->fetch_sub(1) == 1)
+          io::WriteFileAtomic(CellPath(out, c), CellCsv(s, s.cells[c], results[c]));
         ++done;
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -567,7 +602,8 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
       }
     }
   };
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads =
+      o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = static_cast<int>(std::min<long>(threads, std::max<long>(1, tasks)));
   Progress progress("sweep", tasks);
   std::vector<std::thread> pool;
@@ -582,12 +618,13 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
   summary.cells_run = static_cast<int>(todo.size());
   summary.trials_run = tasks;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const nlohmann::json extra = {{"status", "complete"},
-                                {"started_utc", started},
-                                {"wall_seconds_last_run", summary.wall_seconds},
-                                {"threads", threads},
-                                {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)},
-                                {"source", s.source}};
+  const nlohmann::json extra = {
+      {"status", "complete"},
+      {"started_utc", started},
+      {"wall_seconds_last_run", summary.wall_seconds},
+      {"threads", threads},
+      {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)},
+      {"source", s.source}};
   summary.cells_present = WriteAggregates(s, out, extra.dump());
   return summary;
 }
@@ -600,13 +637,18 @@ void MergeSweeps(const std::vector<std::string>& dirs, const std::string& out_te
     const fs::path sweep = fs::path(d) / "sweep.yaml";
     if (!fs::exists(sweep)) throw io::InputError(d + ": not a sweep folder (no sweep.yaml)");
     const std::string t = ReadText(sweep);
-    if (text.empty()) text = t;
-    else if (t != text) throw io::InputError(d + ": holds a different sweep than " + dirs.front());
+    if (text.empty())
+      text = t;
+    else if (t != text)
+      throw io::InputError(d + ": holds a different sweep than " + dirs.front());
   }
-  // The sweep's relative base path is relative to its original folder: resolve it through the manifest's source.
-  const auto manifest = nlohmann::json::parse(ReadText(fs::path(dirs.front()) / "manifest.json"), nullptr, false);
-  const std::string source = !manifest.is_discarded() && manifest.contains("source") ? manifest["source"].get<std::string>()
-                                                                                      : (fs::path(dirs.front()) / "sweep.yaml").string();
+  // The sweep's relative base path is relative to its original folder: resolve it through the manifest's
+  // source.
+  const auto manifest =
+      nlohmann::json::parse(ReadText(fs::path(dirs.front()) / "manifest.json"), nullptr, false);
+  const std::string source = !manifest.is_discarded() && manifest.contains("source")
+                                 ? manifest["source"].get<std::string>()
+                                 : (fs::path(dirs.front()) / "sweep.yaml").string();
   const Sweep s = ParseSweep(text, source, fs::path(source).parent_path().string());
   std::map<int, fs::path> found;
   for (const std::string& d : dirs) {
@@ -614,8 +656,8 @@ void MergeSweeps(const std::vector<std::string>& dirs, const std::string& out_te
       const fs::path p = CellPath(d, cell.index);
       if (!fs::exists(p)) continue;
       if (found.count(cell.index))
-        throw io::InputError("merge: cell " + std::to_string(cell.index) + " is in both " + found[cell.index].string() +
-                             " and " + p.string());
+        throw io::InputError("merge: cell " + std::to_string(cell.index) + " is in both " +
+                             found[cell.index].string() + " and " + p.string());
       found[cell.index] = p;
     }
   }
@@ -636,22 +678,23 @@ void PrintSummaryTable(const std::string& out, int max_rows) {
     return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
   };
   const int config = col("config");
-  std::printf("%-*s %-28s %6s %16s %16s %8s %6s %9s\n", 18, "cell", "configuration", "trials", "rot err (deg)",
-              "trans err (mm)", "eff(t)", "F1", "ms/pair");
+  std::printf("%-*s %-28s %6s %16s %16s %8s %6s %9s\n", 18, "cell", "configuration", "trials",
+              "rot err (deg)", "trans err (mm)", "eff(t)", "F1", "ms/pair");
   int printed = 0;
   for (const auto& r : rows) {
     if (printed++ >= max_rows) break;
     std::string cell;
-    for (int c = 1; c < config; ++c) cell += (c > 1 ? " " : "") + header[c].substr(header[c].rfind('.') + 1) + "=" + r[c];
+    for (int c = 1; c < config; ++c)
+      cell += (c > 1 ? " " : "") + header[c].substr(header[c].rfind('.') + 1) + "=" + r[c];
     if (cell.empty()) cell = r[0];
     const double rm = std::atof(r[col("rot_err_deg_mean")].c_str());
     const double rc = std::atof(r[col("rot_err_deg_ci95_hi")].c_str()) - rm;
     const double tm = 1e3 * std::atof(r[col("trans_err_m_mean")].c_str());
     const double tc = 1e3 * std::atof(r[col("trans_err_m_ci95_hi")].c_str()) - tm;
     const double ms = std::atof(r[col("init_ms_mean")].c_str()) + std::atof(r[col("refine_ms_mean")].c_str());
-    std::printf("%-18.18s %-28.28s %6s %8.4f+-%-6.4f %8.2f+-%-6.2f %8.3f %6.3f %9.2f\n", cell.c_str(), r[config].c_str(),
-                r[config + 1].c_str(), rm, rc, tm, tc, std::atof(r[col("efficiency_trans")].c_str()),
-                std::atof(r[col("f1_mean")].c_str()), ms);
+    std::printf("%-18.18s %-28.28s %6s %8.4f+-%-6.4f %8.2f+-%-6.2f %8.3f %6.3f %9.2f\n", cell.c_str(),
+                r[config].c_str(), r[config + 1].c_str(), rm, rc, tm, tc,
+                std::atof(r[col("efficiency_trans")].c_str()), std::atof(r[col("f1_mean")].c_str()), ms);
   }
   if (printed < static_cast<int>(rows.size())) std::printf("... %zu rows in all\n", rows.size());
 }

@@ -1,11 +1,12 @@
-// Monte-Carlo sweeps (docs/sweeps.md): a base scenario, axes of scenario keys to vary, the estimator configurations to
-// compare, trials per cell, a seed.
+// Monte-Carlo sweeps (docs/sweeps.md): a base scenario, axes of scenario keys to vary, the estimator
+// configurations to compare, trials per cell, a seed.
 //
-// Cell = one combination of the axes' values; trial t of a cell = pair k = 1 + t mod (frames - 1) of Monte-Carlo draw
-// t, so every configuration in a cell sees the same data and, through the pair's sample seed, the same minimal
-// samples. Output folder: cells/cell_NNNN.csv (one per finished cell, written whole and atomically), results.csv (every
-// row), summary.csv (one row per cell and configuration), sweep.yaml (the sweep as run), manifest.json. An interrupted
-// sweep is resumed by running the same command: finished cells are kept and skipped.
+// Cell = one combination of the axes' values; trial t of a cell = pair k = 1 + t mod (frames - 1) of
+// Monte-Carlo draw t, so every configuration in a cell sees the same data and, through the pair's sample
+// seed, the same minimal samples. Output folder: cells/cell_NNNN.csv (one per finished cell, written whole
+// and atomically), results.csv (every row), summary.csv (one row per cell and configuration), sweep.yaml (the
+// sweep as run), manifest.json. An interrupted sweep is resumed by running the same command: finished cells
+// are kept and skipped.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -20,9 +21,9 @@
 namespace noisevo::cli {
 
 struct SweepAxis {
-  std::string key;                 // dotted scenario key, e.g. noise.sigma_px
-  std::vector<YAML::Node> values;  // one per cell along this axis
-  std::vector<std::string> labels; // the values as text, for the CSV
+  std::string key;                  // dotted scenario key, e.g. noise.sigma_px
+  std::vector<YAML::Node> values;   // one per cell along this axis
+  std::vector<std::string> labels;  // the values as text, for the CSV
 };
 
 struct SweepConfig {
@@ -47,15 +48,15 @@ struct Sweep {
   std::uint64_t Hash() const;  // of the text: resuming and merging check it
 };
 
-// Parses and checks a sweep file; every cell's scenario is built and checked here, so a bad key or value is exit 2
-// before anything runs. Throws io::InputError naming file, line and key.
+// Parses and checks a sweep file; every cell's scenario is built and checked here, so a bad key or value is
+// exit 2 before anything runs. Throws io::InputError naming file, line and key.
 Sweep LoadSweep(const std::string& path);
 Sweep ParseSweep(const std::string& text, const std::string& source, const std::string& base_dir);
 
 struct SweepRunOptions {
   std::string out;
-  int threads = 0;       // 0: all cores
-  int shard_index = 0;   // this process runs the cells with index % shard_count == shard_index
+  int threads = 0;      // 0: all cores
+  int shard_index = 0;  // this process runs the cells with index % shard_count == shard_index
   int shard_count = 1;
   bool quiet = false;
 };
@@ -68,7 +69,8 @@ struct SweepRunSummary {
 
 SweepRunSummary RunSweep(const Sweep& sweep, const SweepRunOptions& options);
 
-// Joins the cells of shard folders into `out` (checks one sweep, no cell missing or doubled); throws InputError.
+// Joins the cells of shard folders into `out` (checks one sweep, no cell missing or doubled); throws
+// InputError.
 void MergeSweeps(const std::vector<std::string>& dirs, const std::string& out);
 
 // The summary table (configurations x error statistics) of a sweep folder, for a person.

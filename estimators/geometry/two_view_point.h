@@ -1,9 +1,11 @@
-// The best 3D point for one correspondence given a known motion: the structure half of two-view bundle adjustment.
+// The best 3D point for one correspondence given a known motion: the structure half of two-view bundle
+// adjustment.
 //
 // Minimises |z_prev - pi(Y)|^2 + |z_curr - pi(curr_from_prev * Y)|^2 over Y (d = 6 residuals, 3 unknowns) by
-// Gauss-Newton from the triangulation of z_prev. With the true motion and Gaussian noise of covariance sigma^2 I, the
-// squared residual at the optimum is sigma^2 chi^2 with 6 - 3 = 3 degrees of freedom (to first order) wherever the
-// point is in the image, so any growth of the residual toward the image borders is calibration bias, not noise.
+// Gauss-Newton from the triangulation of z_prev. With the true motion and Gaussian noise of covariance
+// sigma^2 I, the squared residual at the optimum is sigma^2 chi^2 with 6 - 3 = 3 degrees of freedom (to first
+// order) wherever the point is in the image, so any growth of the residual toward the image borders is
+// calibration bias, not noise.
 #pragma once
 
 #include "estimators/geometry/rigid3.h"
@@ -13,8 +15,8 @@ namespace noisevo {
 
 struct TwoViewPoint {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // in frame k-1
-  Vector6d residual = Vector6d::Zero();              // (z_prev - pi(Y), z_curr - pi(X Y))
-  bool ok = false;                                   // false: z_prev not triangulable or the point left the cameras
+  Vector6d residual = Vector6d::Zero();             // (z_prev - pi(Y), z_curr - pi(X Y))
+  bool ok = false;  // false: z_prev not triangulable or the point left the cameras
 };
 
 TwoViewPoint RefinePointTwoView(const StereoRig& rig, const Rigid3& curr_from_prev, const StereoMatch& match,

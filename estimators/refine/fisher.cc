@@ -8,7 +8,8 @@
 
 namespace noisevo {
 
-Matrix6d MotionFisherInformation(const StereoRig& rig, const Rigid3& curr_from_prev, const std::vector<FisherRow>& rows) {
+Matrix6d MotionFisherInformation(const StereoRig& rig, const Rigid3& curr_from_prev,
+                                 const std::vector<FisherRow>& rows) {
   const Eigen::Matrix3d R = curr_from_prev.R();
   Matrix6d info = Matrix6d::Zero();
   for (const FisherRow& row : rows) {
@@ -21,8 +22,8 @@ Matrix6d MotionFisherInformation(const StereoRig& rig, const Rigid3& curr_from_p
     Am.leftCols<3>() = -Hat(Yc);
     Am.rightCols<3>().setIdentity();
     Am = Jc * Am;
-    const Eigen::Matrix3d Ap = Jc * R;                      // d pi(X Y) / dY
-    const Eigen::Matrix3d B = rig.ProjectJacobian(Y);       // d pi(Y) / dY
+    const Eigen::Matrix3d Ap = Jc * R;                 // d pi(X Y) / dY
+    const Eigen::Matrix3d B = rig.ProjectJacobian(Y);  // d pi(Y) / dY
     const Matrix6d Imm = Am.transpose() * P_curr * Am;
     const Eigen::Matrix<double, 6, 3> Imp = Am.transpose() * P_curr * Ap;
     const Eigen::Matrix3d Ipp = Ap.transpose() * P_curr * Ap + B.transpose() * P_prev * B;
@@ -31,7 +32,8 @@ Matrix6d MotionFisherInformation(const StereoRig& rig, const Rigid3& curr_from_p
   return info;
 }
 
-Matrix6d MotionCramerRaoBound(const StereoRig& rig, const Rigid3& curr_from_prev, const std::vector<FisherRow>& rows) {
+Matrix6d MotionCramerRaoBound(const StereoRig& rig, const Rigid3& curr_from_prev,
+                              const std::vector<FisherRow>& rows) {
   const Matrix6d info = MotionFisherInformation(rig, curr_from_prev, rows);
   const Eigen::LDLT<Matrix6d> ldlt(info);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff()))

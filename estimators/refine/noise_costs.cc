@@ -22,7 +22,8 @@ void ParametersFromCovariance(const Eigen::Matrix3d& sigma, double* s) {
   s[5] = L(2, 1);
 }
 
-bool LogDetNormaliserCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+bool LogDetNormaliserCost::Evaluate(double const* const* parameters, double* residuals,
+                                    double** jacobians) const {
   const double* s = parameters[0];
   const double value = 2.0 * (c_ - a_ * (s[0] + s[1] + s[2]));
   if (!(value > 0)) return false;  // Sigma^-1 grew by e^50: far outside any real noise; reject the step

@@ -33,8 +33,8 @@ struct Row {
 // How an initialiser's outliers and noise enter refinement.
 struct CostModel {
   std::string name = "squared";
-  bool inliers_only = true;  // RANSAC, AC-RANSAC, LIBVISO2: refine the inliers only
-  bool noise_model = false;  // residuals whitened by a known noise model: scale 1
+  bool inliers_only = true;                         // RANSAC, AC-RANSAC, LIBVISO2: refine the inliers only
+  bool noise_model = false;                         // residuals whitened by a known noise model: scale 1
   Eigen::Matrix3d W = Eigen::Matrix3d::Identity();  // whitening
   std::unique_ptr<ceres::LossFunction> loss;        // null: |r|^2
 };
@@ -48,8 +48,9 @@ CostModel ModelFor(const InitReport& init, const InitOptions& io, const StereoRi
   } else if (init.method == "mlesac" || init.method == "amlesac") {
     const Eigen::Matrix3d sigma =
         init.method == "amlesac" ? init.sigma
-        : io.mlesac_covariance   ? *io.mlesac_covariance
-                                 : Eigen::Matrix3d(io.mlesac_sigma_px * io.mlesac_sigma_px * Eigen::Matrix3d::Identity());
+        : io.mlesac_covariance
+            ? *io.mlesac_covariance
+            : Eigen::Matrix3d(io.mlesac_sigma_px * io.mlesac_sigma_px * Eigen::Matrix3d::Identity());
     c.name = "gaussian_uniform";
     c.inliers_only = false;
     c.noise_model = true;
@@ -65,8 +66,8 @@ CostModel ModelFor(const InitReport& init, const InitOptions& io, const StereoRi
   return c;
 }
 
-std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitReport& init,
-                            bool inliers_only, bool viso2_weights) {
+std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                            const InitReport& init, bool inliers_only, bool viso2_weights) {
   const PreparedMatches m = PrepareMatches(matches, rig, false);
   std::vector<char> keep(matches.size(), !inliers_only);
   if (inliers_only)
@@ -183,23 +184,25 @@ ceres::Problem::Options ProblemOptions() {
   return p;
 }
 
-void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const CostModel& model, const RefineOptions& o,
-                 Solution* s) {
+void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const CostModel& model,
+                 const RefineOptions& o, Solution* s) {
   ceres::Problem problem(ProblemOptions());
   std::vector<std::unique_ptr<ceres::LossFunction>> owned;
   for (const Row& row : rows) {
     ceres::CostFunction* cost =
-        o.autodiff ? static_cast<ceres::CostFunction*>(new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(
-                         new MotionResidualAutoDiff{rig, row.point, row.z_curr, model.W}))
+        o.autodiff ? static_cast<ceres::CostFunction*>(
+                         new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(
+                             new MotionResidualAutoDiff{rig, row.point, row.z_curr, model.W}))
                    : new MotionCost(rig, row.point, row.z_curr, model.W);
-    problem.AddResidualBlock(cost, BlockLoss(model.loss.get(), row.weight, o.viso2_weights, &owned), s->q, s->t);
+    problem.AddResidualBlock(cost, BlockLoss(model.loss.get(), row.weight, o.viso2_weights, &owned), s->q,
+                             s->t);
   }
   problem.SetManifold(s->q, new ceres::EigenQuaternionManifold);
   ceres::Solve(SolverOptions(o, false), &problem, &s->summary);
 }
 
-void SolveBundle(const std::vector<Row>& rows, const StereoRig& rig, const CostModel& model, const RefineOptions& o,
-                 Solution* s) {
+void SolveBundle(const std::vector<Row>& rows, const StereoRig& rig, const CostModel& model,
+                 const RefineOptions& o, Solution* s) {
   if (s->points.empty())
     for (const Row& row : rows) s->points.push_back(row.point);
   ceres::Problem problem(ProblemOptions());
@@ -226,10 +229,11 @@ void SolveBundle(const std::vector<Row>& rows, const StereoRig& rig, const CostM
   ceres::Solve(options, &problem, &s->summary);
 }
 
-// A robust starting Sigma for the rows' two-view residuals: a diagonal from the median absolute residuals, then the
-// Cauchy (t, nu = 1, d = 6) fixed point Sigma <- (7 / 2N) sum (e_p e_p^T + e_c e_c^T) / (1 + m), which outliers barely
-// move (each contributes a bounded term).
-Eigen::Matrix3d RobustStartCovariance(const std::vector<Eigen::Vector3d>& e_prev, const std::vector<Eigen::Vector3d>& e_curr) {
+// A robust starting Sigma for the rows' two-view residuals: a diagonal from the median absolute residuals,
+// then the Cauchy (t, nu = 1, d = 6) fixed point Sigma <- (7 / 2N) sum (e_p e_p^T + e_c e_c^T) / (1 + m),
+// which outliers barely move (each contributes a bounded term).
+Eigen::Matrix3d RobustStartCovariance(const std::vector<Eigen::Vector3d>& e_prev,
+                                      const std::vector<Eigen::Vector3d>& e_curr) {
   const size_t n = e_prev.size();
   Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
   for (int c = 0; c < 3; ++c) {
@@ -268,11 +272,12 @@ Eigen::Matrix3d SolveBundleNoise(const std::vector<Row>& rows, const StereoRig& 
   }
   const Eigen::Matrix3d start = RobustStartCovariance(e_prev, e_curr);
   ParametersFromCovariance(start, noise);
-  // Sigma^-1 = L L^T is bounded entry-wise by 4 / sigma_min of the start: with free points and a full Sigma the joint
-  // likelihood is unbounded (each point can zero its residual along one direction in both views, and Sigma then
-  // collapses along it); the bound keeps Sigma above about a tenth of its robust start in every direction
-  // (docs/refinement.md, "A degeneracy").
-  const double sigma_min = std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(start).eigenvalues()(0), 1e-12));
+  // Sigma^-1 = L L^T is bounded entry-wise by 4 / sigma_min of the start: with free points and a full Sigma
+  // the joint likelihood is unbounded (each point can zero its residual along one direction in both views,
+  // and Sigma then collapses along it); the bound keeps Sigma above about a tenth of its robust start in
+  // every direction (docs/refinement.md, "A degeneracy").
+  const double sigma_min =
+      std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(start).eigenvalues()(0), 1e-12));
   const double bound = 4.0 / sigma_min;
 
   ceres::Problem problem(ProblemOptions());
@@ -283,16 +288,18 @@ Eigen::Matrix3d SolveBundleNoise(const std::vector<Row>& rows, const StereoRig& 
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& row = rows[i];
     double* Y = s->points[i].data();
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CauchyTwoViewResidual, 6, 4, 3, 3, kNoiseParameters>(
-                                 new CauchyTwoViewResidual{rig, row.z_prev, row.z_curr}),
-                             BlockLoss(&cauchy, row.weight, o.viso2_weights, &owned), s->q, s->t, Y, noise);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<CauchyTwoViewResidual, 6, 4, 3, 3, kNoiseParameters>(
+            new CauchyTwoViewResidual{rig, row.z_prev, row.z_curr}),
+        BlockLoss(&cauchy, row.weight, o.viso2_weights, &owned), s->q, s->t, Y, noise);
     ordering->AddElementToGroup(Y, 0);
     weight2_sum += o.viso2_weights ? row.weight * row.weight : 1.0;
   }
   // The normalisation term: a = 2N / (d + 1), d = 6 (weighted rows); C = a (sum d_i + 50).
   const double a = 2.0 * weight2_sum / 7.0;
   if (o.log_det_term)
-    problem.AddResidualBlock(new LogDetNormaliserCost(a, a * (noise[0] + noise[1] + noise[2] + 50.0)), nullptr, noise);
+    problem.AddResidualBlock(new LogDetNormaliserCost(a, a * (noise[0] + noise[1] + noise[2] + 50.0)),
+                             nullptr, noise);
   if (o.log_det_term) {
     for (int i = 0; i < 3; ++i) problem.SetParameterUpperBound(noise, i, std::log(bound));
     for (int i = 3; i < kNoiseParameters; ++i) {
@@ -328,8 +335,8 @@ const char* ToString(RefineStrategy s) {
 }
 
 bool ParseRefineStrategy(const std::string& text, RefineStrategy* s) {
-  for (RefineStrategy c :
-       {RefineStrategy::kNone, RefineStrategy::kMotion, RefineStrategy::kBundle, RefineStrategy::kBundleNoise}) {
+  for (RefineStrategy c : {RefineStrategy::kNone, RefineStrategy::kMotion, RefineStrategy::kBundle,
+                           RefineStrategy::kBundleNoise}) {
     if (text == ToString(c)) {
       *s = c;
       return true;
@@ -398,8 +405,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& ri
       const Eigen::Matrix3d Sinv = InverseCovarianceFromParameters(noise_parameters);
       const Eigen::Matrix3d Lt = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(Sinv).matrixL()).transpose();
       ceres::CauchyLoss cauchy(1.0);
-      r.motion_covariance =
-          GaussNewtonCovariance(rows, rig, r.curr_from_prev, Lt, &cauchy, &r.points, false, true, &r.residual_scale2);
+      r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, Lt, &cauchy, &r.points, false,
+                                                  true, &r.residual_scale2);
     } else {
       r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, model.W, model.loss.get(),
                                                   o.strategy == RefineStrategy::kBundle ? &r.points : nullptr,

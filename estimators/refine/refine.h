@@ -2,15 +2,16 @@
 //
 //   RefineReport r = Refine(matches, rig, init_report, init_options, refine_options);
 //
-// Strategies: kMotion (6-DoF motion, d = 3 residuals, points fixed at their frame k-1 triangulation), kBundle (two-view
-// BA: motion and every point, both views, frame k-1 fixed at identity; points eliminated by the Schur complement),
-// kBundleNoise (BA plus a full 3x3 Cauchy inlier covariance, refine/noise_costs.h).
-// The cost follows the initialiser, as the paper says: RANSAC, AC-RANSAC and the LIBVISO2 baseline refine their inliers
-// with |e|^2; MSAC, MLESAC/AMLESAC and ERODE refine every usable row with their own cost (refine/losses.h); kBundleNoise
-// always refines the initialiser's inliers with the Cauchy model (itself robust to the outliers still among them).
-// Each view is one 3-vector residual block with its own rho (so BA's d = 6 residual is two d = 3 blocks, and T keeps
-// its meaning). LIBVISO2 weights, when on, scale each block's cost by w_i^2 (mean-normalised): the same as weighting the
-// residual and the Jacobian, as LIBVISO2 does.
+// Strategies: kMotion (6-DoF motion, d = 3 residuals, points fixed at their frame k-1 triangulation), kBundle
+// (two-view BA: motion and every point, both views, frame k-1 fixed at identity; points eliminated by the
+// Schur complement), kBundleNoise (BA plus a full 3x3 Cauchy inlier covariance, refine/noise_costs.h). The
+// cost follows the initialiser, as the paper says: RANSAC, AC-RANSAC and the LIBVISO2 baseline refine their
+// inliers with |e|^2; MSAC, MLESAC/AMLESAC and ERODE refine every usable row with their own cost
+// (refine/losses.h); kBundleNoise always refines the initialiser's inliers with the Cauchy model (itself
+// robust to the outliers still among them). Each view is one 3-vector residual block with its own rho (so
+// BA's d = 6 residual is two d = 3 blocks, and T keeps its meaning). LIBVISO2 weights, when on, scale each
+// block's cost by w_i^2 (mean-normalised): the same as weighting the residual and the Jacobian, as LIBVISO2
+// does.
 #pragma once
 
 #include <Eigen/Core>
@@ -33,10 +34,11 @@ struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;
   bool viso2_weights = false;
   int max_iterations = 50;  // kBundleNoise: twice this (its six noise parameters converge more slowly)
-  bool autodiff = false;  // automatic instead of analytic Jacobians (motion and BA; for comparison and benchmarks)
+  bool autodiff =
+      false;  // automatic instead of analytic Jacobians (motion and BA; for comparison and benchmarks)
   bool estimate_covariance = true;
-  // kBundleNoise: include the normalisation term -N/(d+1) log|Sigma^-1|. Only a test turns it off, to show that
-  // without it the covariance estimate explodes.
+  // kBundleNoise: include the normalisation term -N/(d+1) log|Sigma^-1|. Only a test turns it off, to show
+  // that without it the covariance estimate explodes.
   bool log_det_term = true;
 
   std::string Check() const;
@@ -52,13 +54,16 @@ struct RefineReport {
   double final_cost = 0.0;
   int iterations = 0;
   std::string termination;  // Ceres' termination type
-  // Covariance of the motion in the tangent (w, t) of Rigid3 (left perturbation: R <- Exp(w) R, t <- Exp(w) t + dt),
-  // from the Gauss-Newton approximation at the solution (points marginalised for BA), times the residual scale^2.
+  // Covariance of the motion in the tangent (w, t) of Rigid3 (left perturbation: R <- Exp(w) R, t <- Exp(w) t
+  // + dt), from the Gauss-Newton approximation at the solution (points marginalised for BA), times the
+  // residual scale^2.
   Matrix6d motion_covariance = Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
-  double residual_scale2 = std::numeric_limits<double>::quiet_NaN();  // sum rho' |r|^2 / (m - p); 1 for noise models
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kBundleNoise, px^2
-  std::vector<int> rows;                 // the input rows refined
-  std::vector<Eigen::Vector3d> points;   // kBundle, kBundleNoise: the refined points (frame k-1), one per row
+  double residual_scale2 =
+      std::numeric_limits<double>::quiet_NaN();  // sum rho' |r|^2 / (m - p); 1 for noise models
+  Eigen::Matrix3d sigma =
+      Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kBundleNoise, px^2
+  std::vector<int> rows;                                                    // the input rows refined
+  std::vector<Eigen::Vector3d> points;  // kBundle, kBundleNoise: the refined points (frame k-1), one per row
 };
 
 RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitReport& init,

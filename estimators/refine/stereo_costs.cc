@@ -18,8 +18,8 @@ Eigen::Matrix<double, 3, 4> RotatePointQuaternionJacobian(const double* q, const
 namespace {
 
 // r = W (z - pi(Yc)); on success also -W J_pi(Yc) into *minus_WJ.
-bool Residual(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W, const Eigen::Vector3d& Yc,
-              double* residuals, Eigen::Matrix3d* minus_WJ) {
+bool Residual(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W,
+              const Eigen::Vector3d& Yc, double* residuals, Eigen::Matrix3d* minus_WJ) {
   if (!(Yc.z() > 1e-9)) return false;
   Eigen::Map<Eigen::Vector3d>{residuals} = W * (z - rig.Project(Yc));
   if (minus_WJ) *minus_WJ = -W * rig.ProjectJacobian(Yc);

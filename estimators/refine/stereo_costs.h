@@ -1,15 +1,18 @@
-// Ceres cost functions of the stereo reprojection residual, with analytic Jacobians (the hot path of refinement).
+// Ceres cost functions of the stereo reprojection residual, with analytic Jacobians (the hot path of
+// refinement).
 //
-// Parameters: the motion as an Eigen quaternion q (x, y, z, w; on ceres::EigenQuaternionManifold) and a translation t;
-// a point Y (3, frame k-1 coordinates) for bundle adjustment. Residual r = W e with e = z - pi(Y_view) and W a fixed
-// 3x3 weighting (the LIBVISO2 weight times the whitening Sigma^-1/2, or the identity).
+// Parameters: the motion as an Eigen quaternion q (x, y, z, w; on ceres::EigenQuaternionManifold) and a
+// translation t; a point Y (3, frame k-1 coordinates) for bundle adjustment. Residual r = W e with e = z -
+// pi(Y_view) and W a fixed 3x3 weighting (the LIBVISO2 weight times the whitening Sigma^-1/2, or the
+// identity).
 //
 // Jacobians: with Y_c = R(q) Y + t and J_pi = d pi / d Y_c (StereoRig::ProjectJacobian),
 //   dr/dt = -W J_pi,   dr/dY = -W J_pi R,   dr/dq = -W J_pi d(R(q) Y)/dq,
 // and for a unit quaternion q = (v, w): R(q) Y = Y + 2 w (v x Y) + 2 v x (v x Y), so
 //   d/dw = 2 v x Y,   d/dv = -2 w [Y]x - 2 [v x Y]x - 2 [v]x [Y]x
 // (in ambient coordinates; Ceres maps them to the manifold's tangent space). Tested against Ceres' automatic
-// differentiation. A point that lands at or behind the camera makes the evaluation fail, so Ceres rejects the step.
+// differentiation. A point that lands at or behind the camera makes the evaluation fail, so Ceres rejects the
+// step.
 #pragma once
 
 #include <ceres/sized_cost_function.h>
@@ -26,7 +29,8 @@ Eigen::Matrix<double, 3, 4> RotatePointQuaternionJacobian(const double* q, const
 // Frame k, point fixed (motion-only refinement): parameters q, t.
 class MotionCost final : public ceres::SizedCostFunction<3, 4, 3> {
  public:
-  MotionCost(const StereoRig& rig, const Eigen::Vector3d& point, const Eigen::Vector3d& z, const Eigen::Matrix3d& W)
+  MotionCost(const StereoRig& rig, const Eigen::Vector3d& point, const Eigen::Vector3d& z,
+             const Eigen::Matrix3d& W)
       : rig_(rig), point_(point), z_(z), W_(W) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
@@ -39,7 +43,8 @@ class MotionCost final : public ceres::SizedCostFunction<3, 4, 3> {
 // Frame k-1 (the identity pose), the point a variable: parameter Y.
 class PrevViewCost final : public ceres::SizedCostFunction<3, 3> {
  public:
-  PrevViewCost(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W) : rig_(rig), z_(z), W_(W) {}
+  PrevViewCost(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W)
+      : rig_(rig), z_(z), W_(W) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
@@ -51,7 +56,8 @@ class PrevViewCost final : public ceres::SizedCostFunction<3, 3> {
 // Frame k, motion and point variables: parameters q, t, Y.
 class CurrViewCost final : public ceres::SizedCostFunction<3, 4, 3, 3> {
  public:
-  CurrViewCost(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W) : rig_(rig), z_(z), W_(W) {}
+  CurrViewCost(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W)
+      : rig_(rig), z_(z), W_(W) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
@@ -60,8 +66,8 @@ class CurrViewCost final : public ceres::SizedCostFunction<3, 4, 3, 3> {
   Eigen::Matrix3d W_;
 };
 
-// The same residuals as templated functors, for ceres::AutoDiffCostFunction: the reference the analytic Jacobians are
-// tested against, and the autodiff side of the benchmark.
+// The same residuals as templated functors, for ceres::AutoDiffCostFunction: the reference the analytic
+// Jacobians are tested against, and the autodiff side of the benchmark.
 struct MotionResidualAutoDiff {
   StereoRig rig;
   Eigen::Vector3d point, z;
@@ -79,12 +85,13 @@ struct CurrViewResidualAutoDiff {
 
 // Stereo projection of a templated point, and the whitened residual r = W (z - pi(Y)).
 template <typename T>
-bool WhitenedStereoResidual(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W, const T* Yc,
-                            T* r) {
+bool WhitenedStereoResidual(const StereoRig& rig, const Eigen::Vector3d& z, const Eigen::Matrix3d& W,
+                            const T* Yc, T* r) {
   if (!(Yc[2] > T(1e-9))) return false;
   const T iz = T(1.0) / Yc[2];
   const T ul = T(rig.f) * Yc[0] * iz + T(rig.cx);
-  const T e[3] = {T(z(0)) - ul, T(z(1)) - (ul - T(rig.f * rig.baseline) * iz), T(z(2)) - (T(rig.f) * Yc[1] * iz + T(rig.cy))};
+  const T e[3] = {T(z(0)) - ul, T(z(1)) - (ul - T(rig.f * rig.baseline) * iz),
+                  T(z(2)) - (T(rig.f) * Yc[1] * iz + T(rig.cy))};
   for (int i = 0; i < 3; ++i) r[i] = T(W(i, 0)) * e[0] + T(W(i, 1)) * e[1] + T(W(i, 2)) * e[2];
   return true;
 }

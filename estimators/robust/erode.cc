@@ -22,7 +22,8 @@ double PseudoHuberCost(const PreparedMatches& m, const Rigid3& X, double b, std:
 
 }  // namespace
 
-PseudoHuberResult MinimisePseudoHuber(const PreparedMatches& m, const Rigid3& start, double b, int max_iterations) {
+PseudoHuberResult MinimisePseudoHuber(const PreparedMatches& m, const Rigid3& start, double b,
+                                      int max_iterations) {
   PseudoHuberResult result;
   result.curr_from_prev = start;
   std::vector<double> sq(m.size());

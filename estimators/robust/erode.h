@@ -1,10 +1,12 @@
-// ERODE (Moreno et al. 2013; paper eq. pseudo_huber): no sampling. The motion minimising the pseudo-Huber cost
+// ERODE (Moreno et al. 2013; paper eq. pseudo_huber): no sampling. The motion minimising the pseudo-Huber
+// cost
 //   rho(e) = 2 b^2 (sqrt(1 + |e|^2 / b^2) - 1)
-// of the d = 3 stereo residuals, from a single starting point (the identity: "the camera motion between consecutive
-// frames is small"), by iteratively reweighted Levenberg-Marquardt: IRLS weights rho'(|e|^2) = (1 + |e|^2/b^2)^-1/2,
-// a left-multiplied update X <- (Exp(w), dt) X, and the Jacobian d pi / d Y_curr [-[Y_curr]x | I]. Inliers are then the
-// rows with |e| < T. Because the cost is multi-modal in the motion, ERODE fails when the true motion is far from the
-// start (KITTI-like motion) and works when it is near (Tsukuba-like): the paper's finding, reproduced by the tests.
+// of the d = 3 stereo residuals, from a single starting point (the identity: "the camera motion between
+// consecutive frames is small"), by iteratively reweighted Levenberg-Marquardt: IRLS weights rho'(|e|^2) = (1
+// + |e|^2/b^2)^-1/2, a left-multiplied update X <- (Exp(w), dt) X, and the Jacobian d pi / d Y_curr
+// [-[Y_curr]x | I]. Inliers are then the rows with |e| < T. Because the cost is multi-modal in the motion,
+// ERODE fails when the true motion is far from the start (KITTI-like motion) and works when it is near
+// (Tsukuba-like): the paper's finding, reproduced by the tests.
 #pragma once
 
 #include "estimators/geometry/rigid3.h"
@@ -20,6 +22,7 @@ struct PseudoHuberResult {
 };
 
 // Weighted by m.weight when m.weighted (LIBVISO2 weights).
-PseudoHuberResult MinimisePseudoHuber(const PreparedMatches& m, const Rigid3& start, double b, int max_iterations);
+PseudoHuberResult MinimisePseudoHuber(const PreparedMatches& m, const Rigid3& start, double b,
+                                      int max_iterations);
 
 }  // namespace noisevo

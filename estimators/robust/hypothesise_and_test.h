@@ -1,10 +1,10 @@
 // The hypothesise-and-test loop: a template over the minimal solver and the scorer (the noise model).
 //
-// For each minimal sample of the shared SampleSequence: solve, compute the residuals of all rows into a reused buffer,
-// score, keep the best by the scorer's IsLeftBetter. Nothing is allocated per hypothesis and no call per row is
-// virtual. Options: the usual adaptive termination, k = log(1 - p) / log(1 - w^Ns) with w the best hypothesis's inlier
-// ratio, and ORSA (for AC-RANSAC): once a meaningful model exists, the last 10% of the iterations draw their samples
-// from its inliers only (Moisan & Stival 2004).
+// For each minimal sample of the shared SampleSequence: solve, compute the residuals of all rows into a
+// reused buffer, score, keep the best by the scorer's IsLeftBetter. Nothing is allocated per hypothesis and
+// no call per row is virtual. Options: the usual adaptive termination, k = log(1 - p) / log(1 - w^Ns) with w
+// the best hypothesis's inlier ratio, and ORSA (for AC-RANSAC): once a meaningful model exists, the last 10%
+// of the iterations draw their samples from its inliers only (Moisan & Stival 2004).
 #pragma once
 
 #include <cmath>
@@ -47,7 +47,8 @@ struct LoopResult {
 
 template <typename Scorer>
 inline void Residuals(const PreparedMatches& m, const Rigid3& motion, ResidualBuffers* b) {
-  ComputeResiduals<Scorer::kNeedsComponents>(m, motion, b->sq.data(), b->eu.data(), b->er.data(), b->ev.data());
+  ComputeResiduals<Scorer::kNeedsComponents>(m, motion, b->sq.data(), b->eu.data(), b->er.data(),
+                                             b->ev.data());
 }
 
 template <typename Solver, typename Scorer>

@@ -1,7 +1,7 @@
 #include "estimators/robust/initialise.h"
 
-#include <algorithm>
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "estimators/robust/erode.h"
@@ -13,13 +13,16 @@ namespace {
 
 constexpr int kSampleSize = 4;
 
-const InitMethod kAllMethods[] = {InitMethod::kRansac,  InitMethod::kMsac,  InitMethod::kMlesac, InitMethod::kAmlesac,
-                                  InitMethod::kAcRansac, InitMethod::kErode, InitMethod::kViso2};
+const InitMethod kAllMethods[] = {InitMethod::kRansac,  InitMethod::kMsac,     InitMethod::kMlesac,
+                                  InitMethod::kAmlesac, InitMethod::kAcRansac, InitMethod::kErode,
+                                  InitMethod::kViso2};
 
 InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) {
   InitReport r;
   r.method = ToString(o.method);
-  r.solver = o.method == InitMethod::kErode ? "none" : o.method == InitMethod::kViso2 ? "gauss_newton_3" : ToString(o.solver);
+  r.solver = o.method == InitMethod::kErode   ? "none"
+             : o.method == InitMethod::kViso2 ? "gauss_newton_3"
+                                              : ToString(o.solver);
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
   return r;
@@ -74,7 +77,8 @@ InitReport RunScorer(const PreparedMatches& m, const InitReport& r, const InitOp
 }
 
 InitReport RunErode(const PreparedMatches& m, InitReport r, const InitOptions& o) {
-  const PseudoHuberResult ph = MinimisePseudoHuber(m, Rigid3::Identity(), o.erode_b_px, o.erode_max_iterations);
+  const PseudoHuberResult ph =
+      MinimisePseudoHuber(m, Rigid3::Identity(), o.erode_b_px, o.erode_max_iterations);
   std::vector<double> sq(m.size());
   ComputeResiduals<false>(m, ph.curr_from_prev, sq.data());
   std::vector<char> mask(m.size());
@@ -88,7 +92,8 @@ InitReport RunErode(const PreparedMatches& m, InitReport r, const InitOptions& o
   r.iterations = ph.iterations;
   r.hypotheses = 1;
   r.success = count >= kSampleSize;
-  if (!r.success) r.failure = "no consensus: " + std::to_string(count) + " rows within the threshold at the minimum";
+  if (!r.success)
+    r.failure = "no consensus: " + std::to_string(count) + " rows within the threshold at the minimum";
   return r;
 }
 
@@ -128,10 +133,12 @@ std::string InitOptions::Check() const {
   if (iterations < 1 || iterations > 10000000) return "iterations must be in [1, 10000000]";
   if (!(threshold_px > 0) || !std::isfinite(threshold_px)) return "threshold must be a positive number of px";
   if (!(confidence > 0 && confidence < 1)) return "confidence must be in (0, 1)";
-  if (!(mlesac_sigma_px > 0) || !std::isfinite(mlesac_sigma_px)) return "sigma must be a positive number of px";
+  if (!(mlesac_sigma_px > 0) || !std::isfinite(mlesac_sigma_px))
+    return "sigma must be a positive number of px";
   if (mlesac_covariance) {
     Eigen::LLT<Eigen::Matrix3d> llt(*mlesac_covariance);
-    if (llt.info() != Eigen::Success || !mlesac_covariance->allFinite()) return "covariance must be positive definite";
+    if (llt.info() != Eigen::Success || !mlesac_covariance->allFinite())
+      return "covariance must be positive definite";
   }
   if (mlesac_em_iterations < 1 || amlesac_em_iterations < 1) return "EM iterations must be >= 1";
   if (!(amlesac_min_sigma_px > 0)) return "the AMLESAC sigma floor must be > 0";
@@ -146,8 +153,10 @@ double OutlierVolume(const StereoRig& rig, double min_depth_m) {
   return static_cast<double>(rig.width) * rig.height * rig.DisparityAtDepth(min_depth_m);
 }
 
-InitReport Initialise(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitOptions& options) {
-  return Initialise(PrepareMatches(matches, rig, options.viso2_weights), static_cast<int>(matches.size()), options);
+InitReport Initialise(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                      const InitOptions& options) {
+  return Initialise(PrepareMatches(matches, rig, options.viso2_weights), static_cast<int>(matches.size()),
+                    options);
 }
 
 InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOptions& o) {
@@ -158,8 +167,8 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
     return r;
   }
   if (m.size() < kSampleSize) {
-    r.failure = "too few points: " + std::to_string(m.size()) + " usable rows (need " + std::to_string(kSampleSize) +
-                "), " + std::to_string(r.rows_rejected) + " rejected";
+    r.failure = "too few points: " + std::to_string(m.size()) + " usable rows (need " +
+                std::to_string(kSampleSize) + "), " + std::to_string(r.rows_rejected) + " rejected";
     return r;
   }
   if (o.method == InitMethod::kErode) return RunErode(m, r, o);
@@ -173,8 +182,9 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
   }
   const double nu = OutlierVolume(m.rig, o.min_depth_m);
   const Eigen::Matrix3d sigma =
-      o.mlesac_covariance ? *o.mlesac_covariance
-                          : Eigen::Matrix3d(o.mlesac_sigma_px * o.mlesac_sigma_px * Eigen::Matrix3d::Identity());
+      o.mlesac_covariance
+          ? *o.mlesac_covariance
+          : Eigen::Matrix3d(o.mlesac_sigma_px * o.mlesac_sigma_px * Eigen::Matrix3d::Identity());
   switch (o.method) {
     case InitMethod::kRansac:
       return RunScorer(m, r, o, RansacScorer(o.threshold_px));
@@ -186,8 +196,9 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
       return RunScorer(m, r, o,
                        AmlesacScorer(sigma, nu, o.amlesac_em_iterations, o.amlesac_min_sigma_px, m.size()));
     case InitMethod::kAcRansac:
-      return RunScorer(m, r, o,
-                       AcRansacScorer(m.size(), kSampleSize, 4.0 * M_PI / (3.0 * nu), o.acransac_max_threshold_px));
+      return RunScorer(
+          m, r, o,
+          AcRansacScorer(m.size(), kSampleSize, 4.0 * M_PI / (3.0 * nu), o.acransac_max_threshold_px));
     case InitMethod::kErode:
     case InitMethod::kViso2:
       break;

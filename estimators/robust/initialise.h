@@ -2,12 +2,13 @@
 //
 //   InitReport report = Initialise(matches, rig, options);
 //
-// kViso2 is the LIBVISO2 baseline (robust/viso2.h): samples of 3, Gauss-Newton fits, its own final refinement.
-// RANSAC, MSAC, MLESAC, AMLESAC and AC-RANSAC are hypothesise-and-test on minimal samples of N_s = 4 rows (Gao P3P with
-// a fourth point, or Lambda Twist, or the stereo 3D-3D solver), all drawn from one SampleSequence seeded by
-// options.seed, so that every scorer sees the same samples. ERODE minimises the pseudo-Huber cost from the identity.
-// Rows that are not finite or have a non-positive disparity are dropped and counted (report.rows_rejected). A failure
-// (too few rows, no hypothesis, no meaningful model) is a report with success = false and a reason, never an exception.
+// kViso2 is the LIBVISO2 baseline (robust/viso2.h): samples of 3, Gauss-Newton fits, its own final
+// refinement. RANSAC, MSAC, MLESAC, AMLESAC and AC-RANSAC are hypothesise-and-test on minimal samples of N_s
+// = 4 rows (Gao P3P with a fourth point, or Lambda Twist, or the stereo 3D-3D solver), all drawn from one
+// SampleSequence seeded by options.seed, so that every scorer sees the same samples. ERODE minimises the
+// pseudo-Huber cost from the identity. Rows that are not finite or have a non-positive disparity are dropped
+// and counted (report.rows_rejected). A failure (too few rows, no hypothesis, no meaningful model) is a
+// report with success = false and a reason, never an exception.
 #pragma once
 
 #include <Eigen/Core>
@@ -28,37 +29,43 @@ enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode, kV
 const char* ToString(InitMethod m);
 bool ParseInitMethod(const std::string& text, InitMethod* m);
 
-// The paper's two RANSAC/MSAC thresholds: T = 2 px, and T = 2.79 px, the chi-square 95% value for sigma = 1 px
-// (Hartley & Zisserman: sqrt(chi2_3(0.95)) = sqrt(7.81) = 2.79).
+// The paper's two RANSAC/MSAC thresholds: T = 2 px, and T = 2.79 px, the chi-square 95% value for sigma = 1
+// px (Hartley & Zisserman: sqrt(chi2_3(0.95)) = sqrt(7.81) = 2.79).
 constexpr double kThresholdPaperPx = 2.0;
 constexpr double kThresholdChiSquare95Px = 2.79;
 
 struct InitOptions {
   InitMethod method = InitMethod::kMsac;
   MinimalSolver solver = MinimalSolver::kGaoP3P;
-  int iterations = 1000;          // samples drawn (the paper: 1000; LIBVISO2 uses 200)
-  bool adaptive = false;          // stop early once `confidence` is reached for the best inlier ratio
+  int iterations = 1000;  // samples drawn (the paper: 1000; LIBVISO2 uses 200)
+  bool adaptive = false;  // stop early once `confidence` is reached for the best inlier ratio
   double confidence = 0.999;
   double threshold_px = kThresholdPaperPx;  // RANSAC, MSAC, ERODE: inlier threshold T on |e| (d = 3)
-  double mlesac_sigma_px = 1.0;   // MLESAC: isotropic inlier sigma (Sigma = sigma^2 I), and AMLESAC's start
+  double mlesac_sigma_px = 1.0;  // MLESAC: isotropic inlier sigma (Sigma = sigma^2 I), and AMLESAC's start
   std::optional<Eigen::Matrix3d> mlesac_covariance;  // MLESAC: a full Sigma instead (px^2)
-  int mlesac_em_iterations = 20;  // MLESAC: EM steps for gamma
-  int amlesac_em_iterations = 10; // AMLESAC: EM steps for (gamma, Sigma)
-  double amlesac_min_sigma_px = 0.05;  // AMLESAC: floor of Sigma's eigenvalues (as a sigma)
-  double min_depth_m = 1.0;       // D = f B / min_depth, the disparity range of nu = W H D and alpha0 = 4 pi / (3 W H D)
-  double acransac_max_threshold_px = std::numeric_limits<double>::infinity();  // AC-RANSAC: ignore residuals above this (OpenMVG's "precision")
-  bool orsa = false;              // AC-RANSAC: ORSA's last 10% of samples from the best inliers
-  double erode_b_px = 1.0;        // ERODE: pseudo-Huber b (docs/noise-models.md: b = 1 halves the outlier bias of 2)
+  int mlesac_em_iterations = 20;                     // MLESAC: EM steps for gamma
+  int amlesac_em_iterations = 10;                    // AMLESAC: EM steps for (gamma, Sigma)
+  double amlesac_min_sigma_px = 0.05;                // AMLESAC: floor of Sigma's eigenvalues (as a sigma)
+  double min_depth_m =
+      1.0;  // D = f B / min_depth, the disparity range of nu = W H D and alpha0 = 4 pi / (3 W H D)
+  double acransac_max_threshold_px =
+      std::numeric_limits<double>::infinity();  // AC-RANSAC: ignore residuals above this (OpenMVG's
+                                                // "precision")
+  bool orsa = false;                            // AC-RANSAC: ORSA's last 10% of samples from the best inliers
+  double erode_b_px =
+      1.0;  // ERODE: pseudo-Huber b (docs/noise-models.md: b = 1 halves the outlier bias of 2)
   int erode_max_iterations = 100;
-  bool viso2_weights = false;     // LIBVISO2 weights in scoring (eq. viso_weight)
-  std::uint64_t seed = 1;         // the sample sequence's stream
+  bool viso2_weights = false;  // LIBVISO2 weights in scoring (eq. viso_weight)
+  std::uint64_t seed = 1;      // the sample sequence's stream
 
   // Empty when usable, else what is wrong, naming the option.
   std::string Check() const;
 };
 
-InitReport Initialise(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitOptions& options);
-// On rows already prepared (e.g. to run several scorers on the same rows). The rig is m.rig; weights are as prepared.
+InitReport Initialise(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                      const InitOptions& options);
+// On rows already prepared (e.g. to run several scorers on the same rows). The rig is m.rig; weights are as
+// prepared.
 InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOptions& options);
 
 // nu = W H D and alpha0 = 4 pi / (3 W H D) for a rig and options.

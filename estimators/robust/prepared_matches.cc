@@ -2,7 +2,8 @@
 
 namespace noisevo {
 
-PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig, bool viso2_weights) {
+PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                               bool viso2_weights) {
   PreparedMatches p;
   p.rig = rig;
   p.weighted = viso2_weights;

@@ -1,9 +1,9 @@
 // Putative correspondences made ready for hypothesise-and-test: the usable rows, in structure-of-arrays form.
 //
 // A row is usable when all six measurements are finite and both disparities are positive (CONVENTIONS.md: a
-// non-positive disparity is an error for that match: it is rejected and counted, never turned into NaN). For each
-// usable row this holds the point triangulated in frame k-1, the frame-k measurement, the frame-k left bearing (for
-// P3P), the point triangulated in frame k (for the 3D-3D solver) and the LIBVISO2 weight.
+// non-positive disparity is an error for that match: it is rejected and counted, never turned into NaN). For
+// each usable row this holds the point triangulated in frame k-1, the frame-k measurement, the frame-k left
+// bearing (for P3P), the point triangulated in frame k (for the 3D-3D solver) and the LIBVISO2 weight.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,7 +17,7 @@ namespace noisevo {
 
 struct PreparedMatches {
   StereoRig rig;
-  std::vector<int> row;  // index of each usable match in the caller's input
+  std::vector<int> row;   // index of each usable match in the caller's input
   int rows_rejected = 0;  // rows dropped: non-finite value or non-positive disparity
   // Frame k-1 point (triangulated), and frame k measurement, per usable row.
   std::vector<double> X, Y, Z;
@@ -25,15 +25,16 @@ struct PreparedMatches {
   std::vector<Eigen::Vector3d> bearing;     // ((uL - cx)/f, (v - cy)/f, 1) in frame k
   std::vector<Eigen::Vector3d> point_prev;  // (X, Y, Z) again, as vectors, for the solvers
   std::vector<Eigen::Vector3d> point_curr;  // triangulated from the frame-k measurement
-  // LIBVISO2 weight w = (|uL - cx| / cx + 0.05)^-1 (paper eq. viso_weight) of the observed frame-k uL, divided by the
-  // mean weight so that weighted costs keep their units; all 1 when weighting is off.
+  // LIBVISO2 weight w = (|uL - cx| / cx + 0.05)^-1 (paper eq. viso_weight) of the observed frame-k uL,
+  // divided by the mean weight so that weighted costs keep their units; all 1 when weighting is off.
   std::vector<double> weight;
   bool weighted = false;
 
   int size() const { return static_cast<int>(row.size()); }
 };
 
-PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig, bool viso2_weights);
+PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                               bool viso2_weights);
 
 // The LIBVISO2 feature weight of a left-image column (paper eq. viso_weight), unnormalised.
 inline double Viso2Weight(double ul, double cx) { return 1.0 / (std::abs(ul - cx) / std::abs(cx) + 0.05); }

@@ -13,25 +13,29 @@ namespace noisevo {
 
 struct InitReport {
   bool success = false;
-  std::string failure;           // why not, when !success ("too few points: ...", "no meaningful model", ...)
-  std::string method;            // ransac, msac, mlesac, amlesac, acransac, erode
-  std::string solver;            // gao, lambdatwist, stereo3d (none for erode)
-  Rigid3 curr_from_prev;         // identity when !success
-  std::vector<int> inliers;      // indices into the caller's rows, ascending
-  double threshold_px = std::numeric_limits<double>::quiet_NaN();  // used (RANSAC, MSAC, ERODE) or found (AC-RANSAC,
-                                                                    // and the MLESAC posterior-0.5 radius)
-  double score = std::numeric_limits<double>::quiet_NaN();  // the scorer's cost of the best hypothesis (lower = better):
-                                                            // outlier count, truncated quadratic, negative
-                                                            // log-likelihood, log10 NFA or pseudo-Huber cost
-  int iterations = 0;            // samples drawn (ERODE: optimiser iterations)
-  int hypotheses = 0;            // motions scored
-  int rows_used = 0;             // usable rows
-  int rows_rejected = 0;         // rows dropped for a non-finite value or a non-positive disparity
-  double gamma = std::numeric_limits<double>::quiet_NaN();       // inlier ratio (MLESAC, AMLESAC)
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // inlier covariance,
-                                                                                                // px^2 (AMLESAC)
-  double log10_nfa = std::numeric_limits<double>::quiet_NaN();   // AC-RANSAC
-  std::uint64_t sample_hash = 0;  // hash of the minimal samples used (equal for every scorer on the same seed)
+  std::string failure;       // why not, when !success ("too few points: ...", "no meaningful model", ...)
+  std::string method;        // ransac, msac, mlesac, amlesac, acransac, erode
+  std::string solver;        // gao, lambdatwist, stereo3d (none for erode)
+  Rigid3 curr_from_prev;     // identity when !success
+  std::vector<int> inliers;  // indices into the caller's rows, ascending
+  double threshold_px =
+      std::numeric_limits<double>::quiet_NaN();  // used (RANSAC, MSAC, ERODE) or found (AC-RANSAC,
+                                                 // and the MLESAC posterior-0.5 radius)
+  double score =
+      std::numeric_limits<double>::quiet_NaN();  // the scorer's cost of the best hypothesis (lower = better):
+                                                 // outlier count, truncated quadratic, negative
+                                                 // log-likelihood, log10 NFA or pseudo-Huber cost
+  int iterations = 0;                            // samples drawn (ERODE: optimiser iterations)
+  int hypotheses = 0;                            // motions scored
+  int rows_used = 0;                             // usable rows
+  int rows_rejected = 0;  // rows dropped for a non-finite value or a non-positive disparity
+  double gamma = std::numeric_limits<double>::quiet_NaN();  // inlier ratio (MLESAC, AMLESAC)
+  Eigen::Matrix3d sigma =
+      Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // inlier covariance,
+                                                                            // px^2 (AMLESAC)
+  double log10_nfa = std::numeric_limits<double>::quiet_NaN();              // AC-RANSAC
+  std::uint64_t sample_hash =
+      0;  // hash of the minimal samples used (equal for every scorer on the same seed)
 };
 
 }  // namespace noisevo

@@ -19,9 +19,9 @@ inline void ResidualKernel(const PreparedMatches& m, const Rigid3& curr_from_pre
   const double* __restrict ur = m.ur.data();
   const double* __restrict v = m.v.data();
   const int n = m.size();
-  // Branch-free so that the compiler vectorises it (a select between constants is fine, a guarded division is not):
-  // points at or behind the camera are flagged by adding kBehindCamera. A depth of exactly 0 gives NaN; scorers
-  // compare with `<`, false for NaN, so such a row is an outlier everywhere.
+  // Branch-free so that the compiler vectorises it (a select between constants is fine, a guarded division is
+  // not): points at or behind the camera are flagged by adding kBehindCamera. A depth of exactly 0 gives NaN;
+  // scorers compare with `<`, false for NaN, so such a row is an outlier everywhere.
   constexpr double kMinDepth = 1e-9;
   for (int i = 0; i < n; ++i) {
     const double xc = r00 * X[i] + r01 * Y[i] + r02 * Z[i] + tx;
@@ -43,9 +43,8 @@ inline void ResidualKernel(const PreparedMatches& m, const Rigid3& curr_from_pre
 
 }  // namespace
 
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void ComputeSquaredResiduals(const PreparedMatches& m,
-                                                                                           const Rigid3& curr_from_prev,
-                                                                                           double* sq) {
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void ComputeSquaredResiduals(
+    const PreparedMatches& m, const Rigid3& curr_from_prev, double* sq) {
   ResidualKernel<false>(m, curr_from_prev, sq, nullptr, nullptr, nullptr);
 }
 

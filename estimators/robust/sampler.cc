@@ -29,6 +29,8 @@ std::uint64_t HashIndices(const int* indices, int count, std::uint64_t h) {
   return h;
 }
 
-std::uint64_t SampleSequence::Hash() const { return HashIndices(indices_.data(), static_cast<int>(indices_.size())); }
+std::uint64_t SampleSequence::Hash() const {
+  return HashIndices(indices_.data(), static_cast<int>(indices_.size()));
+}
 
 }  // namespace noisevo

@@ -1,6 +1,6 @@
-// The sequence of minimal samples: drawn once from a seed and shared by every scorer, so that differences between
-// noise models come from the models alone (the paper: "using the same set of minimal correspondences at each
-// iteration").
+// The sequence of minimal samples: drawn once from a seed and shared by every scorer, so that differences
+// between noise models come from the models alone (the paper: "using the same set of minimal correspondences
+// at each iteration").
 #pragma once
 
 #include <cstddef>
@@ -11,11 +11,13 @@ namespace noisevo {
 
 class SampleSequence {
  public:
-  // `iterations` samples of `sample_size` distinct indices in [0, n), uniformly, from the stream (seed, kSampler).
-  // n must be >= sample_size.
+  // `iterations` samples of `sample_size` distinct indices in [0, n), uniformly, from the stream (seed,
+  // kSampler). n must be >= sample_size.
   SampleSequence(std::uint64_t seed, int n, int sample_size, int iterations);
 
-  const int* sample(int iteration) const { return indices_.data() + static_cast<size_t>(iteration) * sample_size_; }
+  const int* sample(int iteration) const {
+    return indices_.data() + static_cast<size_t>(iteration) * sample_size_;
+  }
   int sample_size() const { return sample_size_; }
   int iterations() const { return iterations_; }
   // FNV-1a over every index: equal hashes mean equal sequences (reports carry it, tests compare it).

@@ -1,8 +1,8 @@
 #include "estimators/robust/scorers.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -17,7 +17,8 @@ const double kLog2Pi = std::log(2.0 * M_PI);
 
 // Mahalanobis distance e^T S e for a symmetric S, from the components.
 inline double Mahalanobis(const Eigen::Matrix3d& S, double a, double b, double c) {
-  return S(0, 0) * a * a + S(1, 1) * b * b + S(2, 2) * c * c + 2.0 * (S(0, 1) * a * b + S(0, 2) * a * c + S(1, 2) * b * c);
+  return S(0, 0) * a * a + S(1, 1) * b * b + S(2, 2) * c * c +
+         2.0 * (S(0, 1) * a * b + S(0, 2) * a * c + S(1, 2) * b * c);
 }
 
 // The radius at which the posterior of being an inlier is 1/2, for a covariance summarised by |Sigma|^(1/6):
@@ -29,18 +30,20 @@ double PosteriorHalfRadius(const Eigen::Matrix3d& sigma, double gamma, double lo
   return m > 0 ? std::exp(log_det / 6.0) * std::sqrt(m) : 0.0;
 }
 
-// ratio_i = p_in(e_i) / p_out = exp(-m_i / 2 + offset) for the Gaussian (inverse covariance S_inv) and the uniform;
-// offset = log nu - log((2 pi)^(3/2) |Sigma|^(1/2)). Points behind the camera get 0.
-void GaussianUniformRatios(const ResidualView& r, const Eigen::Matrix3d& S_inv, double offset, double* ratio) {
+// ratio_i = p_in(e_i) / p_out = exp(-m_i / 2 + offset) for the Gaussian (inverse covariance S_inv) and the
+// uniform; offset = log nu - log((2 pi)^(3/2) |Sigma|^(1/2)). Points behind the camera get 0.
+void GaussianUniformRatios(const ResidualView& r, const Eigen::Matrix3d& S_inv, double offset,
+                           double* ratio) {
   for (int i = 0; i < r.n; ++i) {
     const double m = !InFront(r.sq[i]) ? kInf : Mahalanobis(S_inv, r.eu[i], r.er[i], r.ev[i]);
     ratio[i] = std::exp(-0.5 * m + offset);
   }
 }
 
-// The mixture's negative log-likelihood, -log[gamma p_in + (1 - gamma)/nu] = log nu - log(gamma r + 1 - gamma), summed
-// (weighted), and the rows whose posterior of being an inlier exceeds 1/2.
-void MixtureCost(const ResidualView& r, const double* ratio, double gamma, double log_nu, double* cost, int* inliers) {
+// The mixture's negative log-likelihood, -log[gamma p_in + (1 - gamma)/nu] = log nu - log(gamma r + 1 -
+// gamma), summed (weighted), and the rows whose posterior of being an inlier exceeds 1/2.
+void MixtureCost(const ResidualView& r, const double* ratio, double gamma, double log_nu, double* cost,
+                 int* inliers) {
   const double odds = (1.0 - gamma) / gamma;
   *cost = 0.0;
   *inliers = 0;
@@ -81,7 +84,8 @@ double ThresholdScorer::Classify(const ResidualView& r, const Support&, std::vec
 
 MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
   Support s;
-  // Four partial sums: floating-point addition is not associative, so the compiler will not split one chain itself.
+  // Four partial sums: floating-point addition is not associative, so the compiler will not split one chain
+  // itself.
   double c[4] = {0, 0, 0, 0};
   int inliers = 0;
   const double* __restrict sq = r.sq;
@@ -101,7 +105,11 @@ MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
 
 // ---------------------------------------------------------------- MLESAC
 MlesacScorer::MlesacScorer(const Eigen::Matrix3d& sigma, double volume_nu, int em_iterations, int n)
-    : sigma_inv_(sigma.inverse()), sigma_(sigma), log_nu_(std::log(volume_nu)), em_iterations_(em_iterations), ratio_(n) {
+    : sigma_inv_(sigma.inverse()),
+      sigma_(sigma),
+      log_nu_(std::log(volume_nu)),
+      em_iterations_(em_iterations),
+      ratio_(n) {
   log_ratio_offset_ = log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(sigma.determinant());
 }
 
@@ -143,10 +151,13 @@ void MlesacScorer::Describe(const Support& s, InitReport* report) const {
 }
 
 // ---------------------------------------------------------------- AMLESAC
-AmlesacScorer::AmlesacScorer(const Eigen::Matrix3d& sigma0, double volume_nu, int em_iterations, double min_sigma_px,
-                             int n)
-    : sigma0_(sigma0), log_nu_(std::log(volume_nu)), em_iterations_(em_iterations),
-      min_var_(min_sigma_px * min_sigma_px), ratio_(n) {}
+AmlesacScorer::AmlesacScorer(const Eigen::Matrix3d& sigma0, double volume_nu, int em_iterations,
+                             double min_sigma_px, int n)
+    : sigma0_(sigma0),
+      log_nu_(std::log(volume_nu)),
+      em_iterations_(em_iterations),
+      min_var_(min_sigma_px * min_sigma_px),
+      ratio_(n) {}
 
 AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
   double gamma = 0.5;
@@ -163,7 +174,8 @@ AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
       if (!(z > 0)) continue;  // also skips points behind the camera
       const double a = r.eu[i], b = r.er[i], c = r.ev[i];
       sz += z;
-      s00 += z * a * a, s01 += z * a * b, s02 += z * a * c, s11 += z * b * b, s12 += z * b * c, s22 += z * c * c;
+      s00 += z * a * a, s01 += z * a * b, s02 += z * a * c, s11 += z * b * b, s12 += z * b * c,
+          s22 += z * c * c;
     }
     if (!(sz > 3.0)) break;  // fewer than ~3 inliers cannot support a covariance
     Eigen::Matrix3d next;
@@ -172,7 +184,8 @@ AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
     eig.computeDirect(next);
     if (eig.eigenvalues().minCoeff() < min_var_)
-      next = eig.eigenvectors() * eig.eigenvalues().cwiseMax(min_var_).asDiagonal() * eig.eigenvectors().transpose();
+      next = eig.eigenvectors() * eig.eigenvalues().cwiseMax(min_var_).asDiagonal() *
+             eig.eigenvectors().transpose();
     const double next_gamma = std::clamp(sz / r.n, 1e-6, 1.0 - 1e-6);
     const bool done = std::abs(next_gamma - gamma) < 1e-4 && (next - sigma).norm() < 1e-4 * sigma.norm();
     gamma = next_gamma;
@@ -205,26 +218,37 @@ void AmlesacScorer::Describe(const Support& s, InitReport* report) const {
 
 // ---------------------------------------------------------------- AC-RANSAC
 AcRansacScorer::AcRansacScorer(int n, int sample_size, double alpha0, double max_threshold_px)
-    : n_(n), ns_(sample_size), log_alpha0_(std::log10(alpha0)), loge0_(std::log10(static_cast<double>(n - sample_size))),
-      max_sq_(max_threshold_px * max_threshold_px), logc_n_(n + 1), logc_k_(n + 1), bound_sq_(n + 1),
-      keys_(n), tmp_(n), sorted_sq_(n) {
+    : n_(n),
+      ns_(sample_size),
+      log_alpha0_(std::log10(alpha0)),
+      loge0_(std::log10(static_cast<double>(n - sample_size))),
+      max_sq_(max_threshold_px * max_threshold_px),
+      logc_n_(n + 1),
+      logc_k_(n + 1),
+      bound_sq_(n + 1),
+      keys_(n),
+      tmp_(n),
+      sorted_sq_(n) {
   // log10 C(n, q) and log10 C(q, ns), built incrementally as OpenMVG's makelogcombi_n / makelogcombi_k do.
   logc_n_[0] = 0.0;
-  for (int q = 1; q <= n; ++q) logc_n_[q] = logc_n_[q - 1] + std::log10(static_cast<double>(n - q + 1)) - std::log10(q);
+  for (int q = 1; q <= n; ++q)
+    logc_n_[q] = logc_n_[q - 1] + std::log10(static_cast<double>(n - q + 1)) - std::log10(q);
   for (int q = 0; q <= n; ++q) {
     if (q < ns_) {
       logc_k_[q] = -kInf;
     } else if (q == ns_) {
       logc_k_[q] = 0.0;
     } else {
-      logc_k_[q] = logc_k_[q - 1] + std::log10(static_cast<double>(q)) - std::log10(static_cast<double>(q - ns_));
+      logc_k_[q] =
+          logc_k_[q - 1] + std::log10(static_cast<double>(q)) - std::log10(static_cast<double>(q - ns_));
     }
   }
   RebuildBounds(0.0);  // log10(epsilon) with epsilon = 1: only meaningful models count
 }
 
 double AcRansacScorer::Log10Nfa(int q, double radius) const {
-  return loge0_ + logc_n_[q] + logc_k_[q] + (q - ns_) * (log_alpha0_ + 3.0 * std::log10(radius + DBL_EPSILON));
+  return loge0_ + logc_n_[q] + logc_k_[q] +
+         (q - ns_) * (log_alpha0_ + 3.0 * std::log10(radius + DBL_EPSILON));
 }
 
 void AcRansacScorer::RebuildBounds(double best) {
@@ -289,7 +313,8 @@ void AcRansacScorer::SortedSquares(const ResidualView& r) {
   }
   for (int i = 0; i < count; ++i) tmp_[hist[0][(keys_[i] >> 32) & 2047]++] = keys_[i];
   for (int i = 0; i < count; ++i) keys_[hist[1][(tmp_[i] >> 43) & 2047]++] = tmp_[i];
-  // Exact values, then an insertion pass for the order within a 22-bit key (nearly sorted: linear in practice).
+  // Exact values, then an insertion pass for the order within a 22-bit key (nearly sorted: linear in
+  // practice).
   for (int i = 0; i < count; ++i) sorted_sq_[i] = r.sq[keys_[i] & 0xffffffffu];
   for (int i = 1; i < count; ++i) {
     const double x = sorted_sq_[i];
@@ -308,7 +333,8 @@ AcRansacScorer::Support AcRansacScorer::Score(const ResidualView& r) {
   // Can any q beat the best NFA so far? Only comparisons here.
   bool candidate = false;
   constexpr double kFloorSq = kResolutionPx * kResolutionPx;
-  for (int q = ns_ + 1; q <= count && !candidate; ++q) candidate = std::max(sorted_sq_[q - 1], kFloorSq) < bound_sq_[q];
+  for (int q = ns_ + 1; q <= count && !candidate; ++q)
+    candidate = std::max(sorted_sq_[q - 1], kFloorSq) < bound_sq_[q];
   if (!candidate) return Support{};
   for (int i = 0; i < count; ++i) sorted_sq_[i] = std::max(std::sqrt(sorted_sq_[i]), kResolutionPx);
   return Evaluate(sorted_sq_.data(), count);

@@ -1,10 +1,12 @@
-// The noise models of hypothesise-and-test, as scorers: residuals in, a Support out, and IsLeftBetter to compare two.
+// The noise models of hypothesise-and-test, as scorers: residuals in, a Support out, and IsLeftBetter to
+// compare two.
 //
-// A scorer sees only the buffer of residuals of one hypothesis (squared norms, and the components where the model needs
-// a covariance), never the geometry, so adding a noise model touches no loop (COLMAP's support measurers). Each keeps
-// its own scratch buffers, sized once, so scoring allocates nothing. Equations are the paper's (eq. labels in
-// ../shared/paper/noise-models-stereo-vo.tex). Weights, when on, are the mean-normalised LIBVISO2 weights (eq.
-// viso_weight) multiplying each row's cost; classification into inliers never uses them.
+// A scorer sees only the buffer of residuals of one hypothesis (squared norms, and the components where the
+// model needs a covariance), never the geometry, so adding a noise model touches no loop (COLMAP's support
+// measurers). Each keeps its own scratch buffers, sized once, so scoring allocates nothing. Equations are the
+// paper's (eq. labels in
+// ../shared/paper/noise-models-stereo-vo.tex). Weights, when on, are the mean-normalised LIBVISO2 weights
+// (eq. viso_weight) multiplying each row's cost; classification into inliers never uses them.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,14 +23,14 @@ struct ResidualView {
   const double* eu = nullptr;  // components, when the scorer asks for them
   const double* er = nullptr;
   const double* ev = nullptr;
-  const double* w = nullptr;   // per-row cost weights, or null
+  const double* w = nullptr;  // per-row cost weights, or null
   int n = 0;
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// What RANSAC and MSAC share: a threshold T on |e| (d = 3), inliers |e| < T, the same Support. Not virtual: the loop is
-// a template over the scorer.
+// What RANSAC and MSAC share: a threshold T on |e| (d = 3), inliers |e| < T, the same Support. Not virtual:
+// the loop is a template over the scorer.
 class ThresholdScorer {
  public:
   static constexpr bool kNeedsComponents = false;
@@ -62,10 +64,10 @@ class MsacScorer : public ThresholdScorer {
   Support Score(const ResidualView& r);
 };
 
-// MLESAC (eq. mlesac): rho = -log[gamma N(e; 0, Sigma) + (1 - gamma) / nu], Gaussian normalisation kept, nu = W H D
-// the volume of (uL, v, disparity) space. gamma is found per hypothesis by EM from 0.5 (Torr & Zisserman 2000):
-// z_i = gamma p_i / (gamma p_i + (1 - gamma)/nu), gamma <- mean z_i, until |change| < 1e-4 or `em_iterations`.
-// Inliers: posterior z_i > 1/2.
+// MLESAC (eq. mlesac): rho = -log[gamma N(e; 0, Sigma) + (1 - gamma) / nu], Gaussian normalisation kept, nu =
+// W H D the volume of (uL, v, disparity) space. gamma is found per hypothesis by EM from 0.5 (Torr &
+// Zisserman 2000): z_i = gamma p_i / (gamma p_i + (1 - gamma)/nu), gamma <- mean z_i, until |change| < 1e-4
+// or `em_iterations`. Inliers: posterior z_i > 1/2.
 class MlesacScorer {
  public:
   static constexpr bool kNeedsComponents = true;
@@ -93,11 +95,11 @@ class MlesacScorer {
   std::vector<double> ratio_;
 };
 
-// AMLESAC (Konouchine et al. 2005): MLESAC whose inlier covariance Sigma is also estimated by EM, per hypothesis, from
-// (gamma, Sigma) = (0.5, Sigma_0): E-step z_i as MLESAC; M-step gamma = mean z, Sigma = sum z e e^T / sum z, with its
-// eigenvalues floored at min_sigma_px^2 (a sample's own points fit it exactly and would otherwise collapse Sigma).
-// Every hypothesis runs the full EM (`em_iterations`, default 10): the most accurate and the most expensive choice
-// (docs/performance.md has its cost).
+// AMLESAC (Konouchine et al. 2005): MLESAC whose inlier covariance Sigma is also estimated by EM, per
+// hypothesis, from (gamma, Sigma) = (0.5, Sigma_0): E-step z_i as MLESAC; M-step gamma = mean z, Sigma = sum
+// z e e^T / sum z, with its eigenvalues floored at min_sigma_px^2 (a sample's own points fit it exactly and
+// would otherwise collapse Sigma). Every hypothesis runs the full EM (`em_iterations`, default 10): the most
+// accurate and the most expensive choice (docs/performance.md has its cost).
 class AmlesacScorer {
  public:
   static constexpr bool kNeedsComponents = true;
@@ -107,7 +109,8 @@ class AmlesacScorer {
     Eigen::Matrix3d sigma = Eigen::Matrix3d::Identity();
     int num_inliers = 0;
   };
-  AmlesacScorer(const Eigen::Matrix3d& sigma0, double volume_nu, int em_iterations, double min_sigma_px, int n);
+  AmlesacScorer(const Eigen::Matrix3d& sigma0, double volume_nu, int em_iterations, double min_sigma_px,
+                int n);
   Support Score(const ResidualView& r);
   static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
   void OnNewBest(const Support&) {}
@@ -123,20 +126,22 @@ class AmlesacScorer {
   std::vector<double> ratio_;
 };
 
-// AC-RANSAC (eqs. ac_ransac_cost, ac_ransac; Moisan & Stival 2004, Moulon et al. 2012): for the residual radii sorted
-// e_(1) <= ... <= e_(N),
-//   log10 NFA(q) = log10(N - Ns) + log10 C(N, q) + log10 C(q, Ns) + (q - Ns) (log10 alpha0 + d log10(e_(q) + eps)),
-// d = 3, alpha0 = 4 pi / (3 W H D), eps = DBL_EPSILON, q = Ns+1 .. N; a hypothesis's NFA is its minimum over q and the
-// q reaching it gives the adaptive threshold e_(q). A model is meaningful when log10 NFA < log10(epsilon) = 0.
-// As in OpenMVG's acransac_nfa_internal: log-combinatorial tables built once, the sample's own points counted in the
-// sort, one model per sample (the fourth point picks one P3P solution). One addition: radii below kResolutionPx =
-// 1e-6 px count as 1e-6 px. On exact data the inliers' residuals are solver round-off spread over 1e-13..1e-8 px, and
-// since NFA(q) charges every one of the q rows the largest radius e_(q), the minimum would cut off the exact inliers
-// with the largest round-off; no real feature noise is anywhere near 1e-6 px, so real data is unaffected.
-// Speed, with the same result as the full computation: a hypothesis can beat the best NFA so far at q only if
-// e_(q)^2 < bound(q), a table rebuilt when the best improves; so only residuals below max_q bound(q) can matter (their
-// ranks are unchanged by dropping the larger ones), only those are sorted (two 11-bit radix passes on their float bits
-// and an insertion pass: exact order, linear time), the test is comparisons, and logarithms are taken only for a
+// AC-RANSAC (eqs. ac_ransac_cost, ac_ransac; Moisan & Stival 2004, Moulon et al. 2012): for the residual
+// radii sorted e_(1) <= ... <= e_(N),
+//   log10 NFA(q) = log10(N - Ns) + log10 C(N, q) + log10 C(q, Ns) + (q - Ns) (log10 alpha0 + d log10(e_(q) +
+//   eps)),
+// d = 3, alpha0 = 4 pi / (3 W H D), eps = DBL_EPSILON, q = Ns+1 .. N; a hypothesis's NFA is its minimum over
+// q and the q reaching it gives the adaptive threshold e_(q). A model is meaningful when log10 NFA <
+// log10(epsilon) = 0. As in OpenMVG's acransac_nfa_internal: log-combinatorial tables built once, the
+// sample's own points counted in the sort, one model per sample (the fourth point picks one P3P solution).
+// One addition: radii below kResolutionPx = 1e-6 px count as 1e-6 px. On exact data the inliers' residuals
+// are solver round-off spread over 1e-13..1e-8 px, and since NFA(q) charges every one of the q rows the
+// largest radius e_(q), the minimum would cut off the exact inliers with the largest round-off; no real
+// feature noise is anywhere near 1e-6 px, so real data is unaffected. Speed, with the same result as the full
+// computation: a hypothesis can beat the best NFA so far at q only if e_(q)^2 < bound(q), a table rebuilt
+// when the best improves; so only residuals below max_q bound(q) can matter (their ranks are unchanged by
+// dropping the larger ones), only those are sorted (two 11-bit radix passes on their float bits and an
+// insertion pass: exact order, linear time), the test is comparisons, and logarithms are taken only for a
 // hypothesis that will become the new best.
 class AcRansacScorer {
  public:

@@ -11,9 +11,10 @@ namespace {
 
 enum class Step { kUpdated, kConverged, kFailed };
 
-// One Gauss-Newton step on the rows `active` (count n) with the 4-vector residual (uL, v, uR, v), weights applied to
-// residual and Jacobian.
-Step GaussNewtonStep(const PreparedMatches& m, const int* active, int n, bool weighted, double eps, Rigid3* X) {
+// One Gauss-Newton step on the rows `active` (count n) with the 4-vector residual (uL, v, uR, v), weights
+// applied to residual and Jacobian.
+Step GaussNewtonStep(const PreparedMatches& m, const int* active, int n, bool weighted, double eps,
+                     Rigid3* X) {
   if (n < 3) return Step::kFailed;
   const Eigen::Matrix3d R = X->R();
   Matrix6d H = Matrix6d::Zero();
@@ -30,7 +31,7 @@ Step GaussNewtonStep(const PreparedMatches& m, const int* active, int n, bool we
     // d(uL, v, uR, v)/dYc, then dYc/d(w, dt) = [-[Yc]x | I].
     Eigen::Matrix<double, 4, 3> Jp;
     Jp << f * iz, 0, -f * Yc.x() * iz2,  //
-        0, f * iz, -f * Yc.y() * iz2,     //
+        0, f * iz, -f * Yc.y() * iz2,    //
         f * iz, 0, -f * (Yc.x() - m.rig.baseline) * iz2, 0, f * iz, -f * Yc.y() * iz2;
     Eigen::Matrix<double, 3, 6> D;
     D.leftCols<3>() = -Hat(Yc);
@@ -40,7 +41,8 @@ Step GaussNewtonStep(const PreparedMatches& m, const int* active, int n, bool we
     g.noalias() += J.transpose() * (w * e);
   }
   const Eigen::LDLT<Matrix6d> ldlt(H);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().cwiseAbs().minCoeff() > 1e-12 * ldlt.vectorD().cwiseAbs().maxCoeff()))
+  if (ldlt.info() != Eigen::Success ||
+      !(ldlt.vectorD().cwiseAbs().minCoeff() > 1e-12 * ldlt.vectorD().cwiseAbs().maxCoeff()))
     return Step::kFailed;
   const Vector6d delta = ldlt.solve(g);
   if (!delta.allFinite()) return Step::kFailed;
@@ -49,9 +51,11 @@ Step GaussNewtonStep(const PreparedMatches& m, const int* active, int n, bool we
   return delta.cwiseAbs().maxCoeff() > eps ? Step::kUpdated : Step::kConverged;
 }
 
-Step Fit(const PreparedMatches& m, const int* active, int n, bool weighted, double eps, int max_steps, Rigid3* X) {
+Step Fit(const PreparedMatches& m, const int* active, int n, bool weighted, double eps, int max_steps,
+         Rigid3* X) {
   Step s = Step::kUpdated;
-  for (int it = 0; it <= max_steps && s == Step::kUpdated; ++it) s = GaussNewtonStep(m, active, n, weighted, eps, X);
+  for (int it = 0; it <= max_steps && s == Step::kUpdated; ++it)
+    s = GaussNewtonStep(m, active, n, weighted, eps, X);
   return s;
 }
 

@@ -1,17 +1,22 @@
-// The LIBVISO2 baseline (Geiger et al. 2011), reimplemented from its published method and the behaviour of the
-// library (VisualOdometryStereo::estimateMotion):
-//   - RANSAC over samples of 3 correspondences (200 iterations by default), each fitted by Gauss-Newton from zero
+// The LIBVISO2 baseline (Geiger et al. 2011), reimplemented from its published method and the behaviour of
+// the library (VisualOdometryStereo::estimateMotion):
+//   - RANSAC over samples of 3 correspondences (200 iterations by default), each fitted by Gauss-Newton from
+//   zero
 //     motion (at most 20 steps, converged when every update is below 1e-6);
-//   - a hypothesis's inliers: rows whose 4-vector residual (uL, v, uR, v), left and right image points, unweighted,
+//   - a hypothesis's inliers: rows whose 4-vector residual (uL, v, uR, v), left and right image points,
+//   unweighted,
 //     has squared norm < T^2 (T = 2 px); the hypothesis with more inliers wins;
-//   - Gauss-Newton refinement on the inliers from the best hypothesis (at most 100 steps, converged below 1e-8);
+//   - Gauss-Newton refinement on the inliers from the best hypothesis (at most 100 steps, converged below
+//   1e-8);
 //     fewer than 6 inliers or no convergence is a failure;
-//   - the feature weighting w = (|uL - u0| / u0 + 0.05)^-1 of the observed frame-k uL (paper eq. viso_weight), when on,
+//   - the feature weighting w = (|uL - u0| / u0 + 0.05)^-1 of the observed frame-k uL (paper eq.
+//   viso_weight), when on,
 //     multiplies the residual and the Jacobian in both Gauss-Newton fits, not the inlier test.
-// Where this differs from the library: the motion is updated on SO(3) x R^3 (R <- Exp(w) R, t <- Exp(w) t + dt) instead
-// of LIBVISO2's additive Euler angles; samples come from our SampleSequence (size 3) instead of its random draw (it
-// also requires the three to be spread out in the image, which we do not); a rectified row has one v, so the two v
-// residuals of the 4-vector are the same number; disparities are not clamped at 1 px (non-positive ones are rejected).
+// Where this differs from the library: the motion is updated on SO(3) x R^3 (R <- Exp(w) R, t <- Exp(w) t +
+// dt) instead of LIBVISO2's additive Euler angles; samples come from our SampleSequence (size 3) instead of
+// its random draw (it also requires the three to be spread out in the image, which we do not); a rectified
+// row has one v, so the two v residuals of the 4-vector are the same number; disparities are not clamped at 1
+// px (non-positive ones are rejected).
 #pragma once
 
 #include "estimators/robust/prepared_matches.h"

@@ -24,8 +24,8 @@ int SolveAbsoluteOrientation(const Eigen::Vector3d* points_prev, const Eigen::Ve
   if (!S.allFinite() || !(spread > 0)) return 0;
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d sv = svd.singularValues();
-  // Collinear (or coincident) points leave the rotation about their line undetermined: the second singular value
-  // vanishes relative to the first.
+  // Collinear (or coincident) points leave the rotation about their line undetermined: the second singular
+  // value vanishes relative to the first.
   if (!(sv(1) > 1e-10 * sv(0))) return 0;
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
   if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;

@@ -1,12 +1,13 @@
-// Stereo 3-point solver: absolute orientation between two sets of 3D points (Horn 1987; Umeyama 1991, without scale).
+// Stereo 3-point solver: absolute orientation between two sets of 3D points (Horn 1987; Umeyama 1991, without
+// scale).
 //
 // Stereo gives a 3D point in both frames: Y_prev = tri(z_prev), Y_curr = tri(z_curr). The motion minimising
-// sum_i |Y_curr_i - (R Y_prev_i + t)|^2 is R = U diag(1, 1, det(U V^T)) V^T from the SVD of the cross-covariance
-// S = sum (Y_curr_i - c_curr)(Y_prev_i - c_prev)^T = U D V^T, and t = c_curr - R c_prev (Umeyama, eq. 39-41).
-// This is what many stereo VO systems use as their minimal solver (3 points).
+// sum_i |Y_curr_i - (R Y_prev_i + t)|^2 is R = U diag(1, 1, det(U V^T)) V^T from the SVD of the
+// cross-covariance S = sum (Y_curr_i - c_curr)(Y_prev_i - c_prev)^T = U D V^T, and t = c_curr - R c_prev
+// (Umeyama, eq. 39-41). This is what many stereo VO systems use as their minimal solver (3 points).
 //
-// Preconditions: n >= 3 non-collinear points. Degenerate input (fewer than 3 points, collinear or coincident points,
-// non-finite values) gives no solution.
+// Preconditions: n >= 3 non-collinear points. Degenerate input (fewer than 3 points, collinear or coincident
+// points, non-finite values) gives no solution.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,8 +1,9 @@
-// The minimal solvers as the hypothesise-and-test loop uses them: a sample of row indices in, at most one motion out.
+// The minimal solvers as the hypothesise-and-test loop uses them: a sample of row indices in, at most one
+// motion out.
 //
 // Each is a struct with a static Solve, so the loop is a template over it (no virtual call per hypothesis).
-// N_s = 4 for all: P3P solves from the first three rows' left bearings and the fourth row picks among the solutions
-// (the paper's choice); the stereo solver uses all four rows' 3D points.
+// N_s = 4 for all: P3P solves from the first three rows' left bearings and the fourth row picks among the
+// solutions (the paper's choice); the stereo solver uses all four rows' 3D points.
 #pragma once
 
 #include <string>
@@ -40,8 +41,10 @@ using LambdaTwistSolver = P3PWithFourthPoint<SolveP3PLambdaTwist>;
 struct Stereo3DSolver {
   static constexpr int kSampleSize = 4;
   static int Solve(const PreparedMatches& m, const int* s, Rigid3* out) {
-    const Eigen::Vector3d prev[4] = {m.point_prev[s[0]], m.point_prev[s[1]], m.point_prev[s[2]], m.point_prev[s[3]]};
-    const Eigen::Vector3d curr[4] = {m.point_curr[s[0]], m.point_curr[s[1]], m.point_curr[s[2]], m.point_curr[s[3]]};
+    const Eigen::Vector3d prev[4] = {m.point_prev[s[0]], m.point_prev[s[1]], m.point_prev[s[2]],
+                                     m.point_prev[s[3]]};
+    const Eigen::Vector3d curr[4] = {m.point_curr[s[0]], m.point_curr[s[1]], m.point_curr[s[2]],
+                                     m.point_curr[s[3]]};
     return SolveAbsoluteOrientation(prev, curr, 4, out);
   }
 };

@@ -8,7 +8,8 @@
 
 namespace noisevo {
 
-bool PoseFromThreePoints(const Eigen::Vector3d points[3], const Eigen::Vector3d camera_points[3], Rigid3* pose) {
+bool PoseFromThreePoints(const Eigen::Vector3d points[3], const Eigen::Vector3d camera_points[3],
+                         Rigid3* pose) {
   const Eigen::Vector3d x12 = points[0] - points[1], x13 = points[0] - points[2];
   const Eigen::Vector3d c12 = camera_points[0] - camera_points[1], c13 = camera_points[0] - camera_points[2];
   Eigen::Matrix3d X, C;
@@ -24,7 +25,8 @@ bool PoseFromThreePoints(const Eigen::Vector3d points[3], const Eigen::Vector3d 
   return pose->translation.allFinite();
 }
 
-int SelectByFourthPoint(const Rigid3* candidates, int n, const Eigen::Vector3d& point, const Eigen::Vector3d& bearing) {
+int SelectByFourthPoint(const Rigid3* candidates, int n, const Eigen::Vector3d& point,
+                        const Eigen::Vector3d& bearing) {
   int best = -1;
   double best_error = INFINITY;
   const double bx = bearing.x() / bearing.z(), by = bearing.y() / bearing.z();
@@ -67,9 +69,9 @@ int SolveP3PGao(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings_
   const double q = 2.0 * y[0].dot(y[2]);
   const double r = 2.0 * y[0].dot(y[1]);
   const double a = bc2 / ab2, b = ac2 / ab2;
-  // Conic 1: A1 y^2 + B1(x) y + C1(x); conic 2: A2 y^2 + B2(x) y + C2(x) (coefficients by increasing power of x).
-  // A1 = 1 - a, A2 = -b are constants. P = A1 C2 - A2 C1, Q = A1 B2 - A2 B1, S = B1 C2 - B2 C1; the resultant in y
-  // is P^2 - Q S, of degree 4 in x.
+  // Conic 1: A1 y^2 + B1(x) y + C1(x); conic 2: A2 y^2 + B2(x) y + C2(x) (coefficients by increasing power of
+  // x). A1 = 1 - a, A2 = -b are constants. P = A1 C2 - A2 C1, Q = A1 B2 - A2 B1, S = B1 C2 - B2 C1; the
+  // resultant in y is P^2 - Q S, of degree 4 in x.
   const double A1 = 1.0 - a;
   const double P[3] = {A1 + b, -A1 * q, A1 * (1.0 - b) - a * b};
   const double Q[2] = {-b * p, b * r};
@@ -97,7 +99,8 @@ int SolveP3PGao(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings_
   return n;
 }
 
-int SolveP3PLambdaTwist(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings_in[3], Rigid3 solutions[4]) {
+int SolveP3PLambdaTwist(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings_in[3],
+                        Rigid3 solutions[4]) {
   if (!Finite3(points) || !Finite3(bearings_in)) return 0;
   Eigen::Vector3d y[3];
   for (int i = 0; i < 3; ++i) y[i] = bearings_in[i].normalized();
@@ -106,7 +109,8 @@ int SolveP3PLambdaTwist(const Eigen::Vector3d points[3], const Eigen::Vector3d b
   const double a13 = (points[0] - points[2]).squaredNorm();
   const double a23 = (points[1] - points[2]).squaredNorm();
   if (!(a12 > 0 && a13 > 0 && a23 > 0)) return 0;
-  // l^T M_ij l = a_ij with M12 = [1 b12/2 0; b12/2 1 0; 0 0 0] etc. D1 = a23 M12 - a12 M23, D2 = a23 M13 - a13 M23.
+  // l^T M_ij l = a_ij with M12 = [1 b12/2 0; b12/2 1 0; 0 0 0] etc. D1 = a23 M12 - a12 M23, D2 = a23 M13 -
+  // a13 M23.
   Eigen::Matrix3d D1, D2;
   D1 << a23, 0.5 * b12 * a23, 0, 0.5 * b12 * a23, a23 - a12, -0.5 * b23 * a12, 0, -0.5 * b23 * a12, -a12;
   D2 << a23, 0, 0.5 * b13 * a23, 0, -a13, -0.5 * b23 * a13, 0.5 * b13 * a23, -0.5 * b23 * a13, a23 - a13;
@@ -120,7 +124,8 @@ int SolveP3PLambdaTwist(const Eigen::Vector3d points[3], const Eigen::Vector3d b
   };
   const Eigen::Matrix3d ad1 = adjugate(D1), ad2 = adjugate(D2);
   double gammas[3];
-  const int ng = SolveCubic(D2.determinant(), (ad2 * D1).trace(), (ad1 * D2).trace(), D1.determinant(), gammas);
+  const int ng =
+      SolveCubic(D2.determinant(), (ad2 * D1).trace(), (ad1 * D2).trace(), D1.determinant(), gammas);
   if (ng == 0) return 0;
   // Any real root factors D0; the largest in magnitude is the best conditioned in practice.
   double g = gammas[0];

@@ -102,8 +102,8 @@ int SolveQuartic(double a, double b, double c, double d, double e, double roots[
       roots[n++] = -s - b4;
     }
   } else {
-    // Ferrari: y^4 + p y^2 + q y + r = (y^2 + m)^2 - (2m - p) (y - q / (2 (2m - p)))^2 for a root m of the resolvent
-    // 8 m^3 - 4 p m^2 - 8 r m + (4 p r - q^2) = 0 with 2m - p > 0 (one always exists when q != 0).
+    // Ferrari: y^4 + p y^2 + q y + r = (y^2 + m)^2 - (2m - p) (y - q / (2 (2m - p)))^2 for a root m of the
+    // resolvent 8 m^3 - 4 p m^2 - 8 r m + (4 p r - q^2) = 0 with 2m - p > 0 (one always exists when q != 0).
     double m_roots[3];
     const int nm = SolveCubic(8.0, -4.0 * p, -8.0 * r, 4.0 * p * r - q * q, m_roots);
     double m = m_roots[0];

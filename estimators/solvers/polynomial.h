@@ -1,9 +1,10 @@
 // Real roots of polynomials of degree 2, 3 and 4, for the minimal solvers.
 //
-// Closed forms (the stable quadratic formula; Cardano / the trigonometric form for cubics; Ferrari's resolvent cubic for
-// quartics), each root then polished by Newton steps on the original polynomial, which removes most of the
-// cancellation error of the closed forms. Coefficients are given from the highest degree down. A leading coefficient
-// of exactly zero drops to the lower degree. Roots are returned in no particular order.
+// Closed forms (the stable quadratic formula; Cardano / the trigonometric form for cubics; Ferrari's
+// resolvent cubic for quartics), each root then polished by Newton steps on the original polynomial, which
+// removes most of the cancellation error of the closed forms. Coefficients are given from the highest degree
+// down. A leading coefficient of exactly zero drops to the lower degree. Roots are returned in no particular
+// order.
 #pragma once
 
 namespace noisevo {

@@ -13,11 +13,12 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoRig& rig, const VoConfig& config,
-                          int frame, std::uint64_t trial) {
+PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                          const VoConfig& config, int frame, std::uint64_t trial) {
   PairEstimate p;
   InitOptions init = config.init;
-  init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial, static_cast<std::uint64_t>(RngPurpose::kSampler));
+  init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial,
+                      static_cast<std::uint64_t>(RngPurpose::kSampler));
   auto start = std::chrono::steady_clock::now();
   p.init = Initialise(matches, rig, init);
   p.init_ms = MsSince(start);

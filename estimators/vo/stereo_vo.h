@@ -1,10 +1,10 @@
-// Frame-to-frame stereo visual odometry: one configuration (solver, initialiser and its parameters, refinement,
-// weights, seed) run pair by pair, the motions chained into poses.
+// Frame-to-frame stereo visual odometry: one configuration (solver, initialiser and its parameters,
+// refinement, weights, seed) run pair by pair, the motions chained into poses.
 //
-// Pair k (frames k-1 -> k) gets the sample seed HashKey(config.seed, k, trial, kSampler), so every pair's samples are
-// fixed by (seed, frame, trial) whatever order pairs run in. A pair whose estimate fails (too few rows, no meaningful
-// model, a failed refinement) is reported and replaced by the previous pair's motion (constant velocity; the identity
-// for the first pair), and the run goes on.
+// Pair k (frames k-1 -> k) gets the sample seed HashKey(config.seed, k, trial, kSampler), so every pair's
+// samples are fixed by (seed, frame, trial) whatever order pairs run in. A pair whose estimate fails (too few
+// rows, no meaningful model, a failed refinement) is reported and replaced by the previous pair's motion
+// (constant velocity; the identity for the first pair), and the run goes on.
 #pragma once
 
 #include <functional>
@@ -33,8 +33,8 @@ struct PairEstimate {
   double init_ms = 0, refine_ms = 0;
 };
 
-PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoRig& rig, const VoConfig& config,
-                          int frame, std::uint64_t trial = 0);
+PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                          const VoConfig& config, int frame, std::uint64_t trial = 0);
 
 struct VoResult {
   std::vector<Rigid3> world_from_cam;  // T_0 = I, T_k = T_{k-1} X_k^-1
@@ -42,8 +42,8 @@ struct VoResult {
   int failed_pairs = 0;
 };
 
-// Runs pairs 1 .. num_frames-1; `load(k)` gives pair k's matches (it may throw, e.g. on a bad file); `progress(k)` is
-// called after each pair.
+// Runs pairs 1 .. num_frames-1; `load(k)` gives pair k's matches (it may throw, e.g. on a bad file);
+// `progress(k)` is called after each pair.
 VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)>& load, const StereoRig& rig,
                const VoConfig& config, const std::function<void(int)>& progress = {});
 

@@ -22,9 +22,12 @@ std::vector<double> TsukubaLengths() {
 }
 
 bool ParseLengths(const std::string& text, std::vector<double>* lengths) {
-  if (text == "kitti") *lengths = KittiLengths();
-  else if (text == "paper") *lengths = PaperLengths();
-  else if (text == "tsukuba") *lengths = TsukubaLengths();
+  if (text == "kitti")
+    *lengths = KittiLengths();
+  else if (text == "paper")
+    *lengths = PaperLengths();
+  else if (text == "tsukuba")
+    *lengths = TsukubaLengths();
   else {
     lengths->clear();
     std::stringstream ss(text);
@@ -56,8 +59,8 @@ int LastFrameFromSegmentLength(const std::vector<double>& dist, int first_frame,
 KittiResult KittiOdometryError(const std::vector<Rigid3>& gt, const std::vector<Rigid3>& est,
                                const std::vector<double>& lengths) {
   if (gt.size() != est.size())
-    throw std::invalid_argument("the estimate has " + std::to_string(est.size()) + " poses, the ground truth " +
-                                std::to_string(gt.size()));
+    throw std::invalid_argument("the estimate has " + std::to_string(est.size()) +
+                                " poses, the ground truth " + std::to_string(gt.size()));
   constexpr int kStepSize = 10;  // the devkit evaluates every 10th frame
   KittiResult result;
   const std::vector<double> dist = TrajectoryDistances(gt);

@@ -1,9 +1,10 @@
 // The KITTI odometry metric, exactly as the official devkit (evaluate_odometry.cpp) computes it.
 //
-// Path distances accumulate along the ground truth. Segments start every 10 frames; a segment of length L starting at
-// frame f ends at the first frame l whose distance exceeds dist[f] + L (no such frame: no segment). Error pose
-// E = (P_f^-1 P_l)^-1 (G_f^-1 G_l); rotation error acos(clamp((tr(R_E) - 1)/2, -1, 1)) and translation error |t_E|,
-// both divided by L. The reported figure is the mean over ALL segments of all lengths (x 100 for %, x 180/pi for deg/m).
+// Path distances accumulate along the ground truth. Segments start every 10 frames; a segment of length L
+// starting at frame f ends at the first frame l whose distance exceeds dist[f] + L (no such frame: no
+// segment). Error pose E = (P_f^-1 P_l)^-1 (G_f^-1 G_l); rotation error acos(clamp((tr(R_E) - 1)/2, -1, 1))
+// and translation error |t_E|, both divided by L. The reported figure is the mean over ALL segments of all
+// lengths (x 100 for %, x 180/pi for deg/m).
 #pragma once
 
 #include <string>
@@ -13,8 +14,8 @@
 
 namespace noisevo::eval {
 
-// Length sets: kitti = 100, 200, ..., 800 m (the devkit's); paper = 100, 150, ..., 800 m (what the paper states);
-// tsukuba = 0.05, 0.10, 0.50, 1.0, 1.5, ..., 4.0 m (the paper's 5, 10, 50, 100, 150, ..., 400 cm).
+// Length sets: kitti = 100, 200, ..., 800 m (the devkit's); paper = 100, 150, ..., 800 m (what the paper
+// states); tsukuba = 0.05, 0.10, 0.50, 1.0, 1.5, ..., 4.0 m (the paper's 5, 10, 50, 100, 150, ..., 400 cm).
 std::vector<double> KittiLengths();
 std::vector<double> PaperLengths();
 std::vector<double> TsukubaLengths();
@@ -23,14 +24,14 @@ bool ParseLengths(const std::string& text, std::vector<double>* lengths);
 
 struct SegmentError {
   int first_frame = 0;
-  double length = 0;        // nominal L, m
-  double r_err = 0;         // rad per m
-  double t_err = 0;         // m per m
+  double length = 0;  // nominal L, m
+  double r_err = 0;   // rad per m
+  double t_err = 0;   // m per m
 };
 
 struct KittiResult {
-  double t_err_percent = 0;      // mean over all segments x 100
-  double r_err_deg_per_m = 0;    // mean over all segments x 180/pi
+  double t_err_percent = 0;    // mean over all segments x 100
+  double r_err_deg_per_m = 0;  // mean over all segments x 180/pi
   int segments = 0;
   struct PerLength {
     double length = 0;

@@ -11,10 +11,11 @@ namespace noisevo::eval {
 
 struct PairMetrics {
   bool success = false;
-  double rot_err_deg = 0;       // angle of R_est R_true^T
-  double trans_err_m = 0;       // |t_est - t_true|
-  double trans_err_percent = 0; // of the true step length
-  Vector6d signed_error = Vector6d::Zero();  // tangent (w, t): R_est = Exp(w) R_true, t_est = Exp(w) t_true + dt
+  double rot_err_deg = 0;        // angle of R_est R_true^T
+  double trans_err_m = 0;        // |t_est - t_true|
+  double trans_err_percent = 0;  // of the true step length
+  Vector6d signed_error =
+      Vector6d::Zero();  // tangent (w, t): R_est = Exp(w) R_true, t_est = Exp(w) t_true + dt
   int inliers_found = 0;
   double precision = 0, recall = 0, f1 = 0;  // of the reported inliers against the `inlier` truth
   double threshold_px = 0;
@@ -26,10 +27,10 @@ PairMetrics EvaluatePair(const sim::SimulatedPair& pair, const PairEstimate& est
 // Tangent error (w, t) of an estimate against the truth (the convention of PairMetrics::signed_error).
 Vector6d TangentError(const Rigid3& estimate, const Rigid3& truth);
 
-// The CRLB of the pair's motion given its true inliers, their true points and the scenario's true noise covariance
-// (with the spatial gain and episodes applied). Gaussian noise is assumed for the bound: for Student-t and Laplace
-// noise it is the bound of a Gaussian with the same covariance. Computed with the nominal rig; with a calibration bias
-// the estimators are biased and the bound says nothing about that bias.
+// The CRLB of the pair's motion given its true inliers, their true points and the scenario's true noise
+// covariance (with the spatial gain and episodes applied). Gaussian noise is assumed for the bound: for
+// Student-t and Laplace noise it is the bound of a Gaussian with the same covariance. Computed with the
+// nominal rig; with a calibration bias the estimators are biased and the bound says nothing about that bias.
 Matrix6d PairCramerRaoBound(const sim::Scenario& s, const sim::SimulatedPair& pair);
 
 }  // namespace noisevo::eval

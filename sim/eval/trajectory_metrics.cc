@@ -9,14 +9,15 @@ namespace noisevo::eval {
 
 TrajectoryErrors CompareTrajectories(const std::vector<Rigid3>& gt, const std::vector<Rigid3>& est) {
   if (gt.size() != est.size())
-    throw std::invalid_argument("the estimate has " + std::to_string(est.size()) + " poses, the ground truth " +
-                                std::to_string(gt.size()));
+    throw std::invalid_argument("the estimate has " + std::to_string(est.size()) +
+                                " poses, the ground truth " + std::to_string(gt.size()));
   TrajectoryErrors r;
   const int n = static_cast<int>(gt.size());
   std::vector<Eigen::Vector3d> pg, pe;
   for (int i = 0; i < n; ++i) pg.push_back(gt[i].translation), pe.push_back(est[i].translation);
   // Umeyama without scale; a degenerate path (fewer than 3 non-collinear positions) keeps the identity.
-  if (n < 3 || SolveAbsoluteOrientation(pe.data(), pg.data(), n, &r.alignment) == 0) r.alignment = Rigid3::Identity();
+  if (n < 3 || SolveAbsoluteOrientation(pe.data(), pg.data(), n, &r.alignment) == 0)
+    r.alignment = Rigid3::Identity();
   double sq = 0, sum = 0;
   for (int i = 0; i < n; ++i) {
     const double e = (r.alignment * pe[i] - pg[i]).norm();

@@ -1,7 +1,9 @@
 // Trajectory errors as evo reports them (evo_ape / evo_rpe), for users who compare with evo.
-//   ATE: the estimate aligned to the ground truth by the SE(3) Umeyama fit of their positions (evo's `-a`, no scale:
+//   ATE: the estimate aligned to the ground truth by the SE(3) Umeyama fit of their positions (evo's `-a`, no
+//   scale:
 //        stereo has metric scale), then the RMSE / mean / max of the position differences.
-//   RPE: per frame pair (delta = 1 frame), E_k = (G_{k-1}^-1 G_k)^-1 (P_{k-1}^-1 P_k); RMSE of |t_E| and of the rotation
+//   RPE: per frame pair (delta = 1 frame), E_k = (G_{k-1}^-1 G_k)^-1 (P_{k-1}^-1 P_k); RMSE of |t_E| and of
+//   the rotation
 //        angle of E in degrees.
 #pragma once
 

@@ -1,5 +1,5 @@
-// Front-end time per frame (A-KAZE detection and description in both images, stereo matching, temporal matching) on
-// the real KITTI 00 pair, and renderer time per stereo frame at 1241 x 376.
+// Front-end time per frame (A-KAZE detection and description in both images, stereo matching, temporal
+// matching) on the real KITTI 00 pair, and renderer time per stereo frame at 1241 x 376.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -31,7 +31,9 @@ void BM_FrontendFrame(benchmark::State& state) {
   }
   state.counters["temporal_matches"] = static_cast<double>(matches);
 }
-BENCHMARK(BM_FrontendFrame)->Name("frontend/akaze_stereo_and_temporal_1241x376")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrontendFrame)
+    ->Name("frontend/akaze_stereo_and_temporal_1241x376")
+    ->Unit(benchmark::kMillisecond);
 
 void BM_RenderFrame(benchmark::State& state) {
   sim::Scenario s;

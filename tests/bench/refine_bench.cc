@@ -1,5 +1,6 @@
-// Speed of each refinement strategy at 1000 putative correspondences (the paper's timing figure), analytic against
-// automatic Jacobians, and of the whole pipeline per pair (initialisation + refinement), single-threaded.
+// Speed of each refinement strategy at 1000 putative correspondences (the paper's timing figure), analytic
+// against automatic Jacobians, and of the whole pipeline per pair (initialisation + refinement),
+// single-threaded.
 #include <benchmark/benchmark.h>
 
 #include "estimators/refine/refine.h"
@@ -72,8 +73,12 @@ void BM_Pipeline(benchmark::State& state, RefineStrategy strategy) {
   config.refine.strategy = strategy;
   for (auto _ : state) benchmark::DoNotOptimize(EstimatePair(d.pair.matches, d.scenario.rig, config, 1));
 }
-BENCHMARK_CAPTURE(BM_Pipeline, motion, RefineStrategy::kMotion)->Name("pipeline/msac+motion")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Pipeline, ba, RefineStrategy::kBundle)->Name("pipeline/msac+ba")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline, motion, RefineStrategy::kMotion)
+    ->Name("pipeline/msac+motion")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline, ba, RefineStrategy::kBundle)
+    ->Name("pipeline/msac+ba")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Pipeline, ba_noise, RefineStrategy::kBundleNoise)
     ->Name("pipeline/msac+ba_noise")
     ->Unit(benchmark::kMillisecond);

@@ -1,11 +1,11 @@
-// Speed of the minimal solvers, of one hypothesis (solve + residuals + score) per scorer, of whole 1000-iteration
-// initialisations, and of OpenCV's solvePnPRansac on the same data (accuracy reported beside time as counters).
-// Data: one KITTI-like simulated pair, N = 1000 putative correspondences, sigma = 0.5 px, 30% uniform outliers.
+// Speed of the minimal solvers, of one hypothesis (solve + residuals + score) per scorer, of whole
+// 1000-iteration initialisations, and of OpenCV's solvePnPRansac on the same data (accuracy reported beside
+// time as counters). Data: one KITTI-like simulated pair, N = 1000 putative correspondences, sigma = 0.5 px,
+// 30% uniform outliers.
 #include <benchmark/benchmark.h>
 
-#include <cmath>
-
 #include <Eigen/Core>  // before OpenCV's Eigen bridge, which requires it
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -72,8 +72,8 @@ void BM_ResidualsAndMsacScore(benchmark::State& state) {
 }
 BENCHMARK(BM_ResidualsAndMsacScore)->Name("score_loop/msac_1000");
 
-// One hypothesis as the loop runs it: solve (Gao + 4th point) + residuals + score, keeping the best (so AC-RANSAC's
-// bounds are those of a run in progress). Cycles through the 1000 samples of the sequence.
+// One hypothesis as the loop runs it: solve (Gao + 4th point) + residuals + score, keeping the best (so
+// AC-RANSAC's bounds are those of a run in progress). Cycles through the 1000 samples of the sequence.
 template <typename Scorer>
 void BM_Hypothesis(benchmark::State& state, Scorer scorer) {
   const Data& d = TheData();
@@ -144,21 +144,30 @@ BENCHMARK_CAPTURE(BM_InitialiseAdaptive, ransac, InitMethod::kRansac)
 BENCHMARK_CAPTURE(BM_InitialiseAdaptive, msac, InitMethod::kMsac)
     ->Name("initialise_adaptive/msac")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Initialise, ransac, InitMethod::kRansac)->Name("initialise/ransac")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Initialise, msac, InitMethod::kMsac)->Name("initialise/msac")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Initialise, mlesac, InitMethod::kMlesac)->Name("initialise/mlesac")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Initialise, ransac, InitMethod::kRansac)
+    ->Name("initialise/ransac")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Initialise, msac, InitMethod::kMsac)
+    ->Name("initialise/msac")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Initialise, mlesac, InitMethod::kMlesac)
+    ->Name("initialise/mlesac")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Initialise, amlesac, InitMethod::kAmlesac)
     ->Name("initialise/amlesac")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Initialise, acransac, InitMethod::kAcRansac)
     ->Name("initialise/acransac")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Initialise, erode, InitMethod::kErode)->Name("initialise/erode")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Initialise, erode, InitMethod::kErode)
+    ->Name("initialise/erode")
+    ->Unit(benchmark::kMillisecond);
 
-// OpenCV on the same rows: 3D points of frame k-1, left image points of frame k, T = 2 px (on its 2D left-image
-// error; ours is on the d = 3 stereo error), at most 1000 iterations. OpenCV requires confidence < 1 and always stops
-// adaptively, so both sides run at confidence 0.99999 (ours: initialise_adaptive/*). OpenCV does not report its
-// iteration count: `iterations` is its own update rule (RANSACUpdateNumIters) at its final inlier ratio, N_s = 4.
+// OpenCV on the same rows: 3D points of frame k-1, left image points of frame k, T = 2 px (on its 2D
+// left-image error; ours is on the d = 3 stereo error), at most 1000 iterations. OpenCV requires confidence <
+// 1 and always stops adaptively, so both sides run at confidence 0.99999 (ours: initialise_adaptive/*).
+// OpenCV does not report its iteration count: `iterations` is its own update rule (RANSACUpdateNumIters) at
+// its final inlier ratio, N_s = 4.
 void BM_OpenCvSolvePnPRansac(benchmark::State& state, int flags) {
   const Data& d = TheData();
   const StereoRig& rig = d.scenario.rig;
@@ -173,16 +182,19 @@ void BM_OpenCvSolvePnPRansac(benchmark::State& state, int flags) {
   std::vector<int> inliers;
   for (auto _ : state) {
     cv::setRNGSeed(1);
-    cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false, 1000, 2.0f, 0.99999, inliers, flags);
+    cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false, 1000, 2.0f, 0.99999, inliers,
+                       flags);
   }
   cv::Mat R;
   cv::Rodrigues(rvec, R);
   Eigen::Matrix3d Re;
   cv::cv2eigen(R, Re);
-  ReportAccuracy(state, Rigid3(Re, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2))));
+  ReportAccuracy(state,
+                 Rigid3(Re, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2))));
   state.counters["inliers"] = static_cast<double>(inliers.size());
   const double w = static_cast<double>(inliers.size()) / d.prepared.size();
-  state.counters["iterations"] = std::min(1000.0, std::round(std::log(1e-5) / std::log(1.0 - std::pow(w, 4))));
+  state.counters["iterations"] =
+      std::min(1000.0, std::round(std::log(1e-5) / std::log(1.0 - std::pow(w, 4))));
 }
 BENCHMARK_CAPTURE(BM_OpenCvSolvePnPRansac, p3p, cv::SOLVEPNP_P3P)
     ->Name("opencv/solvePnPRansac_P3P")

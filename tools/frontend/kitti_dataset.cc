@@ -32,7 +32,8 @@ KittiSequence OpenKittiSequence(const std::string& root, const std::string& seq)
     s.left.push_back(l.string());
     s.right.push_back(r.string());
   }
-  if (s.left.size() < 2) throw io::InputError((dir / "image_0").string() + ": fewer than 2 frames (000000.png, ...)");
+  if (s.left.size() < 2)
+    throw io::InputError((dir / "image_0").string() + ": fewer than 2 frames (000000.png, ...)");
   const cv::Mat first = cv::imread(s.left.front(), cv::IMREAD_GRAYSCALE);
   if (first.empty()) throw io::InputError(s.left.front() + ": not a readable image");
   s.rig.width = first.cols;
@@ -44,7 +45,8 @@ KittiSequence OpenKittiSequence(const std::string& root, const std::string& seq)
     for (int n = 1; std::getline(in, line); ++n) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
       double t;
-      if (!io::ParseDouble(line, &t)) throw io::InputError(io::Where(times.string(), n, "not a time in seconds"));
+      if (!io::ParseDouble(line, &t))
+        throw io::InputError(io::Where(times.string(), n, "not a time in seconds"));
       s.times.push_back(t);
     }
     if (s.times.size() != s.left.size())
@@ -98,8 +100,9 @@ std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double basel
   std::vector<Rigid3> poses;
   std::string line;
   constexpr double kDeg = M_PI / 180.0;
-  // Convention adopted (docs/real-data.md): the track is in a right-handed y-up, z-backward frame (the renderer's);
-  // R = Rz(C) Ry(B) Rx(A); the KITTI camera frame is that frame with y and z flipped: F = diag(1, -1, -1).
+  // Convention adopted (docs/real-data.md): the track is in a right-handed y-up, z-backward frame (the
+  // renderer's); R = Rz(C) Ry(B) Rx(A); the KITTI camera frame is that frame with y and z flipped: F =
+  // diag(1, -1, -1).
   const Eigen::Matrix3d F = Eigen::Vector3d(1, -1, -1).asDiagonal();
   for (int n = 1; std::getline(in, line); ++n) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -112,8 +115,10 @@ std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double basel
       if (count >= 6 || !io::ParseDouble(token, &v[count])) count = 7;
       ++count;
     }
-    if (count != 6) throw io::InputError(io::Where(path, n, "expected 6 numbers: X, Y, Z (cm), A, B, C (deg)"));
-    const Eigen::Matrix3d R = ExpSO3(Eigen::Vector3d(0, 0, v[5] * kDeg)) * ExpSO3(Eigen::Vector3d(0, v[4] * kDeg, 0)) *
+    if (count != 6)
+      throw io::InputError(io::Where(path, n, "expected 6 numbers: X, Y, Z (cm), A, B, C (deg)"));
+    const Eigen::Matrix3d R = ExpSO3(Eigen::Vector3d(0, 0, v[5] * kDeg)) *
+                              ExpSO3(Eigen::Vector3d(0, v[4] * kDeg, 0)) *
                               ExpSO3(Eigen::Vector3d(v[3] * kDeg, 0, 0));
     const Eigen::Matrix3d world_R_cam = F * R * F;
     const Eigen::Vector3d centre = F * Eigen::Vector3d(v[0], v[1], v[2]) * 0.01;

@@ -1,7 +1,7 @@
 // Readers for the datasets' own layouts (CONVENTIONS.md):
-//   KITTI Odometry: ROOT/sequences/NN/{image_0/, image_1/, calib.txt, times.txt}, ROOT/poses/NN.txt where it exists.
-//   New Tsukuba: camera_track.txt, one line a frame "X, Y, Z, A, B, C": the baseline's midpoint in cm and Euler angles
-//   in degrees (docs/real-data.md states the convention adopted).
+//   KITTI Odometry: ROOT/sequences/NN/{image_0/, image_1/, calib.txt, times.txt}, ROOT/poses/NN.txt where it
+//   exists. New Tsukuba: camera_track.txt, one line a frame "X, Y, Z, A, B, C": the baseline's midpoint in cm
+//   and Euler angles in degrees (docs/real-data.md states the convention adopted).
 // Missing or malformed files are io::InputError naming the file.
 #pragma once
 
@@ -14,11 +14,11 @@
 namespace noisevo::frontend {
 
 struct KittiSequence {
-  std::string directory;                   // ROOT/sequences/NN
-  StereoRig rig;                           // from calib.txt, image size from the first image
-  std::vector<std::string> left, right;    // image paths, frame order
-  std::vector<double> times;               // empty when times.txt is absent
-  std::vector<Rigid3> ground_truth;        // empty when poses/NN.txt is absent
+  std::string directory;                 // ROOT/sequences/NN
+  StereoRig rig;                         // from calib.txt, image size from the first image
+  std::vector<std::string> left, right;  // image paths, frame order
+  std::vector<double> times;             // empty when times.txt is absent
+  std::vector<Rigid3> ground_truth;      // empty when poses/NN.txt is absent
 };
 
 KittiSequence OpenKittiSequence(const std::string& root, const std::string& seq);
@@ -28,8 +28,8 @@ KittiSequence OpenKittiSequence(const std::string& root, const std::string& seq)
 // f = 615, (320, 240), B = 0.10 m). Returned in the same struct (times empty).
 KittiSequence OpenTsukubaSequence(const std::string& root, const std::string& illumination);
 
-// world_from_cam of the LEFT camera per frame, in the KITTI camera convention (x right, y down, z forward), frame 0
-// rebased to the identity; `baseline_m` moves the midpoint to the left camera.
+// world_from_cam of the LEFT camera per frame, in the KITTI camera convention (x right, y down, z forward),
+// frame 0 rebased to the identity; `baseline_m` moves the midpoint to the left camera.
 std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double baseline_m = 0.10);
 
 }  // namespace noisevo::frontend

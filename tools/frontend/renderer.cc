@@ -67,7 +67,8 @@ StreetRenderer::StreetRenderer(const sim::Scenario& scenario, std::vector<Rigid3
   const Eigen::Vector3d forward_end = world_from_cam_.back().rotation * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d forward_start = world_from_cam_.front().rotation * Eigen::Vector3d::UnitZ();
   std::vector<Eigen::Vector3d> path;
-  for (double d = 2 * s_.scene.max_depth_m; d > 0; d -= o_.facade_spacing_m) path.push_back(control.front() - d * forward_start);
+  for (double d = 2 * s_.scene.max_depth_m; d > 0; d -= o_.facade_spacing_m)
+    path.push_back(control.front() - d * forward_start);
   path.insert(path.end(), control.begin(), control.end());
   for (double d = o_.facade_spacing_m; d <= 2 * s_.scene.max_depth_m; d += o_.facade_spacing_m)
     path.push_back(control.back() + d * forward_end);
@@ -82,7 +83,8 @@ StreetRenderer::StreetRenderer(const sim::Scenario& scenario, std::vector<Rigid3
     const Eigen::Vector3d right(dir.z(), 0, -dir.x());  // y down: right of the heading in the road plane
     for (double side : {-s_.scene.left_facade_m, s_.scene.right_facade_m}) {
       const double sign = side < 0 ? -1.0 : 1.0;
-      Eigen::Vector3d a = path[i] + sign * std::abs(side) * right, b = path[i + 1] + sign * std::abs(side) * right;
+      Eigen::Vector3d a = path[i] + sign * std::abs(side) * right,
+                      b = path[i + 1] + sign * std::abs(side) * right;
       a.y() = b.y() = h;
       quads_.push_back({a, b, along});
     }
@@ -111,12 +113,14 @@ double StreetRenderer::Texture(double s, double t, double footprint_px) const {
   return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
 }
 
-bool StreetRenderer::Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double* gray, double* t) const {
+bool StreetRenderer::Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double* gray,
+                          double* t) const {
   double best = s_.scene.max_depth_m * 3;
   bool hit = false;
   const double h = s_.scene.camera_height_m;
   const double dir_norm = dir.norm();
-  // Texture pixels under one image pixel at ray parameter tt on a surface whose normal makes cos_incidence with the ray.
+  // Texture pixels under one image pixel at ray parameter tt on a surface whose normal makes cos_incidence
+  // with the ray.
   auto footprint = [&](double tt, double cos_incidence) {
     return tt * dir_norm / true_rig_.f / std::max(cos_incidence, 0.05) * o_.texture_px_per_m;
   };

@@ -8,7 +8,8 @@
 namespace noisevo::frontend {
 namespace {
 
-void Detect(const cv::Mat& image, const FrontendOptions& o, std::vector<cv::KeyPoint>* keypoints, cv::Mat* descriptors) {
+void Detect(const cv::Mat& image, const FrontendOptions& o, std::vector<cv::KeyPoint>* keypoints,
+            cv::Mat* descriptors) {
   cv::Ptr<cv::AKAZE> akaze = cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, o.akaze_threshold);
   akaze->detect(image, *keypoints);
   if (o.max_features > 0 && static_cast<int>(keypoints->size()) > o.max_features) {
@@ -33,7 +34,8 @@ std::string FrontendOptions::Check() const {
   if (!(akaze_threshold > 0)) return "--akaze-threshold must be > 0";
   if (max_features < 0) return "--max-features must be >= 0";
   if (!(max_row_diff_px >= 0)) return "--max-row-diff must be >= 0";
-  if (!(min_disparity_px >= 0) || !(max_disparity_px > min_disparity_px)) return "--min/max-disparity: need 0 <= min < max";
+  if (!(min_disparity_px >= 0) || !(max_disparity_px > min_disparity_px))
+    return "--min/max-disparity: need 0 <= min < max";
   if (bucket_size_px < 0 || bucket_max < 1) return "--bucket-size must be >= 0 and --bucket-max >= 1";
   return "";
 }
@@ -56,7 +58,8 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
     const StereoFeature f{a.pt.x, b.pt.x, a.pt.y, b.pt.y, a.response, a.octave};
     if (all_mutual) all_mutual->push_back(f);
     const double disparity = f.ul - f.ur;
-    if (std::abs(f.vl - f.vr) > o.max_row_diff_px || !(disparity > o.min_disparity_px) || disparity > o.max_disparity_px)
+    if (std::abs(f.vl - f.vr) > o.max_row_diff_px || !(disparity > o.min_disparity_px) ||
+        disparity > o.max_disparity_px)
       continue;
     frame.features.push_back(f);
     rows.push_back(m.queryIdx);
@@ -66,21 +69,24 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
   return frame;
 }
 
-std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr, const FrontendOptions& o,
-                                       std::vector<int>* curr_index) {
+std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr,
+                                       const FrontendOptions& o, std::vector<int>* curr_index) {
   std::vector<cv::DMatch> matches = MutualMatches(prev.descriptors, curr.descriptors);
   if (o.bucket_size_px > 0) {
-    // Keep the best (lowest distance; ties by index, so the result is deterministic) bucket_max per cell of frame k.
+    // Keep the best (lowest distance; ties by index, so the result is deterministic) bucket_max per cell of
+    // frame k.
     std::stable_sort(matches.begin(), matches.end(),
                      [](const cv::DMatch& a, const cv::DMatch& b) { return a.distance < b.distance; });
     std::map<std::pair<int, int>, int> used;
     std::vector<cv::DMatch> kept;
     for (const cv::DMatch& m : matches) {
       const StereoFeature& f = curr.features[m.trainIdx];
-      const auto cell = std::make_pair(static_cast<int>(f.ul) / o.bucket_size_px, static_cast<int>(f.vl) / o.bucket_size_px);
+      const auto cell = std::make_pair(static_cast<int>(f.ul) / o.bucket_size_px,
+                                       static_cast<int>(f.vl) / o.bucket_size_px);
       if (used[cell]++ < o.bucket_max) kept.push_back(m);
     }
-    std::sort(kept.begin(), kept.end(), [](const cv::DMatch& a, const cv::DMatch& b) { return a.queryIdx < b.queryIdx; });
+    std::sort(kept.begin(), kept.end(),
+              [](const cv::DMatch& a, const cv::DMatch& b) { return a.queryIdx < b.queryIdx; });
     matches.swap(kept);
   }
   std::vector<StereoMatch> out;

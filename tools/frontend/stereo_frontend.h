@@ -1,9 +1,9 @@
-// The image front end (paper, "Feature Detection, Description and Matching"), the only part of noisevo that uses
-// OpenCV: A-KAZE detection and binary description; stereo matches by brute-force Hamming matching with a mutual
-// (left <-> right) consistency check, then the rectified-epipolar test |vL - vR| <= max_row_diff_px and a disparity in
-// (min_disparity_px, max_disparity_px]; temporal matches left(k-1) <-> left(k) among the stereo features, again brute
-// force with the mutual check; optional bucketing (LIBVISO2 keeps 2 per 50 x 50 cell). The output is the same
-// StereoMatch the simulator produces (v is the left image row).
+// The image front end (paper, "Feature Detection, Description and Matching"), the only part of noisevo that
+// uses OpenCV: A-KAZE detection and binary description; stereo matches by brute-force Hamming matching with a
+// mutual (left <-> right) consistency check, then the rectified-epipolar test |vL - vR| <= max_row_diff_px
+// and a disparity in (min_disparity_px, max_disparity_px]; temporal matches left(k-1) <-> left(k) among the
+// stereo features, again brute force with the mutual check; optional bucketing (LIBVISO2 keeps 2 per 50 x 50
+// cell). The output is the same StereoMatch the simulator produces (v is the left image row).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -20,8 +20,8 @@ struct FrontendOptions {
   double max_row_diff_px = 2.0;    // rectified-epipolar test
   double min_disparity_px = 0.5;
   double max_disparity_px = 400.0;
-  int bucket_size_px = 50;         // 0: no bucketing
-  int bucket_max = 2;              // temporal matches kept per bucket (lowest Hamming distance first)
+  int bucket_size_px = 50;  // 0: no bucketing
+  int bucket_max = 2;       // temporal matches kept per bucket (lowest Hamming distance first)
 
   std::string Check() const;  // empty when usable, else what is wrong, naming the option
 };
@@ -35,21 +35,25 @@ struct StereoFeature {
 
 struct StereoFrame {
   std::vector<StereoFeature> features;
-  cv::Mat descriptors;  // one row per feature (left image)
+  cv::Mat descriptors;                                              // one row per feature (left image)
   int left_keypoints = 0, right_keypoints = 0, mutual_matches = 0;  // for statistics
 };
 
-// Detects and stereo-matches one rectified pair (8-bit gray images of the same size). `all_mutual`, if given, receives
-// every mutual match before the epipolar and disparity tests (for measuring the real row difference vL - vR).
+// Detects and stereo-matches one rectified pair (8-bit gray images of the same size). `all_mutual`, if given,
+// receives every mutual match before the epipolar and disparity tests (for measuring the real row difference
+// vL - vR).
 StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const FrontendOptions& options,
                          std::vector<StereoFeature>* all_mutual = nullptr);
 
-// Temporal matches between two stereo frames; `curr_index`, if given, receives each match's feature index in `curr`.
-std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr, const FrontendOptions& options,
+// Temporal matches between two stereo frames; `curr_index`, if given, receives each match's feature index in
+// `curr`.
+std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr,
+                                       const FrontendOptions& options,
                                        std::vector<int>* curr_index = nullptr);
 
-// Left-image-only temporal matching (A-KAZE + mutual brute force) for monocular statistics: the displacement of each
-// match, (du, dv) = (u_k - u_{k-1}, v_k - v_{k-1}).
-std::vector<cv::Point2d> MatchLeftOnly(const cv::Mat& prev, const cv::Mat& curr, const FrontendOptions& options);
+// Left-image-only temporal matching (A-KAZE + mutual brute force) for monocular statistics: the displacement
+// of each match, (du, dv) = (u_k - u_{k-1}, v_k - v_{k-1}).
+std::vector<cv::Point2d> MatchLeftOnly(const cv::Mat& prev, const cv::Mat& curr,
+                                       const FrontendOptions& options);
 
 }  // namespace noisevo::frontend

@@ -49,15 +49,16 @@ void WriteFileAtomic(const fs::path& path, const std::string& content) {
   }
 }
 
-StagedDirectory::StagedDirectory(fs::path destination, std::string marker_file) : destination_(std::move(destination)) {
+StagedDirectory::StagedDirectory(fs::path destination, std::string marker_file)
+    : destination_(std::move(destination)) {
   if (destination_.filename().empty()) destination_ = destination_.parent_path();
   std::error_code ec;
   if (fs::exists(destination_, ec)) {
     const bool ours = fs::is_directory(destination_) &&
                       (fs::is_empty(destination_) || fs::exists(destination_ / marker_file));
     if (!ours)
-      throw InputError(destination_.string() + ": exists and is not an output folder of noisevo (no " + marker_file +
-                       "); choose another --out");
+      throw InputError(destination_.string() + ": exists and is not an output folder of noisevo (no " +
+                       marker_file + "); choose another --out");
   }
   const fs::path parent = destination_.has_parent_path() ? destination_.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);

@@ -1,5 +1,5 @@
-// Outputs appear whole or not at all: files are written beside their destination and renamed into place, and output
-// folders are built in a hidden staging folder that is renamed into place only when complete.
+// Outputs appear whole or not at all: files are written beside their destination and renamed into place, and
+// output folders are built in a hidden staging folder that is renamed into place only when complete.
 #pragma once
 
 #include <filesystem>
@@ -7,16 +7,17 @@
 
 namespace noisevo::io {
 
-// Writes `content` to `path` atomically (temporary file in the same folder, flushed, then renamed). Throws InputError
-// naming the path when it cannot be written.
+// Writes `content` to `path` atomically (temporary file in the same folder, flushed, then renamed). Throws
+// InputError naming the path when it cannot be written.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& content);
 
-// A folder that becomes `destination` only on Commit(). Until then everything is written under path(); if the object
-// is destroyed uncommitted (an exception, a failure), the staging folder is removed and `destination` is untouched.
+// A folder that becomes `destination` only on Commit(). Until then everything is written under path(); if the
+// object is destroyed uncommitted (an exception, a failure), the staging folder is removed and `destination`
+// is untouched.
 class StagedDirectory {
  public:
-  // Throws InputError when `destination` exists and is neither empty nor a folder this program wrote (one holding
-  // `marker_file`), so a mistyped --out never replaces someone's data.
+  // Throws InputError when `destination` exists and is neither empty nor a folder this program wrote (one
+  // holding `marker_file`), so a mistyped --out never replaces someone's data.
   StagedDirectory(std::filesystem::path destination, std::string marker_file);
   ~StagedDirectory();
   StagedDirectory(const StagedDirectory&) = delete;

@@ -1,5 +1,5 @@
-// Bad input from outside (a file, a key, an option): the message names the file and line or the option, and the
-// program exits 2 with it. Internal failures use other exception types and exit 1.
+// Bad input from outside (a file, a key, an option): the message names the file and line or the option, and
+// the program exits 2 with it. Internal failures use other exception types and exit 1.
 #pragma once
 
 #include <stdexcept>

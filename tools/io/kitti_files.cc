@@ -16,7 +16,8 @@ std::string Where(const std::string& file, int line, const std::string& what) {
 
 bool ParseDouble(std::string_view text, double* value) {
   while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) text.remove_suffix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r'))
+    text.remove_suffix(1);
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
   if (text.empty()) return false;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), *value);
@@ -86,8 +87,9 @@ StereoRig ReadCalib(const std::string& path) {
   if (!(p1[0] > 0)) throw InputError(Where(path, p1_line, "P1 focal length must be positive"));
   rig.baseline = -p1[3] / p1[0];
   if (!(rig.baseline > 0))
-    throw InputError(Where(path, p1_line, "P1[0,3] must be -f*B with a positive baseline B (got B = " +
-                                              std::to_string(rig.baseline) + ")"));
+    throw InputError(Where(
+        path, p1_line,
+        "P1[0,3] must be -f*B with a positive baseline B (got B = " + std::to_string(rig.baseline) + ")"));
   rig.width = std::max(1, static_cast<int>(std::lround(2 * rig.cx)));
   rig.height = std::max(1, static_cast<int>(std::lround(2 * rig.cy)));
   return rig;

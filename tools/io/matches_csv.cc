@@ -14,7 +14,8 @@ std::vector<std::string_view> SplitCsv(std::string_view line) {
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    fields.push_back(
+        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -23,7 +24,8 @@ std::vector<std::string_view> SplitCsv(std::string_view line) {
 
 std::string Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '"')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '"')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '"'))
+    s.remove_suffix(1);
   return std::string(s);
 }
 
@@ -55,15 +57,17 @@ MatchesTable ReadMatches(const std::string& path) {
       }
       for (size_t r = 0; r < kRequired.size(); ++r)
         if (column[r] < 0)
-          throw InputError(Where(path, n, std::string("header has no '") + kRequired[r] +
-                                              "' column (required: ul_prev,ur_prev,v_prev,ul,ur,v)"));
+          throw InputError(Where(path, n,
+                                 std::string("header has no '") + kRequired[r] +
+                                     "' column (required: ul_prev,ur_prev,v_prev,ul,ur,v)"));
       num_fields = fields.size();
       have_header = true;
       continue;
     }
     if (fields.size() != num_fields)
-      throw InputError(Where(path, n, "row has " + std::to_string(fields.size()) + " fields, the header has " +
-                                          std::to_string(num_fields)));
+      throw InputError(Where(path, n,
+                             "row has " + std::to_string(fields.size()) + " fields, the header has " +
+                                 std::to_string(num_fields)));
     double v[6];
     for (size_t r = 0; r < kRequired.size(); ++r)
       if (!ParseDouble(fields[column[r]], &v[r]))
@@ -83,13 +87,15 @@ MatchesTable ReadMatches(const std::string& path) {
       table.id.push_back(static_cast<long>(id));
     }
   }
-  if (!have_header) throw InputError(Where(path, 0, "no header row (required: ul_prev,ur_prev,v_prev,ul,ur,v)"));
+  if (!have_header)
+    throw InputError(Where(path, 0, "no header row (required: ul_prev,ur_prev,v_prev,ul,ur,v)"));
   return table;
 }
 
 std::string FormatSimulatedMatches(const sim::SimulatedPair& pair) {
   std::string s =
-      "id,ul_prev,ur_prev,v_prev,ul,ur,v,inlier,kind,ul_prev_clean,ur_prev_clean,v_prev_clean,ul_clean,ur_clean,"
+      "id,ul_prev,ur_prev,v_prev,ul,ur,v,inlier,kind,ul_prev_clean,ur_prev_clean,v_prev_clean,ul_clean,ur_"
+      "clean,"
       "v_clean,x_prev,y_prev,z_prev\n";
   s.reserve(s.size() + pair.matches.size() * 240);
   char buf[512];
@@ -97,10 +103,12 @@ std::string FormatSimulatedMatches(const sim::SimulatedPair& pair) {
     const StereoMatch& m = pair.matches[i];
     const sim::MatchTruth& t = pair.truth[i];
     std::snprintf(buf, sizeof buf,
-                  "%zu,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%d,%s,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f\n",
+                  "%zu,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%d,%s,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%."
+                  "10f,%.10f\n",
                   i, m.prev.x(), m.prev.y(), m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), t.inlier ? 1 : 0,
-                  sim::ToString(t.kind), t.clean_prev.x(), t.clean_prev.y(), t.clean_prev.z(), t.clean_curr.x(),
-                  t.clean_curr.y(), t.clean_curr.z(), t.point_prev.x(), t.point_prev.y(), t.point_prev.z());
+                  sim::ToString(t.kind), t.clean_prev.x(), t.clean_prev.y(), t.clean_prev.z(),
+                  t.clean_curr.x(), t.clean_curr.y(), t.clean_curr.z(), t.point_prev.x(), t.point_prev.y(),
+                  t.point_prev.z());
     s += buf;
   }
   return s;

@@ -12,7 +12,8 @@ namespace noisevo::io {
 namespace fs = std::filesystem;
 namespace {
 
-// Walks one YAML map, recording where each key was, and converting values with errors that name file, line and key.
+// Walks one YAML map, recording where each key was, and converting values with errors that name file, line
+// and key.
 class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
@@ -23,7 +24,8 @@ class Reader {
   }
 
   // Rejects keys not in `allowed`; `section` is null for the top level.
-  void CheckKeys(const YAML::Node& map, const std::string& prefix, std::initializer_list<std::string_view> allowed) {
+  void CheckKeys(const YAML::Node& map, const std::string& prefix,
+                 std::initializer_list<std::string_view> allowed) {
     if (!map.IsMap()) Fail(map, prefix.empty() ? "(top level)" : prefix, "expects a map of keys");
     for (const auto& kv : map) {
       const std::string key = kv.first.as<std::string>();
@@ -51,9 +53,15 @@ class Reader {
       Fail(v, full, std::string("expects ") + type_name + ", got '" + v.Scalar() + "'");
     }
   }
-  void Number(const YAML::Node& m, const std::string& p, const char* k, double* out) { Get(m, p, k, out, "a number"); }
-  void Integer(const YAML::Node& m, const std::string& p, const char* k, int* out) { Get(m, p, k, out, "an integer"); }
-  void Text(const YAML::Node& m, const std::string& p, const char* k, std::string* out) { Get(m, p, k, out, "a string"); }
+  void Number(const YAML::Node& m, const std::string& p, const char* k, double* out) {
+    Get(m, p, k, out, "a number");
+  }
+  void Integer(const YAML::Node& m, const std::string& p, const char* k, int* out) {
+    Get(m, p, k, out, "an integer");
+  }
+  void Text(const YAML::Node& m, const std::string& p, const char* k, std::string* out) {
+    Get(m, p, k, out, "a string");
+  }
 
   void Numbers(const YAML::Node& map, const std::string& prefix, const char* key, double* out, int n) {
     const YAML::Node v = map[key];
@@ -108,9 +116,12 @@ void ReadRig(Reader& r, const YAML::Node& n, StereoRig* rig) {
   r.CheckKeys(n, "rig", {"preset", "f", "cx", "cy", "baseline_m", "width", "height"});
   std::string preset;
   r.Text(n, "rig", "preset", &preset);
-  if (preset == "kitti") *rig = KittiRig();
-  else if (preset == "tsukuba") *rig = TsukubaRig();
-  else if (!preset.empty() && preset != "custom") r.Fail(n["preset"], "rig.preset", "must be kitti, tsukuba or custom");
+  if (preset == "kitti")
+    *rig = KittiRig();
+  else if (preset == "tsukuba")
+    *rig = TsukubaRig();
+  else if (!preset.empty() && preset != "custom")
+    r.Fail(n["preset"], "rig.preset", "must be kitti, tsukuba or custom");
   r.Number(n, "rig", "f", &rig->f);
   r.Number(n, "rig", "cx", &rig->cx);
   r.Number(n, "rig", "cy", &rig->cy);
@@ -134,9 +145,9 @@ void ReadBias(Reader& r, const YAML::Node& n, sim::CalibrationBias* b) {
 void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, sim::TrajectoryOptions* t) {
   const std::string p = "trajectory";
   r.CheckKeys(n, p,
-              {"type", "frames", "frame_rate_hz", "speed_mps", "yaw_rate_mean_deg_s", "yaw_rate_amplitude_deg_s",
-               "yaw_period_s", "pitch_jitter_deg", "roll_jitter_deg", "step_m", "rot_step_deg", "poses_file",
-               "first_frame", "last_frame"});
+              {"type", "frames", "frame_rate_hz", "speed_mps", "yaw_rate_mean_deg_s",
+               "yaw_rate_amplitude_deg_s", "yaw_period_s", "pitch_jitter_deg", "roll_jitter_deg", "step_m",
+               "rot_step_deg", "poses_file", "first_frame", "last_frame"});
   r.Enum(n, p, "type", &t->type,
          {{"car", sim::TrajectoryType::kCar},
           {"handheld", sim::TrajectoryType::kHandheld},
@@ -155,7 +166,8 @@ void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, si
   r.Integer(n, p, "first_frame", &t->first_frame);
   r.Integer(n, p, "last_frame", &t->last_frame);
   if (t->type == sim::TrajectoryType::kReplay) {
-    if (t->poses_file.empty()) r.Fail(n, "trajectory.poses_file", "a replay trajectory needs a KITTI poses file");
+    if (t->poses_file.empty())
+      r.Fail(n, "trajectory.poses_file", "a replay trajectory needs a KITTI poses file");
     fs::path file = t->poses_file;
     if (file.is_relative()) file = base_dir / file;
     t->poses_file = fs::weakly_canonical(file).string();
@@ -164,8 +176,8 @@ void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, si
     const int last = t->last_frame < 0 ? n_poses - 1 : t->last_frame;
     if (t->first_frame < 0 || last >= n_poses || last <= t->first_frame)
       r.Fail(n["first_frame"].IsDefined() ? n["first_frame"] : n["last_frame"], "trajectory.first_frame",
-             "frame range [" + std::to_string(t->first_frame) + ", " + std::to_string(last) + "] must hold >= 2 of the " +
-                 std::to_string(n_poses) + " poses in " + t->poses_file);
+             "frame range [" + std::to_string(t->first_frame) + ", " + std::to_string(last) +
+                 "] must hold >= 2 of the " + std::to_string(n_poses) + " poses in " + t->poses_file);
     t->frames = last - t->first_frame + 1;
   }
 }
@@ -173,8 +185,8 @@ void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, si
 void ReadScene(Reader& r, const YAML::Node& n, sim::SceneOptions* s) {
   const std::string p = "scene";
   r.CheckKeys(n, p,
-              {"type", "points_per_pair", "min_depth_m", "max_depth_m", "depth_distribution", "camera_height_m",
-               "left_facade_m", "right_facade_m", "facade_height_m"});
+              {"type", "points_per_pair", "min_depth_m", "max_depth_m", "depth_distribution",
+               "camera_height_m", "left_facade_m", "right_facade_m", "facade_height_m"});
   r.Enum(n, p, "type", &s->type, {{"random", sim::SceneType::kRandom}, {"street", sim::SceneType::kStreet}});
   r.Integer(n, p, "points_per_pair", &s->points_per_pair);
   r.Number(n, p, "min_depth_m", &s->min_depth_m);
@@ -192,8 +204,8 @@ void ReadScene(Reader& r, const YAML::Node& n, sim::SceneOptions* s) {
 void ReadNoise(Reader& r, const YAML::Node& n, sim::NoiseOptions* o) {
   const std::string p = "noise";
   r.CheckKeys(n, p,
-              {"distribution", "sigma_px", "covariance_px2", "student_t_dof", "radial_gain", "episode_probability",
-               "episode_factor"});
+              {"distribution", "sigma_px", "covariance_px2", "student_t_dof", "radial_gain",
+               "episode_probability", "episode_factor"});
   r.Enum(n, p, "distribution", &o->distribution,
          {{"gaussian", sim::NoiseDistribution::kGaussian},
           {"student_t", sim::NoiseDistribution::kStudentT},
@@ -252,7 +264,8 @@ void ReadOutliers(Reader& r, const YAML::Node& n, sim::OutlierOptions* o) {
 
 std::string Num(double v) {
   char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back to the same double
+  const auto res =
+      std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back to the same double
   return std::string(buf, res.ptr);
 }
 
@@ -268,7 +281,9 @@ sim::Scenario ParseScenarioNode(const YAML::Node& root, const std::string& sourc
   Reader r(source);
   sim::Scenario s;
   if (!root.IsDefined() || root.IsNull()) throw InputError(Where(source, 0, "the scenario is empty"));
-  r.CheckKeys(root, "", {"name", "description", "seed", "rig", "calibration_bias", "trajectory", "scene", "noise", "outliers"});
+  r.CheckKeys(
+      root, "",
+      {"name", "description", "seed", "rig", "calibration_bias", "trajectory", "scene", "noise", "outliers"});
   r.Text(root, "", "name", &s.name);
   r.Text(root, "", "description", &s.description);
   if (root["seed"].IsDefined()) {
@@ -289,7 +304,8 @@ sim::Scenario ParseScenarioNode(const YAML::Node& root, const std::string& sourc
   return s;
 }
 
-sim::Scenario ParseScenario(const std::string& yaml_text, const std::string& source, const fs::path& base_dir) {
+sim::Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
+                            const fs::path& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -320,10 +336,10 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
     << YAML::Value << s.rig.height << YAML::EndMap;
   const auto& b = s.bias;
   e << YAML::Key << "calibration_bias" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "focal_px" << YAML::Value << Num(b.focal_px) << YAML::Key << "cx_px" << YAML::Value << Num(b.cx_px)
-    << YAML::Key << "cy_px" << YAML::Value << Num(b.cy_px) << YAML::Key << "baseline_m" << YAML::Value
-    << Num(b.baseline_m) << YAML::Key << "k1" << YAML::Value << Num(b.k1) << YAML::Key << "k2" << YAML::Value
-    << Num(b.k2) << YAML::Key << "right_rotation_deg" << YAML::Value;
+  e << YAML::Key << "focal_px" << YAML::Value << Num(b.focal_px) << YAML::Key << "cx_px" << YAML::Value
+    << Num(b.cx_px) << YAML::Key << "cy_px" << YAML::Value << Num(b.cy_px) << YAML::Key << "baseline_m"
+    << YAML::Value << Num(b.baseline_m) << YAML::Key << "k1" << YAML::Value << Num(b.k1) << YAML::Key << "k2"
+    << YAML::Value << Num(b.k2) << YAML::Key << "right_rotation_deg" << YAML::Value;
   EmitVector(e, b.right_rotation_deg.data(), 3);
   e << YAML::EndMap;
   const auto& t = s.trajectory;
@@ -382,9 +398,9 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
   e << YAML::Key << "outliers" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "rate" << YAML::Value << Num(o.rate);
   e << YAML::Key << "weights" << YAML::Value << YAML::BeginMap << YAML::Key << "uniform" << YAML::Value
-    << Num(o.weight_uniform) << YAML::Key << "near_miss" << YAML::Value << Num(o.weight_near_miss) << YAML::Key
-    << "wrong_disparity" << YAML::Value << Num(o.weight_wrong_disparity) << YAML::Key << "cluster" << YAML::Value
-    << Num(o.weight_cluster) << YAML::EndMap;
+    << Num(o.weight_uniform) << YAML::Key << "near_miss" << YAML::Value << Num(o.weight_near_miss)
+    << YAML::Key << "wrong_disparity" << YAML::Value << Num(o.weight_wrong_disparity) << YAML::Key
+    << "cluster" << YAML::Value << Num(o.weight_cluster) << YAML::EndMap;
   const double nm[2] = {o.near_miss_min_px, o.near_miss_max_px};
   const double wd[2] = {o.wrong_disparity_min_px, o.wrong_disparity_max_px};
   e << YAML::Key << "near_miss_px" << YAML::Value;

@@ -1,8 +1,8 @@
 // Scenario files (YAML, docs/scenarios.md) <-> sim::Scenario. The one place where scenario keys are parsed.
 //
-// Every key is checked on load: an unknown key, a value of the wrong type or out of its range is an InputError
-// "FILE:LINE: key 'a.b': what was expected". Relative paths inside a scenario (trajectory.poses_file) are relative to
-// the scenario file's folder.
+// Every key is checked on load: an unknown key, a value of the wrong type or out of its range is an
+// InputError "FILE:LINE: key 'a.b': what was expected". Relative paths inside a scenario
+// (trajectory.poses_file) are relative to the scenario file's folder.
 #pragma once
 
 #include <yaml-cpp/yaml.h>

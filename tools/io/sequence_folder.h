@@ -19,15 +19,17 @@ struct SequenceSummary {
   long inliers = 0;
   double path_length_m = 0;
   double mean_rotation_deg_per_frame = 0;
-  double inlier_noise_rms_px = 0;             // over every inlier measurement, measured - clean
-  double reprojection_median_px = 0;          // inliers: |residual| of the two-view point under the true motion
-  double reprojection_border_over_centre = 0; // mean of that in the outer 20% of columns / in the central 20%
+  double inlier_noise_rms_px = 0;     // over every inlier measurement, measured - clean
+  double reprojection_median_px = 0;  // inliers: |residual| of the two-view point under the true motion
+  double reprojection_border_over_centre =
+      0;  // mean of that in the outer 20% of columns / in the central 20%
 };
 
 SequenceSummary WriteSequence(const sim::SequenceSimulator& simulator, const std::filesystem::path& out);
 
-// The reprojection error of each row under the true motion and the nominal rig: the norm of the 6-vector residual of
-// the row's best point given that motion (RefinePointTwoView), in px; NaN where z_prev cannot be triangulated.
+// The reprojection error of each row under the true motion and the nominal rig: the norm of the 6-vector
+// residual of the row's best point given that motion (RefinePointTwoView), in px; NaN where z_prev cannot be
+// triangulated.
 std::vector<double> TrueMotionReprojectionErrors(const sim::SimulatedPair& pair, const StereoRig& nominal);
 
 }  // namespace noisevo::io
