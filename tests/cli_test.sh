@@ -28,6 +28,10 @@ check help 0 "$noisevo" --help
 check simulate_help 0 "$noisevo" simulate --help
 check no_subcommand 2 "$noisevo"
 check unknown_option 2 "$noisevo" simulate "$src/scenarios/kitti_like.yaml" --out "$work/x" --colour red
+expect_stderr unknown_option "--colour"
+check missing_calib 2 "$noisevo" estimate --calib "$work/none.txt" --matches "$work/none.csv"
+expect_stderr missing_calib "--calib"
+check version 0 "$noisevo" --version
 check missing_scenario 2 "$noisevo" simulate "$work/nope.yaml" --out "$work/x"
 printf 'name: bad\nnoise:\n  sigma_px: -1\n' >"$work/bad.yaml"
 check bad_scenario 2 "$noisevo" simulate "$work/bad.yaml" --out "$work/bad_out"

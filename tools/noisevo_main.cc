@@ -205,8 +205,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);   // --help, --help-all, --version
+    std::fprintf(stderr, "noisevo: %s\n", e.what());  // one line naming the option (CONVENTIONS.md)
+    return 2;
   }
   try {
     if (*simulate) return RunSimulate(scenario_path, out, seed);
