@@ -253,8 +253,9 @@ TEST(BundleNoise, LogDetTermGradientIsRight) {
   ceres::NumericDiffOptions numeric;
   const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
   ceres::GradientChecker checker(&cost, no_manifolds, numeric);
-  ceres::GradientChecker::ProbeResults results;
-  EXPECT_TRUE(checker.Probe(parameters.data(), 1e-7, &results)) << results.error_log;
+  // No ProbeResults: its Eigen matrices are allocated inside libceres, and freeing them here mismatches
+  // Eigen's aligned allocator between the system library and a sanitizer build (AddressSanitizer reports it).
+  EXPECT_TRUE(checker.Probe(parameters.data(), 1e-7, nullptr));
   // 1/2 r^2 = C - a (d0 + d1 + d2): its gradient is exactly -a on the log-diagonal and 0 elsewhere.
   double r, J[kNoiseParameters];
   double* jac[] = {J};
@@ -323,12 +324,12 @@ TEST(Jacobians, AnalyticStereoCostsMatchAutomaticDifferentiation) {
       for (int row = 0; row < 3; ++row)
         EXPECT_NEAR(Jm0[row * 4 + c], (rp[row] - rm[row]) / 2e-6, 1e-4 * (1 + std::abs(Jm0[row * 4 + c])));
     }
-    ceres::GradientChecker::ProbeResults results;
     const PrevViewCost prev(rig, z, W);
     const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
     ceres::GradientChecker prev_checker(&prev, no_manifolds, ceres::NumericDiffOptions());
     const double* prev_params[] = {Y};
-    EXPECT_TRUE(prev_checker.Probe(prev_params, 1e-6, &results)) << results.error_log;
+    EXPECT_TRUE(
+        prev_checker.Probe(prev_params, 1e-6, nullptr));  // no ProbeResults: see LogDetTermGradientIsRight
   }
 }
 
