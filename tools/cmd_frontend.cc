@@ -71,6 +71,14 @@ void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend:
   progress.Finish();
 }
 
+// The ground truth of frames [a, b], rebased so that frame a is the identity.
+std::vector<Rigid3> RebasedTruth(const frontend::KittiSequence& s, int a, int b) {
+  std::vector<Rigid3> gt(s.ground_truth.begin() + a, s.ground_truth.begin() + b + 1);
+  const Rigid3 inv = gt.front().Inverse();
+  for (Rigid3& p : gt) p = inv * p;
+  return gt;
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -102,12 +110,7 @@ int RunMatches(const FrontendFlags& f) {
     rows += static_cast<long>(m.size());
   });
   io::WriteFileAtomic(dir / "calib.txt", io::FormatCalib(s.rig));
-  if (!s.ground_truth.empty()) {
-    std::vector<Rigid3> gt(s.ground_truth.begin() + a, s.ground_truth.begin() + b + 1);
-    const Rigid3 inv = gt.front().Inverse();
-    for (Rigid3& p : gt) p = inv * p;
-    io::WriteFileAtomic(dir / "poses.txt", io::FormatPoses(gt));
-  }
+  if (!s.ground_truth.empty()) io::WriteFileAtomic(dir / "poses.txt", io::FormatPoses(RebasedTruth(s, a, b)));
   // A minimal scenario.yaml: the real rig and its image size (what `noisevo vo --sequence` reads).
   char yaml[512];
   std::snprintf(
@@ -138,25 +141,28 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   const frontend::KittiSequence s = Open(opened);
   int a, b;
   Range(s, f.first, f.last, &a, &b);
-  std::vector<Rigid3> poses = {Rigid3::Identity()};
-  Rigid3 previous;
-  int failed = 0;
-  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m, const std::vector<int>&) {
-    PairEstimate p = EstimatePair(m, s.rig, config, k);
-    if (!p.success) {
-      ++failed;
-      p.curr_from_prev = previous;
-    }
-    previous = p.curr_from_prev;
-    poses.push_back(poses.back() * p.curr_from_prev.Inverse());
-  });
+  // The library's pipeline does the chaining and the constant-velocity stand-in; the loader runs the front
+  // end, frame by frame (RunVo asks for pairs in order).
+  frontend::StereoFrame prev = frontend::DetectStereo(ReadGray(s.left[a]), ReadGray(s.right[a]), f.options);
+  Progress progress("vo", b - a);
+  const VoResult result = RunVo(
+      b - a + 1,
+      [&](int k) {
+        frontend::StereoFrame curr =
+            frontend::DetectStereo(ReadGray(s.left[a + k]), ReadGray(s.right[a + k]), f.options);
+        std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, f.options);
+        prev = std::move(curr);
+        return matches;
+      },
+      s.rig, config, [&](int k) { progress.Update(k); });
+  progress.Finish();
+  const std::vector<Rigid3>& poses = result.world_from_cam;
+  const int failed = result.failed_pairs;
   io::WriteFileAtomic(flags.out, io::FormatPoses(poses));
   std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s\n",
               s.directory.c_str(), a, b, b - a, failed, flags.out.c_str());
   if (!s.ground_truth.empty()) {
-    std::vector<Rigid3> gt(s.ground_truth.begin() + a, s.ground_truth.begin() + b + 1);
-    const Rigid3 inv = gt.front().Inverse();
-    for (Rigid3& p : gt) p = inv * p;
+    const std::vector<Rigid3> gt = RebasedTruth(s, a, b);
     // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path.
     const double path = eval::TrajectoryDistances(gt).back();
     std::vector<double> lengths = eval::KittiLengths();
