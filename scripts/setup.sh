@@ -18,5 +18,6 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${packages[@]}" >/dev/null
+# With recommends, as the machine the suite was developed and run on had them.
+$SUDO apt-get install -y -qq "${packages[@]}" >/dev/null
 echo "setup: installed ${#packages[@]} Debian packages"
