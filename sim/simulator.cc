@@ -235,7 +235,7 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
   const long max_attempts = static_cast<long>(kAttemptsPerPoint) * (n + 10);
   long attempts = 0;
   auto give_up = [&]() {
-    throw std::runtime_error(
+    throw std::invalid_argument(  // the scenario asks for what its scene cannot give: a user error
         "pair " + std::to_string(k) + ": the scene could not supply " + std::to_string(n) +
         " points seen by both frames inside the depth range (check scene and trajectory keys)");
   };

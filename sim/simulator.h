@@ -54,7 +54,7 @@ class SequenceSimulator {
   const StereoRig& nominal_rig() const { return scenario_.rig; }
   const TrueStereoCamera& camera() const { return camera_; }
 
-  // Pair k (1 <= k < num_frames) of Monte-Carlo trial `trial`. Throws std::runtime_error when the scene
+  // Pair k (1 <= k < num_frames) of Monte-Carlo trial `trial`. Throws std::invalid_argument when the scene
   // cannot supply enough visible points for the pair (e.g. a depth range the motion leaves no room for).
   SimulatedPair SimulatePair(int k, std::uint64_t trial = 0) const;
 

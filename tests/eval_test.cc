@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "estimators/geometry/so3.h"
+#include "estimators/refine/fisher.h"
 #include "estimators/refine/refine.h"
 #include "sim/eval/kitti_metric.h"
 #include "sim/eval/pair_metrics.h"
@@ -94,7 +95,23 @@ TEST(TrajectoryMetrics, AlignedRigidCopyHasNoErrorAndDriftHasTheKnownOne) {
   std::vector<Rigid3> moved;
   for (const Rigid3& p : gt) moved.push_back(offset * p);
   // A straight line is degenerate for the alignment's rotation about it, but its positions still align
-  // exactly.
+  // exactly: a rigidly moved straight drive has no ATE (it was reported as the 5 m offset itself when the
+  // degenerate case kept the identity alignment).
+  const TrajectoryErrors straight = CompareTrajectories(gt, moved);
+  EXPECT_LT(straight.ate_rmse_m, 1e-9);
+  EXPECT_LT(straight.ate_max_m, 1e-9);
+  EXPECT_LT(straight.rpe_trans_rmse_m, 1e-9);
+  std::vector<Rigid3> shifted;  // a pure 5 m shift, and two positions only: both collinear
+  for (const Rigid3& p : gt) shifted.emplace_back(p.rotation, p.translation + Eigen::Vector3d(5, 0, 0));
+  EXPECT_LT(CompareTrajectories(gt, shifted).ate_rmse_m, 1e-9);
+  EXPECT_LT(CompareTrajectories({gt[0], gt[7]}, {shifted[0], shifted[7]}).ate_rmse_m, 1e-9);
+  EXPECT_LT(CompareTrajectories({gt[3]}, {shifted[3]}).ate_rmse_m, 1e-9);
+  // Collinear but not rigidly related (the estimate is 2% long): the ATE is that of the best fit, which
+  // centres the 50 positions (z = 0..49): the residuals are 0.02 (z - 24.5), RMSE 0.02 sqrt((50^2 - 1) / 12).
+  std::vector<Rigid3> longer;
+  for (const Rigid3& p : moved)
+    longer.emplace_back(p.rotation, offset * (1.02 * (offset.Inverse() * p).translation));
+  EXPECT_NEAR(CompareTrajectories(gt, longer).ate_rmse_m, 0.02 * std::sqrt((50.0 * 50.0 - 1) / 12), 1e-9);
   std::vector<Rigid3> curve;
   for (int k = 0; k < 50; ++k)
     curve.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(std::sin(0.1 * k), 0.01 * k * k, k));
@@ -146,6 +163,94 @@ TEST(CramerRao, MaximumLikelihoodCovarianceReachesTheBound) {
               crlb.topLeftCorner<3, 3>().trace() / empirical.topLeftCorner<3, 3>().trace(),
               crlb.bottomRightCorner<3, 3>().trace() / empirical.bottomRightCorner<3, 3>().trace());
   EXPECT_NEAR(ratio, 1.0, 0.10);
+}
+
+TEST(EvaluatePair, HandMadeRowsGiveTheirKnownMetrics) {
+  // Ten rows, the truth says rows 0-5 are inliers. The estimate reports rows {0, 1, 2, 7} and a motion 2 cm
+  // and 0.5 deg off: precision 3/4, recall 3/6, F1 = 2 (0.75 0.5) / 1.25 = 0.6.
+  sim::SimulatedPair pair;
+  pair.curr_from_prev = Rigid3(ExpQuaternion(Eigen::Vector3d(0, 0.02, 0)), Eigen::Vector3d(0, 0, -1));
+  pair.truth.resize(10);
+  pair.matches.resize(10);
+  for (int i = 0; i < 10; ++i) pair.truth[i].inlier = i < 6;
+  PairEstimate est;
+  est.success = true;
+  const Eigen::Vector3d w(0, 0, 0.5 * M_PI / 180.0);
+  const Eigen::Vector3d dt(0.02, 0, 0);
+  const Eigen::Quaterniond dq = ExpQuaternion(w);
+  est.curr_from_prev = Rigid3(dq * pair.curr_from_prev.rotation, dq * pair.curr_from_prev.translation + dt);
+  est.init.inliers = {0, 1, 2, 7};
+  est.init.threshold_px = 2.0;
+  est.init_ms = 1.5;
+  est.refine_ms = 0.25;
+  const PairMetrics m = EvaluatePair(pair, est);
+  EXPECT_TRUE(m.success);
+  EXPECT_NEAR(m.rot_err_deg, 0.5, 1e-9);
+  EXPECT_NEAR(m.trans_err_m, (est.curr_from_prev.translation - pair.curr_from_prev.translation).norm(),
+              1e-12);
+  EXPECT_NEAR(m.trans_err_percent, 100.0 * m.trans_err_m / 1.0, 1e-9);
+  Vector6d expected;
+  expected << w, dt;
+  EXPECT_LT((m.signed_error - expected).norm(), 1e-12);
+  EXPECT_EQ(m.inliers_found, 4);
+  EXPECT_DOUBLE_EQ(m.precision, 0.75);
+  EXPECT_DOUBLE_EQ(m.recall, 0.5);
+  EXPECT_NEAR(m.f1, 0.6, 1e-15);
+  EXPECT_EQ(m.threshold_px, 2.0);
+  EXPECT_EQ(m.init_ms, 1.5);
+  EXPECT_EQ(m.refine_ms, 0.25);
+  // Nothing reported: precision, recall and F1 are 0, not NaN.
+  est.init.inliers.clear();
+  const PairMetrics none = EvaluatePair(pair, est);
+  EXPECT_EQ(none.precision, 0.0);
+  EXPECT_EQ(none.f1, 0.0);
+}
+
+TEST(CramerRao, RadialGainEpisodesAndStudentTBranchesHaveTheirKnownScale) {
+  // The bound of a pair against the bound built by hand from the same rows with the documented covariance
+  // per row: s(u, v)^2 Sigma with s = (episode factor) (1 + gain (r / r_max)^2), and nu / (nu - 2) for
+  // Student-t (the bound of a Gaussian of that covariance, as pair_metrics.h states).
+  sim::Scenario s;
+  s.trajectory.frames = 3;
+  s.noise.sigma_px = 0.5;
+  s.outliers.rate = 0.0;
+  s.scene.points_per_pair = 300;
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  const Matrix6d plain = PairCramerRaoBound(s, p);
+  const double r_max = 0.5 * std::hypot(s.rig.width, s.rig.height);
+  auto by_hand = [&](double gain, double factor_prev, double factor_curr, double variance_factor) {
+    std::vector<FisherRow> rows;
+    auto cov = [&](const Eigen::Vector3d& z, double factor) {
+      const double r = std::hypot(z.x() - s.rig.cx, z.z() - s.rig.cy) / r_max;
+      const double scale = factor * (1 + gain * r * r);
+      return Eigen::Matrix3d(scale * scale * variance_factor * 0.25 * Eigen::Matrix3d::Identity() +
+                             1e-12 * Eigen::Matrix3d::Identity());
+    };
+    for (const auto& t : p.truth)
+      if (t.inlier)
+        rows.push_back({t.point_prev, cov(t.clean_prev, factor_prev), cov(t.clean_curr, factor_curr)});
+    return MotionCramerRaoBound(s.rig, p.curr_from_prev, rows);
+  };
+  EXPECT_LT((plain - by_hand(0, 1, 1, 1)).norm(), 1e-9 * plain.norm());
+  // Radial gain: every row's covariance grows, and so does the bound; it equals the hand-built one.
+  sim::Scenario g = s;
+  g.noise.radial_gain = 2.0;
+  const Matrix6d gained = PairCramerRaoBound(g, p);
+  EXPECT_LT((gained - by_hand(2.0, 1, 1, 1)).norm(), 1e-9 * gained.norm());
+  EXPECT_GT(gained.trace(), 1.5 * plain.trace());
+  // Episodes in both frames: every covariance scales by factor^2, so the bound does too (exactly).
+  sim::SimulatedPair q = p;
+  q.episode_prev = q.episode_curr = true;
+  sim::Scenario e = s;
+  e.noise.episode_factor = 3.0;
+  EXPECT_LT((PairCramerRaoBound(e, q) - 9.0 * plain).norm(), 1e-6 * plain.norm());
+  q.episode_curr = false;  // one frame only: the hand-built bound with mixed factors
+  EXPECT_LT((PairCramerRaoBound(e, q) - by_hand(0, 3, 1, 1)).norm(), 1e-9 * plain.norm());
+  // Student-t: the scale matrix times nu / (nu - 2) = 3 at nu = 3.
+  sim::Scenario t = s;
+  t.noise.distribution = sim::NoiseDistribution::kStudentT;
+  t.noise.student_t_dof = 3.0;
+  EXPECT_LT((PairCramerRaoBound(t, p) - by_hand(0, 1, 1, 3)).norm(), 1e-6 * plain.norm());
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/kitti_metric.h"
 #include "sim/simulator.h"
+#include "tests/shared_data.h"
 #include "tools/frontend/kitti_dataset.h"
 #include "tools/frontend/renderer.h"
 #include "tools/frontend/stereo_frontend.h"
@@ -35,7 +36,7 @@ std::string ErrorOf(F f) {
 
 TEST(Frontend, RealStereoPairGivesHundredsOfRowConsistentMatches) {
   const fs::path dir = kShared / "kitti/seq00_stereo_pair";
-  if (!fs::exists(dir / "left.png")) GTEST_SKIP() << "../shared/data is absent";
+  NOISEVO_REQUIRE_SHARED_FILE(dir / "left.png");
   const cv::Mat left = cv::imread((dir / "left.png").string(), cv::IMREAD_GRAYSCALE);
   const cv::Mat right = cv::imread((dir / "right.png").string(), cv::IMREAD_GRAYSCALE);
   FrontendOptions o;
@@ -58,7 +59,7 @@ TEST(Frontend, RealStereoPairGivesHundredsOfRowConsistentMatches) {
 
 TEST(Frontend, BucketingKeepsAtMostTheLimitPerCell) {
   const fs::path dir = kShared / "kitti/seq00_stereo_pair";
-  if (!fs::exists(dir / "left.png")) GTEST_SKIP() << "../shared/data is absent";
+  NOISEVO_REQUIRE_SHARED_FILE(dir / "left.png");
   const cv::Mat left = cv::imread((dir / "left.png").string(), cv::IMREAD_GRAYSCALE);
   const cv::Mat right = cv::imread((dir / "right.png").string(), cv::IMREAD_GRAYSCALE);
   const StereoFrame frame = DetectStereo(left, right, FrontendOptions{});

@@ -9,6 +9,7 @@
 
 #include "estimators/geometry/so3.h"
 #include "sim/trajectory.h"
+#include "tests/shared_data.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
@@ -66,7 +67,7 @@ TEST(KittiFiles, CalibRoundTrip) {
 }
 
 TEST(KittiFiles, RealKittiCalibrations) {
-  if (!fs::exists(kShared / "kitti/calib")) GTEST_SKIP() << "../shared/data is absent";
+  NOISEVO_REQUIRE_SHARED_FILE(kShared / "kitti/calib");
   const StereoRig r00 = ReadCalib((kShared / "kitti/calib/calib_00-02.txt").string());
   EXPECT_NEAR(r00.f, 718.856, 1e-9);
   EXPECT_NEAR(r00.cx, 607.1928, 1e-9);
@@ -97,7 +98,7 @@ TEST(KittiFiles, PosesRoundTripAndRealSequence) {
     EXPECT_LT(TranslationDistance(back[k], poses[k]), 1e-9);
     EXPECT_LT(RotationDistance(back[k], poses[k]), 1e-11);
   }
-  if (!fs::exists(kShared / "kitti/poses/00.txt")) GTEST_SKIP() << "../shared/data is absent";
+  NOISEVO_REQUIRE_SHARED_FILE(kShared / "kitti/poses/00.txt");
   const std::vector<Rigid3> kitti = ReadPoses((kShared / "kitti/poses/00.txt").string());
   EXPECT_EQ(kitti.size(), 4541u);
   EXPECT_LT(kitti[0].translation.norm(), 1e-9);
@@ -142,8 +143,7 @@ TEST(Scenario, EveryShippedScenarioLoadsAndRoundTrips) {
   int loaded = 0;
   for (const auto& entry : fs::directory_iterator(kSource / "scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
-    if (entry.path().filename() == "kitti_00_replay.yaml" && !fs::exists(kShared / "kitti/poses/00.txt"))
-      continue;
+    if (entry.path().filename() == "kitti_00_replay.yaml") continue;  // its own test: it needs ../shared/data
     SCOPED_TRACE(entry.path().string());
     const sim::Scenario s = LoadScenarioFile(entry.path().string());
     // The resolved YAML reads back to the same scenario: same text when written again.
@@ -158,7 +158,7 @@ TEST(Scenario, EveryShippedScenarioLoadsAndRoundTrips) {
 }
 
 TEST(Scenario, ReplayUsesTheRealTrajectoryRebased) {
-  if (!fs::exists(kShared / "kitti/poses/00.txt")) GTEST_SKIP() << "../shared/data is absent";
+  NOISEVO_REQUIRE_SHARED_FILE(kShared / "kitti/poses/00.txt");
   const sim::Scenario s = LoadScenarioFile((kSource / "scenarios/kitti_00_replay.yaml").string());
   EXPECT_EQ(s.trajectory.frames, 200);
   const std::vector<Rigid3> truth = ReadPoses((kShared / "kitti/poses/00.txt").string());
@@ -251,7 +251,7 @@ TEST(SequenceFolder, NeverOverwritesForeignFoldersAndLeavesNothingHalfWritten) {
   s.scene.type = sim::SceneType::kRandom;
   s.trajectory.speed_mps = 100;
   const fs::path out = Scratch("failing");
-  EXPECT_THROW(WriteSequence(sim::SequenceSimulator(s), out), std::runtime_error);
+  EXPECT_THROW(WriteSequence(sim::SequenceSimulator(s), out), std::invalid_argument);
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(out.parent_path()))
     EXPECT_EQ(e.path().filename().string().find(".failing.partial"), std::string::npos);

@@ -10,6 +10,7 @@
 #include "estimators/robust/initialise.h"
 #include "estimators/robust/sampler.h"
 #include "estimators/robust/scorers.h"
+#include "estimators/robust/viso2.h"
 #include "sim/simulator.h"
 #include "tests/test_scenarios.h"
 
@@ -173,10 +174,10 @@ TEST(AcRansac, PrunedSearchFindsExactlyTheBestOfTheFullComputation) {
   const InitReport r = Initialise(m, m.size(), o);
   ASSERT_TRUE(r.success);
   const AcRansacScorer reference(m.size(), 4, 4 * M_PI / (3 * OutlierVolume(s.rig, o.min_depth_m)), kInf);
-  const SampleSequence samples(o.seed, m.size(), 4, o.iterations);
+  const SampleSequence samples(o.seed, m.size(), 4, o.Iterations());
   std::vector<double> sq(m.size());
   double best = kInf, best_threshold = 0;
-  for (int it = 0; it < o.iterations; ++it) {
+  for (int it = 0; it < o.Iterations(); ++it) {
     Rigid3 h;
     if (!GaoP3PSolver::Solve(m, samples.sample(it), &h)) continue;
     ComputeResiduals<false>(m, h, sq.data());
@@ -258,7 +259,7 @@ TEST(Initialise, SameSeedSameReportAndEveryScorerSeesTheSameSamples) {
   const PreparedMatches m = PrepareMatches(p.matches, s.rig, false);
   InitOptions o;
   o.seed = 42;
-  const std::uint64_t expected = SampleSequence(42, m.size(), 4, o.iterations).Hash();
+  const std::uint64_t expected = SampleSequence(42, m.size(), 4, o.Iterations()).Hash();
   for (InitMethod method : kSampling) {
     o.method = method;
     const InitReport a = Initialise(p.matches, s.rig, o), b = Initialise(p.matches, s.rig, o);
@@ -359,6 +360,131 @@ TEST(Initialise, Viso2WeightsInScoringKeepExactAnswers) {
   // The weight is (|uL - u0| / u0 + 0.05)^-1: 20 at the principal point, 1/1.05 at uL = 0.
   EXPECT_DOUBLE_EQ(Viso2Weight(607.0, 607.0), 20.0);
   EXPECT_NEAR(Viso2Weight(0.0, 607.0), 1.0 / 1.05, 1e-15);
+}
+
+TEST(AdaptiveTermination, ZeroTinyAndFullSupport) {
+  const double p = 0.999;
+  // Zero support (or NaN): nothing to stop on, the whole budget is kept.
+  EXPECT_EQ(AdaptiveIterations(0.0, 4, p, 1, 1000), 1000);
+  EXPECT_EQ(AdaptiveIterations(NAN, 4, p, 1, 1000), 1000);
+  EXPECT_EQ(AdaptiveIterations(-0.5, 4, p, 1, 1000), 1000);
+  // Tiny support: w^4 = 1e-36 vanishes against 1 in double; log(1 - w^4) used to round to 0 and the rule to
+  // -inf (undefined behaviour on the int cast), stopping after the first hypothesis. Now the budget stays.
+  EXPECT_EQ(AdaptiveIterations(1e-9, 4, p, 1, 1000), 1000);
+  EXPECT_EQ(AdaptiveIterations(1e-3, 4, p, 1, 1000), 1000);
+  EXPECT_EQ(AdaptiveIterations(1e-300, 4, p, 1, 10000000), 10000000);
+  // Full support: the first sample was clean, stop now (but never before the iterations already done).
+  EXPECT_EQ(AdaptiveIterations(1.0, 4, p, 1, 1000), 1);
+  EXPECT_EQ(AdaptiveIterations(1.0, 4, p, 17, 1000), 17);
+  EXPECT_EQ(AdaptiveIterations(1.5, 4, p, 3, 1000), 3);
+  // Hand-computed: ceil(log(0.001) / log(1 - 0.5^4)) = 108; ceil(log(0.001) / log(1 - 0.7^4)) = 26.
+  EXPECT_EQ(AdaptiveIterations(0.5, 4, p, 1, 1000), 108);
+  EXPECT_EQ(AdaptiveIterations(0.7, 4, p, 1, 1000), 26);
+  EXPECT_EQ(AdaptiveIterations(0.7, 4, p, 40, 1000), 40);
+  EXPECT_EQ(AdaptiveIterations(0.5, 4, p, 1, 100), 100);  // never past the budget
+}
+
+TEST(AdaptiveTermination, NeverStopsOnABadFirstHypothesis) {
+  // The measured failure: sigma = 0.5 px, 30% outliers, adaptive MSAC stopped after 1-2 hypotheses on half of
+  // the cases, with 0 inliers and metres of error, reported as a success. Over 20 pairs every scorer must now
+  // find the motion: within 0.1 m and 1 deg (a raw 4-point hypothesis of these rows is up to ~0.3 deg off),
+  // with most of the true inliers.
+  const sim::Scenario s = KittiLike(0.5, 0.3, 1000, 21);
+  const sim::SequenceSimulator simulator(s);
+  for (InitMethod method : kSampling) {
+    for (int k = 1; k <= 20; ++k) {
+      const sim::SimulatedPair p = simulator.SimulatePair(k, 7);
+      InitOptions o;
+      o.method = method;
+      o.adaptive = true;
+      o.seed = 1000 + k;
+      const InitReport r = Initialise(p.matches, s.rig, o);
+      SCOPED_TRACE(std::string(ToString(method)) + " pair " + std::to_string(k));
+      ASSERT_TRUE(r.success) << r.failure;
+      EXPECT_GT(r.iterations, 1);
+      EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 0.1);
+      EXPECT_LT(RotationDistance(r.curr_from_prev, p.curr_from_prev) * kDeg, 1.0);
+      EXPECT_GT(r.inliers.size(), TrueInliers(p).size() / 2);
+    }
+  }
+}
+
+TEST(Initialise, FewerInliersThanAMinimalSampleIsAFailure) {
+  // Every row an independent uniform outlier: no motion explains more than a handful of rows. Whatever the
+  // scorer keeps, a report with fewer than N_s = 4 inliers must be a failure, never a success.
+  sim::Scenario s = KittiLike(0.5, 1.0, 200);
+  const sim::SequenceSimulator simulator(s);
+  int failures = 0;
+  for (int k = 1; k <= 5; ++k) {
+    const sim::SimulatedPair p = simulator.SimulatePair(k);
+    for (InitMethod method : {InitMethod::kRansac, InitMethod::kMsac}) {
+      for (bool adaptive : {false, true}) {
+        InitOptions o;
+        o.method = method;
+        o.adaptive = adaptive;
+        o.threshold_px = 0.05;  // so tight that no hypothesis keeps even its own sample
+        o.iterations = 50;
+        const InitReport r = Initialise(p.matches, s.rig, o);
+        if (r.success) {
+          EXPECT_GE(r.inliers.size(), 4u);
+        } else {
+          ++failures;
+          EXPECT_FALSE(r.failure.empty());
+        }
+      }
+    }
+  }
+  EXPECT_GT(failures, 0);  // the case is really exercised
+}
+
+TEST(Initialise, LibraryDefaultIterationsAreTheMethodsOwn) {
+  InitOptions o;
+  EXPECT_EQ(o.Iterations(), 1000);  // the paper
+  o.method = InitMethod::kViso2;
+  EXPECT_EQ(o.Iterations(), 200);  // LIBVISO2's, also for a library caller (it was the CLI's only)
+  o.iterations = 50;
+  EXPECT_EQ(o.Iterations(), 50);
+  const sim::Scenario s = KittiLike(0.0, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  InitOptions v;
+  v.method = InitMethod::kViso2;
+  EXPECT_EQ(Initialise(p.matches, s.rig, v).iterations, 200);
+}
+
+TEST(Viso2, ExactDataGivesTheExactMotionAndNoisyDataItsKnownAccuracy) {
+  // Noise-free rows with 30% outliers: LIBVISO2's 3-point Gauss-Newton fits are exact, so the motion is the
+  // truth (to the 1e-8 convergence of the final fit) and its inliers are exactly the true inliers (an outlier
+  // lands within T = 2 px of its own projection with probability ~ 2e-6 per row). Weighted or not.
+  const sim::Scenario s = KittiLike(0.0, 0.3);
+  const sim::SequenceSimulator simulator(s);
+  for (bool weights : {false, true}) {
+    for (int k : {1, 6}) {
+      const sim::SimulatedPair p = simulator.SimulatePair(k);
+      Viso2Options o;
+      o.weights = weights;
+      o.seed = k;
+      const InitReport r = EstimateViso2(PrepareMatches(p.matches, s.rig, weights), p.matches.size(), o);
+      ASSERT_TRUE(r.success) << r.failure;
+      EXPECT_EQ(r.iterations, 200);
+      EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+      EXPECT_LT(RotationDistance(r.curr_from_prev, p.curr_from_prev) * kDeg, 1e-6);
+      EXPECT_EQ(r.inliers, TrueInliers(p));
+    }
+  }
+  // Too few rows: a failure naming LIBVISO2's minimum, not a crash.
+  const sim::SimulatedPair p = simulator.SimulatePair(2);
+  const std::vector<StereoMatch> five(p.matches.begin(), p.matches.begin() + 5);
+  const InitReport few = EstimateViso2(PrepareMatches(five, s.rig, false), 5, Viso2Options{});
+  EXPECT_FALSE(few.success);
+  EXPECT_NE(few.failure.find("needs 6"), std::string::npos);
+  // sigma = 0.5 px: the least-squares fit on the inliers is within the few-mm accuracy of 1000 rows (the
+  // Cramer-Rao bound of these pairs is about 2 mm in translation; 10 mm is 5 sigma).
+  const sim::Scenario noisy = KittiLike(0.5, 0.3);
+  const sim::SimulatedPair q = sim::SequenceSimulator(noisy).SimulatePair(3);
+  const InitReport r =
+      EstimateViso2(PrepareMatches(q.matches, noisy.rig, false), q.matches.size(), Viso2Options{});
+  ASSERT_TRUE(r.success);
+  EXPECT_LT(TranslationDistance(r.curr_from_prev, q.curr_from_prev), 0.01);
 }
 
 }  // namespace

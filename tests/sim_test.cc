@@ -412,7 +412,59 @@ TEST(Simulator, ImpossibleSceneIsAClearErrorNotAHang) {
   s.trajectory.frames = 3;
   s.trajectory.speed_mps = 100;
   const SequenceSimulator sim(s);
-  EXPECT_THROW(sim.SimulatePair(1), std::runtime_error);
+  EXPECT_THROW(sim.SimulatePair(1), std::invalid_argument);  // a user error: exit 2 on the command line
+}
+
+TEST(TrueStereoCamera, KnownAnswersForEachBiasTerm) {
+  // Hand-computed projections of Y = (2, -1, 10) m through the default rig (f = 718.856, c = (607.1928,
+  // 185.2157), B = 0.537 m) with one bias term at a time. x = 0.2, y = -0.1, r^2 = 0.05.
+  const StereoRig rig;
+  const Eigen::Vector3d Y(2, -1, 10);
+  const double x = 0.2, y = -0.1, r2 = 0.05;
+  auto project = [&](const CalibrationBias& b) { return TrueStereoCamera(rig, b).Project(Y); };
+  // No bias: the nominal rig exactly.
+  EXPECT_EQ(project(CalibrationBias{}), rig.Project(Y));
+  // Focal, principal point, baseline: the same formula with the true values.
+  CalibrationBias b;
+  b.focal_px = 2.0;
+  b.cx_px = -1.5;
+  b.cy_px = 0.75;
+  b.baseline_m = 0.01;
+  const double f = rig.f + 2.0, cx = rig.cx - 1.5, cy = rig.cy + 0.75, B = rig.baseline + 0.01;
+  Eigen::Vector3d z = project(b);
+  EXPECT_NEAR(z.x(), f * x + cx, 1e-9);
+  EXPECT_NEAR(z.y(), f * (2.0 - B) / 10.0 + cx, 1e-9);
+  EXPECT_NEAR(z.z(), f * y + cy, 1e-9);
+  // k1, k2 in both cameras: g = 1 + k1 r^2 + k2 r^4 on each camera's own normalised point.
+  CalibrationBias d;
+  d.k1 = -0.08;
+  d.k2 = 0.01;
+  z = project(d);
+  const double gl = 1 + d.k1 * r2 + d.k2 * r2 * r2;
+  const double xr = (2.0 - rig.baseline) / 10.0, r2r = xr * xr + y * y;
+  const double gr = 1 + d.k1 * r2r + d.k2 * r2r * r2r;
+  EXPECT_NEAR(z.x(), rig.f * x * gl + rig.cx, 1e-9);
+  EXPECT_NEAR(z.y(), rig.f * xr * gr + rig.cx, 1e-9);
+  EXPECT_NEAR(z.z(), rig.f * y * gl + rig.cy, 1e-9);
+  // A right-camera rotation of 0.1 deg about y: the right ray (2 - B, -1, 10) turns by 0.1 deg; the left view
+  // and the row (taken from the left image) are untouched.
+  CalibrationBias rot;
+  rot.right_rotation_deg = Eigen::Vector3d(0, 0.1, 0);
+  z = project(rot);
+  const double a = 0.1 * M_PI / 180.0;
+  const double xb = 2.0 - rig.baseline;
+  const Eigen::Vector3d Yr(std::cos(a) * xb + std::sin(a) * 10.0, -1.0,
+                           -std::sin(a) * xb + std::cos(a) * 10.0);
+  EXPECT_NEAR(z.x(), rig.Project(Y).x(), 1e-9);
+  EXPECT_NEAR(z.y(), rig.f * Yr.x() / Yr.z() + rig.cx, 1e-9);
+  EXPECT_NEAR(z.z(), rig.Project(Y).z(), 1e-9);
+  // Roughly f * a = 1.25 px of extra disparity error: the size the docs quote for 0.1 deg.
+  EXPECT_NEAR(z.y() - rig.Project(Y).y(), rig.f * a * (1 + xb * xb / 100), 0.01);
+  // Sees: in front, inside both images, positive disparity.
+  Eigen::Vector3d seen;
+  EXPECT_TRUE(TrueStereoCamera(rig, b).Sees(Y, &seen));
+  EXPECT_FALSE(TrueStereoCamera(rig, b).Sees(Eigen::Vector3d(0, 0, -5), &seen));
+  EXPECT_FALSE(TrueStereoCamera(rig, b).Sees(Eigen::Vector3d(100, 0, 5), &seen));
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
     throw io::InputError("--weights: '" + f.weights + "' is not one of none, viso2");
   o.viso2_weights = f.weights == "viso2";
   if (f.threshold_px) o.threshold_px = *f.threshold_px;
-  o.iterations = f.iterations ? *f.iterations : (o.method == InitMethod::kViso2 ? 200 : 1000);
+  o.iterations = f.iterations;  // unset: the library's default for the method
   o.seed = f.seed;
   o.mlesac_sigma_px = f.sigma_px;
   o.min_depth_m = f.min_depth_m;

@@ -7,6 +7,7 @@
 // of the iterations draw their samples from its inliers only (Moisan & Stival 2004).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -44,6 +45,23 @@ struct LoopResult {
   int hypotheses = 0;
   std::uint64_t sample_hash = 1469598103934665603ull;
 };
+
+// The adaptive stopping rule k = log(1 - p) / log(1 - w^Ns) (Fischler & Bolles; Hartley & Zisserman 4.7.1),
+// as an iteration budget in [done, budget]: the loop never stops before `done` and never runs past `budget`.
+// 1 - w^Ns is computed as log1p(-w^Ns), so a tiny w (a first hypothesis with almost no support) keeps the
+// whole budget instead of rounding log(1 - w^Ns) to 0 and k to -inf; the comparison is made in double, so
+// no out-of-range value is ever cast to int.
+inline int AdaptiveIterations(double inlier_ratio, int sample_size, double confidence, int done, int budget) {
+  if (!(inlier_ratio > 0)) return budget;  // no support (or NaN): nothing to stop on
+  const double w = std::min(inlier_ratio, 1.0);
+  const double all_inliers = std::pow(w, sample_size);  // probability that a sample is all inliers
+  if (all_inliers >= 1.0) return done;                  // every row is an inlier: the first sample was clean
+  const double log_miss = std::log1p(-all_inliers);     // < 0, and finite since all_inliers < 1
+  if (!(log_miss < 0)) return budget;                   // w^Ns below double precision: keep sampling
+  const double needed = std::ceil(std::log1p(-confidence) / log_miss);
+  if (!(needed < static_cast<double>(budget))) return budget;
+  return std::max(done, static_cast<int>(needed));  // needed is in [0, budget) here: the cast is defined
+}
 
 template <typename Scorer>
 inline void Residuals(const PreparedMatches& m, const Rigid3& motion, ResidualBuffers* b) {
@@ -97,16 +115,10 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
       for (int i = 0; i < n; ++i)
         if (mask[i]) pool.push_back(i);
     }
-    if (options.adaptive) {
-      const double w = std::clamp(scorer.InlierRatio(support, n), 1e-9, 1.0);
-      const double miss = 1.0 - std::pow(w, k);
-      if (miss <= 0.0) {
-        max_iterations = std::min(max_iterations, it + 1);
-      } else {
-        const double needed = std::ceil(std::log(1.0 - options.confidence) / std::log(miss));
-        if (needed < max_iterations) max_iterations = std::max(it + 1, static_cast<int>(needed));
-      }
-    }
+    if (options.adaptive)
+      max_iterations = std::min(
+          max_iterations,
+          AdaptiveIterations(scorer.InlierRatio(support, n), k, options.confidence, it + 1, max_iterations));
   }
   return result;
 }

@@ -37,7 +37,7 @@ void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitRe
 
 template <typename Solver, typename Scorer>
 InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o, Scorer& scorer) {
-  const SampleSequence samples(o.seed, m.size(), Solver::kSampleSize, o.iterations);
+  const SampleSequence samples(o.seed, m.size(), Solver::kSampleSize, o.Iterations());
   ResidualBuffers buffers(m.size());
   LoopOptions loop;
   loop.adaptive = o.adaptive;
@@ -59,6 +59,13 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   FillInliers(m, mask, &r);
   scorer.Describe(result.support, &r);
   r.curr_from_prev = result.best;
+  // A best model that fewer rows support than a minimal sample holds is no estimate (it is not even
+  // consistent with the sample that made it).
+  if (static_cast<int>(r.inliers.size()) < Solver::kSampleSize) {
+    r.failure = "no consensus: the best hypothesis has " + std::to_string(r.inliers.size()) +
+                " inliers (a minimal sample has " + std::to_string(Solver::kSampleSize) + ")";
+    return r;
+  }
   r.success = true;
   return r;
 }
@@ -130,7 +137,7 @@ bool ParseInitMethod(const std::string& text, InitMethod* m) {
 }
 
 std::string InitOptions::Check() const {
-  if (iterations < 1 || iterations > 10000000) return "iterations must be in [1, 10000000]";
+  if (Iterations() < 1 || Iterations() > 10000000) return "iterations must be in [1, 10000000]";
   if (!(threshold_px > 0) || !std::isfinite(threshold_px)) return "threshold must be a positive number of px";
   if (!(confidence > 0 && confidence < 1)) return "confidence must be in (0, 1)";
   if (!(mlesac_sigma_px > 0) || !std::isfinite(mlesac_sigma_px))
@@ -174,7 +181,7 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
   if (o.method == InitMethod::kErode) return RunErode(m, r, o);
   if (o.method == InitMethod::kViso2) {
     Viso2Options v;
-    v.iterations = o.iterations;
+    v.iterations = o.Iterations();
     v.threshold_px = o.threshold_px;
     v.weights = o.viso2_weights;
     v.seed = o.seed;

@@ -37,7 +37,9 @@ constexpr double kThresholdChiSquare95Px = 2.79;
 struct InitOptions {
   InitMethod method = InitMethod::kMsac;
   MinimalSolver solver = MinimalSolver::kGaoP3P;
-  int iterations = 1000;  // samples drawn (the paper: 1000; LIBVISO2 uses 200)
+  // Samples drawn; unset: the method's own default, 1000 (the paper) or 200 for kViso2 (LIBVISO2's).
+  std::optional<int> iterations;
+  int Iterations() const { return iterations ? *iterations : method == InitMethod::kViso2 ? 200 : 1000; }
   bool adaptive = false;  // stop early once `confidence` is reached for the best inlier ratio
   double confidence = 0.999;
   double threshold_px = kThresholdPaperPx;  // RANSAC, MSAC, ERODE: inlier threshold T on |e| (d = 3)

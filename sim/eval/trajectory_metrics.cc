@@ -1,11 +1,36 @@
 #include "sim/eval/trajectory_metrics.h"
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <cmath>
 #include <stdexcept>
 
 #include "estimators/solvers/absolute_orientation.h"
 
 namespace noisevo::eval {
+namespace {
+
+// The best rigid alignment of positions that are collinear or coincident, where Umeyama's rotation is not
+// unique. With centred positions a_i (estimate) and b_i (truth) on lines of directions d_a and d_b, the
+// cross-covariance is S = sum b_i a_i^T = s1 u1 v1^T (rank one), and trace(R^T S) = s1 u1^T R v1 is
+// maximal for every R with R v1 = u1. The smallest such rotation is taken (any other differs by a rotation
+// about u1, which moves no aligned position); coincident positions align by their centroids alone.
+Rigid3 DegenerateAlignment(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
+  const int n = static_cast<int>(est.size());
+  if (n == 0) return Rigid3::Identity();
+  Eigen::Vector3d ce = Eigen::Vector3d::Zero(), cg = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) ce += est[i] / n, cg += gt[i] / n;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < n; ++i) S += (gt[i] - cg) * (est[i] - ce).transpose();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (S.allFinite() && S.norm() > 0) {
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    R = Eigen::Quaterniond::FromTwoVectors(svd.matrixV().col(0), svd.matrixU().col(0)).toRotationMatrix();
+  }
+  return Rigid3(R, cg - R * ce);
+}
+
+}  // namespace
 
 TrajectoryErrors CompareTrajectories(const std::vector<Rigid3>& gt, const std::vector<Rigid3>& est) {
   if (gt.size() != est.size())
@@ -15,9 +40,10 @@ TrajectoryErrors CompareTrajectories(const std::vector<Rigid3>& gt, const std::v
   const int n = static_cast<int>(gt.size());
   std::vector<Eigen::Vector3d> pg, pe;
   for (int i = 0; i < n; ++i) pg.push_back(gt[i].translation), pe.push_back(est[i].translation);
-  // Umeyama without scale; a degenerate path (fewer than 3 non-collinear positions) keeps the identity.
+  // Umeyama without scale. A collinear path (a straight drive, or 2 positions) leaves only the rotation about
+  // its own line free, which moves none of its positions: DegenerateAlignment fits the rest.
   if (n < 3 || SolveAbsoluteOrientation(pe.data(), pg.data(), n, &r.alignment) == 0)
-    r.alignment = Rigid3::Identity();
+    r.alignment = DegenerateAlignment(pe, pg);
   double sq = 0, sum = 0;
   for (int i = 0; i < n; ++i) {
     const double e = (r.alignment * pe[i] - pg[i]).norm();

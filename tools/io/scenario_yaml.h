@@ -14,7 +14,7 @@
 
 namespace noisevo::io {
 
-// Parses a scenario file. `seed_override` >= 0 replaces the file's seed.
+// Parses a scenario file (the command line's --seed, where given, is applied by the caller).
 sim::Scenario LoadScenarioFile(const std::string& path);
 // Parses YAML text; `source` names it in errors; `base_dir` resolves relative paths.
 sim::Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
