@@ -21,6 +21,7 @@ option(NOISEVO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NOISEVO_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(NOISEVO_WERROR "Treat warnings as errors" OFF)
 option(NOISEVO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(NOISEVO_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; preset fuzz)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -28,6 +29,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math: quantiles and special functions
 
 include(GNUInstallDirs)
 
@@ -38,8 +40,20 @@ target_compile_options(noisevo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
                                                   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
                                                   $<$<BOOL:${NOISEVO_WERROR}>:-Werror>)
 if(NOISEVO_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow is not part of GCC's "undefined": a double outside an int's range cast to int is UB.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+
+if(NOISEVO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "NOISEVO_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  # Every source gets libFuzzer's coverage and the sanitizers; a sanitizer report aborts (a crash to libFuzzer).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 # Where the shared reference data lives (beside the project); tests skip when it is absent.
@@ -55,6 +69,9 @@ if(NOISEVO_BUILD_TESTS)
 endif()
 if(NOISEVO_BUILD_BENCHMARKS)
   add_subdirectory(tests/bench)
+endif()
+if(NOISEVO_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Install and export the libraries so another project can find_package(noisevo).

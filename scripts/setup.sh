@@ -12,6 +12,9 @@ packages=(
   libcli11-dev                          # command line
   libgtest-dev libgmock-dev             # tests
   libbenchmark-dev                      # benchmarks
+  libboost-math-dev                     # Boost.Math: Student-t quantiles for the CIs
+  clang                                 # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh)
+  python3-scipy                         # independent recomputation of summary.csv in the tests
   python3 python3-matplotlib python3-numpy  # the plot command
 )
 SUDO=""

@@ -8,7 +8,8 @@ function(noisevo_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main noisevo_warnings)
   target_compile_definitions(${name} PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}"
                                              NOISEVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # A GTEST_SKIP (no ../shared/data) shows as skipped in CTest, not as passed.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 noisevo_test(geometry_test SOURCES geometry_test.cc LIBS noisevo::geometry)
@@ -21,12 +22,16 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                ${Python3_EXECUTABLE})
 set_tests_properties(cli_test PROPERTIES TIMEOUT 600)
+# The real KITTI images of ../shared/data: skipped (exit 77) without it, failed when it is there but incomplete or in CI.
+add_test(NAME cli_real_images_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_images_test.sh $<TARGET_FILE:noisevo>
+                                           ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
+set_tests_properties(cli_real_images_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # Another CMake project finds the installed noisevo and links noisevo::estimators.
 add_test(NAME find_package_consumer_test
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
-                 -DCONSUMER_FLAGS=$<$<BOOL:${NOISEVO_SANITIZE}>:-fsanitize=address,undefined>
+                 -DCONSUMER_FLAGS=$<$<BOOL:${NOISEVO_SANITIZE}>:-fsanitize=address,undefined,float-cast-overflow>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(find_package_consumer_test PROPERTIES TIMEOUT 900)
 
@@ -37,6 +42,8 @@ noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})
 set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)
+add_test(NAME plot_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)
 
 # The paper's study, quick variant: the claims that must hold on synthetic data with exact truth (tools/reproduce.py

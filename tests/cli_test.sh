@@ -69,8 +69,17 @@ for key in ("R", "t", "inliers", "threshold_px", "iterations"):
     assert key in d, key
 assert len(d["R"]) == 3 and all(len(r) == 3 for r in d["R"]) and len(d["t"]) == 3
 assert d["success"] and len(d["inliers"]) > 500, (sys.argv[2], d.get("failure"), len(d["inliers"]))
-assert abs(d["t"][2] + 1.0) < 0.1, d["t"]  # 1 m forward: t_z = -1 for curr_from_prev
 PY
+  # Against poses.txt: a raw initialiser's motion (its best 4-row hypothesis, or ERODE's all-row optimum) is within
+  # a few cm at sigma = 0.5 px (measured 11-20 mm); 0.06 m and 0.3 deg.
+  /usr/bin/python3 "$src/tests/check_poses.py" estimate "$work/seq/poses.txt" 2 "$work/out" 0.06 0.3 >/dev/null ||
+    { echo "FAIL estimate_$method: motion off poses.txt"; failures=$((failures + 1)); }
+done
+# Refined, the error is within 5 sigma of the reported covariance (per axis) and within 15 mm (measured 2-3 mm).
+for refine in motion ba; do
+  check "estimate_refine_$refine" 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine "$refine"
+  /usr/bin/python3 "$src/tests/check_poses.py" estimate "$work/seq/poses.txt" 2 "$work/out" 0.015 0.05 ||
+    { echo "FAIL estimate --refine $refine: motion off poses.txt"; failures=$((failures + 1)); }
 done
 check estimate_bad_method 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init lmeds
 expect_stderr estimate_bad_method "--init: 'lmeds' is not one of"
@@ -96,7 +105,20 @@ check vo 0 "$noisevo" vo --sequence "$work/seq" --init msac --refine motion --ou
   { echo "FAIL vo: frame count differs from poses.txt"; failures=$((failures + 1)); }
 "$python" -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['pairs']) == 49 and d['failed_pairs'] == 0" \
   "$work/vo.json" || { echo "FAIL vo report"; failures=$((failures + 1)); }
+# Every frame-to-frame motion against poses.txt (MSAC + motion-only measured at most 6 mm and 0.02 deg per pair;
+# LIBVISO2 weighted, 17 mm and 0.07 deg), and not the identity.
+/usr/bin/python3 "$src/tests/check_poses.py" vo "$work/seq/poses.txt" "$work/est.txt" 0.015 0.06 ||
+  { echo "FAIL vo: poses off the ground truth"; failures=$((failures + 1)); }
 check vo_viso2 0 "$noisevo" vo --sequence "$work/seq" --init viso2 --weights viso2 --out "$work/est2.txt"
+/usr/bin/python3 "$src/tests/check_poses.py" vo "$work/seq/poses.txt" "$work/est2.txt" 0.04 0.2 ||
+  { echo "FAIL vo viso2: poses off the ground truth"; failures=$((failures + 1)); }
+# vo --kitti on rendered images (6 frames, exact poses in ROOT/poses/00.txt): the image path end to end, measured
+# 4 mm and 0.01 deg per pair; 15 mm and 0.05 deg.
+sed -e 's/frames: 50/frames: 6/' "$src/scenarios/kitti_like.yaml" >"$work/render.yaml"
+check render 0 "$noisevo" render "$work/render.yaml" --out "$work/rendered"
+check vo_kitti_rendered 0 "$noisevo" vo --kitti "$work/rendered" --seq 00 --init msac --refine ba --out "$work/rendered_est.txt"
+/usr/bin/python3 "$src/tests/check_poses.py" vo "$work/rendered/poses/00.txt" "$work/rendered_est.txt" 0.015 0.05 ||
+  { echo "FAIL vo --kitti on rendered images: poses off the ground truth"; failures=$((failures + 1)); }
 check vo_bad_refine 2 "$noisevo" vo --sequence "$work/seq" --refine everything --out "$work/est3.txt"
 expect_stderr vo_bad_refine "--refine: 'everything' is not one of"
 [ -e "$work/est3.txt" ] && { echo "FAIL vo_bad_refine left output"; failures=$((failures + 1)); }
@@ -104,37 +126,43 @@ check vo_no_sequence 2 "$noisevo" vo --sequence "$work/nowhere" --out "$work/est
 check estimate_refined 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine ba
 grep -q '"motion_covariance"' "$work/out" || { echo "FAIL estimate --refine ba: no covariance"; failures=$((failures + 1)); }
 
-# Real images (skipped without ../shared/data): a KITTI-layout fixture of three identical stereo frames of sequence 00,
-# so the true motion is zero.
-data="$src/../shared/data/kitti"
-if [ -f "$data/seq00_stereo_pair/left.png" ]; then
-  fx="$work/kitti"
-  mkdir -p "$fx/sequences/00/image_0" "$fx/sequences/00/image_1"
-  for k in 000000 000001 000002; do
-    cp "$data/seq00_stereo_pair/left.png" "$fx/sequences/00/image_0/$k.png"
-    cp "$data/seq00_stereo_pair/right.png" "$fx/sequences/00/image_1/$k.png"
-  done
-  cp "$data/calib/calib_00-02.txt" "$fx/sequences/00/calib.txt"
-  check matches 0 "$noisevo" matches --kitti "$fx" --seq 00 --out "$work/real"
-  [ -f "$work/real/matches/000002.csv" ] || { echo "FAIL matches wrote no pair 2"; failures=$((failures + 1)); }
-  check vo_kitti 0 "$noisevo" vo --kitti "$fx" --seq 00 --init msac --refine motion --out "$work/real_est.txt"
-  "$python" - "$work/real_est.txt" <<'PY' || { echo "FAIL vo --kitti: identical frames should give zero motion"; failures=$((failures + 1)); }
-import sys
-lines = [l.split() for l in open(sys.argv[1]) if l.strip()]
-assert len(lines) == 3
-for l in lines:
-    v = [float(x) for x in l]
-    assert abs(v[3]) < 1e-6 and abs(v[7]) < 1e-6 and abs(v[11]) < 1e-6, v
-PY
-  check vo_sequence_from_matches 0 "$noisevo" vo --sequence "$work/real" --out "$work/real_est2.txt"
-  check stereo_stats 0 "$noisevo" stereo-stats --left "$data/seq00_stereo_pair/left.png" --right "$data/seq00_stereo_pair/right.png"
-  grep -q "robust sigma" "$work/out" || { echo "FAIL stereo-stats output"; failures=$((failures + 1)); }
-  check temporal_stats 0 "$noisevo" temporal-stats "$data/seq00_stereo_pair/left.png" "$data/seq00_stereo_pair/000001.png"
-  check matches_bad_seq 2 "$noisevo" matches --kitti "$fx" --seq 09 --out "$work/real9"
-  expect_stderr matches_bad_seq "sequences/09: no such KITTI sequence folder"
-  check matches_bad_range 2 "$noisevo" matches --kitti "$fx" --seq 00 --first 1 --last 7 --out "$work/real9"
-else
-  echo "skip real-image checks: ../shared/data is absent"
+# Exit status, one test per branch (docs/command-line.md). 2: a scenario whose scene cannot give the points it asks
+# for (a user error, not an internal one).
+printf 'name: impossible\nscene:\n  type: random\n  min_depth_m: 59\n  max_depth_m: 59.5\ntrajectory:\n  frames: 3\n  speed_mps: 100\n' >"$work/impossible.yaml"
+check unsatisfiable_scene 2 "$noisevo" simulate "$work/impossible.yaml" --out "$work/impossible"
+expect_stderr unsatisfiable_scene "could not supply 1000 points"
+[ -e "$work/impossible" ] && { echo "FAIL unsatisfiable_scene left output"; failures=$((failures + 1)); }
+# 2: YAML values of the wrong kind anywhere in a sweep or scenario file (a key that is a list, a name that is a map).
+printf 'name: x
+axes:
+  - key: [noise, sigma_px]
+    values: [1]
+configurations:
+  grid: {init: [msac]}
+' >"$work/kind.yaml"
+check sweep_key_is_a_list 2 "$noisevo" sweep "$work/kind.yaml" --out "$work/kind"
+expect_stderr sweep_key_is_a_list "kind.yaml:3"
+printf 'name: x
+base: {a: 1}
+configurations:
+  list:
+    - {name: [a], init: msac}
+' >"$work/kind2.yaml"
+check sweep_base_is_a_map 2 "$noisevo" sweep "$work/kind2.yaml" --out "$work/kind2"
+expect_stderr sweep_base_is_a_map "kind2.yaml:2"
+printf '? [a, b]
+: 1
+' >"$work/kind3.yaml"
+check scenario_key_is_a_list 2 "$noisevo" simulate "$work/kind3.yaml" --out "$work/kind3"
+expect_stderr scenario_key_is_a_list "kind3.yaml:1"
+# 1: an internal failure, here memory exhausted (a million points under a 300 MB address-space limit): one line,
+# and nothing left behind. Not under AddressSanitizer, which cannot run with a limited address space.
+if ! ldd "$noisevo" 2>/dev/null | grep -q libasan; then
+  printf 'name: big\nscene:\n  points_per_pair: 1000000\ntrajectory:\n  frames: 3\n' >"$work/big.yaml"
+  check internal_failure 1 bash -c "ulimit -v 300000; exec \"\$0\" simulate \"\$1\" --out \"\$2\"" "$noisevo" "$work/big.yaml" "$work/big"
+  expect_stderr internal_failure "internal failure"
+  [ -e "$work/big" ] && { echo "FAIL internal_failure left output"; failures=$((failures + 1)); }
+  ls -a "$work" | grep -q '\.big\.partial' && { echo "FAIL internal_failure left a staging folder"; failures=$((failures + 1)); }
 fi
 
 check demo 0 "$noisevo" demo --out "$work/demo"

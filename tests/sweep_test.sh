@@ -6,10 +6,12 @@ noisevo=$1
 src=$2
 python=$3
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+trap 'umount "$work/ro" "$work/full" 2>/dev/null; rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL $*"; failures=$((failures + 1)); }
 sweep="$src/tests/data/tiny_sweep.yaml"
+# A CSV without its last two columns (init_ms, refine_ms): the only ones that differ between identical runs.
+no_timings() { awk -F, -v OFS=, '{NF -= 2; print}' "$1"; }
 # Compare two results.csv, every column but the timings.
 same() {
   "$python" - "$1" "$2" <<'PY'
@@ -30,16 +32,17 @@ rows=$(($(wc -l <"$work/one/results.csv") - 1))
 [ "$(($(wc -l <"$work/one/summary.csv") - 1))" -eq 12 ] || fail "expected 12 summary rows"
 grep -q '"sweep_hash"' "$work/one/manifest.json" || fail "manifest has no sweep hash"
 
-# The figures of a sweep (when Debian's matplotlib is there, as scripts/setup.sh installs it).
-if /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
-  /usr/bin/python3 "$src/tools/plot.py" sweep "$work/one" --out "$work/fig" >/dev/null 2>&1 || fail "plot.py sweep"
-  /usr/bin/python3 "$src/tools/plot.py" costs --out "$work/fig" >/dev/null 2>&1 || fail "plot.py costs"
-  n=$(ls "$work/fig"/*.png 2>/dev/null | wc -l)
-  [ "$n" -ge 9 ] || fail "expected at least 9 figures, got $n"
-  /usr/bin/python3 "$src/tools/plot.py" sweep "$work/nowhere" >/dev/null 2>&1; [ $? -eq 2 ] || fail "plot.py on a missing folder"
-else
-  echo "skip: /usr/bin/python3 has no matplotlib (scripts/setup.sh installs python3-matplotlib)"
-fi
+# summary.csv recomputed from results.csv by an independent script (numpy, scipy's Student-t quantile).
+/usr/bin/python3 "$src/tests/check_summary.py" "$work/one" >"$work/check" 2>&1 || { fail "summary.csv disagrees with an independent recomputation:"; cat "$work/check"; }
+# The same sweep, byte for byte (timings aside), on 1 and 2 threads: the cell files too.
+for f in "$work/one/cells"/*.csv; do
+  cmp -s <(no_timings "$f") <(no_timings "$work/two/cells/$(basename "$f")") || fail "cell $(basename "$f") differs between 1 and 2 threads"
+done
+
+# The console table never cuts a value: 250, 1000 and 4000 rows must print as such.
+printf 'name: widths\nseed: 1\ntrials: 2\noverrides: {trajectory.frames: 3}\naxes:\n  - key: scene.points_per_pair\n    values: [250, 1000, 4000]\nconfigurations:\n  grid: {init: [msac], refine: [none], iterations: [20]}\n' >"$work/widths.yaml"
+"$noisevo" sweep "$work/widths.yaml" --out "$work/widths" >"$work/out" 2>&1 || fail "widths sweep"
+for n in 250 1000 4000; do grep -q "points_per_pair=$n " "$work/out" || fail "the table cut points_per_pair=$n"; done
 
 # Shards: 0/2 and 1/2, merged, equal the single run.
 "$noisevo" sweep "$sweep" --out "$work/s0" --shard 0/2 >/dev/null 2>&1 || fail "shard 0/2"
@@ -69,6 +72,61 @@ grep -q "already done" "$work/out" || fail "resume did not report skipped cells"
 grep -q "($kept already done)\|$kept already done" "$work/out" || fail "resume skipped a different number of cells than were kept"
 "$noisevo" sweep "$work/slow.yaml" --out "$work/fresh" --threads 2 >/dev/null 2>&1 || fail "fresh slow sweep"
 same "$work/killed/results.csv" "$work/fresh/results.csv" || fail "resumed sweep differs from an uninterrupted one"
+
+# SIGTERM and SIGINT: the trials in flight finish, unfinished cells are dropped, no partial file is left, the exit
+# status is 128 + the signal, and the same command resumes to the uninterrupted results.
+for sig in TERM INT; do
+  "$noisevo" sweep "$work/slow.yaml" --out "$work/sig$sig" --threads 1 >/dev/null 2>"$work/err" &
+  pid=$!
+  for _ in $(seq 1 600); do [ -n "$(ls "$work/sig$sig/cells" 2>/dev/null)" ] && break; sleep 0.05; done
+  kill -s "$sig" "$pid"
+  wait "$pid"; rc=$?
+  expected=$([ "$sig" = TERM ] && echo 143 || echo 130)
+  [ "$rc" -eq "$expected" ] && grep -q "interrupted by signal" "$work/err" || { fail "SIG$sig: exit $rc, expected $expected"; cat "$work/err"; }
+  ls -A "$work/sig$sig/cells" | grep -q tmp && fail "SIG$sig left a temporary file"
+  for f in "$work/sig$sig/cells"/*.csv; do
+    [ "$(wc -l <"$f")" -eq $((1 + 40 * 3)) ] || fail "SIG$sig left a partial cell $(basename "$f")"
+  done
+  "$noisevo" sweep "$work/slow.yaml" --out "$work/sig$sig" --threads 2 >/dev/null 2>&1 || fail "resume after SIG$sig"
+  same "$work/sig$sig/results.csv" "$work/fresh/results.csv" || fail "resume after SIG$sig differs from an uninterrupted run"
+done
+
+# kill -9 at 20 moments drawn from a fixed seed (0.1 to 2 s into a run), each followed by a resume of the same
+# folder; the last resume runs to the end and must equal the uninterrupted run.
+RANDOM=42
+for i in $(seq 1 20); do
+  "$noisevo" sweep "$work/slow.yaml" --out "$work/kill20" --threads 2 >/dev/null 2>&1 &
+  pid=$!
+  sleep "$((RANDOM % 20 / 10)).$((RANDOM % 10))$((RANDOM % 10))"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+done
+"$noisevo" sweep "$work/slow.yaml" --out "$work/kill20" --threads 2 >/dev/null 2>&1 || fail "resume after 20 kills"
+same "$work/kill20/results.csv" "$work/fresh/results.csv" || fail "20 kills and a resume differ from an uninterrupted run"
+ls -A "$work/kill20/cells" | grep -q tmp && fail "a temporary file survived the resume"
+
+# A read-only and a full output folder: exit 2 naming it, and every cell already written stays whole. Needs root
+# (tmpfs mounts); a non-root run says it skipped them.
+if [ "$(id -u)" -eq 0 ]; then
+  mkdir -p "$work/ro" "$work/full"
+  if mount -t tmpfs -o ro,size=1m tmpfs "$work/ro" && mount -t tmpfs -o size=24k tmpfs "$work/full"; then
+    "$noisevo" sweep "$sweep" --out "$work/ro/out" >/dev/null 2>"$work/err"; rc=$?
+    [ "$rc" -eq 2 ] && [ "$(wc -l <"$work/err")" -eq 1 ] && grep -q "ro/out" "$work/err" || { fail "read-only folder (exit $rc):"; cat "$work/err"; }
+    "$noisevo" sweep "$sweep" --out "$work/full/out" --threads 1 >/dev/null 2>"$work/err"; rc=$?
+    [ "$rc" -eq 2 ] && [ "$(wc -l <"$work/err")" -eq 1 ] && grep -q "full/out" "$work/err" || { fail "full folder (exit $rc):"; cat "$work/err"; }
+    for f in "$work/full/out/cells"/*.csv; do
+      [ -e "$f" ] || continue
+      cmp -s <(no_timings "$f") <(no_timings "$work/one/cells/$(basename "$f")") ||
+        fail "a cell written before the disk filled is not whole: $(basename "$f")"
+    done
+    umount "$work/ro" "$work/full"
+  else
+    fail "could not mount the tmpfs folders for the read-only and full-disk checks"
+    umount "$work/ro" "$work/full" 2>/dev/null
+  fi
+else
+  echo "skip: read-only and full-disk checks need root (tmpfs mounts)"
+fi
 
 # Bad input: exit 2, one line naming file, line and key; a different sweep into the same folder is refused.
 printf 'name: bad\ntrials: 3\naxes:\n  - key: noise.sigma\n    values: [1]\nconfigurations:\n  grid: {init: [msac]}\n' >"$work/bad.yaml"

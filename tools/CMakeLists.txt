@@ -17,15 +17,22 @@ target_link_libraries(noisevo_io PUBLIC noisevo_eval noisevo_sim noisevo_estimat
 file(READ ${PROJECT_SOURCE_DIR}/scenarios/sweeps/demo.yaml NOISEVO_DEMO_SWEEP)
 configure_file(embedded_sweep.cc.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/sweeps/demo.yaml)
-add_executable(noisevo noisevo_main.cc progress.cc sweep.cc cmd_simulate.cc cmd_estimate.cc cmd_vo.cc cmd_evaluate.cc
-                       cmd_sweep.cc cmd_frontend.cc ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
-target_link_libraries(noisevo PRIVATE noisevo_io CLI11::CLI11 Threads::Threads noisevo_warnings)
+# noisevo_cli: the subcommands (everything of the program but main), so the fuzz harnesses can call the sweep
+# parser. Not installed.
+add_library(noisevo_cli STATIC progress.cc sweep_file.cc sweep_run.cc sweep_tables.cc cmd_simulate.cc cmd_estimate.cc
+                               cmd_vo.cc cmd_evaluate.cc cmd_sweep.cc cmd_frontend.cc
+                               ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
+target_link_libraries(noisevo_cli PUBLIC noisevo_io noisevo_frontend CLI11::CLI11 Threads::Threads
+                                  PRIVATE Boost::headers noisevo_warnings)
+target_compile_definitions(noisevo_cli PUBLIC NOISEVO_VERSION="${PROJECT_VERSION}"
+                                       PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}")
+add_executable(noisevo noisevo_main.cc)
+target_link_libraries(noisevo PRIVATE noisevo_cli noisevo_warnings)
+target_compile_definitions(noisevo PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}")
 
 # noisevo_frontend: dataset readers and the A-KAZE stereo front end; the only library that uses OpenCV.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.cc frontend/renderer.cc)
 target_include_directories(noisevo_frontend SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(noisevo_frontend PUBLIC noisevo_io noisevo_sim ${OpenCV_LIBS} PRIVATE noisevo_warnings)
-target_link_libraries(noisevo PRIVATE noisevo_frontend)
-target_compile_definitions(noisevo PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}"
-                                           NOISEVO_VERSION="${PROJECT_VERSION}")
+

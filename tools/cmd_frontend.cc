@@ -304,8 +304,9 @@ namespace {
 // Depth (m) at a sub-pixel position of a depth_0 image (millimetres), nearest pixel; 0 when unknown or on an
 // edge.
 double DepthAt(const cv::Mat& depth_mm, double u, double v) {
+  // Range-checked in double first: a far-off or NaN position must not reach the int cast.
+  if (!(u >= 1 && v >= 1 && u < depth_mm.cols - 1 && v < depth_mm.rows - 1)) return 0;
   const int x = static_cast<int>(u), y = static_cast<int>(v);
-  if (x < 1 || y < 1 || x >= depth_mm.cols - 1 || y >= depth_mm.rows - 1) return 0;
   const double d = depth_mm.at<std::uint16_t>(y, x) * 1e-3;
   // Near a depth edge the nearest pixel may belong to the other surface: skip.
   for (int dy = -1; dy <= 1; ++dy)

@@ -8,6 +8,7 @@
 
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
+#include "tools/sweep.h"
 
 namespace noisevo::cli {
 namespace {
@@ -241,6 +242,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "noisevo: invalid scenario: %s\n", e.what());
     return 2;
+  } catch (const SweepInterrupted& e) {
+    std::fprintf(stderr, "noisevo: %s\n", e.what());
+    return 128 + e.signal;  // the shell's convention for a process stopped by a signal: 130, 143
   } catch (const std::exception& e) {
     std::fprintf(stderr, "noisevo: internal failure: %s\n", e.what());
     return 1;

@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,17 @@ struct SweepRunSummary {
   int cells_total = 0, cells_run = 0, cells_skipped = 0, cells_present = 0;
   long trials_run = 0;
   double wall_seconds = 0;
+};
+
+// SIGINT or SIGTERM during RunSweep: the trials in flight finish (a cell they complete is written whole), the
+// cells not complete are dropped, and RunSweep throws this; rerunning the same command resumes.
+struct SweepInterrupted : std::runtime_error {
+  SweepInterrupted(int signal_number, int cells_written)
+      : std::runtime_error("interrupted by signal " + std::to_string(signal_number) + " after " +
+                           std::to_string(cells_written) +
+                           " cells were written; the same command resumes the sweep"),
+        signal(signal_number) {}
+  int signal;
 };
 
 SweepRunSummary RunSweep(const Sweep& sweep, const SweepRunOptions& options);

@@ -9,3 +9,10 @@ target_link_libraries(noisevo_bench PRIVATE noisevo::sim noisevo::estimators ${O
 target_include_directories(noisevo_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(noisevo_bench PRIVATE noisevo_frontend)
 target_compile_definitions(noisevo_bench PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}")
+
+# CI runs every benchmark once, with a minimal time, so that one that crashes or gives a wrong answer fails.
+if(NOISEVO_BUILD_TESTS)
+  add_test(NAME bench_smoke_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.py
+                                         $<TARGET_FILE:noisevo_bench>)
+  set_tests_properties(bench_smoke_test PROPERTIES TIMEOUT 600 ENVIRONMENT "NOISEVO_SHARED_DATA=${NOISEVO_SHARED_DATA}")
+endif()

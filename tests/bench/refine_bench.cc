@@ -43,6 +43,9 @@ void BM_Refine(benchmark::State& state, RefineStrategy strategy, int init_index,
   state.counters["rows"] = static_cast<double>(r.rows.size());
   state.counters["ceres_iterations"] = r.iterations;
   state.counters["trans_err_mm"] = 1e3 * TranslationDistance(r.curr_from_prev, d.pair.curr_from_prev);
+  // Refined motions here are within 7 mm of the truth; a fast wrong one fails the CI smoke run.
+  if (!(state.counters["trans_err_mm"] < 20.0))
+    state.SkipWithError("the refined motion is > 20 mm off the truth");
 }
 BENCHMARK_CAPTURE(BM_Refine, motion_ransac, RefineStrategy::kMotion, 0, false)
     ->Name("refine/motion/ransac_inliers")

@@ -42,6 +42,10 @@ void ReportAccuracy(benchmark::State& state, const Rigid3& estimate) {
   const Data& d = TheData();
   state.counters["rot_err_deg"] = RotationDistance(estimate, d.pair.curr_from_prev) * 180 / M_PI;
   state.counters["trans_err_m"] = TranslationDistance(estimate, d.pair.curr_from_prev);
+  // A fast wrong answer is no result: the smoke run in CI (tests/bench/check_bench.py) fails on this error.
+  // Every method here is within 3 cm and 0.1 deg of the truth on this pair.
+  if (!(state.counters["trans_err_m"] < 0.1 && state.counters["rot_err_deg"] < 1.0))
+    state.SkipWithError("the estimate is off the truth (> 0.1 m or > 1 deg)");
 }
 
 template <typename Solver>

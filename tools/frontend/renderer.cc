@@ -93,8 +93,11 @@ StreetRenderer::StreetRenderer(const sim::Scenario& scenario, std::vector<Rigid3
 }
 
 double StreetRenderer::Texture(double s, double t, double footprint_px) const {
-  const int level = std::clamp(static_cast<int>(std::log2(std::max(footprint_px, 1.0))), 0,
-                               static_cast<int>(texture_.size()) - 1);
+  // Clamped as a double before the cast (an infinite or NaN footprint must not reach static_cast<int>).
+  const double top = static_cast<double>(texture_.size()) - 1;
+  const double wanted = std::log2(std::max(footprint_px, 1.0));
+  const int level = static_cast<int>(std::clamp(std::isnan(wanted) ? top : wanted, 0.0, top));
+  if (!std::isfinite(s) || !std::isfinite(t)) return 0.0;
   const cv::Mat& tex = texture_[level];
   const double scale = o_.texture_px_per_m / (1 << level);
   // Mirror-repeat so that tiles join without seams; bilinear.

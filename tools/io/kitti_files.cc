@@ -90,6 +90,9 @@ StereoRig ReadCalib(const std::string& path) {
     throw InputError(Where(
         path, p1_line,
         "P1[0,3] must be -f*B with a positive baseline B (got B = " + std::to_string(rig.baseline) + ")"));
+  // The image size is taken as twice the principal point; bounded first, so the cast below is defined.
+  if (!(rig.cx > 0 && rig.cx < 1e6 && rig.cy > 0 && rig.cy < 1e6))
+    throw InputError(Where(path, p0_line, "P0 principal point must lie in (0, 1e6) px"));
   rig.width = std::max(1, static_cast<int>(std::lround(2 * rig.cx)));
   rig.height = std::max(1, static_cast<int>(std::lround(2 * rig.cy)));
   return rig;

@@ -1,6 +1,7 @@
 #include "tools/io/matches_csv.h"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -83,7 +84,10 @@ MatchesTable ReadMatches(const std::string& path) {
     }
     if (id_col >= 0) {
       double id;
-      if (!ParseDouble(fields[id_col], &id)) throw InputError(Where(path, n, "column 'id' is not a number"));
+      // Range-checked before the cast: a double outside long's range (1e308, inf, nan) is undefined
+      // behaviour.
+      if (!ParseDouble(fields[id_col], &id) || !(std::abs(id) <= 9007199254740992.0) || id != std::floor(id))
+        throw InputError(Where(path, n, "column 'id' must be an integer in [-2^53, 2^53]"));
       table.id.push_back(static_cast<long>(id));
     }
   }

@@ -277,7 +277,9 @@ void EmitVector(YAML::Emitter& e, const double* v, int n) {
 
 }  // namespace
 
-sim::Scenario ParseScenarioNode(const YAML::Node& root, const std::string& source, const fs::path& base_dir) {
+namespace {
+
+sim::Scenario ReadScenarioNode(const YAML::Node& root, const std::string& source, const fs::path& base_dir) {
   Reader r(source);
   sim::Scenario s;
   if (!root.IsDefined() || root.IsNull()) throw InputError(Where(source, 0, "the scenario is empty"));
@@ -302,6 +304,17 @@ sim::Scenario ParseScenarioNode(const YAML::Node& root, const std::string& sourc
   if (const auto issue = sim::FindScenarioIssue(s))
     throw InputError(Where(source, r.LineOf(issue->key), "key '" + issue->key + "': " + issue->what));
   return s;
+}
+
+}  // namespace
+
+sim::Scenario ParseScenarioNode(const YAML::Node& root, const std::string& source, const fs::path& base_dir) {
+  try {
+    return ReadScenarioNode(root, source, base_dir);
+  } catch (const YAML::Exception& e) {
+    // A conversion not caught where it is made (e.g. a key that is itself a list) is the file's fault too.
+    throw InputError(Where(source, e.mark.line >= 0 ? e.mark.line + 1 : 0, "wrong type: " + e.msg));
+  }
 }
 
 sim::Scenario ParseScenario(const std::string& yaml_text, const std::string& source,

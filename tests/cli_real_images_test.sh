@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The command line on the real KITTI images of ../shared/data. usage: cli_real_images_test.sh NOISEVO SOURCE_DIR PYTHON
+# Exits 77 (CTest: skipped) when ../shared/data is absent; when it is there but the files this test needs are not, or
+# when CI=true and it is absent, the test fails: a check that silently did not run is not a pass.
+set -uo pipefail
+noisevo=$1
+src=$2
+python=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+check() {  # check NAME EXPECTED_EXIT COMMAND...; stderr goes to $work/err
+  local name=$1 expected=$2
+  shift 2
+  "$@" >"$work/out" 2>"$work/err"
+  local rc=$?
+  if [ "$rc" -ne "$expected" ]; then
+    echo "FAIL $name: exit $rc, expected $expected"; cat "$work/err"; failures=$((failures + 1))
+  else
+    echo "ok   $name"
+  fi
+}
+expect_stderr() {  # expect_stderr NAME TEXT: stderr is one line and holds TEXT
+  if [ "$(wc -l <"$work/err")" -ne 1 ] || ! grep -qF -- "$2" "$work/err"; then
+    echo "FAIL $1: stderr should be one line with '$2', was:"; cat "$work/err"; failures=$((failures + 1))
+  fi
+}
+
+# A KITTI-layout fixture of three identical stereo frames of sequence 00, so the true motion is zero.
+shared="$src/../shared/data"
+data="$shared/kitti"
+if [ ! -d "$shared" ]; then
+  if [ "${CI:-}" = true ]; then echo "FAIL ../shared/data is absent in CI"; exit 1; fi
+  echo "skip: ../shared/data is absent"; exit 77
+fi
+for f in seq00_stereo_pair/left.png seq00_stereo_pair/right.png seq00_stereo_pair/000001.png calib/calib_00-02.txt; do
+  [ -f "$data/$f" ] || { echo "FAIL ../shared/data is present but $data/$f is missing"; exit 1; }
+done
+{
+  fx="$work/kitti"
+  mkdir -p "$fx/sequences/00/image_0" "$fx/sequences/00/image_1"
+  for k in 000000 000001 000002; do
+    cp "$data/seq00_stereo_pair/left.png" "$fx/sequences/00/image_0/$k.png"
+    cp "$data/seq00_stereo_pair/right.png" "$fx/sequences/00/image_1/$k.png"
+  done
+  cp "$data/calib/calib_00-02.txt" "$fx/sequences/00/calib.txt"
+  check matches 0 "$noisevo" matches --kitti "$fx" --seq 00 --out "$work/real"
+  [ -f "$work/real/matches/000002.csv" ] || { echo "FAIL matches wrote no pair 2"; failures=$((failures + 1)); }
+  check vo_kitti 0 "$noisevo" vo --kitti "$fx" --seq 00 --init msac --refine motion --out "$work/real_est.txt"
+  "$python" - "$work/real_est.txt" <<'PY' || { echo "FAIL vo --kitti: identical frames should give zero motion"; failures=$((failures + 1)); }
+import sys
+lines = [l.split() for l in open(sys.argv[1]) if l.strip()]
+assert len(lines) == 3
+for l in lines:
+    v = [float(x) for x in l]
+    assert abs(v[3]) < 1e-6 and abs(v[7]) < 1e-6 and abs(v[11]) < 1e-6, v
+PY
+  check vo_sequence_from_matches 0 "$noisevo" vo --sequence "$work/real" --out "$work/real_est2.txt"
+  check stereo_stats 0 "$noisevo" stereo-stats --left "$data/seq00_stereo_pair/left.png" --right "$data/seq00_stereo_pair/right.png"
+  grep -q "robust sigma" "$work/out" || { echo "FAIL stereo-stats output"; failures=$((failures + 1)); }
+  check temporal_stats 0 "$noisevo" temporal-stats "$data/seq00_stereo_pair/left.png" "$data/seq00_stereo_pair/000001.png"
+  check matches_bad_seq 2 "$noisevo" matches --kitti "$fx" --seq 09 --out "$work/real9"
+  expect_stderr matches_bad_seq "sequences/09: no such KITTI sequence folder"
+  check matches_bad_range 2 "$noisevo" matches --kitti "$fx" --seq 00 --first 1 --last 7 --out "$work/real9"
+}
+
+
+echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
+[ "$failures" -eq 0 ]

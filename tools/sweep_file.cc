@@ -1,0 +1,315 @@
+// The sweep file (docs/sweeps.md): parsed and checked whole, every cell's scenario built, before anything
+// runs.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "tools/io/input_error.h"
+#include "tools/io/scenario_yaml.h"
+#include "tools/sweep.h"
+#include "tools/sweep_internal.h"
+
+namespace noisevo::cli {
+namespace fs = std::filesystem;
+using detail::ReadText;
+
+namespace detail {
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw io::InputError(p.string() + ": cannot be opened");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace detail
+
+namespace {
+
+int Line(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+[[noreturn]] void Fail(const std::string& source, const YAML::Node& at, const std::string& what) {
+  throw io::InputError(io::Where(source, Line(at), what));
+}
+
+void CheckKeys(const std::string& source, const YAML::Node& map, const std::string& where,
+               std::initializer_list<std::string_view> allowed) {
+  if (!map.IsMap()) Fail(source, map, where + ": expects a map");
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      std::string list;
+      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      Fail(source, kv.first,
+           "key '" + (where.empty() ? key : where + "." + key) + "': unknown key (allowed: " + list + ")");
+    }
+  }
+}
+
+// Sets a dotted key in a YAML map, creating the maps on the way.
+void SetByPath(YAML::Node root, const std::string& dotted, const YAML::Node& value) {
+  std::vector<std::string> parts;
+  std::stringstream ss(dotted);
+  std::string part;
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  YAML::Node node = root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (!node[parts[i]] || !node[parts[i]].IsMap()) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    node.reset(node[parts[i]]);  // rebind the handle (operator= would assign into the node it refers to)
+  }
+  node[parts.back()] = YAML::Clone(value);
+}
+
+std::string Label(const YAML::Node& v) {
+  YAML::Emitter e;
+  e << YAML::Flow << v;
+  std::string s = e.c_str();
+  std::replace(s.begin(), s.end(), ',', ';');  // labels are CSV fields
+  return s;
+}
+
+// The estimator keys of a configuration, into the CLI flags (and through them the same checks as the command
+// line).
+void ApplyConfigKey(const std::string& source, const YAML::Node& value, const std::string& key,
+                    EstimatorFlags* f) {
+  try {
+    if (key == "init")
+      f->init = value.as<std::string>();
+    else if (key == "refine")
+      f->refine = value.as<std::string>();
+    else if (key == "solver")
+      f->solver = value.as<std::string>();
+    else if (key == "weights")
+      f->weights = value.as<std::string>();
+    else if (key == "threshold")
+      f->threshold_px = value.as<double>();
+    else if (key == "iterations")
+      f->iterations = value.as<int>();
+    else if (key == "sigma")
+      f->sigma_px = value.as<double>();
+    else if (key == "min_depth")
+      f->min_depth_m = value.as<double>();
+    else if (key == "adaptive")
+      f->adaptive = value.as<bool>();
+    else if (key == "orsa")
+      f->orsa = value.as<bool>();
+    else if (key == "erode_b")
+      f->erode_b_px = value.as<double>();
+  } catch (const YAML::Exception&) {
+    Fail(source, value, "configuration key '" + key + "': wrong type");
+  }
+}
+
+std::string DefaultName(const EstimatorFlags& f) {
+  std::string name = f.init;
+  if (f.threshold_px) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "(T=%g)", *f.threshold_px);
+    name += buf;
+  }
+  if (f.solver != "gao") name += "[" + f.solver + "]";
+  name += "/" + f.refine;
+  if (f.weights != "none") name += "+" + f.weights;
+  return name;
+}
+
+void CheckConfig(const std::string& source, const YAML::Node& at, const SweepConfig& c) {
+  try {
+    ToInitOptions(c.flags);
+    ToRefineOptions(c.flags);
+  } catch (const io::InputError& e) {
+    Fail(source, at, "configuration '" + c.name + "': " + e.what());
+  }
+}
+
+const std::initializer_list<std::string_view> kConfigKeys = {
+    "name",       "init",  "refine",    "solver",   "weights", "threshold",
+    "iterations", "sigma", "min_depth", "adaptive", "orsa",    "erode_b"};
+
+}  // namespace
+
+std::uint64_t Sweep::Hash() const {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+namespace {
+
+Sweep ParseSweepNodes(const std::string& text, const std::string& source, const std::string& base_dir) {
+  Sweep s;
+  s.source = source;
+  s.text = text;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw io::InputError(io::Where(source, e.mark.line + 1, "not valid YAML: " + e.msg));
+  }
+  if (!root.IsMap()) throw io::InputError(source + ": a sweep file is a map of keys (docs/sweeps.md)");
+  CheckKeys(source, root, "",
+            {"name", "description", "base", "base_scenario", "overrides", "seed", "trials", "axes",
+             "configurations"});
+  try {
+    if (root["name"]) s.name = root["name"].as<std::string>();
+    if (root["description"]) s.description = root["description"].as<std::string>();
+    if (root["seed"]) s.seed = root["seed"].as<std::uint64_t>();
+    if (root["trials"]) s.trials = root["trials"].as<int>();
+  } catch (const YAML::Exception& e) {
+    Fail(source, root, std::string("wrong type: ") + e.what());
+  }
+  if (s.trials < 1 || s.trials > 1000000)
+    Fail(source, root["trials"], "key 'trials': must be in [1, 1000000]");
+  // The base scenario: a file, inline, or the embedded default.
+  YAML::Node base;
+  std::string base_source = "(embedded kitti_like.yaml)";
+  fs::path scenario_dir = base_dir;
+  if (root["base"] && root["base_scenario"])
+    Fail(source, root["base"], "give either 'base' or 'base_scenario'");
+  if (root["base"]) {
+    fs::path p = root["base"].as<std::string>();
+    if (p.is_relative()) p = fs::path(base_dir) / p;
+    base_source = p.string();
+    scenario_dir = p.parent_path();
+    try {
+      base = YAML::Load(ReadText(p));
+    } catch (const YAML::ParserException& e) {
+      throw io::InputError(io::Where(p.string(), e.mark.line + 1, "not valid YAML: " + e.msg));
+    }
+  } else if (root["base_scenario"]) {
+    base = YAML::Clone(root["base_scenario"]);
+    base_source = source;
+  } else {
+    base = YAML::Load(io::EmbeddedDefaultScenarioYaml());
+  }
+  // overrides: a map of dotted scenario keys to values, applied to every cell (checked with the cell's
+  // scenario).
+  if (root["overrides"] && !root["overrides"].IsMap())
+    Fail(source, root["overrides"], "key 'overrides': expects a map");
+  // Axes.
+  if (root["axes"]) {
+    if (!root["axes"].IsSequence()) Fail(source, root["axes"], "key 'axes': expects a list of {key, values}");
+    for (const auto& a : root["axes"]) {
+      CheckKeys(source, a, "axes[]", {"key", "values"});
+      SweepAxis axis;
+      if (!a["key"] || !a["values"] || !a["values"].IsSequence() || a["values"].size() == 0)
+        Fail(source, a, "an axis needs 'key' and a non-empty list 'values'");
+      axis.key = a["key"].as<std::string>();
+      for (const auto& v : a["values"]) {
+        axis.values.push_back(YAML::Clone(v));
+        axis.labels.push_back(Label(v));
+      }
+      s.axes.push_back(axis);
+    }
+  }
+  // Cells: the cartesian product, the first axis outermost.
+  int total = 1;
+  for (const auto& a : s.axes) total *= static_cast<int>(a.values.size());
+  if (total > 100000) Fail(source, root["axes"], "more than 100000 cells");
+  for (int c = 0; c < total; ++c) {
+    SweepCell cell;
+    cell.index = c;
+    YAML::Node scenario = YAML::Clone(base);
+    int rest = c;
+    std::vector<int> pick(s.axes.size());
+    for (int a = static_cast<int>(s.axes.size()) - 1; a >= 0; --a) {
+      pick[a] = rest % static_cast<int>(s.axes[a].values.size());
+      rest /= static_cast<int>(s.axes[a].values.size());
+    }
+    if (root["overrides"])
+      for (const auto& kv : root["overrides"]) SetByPath(scenario, kv.first.as<std::string>(), kv.second);
+    for (size_t a = 0; a < s.axes.size(); ++a) {
+      SetByPath(scenario, s.axes[a].key, s.axes[a].values[pick[a]]);
+      cell.labels.push_back(s.axes[a].labels[pick[a]]);
+    }
+    try {
+      cell.scenario = io::ParseScenarioNode(scenario, base_source, scenario_dir);
+      if (!root["seed"]) s.seed = cell.scenario.seed;
+      cell.scenario.seed = s.seed;
+      sim::SequenceSimulator check(cell.scenario);  // trajectory and ranges
+      if (check.num_frames() < 2) throw io::InputError("fewer than 2 frames");
+    } catch (const std::exception& e) {
+      std::string where;
+      for (size_t a = 0; a < s.axes.size(); ++a)
+        where += (a ? ", " : "") + s.axes[a].key + " = " + cell.labels[a];
+      Fail(source, root["axes"] ? root["axes"] : root,
+           "cell " + std::to_string(c) + (where.empty() ? "" : " (" + where + ")") + ": " + e.what());
+    }
+    s.cells.push_back(std::move(cell));
+  }
+  // Configurations: a grid and/or a list.
+  const YAML::Node configs = root["configurations"];
+  if (!configs) Fail(source, root, "key 'configurations': required (a grid and/or a list)");
+  CheckKeys(source, configs, "configurations", {"grid", "list"});
+  if (configs["grid"]) {
+    const YAML::Node grid = configs["grid"];
+    CheckKeys(source, grid, "configurations.grid", kConfigKeys);
+    std::vector<std::pair<std::string, std::vector<YAML::Node>>> dims;
+    for (const auto& kv : grid) {
+      std::vector<YAML::Node> values;
+      if (kv.second.IsSequence()) {
+        for (const auto& v : kv.second) values.push_back(v);
+      } else {
+        values.push_back(kv.second);
+      }
+      if (values.empty()) Fail(source, kv.second, "an empty list in configurations.grid");
+      dims.emplace_back(kv.first.as<std::string>(), values);
+    }
+    int n = 1;
+    for (const auto& d : dims) n *= static_cast<int>(d.second.size());
+    for (int c = 0; c < n; ++c) {
+      SweepConfig config;
+      int rest = c;
+      for (int d = static_cast<int>(dims.size()) - 1; d >= 0; --d) {
+        const int k = rest % static_cast<int>(dims[d].second.size());
+        rest /= static_cast<int>(dims[d].second.size());
+        ApplyConfigKey(source, dims[d].second[k], dims[d].first, &config.flags);
+      }
+      config.name = DefaultName(config.flags);
+      CheckConfig(source, grid, config);
+      s.configs.push_back(config);
+    }
+  }
+  if (configs["list"]) {
+    if (!configs["list"].IsSequence()) Fail(source, configs["list"], "configurations.list: expects a list");
+    for (const auto& item : configs["list"]) {
+      CheckKeys(source, item, "configurations.list[]", kConfigKeys);
+      SweepConfig config;
+      for (const auto& kv : item)
+        if (kv.first.as<std::string>() != "name")
+          ApplyConfigKey(source, kv.second, kv.first.as<std::string>(), &config.flags);
+      config.name = item["name"] ? item["name"].as<std::string>() : DefaultName(config.flags);
+      CheckConfig(source, item, config);
+      s.configs.push_back(config);
+    }
+  }
+  if (s.configs.empty()) Fail(source, configs, "no configuration to run");
+  std::map<std::string, int> seen;
+  for (const auto& c : s.configs)
+    if (++seen[c.name] > 1) Fail(source, configs, "two configurations are named '" + c.name + "'");
+  return s;
+}
+
+}  // namespace
+
+Sweep ParseSweep(const std::string& text, const std::string& source, const std::string& base_dir) {
+  try {
+    return ParseSweepNodes(text, source, base_dir);
+  } catch (const YAML::Exception& e) {
+    // Any conversion not caught where it is made (a key that is a list, a path that is a map, ...) is still
+    // the file's fault: exit 2 with its line.
+    throw io::InputError(io::Where(source, e.mark.line >= 0 ? e.mark.line + 1 : 0, "wrong type: " + e.msg));
+  }
+}
+
+Sweep LoadSweep(const std::string& path) {
+  return ParseSweep(ReadText(path), path, fs::path(path).parent_path().string());
+}
+
+}  // namespace noisevo::cli

@@ -1,0 +1,255 @@
+// The sweep's output tables: the cell files, results.csv, summary.csv (statistics with Student-t CIs),
+// manifest.json, and the console summary.
+#include <unistd.h>
+
+#include <algorithm>
+#include <boost/math/distributions/students_t.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "tools/io/atomic_file.h"
+#include "tools/io/input_error.h"
+#include "tools/io/scenario_yaml.h"
+#include "tools/sweep.h"
+#include "tools/sweep_internal.h"
+
+namespace noisevo::cli {
+namespace fs = std::filesystem;
+namespace detail {
+namespace {
+
+std::string Header(const Sweep& s) {
+  std::string h = "cell";
+  for (const auto& a : s.axes) h += "," + a.key;
+  h += ",config,trial,frame,success,rot_err_deg,trans_err_m,trans_err_percent,e_wx,e_wy,e_wz,e_tx,e_ty,e_tz,"
+       "inliers_found,precision,recall,f1,threshold_px,crlb_rot_trace,crlb_trans_trace,init_ms,refine_ms\n";
+  return h;
+}
+
+std::string MachineJson() {
+  char host[256] = "";
+  ::gethostname(host, sizeof host - 1);
+  std::string cpu;
+  std::ifstream info("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(info, line))
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  nlohmann::json j = {{"hostname", host}, {"cpus", std::thread::hardware_concurrency()}, {"cpu", cpu}};
+  return j.dump();
+}
+
+// CSV rows of a results/cell file, split into fields (no field holds a comma: labels use ';').
+std::vector<std::vector<std::string>> ReadCsv(const fs::path& p, std::vector<std::string>* header) {
+  std::ifstream in(p);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (first) {
+      if (header) *header = f;
+      first = false;
+    } else if (!f.empty()) {
+      rows.push_back(f);
+    }
+  }
+  return rows;
+}
+
+// Two-sided 95% Student-t quantile t_{0.975, dof}, from Boost.Math (no approximation).
+double T975(int dof) {
+  if (dof <= 0) return NAN;
+  return boost::math::quantile(boost::math::students_t_distribution<double>(dof), 0.975);
+}
+
+struct Stats {
+  double mean = 0, median = 0, rmse = 0, sd = 0, ci = 0;
+};
+Stats Describe(std::vector<double> v) {
+  Stats s;
+  const int n = static_cast<int>(v.size());
+  if (n == 0) return s;
+  for (double x : v) s.mean += x / n, s.rmse += x * x / n;
+  s.rmse = std::sqrt(s.rmse);
+  for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
+  s.sd = n > 1 ? std::sqrt(s.sd / (n - 1)) : 0.0;
+  s.ci = n > 1 ? T975(n - 1) * s.sd / std::sqrt(n) : 0.0;
+  std::sort(v.begin(), v.end());
+  s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return s;
+}
+
+}  // namespace
+
+std::string CellCsv(const Sweep& s, const SweepCell& cell, const std::vector<TrialRow>& rows) {
+  std::string out = Header(s);
+  char buf[1024];
+  for (const TrialRow& r : rows) {
+    std::string prefix = std::to_string(cell.index);
+    for (const auto& l : cell.labels) prefix += "," + l;
+    const auto& m = r.m;
+    std::snprintf(buf, sizeof buf,
+                  ",%s,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%."
+                  "9g,%.4f,%.4f\n",
+                  s.configs[r.config].name.c_str(), r.trial, r.frame, m.success ? 1 : 0, m.rot_err_deg,
+                  m.trans_err_m, m.trans_err_percent, m.signed_error(0), m.signed_error(1), m.signed_error(2),
+                  m.signed_error(3), m.signed_error(4), m.signed_error(5), m.inliers_found, m.precision,
+                  m.recall, m.f1, std::isfinite(m.threshold_px) ? m.threshold_px : 0.0, r.crlb_rot,
+                  r.crlb_trans, m.init_ms, m.refine_ms);
+    out += prefix + buf;
+  }
+  return out;
+}
+
+fs::path CellPath(const fs::path& out, int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "cell_%04d.csv", index);
+  return out / "cells" / name;
+}
+
+// results.csv, summary.csv and manifest.json from the cell files present in `out`.
+int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extra_manifest) {
+  std::string results = Header(s);
+  std::vector<std::string> header;
+  // key: (cell, config) -> columns -> values
+  std::map<std::pair<int, std::string>, std::map<std::string, std::vector<double>>> groups;
+  std::map<int, std::vector<std::string>> labels;
+  int present = 0;
+  for (const SweepCell& cell : s.cells) {
+    const fs::path p = CellPath(out, cell.index);
+    if (!fs::exists(p)) continue;
+    ++present;
+    const std::string text = ReadText(p);
+    results += text.substr(text.find('\n') + 1);
+    for (const auto& row : ReadCsv(p, &header)) {
+      const std::string config = row[1 + s.axes.size()];
+      auto& g = groups[{cell.index, config}];
+      for (size_t c = 2 + s.axes.size(); c < row.size(); ++c)
+        g[header[c]].push_back(std::atof(row[c].c_str()));
+    }
+    labels[cell.index] = cell.labels;
+  }
+  io::WriteFileAtomic(out / "results.csv", results);
+  std::string summary = "cell";
+  for (const auto& a : s.axes) summary += "," + a.key;
+  summary += ",config,trials,success_rate";
+  for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"})
+    for (const char* st : {"mean", "median", "rmse", "std", "ci95_lo", "ci95_hi"})
+      summary += std::string(",") + m + "_" + st;
+  for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"})
+    summary += std::string(",bias_") + c + ",bias_" + c + "_ci95";
+  summary +=
+      ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_"
+      "mean,"
+      "precision_mean,recall_mean,threshold_mean,threshold_std,init_ms_mean,refine_ms_mean\n";
+  char buf[64];
+  auto num = [&](double x) {
+    std::snprintf(buf, sizeof buf, ",%.9g", x);
+    return std::string(buf);
+  };
+  for (const SweepCell& cell : s.cells) {
+    for (const SweepConfig& config : s.configs) {
+      auto it = groups.find({cell.index, config.name});
+      if (it == groups.end()) continue;
+      auto& g = it->second;
+      const int n = static_cast<int>(g["trial"].size());
+      std::string line = std::to_string(cell.index);
+      for (const auto& l : cell.labels) line += "," + l;
+      line += "," + config.name + "," + std::to_string(n);
+      line += num(Describe(g["success"]).mean);
+      for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"}) {
+        const Stats st = Describe(g[m]);
+        line += num(st.mean) + num(st.median) + num(st.rmse) + num(st.sd) + num(st.mean - st.ci) +
+                num(st.mean + st.ci);
+      }
+      for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"}) {
+        const Stats st = Describe(g[c]);
+        line += num(st.mean) + num(st.ci);
+      }
+      double cov_rot = 0, cov_trans = 0;
+      for (const char* c : {"e_wx", "e_wy", "e_wz"}) cov_rot += std::pow(Describe(g[c]).sd, 2);
+      for (const char* c : {"e_tx", "e_ty", "e_tz"}) cov_trans += std::pow(Describe(g[c]).sd, 2);
+      const double crlb_rot = Describe(g["crlb_rot_trace"]).mean,
+                   crlb_trans = Describe(g["crlb_trans_trace"]).mean;
+      line += num(cov_rot) + num(cov_trans) + num(crlb_rot) + num(crlb_trans);
+      line += num(cov_rot > 0 ? crlb_rot / cov_rot : NAN) + num(cov_trans > 0 ? crlb_trans / cov_trans : NAN);
+      line +=
+          num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) + num(Describe(g["recall"]).mean);
+      const Stats th = Describe(g["threshold_px"]);
+      line +=
+          num(th.mean) + num(th.sd) + num(Describe(g["init_ms"]).mean) + num(Describe(g["refine_ms"]).mean);
+      summary += line + "\n";
+    }
+  }
+  io::WriteFileAtomic(out / "summary.csv", summary);
+  nlohmann::json manifest = nlohmann::json::parse(extra_manifest);
+  manifest["version"] = kVersion;
+  manifest["name"] = s.name;
+  manifest["sweep_hash"] = std::to_string(s.Hash());
+  manifest["seed"] = s.seed;
+  manifest["trials_per_cell"] = s.trials;
+  manifest["cells_total"] = s.cells.size();
+  manifest["cells_present"] = present;
+  manifest["configurations"] = nlohmann::json::array();
+  for (const auto& c : s.configs) manifest["configurations"].push_back(c.name);
+  manifest["machine"] = nlohmann::json::parse(MachineJson());
+  manifest["scenarios_resolved"] = nlohmann::json::array();
+  for (const auto& cell : s.cells)
+    manifest["scenarios_resolved"].push_back(io::ScenarioToYaml(cell.scenario));
+  io::WriteFileAtomic(out / "manifest.json", manifest.dump(1) + "\n");
+  return present;
+}
+
+}  // namespace detail
+
+void PrintSummaryTable(const std::string& out, int max_rows) {
+  std::vector<std::string> header;
+  const auto rows = detail::ReadCsv(fs::path(out) / "summary.csv", &header);
+  auto col = [&](const char* name) {
+    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const int config = col("config");
+  // The cell and configuration columns are as wide as their longest entry: a value is never cut (a cut
+  // "points_per_pair=1000" would read as another value).
+  auto cell_name = [&](const std::vector<std::string>& r) {
+    std::string cell;
+    for (int c = 1; c < config; ++c)
+      cell += (c > 1 ? " " : "") + header[c].substr(header[c].rfind('.') + 1) + "=" + r[c];
+    return cell.empty() ? r[0] : cell;
+  };
+  int cell_width = 4, config_width = 13;
+  for (int i = 0; i < static_cast<int>(rows.size()) && i < max_rows; ++i) {
+    cell_width = std::max(cell_width, static_cast<int>(cell_name(rows[i]).size()));
+    config_width = std::max(config_width, static_cast<int>(rows[i][config].size()));
+  }
+  std::printf("%-*s %-*s %6s %16s %16s %8s %6s %9s\n", cell_width, "cell", config_width, "configuration",
+              "trials", "rot err (deg)", "trans err (mm)", "eff(t)", "F1", "ms/pair");
+  int printed = 0;
+  for (const auto& r : rows) {
+    if (printed++ >= max_rows) break;
+    const std::string cell = cell_name(r);
+    const double rm = std::atof(r[col("rot_err_deg_mean")].c_str());
+    const double rc = std::atof(r[col("rot_err_deg_ci95_hi")].c_str()) - rm;
+    const double tm = 1e3 * std::atof(r[col("trans_err_m_mean")].c_str());
+    const double tc = 1e3 * std::atof(r[col("trans_err_m_ci95_hi")].c_str()) - tm;
+    const double ms = std::atof(r[col("init_ms_mean")].c_str()) + std::atof(r[col("refine_ms_mean")].c_str());
+    std::printf("%-*s %-*s %6s %8.4f+-%-6.4f %8.2f+-%-6.2f %8.3f %6.3f %9.2f\n", cell_width, cell.c_str(),
+                config_width, r[config].c_str(), r[config + 1].c_str(), rm, rc, tm, tc,
+                std::atof(r[col("efficiency_trans")].c_str()), std::atof(r[col("f1_mean")].c_str()), ms);
+  }
+  if (printed < static_cast<int>(rows.size())) std::printf("... %zu rows in all\n", rows.size());
+}
+
+}  // namespace noisevo::cli
