@@ -172,6 +172,13 @@ TEST(TsukubaReader, CameraTrackInTheKittiConvention) {
   std::ofstream(p) << "1, 2, 3\n";
   EXPECT_NE(ErrorOf([&] { ReadTsukubaCameraTrack(p.string()); }).find(":1: expected 6 numbers"),
             std::string::npos);
+  // Found by fuzzing (tests/fuzz/corpus/tsukuba_track/nan.txt): a nan or inf value was a NaN pose.
+  for (const char* bad : {"nan", "inf", "1e300"}) {
+    std::ofstream(p) << "0, 0, 0, 0, 0, 0\n" << bad << ", 1, 2, 3, 4, 5\n";
+    EXPECT_NE(ErrorOf([&] { ReadTsukubaCameraTrack(p.string()); }).find(":2: a value that is not a finite"),
+              std::string::npos)
+        << bad;
+  }
 }
 
 // A KITTI-sized street (1241 x 376, the KITTI 00 rig), 30 frames at 1 m per frame.

@@ -34,10 +34,9 @@ void PutIfFinite(nlohmann::json& j, const char* key, double v) {
 InitOptions ToInitOptions(const EstimatorFlags& f) {
   InitOptions o;
   if (!ParseInitMethod(f.init, &o.method))
-    throw io::InputError("--init: '" + f.init +
-                         "' is not one of ransac, msac, mlesac, amlesac, acransac, erode, viso2");
+    throw io::InputError("--init: '" + f.init + "' is not one of " + InitMethodNames());
   if (!ParseMinimalSolver(f.solver, &o.solver))
-    throw io::InputError("--solver: '" + f.solver + "' is not one of gao, lambdatwist, stereo3d");
+    throw io::InputError("--solver: '" + f.solver + "' is not one of " + MinimalSolverNames());
   if (f.weights != "none" && f.weights != "viso2")
     throw io::InputError("--weights: '" + f.weights + "' is not one of none, viso2");
   o.viso2_weights = f.weights == "viso2";
@@ -59,7 +58,7 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
 RefineOptions ToRefineOptions(const EstimatorFlags& f) {
   RefineOptions o;
   if (!ParseRefineStrategy(f.refine, &o.strategy))
-    throw io::InputError("--refine: '" + f.refine + "' is not one of none, motion, ba, ba_noise");
+    throw io::InputError("--refine: '" + f.refine + "' is not one of " + RefineStrategyNames());
   o.viso2_weights = f.weights == "viso2";
   return o;
 }

@@ -30,11 +30,12 @@ void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
 
 // The estimator options shared by every estimating subcommand.
 void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
-  cmd->add_option("--init", f->init, "robust initialiser: ransac msac mlesac amlesac acransac erode viso2")
-      ->capture_default_str();
-  cmd->add_option("--refine", f->refine, "refinement: none motion ba ba_noise")->capture_default_str();
+  // The names come from the libraries' own tables, as do the error messages (tools/cmd_estimate.cc).
+  cmd->add_option("--init", f->init, "robust initialiser: " + InitMethodNames(" "))->capture_default_str();
+  cmd->add_option("--refine", f->refine, "refinement: " + RefineStrategyNames(" "))->capture_default_str();
   cmd->add_option("--solver", f->solver,
-                  "minimal solver: gao (P3P, paper), lambdatwist (P3P), stereo3d (3D-3D)")
+                  "minimal solver: " + MinimalSolverNames(" ") +
+                      " (gao: Gao P3P + 4th point, the paper's; lambdatwist: P3P; stereo3d: 3D-3D)")
       ->capture_default_str();
   cmd->add_option("--threshold", f->threshold_px,
                   "inlier threshold T, px, on |e| with d = 3 (default 2; 2.79 is the "

@@ -334,9 +334,19 @@ const char* ToString(RefineStrategy s) {
   return "?";
 }
 
+namespace {
+constexpr RefineStrategy kAllStrategies[] = {RefineStrategy::kNone, RefineStrategy::kMotion,
+                                             RefineStrategy::kBundle, RefineStrategy::kBundleNoise};
+}  // namespace
+
+std::string RefineStrategyNames(const char* separator) {
+  std::string s;
+  for (RefineStrategy c : kAllStrategies) s += (s.empty() ? "" : separator) + std::string(ToString(c));
+  return s;
+}
+
 bool ParseRefineStrategy(const std::string& text, RefineStrategy* s) {
-  for (RefineStrategy c : {RefineStrategy::kNone, RefineStrategy::kMotion, RefineStrategy::kBundle,
-                           RefineStrategy::kBundleNoise}) {
+  for (RefineStrategy c : kAllStrategies) {
     if (text == ToString(c)) {
       *s = c;
       return true;

@@ -29,6 +29,8 @@ enum class RefineStrategy { kNone, kMotion, kBundle, kBundleNoise };
 
 const char* ToString(RefineStrategy s);  // none, motion, ba, ba_noise
 bool ParseRefineStrategy(const std::string& text, RefineStrategy* s);
+// Every name, in declaration order, joined by `separator`: help texts and error messages derive from it.
+std::string RefineStrategyNames(const char* separator = ", ");
 
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;

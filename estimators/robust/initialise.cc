@@ -126,6 +126,12 @@ const char* ToString(InitMethod m) {
   return "?";
 }
 
+std::string InitMethodNames(const char* separator) {
+  std::string s;
+  for (InitMethod c : kAllMethods) s += (s.empty() ? "" : separator) + std::string(ToString(c));
+  return s;
+}
+
 bool ParseInitMethod(const std::string& text, InitMethod* m) {
   for (InitMethod c : kAllMethods) {
     if (text == ToString(c)) {

@@ -28,6 +28,8 @@ enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode, kV
 
 const char* ToString(InitMethod m);
 bool ParseInitMethod(const std::string& text, InitMethod* m);
+// Every name, in declaration order, joined by `separator`: help texts and error messages derive from it.
+std::string InitMethodNames(const char* separator = ", ");
 
 // The paper's two RANSAC/MSAC thresholds: T = 2 px, and T = 2.79 px, the chi-square 95% value for sigma = 1
 // px (Hartley & Zisserman: sqrt(chi2_3(0.95)) = sqrt(7.81) = 2.79).

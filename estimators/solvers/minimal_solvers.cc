@@ -14,8 +14,19 @@ const char* ToString(MinimalSolver s) {
   return "?";
 }
 
+namespace {
+constexpr MinimalSolver kAllSolvers[] = {MinimalSolver::kGaoP3P, MinimalSolver::kLambdaTwist,
+                                         MinimalSolver::kStereo3D};
+}  // namespace
+
+std::string MinimalSolverNames(const char* separator) {
+  std::string s;
+  for (MinimalSolver c : kAllSolvers) s += (s.empty() ? "" : separator) + std::string(ToString(c));
+  return s;
+}
+
 bool ParseMinimalSolver(const std::string& text, MinimalSolver* s) {
-  for (MinimalSolver c : {MinimalSolver::kGaoP3P, MinimalSolver::kLambdaTwist, MinimalSolver::kStereo3D}) {
+  for (MinimalSolver c : kAllSolvers) {
     if (text == ToString(c)) {
       *s = c;
       return true;

@@ -19,6 +19,8 @@ enum class MinimalSolver { kGaoP3P, kLambdaTwist, kStereo3D };
 
 const char* ToString(MinimalSolver s);
 bool ParseMinimalSolver(const std::string& text, MinimalSolver* s);
+// Every name, in declaration order, joined by `separator`: help texts and error messages derive from it.
+std::string MinimalSolverNames(const char* separator = ", ");
 
 template <int (*kP3P)(const Eigen::Vector3d*, const Eigen::Vector3d*, Rigid3*)>
 struct P3PWithFourthPoint {

@@ -117,6 +117,11 @@ std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double basel
     }
     if (count != 6)
       throw io::InputError(io::Where(path, n, "expected 6 numbers: X, Y, Z (cm), A, B, C (deg)"));
+    // Found by fuzzing: nan (and inf, or values so large that rebasing overflows) became a NaN pose.
+    for (double x : v)
+      if (!(std::abs(x) <= 1e9))
+        throw io::InputError(
+            io::Where(path, n, "a value that is not a finite number within +-1e9 (cm or deg)"));
     const Eigen::Matrix3d R = ExpSO3(Eigen::Vector3d(0, 0, v[5] * kDeg)) *
                               ExpSO3(Eigen::Vector3d(0, v[4] * kDeg, 0)) *
                               ExpSO3(Eigen::Vector3d(v[3] * kDeg, 0, 0));

@@ -1,0 +1,3 @@
+name: bad
+noise:
+  sigma_px: -1
