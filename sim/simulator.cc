@@ -21,7 +21,7 @@ struct PairContext {
   const Scenario& s;
   const TrueStereoCamera& camera;
   Rigid3 curr_from_prev;
-  Eigen::Matrix3d noise_sqrt;  // L with L L^T = Sigma
+  const InlierNoise& noise;
   double episode_prev_factor;
   double episode_curr_factor;
 };
@@ -70,34 +70,6 @@ bool SampleStaticPoint(const PairContext& c, Rng& rng, Eigen::Vector3d* Y) {
     return false;
   *Y = point;
   return true;
-}
-
-Eigen::Vector3d DrawNoise(const PairContext& c, const Eigen::Vector3d& clean, double frame_factor, Rng& rng) {
-  const NoiseOptions& n = c.s.noise;
-  Eigen::Vector3d w = Eigen::Vector3d::Zero();
-  switch (n.distribution) {
-    case NoiseDistribution::kGaussian:
-      w << rng.Normal(), rng.Normal(), rng.Normal();
-      break;
-    case NoiseDistribution::kStudentT: {
-      w << rng.Normal(), rng.Normal(), rng.Normal();
-      w /= std::sqrt(rng.ChiSquare(n.student_t_dof) / n.student_t_dof);
-      break;
-    }
-    case NoiseDistribution::kLaplace: {
-      const double b = std::sqrt(0.5);  // unit variance: 2 b^2 = 1
-      w << rng.Laplace(b), rng.Laplace(b), rng.Laplace(b);
-      break;
-    }
-  }
-  double scale = frame_factor;
-  if (n.radial_gain > 0) {
-    const StereoRig& rig = c.s.rig;
-    const double r_max = 0.5 * std::hypot(rig.width, rig.height);
-    const double r = std::hypot(clean.x() - rig.cx, clean.z() - rig.cy);
-    scale *= 1.0 + n.radial_gain * (r / r_max) * (r / r_max);
-  }
-  return scale * (c.noise_sqrt * w);
 }
 
 OutlierKind DrawOutlierKind(const OutlierOptions& o, Rng& rng) {
@@ -180,9 +152,9 @@ bool DrawRow(const PairContext& c, OutlierKind kind, const Eigen::Vector3d& clus
   }
   truth->clean_prev = c.camera.Project(truth->point_prev);
   truth->clean_curr = c.camera.Project(c.curr_from_prev * truth->point_prev);
-  m->prev = truth->clean_prev + DrawNoise(c, truth->clean_prev, c.episode_prev_factor, noise_rng);
+  m->prev = truth->clean_prev + c.noise.Draw(truth->clean_prev, c.episode_prev_factor, noise_rng);
   const Eigen::Vector3d& seen_curr = kind == OutlierKind::kCluster ? moved_curr : truth->clean_curr;
-  m->curr = seen_curr + DrawNoise(c, seen_curr, c.episode_curr_factor, noise_rng);
+  m->curr = seen_curr + c.noise.Draw(seen_curr, c.episode_curr_factor, noise_rng);
   if (kind != OutlierKind::kNone && !MakeOutlier(c, kind, outlier_rng, m)) return false;
   // Every row must be a usable putative match: positive disparity in both frames.
   return m->prev.x() - m->prev.y() > 1e-3 && m->curr.x() - m->curr.y() > 1e-3;
@@ -195,7 +167,9 @@ Rigid3 ClusterObjectMotion(const OutlierOptions& o) {
 }
 
 SequenceSimulator::SequenceSimulator(Scenario scenario)
-    : scenario_(std::move(scenario)), camera_(scenario_.rig, scenario_.bias) {
+    : scenario_(std::move(scenario)),
+      camera_(scenario_.rig, scenario_.bias),
+      noise_(scenario_.noise, scenario_.rig) {
   const std::string why = CheckScenario(scenario_);
   if (!why.empty()) throw std::invalid_argument(why);
   world_from_cam_ = MakeTrajectory(scenario_.trajectory, scenario_.seed);
@@ -216,14 +190,10 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
   pair.episode_prev = IsEpisode(k - 1, trial);
   pair.episode_curr = IsEpisode(k, trial);
   const Scenario& s = scenario_;
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(s.noise.Covariance());
-  // L = P^T L_ldlt sqrt(D): a square root that also works for a semi-definite (e.g. zero) covariance.
-  Eigen::Matrix3d noise_sqrt = ldlt.transpositionsP().transpose() * Eigen::Matrix3d(ldlt.matrixL()) *
-                               ldlt.vectorD().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   const PairContext c{s,
                       camera_,
                       pair.curr_from_prev,
-                      noise_sqrt,
+                      noise_,
                       pair.episode_prev ? s.noise.episode_factor : 1.0,
                       pair.episode_curr ? s.noise.episode_factor : 1.0};
 

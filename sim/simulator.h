@@ -12,6 +12,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
+#include "sim/inlier_noise.h"
 #include "sim/scenario.h"
 #include "sim/true_camera.h"
 
@@ -53,6 +54,7 @@ class SequenceSimulator {
   int num_frames() const { return static_cast<int>(world_from_cam_.size()); }
   const StereoRig& nominal_rig() const { return scenario_.rig; }
   const TrueStereoCamera& camera() const { return camera_; }
+  const InlierNoise& noise() const { return noise_; }
 
   // Pair k (1 <= k < num_frames) of Monte-Carlo trial `trial`. Throws std::invalid_argument when the scene
   // cannot supply enough visible points for the pair (e.g. a depth range the motion leaves no room for).
@@ -64,6 +66,7 @@ class SequenceSimulator {
  private:
   Scenario scenario_;
   TrueStereoCamera camera_;
+  InlierNoise noise_;
   std::vector<Rigid3> world_from_cam_;
 };
 

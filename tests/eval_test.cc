@@ -1,15 +1,23 @@
 // Metrics against exact truth: the KITTI odometry metric (known answers and its segment rule at the edges),
 // ATE/RPE, and the Cramer-Rao bound against the Monte-Carlo covariance of the maximum-likelihood estimate.
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/loss_function.h>
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/fisher.h"
 #include "estimators/refine/refine.h"
+#include "estimators/refine/stereo_costs.h"
 #include "sim/eval/kitti_metric.h"
 #include "sim/eval/pair_metrics.h"
 #include "sim/eval/trajectory_metrics.h"
+#include "sim/inlier_noise.h"
 #include "sim/simulator.h"
 
 namespace noisevo::eval {
@@ -151,7 +159,7 @@ TEST(CramerRao, MaximumLikelihoodCovarianceReachesTheBound) {
     RefineOptions ro;
     ro.strategy = RefineStrategy::kBundle;
     ro.estimate_covariance = false;
-    const RefineReport r = Refine(p.matches, s.rig, init, InitOptions(), ro);
+    const RefineReport r = Refine(p.matches, s.rig, init, ro);
     ASSERT_TRUE(r.success);
     crlb += PairCramerRaoBound(s, p) / trials;
     errors.push_back(TangentError(r.curr_from_prev, p.curr_from_prev));
@@ -246,11 +254,147 @@ TEST(CramerRao, RadialGainEpisodesAndStudentTBranchesHaveTheirKnownScale) {
   EXPECT_LT((PairCramerRaoBound(e, q) - 9.0 * plain).norm(), 1e-6 * plain.norm());
   q.episode_curr = false;  // one frame only: the hand-built bound with mixed factors
   EXPECT_LT((PairCramerRaoBound(e, q) - by_hand(0, 3, 1, 1)).norm(), 1e-9 * plain.norm());
-  // Student-t: the scale matrix times nu / (nu - 2) = 3 at nu = 3.
+  // Student-t: its own Fisher information, (nu + 3)/(nu + 5) Sigma^-1 with Sigma the scale matrix: the bound
+  // is built from Sigma (nu + 5)/(nu + 3) = 8/6 Sigma at nu = 3 (not from the covariance nu/(nu - 2) Sigma =
+  // 3 Sigma).
   sim::Scenario t = s;
   t.noise.distribution = sim::NoiseDistribution::kStudentT;
   t.noise.student_t_dof = 3.0;
-  EXPECT_LT((PairCramerRaoBound(t, p) - by_hand(0, 1, 1, 3)).norm(), 1e-6 * plain.norm());
+  EXPECT_LT((PairCramerRaoBound(t, p) - by_hand(0, 1, 1, 8.0 / 6.0)).norm(), 1e-6 * plain.norm());
+  EXPECT_EQ(CramerRaoBoundName(t), "student_t(nu=3)");
+  // Laplace of covariance Sigma: information 2 Sigma^-1, the bound is half the Gaussian one.
+  sim::Scenario l = s;
+  l.noise.distribution = sim::NoiseDistribution::kLaplace;
+  EXPECT_LT((PairCramerRaoBound(l, p) - by_hand(0, 1, 1, 0.5)).norm(), 1e-6 * plain.norm());
+  EXPECT_EQ(CramerRaoBoundName(l), "laplace");
+  EXPECT_EQ(CramerRaoBoundName(s), "gaussian");
+}
+
+// The multivariate Student-t negative log-likelihood of a whitened 3-vector, as a Ceres loss on q = |r|^2:
+// rho(q) = (nu + 3) log(1 + q / nu) (up to a constant; Ceres minimises 1/2 sum rho).
+class StudentTLoss final : public ceres::LossFunction {
+ public:
+  explicit StudentTLoss(double nu) : nu_(nu) {}
+  void Evaluate(double q, double rho[3]) const override {
+    rho[0] = (nu_ + 3) * std::log1p(q / nu_);
+    rho[1] = (nu_ + 3) / (nu_ + q);
+    rho[2] = -(nu_ + 3) / ((nu_ + q) * (nu_ + q));
+  }
+
+ private:
+  double nu_;
+};
+
+// One component of the whitened motion-only residual (a per-coordinate loss for Laplace noise).
+struct MotionResidualComponent {
+  MotionResidualAutoDiff full;
+  int component;
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* r) const {
+    T all[3];
+    if (!full(q, t, all)) return false;
+    r[0] = all[component];
+    return true;
+  }
+};
+
+TEST(CramerRao, EachDistributionsOwnBoundIsReachedByItsMaximumLikelihoodEstimate) {
+  // The Fisher information of each simulated distribution, checked against an efficient estimator. Known
+  // points, noise on the frame-k measurements only: the motion-only maximum-likelihood fit of 300 rows (900
+  // observations for 6 parameters: asymptotic) with the distribution's own negative log-likelihood -- least
+  // squares (Gaussian), the multivariate t cost (Student-t, nu = 3), a smoothed L1 per whitened coordinate,
+  // pseudo-Huber with b = 0.1 of the unit scale (Laplace) -- has the covariance of the bound built from
+  // sim::InlierNoise's information. 600 trials: the trace of an empirical 3x3 covariance has a relative
+  // standard deviation of about sqrt(2 / (3 * 600)) = 3.3%; the bounds [0.88, 1.12] are 3.5 of those. The
+  // Gaussian of the same covariance (the bound used before) is 2.25 times too loose for Student-t at nu = 3:
+  // an efficient estimator would score 2.25.
+  sim::Scenario s;
+  s.trajectory.frames = 3;
+  s.noise.sigma_px = 0.0;
+  s.outliers.rate = 0.0;
+  s.scene.points_per_pair = 300;
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  for (sim::NoiseDistribution d : {sim::NoiseDistribution::kGaussian, sim::NoiseDistribution::kStudentT,
+                                   sim::NoiseDistribution::kLaplace}) {
+    sim::NoiseOptions o;
+    o.distribution = d;
+    o.sigma_px = 0.5;
+    o.student_t_dof = 3.0;
+    const sim::InlierNoise noise(o, s.rig);
+    SCOPED_TRACE(noise.BoundName());
+    const Eigen::Matrix3d W = noise.SquareRoot().inverse();
+    std::vector<FisherRow> rows;
+    for (const auto& t : p.truth)
+      rows.push_back(
+          {t.point_prev, 1e-12 * Eigen::Matrix3d::Identity(), noise.InverseInformation(t.clean_curr, 1.0)});
+    const Matrix6d crlb = MotionCramerRaoBound(s.rig, p.curr_from_prev, rows);
+    std::vector<FisherRow> gaussian_rows = rows;
+    for (size_t i = 0; i < rows.size(); ++i)
+      gaussian_rows[i].sigma_curr = noise.Covariance(p.truth[i].clean_curr, 1.0);
+    const Matrix6d same_covariance = MotionCramerRaoBound(s.rig, p.curr_from_prev, gaussian_rows);
+    const int trials = 600;
+    std::vector<Vector6d> errors;
+    Vector6d mean = Vector6d::Zero();
+    StudentTLoss t_loss(o.student_t_dof);
+    ceres::SoftLOneLoss l1_loss(0.1);
+    for (int trial = 0; trial < trials; ++trial) {
+      Rng rng = Rng::For(11, 1, trial, RngPurpose::kInlierNoise);
+      double q[4], t[3];
+      Eigen::Vector4d::Map(q) = p.curr_from_prev.rotation.coeffs();
+      Eigen::Vector3d::Map(t) = p.curr_from_prev.translation;
+      ceres::Problem::Options po;
+      po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      ceres::Problem problem(po);
+      for (const auto& truth : p.truth) {
+        const Eigen::Vector3d z = truth.clean_curr + noise.Draw(truth.clean_curr, 1.0, rng);
+        const MotionResidualAutoDiff r{s.rig, truth.point_prev, z, W};
+        if (d == sim::NoiseDistribution::kLaplace) {
+          for (int c = 0; c < 3; ++c)
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionResidualComponent, 1, 4, 3>(
+                                         new MotionResidualComponent{r, c}),
+                                     &l1_loss, q, t);
+        } else {
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(new MotionResidualAutoDiff(r)),
+              d == sim::NoiseDistribution::kStudentT ? &t_loss : nullptr, q, t);
+        }
+      }
+      problem.SetManifold(q, new ceres::EigenQuaternionManifold);
+      ceres::Solver::Options so;
+      so.linear_solver_type = ceres::DENSE_QR;
+      so.function_tolerance = so.gradient_tolerance = so.parameter_tolerance = 1e-14;
+      so.max_num_iterations = 1000;
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      ASSERT_TRUE(summary.IsSolutionUsable());
+      const Rigid3 est(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), Eigen::Vector3d(t[0], t[1], t[2]));
+      errors.push_back(TangentError(est, p.curr_from_prev));
+      mean += errors.back() / trials;
+    }
+    Matrix6d cov = Matrix6d::Zero();
+    for (const Vector6d& e : errors) cov += (e - mean) * (e - mean).transpose() / (trials - 1);
+    const double eff_rot = crlb.topLeftCorner<3, 3>().trace() / cov.topLeftCorner<3, 3>().trace();
+    const double eff_trans = crlb.bottomRightCorner<3, 3>().trace() / cov.bottomRightCorner<3, 3>().trace();
+    std::printf(
+        "%s: efficiency rotation %.3f, translation %.3f; against the same-covariance Gaussian bound %.3f\n",
+        noise.BoundName().c_str(), eff_rot, eff_trans,
+        same_covariance.bottomRightCorner<3, 3>().trace() / cov.bottomRightCorner<3, 3>().trace());
+    // No estimator beats the bound (within the Monte-Carlo error), and the ML fit comes close to it. The L1
+    // fit of Laplace rows stays a little below it at this size (measured 0.92 and 0.88: the finite-sample
+    // inefficiency of least absolute deviations, which falls as N grows), hence its lower bound of 0.8.
+    const double floor = d == sim::NoiseDistribution::kLaplace ? 0.8 : 0.88;
+    EXPECT_GT(eff_rot, floor);
+    EXPECT_LT(eff_rot, 1.12);
+    EXPECT_GT(eff_trans, floor);
+    EXPECT_LT(eff_trans, 1.12);
+    // The bound of the Gaussian with the same covariance is exceeded by the heavy-tailed ML fits: not a
+    // bound.
+    if (d != sim::NoiseDistribution::kGaussian) {
+      const double old_efficiency =
+          same_covariance.bottomRightCorner<3, 3>().trace() / cov.bottomRightCorner<3, 3>().trace();
+      EXPECT_GT(old_efficiency, 1.5);
+    }
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/gradient_checker.h>
+#include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
@@ -57,8 +58,98 @@ Estimate RunPipeline(const sim::SimulatedPair& p, const StereoRig& rig, InitMeth
   RefineOptions ro;
   ro.strategy = strategy;
   ro.viso2_weights = weights;
-  e.refine = Refine(p.matches, rig, e.init, io, ro);
+  e.refine = Refine(p.matches, rig, e.init, ro);
   return e;
+}
+
+TEST(FittedNoiseModel, EveryKindMapsToItsRefinementCost) {
+  // A known answer per kind: the rows it refines, its whitening and rho(s) at hand-computed points.
+  auto rho = [](const RefinementCost& c, double q) {
+    double r[3] = {q, 1, 0};
+    if (c.loss) c.loss->Evaluate(q, r);
+    return r[0];
+  };
+  // Top-hat (RANSAC, LIBVISO2) and a-contrario (AC-RANSAC): least squares on the inliers.
+  for (const FittedNoiseModel& m :
+       {FittedNoiseModel{TopHat{2.0}}, FittedNoiseModel{AContrario{1.7, -40.0}}}) {
+    const RefinementCost c = CostFor(m);
+    EXPECT_EQ(c.name, "squared") << KindName(m);
+    EXPECT_TRUE(c.inliers_only);
+    EXPECT_FALSE(c.known_scale);
+    EXPECT_EQ(c.loss, nullptr);
+    EXPECT_EQ(c.whitening, Eigen::Matrix3d::Identity());
+  }
+  // Truncated quadratic (MSAC): every row, rho = min(s, T^2).
+  const RefinementCost msac = CostFor(TruncatedQuadratic{2.0});
+  EXPECT_EQ(msac.name, "truncated_quadratic");
+  EXPECT_FALSE(msac.inliers_only);
+  EXPECT_DOUBLE_EQ(rho(msac, 1.5), 1.5);
+  EXPECT_DOUBLE_EQ(rho(msac, 9.0), 4.0);
+  // Gaussian-uniform (MLESAC, AMLESAC): whitened by Sigma, rho(s) = -2 log[(a exp(-s/2) + c) / (a + c)] with
+  // a = gamma / ((2 pi)^(3/2) |Sigma|^(1/2)), c = (1 - gamma) / nu; unit scale.
+  Eigen::Matrix3d sigma;
+  sigma << 0.09, 0.02, 0, 0.02, 0.16, 0.01, 0, 0.01, 0.36;
+  const double gamma = 0.7, nu = 1241.0 * 376 * 200;
+  const RefinementCost mlesac = CostFor(GaussianUniform{sigma, gamma, nu});
+  EXPECT_EQ(mlesac.name, "gaussian_uniform");
+  EXPECT_FALSE(mlesac.inliers_only);
+  EXPECT_TRUE(mlesac.known_scale);
+  EXPECT_LT((mlesac.whitening * sigma * mlesac.whitening.transpose() - Eigen::Matrix3d::Identity()).norm(),
+            1e-12);
+  const double a = gamma / (std::pow(2 * M_PI, 1.5) * std::sqrt(sigma.determinant())), c = (1 - gamma) / nu;
+  for (double q : {0.0, 1.0, 7.8, 40.0})
+    EXPECT_NEAR(rho(mlesac, q), -2 * std::log((a * std::exp(-q / 2) + c) / (a + c)), 1e-9) << q;
+  // Pseudo-Huber (ERODE): every row, rho = 2 b^2 (sqrt(1 + s/b^2) - 1).
+  const RefinementCost erode = CostFor(PseudoHuber{1.5});
+  EXPECT_EQ(erode.name, "pseudo_huber");
+  EXPECT_FALSE(erode.inliers_only);
+  EXPECT_NEAR(rho(erode, 4.0), 2 * 2.25 * (std::sqrt(1 + 4.0 / 2.25) - 1), 1e-12);
+  // Cauchy with Sigma (BA + inlier noise's own): the inliers, whitened by Sigma, rho = log(1 + s), unit
+  // scale.
+  const RefinementCost cauchy = CostFor(CauchySigma{sigma});
+  EXPECT_EQ(cauchy.name, "cauchy");
+  EXPECT_TRUE(cauchy.inliers_only);
+  EXPECT_TRUE(cauchy.known_scale);
+  EXPECT_LT((cauchy.whitening * sigma * cauchy.whitening.transpose() - Eigen::Matrix3d::Identity()).norm(),
+            1e-12);
+  EXPECT_NEAR(rho(cauchy, 3.0), std::log(4.0), 1e-12);
+}
+
+TEST(FittedNoiseModel, RefinementFollowsTheModelNotTheMethodName) {
+  // Every initialiser reports the kind it stands for, and the refinement uses that kind and nothing else: a
+  // report that says "ransac" but carries a truncated quadratic is refined as MSAC would be, on every row.
+  const sim::Scenario s = KittiLike(0.0, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  const std::pair<InitMethod, const char*> expected[] = {{InitMethod::kRansac, "top_hat"},
+                                                         {InitMethod::kMsac, "truncated_quadratic"},
+                                                         {InitMethod::kMlesac, "gaussian_uniform"},
+                                                         {InitMethod::kAmlesac, "gaussian_uniform"},
+                                                         {InitMethod::kAcRansac, "a_contrario"},
+                                                         {InitMethod::kErode, "pseudo_huber"},
+                                                         {InitMethod::kViso2, "top_hat"}};
+  for (const auto& [method, kind] : expected) {
+    InitOptions io;
+    io.method = method;
+    const InitReport init = Initialise(p.matches, s.rig, io);
+    ASSERT_TRUE(init.success) << ToString(method);
+    EXPECT_STREQ(KindName(init.noise_model), kind) << ToString(method);
+  }
+  InitOptions io;
+  io.method = InitMethod::kRansac;
+  InitReport init = Initialise(p.matches, s.rig, io);
+  init.noise_model = TruncatedQuadratic{2.0};
+  RefineOptions ro;
+  ro.strategy = RefineStrategy::kMotion;
+  const RefineReport r = Refine(p.matches, s.rig, init, ro);
+  ASSERT_TRUE(r.success);
+  EXPECT_EQ(r.cost, "truncated_quadratic");
+  EXPECT_EQ(r.rows.size(), p.matches.size());  // every row, not RANSAC's inliers
+  EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+  // BA + inlier noise reports the Cauchy model it fitted.
+  ro.strategy = RefineStrategy::kBundleNoise;
+  const RefineReport bn = Refine(p.matches, s.rig, Initialise(p.matches, s.rig, io), ro);
+  ASSERT_TRUE(bn.success);
+  EXPECT_STREQ(KindName(bn.noise_model), "cauchy_sigma");
 }
 
 TEST(Refine, ExactDataGivesTheExactMotionAndPointsForEveryStrategy) {
@@ -107,9 +198,9 @@ TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
     RefineOptions ro;
     ro.estimate_covariance = false;
     ro.strategy = RefineStrategy::kMotion;
-    const RefineReport motion = Refine(p.matches, s.rig, init, io, ro);
+    const RefineReport motion = Refine(p.matches, s.rig, init, ro);
     ro.strategy = RefineStrategy::kBundle;
-    const RefineReport ba = Refine(p.matches, s.rig, init, io, ro);
+    const RefineReport ba = Refine(p.matches, s.rig, init, ro);
     ASSERT_TRUE(motion.success && ba.success);
     const Rigid3* est[3] = {&init.curr_from_prev, &motion.curr_from_prev, &ba.curr_from_prev};
     for (int k = 0; k < 3; ++k) {
@@ -144,7 +235,7 @@ TEST(Refine, GaussNewtonCovarianceMatchesTheMonteCarloCovariance) {
     const InitReport init = Initialise(p.matches, s.rig, io);
     RefineOptions ro;
     ro.strategy = RefineStrategy::kBundle;
-    const RefineReport ba = Refine(p.matches, s.rig, init, io, ro);
+    const RefineReport ba = Refine(p.matches, s.rig, init, ro);
     ASSERT_TRUE(ba.success);
     ASSERT_TRUE(ba.motion_covariance.allFinite());
     predicted += ba.motion_covariance / trials;
@@ -184,7 +275,7 @@ RefineReport RefineAllRowsWithNoise(const sim::Scenario& s, const sim::Simulated
   for (int i = 0; i < static_cast<int>(p.matches.size()); ++i) init.inliers.push_back(i);  // outliers left in
   RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;
-  return Refine(p.matches, s.rig, init, io, ro);
+  return Refine(p.matches, s.rig, init, ro);
 }
 
 TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers) {
@@ -233,9 +324,9 @@ TEST(BundleNoise, LogDetTermIsNeeded) {
   const InitReport init = Initialise(p.matches, s.rig, io);
   RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;
-  const RefineReport with = Refine(p.matches, s.rig, init, io, ro);
+  const RefineReport with = Refine(p.matches, s.rig, init, ro);
   ro.log_det_term = false;
-  const RefineReport without = Refine(p.matches, s.rig, init, io, ro);
+  const RefineReport without = Refine(p.matches, s.rig, init, ro);
   ASSERT_TRUE(with.success);
   const double sigma_with = std::sqrt(with.sigma.trace() / 3);
   const double sigma_without = without.success ? std::sqrt(without.sigma.trace() / 3) : INFINITY;

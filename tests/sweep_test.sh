@@ -144,6 +144,13 @@ printf 'name: x\ncolour: red\nconfigurations:\n  grid: {init: [msac]}\n' >"$work
 "$noisevo" sweep "$work/slow.yaml" --out "$work/one" 2>"$work/err" >/dev/null; rc=$?
 [ "$rc" -eq 2 ] && grep -q "different sweep" "$work/err" || fail "a different sweep into a used folder (exit $rc)"
 "$noisevo" sweep "$sweep" --out "$work/x" --shard 2/2 2>"$work/err" >/dev/null; [ $? -eq 2 ] || fail "--shard 2/2"
+# Found by fuzzing: an empty axis key (a YAML tag with no value) was undefined behaviour; empty key parts too.
+printf 'name: x\naxes:\n  - key: !tag\n    values: [1]\nconfigurations:\n  grid: {init: [msac]}\n' >"$work/tag.yaml"
+"$noisevo" sweep "$work/tag.yaml" --out "$work/t1" 2>"$work/err" >/dev/null; rc=$?
+[ "$rc" -eq 2 ] && grep -q "tag.yaml:3: an axis key must be a dotted scenario key" "$work/err" || { fail "empty axis key (exit $rc)"; cat "$work/err"; }
+printf 'name: x\noverrides: {"noise..sigma_px": 1}\nconfigurations:\n  grid: {init: [msac]}\n' >"$work/dots.yaml"
+"$noisevo" sweep "$work/dots.yaml" --out "$work/t2" 2>"$work/err" >/dev/null; rc=$?
+[ "$rc" -eq 2 ] && grep -q "dots.yaml:2: an override key" "$work/err" || { fail "empty override key part (exit $rc)"; cat "$work/err"; }
 
 echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
 [ "$failures" -eq 0 ]

@@ -79,7 +79,7 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   const double init_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   start = std::chrono::steady_clock::now();
-  const RefineReport f = Refine(table.matches, rig, r, options, refine_options);
+  const RefineReport f = Refine(table.matches, rig, r, refine_options);
   const double refine_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const bool success = r.success && f.success;

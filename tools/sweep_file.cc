@@ -53,6 +53,13 @@ void CheckKeys(const std::string& source, const YAML::Node& map, const std::stri
 }
 
 // Sets a dotted key in a YAML map, creating the maps on the way.
+// A dotted scenario key: non-empty parts separated by single dots ("noise.sigma_px"). Found by fuzzing: an
+// empty key (e.g. `key: !tag`, a YAML tag with no value) reached SetByPath and took back() of no parts.
+bool IsKeyPath(const std::string& dotted) {
+  if (dotted.empty() || dotted.front() == '.' || dotted.back() == '.') return false;
+  return dotted.find("..") == std::string::npos;
+}
+
 void SetByPath(YAML::Node root, const std::string& dotted, const YAML::Node& value) {
   std::vector<std::string> parts;
   std::stringstream ss(dotted);
@@ -192,6 +199,10 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   // scenario).
   if (root["overrides"] && !root["overrides"].IsMap())
     Fail(source, root["overrides"], "key 'overrides': expects a map");
+  if (root["overrides"])
+    for (const auto& kv : root["overrides"])
+      if (!IsKeyPath(kv.first.as<std::string>()))
+        Fail(source, kv.first, "an override key must be a dotted scenario key such as noise.sigma_px");
   // Axes.
   if (root["axes"]) {
     if (!root["axes"].IsSequence()) Fail(source, root["axes"], "key 'axes': expects a list of {key, values}");
@@ -201,6 +212,8 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
       if (!a["key"] || !a["values"] || !a["values"].IsSequence() || a["values"].size() == 0)
         Fail(source, a, "an axis needs 'key' and a non-empty list 'values'");
       axis.key = a["key"].as<std::string>();
+      if (!IsKeyPath(axis.key))
+        Fail(source, a["key"], "an axis key must be a dotted scenario key such as noise.sigma_px");
       for (const auto& v : a["values"]) {
         axis.values.push_back(YAML::Clone(v));
         axis.labels.push_back(Label(v));

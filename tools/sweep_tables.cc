@@ -153,7 +153,7 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
   summary +=
       ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_"
       "mean,"
-      "precision_mean,recall_mean,threshold_mean,threshold_std,init_ms_mean,refine_ms_mean\n";
+      "precision_mean,recall_mean,threshold_mean,threshold_std,init_ms_mean,refine_ms_mean,crlb_bound\n";
   char buf[64];
   auto num = [&](double x) {
     std::snprintf(buf, sizeof buf, ",%.9g", x);
@@ -190,6 +190,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
       const Stats th = Describe(g["threshold_px"]);
       line +=
           num(th.mean) + num(th.sd) + num(Describe(g["init_ms"]).mean) + num(Describe(g["refine_ms"]).mean);
+      line +=
+          "," + eval::CramerRaoBoundName(cell.scenario);  // the Fisher information the bound was built from
       summary += line + "\n";
     }
   }

@@ -30,54 +30,73 @@ struct Row {
   double weight;                          // LIBVISO2 weight (mean-normalised), 1 when off
 };
 
-// How an initialiser's outliers and noise enter refinement.
-struct CostModel {
-  std::string name = "squared";
-  bool inliers_only = true;                         // RANSAC, AC-RANSAC, LIBVISO2: refine the inliers only
-  bool noise_model = false;                         // residuals whitened by a known noise model: scale 1
-  Eigen::Matrix3d W = Eigen::Matrix3d::Identity();  // whitening
-  std::unique_ptr<ceres::LossFunction> loss;        // null: |r|^2
-};
+}  // namespace
 
-CostModel ModelFor(const InitReport& init, const InitOptions& io, const StereoRig& rig) {
-  CostModel c;
-  if (init.method == "msac") {
-    c.name = "truncated_quadratic";
-    c.inliers_only = false;
-    c.loss = std::make_unique<TruncatedQuadraticLoss>(init.threshold_px);
-  } else if (init.method == "mlesac" || init.method == "amlesac") {
-    const Eigen::Matrix3d sigma =
-        init.method == "amlesac" ? init.sigma
-        : io.mlesac_covariance
-            ? *io.mlesac_covariance
-            : Eigen::Matrix3d(io.mlesac_sigma_px * io.mlesac_sigma_px * Eigen::Matrix3d::Identity());
-    c.name = "gaussian_uniform";
-    c.inliers_only = false;
-    c.noise_model = true;
-    // r = L^-1 e with Sigma = L L^T, so |r|^2 = e^T Sigma^-1 e.
-    c.W = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(sigma).matrixL()).inverse();
-    c.loss = std::make_unique<GaussianUniformLoss>(init.gamma, std::log(sigma.determinant()),
-                                                   OutlierVolume(rig, io.min_depth_m));
-  } else if (init.method == "erode") {
-    c.name = "pseudo_huber";
-    c.inliers_only = false;
-    c.loss = std::make_unique<ceres::SoftLOneLoss>(io.erode_b_px);
-  }
-  return c;
+// The refinement cost of each fitted noise model (estimators/robust/noise_model.h). std::visit over an
+// overload set: a kind without its case here does not compile.
+RefinementCost CostFor(const FittedNoiseModel& model) {
+  return std::visit(
+      Overloaded{
+          [](const TopHat&) {
+            RefinementCost c;  // least squares on the inliers
+            return c;
+          },
+          [](const AContrario&) {
+            RefinementCost c;  // least squares on the inliers within the threshold found
+            return c;
+          },
+          [](const TruncatedQuadratic& m) {
+            RefinementCost c;
+            c.name = "truncated_quadratic";
+            c.inliers_only = false;
+            c.loss = std::make_shared<TruncatedQuadraticLoss>(m.threshold_px);
+            return c;
+          },
+          [](const GaussianUniform& m) {
+            RefinementCost c;
+            c.name = "gaussian_uniform";
+            c.inliers_only = false;
+            c.known_scale = true;
+            // r = L^-1 e with Sigma = L L^T, so |r|^2 = e^T Sigma^-1 e.
+            c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
+            c.loss = std::make_shared<GaussianUniformLoss>(m.gamma, std::log(m.sigma.determinant()),
+                                                           m.outlier_volume);
+            return c;
+          },
+          [](const PseudoHuber& m) {
+            RefinementCost c;
+            c.name = "pseudo_huber";
+            c.inliers_only = false;
+            c.loss = std::make_shared<ceres::SoftLOneLoss>(m.b_px);
+            return c;
+          },
+          [](const CauchySigma& m) {
+            RefinementCost c;
+            c.name = "cauchy";
+            c.known_scale = true;
+            // log(1 + e^T Sigma^-1 e): whitened by Sigma, ceres::CauchyLoss(1).
+            c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
+            c.loss = std::make_shared<ceres::CauchyLoss>(1.0);
+            return c;
+          },
+      },
+      model);
 }
 
-std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+namespace {
+
+std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const PreparedMatches& m,
                             const InitReport& init, bool inliers_only, bool viso2_weights) {
-  const PreparedMatches m = PrepareMatches(matches, rig, false);
   std::vector<char> keep(matches.size(), !inliers_only);
   if (inliers_only)
-    for (int i : init.inliers) keep[i] = 1;
+    for (int i : init.inliers)
+      if (i >= 0 && i < static_cast<int>(matches.size())) keep[i] = 1;
   std::vector<Row> rows;
   double weight_sum = 0;
   for (int j = 0; j < m.size(); ++j) {
     const int i = m.row[j];
     if (!keep[i]) continue;
-    const double w = viso2_weights ? Viso2Weight(matches[i].curr.x(), rig.cx) : 1.0;
+    const double w = viso2_weights ? Viso2Weight(matches[i].curr.x(), m.rig.cx) : 1.0;
     rows.push_back({i, matches[i].prev, matches[i].curr, m.point_prev[j], w});
     weight_sum += w;
   }
@@ -184,7 +203,7 @@ ceres::Problem::Options ProblemOptions() {
   return p;
 }
 
-void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const CostModel& model,
+void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
                  const RefineOptions& o, Solution* s) {
   ceres::Problem problem(ProblemOptions());
   std::vector<std::unique_ptr<ceres::LossFunction>> owned;
@@ -192,8 +211,8 @@ void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const CostM
     ceres::CostFunction* cost =
         o.autodiff ? static_cast<ceres::CostFunction*>(
                          new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(
-                             new MotionResidualAutoDiff{rig, row.point, row.z_curr, model.W}))
-                   : new MotionCost(rig, row.point, row.z_curr, model.W);
+                             new MotionResidualAutoDiff{rig, row.point, row.z_curr, model.whitening}))
+                   : new MotionCost(rig, row.point, row.z_curr, model.whitening);
     problem.AddResidualBlock(cost, BlockLoss(model.loss.get(), row.weight, o.viso2_weights, &owned), s->q,
                              s->t);
   }
@@ -201,7 +220,7 @@ void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const CostM
   ceres::Solve(SolverOptions(o, false), &problem, &s->summary);
 }
 
-void SolveBundle(const std::vector<Row>& rows, const StereoRig& rig, const CostModel& model,
+void SolveBundle(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
                  const RefineOptions& o, Solution* s) {
   if (s->points.empty())
     for (const Row& row : rows) s->points.push_back(row.point);
@@ -212,12 +231,12 @@ void SolveBundle(const std::vector<Row>& rows, const StereoRig& rig, const CostM
     const Row& row = rows[i];
     double* Y = s->points[i].data();
     ceres::LossFunction* loss = BlockLoss(model.loss.get(), row.weight, o.viso2_weights, &owned);
-    problem.AddResidualBlock(new PrevViewCost(rig, row.z_prev, model.W), loss, Y);
+    problem.AddResidualBlock(new PrevViewCost(rig, row.z_prev, model.whitening), loss, Y);
     ceres::CostFunction* curr =
         o.autodiff ? static_cast<ceres::CostFunction*>(
                          new ceres::AutoDiffCostFunction<CurrViewResidualAutoDiff, 3, 4, 3, 3>(
-                             new CurrViewResidualAutoDiff{rig, row.z_curr, model.W}))
-                   : new CurrViewCost(rig, row.z_curr, model.W);
+                             new CurrViewResidualAutoDiff{rig, row.z_curr, model.whitening}))
+                   : new CurrViewCost(rig, row.z_curr, model.whitening);
     problem.AddResidualBlock(curr, loss, s->q, s->t, Y);
     ordering->AddElementToGroup(Y, 0);  // points first: eliminated by the Schur complement
   }
@@ -361,10 +380,17 @@ std::string RefineOptions::Check() const {
 }
 
 RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitReport& init,
-                    const InitOptions& init_options, const RefineOptions& o) {
+                    const RefineOptions& o) {
+  return Refine(matches, PrepareMatches(matches, rig, false), init, o);
+}
+
+RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatches& prepared,
+                    const InitReport& init, const RefineOptions& o) {
+  const StereoRig& rig = prepared.rig;
   RefineReport r;
   r.strategy = ToString(o.strategy);
   r.curr_from_prev = init.curr_from_prev;
+  r.noise_model = init.noise_model;
   if (!init.success) {
     r.failure = "no initial motion: " + init.failure;
     return r;
@@ -379,9 +405,10 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& ri
     r.failure = "invalid options: " + why;
     return r;
   }
-  CostModel model = ModelFor(init, init_options, rig);
+  const RefinementCost model = CostFor(init.noise_model);
   const bool noise = o.strategy == RefineStrategy::kBundleNoise;
-  const std::vector<Row> rows = SelectRows(matches, rig, init, noise || model.inliers_only, o.viso2_weights);
+  const std::vector<Row> rows =
+      SelectRows(matches, prepared, init, noise || model.inliers_only, o.viso2_weights);
   if (rows.size() < 4) {
     r.failure = "too few rows to refine: " + std::to_string(rows.size());
     return r;
@@ -398,6 +425,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& ri
   } else {
     r.sigma = SolveBundleNoise(rows, rig, o, &s, noise_parameters);
     r.cost = "cauchy";
+    r.noise_model = CauchySigma{r.sigma};
   }
   r.curr_from_prev = MotionOf(s);
   r.initial_cost = s.summary.initial_cost;
@@ -418,9 +446,10 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& ri
       r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, Lt, &cauchy, &r.points, false,
                                                   true, &r.residual_scale2);
     } else {
-      r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, model.W, model.loss.get(),
-                                                  o.strategy == RefineStrategy::kBundle ? &r.points : nullptr,
-                                                  model.noise_model, false, &r.residual_scale2);
+      r.motion_covariance =
+          GaussNewtonCovariance(rows, rig, r.curr_from_prev, model.whitening, model.loss.get(),
+                                o.strategy == RefineStrategy::kBundle ? &r.points : nullptr,
+                                model.known_scale, false, &r.residual_scale2);
     }
   }
   r.success = true;

@@ -1,6 +1,6 @@
 // Refinement of an initial motion (paper, section Refinement), with Ceres.
 //
-//   RefineReport r = Refine(matches, rig, init_report, init_options, refine_options);
+//   RefineReport r = Refine(matches, rig, init_report, refine_options);
 //
 // Strategies: kMotion (6-DoF motion, d = 3 residuals, points fixed at their frame k-1 triangulation), kBundle
 // (two-view BA: motion and every point, both views, frame k-1 fixed at identity; points eliminated by the
@@ -16,12 +16,19 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/robust/initialise.h"
+#include "estimators/robust/noise_model.h"
+#include "estimators/robust/prepared_matches.h"
+
+namespace ceres {
+class LossFunction;
+}
 
 namespace noisevo {
 
@@ -46,6 +53,17 @@ struct RefineOptions {
   std::string Check() const;
 };
 
+// How a fitted noise model enters refinement: which rows, the whitening W of the residual (r = W e) and the
+// loss rho(|r|^2) (null: |r|^2). CostFor is exhaustive over the kinds of FittedNoiseModel.
+struct RefinementCost {
+  std::string name = "squared";  // squared, truncated_quadratic, gaussian_uniform, pseudo_huber, cauchy
+  bool inliers_only = true;      // refine the initialiser's inliers only (else every usable row)
+  bool known_scale = false;      // the whitened residuals have unit scale (a noise model): no residual scale
+  Eigen::Matrix3d whitening = Eigen::Matrix3d::Identity();
+  std::shared_ptr<ceres::LossFunction> loss;
+};
+RefinementCost CostFor(const FittedNoiseModel& model);
+
 struct RefineReport {
   bool success = false;
   std::string failure;
@@ -66,9 +84,15 @@ struct RefineReport {
       Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kBundleNoise, px^2
   std::vector<int> rows;                                                    // the input rows refined
   std::vector<Eigen::Vector3d> points;  // kBundle, kBundleNoise: the refined points (frame k-1), one per row
+  // kBundleNoise: the model it fitted (CauchySigma{sigma}); otherwise the initialiser's, unchanged.
+  FittedNoiseModel noise_model;
 };
 
+// The cost comes from init.noise_model alone (no method name, no InitOptions). The second form takes the rows
+// as Initialise prepared them, so the pipeline triangulates each row once.
 RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitReport& init,
-                    const InitOptions& init_options, const RefineOptions& options);
+                    const RefineOptions& options);
+RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatches& prepared,
+                    const InitReport& init, const RefineOptions& options);
 
 }  // namespace noisevo

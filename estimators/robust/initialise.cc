@@ -58,6 +58,7 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   r.threshold_px = scorer.Classify(buffers.View(m), result.support, &mask);
   FillInliers(m, mask, &r);
   scorer.Describe(result.support, &r);
+  r.noise_model = scorer.Fitted(result.support, r.threshold_px);
   r.curr_from_prev = result.best;
   // A best model that fewer rows support than a minimal sample holds is no estimate (it is not even
   // consistent with the sample that made it).
@@ -95,6 +96,7 @@ InitReport RunErode(const PreparedMatches& m, InitReport r, const InitOptions& o
   FillInliers(m, mask, &r);
   r.curr_from_prev = ph.curr_from_prev;
   r.threshold_px = o.threshold_px;
+  r.noise_model = PseudoHuber{o.erode_b_px};
   r.score = ph.cost;
   r.iterations = ph.iterations;
   r.hypotheses = 1;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "estimators/geometry/rigid3.h"
+#include "estimators/robust/noise_model.h"
 
 namespace noisevo {
 
@@ -36,6 +37,8 @@ struct InitReport {
   double log10_nfa = std::numeric_limits<double>::quiet_NaN();              // AC-RANSAC
   std::uint64_t sample_hash =
       0;  // hash of the minimal samples used (equal for every scorer on the same seed)
+  // The noise model the scorer fitted (its kind and parameters): what refinement uses, and all it uses.
+  FittedNoiseModel noise_model;
 };
 
 }  // namespace noisevo

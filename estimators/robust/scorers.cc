@@ -108,6 +108,7 @@ MlesacScorer::MlesacScorer(const Eigen::Matrix3d& sigma, double volume_nu, int e
     : sigma_inv_(sigma.inverse()),
       sigma_(sigma),
       log_nu_(std::log(volume_nu)),
+      nu_(volume_nu),
       em_iterations_(em_iterations),
       ratio_(n) {
   log_ratio_offset_ = log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(sigma.determinant());
@@ -155,6 +156,7 @@ AmlesacScorer::AmlesacScorer(const Eigen::Matrix3d& sigma0, double volume_nu, in
                              double min_sigma_px, int n)
     : sigma0_(sigma0),
       log_nu_(std::log(volume_nu)),
+      nu_(volume_nu),
       em_iterations_(em_iterations),
       min_var_(min_sigma_px * min_sigma_px),
       ratio_(n) {}

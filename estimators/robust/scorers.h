@@ -10,10 +10,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
 
+#include "estimators/robust/noise_model.h"
 #include "estimators/robust/report.h"
 
 namespace noisevo {
@@ -55,6 +57,7 @@ class RansacScorer : public ThresholdScorer {
  public:
   using ThresholdScorer::ThresholdScorer;
   Support Score(const ResidualView& r);
+  FittedNoiseModel Fitted(const Support&, double) const { return TopHat{t_}; }
 };
 
 // MSAC (eq. msac_rho): rho = |e|^2 if |e|^2 < T^2 else T^2 (truncated quadratic).
@@ -62,6 +65,7 @@ class MsacScorer : public ThresholdScorer {
  public:
   using ThresholdScorer::ThresholdScorer;
   Support Score(const ResidualView& r);
+  FittedNoiseModel Fitted(const Support&, double) const { return TruncatedQuadratic{t_}; }
 };
 
 // MLESAC (eq. mlesac): rho = -log[gamma N(e; 0, Sigma) + (1 - gamma) / nu], Gaussian normalisation kept, nu =
@@ -83,6 +87,7 @@ class MlesacScorer {
   double InlierRatio(const Support& s, int) const { return s.gamma; }
   double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
   void Describe(const Support& s, InitReport* report) const;
+  FittedNoiseModel Fitted(const Support& s, double) const { return GaussianUniform{sigma_, s.gamma, nu_}; }
 
  private:
   // ratio_i = p_in(e_i) / p_out, from the Mahalanobis distances.
@@ -91,6 +96,7 @@ class MlesacScorer {
   Eigen::Matrix3d sigma_;
   double log_ratio_offset_;  // log nu - log((2 pi)^(3/2) |Sigma|^(1/2))
   double log_nu_;
+  double nu_;  // the outlier volume itself, as the fitted model reports it
   int em_iterations_;
   std::vector<double> ratio_;
 };
@@ -117,10 +123,12 @@ class AmlesacScorer {
   double InlierRatio(const Support& s, int) const { return s.gamma; }
   double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
   void Describe(const Support& s, InitReport* report) const;
+  FittedNoiseModel Fitted(const Support& s, double) const { return GaussianUniform{s.sigma, s.gamma, nu_}; }
 
  private:
   Eigen::Matrix3d sigma0_;
   double log_nu_;
+  double nu_;  // the outlier volume itself, as the fitted model reports it
   int em_iterations_;
   double min_var_;
   std::vector<double> ratio_;
@@ -161,6 +169,10 @@ class AcRansacScorer {
   void Describe(const Support& s, InitReport* report) const {
     report->score = s.log10_nfa;
     report->log10_nfa = s.log10_nfa;
+  }
+  // `threshold`: the one Classify found, the radius of the minimal NFA.
+  FittedNoiseModel Fitted(const Support& s, double threshold) const {
+    return AContrario{threshold, s.log10_nfa};
   }
   // log10 NFA(q) for one sorted radius e_(q); exposed for tests.
   double Log10Nfa(int q, double radius) const;

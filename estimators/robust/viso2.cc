@@ -81,6 +81,7 @@ InitReport EstimateViso2(const PreparedMatches& m, int rows_total, const Viso2Op
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
   r.threshold_px = o.threshold_px;
+  r.noise_model = TopHat{o.threshold_px};
   if (m.size() < 6) {
     r.failure = "too few points: " + std::to_string(m.size()) + " usable rows (LIBVISO2 needs 6)";
     return r;

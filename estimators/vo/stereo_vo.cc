@@ -20,14 +20,16 @@ PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoR
   init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial,
                       static_cast<std::uint64_t>(RngPurpose::kSampler));
   auto start = std::chrono::steady_clock::now();
-  p.init = Initialise(matches, rig, init);
+  // The rows are prepared (triangulated) once, for the initialiser and the refinement.
+  const PreparedMatches prepared = PrepareMatches(matches, rig, init.viso2_weights);
+  p.init = Initialise(prepared, static_cast<int>(matches.size()), init);
   p.init_ms = MsSince(start);
   if (!p.init.success) {
     p.failure = p.init.failure;
     return p;
   }
   start = std::chrono::steady_clock::now();
-  p.refine = Refine(matches, rig, p.init, init, config.refine);
+  p.refine = Refine(matches, prepared, p.init, config.refine);
   p.refine_ms = MsSince(start);
   if (!p.refine.success) {
     p.failure = p.refine.failure;

@@ -38,28 +38,24 @@ PairMetrics EvaluatePair(const sim::SimulatedPair& pair, const PairEstimate& est
 }
 
 Matrix6d PairCramerRaoBound(const sim::Scenario& s, const sim::SimulatedPair& pair) {
-  const Eigen::Matrix3d base = s.noise.Covariance();
-  const double r_max = 0.5 * std::hypot(s.rig.width, s.rig.height);
-  auto covariance_at = [&](const Eigen::Vector3d& clean, bool episode) {
-    double scale = episode ? s.noise.episode_factor : 1.0;
-    if (s.noise.radial_gain > 0) {
-      const double r = std::hypot(clean.x() - s.rig.cx, clean.z() - s.rig.cy) / r_max;
-      scale *= 1.0 + s.noise.radial_gain * r * r;
-    }
-    double variance_factor = 1.0;
-    if (s.noise.distribution == sim::NoiseDistribution::kStudentT)
-      variance_factor = s.noise.student_t_dof / (s.noise.student_t_dof - 2.0);
+  const sim::InlierNoise noise(s.noise, s.rig);  // the sampler's own statement of its information
+  auto inverse_information = [&](const Eigen::Vector3d& clean, bool episode) {
     // A tiny floor keeps the information finite for exact (zero-noise) data.
-    return Eigen::Matrix3d(scale * scale * variance_factor * base + 1e-12 * Eigen::Matrix3d::Identity());
+    return Eigen::Matrix3d(noise.InverseInformation(clean, episode ? s.noise.episode_factor : 1.0) +
+                           1e-12 * Eigen::Matrix3d::Identity());
   };
   std::vector<FisherRow> rows;
   for (size_t i = 0; i < pair.truth.size(); ++i) {
     const sim::MatchTruth& t = pair.truth[i];
     if (!t.inlier) continue;
-    rows.push_back({t.point_prev, covariance_at(t.clean_prev, pair.episode_prev),
-                    covariance_at(t.clean_curr, pair.episode_curr)});
+    rows.push_back({t.point_prev, inverse_information(t.clean_prev, pair.episode_prev),
+                    inverse_information(t.clean_curr, pair.episode_curr)});
   }
   return MotionCramerRaoBound(s.rig, pair.curr_from_prev, rows);
+}
+
+std::string CramerRaoBoundName(const sim::Scenario& s) {
+  return sim::InlierNoise(s.noise, s.rig).BoundName();
 }
 
 }  // namespace noisevo::eval

@@ -1,6 +1,7 @@
 // One simulated pair, one estimate: errors against the exact truth, the inlier classification, and the CRLB.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "estimators/geometry/rigid3.h"
@@ -27,10 +28,13 @@ PairMetrics EvaluatePair(const sim::SimulatedPair& pair, const PairEstimate& est
 // Tangent error (w, t) of an estimate against the truth (the convention of PairMetrics::signed_error).
 Vector6d TangentError(const Rigid3& estimate, const Rigid3& truth);
 
-// The CRLB of the pair's motion given its true inliers, their true points and the scenario's true noise
-// covariance (with the spatial gain and episodes applied). Gaussian noise is assumed for the bound: for
-// Student-t and Laplace noise it is the bound of a Gaussian with the same covariance. Computed with the
-// nominal rig; with a calibration bias the estimators are biased and the bound says nothing about that bias.
+// The CRLB of the pair's motion given its true inliers, their true points and the Fisher information of the
+// scenario's inlier noise at each measurement (sim::InlierNoise: the spatial gain and episodes applied, and
+// the distribution's own information: 2 (s^2 Sigma)^-1 for Laplace, (nu + 3)/(nu + 5) (s^2 Sigma)^-1 for
+// Student-t, not that of a Gaussian with the same covariance). Computed with the nominal rig; with a
+// calibration bias the estimators are biased and the bound says nothing about that bias.
 Matrix6d PairCramerRaoBound(const sim::Scenario& s, const sim::SimulatedPair& pair);
+// Which bound that is, as summary.csv names it: "gaussian", "laplace", "student_t(nu=3)".
+std::string CramerRaoBoundName(const sim::Scenario& s);
 
 }  // namespace noisevo::eval

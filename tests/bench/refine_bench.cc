@@ -36,10 +36,8 @@ void BM_Refine(benchmark::State& state, RefineStrategy strategy, int init_index,
   RefineOptions o;
   o.strategy = strategy;
   o.autodiff = autodiff;
-  InitOptions io = d.init_options;
-  io.method = init_index == 0 ? InitMethod::kRansac : InitMethod::kMsac;
   RefineReport r;
-  for (auto _ : state) r = Refine(d.pair.matches, d.scenario.rig, d.init[init_index], io, o);
+  for (auto _ : state) r = Refine(d.pair.matches, d.scenario.rig, d.init[init_index], o);
   state.counters["rows"] = static_cast<double>(r.rows.size());
   state.counters["ceres_iterations"] = r.iterations;
   state.counters["trans_err_mm"] = 1e3 * TranslationDistance(r.curr_from_prev, d.pair.curr_from_prev);

@@ -147,7 +147,7 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, size_t size) {
     fuzz::Check(!init.failure.empty(), "a failed initialisation without a reason");
   }
   if (!init.success) return 0;
-  const RefineReport r = Refine(rows, base.scenario.rig, init, io, ro);
+  const RefineReport r = Refine(rows, base.scenario.rig, init, ro);
   if (r.success) {
     fuzz::Check(r.curr_from_prev.rotation.coeffs().allFinite() && r.curr_from_prev.translation.allFinite(),
                 "a successful refinement with a non-finite motion");
