@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (preset fuzz: clang, ASan + UBSan + float-cast-overflow) and runs each for
-# SECONDS (default 60) on its seed corpus in tests/fuzz/corpus/NAME, one harness per core at a time.
+# SECONDS (default 60) on its seed corpus in tests/fuzz/corpus/NAME, one harness per core at a time (FUZZ_JOBS),
+# with libFuzzer's seed FUZZ_SEED (default 1).
 #   bash scripts/fuzz.sh [SECONDS] [NAME...]
 # New inputs that add coverage go to build/fuzz/corpus/NAME (the shipped seeds are never modified); a crash is
 # written to build/fuzz/crashes/NAME/ and makes the script exit 1 after every harness has run. Each harness's
@@ -17,6 +18,8 @@ targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
 cmake --build --preset fuzz -j "$(nproc)" --target "${targets[@]}" >/dev/null || { echo "fuzz.sh: build failed" >&2; exit 1; }
 out=build/fuzz
+# A fixed seed (FUZZ_SEED, default 1) makes a short run, as CI's, follow the same mutations every time.
+seed=${FUZZ_SEED:-1}
 jobs=${FUZZ_JOBS:-$(nproc)}  # harnesses run at once (FUZZ_JOBS=1 leaves the other core free)
 run_one() {
   local h=$1
@@ -24,7 +27,7 @@ run_one() {
   local log="$out/fuzz_$h.log"
   # -timeout: an input taking over 10 s is a hang; -rss_limit_mb: 4 GB is a leak or a runaway allocation.
   "$out/tests/fuzz/fuzz_$h" "$out/corpus/$h" "tests/fuzz/corpus/$h" -max_total_time="$seconds" -timeout=10 \
-    -rss_limit_mb=4096 -max_len=8192 -print_final_stats=1 -artifact_prefix="$out/crashes/$h/" >"$log" 2>&1
+    -rss_limit_mb=4096 -max_len=8192 -seed="$seed" -print_final_stats=1 -artifact_prefix="$out/crashes/$h/" >"$log" 2>&1
   local rc=$?
   local execs
   execs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')
