@@ -152,6 +152,60 @@ TEST(FittedNoiseModel, RefinementFollowsTheModelNotTheMethodName) {
   EXPECT_STREQ(KindName(bn.noise_model), "cauchy_sigma");
 }
 
+TEST(Classification, TwoViewReclassificationRecoversTheInliersThePaperProtocolDrops) {
+  // Measured on main before: RANSAC and MSAC at sigma = 0.5 px and T = 2 px reached F1 = 0.87, a fifth of the
+  // true inliers dropped because far points triangulated in frame k-1 alone project pixels off under a metre
+  // of motion. Classified by the two-view residual under the refined motion, recall must reach 0.95 at
+  // precision >= 0.98, and the refit on the recovered rows must not be less accurate. 10 pairs, RANSAC +
+  // motion-only and + BA.
+  const sim::Scenario s = KittiLike(0.5, 0.3);
+  const sim::SequenceSimulator simulator(s);
+  for (RefineStrategy strategy : {RefineStrategy::kMotion, RefineStrategy::kBundle}) {
+    double recall[2] = {0, 0}, precision[2] = {0, 0}, error[2] = {0, 0};
+    int rounds = 0;
+    for (int k = 1; k <= 10; ++k) {
+      const sim::SimulatedPair p = simulator.SimulatePair(k);
+      InitOptions io;
+      io.method = InitMethod::kRansac;
+      io.seed = k;
+      const InitReport init = Initialise(p.matches, s.rig, io);
+      ASSERT_TRUE(init.success);
+      for (int c = 0; c < 2; ++c) {
+        RefineOptions ro;
+        ro.strategy = strategy;
+        ro.classification = c == 0 ? Classification::kPaper : Classification::kTwoView;
+        const RefineReport r = Refine(p.matches, s.rig, init, ro);
+        ASSERT_TRUE(r.success) << r.failure;
+        int tp = 0;
+        for (int i : r.inliers) tp += p.truth[i].inlier;
+        recall[c] += static_cast<double>(tp) / TrueInliers(p).size() / 10;
+        precision[c] += static_cast<double>(tp) / r.inliers.size() / 10;
+        error[c] += TranslationDistance(r.curr_from_prev, p.curr_from_prev) / 10;
+        if (c == 0) {
+          EXPECT_EQ(r.inliers, init.inliers);  // the paper's protocol keeps the initialiser's rows
+        }
+        if (c == 1) rounds += r.reclassifications;
+      }
+    }
+    std::printf("%s: recall %.3f -> %.3f, precision %.4f -> %.4f, error %.2f -> %.2f mm, %d refits\n",
+                ToString(strategy), recall[0], recall[1], precision[0], precision[1], 1e3 * error[0],
+                1e3 * error[1], rounds);
+    EXPECT_LT(recall[0], 0.9);  // the effect is there to be fixed
+    EXPECT_GT(recall[1], 0.95);
+    EXPECT_GT(precision[1], 0.98);
+    EXPECT_LE(error[1], 1.05 * error[0]);
+    EXPECT_GT(rounds, 0);
+  }
+  // Exact data: exactly the true inliers, whatever the initialiser kept.
+  const sim::Scenario exact = KittiLike(0.0, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(exact).SimulatePair(3);
+  InitOptions io;
+  io.method = InitMethod::kRansac;
+  const RefineReport r = Refine(p.matches, exact.rig, Initialise(p.matches, exact.rig, io), RefineOptions{});
+  ASSERT_TRUE(r.success);
+  EXPECT_EQ(r.inliers, TrueInliers(p));
+}
+
 TEST(Refine, ExactDataGivesTheExactMotionAndPointsForEveryStrategy) {
   // 30% outliers, except for ERODE: its pseudo-Huber never ignores an outlier, so with outliers its minimum
   // is not the true motion even on exact data (that is the model, docs/noise-models.md); it is tested without

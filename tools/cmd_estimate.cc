@@ -59,6 +59,9 @@ RefineOptions ToRefineOptions(const EstimatorFlags& f) {
   RefineOptions o;
   if (!ParseRefineStrategy(f.refine, &o.strategy))
     throw io::InputError("--refine: '" + f.refine + "' is not one of " + RefineStrategyNames());
+  if (!ParseClassification(f.classification, &o.classification))
+    throw io::InputError("--classification: '" + f.classification + "' is not one of " +
+                         ClassificationNames());
   o.viso2_weights = f.weights == "viso2";
   return o;
 }
@@ -111,6 +114,9 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
     nlohmann::json g;
     g["cost"] = f.cost;
     g["rows"] = f.rows.size();
+    g["inliers"] = f.inliers;  // after refinement (two-view re-classification unless --classification paper)
+    g["reclassifications"] = f.reclassifications;
+    g["noise_model"] = KindName(f.noise_model);
     g["iterations"] = f.iterations;
     g["initial_cost"] = f.initial_cost;
     g["final_cost"] = f.final_cost;

@@ -48,6 +48,7 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
   j["success"] = p.success;
   if (!p.success) j["failure"] = p.failure;
   j["inliers"] = p.init.inliers.size();
+  j["inliers_refined"] = p.refine.inliers.size();
   if (std::isfinite(p.init.threshold_px)) j["threshold_px"] = p.init.threshold_px;
   if (std::isfinite(p.init.log10_nfa)) j["log10_nfa"] = p.init.log10_nfa;
   if (std::isfinite(p.init.gamma)) j["gamma"] = p.init.gamma;

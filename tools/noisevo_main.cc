@@ -33,6 +33,12 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
   // The names come from the libraries' own tables, as do the error messages (tools/cmd_estimate.cc).
   cmd->add_option("--init", f->init, "robust initialiser: " + InitMethodNames(" "))->capture_default_str();
   cmd->add_option("--refine", f->refine, "refinement: " + RefineStrategyNames(" "))->capture_default_str();
+  cmd->add_option(
+         "--classification", f->classification,
+         "inliers during refinement: " + ClassificationNames(" ") +
+             " (paper: the initialiser's; two_view: re-classified by the two-view residual under the "
+             "refined motion, docs/refinement.md)")
+      ->capture_default_str();
   cmd->add_option("--solver", f->solver,
                   "minimal solver: " + MinimalSolverNames(" ") +
                       " (gao: Gao P3P + 4th point, the paper's; lambdatwist: P3P; stereo3d: 3D-3D)")

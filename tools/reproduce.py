@@ -132,7 +132,7 @@ def main():
         est = os.path.join(out, "vo", key.replace("|", "_").replace("(", "").replace(")", "").replace("=", "") + ".txt")
         os.makedirs(os.path.dirname(est), exist_ok=True)
         base = init.split("(")[0]
-        cmd = [nv, "vo", "--sequence", seqs[seq], "--init", base, "--refine", refine, "--weights", w, "--seed",
+        cmd = [nv, "vo", "--sequence", seqs[seq], "--init", base, "--refine", refine, "--classification", "paper", "--weights", w, "--seed",
                str(a.seed), "--out", est, "--report", est + ".json"]
         for k, v in extra.items():
             cmd += ["--" + k, v]
@@ -157,11 +157,13 @@ def main():
     }
     R["sweeps"] = {}
     for name, (key, values) in sweeps.items():
-        configs = ["{init: %s, refine: motion}" % i for i in ("ransac", "msac", "mlesac", "acransac", "erode")] + \
-                  ["{init: acransac, refine: ba}"]
+        configs = ["{init: %s, refine: motion, classification: paper}" % i for i in ("ransac", "msac", "mlesac", "acransac", "erode")] + \
+                  ["{init: acransac, refine: ba, classification: paper}"]
         if name == "bias_size":
-            configs = ["{init: msac, refine: motion}", "{init: msac, refine: motion, weights: viso2}",
-                       "{init: msac, refine: ba}", "{init: msac, refine: ba, weights: viso2}"]
+            configs = ["{init: msac, refine: motion, classification: paper}",
+                       "{init: msac, refine: motion, weights: viso2, classification: paper}",
+                       "{init: msac, refine: ba, classification: paper}",
+                       "{init: msac, refine: ba, weights: viso2, classification: paper}"]
         text = "name: %s\nbase: %s\nseed: %d\ntrials: %d\naxes:\n  - key: %s\n    values: %s\nconfigurations:\n  list:\n%s\n" % (
             name, os.path.join(out, "scenarios", "kitti_unbiased.yaml" if name != "bias_size" else "kitti.yaml"), a.seed,
             trials, key, json.dumps(values), "\n".join("    - " + c for c in configs))
@@ -271,7 +273,7 @@ def claims(R):
     add("ERODE fails at large motion and not at small", ek > 1.5 and ek > et, False,
         "t_err ERODE / MSAC: KITTI-like %.2f, Tsukuba-like %.2f. ERODE converges from the identity at KITTI-like motion "
         "here; its pseudo-Huber cost is biased by outliers, most relative to a 1 cm step (docs/noise-models.md)" % (ek, et))
-    rows = [r for r in R["sweeps"]["noise_level"] if r["config"] == "acransac/motion"]
+    rows = [r for r in R["sweeps"]["noise_level"] if r["config"] == "acransac/motion:paper"]
     th = [float(r["threshold_mean"]) for r in sorted(rows, key=lambda r: float(r["noise.sigma_px"]))]
     add("AC-RANSAC's threshold follows sigma", all(x < y for x, y in zip(th, th[1:])), True,
         "mean threshold per sigma: %s px" % ["%.2f" % x for x in th])

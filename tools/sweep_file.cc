@@ -94,6 +94,8 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->solver = value.as<std::string>();
     else if (key == "weights")
       f->weights = value.as<std::string>();
+    else if (key == "classification")
+      f->classification = value.as<std::string>();
     else if (key == "threshold")
       f->threshold_px = value.as<double>();
     else if (key == "iterations")
@@ -123,6 +125,7 @@ std::string DefaultName(const EstimatorFlags& f) {
   if (f.solver != "gao") name += "[" + f.solver + "]";
   name += "/" + f.refine;
   if (f.weights != "none") name += "+" + f.weights;
+  if (f.classification != "two_view") name += ":" + f.classification;
   return name;
 }
 
@@ -136,8 +139,8 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 }
 
 const std::initializer_list<std::string_view> kConfigKeys = {
-    "name",       "init",  "refine",    "solver",   "weights", "threshold",
-    "iterations", "sigma", "min_depth", "adaptive", "orsa",    "erode_b"};
+    "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
+    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification"};
 
 }  // namespace
 

@@ -179,6 +179,31 @@ Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& ri
   return *scale2 * ldlt.solve(Matrix6d::Identity());
 }
 
+// The threshold of a threshold kind, NaN for the others.
+double ThresholdOf(const FittedNoiseModel& model) {
+  return std::visit(
+      Overloaded{[](const TopHat& m) { return m.threshold_px; },
+                 [](const AContrario& m) { return m.threshold_px; },
+                 [](const TruncatedQuadratic& m) { return m.threshold_px; },
+                 [](const GaussianUniform&) { return std::numeric_limits<double>::quiet_NaN(); },
+                 [](const PseudoHuber&) { return std::numeric_limits<double>::quiet_NaN(); },
+                 [](const CauchySigma&) { return std::numeric_limits<double>::quiet_NaN(); }},
+      model);
+}
+
+// Classification::kTwoView: the usable rows whose two-view residual under `motion` is below T.
+std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const PreparedMatches& m,
+                                const Rigid3& motion, double threshold_px) {
+  std::vector<int> inliers;
+  const double t2 = threshold_px * threshold_px;
+  for (int j = 0; j < m.size(); ++j) {
+    const TwoViewPoint tv = RefinePointTwoView(m.rig, motion, matches[m.row[j]]);
+    if (tv.ok && tv.residual.squaredNorm() < t2) inliers.push_back(m.row[j]);
+  }
+  std::sort(inliers.begin(), inliers.end());
+  return inliers;
+}
+
 struct Solution {
   double q[4];
   double t[3];
@@ -374,6 +399,30 @@ bool ParseRefineStrategy(const std::string& text, RefineStrategy* s) {
   return false;
 }
 
+const char* ToString(Classification c) {
+  switch (c) {
+    case Classification::kPaper:
+      return "paper";
+    case Classification::kTwoView:
+      return "two_view";
+  }
+  return "?";
+}
+
+bool ParseClassification(const std::string& text, Classification* c) {
+  for (Classification k : {Classification::kPaper, Classification::kTwoView}) {
+    if (text == ToString(k)) {
+      *c = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string ClassificationNames(const char* separator) {
+  return std::string(ToString(Classification::kPaper)) + separator + ToString(Classification::kTwoView);
+}
+
 std::string RefineOptions::Check() const {
   if (max_iterations < 1) return "refinement iterations must be >= 1";
   return "";
@@ -391,6 +440,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   r.strategy = ToString(o.strategy);
   r.curr_from_prev = init.curr_from_prev;
   r.noise_model = init.noise_model;
+  r.inliers = init.inliers;
   if (!init.success) {
     r.failure = "no initial motion: " + init.failure;
     return r;
@@ -407,8 +457,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   }
   const RefinementCost model = CostFor(init.noise_model);
   const bool noise = o.strategy == RefineStrategy::kBundleNoise;
-  const std::vector<Row> rows =
-      SelectRows(matches, prepared, init, noise || model.inliers_only, o.viso2_weights);
+  std::vector<Row> rows = SelectRows(matches, prepared, init, noise || model.inliers_only, o.viso2_weights);
   if (rows.size() < 4) {
     r.failure = "too few rows to refine: " + std::to_string(rows.size());
     return r;
@@ -426,6 +475,31 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     r.sigma = SolveBundleNoise(rows, rig, o, &s, noise_parameters);
     r.cost = "cauchy";
     r.noise_model = CauchySigma{r.sigma};
+  }
+  // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
+  // for the inliers-only costs a refit on the new set, until it stops changing.
+  r.inliers = init.inliers;
+  const double threshold = ThresholdOf(init.noise_model);
+  if (o.classification == Classification::kTwoView && !noise && std::isfinite(threshold) &&
+      s.summary.IsSolutionUsable()) {
+    for (int round = 0; round < kMaxReclassifications; ++round) {
+      std::vector<int> inliers = TwoViewInliers(matches, prepared, MotionOf(s), threshold);
+      const bool changed = inliers != r.inliers;
+      r.inliers = std::move(inliers);
+      if (!changed || !model.inliers_only || r.inliers.size() < 4) break;
+      InitReport reclassified;
+      reclassified.inliers = r.inliers;
+      rows = SelectRows(matches, prepared, reclassified, true, o.viso2_weights);
+      r.rows.clear();
+      for (const Row& row : rows) r.rows.push_back(row.input_row);
+      s.points.clear();
+      ++r.reclassifications;
+      if (o.strategy == RefineStrategy::kMotion)
+        SolveMotion(rows, rig, model, o, &s);
+      else
+        SolveBundle(rows, rig, model, o, &s);
+      if (!s.summary.IsSolutionUsable()) break;
+    }
   }
   r.curr_from_prev = MotionOf(s);
   r.initial_cost = s.summary.initial_cost;

@@ -39,8 +39,25 @@ bool ParseRefineStrategy(const std::string& text, RefineStrategy* s);
 // Every name, in declaration order, joined by `separator`: help texts and error messages derive from it.
 std::string RefineStrategyNames(const char* separator = ", ");
 
+// Which rows count as inliers once the motion is being refined, for the threshold kinds (TopHat, AContrario,
+// TruncatedQuadratic):
+//   kPaper   the initialiser's classification, against the point triangulated in frame k-1 alone (the paper's
+//            protocol): under a metre of motion a far point's depth error projects to pixels, so true inliers
+//            are dropped and never come back;
+//   kTwoView each row against its two-view point (RefinePointTwoView: the best point for both frames) under
+//   the
+//            current motion, |e_6| < T (with the point fitted, |e_6|^2 has the chi-square_3 law of one view's
+//            noise, so T keeps its meaning); the inliers-only costs are refined again on the new set until it
+//            stops changing (at most kMaxReclassifications rounds, LO-style).
+enum class Classification { kPaper, kTwoView };
+const char* ToString(Classification c);  // paper, two_view
+bool ParseClassification(const std::string& text, Classification* c);
+std::string ClassificationNames(const char* separator = ", ");
+constexpr int kMaxReclassifications = 4;
+
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;
+  Classification classification = Classification::kTwoView;
   bool viso2_weights = false;
   int max_iterations = 50;  // kBundleNoise: twice this (its six noise parameters converge more slowly)
   bool autodiff =
@@ -82,7 +99,11 @@ struct RefineReport {
       std::numeric_limits<double>::quiet_NaN();  // sum rho' |r|^2 / (m - p); 1 for noise models
   Eigen::Matrix3d sigma =
       Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kBundleNoise, px^2
-  std::vector<int> rows;                                                    // the input rows refined
+  std::vector<int> rows;  // the input rows refined (in the last round)
+  // The inliers after refinement (input row indices, ascending): kTwoView's classification under the refined
+  // motion, or the initialiser's (kPaper, or a kind without a threshold).
+  std::vector<int> inliers;
+  int reclassifications = 0;            // kTwoView: rounds that changed the inlier set and were refined again
   std::vector<Eigen::Vector3d> points;  // kBundle, kBundleNoise: the refined points (frame k-1), one per row
   // kBundleNoise: the model it fitted (CauchySigma{sigma}); otherwise the initialiser's, unchanged.
   FittedNoiseModel noise_model;

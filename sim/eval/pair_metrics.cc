@@ -23,7 +23,10 @@ PairMetrics EvaluatePair(const sim::SimulatedPair& pair, const PairEstimate& est
   const double step = pair.curr_from_prev.translation.norm();
   m.trans_err_percent = step > 0 ? 100.0 * m.trans_err_m / step : 0.0;
   m.signed_error = TangentError(X, pair.curr_from_prev);
-  const std::vector<int>& found = estimate.init.inliers;
+  // The final classification: the refinement's (two-view, under the refined motion) when it made one.
+  const std::vector<int>& found = estimate.refine.success && !estimate.refine.inliers.empty()
+                                      ? estimate.refine.inliers
+                                      : estimate.init.inliers;
   m.inliers_found = static_cast<int>(found.size());
   int true_positive = 0, positives = 0;
   for (int i : found) true_positive += pair.truth[i].inlier;

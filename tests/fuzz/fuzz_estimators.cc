@@ -95,6 +95,7 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, size_t size) {
   RefineOptions ro;
   ro.strategy = static_cast<RefineStrategy>(in.Next() % 4);
   ro.viso2_weights = io.viso2_weights;
+  ro.classification = (flags & 8) ? Classification::kPaper : Classification::kTwoView;
   ro.max_iterations =
       1 + static_cast<int>(in.Next() % 8);  // enough to reach every branch, fast enough for 1e6 runs
   std::vector<StereoMatch> rows;
@@ -153,6 +154,10 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, size_t size) {
                 "a successful refinement with a non-finite motion");
     fuzz::Check(r.motion_covariance.allFinite() || r.motion_covariance.hasNaN(),
                 "a covariance that is partly infinite");
+    for (size_t i = 0; i < r.inliers.size(); ++i) {
+      fuzz::Check(r.inliers[i] >= 0 && r.inliers[i] < n, "a refined inlier index out of range");
+      fuzz::Check(i == 0 || r.inliers[i - 1] < r.inliers[i], "refined inliers not sorted and unique");
+    }
   } else {
     fuzz::Check(!r.failure.empty(), "a failed refinement without a reason");
   }
