@@ -144,6 +144,17 @@ printf 'name: x\ncolour: red\nconfigurations:\n  grid: {init: [msac]}\n' >"$work
 "$noisevo" sweep "$work/slow.yaml" --out "$work/one" 2>"$work/err" >/dev/null; rc=$?
 [ "$rc" -eq 2 ] && grep -q "different sweep" "$work/err" || fail "a different sweep into a used folder (exit $rc)"
 "$noisevo" sweep "$sweep" --out "$work/x" --shard 2/2 2>"$work/err" >/dev/null; [ $? -eq 2 ] || fail "--shard 2/2"
+# Found by fuzzing: a grid key given many times multiplied into millions of configurations; repeated keys are refused
+# (in scenarios too), and a grid beyond 10000 configurations is an error.
+printf 'name: x\nconfigurations:\n  grid:\n    init: [msac]\n    init: [ransac]\n' >"$work/twice.yaml"
+"$noisevo" sweep "$work/twice.yaml" --out "$work/t3" 2>"$work/err" >/dev/null; rc=$?
+[ "$rc" -eq 2 ] && grep -q "twice.yaml:5: key 'configurations.grid.init': given twice" "$work/err" || { fail "repeated grid key (exit $rc)"; cat "$work/err"; }
+"$python" -c "print('name: x\nconfigurations:\n  grid:\n    threshold: [' + ', '.join(str(1 + i / 1000) for i in range(200)) + ']\n    iterations: [' + ', '.join(str(10 + i) for i in range(60)) + ']')" >"$work/huge.yaml"
+"$noisevo" sweep "$work/huge.yaml" --out "$work/t4" 2>"$work/err" >/dev/null; rc=$?
+[ "$rc" -eq 2 ] && grep -q "more than 10000 configurations" "$work/err" || { fail "a 12000-configuration grid (exit $rc)"; cat "$work/err"; }
+printf 'name: x\nnoise:\n  sigma_px: 1\n  sigma_px: 2\n' >"$work/twice_scenario.yaml"
+"$noisevo" simulate "$work/twice_scenario.yaml" --out "$work/t5" 2>"$work/err" >/dev/null; rc=$?
+[ "$rc" -eq 2 ] && grep -q "twice_scenario.yaml:4: key 'noise.sigma_px': given twice" "$work/err" || { fail "repeated scenario key (exit $rc)"; cat "$work/err"; }
 # Found by fuzzing: an empty axis key (a YAML tag with no value) was undefined behaviour; empty key parts too.
 printf 'name: x\naxes:\n  - key: !tag\n    values: [1]\nconfigurations:\n  grid: {init: [msac]}\n' >"$work/tag.yaml"
 "$noisevo" sweep "$work/tag.yaml" --out "$work/t1" 2>"$work/err" >/dev/null; rc=$?

@@ -41,8 +41,13 @@ int Line(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.M
 void CheckKeys(const std::string& source, const YAML::Node& map, const std::string& where,
                std::initializer_list<std::string_view> allowed) {
   if (!map.IsMap()) Fail(source, map, where + ": expects a map");
+  std::vector<std::string> seen;
   for (const auto& kv : map) {
     const std::string key = kv.first.as<std::string>();
+    // yaml-cpp keeps repeated keys; a grid with a key given twice would silently multiply its configurations.
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      Fail(source, kv.first, "key '" + (where.empty() ? key : where + "." + key) + "': given twice");
+    seen.push_back(key);
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
       for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
@@ -225,10 +230,12 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     }
   }
   // Cells: the cartesian product, the first axis outermost.
-  int total = 1;
-  for (const auto& a : s.axes) total *= static_cast<int>(a.values.size());
-  if (total > 100000) Fail(source, root["axes"], "more than 100000 cells");
-  for (int c = 0; c < total; ++c) {
+  // Counted in 64 bits and checked as it grows, so the product cannot overflow.
+  long long total = 1;
+  for (const auto& a : s.axes)
+    if ((total *= static_cast<long long>(a.values.size())) > 100000)
+      Fail(source, root["axes"], "more than 100000 cells");
+  for (int c = 0; c < static_cast<int>(total); ++c) {
     SweepCell cell;
     cell.index = c;
     YAML::Node scenario = YAML::Clone(base);
@@ -277,9 +284,13 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
       if (values.empty()) Fail(source, kv.second, "an empty list in configurations.grid");
       dims.emplace_back(kv.first.as<std::string>(), values);
     }
-    int n = 1;
-    for (const auto& d : dims) n *= static_cast<int>(d.second.size());
-    for (int c = 0; c < n; ++c) {
+    // Found by fuzzing: a grid of many long lists multiplied into millions of configurations (and could
+    // overflow).
+    long long n = 1;
+    for (const auto& d : dims)
+      if ((n *= static_cast<long long>(d.second.size())) > 10000)
+        Fail(source, grid, "configurations.grid: more than 10000 configurations");
+    for (int c = 0; c < static_cast<int>(n); ++c) {
       SweepConfig config;
       int rest = c;
       for (int d = static_cast<int>(dims.size()) - 1; d >= 0; --d) {

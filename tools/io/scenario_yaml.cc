@@ -27,9 +27,13 @@ class Reader {
   void CheckKeys(const YAML::Node& map, const std::string& prefix,
                  std::initializer_list<std::string_view> allowed) {
     if (!map.IsMap()) Fail(map, prefix.empty() ? "(top level)" : prefix, "expects a map of keys");
+    std::vector<std::string> seen;
     for (const auto& kv : map) {
       const std::string key = kv.first.as<std::string>();
       const std::string full = prefix.empty() ? key : prefix + "." + key;
+      // yaml-cpp keeps repeated keys, and the later one would silently win: refuse it.
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) Fail(kv.first, full, "given twice");
+      seen.push_back(key);
       bool known = false;
       for (auto a : allowed) known |= (a == key);
       if (!known) {
