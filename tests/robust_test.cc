@@ -301,6 +301,14 @@ TEST(Initialise, BadInputGivesAFailedReportOrCountedRowsNeverACrash) {
     for (int bad : {3, 7, 11, 13}) EXPECT_EQ(std::count(r.inliers.begin(), r.inliers.end(), bad), 0);
     EXPECT_EQ(r.inliers.size(), 196u);
     EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+    // Found by fuzzing: a finite but absurd coordinate (1e308) passed and made the refinement's covariance
+    // infinite. Rows beyond 1e7 px are rejected and counted like non-finite ones.
+    std::vector<StereoMatch> huge(p.matches.begin(), p.matches.begin() + 50);
+    huge[5].curr.z() = 1e308;
+    huge[9].prev.x() = -1e300;
+    r = Initialise(huge, s.rig, o);
+    ASSERT_TRUE(r.success) << r.failure;
+    EXPECT_EQ(r.rows_rejected, 2);
     // All rows unusable.
     std::vector<StereoMatch> all_bad(10);
     for (auto& m : all_bad) m.prev = m.curr = Eigen::Vector3d(100, 100, 100);

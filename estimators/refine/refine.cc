@@ -176,7 +176,9 @@ Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& ri
   Eigen::LDLT<Matrix6d> ldlt(H);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0))
     return Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
-  return *scale2 * ldlt.solve(Matrix6d::Identity());
+  const Matrix6d covariance = *scale2 * ldlt.solve(Matrix6d::Identity());
+  // No covariance rather than a partly infinite one (a residual that overflowed, a degenerate scale).
+  return covariance.allFinite() ? covariance : Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
 // The threshold of a threshold kind, NaN for the others.

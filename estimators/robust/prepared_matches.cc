@@ -14,7 +14,11 @@ PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const St
   for (size_t i = 0; i < n; ++i) {
     const StereoMatch& m = matches[i];
     Eigen::Vector3d prev, curr;
-    if (!rig.Triangulate(m.prev, &prev) || !rig.Triangulate(m.curr, &curr)) {
+    // A coordinate beyond 1e7 px is no measurement of any camera; found by fuzzing: 1e308 passed as finite
+    // and made the refinement's residuals, and so its covariance, infinite.
+    const bool in_range =
+        m.prev.cwiseAbs().maxCoeff() <= kMaxCoordinatePx && m.curr.cwiseAbs().maxCoeff() <= kMaxCoordinatePx;
+    if (!in_range || !rig.Triangulate(m.prev, &prev) || !rig.Triangulate(m.curr, &curr)) {
       ++p.rows_rejected;
       continue;
     }

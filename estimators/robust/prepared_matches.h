@@ -1,9 +1,10 @@
 // Putative correspondences made ready for hypothesise-and-test: the usable rows, in structure-of-arrays form.
 //
-// A row is usable when all six measurements are finite and both disparities are positive (CONVENTIONS.md: a
-// non-positive disparity is an error for that match: it is rejected and counted, never turned into NaN). For
-// each usable row this holds the point triangulated in frame k-1, the frame-k measurement, the frame-k left
-// bearing (for P3P), the point triangulated in frame k (for the 3D-3D solver) and the LIBVISO2 weight.
+// A row is usable when all six measurements are finite and within 1e7 px, and both disparities are positive
+// (CONVENTIONS.md: a non-positive disparity is an error for that match: it is rejected and counted, never
+// turned into NaN). For each usable row this holds the point triangulated in frame k-1, the frame-k
+// measurement, the frame-k left bearing (for P3P), the point triangulated in frame k (for the 3D-3D solver)
+// and the LIBVISO2 weight.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,6 +33,10 @@ struct PreparedMatches {
 
   int size() const { return static_cast<int>(row.size()); }
 };
+
+// Rows with a coordinate beyond this many px (or not finite, or a non-positive disparity) are rejected and
+// counted.
+constexpr double kMaxCoordinatePx = 1e7;
 
 PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig,
                                bool viso2_weights);
