@@ -13,7 +13,7 @@ packages=(
   libgtest-dev libgmock-dev             # tests
   libbenchmark-dev                      # benchmarks
   libboost-math-dev                     # Boost.Math: Student-t quantiles for the CIs
-  clang                                 # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh)
+  clang libclang-rt-14-dev              # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh); the runtime is only a Recommends
   python3-scipy                         # independent recomputation of summary.csv in the tests
   python3 python3-matplotlib python3-numpy  # the plot command
 )
