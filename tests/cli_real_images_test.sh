@@ -2,29 +2,10 @@
 # The command line on the real KITTI images of ../shared/data. usage: cli_real_images_test.sh NOISEVO SOURCE_DIR PYTHON
 # Exits 77 (CTest: skipped) when ../shared/data is absent; when it is there but the files this test needs are not, or
 # when CI=true and it is absent, the test fails: a check that silently did not run is not a pass.
-set -uo pipefail
 noisevo=$1
 src=$2
 python=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-check() {  # check NAME EXPECTED_EXIT COMMAND...; stderr goes to $work/err
-  local name=$1 expected=$2
-  shift 2
-  "$@" >"$work/out" 2>"$work/err"
-  local rc=$?
-  if [ "$rc" -ne "$expected" ]; then
-    echo "FAIL $name: exit $rc, expected $expected"; cat "$work/err"; failures=$((failures + 1))
-  else
-    echo "ok   $name"
-  fi
-}
-expect_stderr() {  # expect_stderr NAME TEXT: stderr is one line and holds TEXT
-  if [ "$(wc -l <"$work/err")" -ne 1 ] || ! grep -qF -- "$2" "$work/err"; then
-    echo "FAIL $1: stderr should be one line with '$2', was:"; cat "$work/err"; failures=$((failures + 1))
-  fi
-}
+source "$src/tests/lib.sh"
 
 # A KITTI-layout fixture of three identical stereo frames of sequence 00, so the true motion is zero.
 shared="$src/../shared/data"
@@ -65,5 +46,4 @@ PY
 }
 
 
-echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish

@@ -1,28 +1,9 @@
 #!/usr/bin/env bash
 # The command line as a user meets it. usage: cli_test.sh NOISEVO SOURCE_DIR PYTHON
-set -uo pipefail
 noisevo=$1
 src=$2
 python=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-check() {  # check NAME EXPECTED_EXIT COMMAND...; stderr goes to $work/err
-  local name=$1 expected=$2
-  shift 2
-  "$@" >"$work/out" 2>"$work/err"
-  local rc=$?
-  if [ "$rc" -ne "$expected" ]; then
-    echo "FAIL $name: exit $rc, expected $expected"; cat "$work/err"; failures=$((failures + 1))
-  else
-    echo "ok   $name"
-  fi
-}
-expect_stderr() {  # expect_stderr NAME TEXT: stderr is one line and holds TEXT
-  if [ "$(wc -l <"$work/err")" -ne 1 ] || ! grep -qF -- "$2" "$work/err"; then
-    echo "FAIL $1: stderr should be one line with '$2', was:"; cat "$work/err"; failures=$((failures + 1))
-  fi
-}
+source "$src/tests/lib.sh"
 
 check help 0 "$noisevo" --help
 check simulate_help 0 "$noisevo" simulate --help
@@ -168,5 +149,4 @@ fi
 check demo 0 "$noisevo" demo --out "$work/demo"
 grep -q "wrote" "$work/out" || { echo "FAIL demo does not say where files went"; failures=$((failures + 1)); }
 
-echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish

@@ -3,15 +3,10 @@
 # NOISEVO_A and NOISEVO_B are two builds of the program (scripts/test.sh: the release build and the debug build,
 # -O0 with AddressSanitizer and UBSan). Checked: the sequence folder of `simulate` (every file, byte for byte) and a
 # sweep's cell files and results.csv, every column but the two timings, on 1 thread with A and 2 threads with B.
-set -uo pipefail
 a=$1
 b=$2
 src=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL $*"; failures=$((failures + 1)); }
-no_timings() { awk -F, -v OFS=, '{NF -= 2; print}' "$1"; }
+source "$src/tests/lib.sh"
 for scenario in "$src/scenarios/kitti_like.yaml" "$src/scenarios/kitti_border_bias.yaml" "$src/scenarios/tsukuba_like.yaml"; do
   name=$(basename "$scenario" .yaml)
   sed -e 's/frames: [0-9]*/frames: 6/' "$scenario" >"$work/$name.yaml"
@@ -25,5 +20,4 @@ for f in "$work/sa/cells"/*.csv "$work/sa/results.csv"; do
   rel=${f#"$work/sa/"}
   cmp -s <(no_timings "$f") <(no_timings "$work/sb/$rel") || fail "sweep: $rel differs between the builds"
 done
-echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish

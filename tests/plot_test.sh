@@ -2,13 +2,9 @@
 # The figures of a sweep (tools/plot.py) with Debian's python3 and matplotlib. usage: plot_test.sh NOISEVO SOURCE_DIR
 # Exits 77 (CTest: skipped) when /usr/bin/python3 has no matplotlib; in CI (CI=true), where scripts/setup.sh
 # installs it, that is a failure instead.
-set -uo pipefail
 noisevo=$1
 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL $*"; failures=$((failures + 1)); }
+source "$src/tests/lib.sh"
 if ! /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
   if [ "${CI:-}" = true ]; then echo "FAIL /usr/bin/python3 has no matplotlib in CI (scripts/setup.sh installs it)"; exit 1; fi
   echo "skip: /usr/bin/python3 has no matplotlib (scripts/setup.sh installs python3-matplotlib)"; exit 77
@@ -19,5 +15,4 @@ fi
 n=$(ls "$work/fig"/*.png 2>/dev/null | wc -l)
 [ "$n" -ge 9 ] || fail "expected at least 9 figures, got $n"
 /usr/bin/python3 "$src/tools/plot.py" sweep "$work/nowhere" >/dev/null 2>&1; [ $? -eq 2 ] || fail "plot.py on a missing folder"
-echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish

@@ -1,17 +1,12 @@
 #!/usr/bin/env bash
 # Sweeps as a user runs them: same numbers on 1 or 2 threads, resume after a kill, shard + merge = one run, bad files.
 # usage: sweep_test.sh NOISEVO SOURCE_DIR PYTHON
-set -uo pipefail
 noisevo=$1
 src=$2
 python=$3
-work=$(mktemp -d)
-trap 'umount "$work/ro" "$work/full" 2>/dev/null; rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL $*"; failures=$((failures + 1)); }
+source "$src/tests/lib.sh"
+cleanup='umount "$work/ro" "$work/full" 2>/dev/null'  # the tmpfs folders of the disk checks
 sweep="$src/tests/data/tiny_sweep.yaml"
-# A CSV without its last two columns (init_ms, refine_ms): the only ones that differ between identical runs.
-no_timings() { awk -F, -v OFS=, '{NF -= 2; print}' "$1"; }
 # Compare two results.csv, every column but the timings.
 same() {
   "$python" - "$1" "$2" <<'PY'
@@ -163,5 +158,4 @@ printf 'name: x\noverrides: {"noise..sigma_px": 1}\nconfigurations:\n  grid: {in
 "$noisevo" sweep "$work/dots.yaml" --out "$work/t2" 2>"$work/err" >/dev/null; rc=$?
 [ "$rc" -eq 2 ] && grep -q "dots.yaml:2: an override key" "$work/err" || { fail "empty override key part (exit $rc)"; cat "$work/err"; }
 
-echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish

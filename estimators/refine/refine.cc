@@ -85,11 +85,12 @@ RefinementCost CostFor(const FittedNoiseModel& model) {
 
 namespace {
 
+// The rows to refine: `inliers` (input row indices), or every usable row when null.
 std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const PreparedMatches& m,
-                            const InitReport& init, bool inliers_only, bool viso2_weights) {
-  std::vector<char> keep(matches.size(), !inliers_only);
-  if (inliers_only)
-    for (int i : init.inliers)
+                            const std::vector<int>* inliers, bool viso2_weights) {
+  std::vector<char> keep(matches.size(), inliers == nullptr);
+  if (inliers)
+    for (int i : *inliers)
       if (i >= 0 && i < static_cast<int>(matches.size())) keep[i] = 1;
   std::vector<Row> rows;
   double weight_sum = 0;
@@ -411,8 +412,12 @@ const char* ToString(Classification c) {
   return "?";
 }
 
+namespace {
+constexpr Classification kAllClassifications[] = {Classification::kPaper, Classification::kTwoView};
+}  // namespace
+
 bool ParseClassification(const std::string& text, Classification* c) {
-  for (Classification k : {Classification::kPaper, Classification::kTwoView}) {
+  for (Classification k : kAllClassifications) {
     if (text == ToString(k)) {
       *c = k;
       return true;
@@ -422,7 +427,9 @@ bool ParseClassification(const std::string& text, Classification* c) {
 }
 
 std::string ClassificationNames(const char* separator) {
-  return std::string(ToString(Classification::kPaper)) + separator + ToString(Classification::kTwoView);
+  std::string s;
+  for (Classification c : kAllClassifications) s += (s.empty() ? "" : separator) + std::string(ToString(c));
+  return s;
 }
 
 std::string RefineOptions::Check() const {
@@ -459,7 +466,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   }
   const RefinementCost model = CostFor(init.noise_model);
   const bool noise = o.strategy == RefineStrategy::kBundleNoise;
-  std::vector<Row> rows = SelectRows(matches, prepared, init, noise || model.inliers_only, o.viso2_weights);
+  std::vector<Row> rows =
+      SelectRows(matches, prepared, noise || model.inliers_only ? &init.inliers : nullptr, o.viso2_weights);
   if (rows.size() < 4) {
     r.failure = "too few rows to refine: " + std::to_string(rows.size());
     return r;
@@ -480,7 +488,6 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   }
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
-  r.inliers = init.inliers;
   const double threshold = ThresholdOf(init.noise_model);
   if (o.classification == Classification::kTwoView && !noise && std::isfinite(threshold) &&
       s.summary.IsSolutionUsable()) {
@@ -489,9 +496,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
       const bool changed = inliers != r.inliers;
       r.inliers = std::move(inliers);
       if (!changed || !model.inliers_only || r.inliers.size() < 4) break;
-      InitReport reclassified;
-      reclassified.inliers = r.inliers;
-      rows = SelectRows(matches, prepared, reclassified, true, o.viso2_weights);
+      rows = SelectRows(matches, prepared, &r.inliers, o.viso2_weights);
       r.rows.clear();
       for (const Row& row : rows) r.rows.push_back(row.input_row);
       s.points.clear();

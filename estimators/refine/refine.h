@@ -44,11 +44,10 @@ std::string RefineStrategyNames(const char* separator = ", ");
 //   kPaper   the initialiser's classification, against the point triangulated in frame k-1 alone (the paper's
 //            protocol): under a metre of motion a far point's depth error projects to pixels, so true inliers
 //            are dropped and never come back;
-//   kTwoView each row against its two-view point (RefinePointTwoView: the best point for both frames) under
-//   the
-//            current motion, |e_6| < T (with the point fitted, |e_6|^2 has the chi-square_3 law of one view's
-//            noise, so T keeps its meaning); the inliers-only costs are refined again on the new set until it
-//            stops changing (at most kMaxReclassifications rounds, LO-style).
+//   kTwoView each row against its two-view point (RefinePointTwoView, the best point for both frames)
+//            under the current motion, |e_6| < T (with the point fitted, |e_6|^2 has the chi-square_3 law of
+//            one view's noise, so T keeps its meaning); the inliers-only costs are refined again on the new
+//            set until it stops changing (at most kMaxReclassifications rounds, LO-style).
 enum class Classification { kPaper, kTwoView };
 const char* ToString(Classification c);  // paper, two_view
 bool ParseClassification(const std::string& text, Classification* c);

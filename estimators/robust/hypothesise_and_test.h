@@ -115,10 +115,9 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
       for (int i = 0; i < n; ++i)
         if (mask[i]) pool.push_back(i);
     }
-    if (options.adaptive)
-      max_iterations = std::min(
-          max_iterations,
-          AdaptiveIterations(scorer.InlierRatio(support, n), k, options.confidence, it + 1, max_iterations));
+    if (options.adaptive)  // never more than the current budget
+      max_iterations =
+          AdaptiveIterations(scorer.InlierRatio(support, n), k, options.confidence, it + 1, max_iterations);
   }
   return result;
 }

@@ -5,14 +5,13 @@
 // kind added here and not handled there does not compile. Refinement needs nothing else from the initialiser:
 // no method names, no InitOptions.
 //
-//   kind                 from                 refinement cost (paper)
-//   TopHat               RANSAC, LIBVISO2     least squares on the inliers (eq. ransac_rho)
-//   TruncatedQuadratic   MSAC                 min(|e|^2, T^2) on every row (eq. msac_rho)
-//   GaussianUniform      MLESAC, AMLESAC      -log(gamma N(e; 0, Sigma) + (1 - gamma) / nu) on every row (eq.
-//   mlesac) AContrario           AC-RANSAC            least squares on the inliers within the threshold it
-//   found PseudoHuber          ERODE                2 b^2 (sqrt(1 + |e|^2 / b^2) - 1) on every row (eq.
-//   pseudo_huber) CauchySigma          BA + inlier noise    log(1 + e^T Sigma^-1 e) on the inliers (eq.
-//   cauchy)
+// The kinds, who fits them, and their refinement cost (paper):
+//   TopHat: RANSAC, LIBVISO2; least squares on the inliers (eq. ransac_rho).
+//   TruncatedQuadratic: MSAC; min(|e|^2, T^2) on every row (eq. msac_rho).
+//   GaussianUniform: MLESAC, AMLESAC; -log(gamma N(e; 0, Sigma) + (1 - gamma)/nu), every row (eq. mlesac).
+//   AContrario: AC-RANSAC; least squares on the inliers within the threshold it found.
+//   PseudoHuber: ERODE; 2 b^2 (sqrt(1 + |e|^2 / b^2) - 1) on every row (eq. pseudo_huber).
+//   CauchySigma: BA + inlier noise; log(1 + e^T Sigma^-1 e) on the inliers (eq. cauchy).
 #pragma once
 
 #include <Eigen/Core>

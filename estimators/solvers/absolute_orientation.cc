@@ -4,23 +4,28 @@
 
 namespace noisevo {
 
+void CentredCrossCovariance(const Eigen::Vector3d* points_prev, const Eigen::Vector3d* points_curr, int n,
+                            Eigen::Vector3d* c_prev, Eigen::Vector3d* c_curr, Eigen::Matrix3d* S) {
+  c_prev->setZero();
+  c_curr->setZero();
+  for (int i = 0; i < n; ++i) {
+    *c_prev += points_prev[i];
+    *c_curr += points_curr[i];
+  }
+  *c_prev /= n;
+  *c_curr /= n;
+  S->setZero();
+  for (int i = 0; i < n; ++i) *S += (points_curr[i] - *c_curr) * (points_prev[i] - *c_prev).transpose();
+}
+
 int SolveAbsoluteOrientation(const Eigen::Vector3d* points_prev, const Eigen::Vector3d* points_curr, int n,
                              Rigid3* curr_from_prev) {
   if (n < 3) return 0;
-  Eigen::Vector3d c_prev = Eigen::Vector3d::Zero(), c_curr = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) {
-    c_prev += points_prev[i];
-    c_curr += points_curr[i];
-  }
-  c_prev /= n;
-  c_curr /= n;
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d c_prev, c_curr;
+  Eigen::Matrix3d S;
+  CentredCrossCovariance(points_prev, points_curr, n, &c_prev, &c_curr, &S);
   double spread = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d a = points_prev[i] - c_prev;
-    S += (points_curr[i] - c_curr) * a.transpose();
-    spread += a.squaredNorm();
-  }
+  for (int i = 0; i < n; ++i) spread += (points_prev[i] - c_prev).squaredNorm();
   if (!S.allFinite() || !(spread > 0)) return 0;
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d sv = svd.singularValues();

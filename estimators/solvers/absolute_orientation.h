@@ -16,6 +16,12 @@
 
 namespace noisevo {
 
+// The centroids of the two sets and their cross-covariance S = sum (curr_i - c_curr)(prev_i - c_prev)^T (n >=
+// 1): the first half of the solver, shared with callers that handle the degenerate cases themselves
+// (sim/eval's ATE).
+void CentredCrossCovariance(const Eigen::Vector3d* points_prev, const Eigen::Vector3d* points_curr, int n,
+                            Eigen::Vector3d* c_prev, Eigen::Vector3d* c_curr, Eigen::Matrix3d* S);
+
 // Returns the number of solutions (0 or 1) written to *curr_from_prev.
 int SolveAbsoluteOrientation(const Eigen::Vector3d* points_prev, const Eigen::Vector3d* points_curr, int n,
                              Rigid3* curr_from_prev);

@@ -18,10 +18,9 @@ namespace {
 Rigid3 DegenerateAlignment(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
   const int n = static_cast<int>(est.size());
   if (n == 0) return Rigid3::Identity();
-  Eigen::Vector3d ce = Eigen::Vector3d::Zero(), cg = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) ce += est[i] / n, cg += gt[i] / n;
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < n; ++i) S += (gt[i] - cg) * (est[i] - ce).transpose();
+  Eigen::Vector3d ce, cg;
+  Eigen::Matrix3d S;
+  CentredCrossCovariance(est.data(), gt.data(), n, &ce, &cg, &S);
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (S.allFinite() && S.norm() > 0) {
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
