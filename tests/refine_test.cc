@@ -10,10 +10,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
-#include "estimators/refine/noise_costs.h"
+#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/stereo_costs.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
@@ -65,8 +67,8 @@ Estimate RunPipeline(const sim::SimulatedPair& p, const StereoRig& rig, InitMeth
 TEST(FittedNoiseModel, EveryKindMapsToItsRefinementCost) {
   // A known answer per kind: the rows it refines, its whitening and rho(s) at hand-computed points.
   auto rho = [](const RefinementCost& c, double q) {
-    double r[3] = {q, 1, 0};
-    if (c.loss) c.loss->Evaluate(q, r);
+    double r[3];
+    c.loss.Evaluate(q, r);
     return r[0];
   };
   // Top-hat (RANSAC, LIBVISO2) and a-contrario (AC-RANSAC): least squares on the inliers.
@@ -76,7 +78,7 @@ TEST(FittedNoiseModel, EveryKindMapsToItsRefinementCost) {
     EXPECT_EQ(c.name, "squared") << KindName(m);
     EXPECT_TRUE(c.inliers_only);
     EXPECT_FALSE(c.known_scale);
-    EXPECT_EQ(c.loss, nullptr);
+    EXPECT_TRUE(c.loss.IsSquared());
     EXPECT_EQ(c.whitening, Eigen::Matrix3d::Identity());
   }
   // Truncated quadratic (MSAC): every row, rho = min(s, T^2).
@@ -305,57 +307,63 @@ TEST(Refine, GaussNewtonCovarianceMatchesTheMonteCarloCovariance) {
   EXPECT_NEAR(rotation_ratio, 1.0, 0.25);
 }
 
-// The Cauchy scale of Gaussian data. Each row's two-view residual after its point is fitted is, for small
-// motion, e_prev = -e_curr = u = (n_prev - n_curr)/2 with u ~ N(0, Q), Q = C/2 (the Neyman-Scott effect of
-// one point per row). The d = 6 Cauchy fixed point Sigma = (7/2N) sum (e_p e_p^T + e_c e_c^T) / (1 + m), m =
-// 2 u^T Sigma^-1 u, then gives Sigma = kappa Q with kappa = 7 E[g1^2 / (1 + 2|g|^2/kappa)] = (7/3) E[x / (1 +
-// 2x/kappa)], x ~ chi2(3) (density sqrt(x) exp(-x/2) / sqrt(2 pi)). Solved here by quadrature.
-double CauchyScaleOfGaussian() {
-  double kappa = 0.5;
-  for (int it = 0; it < 200; ++it) {
-    double integral = 0;
+// The Cauchy (multivariate t, nu = 1) scatter of Gaussian data in dimension p: a t fit to N(0, C) converges
+// to kappa C, E[(1 + p) x / (p (kappa + x))] = 1 with x ~ chi2(p). Solved by bisection over a midpoint
+// quadrature of the chi2(p) density. With the points integrated out each row's residual has p = 3.
+double CauchyScaleOfGaussian(int p, const std::vector<std::pair<double, double>>& scale_mixture = {{1.0, 1.0}}) {
+  auto mean_weight = [&](double kappa) {
+    double sum = 0;
     const double h = 1e-3;
-    for (double x = h / 2; x < 100; x += h)
-      integral += x / (1 + 2 * x / kappa) * std::sqrt(x) * std::exp(-x / 2);
-    kappa = 7.0 / 3.0 * integral * h / std::sqrt(2 * M_PI);
+    for (const auto& [weight, s2] : scale_mixture)
+      for (double x = h / 2; x < 200; x += h) {
+        const double density = std::pow(x, p / 2.0 - 1) * std::exp(-x / 2 - std::lgamma(p / 2.0)) /
+                               std::pow(2.0, p / 2.0);
+        sum += weight * (1.0 + p) * s2 * x / (p * (kappa + s2 * x)) * density * h;
+      }
+    return sum;
+  };
+  double lo = 1e-3, hi = 100;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    (mean_weight(mid) > 1 ? lo : hi) = mid;  // the mean weight falls as kappa grows
   }
-  return kappa;
+  return std::sqrt(lo * hi);
 }
 
-RefineReport RefineAllRowsWithNoise(const sim::Scenario& s, const sim::SimulatedPair& p) {
+RefineReport RefineAllRowsWithNoise(const sim::Scenario& s, const sim::SimulatedPair& p,
+                                    RefineOptions ro = RefineOptions{}) {
   InitOptions io;
   InitReport init = Initialise(p.matches, s.rig, io);
   init.inliers.clear();
   for (int i = 0; i < static_cast<int>(p.matches.size()); ++i) init.inliers.push_back(i);  // outliers left in
-  RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;
   return Refine(p.matches, s.rig, init, ro);
 }
 
 TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers) {
   // Pixel noise sigma_u = 0.3 px (uL and uR correlated 0.6) and sigma_v = 0.8 px, 2000 correspondences,
-  // Tsukuba-like motion. The expected Sigma is kappa C/2 (see CauchyScaleOfGaussian); every entry must be
-  // within 15% of sqrt(E_ii E_jj).
+  // Tsukuba-like motion. The restricted EM fit converges to kappa_3 C (CauchyScaleOfGaussian(3)); every entry
+  // must be within 10% of sqrt(E_ii E_jj).
   sim::Scenario s = TsukubaLike(0.0, 0.0, 2000);
   Eigen::Matrix3d C;
   C << 0.09, 0.054, 0.0, 0.054, 0.09, 0.0, 0.0, 0.0, 0.64;
   s.noise.covariance_px2 = C;
   const RefineReport clean = RefineAllRowsWithNoise(s, sim::SequenceSimulator(s).SimulatePair(1));
   ASSERT_TRUE(clean.success) << clean.failure;
-  const double kappa = CauchyScaleOfGaussian();
-  const Eigen::Matrix3d expected = kappa * C / 2;
-  std::printf("kappa = %.4f; Sigma diag %.4f %.4f %.4f, uL-uR %.4f; expected %.4f %.4f %.4f, %.4f\n", kappa,
-              clean.sigma(0, 0), clean.sigma(1, 1), clean.sigma(2, 2), clean.sigma(0, 1), expected(0, 0),
-              expected(1, 1), expected(2, 2), expected(0, 1));
+  const double kappa = CauchyScaleOfGaussian(3);
+  EXPECT_NEAR(kappa, 0.5808, 0.001);
+  const Eigen::Matrix3d expected = kappa * C;
+  std::printf("kappa = %.4f; Sigma diag %.4f %.4f %.4f, uL-uR %.4f; expected %.4f %.4f %.4f, %.4f (%d EM)\n",
+              kappa, clean.sigma(0, 0), clean.sigma(1, 1), clean.sigma(2, 2), clean.sigma(0, 1), expected(0, 0),
+              expected(1, 1), expected(2, 2), expected(0, 1), clean.em_iterations);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR(clean.sigma(i, j), expected(i, j), 0.15 * std::sqrt(expected(i, i) * expected(j, j)))
+      EXPECT_NEAR(clean.sigma(i, j), expected(i, j), 0.10 * std::sqrt(expected(i, i) * expected(j, j)))
           << i << "," << j << "\n"
           << clean.sigma << "\nexpected\n"
           << expected;
   // 10% outliers (uniform and near misses) left in the refined rows: the motion stays accurate and Sigma is
-  // inflated, not broken (the multivariate-t scatter estimate breaks down near 1/(d + 1) = 14% contamination;
-  // measured 1.5-1.9x).
+  // inflated, not broken.
   s.outliers.rate = 0.1;
   s.outliers.weight_near_miss = 1.0;
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
@@ -369,50 +377,168 @@ TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers)
   EXPECT_LT(TranslationDistance(dirty.curr_from_prev, p.curr_from_prev), 0.002);
 }
 
-TEST(BundleNoise, LogDetTermIsNeeded) {
-  // Without -N/(d+1) log|Sigma^-1| every log(1 + e^T Sigma^-1 e) falls by letting Sigma grow: the estimate
-  // explodes.
-  sim::Scenario s = TsukubaLike(0.5, 0.0, 500);
+TEST(BundleNoise, TheRestrictedLikelihoodRemovesTheNeymanScottBias) {
+  // Each row's point absorbs 3 of its 6 residual dof. The joint fit (points not integrated out) sees only the
+  // 3 left: on Gaussian noise it converges to less than half of the restricted fit's kappa_3 C.
+  sim::Scenario s = TsukubaLike(0.5, 0.0, 2000);
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  const RefineReport restricted = RefineAllRowsWithNoise(s, p);
+  RefineOptions joint;
+  joint.restricted_noise = false;
+  const RefineReport unrestricted = RefineAllRowsWithNoise(s, p, joint);
+  ASSERT_TRUE(restricted.success) << restricted.failure;
+  ASSERT_TRUE(unrestricted.success) << unrestricted.failure;
+  const double r = restricted.sigma.trace() / (3 * 0.25), u = unrestricted.sigma.trace() / (3 * 0.25);
+  std::printf("Sigma / sigma^2: restricted %.4f (kappa_3 %.4f), joint %.4f\n", r, CauchyScaleOfGaussian(3), u);
+  EXPECT_NEAR(r, CauchyScaleOfGaussian(3), 0.05 * r);
+  EXPECT_LT(u, 0.5 * r);
+}
+
+TEST(BundleNoise, ASigmaThatCannotBeEstimatedIsAFailedReportNeverANaNPose) {
+  sim::Scenario s = KittiLike(0.5, 0.0, 60);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  InitOptions io;
+  InitReport init = Initialise(p.matches, s.rig, io);
+  ASSERT_TRUE(init.success);
+  RefineOptions ro;
+  ro.strategy = RefineStrategy::kBundleNoise;
+  // Too few rows: 6 inliers.
+  InitReport few = init;
+  few.inliers.assign(init.inliers.begin(), init.inliers.begin() + 6);
+  const RefineReport r = Refine(p.matches, s.rig, few, ro);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.failure.find("too few rows to estimate the inlier covariance: 6"), std::string::npos) << r.failure;
+  EXPECT_TRUE(r.curr_from_prev.translation.allFinite());
+  // A singular estimate. The restricted M step cannot produce one in a step (the spread the points absorbed
+  // is added back); a direction with no noise at all makes Sigma shrink along it without end, and the fit
+  // reports that it does not converge. Here the v coordinate is exact in every row and the BA
+  // is stood in for by one that returns the true motion and points, so every v residual is exactly 0.
+  std::vector<RefineRow> rows;
+  std::vector<Eigen::Vector3d> truth;
+  for (size_t i = 0; i < p.matches.size(); ++i) {
+    if (!p.truth[i].inlier) continue;
+    RefineRow row;
+    row.input_row = static_cast<int>(i);
+    row.z_prev = p.matches[i].prev;
+    row.z_curr = p.matches[i].curr;
+    row.z_prev.z() = p.truth[i].clean_prev.z();
+    row.z_curr.z() = p.truth[i].clean_curr.z();
+    row.point = p.truth[i].point_prev;
+    rows.push_back(row);
+    truth.push_back(p.truth[i].point_prev);
+  }
+  const CauchyBundleSolve exact_bundle = [&](const Eigen::Matrix3d&, int, Rigid3* m,
+                                             std::vector<Eigen::Vector3d>* y) {
+    *m = p.curr_from_prev;
+    *y = truth;
+    SolverSummary summary;
+    summary.usable = true;
+    return summary;
+  };
+  Rigid3 motion = p.curr_from_prev;
+  std::vector<Eigen::Vector3d> points;
+  const InlierNoiseFit singular =
+      FitInlierNoise(rows, s.rig, exact_bundle, InlierNoiseSettings{}, &motion, &points);
+  EXPECT_FALSE(singular.ok);
+  EXPECT_NE(singular.failure.find("did not converge in 200 EM iterations"), std::string::npos) << singular.failure;
+  EXPECT_LT(singular.sigma(2, 2), 1e-5 * singular.sigma(0, 0));  // collapsing along v
+}
+
+TEST(BundleNoise, NoiseFloorNeverBindsOnTheShippedScenarios) {
+  // The one guard left in the EM: Sigma below (1e-6 px)^2 in every direction means exact data. On noisy
+  // data the estimate stays orders of magnitude above it; on exact data the fit stops there with the exact
+  // motion.
+  for (const sim::Scenario& s : {KittiLike(0.5, 0.3, 1000), TsukubaLike(0.5, 0.3, 1000)}) {
+    const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+    InitOptions io;
+    RefineOptions ro;
+    ro.strategy = RefineStrategy::kBundleNoise;
+    const RefineReport r = Refine(p.matches, s.rig, Initialise(p.matches, s.rig, io), ro);
+    ASSERT_TRUE(r.success) << r.failure;
+    const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(r.sigma).eigenvalues()(0);
+    EXPECT_GT(smallest, 1e6 * kNoiseFloorPx * kNoiseFloorPx);
+  }
+}
+
+TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
+  // Random problems (KITTI-like and Tsukuba-like, sigma 0.3-1.5 px, 0-40% outliers, 100-675 rows), every
+  // refinement loss, motion-only and BA, started from the same RANSAC motion: the dedicated Levenberg-
+  // Marquardt core and Ceres end at the same minimum, cost within 1e-9 relative and motion within 1e-7
+  // (rad, m). One exception, a property of the problem and not of a solver: pseudo-Huber BA on rows that
+  // include outliers has many minima (an outlier row's free point can fit either view, or neither: its
+  // two-view pseudo-Huber cost is not convex in the point), and two correct solvers started alike can end in
+  // different ones (measured: either back end lower, by 1e-6 to 10% of the cost). It is compared on the
+  // outlier-free problems (every third one).
+  Rng rng(11);
+  Eigen::Matrix3d sigma;
+  sigma << 0.25, 0.05, 0, 0.05, 0.25, 0, 0, 0, 0.3;
+  const FittedNoiseModel models[] = {TopHat{2.0}, TruncatedQuadratic{2.5},
+                                     GaussianUniform{sigma, 0.7, 1241.0 * 376 * 200}, PseudoHuber{1.0},
+                                     CauchySigma{sigma}};
+  int compared = 0;
+  for (int problem = 0; problem < 24; ++problem) {
+    const double sigma_px = rng.Uniform(0.3, 1.5);
+    const double rate = problem % 3 == 0 ? 0.0 : rng.Uniform(0.05, 0.4);
+    sim::Scenario s = problem % 2 ? TsukubaLike(sigma_px, rate, 100 + 25 * problem)
+                                  : KittiLike(sigma_px, rate, 100 + 25 * problem);
+    s.seed = 100 + problem;
+    const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1 + problem % 5);
+    InitOptions io;
+    io.method = InitMethod::kRansac;
+    InitReport init = Initialise(p.matches, s.rig, io);
+    ASSERT_TRUE(init.success);
+    for (const FittedNoiseModel& model : models)
+      for (RefineStrategy strategy : {RefineStrategy::kMotion, RefineStrategy::kBundle}) {
+        if (std::holds_alternative<PseudoHuber>(model) && strategy == RefineStrategy::kBundle && rate > 0) continue;
+        SCOPED_TRACE(std::string(KindName(model)) + " " + ToString(strategy) + " problem " +
+                     std::to_string(problem));
+        init.noise_model = model;
+        RefineOptions ro;
+        ro.strategy = strategy;
+        ro.classification = Classification::kPaper;  // one solve each: the minimum, not the re-classification
+        ro.max_iterations = 500;
+        ro.tolerance = 1e-15;  // both at the bottom of the valley, not stopped on its slope
+        const RefineReport dedicated = Refine(p.matches, s.rig, init, ro);
+        ro.backend = SolverBackend::kCeres;
+        const RefineReport reference = Refine(p.matches, s.rig, init, ro);
+        ASSERT_TRUE(dedicated.success) << dedicated.failure;
+        ASSERT_TRUE(reference.success) << reference.failure;
+        EXPECT_EQ(dedicated.backend, "gauss_newton");
+        EXPECT_EQ(reference.backend, "ceres");
+        EXPECT_NEAR(dedicated.final_cost, reference.final_cost, 1e-9 * reference.final_cost);
+        EXPECT_LT(RotationDistance(dedicated.curr_from_prev, reference.curr_from_prev), 1e-7);
+        EXPECT_LT(TranslationDistance(dedicated.curr_from_prev, reference.curr_from_prev), 1e-7);
+        ++compared;
+      }
+  }
+  EXPECT_EQ(compared, 24 * 5 * 2 - 16);
+  // BA + inlier noise: the same EM on either back end gives the same Sigma and motion.
+  const sim::Scenario s = KittiLike(0.7, 0.2, 400);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
   InitOptions io;
   const InitReport init = Initialise(p.matches, s.rig, io);
   RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;
-  const RefineReport with = Refine(p.matches, s.rig, init, ro);
-  ro.log_det_term = false;
-  const RefineReport without = Refine(p.matches, s.rig, init, ro);
-  ASSERT_TRUE(with.success);
-  const double sigma_with = std::sqrt(with.sigma.trace() / 3);
-  const double sigma_without = without.success ? std::sqrt(without.sigma.trace() / 3) : INFINITY;
-  std::printf("sigma with the term %.3f px, without %.3g px\n", sigma_with, sigma_without);
-  EXPECT_GT(sigma_with, 0.05);
-  EXPECT_LT(sigma_with, 1.0);
-  EXPECT_GT(sigma_without, 100 * sigma_with);
+  const RefineReport dedicated = Refine(p.matches, s.rig, init, ro);
+  ro.backend = SolverBackend::kCeres;
+  const RefineReport reference = Refine(p.matches, s.rig, init, ro);
+  ASSERT_TRUE(dedicated.success && reference.success) << dedicated.failure << reference.failure;
+  // (The EM stops when Sigma changes by < 1e-6 per iteration; the two runs stop within a few of that.)
+  EXPECT_LT((dedicated.sigma - reference.sigma).norm(), 1e-5 * reference.sigma.norm());
+  EXPECT_LT(TranslationDistance(dedicated.curr_from_prev, reference.curr_from_prev), 1e-7);
 }
 
-TEST(BundleNoise, LogDetTermGradientIsRight) {
-  // ceres::GradientChecker compares the analytic Jacobian with central differences.
-  const LogDetNormaliserCost cost(250.0, 250.0 * (0.3 + 50.0));
-  double s[kNoiseParameters] = {0.1, -0.2, 0.4, 0.05, -0.1, 0.2};
-  const std::vector<const double*> parameters = {s};
-  ceres::NumericDiffOptions numeric;
-  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
-  ceres::GradientChecker checker(&cost, no_manifolds, numeric);
-  // No ProbeResults: its Eigen matrices are allocated inside libceres, and freeing them here mismatches
-  // Eigen's aligned allocator between the system library and a sanitizer build (AddressSanitizer reports it).
-  EXPECT_TRUE(checker.Probe(parameters.data(), 1e-7, nullptr));
-  // 1/2 r^2 = C - a (d0 + d1 + d2): its gradient is exactly -a on the log-diagonal and 0 elsewhere.
-  double r, J[kNoiseParameters];
-  double* jac[] = {J};
-  ASSERT_TRUE(cost.Evaluate(parameters.data(), &r, jac));
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r * J[i], -250.0, 1e-9);
-  for (int i = 3; i < kNoiseParameters; ++i) EXPECT_EQ(J[i], 0.0);
-  EXPECT_NEAR(0.5 * r * r, 250.0 * (0.3 + 50.0) - 250.0 * 0.3, 1e-9);
-  // And Sigma <-> parameters round trip.
-  Eigen::Matrix3d C;
-  C << 0.09, 0.054, 0.01, 0.054, 0.09, 0.0, 0.01, 0.0, 0.64;
-  ParametersFromCovariance(C, s);
-  EXPECT_LT((InverseCovarianceFromParameters(s).inverse() - C).norm(), 1e-12);
+TEST(Backends, AutomaticDifferentiationNeedsCeres) {
+  RefineOptions ro;
+  ro.autodiff = true;
+  EXPECT_NE(ro.Check().find("ceres"), std::string::npos);
+  ro.backend = SolverBackend::kCeres;
+  EXPECT_EQ(ro.Check(), "");
+  SolverBackend b;
+  EXPECT_TRUE(ParseSolverBackend("ceres", &b));
+  EXPECT_EQ(b, SolverBackend::kCeres);
+  EXPECT_FALSE(ParseSolverBackend("Ceres", &b));
+  EXPECT_EQ(SolverBackendNames(), "gauss_newton, ceres");
 }
 
 TEST(Jacobians, AnalyticStereoCostsMatchAutomaticDifferentiation) {
@@ -474,7 +600,7 @@ TEST(Jacobians, AnalyticStereoCostsMatchAutomaticDifferentiation) {
     ceres::GradientChecker prev_checker(&prev, no_manifolds, ceres::NumericDiffOptions());
     const double* prev_params[] = {Y};
     EXPECT_TRUE(
-        prev_checker.Probe(prev_params, 1e-6, nullptr));  // no ProbeResults: see LogDetTermGradientIsRight
+        prev_checker.Probe(prev_params, 1e-6, nullptr));  // no ProbeResults: Eigen allocator mismatch under ASan
   }
 }
 

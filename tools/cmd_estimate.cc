@@ -62,6 +62,8 @@ RefineOptions ToRefineOptions(const EstimatorFlags& f) {
   if (!ParseClassification(f.classification, &o.classification))
     throw io::InputError("--classification: '" + f.classification + "' is not one of " +
                          ClassificationNames());
+  if (!ParseSolverBackend(f.backend, &o.backend))
+    throw io::InputError("--backend: '" + f.backend + "' is not one of " + SolverBackendNames());
   o.viso2_weights = f.weights == "viso2";
   return o;
 }
@@ -121,6 +123,8 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
     g["initial_cost"] = f.initial_cost;
     g["final_cost"] = f.final_cost;
     g["termination"] = f.termination;
+    g["backend"] = f.backend;
+    if (f.strategy == "ba_noise") g["em_iterations"] = f.em_iterations;
     if (f.sigma.allFinite()) g["sigma_px2"] = Matrix3Json(f.sigma);
     if (f.motion_covariance.allFinite()) {
       nlohmann::json c = nlohmann::json::array();

@@ -39,6 +39,10 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
              " (paper: the initialiser's; two_view: re-classified by the two-view residual under the "
              "refined motion, docs/refinement.md)")
       ->capture_default_str();
+  cmd->add_option("--backend", f->backend,
+                  "refinement solver: " + SolverBackendNames(" ") +
+                      " (gauss_newton: the dedicated core; ceres: Ceres Solver, the reference; the same minimum)")
+      ->capture_default_str();
   cmd->add_option("--solver", f->solver,
                   "minimal solver: " + MinimalSolverNames(" ") +
                       " (gao: Gao P3P + 4th point, the paper's; lambdatwist: P3P; stereo3d: 3D-3D)")

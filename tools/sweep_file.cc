@@ -101,6 +101,8 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->weights = value.as<std::string>();
     else if (key == "classification")
       f->classification = value.as<std::string>();
+    else if (key == "backend")
+      f->backend = value.as<std::string>();
     else if (key == "threshold")
       f->threshold_px = value.as<double>();
     else if (key == "iterations")
@@ -131,6 +133,7 @@ std::string DefaultName(const EstimatorFlags& f) {
   name += "/" + f.refine;
   if (f.weights != "none") name += "+" + f.weights;
   if (f.classification != "two_view") name += ":" + f.classification;
+  if (f.backend != "gauss_newton") name += "@" + f.backend;
   return name;
 }
 
@@ -145,7 +148,7 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
-    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification"};
+    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend"};
 
 }  // namespace
 

@@ -16,19 +16,16 @@
 
 #include "estimators/geometry/so3.h"
 #include "estimators/geometry/two_view_point.h"
+#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/losses.h"
-#include "estimators/refine/noise_costs.h"
 #include "estimators/refine/stereo_costs.h"
 #include "estimators/robust/prepared_matches.h"
 
 namespace noisevo {
 namespace {
 
-struct Row {
-  int input_row;
-  Eigen::Vector3d z_prev, z_curr, point;  // point: triangulated in frame k-1
-  double weight;                          // LIBVISO2 weight (mean-normalised), 1 when off
-};
+using Row = RefineRow;
 
 }  // namespace
 
@@ -49,7 +46,7 @@ RefinementCost CostFor(const FittedNoiseModel& model) {
             RefinementCost c;
             c.name = "truncated_quadratic";
             c.inliers_only = false;
-            c.loss = std::make_shared<TruncatedQuadraticLoss>(m.threshold_px);
+            c.loss = RobustLoss::TruncatedQuadratic(m.threshold_px);
             return c;
           },
           [](const GaussianUniform& m) {
@@ -59,24 +56,23 @@ RefinementCost CostFor(const FittedNoiseModel& model) {
             c.known_scale = true;
             // r = L^-1 e with Sigma = L L^T, so |r|^2 = e^T Sigma^-1 e.
             c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
-            c.loss = std::make_shared<GaussianUniformLoss>(m.gamma, std::log(m.sigma.determinant()),
-                                                           m.outlier_volume);
+            c.loss = RobustLoss::GaussianUniform(m.gamma, std::log(m.sigma.determinant()), m.outlier_volume);
             return c;
           },
           [](const PseudoHuber& m) {
             RefinementCost c;
             c.name = "pseudo_huber";
             c.inliers_only = false;
-            c.loss = std::make_shared<ceres::SoftLOneLoss>(m.b_px);
+            c.loss = RobustLoss::PseudoHuber(m.b_px);
             return c;
           },
           [](const CauchySigma& m) {
             RefinementCost c;
             c.name = "cauchy";
             c.known_scale = true;
-            // log(1 + e^T Sigma^-1 e): whitened by Sigma, ceres::CauchyLoss(1).
+            // log(1 + e^T Sigma^-1 e): whitened by Sigma.
             c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
-            c.loss = std::make_shared<ceres::CauchyLoss>(1.0);
+            c.loss = RobustLoss::Cauchy();
             return c;
           },
       },
@@ -98,7 +94,7 @@ std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const Prepa
     const int i = m.row[j];
     if (!keep[i]) continue;
     const double w = viso2_weights ? Viso2Weight(matches[i].curr.x(), m.rig.cx) : 1.0;
-    rows.push_back({i, matches[i].prev, matches[i].curr, m.point_prev[j], w});
+    rows.push_back(Row{i, matches[i].prev, matches[i].curr, m.point_prev[j], w});
     weight_sum += w;
   }
   for (Row& r : rows) r.weight *= rows.size() / weight_sum;
@@ -109,9 +105,9 @@ ceres::Solver::Options SolverOptions(const RefineOptions& o, bool schur) {
   ceres::Solver::Options s;
   s.max_num_iterations = o.max_iterations;
   s.linear_solver_type = schur ? ceres::DENSE_SCHUR : ceres::DENSE_NORMAL_CHOLESKY;
-  s.function_tolerance = 1e-12;
-  s.gradient_tolerance = 1e-12;
-  s.parameter_tolerance = 1e-12;
+  s.function_tolerance = o.tolerance;
+  s.gradient_tolerance = o.tolerance;
+  s.parameter_tolerance = o.tolerance;
   s.num_threads = 1;  // deterministic; parallelism is across pairs and trials
   s.logging_type = ceres::SILENT;
   s.minimizer_progress_to_stdout = false;
@@ -129,19 +125,14 @@ ceres::LossFunction* BlockLoss(ceres::LossFunction* loss, double weight, bool we
 // The motion's Gauss-Newton covariance in the (w, t) tangent at the solution, points marginalised for BA.
 // `joint`: one loss on both views of a row (the d = 6 Cauchy of kBundleNoise) instead of one per view.
 Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& rig, const Rigid3& motion,
-                               const Eigen::Matrix3d& W, const ceres::LossFunction* loss,
+                               const Eigen::Matrix3d& W, const RobustLoss& loss,
                                const std::vector<Eigen::Vector3d>* points, bool known_scale, bool joint,
                                double* scale2) {
   const Eigen::Matrix3d R = motion.R();
   Matrix6d H = Matrix6d::Zero();
   double sum_r2 = 0;
   int residuals = 0;
-  auto robust_weight = [&](double s) {
-    if (!loss) return 1.0;
-    double rho[3];
-    loss->Evaluate(s, rho);
-    return rho[1];
-  };
+  auto robust_weight = [&](double s) { return loss.Weight(s); };
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& row = rows[i];
     const Eigen::Vector3d Y = points ? (*points)[i] : row.point;
@@ -207,22 +198,22 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
   return inliers;
 }
 
-struct Solution {
-  double q[4];
-  double t[3];
-  std::vector<Eigen::Vector3d> points;
-  ceres::Solver::Summary summary;
-};
-
-Solution Start(const Rigid3& motion) {
-  Solution s;
-  Eigen::Map<Eigen::Vector4d>(s.q) = motion.rotation.coeffs();
-  Eigen::Map<Eigen::Vector3d>(s.t) = motion.translation;
+SolverSettings SettingsOf(const RefineOptions& o) {
+  SolverSettings s;
+  s.max_iterations = o.max_iterations;
+  s.function_tolerance = s.gradient_tolerance = s.parameter_tolerance = o.tolerance;
   return s;
 }
 
-Rigid3 MotionOf(const Solution& s) {
-  return Rigid3(Eigen::Quaterniond(s.q[3], s.q[0], s.q[1], s.q[2]), Eigen::Vector3d(s.t[0], s.t[1], s.t[2]));
+SolverSummary SummaryOf(const ceres::Solver::Summary& c) {
+  SolverSummary s;
+  s.usable = c.IsSolutionUsable();
+  s.termination = ceres::TerminationTypeToString(c.termination_type);
+  s.message = c.message;
+  s.initial_cost = c.initial_cost;
+  s.final_cost = c.final_cost;
+  s.iterations = static_cast<int>(c.iterations.size());
+  return s;
 }
 
 ceres::Problem::Options ProblemOptions() {
@@ -231,9 +222,29 @@ ceres::Problem::Options ProblemOptions() {
   return p;
 }
 
-void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
-                 const RefineOptions& o, Solution* s) {
+// The Ceres form of a loss: none for |r|^2 (as plain least squares), else the shared RobustLoss.
+std::unique_ptr<ceres::LossFunction> CeresLossOf(const RobustLoss& loss) {
+  if (loss.IsSquared()) return nullptr;
+  return std::make_unique<CeresLoss>(loss);
+}
+
+// The motion as Ceres' parameter blocks (Eigen quaternion order x, y, z, w).
+struct CeresMotion {
+  double q[4], t[3];
+  explicit CeresMotion(const Rigid3& m) {
+    Eigen::Map<Eigen::Vector4d>{q} = m.rotation.coeffs();
+    Eigen::Map<Eigen::Vector3d>{t} = m.translation;
+  }
+  Rigid3 ToRigid3() const {
+    return Rigid3(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), Eigen::Vector3d(t[0], t[1], t[2]));
+  }
+};
+
+SolverSummary SolveMotionCeres(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
+                               const RefineOptions& o, Rigid3* motion) {
+  CeresMotion x(*motion);
   ceres::Problem problem(ProblemOptions());
+  const std::unique_ptr<ceres::LossFunction> loss = CeresLossOf(model.loss);
   std::vector<std::unique_ptr<ceres::LossFunction>> owned;
   for (const Row& row : rows) {
     ceres::CostFunction* cost =
@@ -241,128 +252,73 @@ void SolveMotion(const std::vector<Row>& rows, const StereoRig& rig, const Refin
                          new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(
                              new MotionResidualAutoDiff{rig, row.point, row.z_curr, model.whitening}))
                    : new MotionCost(rig, row.point, row.z_curr, model.whitening);
-    problem.AddResidualBlock(cost, BlockLoss(model.loss.get(), row.weight, o.viso2_weights, &owned), s->q,
-                             s->t);
+    problem.AddResidualBlock(cost, BlockLoss(loss.get(), row.weight, o.viso2_weights, &owned), x.q, x.t);
   }
-  problem.SetManifold(s->q, new ceres::EigenQuaternionManifold);
-  ceres::Solve(SolverOptions(o, false), &problem, &s->summary);
+  problem.SetManifold(x.q, new ceres::EigenQuaternionManifold);
+  ceres::Solver::Summary summary;
+  ceres::Solve(SolverOptions(o, false), &problem, &summary);
+  const SolverSummary s = SummaryOf(summary);
+  if (s.usable) *motion = x.ToRigid3();
+  return s;
 }
 
-void SolveBundle(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
-                 const RefineOptions& o, Solution* s) {
-  if (s->points.empty())
-    for (const Row& row : rows) s->points.push_back(row.point);
+// `joint`: one loss on both views of a row (a d = 6 block), as BA + inlier noise's Cauchy.
+SolverSummary SolveBundleCeres(const std::vector<Row>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
+                               const RobustLoss& robust, bool joint, const RefineOptions& o, Rigid3* motion,
+                               std::vector<Eigen::Vector3d>* points) {
+  if (points->size() != rows.size()) {
+    points->clear();
+    for (const Row& row : rows) points->push_back(row.point);
+  }
+  std::vector<Eigen::Vector3d> y = *points;  // written back only when usable
+  CeresMotion x(*motion);
   ceres::Problem problem(ProblemOptions());
+  const std::unique_ptr<ceres::LossFunction> loss_owner = CeresLossOf(robust);
   std::vector<std::unique_ptr<ceres::LossFunction>> owned;
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& row = rows[i];
-    double* Y = s->points[i].data();
-    ceres::LossFunction* loss = BlockLoss(model.loss.get(), row.weight, o.viso2_weights, &owned);
-    problem.AddResidualBlock(new PrevViewCost(rig, row.z_prev, model.whitening), loss, Y);
-    ceres::CostFunction* curr =
-        o.autodiff ? static_cast<ceres::CostFunction*>(
-                         new ceres::AutoDiffCostFunction<CurrViewResidualAutoDiff, 3, 4, 3, 3>(
-                             new CurrViewResidualAutoDiff{rig, row.z_curr, model.whitening}))
-                   : new CurrViewCost(rig, row.z_curr, model.whitening);
-    problem.AddResidualBlock(curr, loss, s->q, s->t, Y);
+    double* Y = y[i].data();
+    ceres::LossFunction* loss = BlockLoss(loss_owner.get(), row.weight, o.viso2_weights, &owned);
+    if (joint) {
+      problem.AddResidualBlock(new TwoViewCost(rig, row.z_prev, row.z_curr, W), loss, x.q, x.t, Y);
+    } else {
+      problem.AddResidualBlock(new PrevViewCost(rig, row.z_prev, W), loss, Y);
+      ceres::CostFunction* curr =
+          o.autodiff ? static_cast<ceres::CostFunction*>(
+                           new ceres::AutoDiffCostFunction<CurrViewResidualAutoDiff, 3, 4, 3, 3>(
+                               new CurrViewResidualAutoDiff{rig, row.z_curr, W}))
+                     : new CurrViewCost(rig, row.z_curr, W);
+      problem.AddResidualBlock(curr, loss, x.q, x.t, Y);
+    }
     ordering->AddElementToGroup(Y, 0);  // points first: eliminated by the Schur complement
   }
-  ordering->AddElementToGroup(s->q, 1);
-  ordering->AddElementToGroup(s->t, 1);
-  problem.SetManifold(s->q, new ceres::EigenQuaternionManifold);
+  ordering->AddElementToGroup(x.q, 1);
+  ordering->AddElementToGroup(x.t, 1);
+  problem.SetManifold(x.q, new ceres::EigenQuaternionManifold);
   ceres::Solver::Options options = SolverOptions(o, true);
   options.linear_solver_ordering.reset(ordering);
-  ceres::Solve(options, &problem, &s->summary);
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  const SolverSummary s = SummaryOf(summary);
+  if (s.usable) {
+    *motion = x.ToRigid3();
+    *points = std::move(y);
+  }
+  return s;
 }
 
-// A robust starting Sigma for the rows' two-view residuals: a diagonal from the median absolute residuals,
-// then the Cauchy (t, nu = 1, d = 6) fixed point Sigma <- (7 / 2N) sum (e_p e_p^T + e_c e_c^T) / (1 + m),
-// which outliers barely move (each contributes a bounded term).
-Eigen::Matrix3d RobustStartCovariance(const std::vector<Eigen::Vector3d>& e_prev,
-                                      const std::vector<Eigen::Vector3d>& e_curr) {
-  const size_t n = e_prev.size();
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
-  for (int c = 0; c < 3; ++c) {
-    std::vector<double> a;
-    for (size_t i = 0; i < n; ++i) a.push_back(std::abs(e_prev[i](c))), a.push_back(std::abs(e_curr[i](c)));
-    std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-    const double mad_sigma = std::max(1.4826 * a[a.size() / 2], 1e-3);
-    sigma(c, c) = mad_sigma * mad_sigma;
-  }
-  for (int it = 0; it < 30; ++it) {
-    const Eigen::Matrix3d P = sigma.inverse();
-    Eigen::Matrix3d next = Eigen::Matrix3d::Zero();
-    for (size_t i = 0; i < n; ++i) {
-      const double m = e_prev[i].dot(P * e_prev[i]) + e_curr[i].dot(P * e_curr[i]);
-      next += (e_prev[i] * e_prev[i].transpose() + e_curr[i] * e_curr[i].transpose()) / (1.0 + m);
-    }
-    next *= 7.0 / (2.0 * n);
-    next += 1e-9 * Eigen::Matrix3d::Identity();  // exact data: keep it invertible
-    sigma = next;
-  }
-  return sigma;
-}
-
-// BA + inlier noise from the initial motion; returns Sigma.
-Eigen::Matrix3d SolveBundleNoise(const std::vector<Row>& rows, const StereoRig& rig, const RefineOptions& o,
-                                 Solution* s, double noise[kNoiseParameters]) {
-  // Start: each point fitted to both views at the initial motion, Sigma from those residuals.
-  const Rigid3 X = MotionOf(*s);
-  std::vector<Eigen::Vector3d> e_prev, e_curr;
-  s->points.clear();
-  for (const Row& row : rows) {
-    const TwoViewPoint p = RefinePointTwoView(rig, X, {row.z_prev, row.z_curr});
-    s->points.push_back(p.ok ? p.point : row.point);
-    e_prev.push_back(row.z_prev - rig.Project(s->points.back()));
-    e_curr.push_back(row.z_curr - rig.Project(X * s->points.back()));
-  }
-  const Eigen::Matrix3d start = RobustStartCovariance(e_prev, e_curr);
-  ParametersFromCovariance(start, noise);
-  // Sigma^-1 = L L^T is bounded entry-wise by 4 / sigma_min of the start: with free points and a full Sigma
-  // the joint likelihood is unbounded (each point can zero its residual along one direction in both views,
-  // and Sigma then collapses along it); the bound keeps Sigma above about a tenth of its robust start in
-  // every direction (docs/refinement.md, "A degeneracy").
-  const double sigma_min =
-      std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(start).eigenvalues()(0), 1e-12));
-  const double bound = 4.0 / sigma_min;
-
-  ceres::Problem problem(ProblemOptions());
-  ceres::CauchyLoss cauchy(1.0);  // rho(s) = log(1 + s)
-  std::vector<std::unique_ptr<ceres::LossFunction>> owned;
-  auto* ordering = new ceres::ParameterBlockOrdering;
-  double weight2_sum = 0;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const Row& row = rows[i];
-    double* Y = s->points[i].data();
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<CauchyTwoViewResidual, 6, 4, 3, 3, kNoiseParameters>(
-            new CauchyTwoViewResidual{rig, row.z_prev, row.z_curr}),
-        BlockLoss(&cauchy, row.weight, o.viso2_weights, &owned), s->q, s->t, Y, noise);
-    ordering->AddElementToGroup(Y, 0);
-    weight2_sum += o.viso2_weights ? row.weight * row.weight : 1.0;
-  }
-  // The normalisation term: a = 2N / (d + 1), d = 6 (weighted rows); C = a (sum d_i + 50).
-  const double a = 2.0 * weight2_sum / 7.0;
-  if (o.log_det_term)
-    problem.AddResidualBlock(new LogDetNormaliserCost(a, a * (noise[0] + noise[1] + noise[2] + 50.0)),
-                             nullptr, noise);
-  if (o.log_det_term) {
-    for (int i = 0; i < 3; ++i) problem.SetParameterUpperBound(noise, i, std::log(bound));
-    for (int i = 3; i < kNoiseParameters; ++i) {
-      problem.SetParameterLowerBound(noise, i, -bound);
-      problem.SetParameterUpperBound(noise, i, bound);
-    }
-  }
-  ordering->AddElementToGroup(s->q, 1);
-  ordering->AddElementToGroup(s->t, 1);
-  ordering->AddElementToGroup(noise, 1);
-  problem.SetManifold(s->q, new ceres::EigenQuaternionManifold);
-  ceres::Solver::Options options = SolverOptions(o, true);
-  options.max_num_iterations = 2 * o.max_iterations;
-  options.linear_solver_ordering.reset(ordering);
-  ceres::Solve(options, &problem, &s->summary);
-  return InverseCovarianceFromParameters(noise).inverse();
+// One solve of the strategy's problem on `rows` with the chosen back end, from and into (motion, points).
+SolverSummary Solve(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
+                    const RefineOptions& o, Rigid3* motion, std::vector<Eigen::Vector3d>* points,
+                    BundleWorkspace* workspace) {
+  const bool ceres_backend = o.backend == SolverBackend::kCeres;
+  if (o.strategy == RefineStrategy::kMotion)
+    return ceres_backend ? SolveMotionCeres(rows, rig, model, o, motion)
+                         : SolveMotionGaussNewton(rows, rig, model.whitening, model.loss, SettingsOf(o), motion);
+  return ceres_backend ? SolveBundleCeres(rows, rig, model.whitening, model.loss, false, o, motion, points)
+                       : SolveBundleGaussNewton(rows, rig, model.whitening, model.loss, false, SettingsOf(o),
+                                                motion, points, workspace);
 }
 
 }  // namespace
@@ -432,8 +388,40 @@ std::string ClassificationNames(const char* separator) {
   return s;
 }
 
+const char* ToString(SolverBackend b) {
+  switch (b) {
+    case SolverBackend::kGaussNewton:
+      return "gauss_newton";
+    case SolverBackend::kCeres:
+      return "ceres";
+  }
+  return "?";
+}
+
+namespace {
+constexpr SolverBackend kAllBackends[] = {SolverBackend::kGaussNewton, SolverBackend::kCeres};
+}  // namespace
+
+bool ParseSolverBackend(const std::string& text, SolverBackend* b) {
+  for (SolverBackend k : kAllBackends) {
+    if (text == ToString(k)) {
+      *b = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string SolverBackendNames(const char* separator) {
+  std::string s;
+  for (SolverBackend b : kAllBackends) s += (s.empty() ? "" : separator) + std::string(ToString(b));
+  return s;
+}
+
 std::string RefineOptions::Check() const {
   if (max_iterations < 1) return "refinement iterations must be >= 1";
+  if (!(tolerance > 0 && tolerance < 1)) return "refinement tolerance must be in (0, 1)";
+  if (autodiff && backend != SolverBackend::kCeres) return "automatic differentiation needs the ceres back end";
   return "";
 }
 
@@ -473,62 +461,74 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     return r;
   }
   for (const Row& row : rows) r.rows.push_back(row.input_row);
-  Solution s = Start(init.curr_from_prev);
-  double noise_parameters[kNoiseParameters];
-  if (o.strategy == RefineStrategy::kMotion) {
-    r.cost = model.name;
-    SolveMotion(rows, rig, model, o, &s);
-  } else if (o.strategy == RefineStrategy::kBundle) {
-    r.cost = model.name;
-    SolveBundle(rows, rig, model, o, &s);
-  } else {
-    r.sigma = SolveBundleNoise(rows, rig, o, &s, noise_parameters);
+  r.backend = ToString(o.backend);
+  Rigid3 motion = init.curr_from_prev;
+  std::vector<Eigen::Vector3d> points;
+  BundleWorkspace workspace;
+  SolverSummary summary;
+  if (noise) {
+    InlierNoiseSettings settings;
+    settings.restricted = o.restricted_noise;
+    const CauchyBundleSolve solve = [&](const Eigen::Matrix3d& W, int max_iterations, Rigid3* m,
+                                        std::vector<Eigen::Vector3d>* y) {
+      RefineOptions inner = o;
+      if (max_iterations > 0) inner.max_iterations = max_iterations;
+      return o.backend == SolverBackend::kCeres
+                 ? SolveBundleCeres(rows, rig, W, RobustLoss::Cauchy(), true, inner, m, y)
+                 : SolveBundleGaussNewton(rows, rig, W, RobustLoss::Cauchy(), true, SettingsOf(inner), m, y,
+                                          &workspace);
+    };
+    const InlierNoiseFit fit = FitInlierNoise(rows, rig, solve, settings, &motion, &points);
+    summary = fit.bundle;
+    r.em_iterations = fit.em_iterations;
     r.cost = "cauchy";
+    if (!fit.ok) {
+      r.failure = "refinement failed: " + fit.failure;
+      r.termination = summary.termination;
+      return r;
+    }
+    r.sigma = fit.sigma;
     r.noise_model = CauchySigma{r.sigma};
+  } else {
+    r.cost = model.name;
+    summary = Solve(rows, rig, model, o, &motion, &points, &workspace);
   }
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
   const double threshold = ThresholdOf(init.noise_model);
-  if (o.classification == Classification::kTwoView && !noise && std::isfinite(threshold) &&
-      s.summary.IsSolutionUsable()) {
+  if (o.classification == Classification::kTwoView && !noise && std::isfinite(threshold) && summary.usable) {
     for (int round = 0; round < kMaxReclassifications; ++round) {
-      std::vector<int> inliers = TwoViewInliers(matches, prepared, MotionOf(s), threshold);
+      std::vector<int> inliers = TwoViewInliers(matches, prepared, motion, threshold);
       const bool changed = inliers != r.inliers;
       r.inliers = std::move(inliers);
       if (!changed || !model.inliers_only || r.inliers.size() < 4) break;
       rows = SelectRows(matches, prepared, &r.inliers, o.viso2_weights);
       r.rows.clear();
       for (const Row& row : rows) r.rows.push_back(row.input_row);
-      s.points.clear();
+      points.clear();
       ++r.reclassifications;
-      if (o.strategy == RefineStrategy::kMotion)
-        SolveMotion(rows, rig, model, o, &s);
-      else
-        SolveBundle(rows, rig, model, o, &s);
-      if (!s.summary.IsSolutionUsable()) break;
+      summary = Solve(rows, rig, model, o, &motion, &points, &workspace);
+      if (!summary.usable) break;
     }
   }
-  r.curr_from_prev = MotionOf(s);
-  r.initial_cost = s.summary.initial_cost;
-  r.final_cost = s.summary.final_cost;
-  r.iterations = static_cast<int>(s.summary.iterations.size());
-  r.termination = ceres::TerminationTypeToString(s.summary.termination_type);
-  if (!s.summary.IsSolutionUsable() || !r.curr_from_prev.translation.allFinite()) {
-    r.failure = "refinement failed: " + s.summary.message;
-    r.curr_from_prev = init.curr_from_prev;
+  r.initial_cost = summary.initial_cost;
+  r.final_cost = summary.final_cost;
+  r.iterations = summary.iterations;
+  r.termination = summary.termination;
+  if (!summary.usable || !motion.translation.allFinite()) {
+    r.failure = "refinement failed: " + summary.message;
     return r;
   }
-  if (o.strategy != RefineStrategy::kMotion) r.points = s.points;
+  r.curr_from_prev = motion;
+  if (o.strategy != RefineStrategy::kMotion) r.points = points;
   if (o.estimate_covariance) {
     if (noise) {
-      const Eigen::Matrix3d Sinv = InverseCovarianceFromParameters(noise_parameters);
-      const Eigen::Matrix3d Lt = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(Sinv).matrixL()).transpose();
-      ceres::CauchyLoss cauchy(1.0);
-      r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, Lt, &cauchy, &r.points, false,
-                                                  true, &r.residual_scale2);
+      r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, WhiteningOf(r.sigma),
+                                                  RobustLoss::Cauchy(), &r.points, false, true,
+                                                  &r.residual_scale2);
     } else {
       r.motion_covariance =
-          GaussNewtonCovariance(rows, rig, r.curr_from_prev, model.whitening, model.loss.get(),
+          GaussNewtonCovariance(rows, rig, r.curr_from_prev, model.whitening, model.loss,
                                 o.strategy == RefineStrategy::kBundle ? &r.points : nullptr,
                                 model.known_scale, false, &r.residual_scale2);
     }

@@ -1,34 +1,34 @@
-// Refinement of an initial motion (paper, section Refinement), with Ceres.
+// Refinement of an initial motion (paper, section Refinement).
 //
 //   RefineReport r = Refine(matches, rig, init_report, refine_options);
 //
 // Strategies: kMotion (6-DoF motion, d = 3 residuals, points fixed at their frame k-1 triangulation), kBundle
 // (two-view BA: motion and every point, both views, frame k-1 fixed at identity; points eliminated by the
-// Schur complement), kBundleNoise (BA plus a full 3x3 Cauchy inlier covariance, refine/noise_costs.h). The
-// cost follows the initialiser, as the paper says: RANSAC, AC-RANSAC and the LIBVISO2 baseline refine their
-// inliers with |e|^2; MSAC, MLESAC/AMLESAC and ERODE refine every usable row with their own cost
-// (refine/losses.h); kBundleNoise always refines the initialiser's inliers with the Cauchy model (itself
-// robust to the outliers still among them). Each view is one 3-vector residual block with its own rho (so
-// BA's d = 6 residual is two d = 3 blocks, and T keeps its meaning). LIBVISO2 weights, when on, scale each
-// block's cost by w_i^2 (mean-normalised): the same as weighting the residual and the Jacobian, as LIBVISO2
-// does.
+// Schur complement), kBundleNoise (BA plus a full 3x3 Cauchy inlier covariance, fitted by EM with the points
+// marginalised: refine/inlier_noise_em.h). The cost follows the initialiser's fitted noise model, as the
+// paper says: RANSAC, AC-RANSAC and the LIBVISO2 baseline refine their inliers with |e|^2; MSAC,
+// MLESAC/AMLESAC and ERODE refine every usable row with their own cost (refine/losses.h); kBundleNoise
+// always refines the initialiser's inliers with the Cauchy model (itself robust to the outliers still among
+// them). Each view is one 3-vector residual with its own rho (so BA's d = 6 residual is two d = 3 blocks,
+// and T keeps its meaning). LIBVISO2 weights, when on, scale each block's cost by w_i^2 (mean-normalised):
+// the same as weighting the residual and the Jacobian, as LIBVISO2 does.
+//
+// Two back ends solve the same problems: kGaussNewton, the dedicated Levenberg-Marquardt core
+// (refine/gauss_newton.h; the default), and kCeres, Ceres Solver with the same analytic Jacobians (the
+// reference; tests show both reach the same minimum).
 #pragma once
 
 #include <Eigen/Core>
 #include <limits>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
+#include "estimators/refine/losses.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/robust/noise_model.h"
 #include "estimators/robust/prepared_matches.h"
-
-namespace ceres {
-class LossFunction;
-}
 
 namespace noisevo {
 
@@ -54,29 +54,37 @@ bool ParseClassification(const std::string& text, Classification* c);
 std::string ClassificationNames(const char* separator = ", ");
 constexpr int kMaxReclassifications = 4;
 
+// Which solver minimises the refinement cost: gauss_newton (dedicated, default) or ceres (reference).
+enum class SolverBackend { kGaussNewton, kCeres };
+const char* ToString(SolverBackend b);  // gauss_newton, ceres
+bool ParseSolverBackend(const std::string& text, SolverBackend* b);
+std::string SolverBackendNames(const char* separator = ", ");
+
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;
   Classification classification = Classification::kTwoView;
+  SolverBackend backend = SolverBackend::kGaussNewton;
   bool viso2_weights = false;
-  int max_iterations = 50;  // kBundleNoise: twice this (its six noise parameters converge more slowly)
-  bool autodiff =
-      false;  // automatic instead of analytic Jacobians (motion and BA; for comparison and benchmarks)
+  int max_iterations = 50;  // per solve (kBundleNoise: per BA solve inside its EM)
+  double tolerance = 1e-12;  // function, gradient and parameter tolerance of each solve (both back ends)
+  // kCeres only: automatic instead of analytic Jacobians (for comparison and benchmarks).
+  bool autodiff = false;
   bool estimate_covariance = true;
-  // kBundleNoise: include the normalisation term -N/(d+1) log|Sigma^-1|. Only a test turns it off, to show
-  // that without it the covariance estimate explodes.
-  bool log_det_term = true;
+  // kBundleNoise: the restricted (points integrated out) likelihood. Only a test turns it off, to show the
+  // Neyman-Scott bias of the joint one.
+  bool restricted_noise = true;
 
   std::string Check() const;
 };
 
 // How a fitted noise model enters refinement: which rows, the whitening W of the residual (r = W e) and the
-// loss rho(|r|^2) (null: |r|^2). CostFor is exhaustive over the kinds of FittedNoiseModel.
+// loss rho(|r|^2). CostFor is exhaustive over the kinds of FittedNoiseModel.
 struct RefinementCost {
   std::string name = "squared";  // squared, truncated_quadratic, gaussian_uniform, pseudo_huber, cauchy
   bool inliers_only = true;      // refine the initialiser's inliers only (else every usable row)
   bool known_scale = false;      // the whitened residuals have unit scale (a noise model): no residual scale
   Eigen::Matrix3d whitening = Eigen::Matrix3d::Identity();
-  std::shared_ptr<ceres::LossFunction> loss;
+  RobustLoss loss;
 };
 RefinementCost CostFor(const FittedNoiseModel& model);
 
@@ -86,10 +94,12 @@ struct RefineReport {
   std::string strategy;  // none, motion, ba, ba_noise
   std::string cost;      // squared, truncated_quadratic, gaussian_uniform, pseudo_huber, cauchy
   Rigid3 curr_from_prev;
-  double initial_cost = 0.0;  // Ceres' 1/2 sum rho
+  std::string backend;         // gauss_newton, ceres
+  double initial_cost = 0.0;  // 1/2 sum w^2 rho (of the last solve)
   double final_cost = 0.0;
-  int iterations = 0;
-  std::string termination;  // Ceres' termination type
+  int iterations = 0;       // of the last solve, iteration 0 included (Ceres' count)
+  std::string termination;  // CONVERGENCE, NO_CONVERGENCE, FAILURE (Ceres' names, both back ends)
+  int em_iterations = 0;    // kBundleNoise: EM iterations of Sigma
   // Covariance of the motion in the tangent (w, t) of Rigid3 (left perturbation: R <- Exp(w) R, t <- Exp(w) t
   // + dt), from the Gauss-Newton approximation at the solution (points marginalised for BA), times the
   // residual scale^2.

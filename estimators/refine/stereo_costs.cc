@@ -67,4 +67,32 @@ bool CurrViewCost::Evaluate(double const* const* parameters, double* residuals, 
   return true;
 }
 
+bool TwoViewCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  // Rows 0-2: the frame k-1 view (depends on Y only); rows 3-5: the frame k view.
+  double J_prev[9], J_q[12], J_t[9], J_Y[9];
+  double* prev_jac[] = {J_prev};
+  double* curr_jac[] = {J_q, J_t, J_Y};
+  const double* y[] = {parameters[2]};
+  if (!prev_.Evaluate(y, residuals, jacobians ? prev_jac : nullptr)) return false;
+  if (!curr_.Evaluate(parameters, residuals + 3, jacobians ? curr_jac : nullptr)) return false;
+  if (jacobians) {
+    if (jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, 6, 4, Eigen::RowMajor>> J{jacobians[0]};
+      J.topRows<3>().setZero();
+      J.bottomRows<3>() = Eigen::Map<RowMajor34>{J_q};
+    }
+    if (jacobians[1]) {
+      Eigen::Map<Eigen::Matrix<double, 6, 3, Eigen::RowMajor>> J{jacobians[1]};
+      J.topRows<3>().setZero();
+      J.bottomRows<3>() = Eigen::Map<RowMajor33>{J_t};
+    }
+    if (jacobians[2]) {
+      Eigen::Map<Eigen::Matrix<double, 6, 3, Eigen::RowMajor>> J{jacobians[2]};
+      J.topRows<3>() = Eigen::Map<RowMajor33>{J_prev};
+      J.bottomRows<3>() = Eigen::Map<RowMajor33>{J_Y};
+    }
+  }
+  return true;
+}
+
 }  // namespace noisevo

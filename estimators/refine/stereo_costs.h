@@ -66,6 +66,20 @@ class CurrViewCost final : public ceres::SizedCostFunction<3, 4, 3, 3> {
   Eigen::Matrix3d W_;
 };
 
+// Both views of a row as one d = 6 residual (r_prev, r_curr), motion and point variables: parameters q, t,
+// Y. One robust loss on the pair (BA + inlier noise's Cauchy).
+class TwoViewCost final : public ceres::SizedCostFunction<6, 4, 3, 3> {
+ public:
+  TwoViewCost(const StereoRig& rig, const Eigen::Vector3d& z_prev, const Eigen::Vector3d& z_curr,
+              const Eigen::Matrix3d& W)
+      : prev_(rig, z_prev, W), curr_(rig, z_curr, W) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  PrevViewCost prev_;
+  CurrViewCost curr_;
+};
+
 // The same residuals as templated functors, for ceres::AutoDiffCostFunction: the reference the analytic
 // Jacobians are tested against, and the autodiff side of the benchmark.
 struct MotionResidualAutoDiff {

@@ -1,7 +1,9 @@
-// Speed of each refinement strategy at 1000 putative correspondences (the paper's timing figure), analytic
-// against automatic Jacobians, and of the whole pipeline per pair (initialisation + refinement),
-// single-threaded.
+// Speed of each refinement strategy at 1000 putative correspondences (the paper's timing figure): the
+// dedicated Gauss-Newton core against Ceres (analytic and automatic Jacobians), and of the whole pipeline per
+// pair (initialisation + refinement), single-threaded.
 #include <benchmark/benchmark.h>
+
+#include <map>
 
 #include "estimators/refine/refine.h"
 #include "estimators/vo/stereo_vo.h"
@@ -31,40 +33,97 @@ const RefineData& TheRefineData() {
   return data;
 }
 
-void BM_Refine(benchmark::State& state, RefineStrategy strategy, int init_index, bool autodiff) {
+// One refinement of the benchmark pair. `paper`: the initialiser's inliers kept (one solve: the solver's own
+// cost); otherwise the default two-view re-classification (a solve per round that changes the inliers).
+void BM_Refine(benchmark::State& state, RefineStrategy strategy, int init_index, SolverBackend backend,
+               bool autodiff, bool paper) {
   const RefineData& d = TheRefineData();
   RefineOptions o;
   o.strategy = strategy;
+  o.backend = backend;
   o.autodiff = autodiff;
+  if (paper) o.classification = Classification::kPaper;
   RefineReport r;
   for (auto _ : state) r = Refine(d.pair.matches, d.scenario.rig, d.init[init_index], o);
   state.counters["rows"] = static_cast<double>(r.rows.size());
-  state.counters["ceres_iterations"] = r.iterations;
+  state.counters["iterations"] = r.iterations;
+  state.counters["rounds"] = 1 + r.reclassifications;
+  if (strategy == RefineStrategy::kBundleNoise) state.counters["em_iterations"] = r.em_iterations;
   state.counters["trans_err_mm"] = 1e3 * TranslationDistance(r.curr_from_prev, d.pair.curr_from_prev);
   // Refined motions here are within 7 mm of the truth; a fast wrong one fails the CI smoke run.
+  if (!r.success) state.SkipWithError(("refinement failed: " + r.failure).c_str());
   if (!(state.counters["trans_err_mm"] < 20.0))
     state.SkipWithError("the refined motion is > 20 mm off the truth");
 }
-BENCHMARK_CAPTURE(BM_Refine, motion_ransac, RefineStrategy::kMotion, 0, false)
-    ->Name("refine/motion/ransac_inliers")
+
+constexpr SolverBackend kGn = SolverBackend::kGaussNewton;
+constexpr SolverBackend kCeres = SolverBackend::kCeres;
+
+#define NOISEVO_REFINE_BENCH(name, strategy, init, backend, autodiff, paper)                       \
+  BENCHMARK_CAPTURE(BM_Refine, name, strategy, init, backend, autodiff, paper)                     \
+      ->Name("refine/" #name)                                                                      \
+      ->Unit(benchmark::kMillisecond)
+
+// The solver alone (one solve, the paper's classification), both back ends.
+NOISEVO_REFINE_BENCH(motion/ransac_inliers/gauss_newton, RefineStrategy::kMotion, 0, kGn, false, true);
+NOISEVO_REFINE_BENCH(motion/ransac_inliers/ceres, RefineStrategy::kMotion, 0, kCeres, false, true);
+NOISEVO_REFINE_BENCH(motion/msac_all_rows/gauss_newton, RefineStrategy::kMotion, 1, kGn, false, true);
+NOISEVO_REFINE_BENCH(motion/msac_all_rows/ceres, RefineStrategy::kMotion, 1, kCeres, false, true);
+NOISEVO_REFINE_BENCH(motion/msac_all_rows/ceres_autodiff, RefineStrategy::kMotion, 1, kCeres, true, true);
+NOISEVO_REFINE_BENCH(ba/ransac_inliers/gauss_newton, RefineStrategy::kBundle, 0, kGn, false, true);
+NOISEVO_REFINE_BENCH(ba/ransac_inliers/ceres, RefineStrategy::kBundle, 0, kCeres, false, true);
+NOISEVO_REFINE_BENCH(ba/msac_all_rows/gauss_newton, RefineStrategy::kBundle, 1, kGn, false, true);
+NOISEVO_REFINE_BENCH(ba/msac_all_rows/ceres, RefineStrategy::kBundle, 1, kCeres, false, true);
+NOISEVO_REFINE_BENCH(ba/msac_all_rows/ceres_autodiff, RefineStrategy::kBundle, 1, kCeres, true, true);
+NOISEVO_REFINE_BENCH(ba_noise/msac_inliers/gauss_newton, RefineStrategy::kBundleNoise, 1, kGn, false, true);
+NOISEVO_REFINE_BENCH(ba_noise/msac_inliers/ceres, RefineStrategy::kBundleNoise, 1, kCeres, false, true);
+// The default: two-view re-classification after the solve.
+NOISEVO_REFINE_BENCH(motion/ransac_inliers/two_view, RefineStrategy::kMotion, 0, kGn, false, false);
+NOISEVO_REFINE_BENCH(ba/ransac_inliers/two_view, RefineStrategy::kBundle, 0, kGn, false, false);
+
+// Cost against size: N = 250, 1000, 4000 putative rows (sigma 0.5 px, 30% outliers), MSAC's fitted model on
+// every row, one solve; the dedicated core and Ceres. Should be linear in N.
+const RefineData& SizedRefineData(int rows) {
+  static std::map<int, RefineData> cache;
+  auto it = cache.find(rows);
+  if (it != cache.end()) return it->second;
+  RefineData& d = cache[rows];
+  d.scenario.trajectory.frames = 3;
+  d.scenario.scene.points_per_pair = rows;
+  d.pair = sim::SequenceSimulator(d.scenario).SimulatePair(1);
+  d.init_options.method = InitMethod::kMsac;
+  d.init[1] = Initialise(d.pair.matches, d.scenario.rig, d.init_options);
+  return d;
+}
+
+void BM_RefineSize(benchmark::State& state, RefineStrategy strategy, SolverBackend backend) {
+  const RefineData& d = SizedRefineData(static_cast<int>(state.range(0)));
+  RefineOptions o;
+  o.strategy = strategy;
+  o.backend = backend;
+  o.classification = Classification::kPaper;
+  RefineReport r;
+  for (auto _ : state) r = Refine(d.pair.matches, d.scenario.rig, d.init[1], o);
+  state.counters["iterations"] = r.iterations;
+  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(r.curr_from_prev, d.pair.curr_from_prev);
+  if (!r.success) state.SkipWithError(("refinement failed: " + r.failure).c_str());
+  if (!(state.counters["trans_err_mm"] < 20.0)) state.SkipWithError("the refined motion is > 20 mm off the truth");
+}
+BENCHMARK_CAPTURE(BM_RefineSize, motion_gn, RefineStrategy::kMotion, kGn)
+    ->Name("refine_size/motion/gauss_newton")
+    ->Arg(250)->Arg(1000)->Arg(4000)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Refine, motion_msac, RefineStrategy::kMotion, 1, false)
-    ->Name("refine/motion/msac_all_rows")
+BENCHMARK_CAPTURE(BM_RefineSize, motion_ceres, RefineStrategy::kMotion, kCeres)
+    ->Name("refine_size/motion/ceres")
+    ->Arg(250)->Arg(1000)->Arg(4000)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Refine, motion_msac_auto, RefineStrategy::kMotion, 1, true)
-    ->Name("refine/motion/msac_all_rows_autodiff")
+BENCHMARK_CAPTURE(BM_RefineSize, ba_gn, RefineStrategy::kBundle, kGn)
+    ->Name("refine_size/ba/gauss_newton")
+    ->Arg(250)->Arg(1000)->Arg(4000)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Refine, ba_ransac, RefineStrategy::kBundle, 0, false)
-    ->Name("refine/ba/ransac_inliers")
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Refine, ba_msac, RefineStrategy::kBundle, 1, false)
-    ->Name("refine/ba/msac_all_rows")
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Refine, ba_msac_auto, RefineStrategy::kBundle, 1, true)
-    ->Name("refine/ba/msac_all_rows_autodiff")
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Refine, ba_noise, RefineStrategy::kBundleNoise, 1, false)
-    ->Name("refine/ba_noise/msac_inliers")
+BENCHMARK_CAPTURE(BM_RefineSize, ba_ceres, RefineStrategy::kBundle, kCeres)
+    ->Name("refine_size/ba/ceres")
+    ->Arg(250)->Arg(1000)->Arg(4000)
     ->Unit(benchmark::kMillisecond);
 
 // The whole pipeline for one pair: MSAC (1000 iterations) + refinement.

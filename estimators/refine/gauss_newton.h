@@ -1,0 +1,89 @@
+// The dedicated refinement core: Levenberg-Marquardt for the small problems of frame-to-frame stereo VO,
+// with analytic Jacobians and no allocation per iteration (Ceres, refine.cc's other back end, is the
+// reference it is tested against: the same minimum on random problems with every loss).
+//
+//   motion only   6 parameters, the 6x6 normal equations accumulated row by row;
+//   two-view BA   6 motion + 3 per point; each row's 3x3 point block is eliminated (Schur complement) into a
+//                 6x6 reduced system, and the points are recovered by back-substitution.
+//
+// Residuals (paper eq. error_svo): r = W (z - pi(Y_view)), one 3-vector per view, W the whitening (identity,
+// or Sigma^-1/2 for a noise model). The cost is 1/2 sum_i w_i^2 rho(|r_i|^2) (Ceres' convention; w_i the
+// LIBVISO2 weight, 1 when off), with rho the fitted model's loss (refine/losses.h), per view, or per row on
+// both views together (`joint`: the d = 6 Cauchy of BA + inlier noise).
+//
+// The motion is perturbed on the left, in the tangent (w, t) of Rigid3: R <- Exp(w) R, t <- Exp(w) t + dt,
+// so dY_curr = -[Y_curr]x w + dt. The normal equations are the iteratively reweighted ones, H = sum w^2 rho'
+// J^T J and g = sum w^2 rho' J^T r: the same as Ceres' for losses with rho'' <= 0 (its curvature correction
+// is off there), and their stationary points are those of the cost.
+//
+// The trust region follows Ceres' Levenberg-Marquardt: damping diag(H)/radius (diag clamped to [1e-6,
+// 1e32]), radius 1e4 at the start, a step is taken when it achieves 1e-3 of its predicted decrease, radius /=
+// max(1/3, 1 - (2 rho - 1)^3) after a taken step, halved (then quartered, ...) after a rejected one. It stops
+// (CONVERGENCE) when a step changes the cost by at most function_tolerance x cost, is shorter than
+// parameter_tolerance x (|x| + parameter_tolerance), or the gradient's max-norm is below gradient_tolerance;
+// NO_CONVERGENCE at max_iterations (still usable, as in Ceres); FAILURE when the start cannot be evaluated (a
+// point at or behind a camera) or five linear solves in a row fail. A step that puts a point at or behind a
+// camera is rejected like one that raises the cost.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "estimators/geometry/rigid3.h"
+#include "estimators/geometry/stereo_rig.h"
+#include "estimators/refine/losses.h"
+
+namespace noisevo {
+
+// One row to refine: its measurements in both frames, its point triangulated in frame k-1 (the fixed point
+// of motion-only refinement, BA's start) and its LIBVISO2 weight (mean-normalised; 1 when off).
+struct RefineRow {
+  int input_row = -1;
+  Eigen::Vector3d z_prev, z_curr, point;
+  double weight = 1.0;
+};
+
+struct SolverSettings {
+  int max_iterations = 50;
+  double function_tolerance = 1e-12;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-12;
+};
+
+// What a solve did, in the same terms for both back ends.
+struct SolverSummary {
+  bool usable = false;                  // CONVERGENCE or NO_CONVERGENCE
+  std::string termination = "FAILURE";  // CONVERGENCE, NO_CONVERGENCE, FAILURE (Ceres' names)
+  std::string message;
+  double initial_cost = 0.0, final_cost = 0.0;  // 1/2 sum w^2 rho
+  int iterations = 0;                           // 1 + the steps tried (Ceres' count, iteration 0 included)
+};
+
+// Motion only: the points stay at row.point. `motion` is the start and, when usable, the solution.
+SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+                                     const Eigen::Matrix3d& W, const RobustLoss& loss,
+                                     const SolverSettings& settings, Rigid3* motion);
+
+// Per-row blocks of the bundle system, kept between calls so that a sequence of solves (BA + inlier noise)
+// allocates once.
+struct BundleWorkspace {
+  struct Blocks {
+    std::vector<Eigen::Matrix<double, 6, 3>> Hmp;
+    std::vector<Eigen::Matrix3d> Hpp;
+    std::vector<Eigen::Vector3d> gp;
+  };
+  Blocks current, trial;
+  std::vector<Eigen::Matrix<double, 6, 3>> K;  // Hmp (Hpp + D)^-1
+  std::vector<Eigen::Matrix3d> Pinv;           // (Hpp + D)^-1
+  std::vector<Eigen::Vector3d> step, trial_points;
+  void Resize(size_t n);
+};
+
+// Two-view BA. `points` (one per row, frame k-1) is the start; when empty, row.point is.
+SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+                                     const Eigen::Matrix3d& W, const RobustLoss& loss, bool joint,
+                                     const SolverSettings& settings, Rigid3* motion,
+                                     std::vector<Eigen::Vector3d>* points, BundleWorkspace* workspace);
+
+}  // namespace noisevo

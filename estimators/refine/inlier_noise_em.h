@@ -1,0 +1,96 @@
+// BA + inlier noise (paper, Refinement 3): the motion, the points and a full 3x3 inlier covariance Sigma of
+// a Cauchy (multivariate t, nu = 1) noise model, fitted by expectation-maximisation with the points
+// marginalised.
+//
+// The model. A row's two-view measurement z = (z_prev, z_curr) (d = 6) is pi(Y) and pi(X Y) plus noise n
+// with n | tau ~ N(0, Sigma_6 / tau), Sigma_6 = blockdiag(Sigma, Sigma), tau ~ Gamma(nu/2, nu/2): the
+// multivariate t with nu = 1, i.e. the paper's Cauchy rho = log(1 + e^T Sigma^-1 e) (eq. cauchy). One 3x3
+// Sigma over (uL, uR, v) serves both frames: it is the same camera pair and the same detector, and the two
+// detections are independent, so the frame-to-frame block of a 6x6 would be zero; and a 6x6 is not
+// identifiable here: along the three directions a row's point absorbs, the data say nothing about it.
+//
+// Why the points are marginalised (a restricted, REML, likelihood). Each row has its own point: 3 of its 6
+// residual degrees of freedom go into fitting it. The joint maximum over points and Sigma is the
+// Neyman-Scott problem: it sees only the 3 that are left, so it estimates Sigma at about half its value
+// (and a free Sigma can shrink along any direction a point can fit, which is what the old implementation
+// had to bound). Integrating each point out under a flat prior (linearised about its best two-view fit)
+// gives the restricted likelihood, which has none of that.
+//
+// EM. With tau and each point's posterior N(Y_hat, V / tau), V = (B^T Sigma^-1 B + A^T Sigma^-1 A)^-1 (B, A
+// the point Jacobians of the two views):
+//   E  m_i = e_prev^T Sigma^-1 e_prev + e_curr^T Sigma^-1 e_curr at the fitted point, and E[tau_i] =
+//      (nu + 3) / (nu + m_i): 3 = 6 - 3, the residual's dimension once the point is integrated out;
+//   M  Sigma = (1 / 2N) sum_i w_i^2 [E[tau_i] (e_prev e_prev^T + e_curr e_curr^T) + B V B^T + A V A^T],
+//      N = sum w_i^2: the B V B^T + A V A^T terms put back the spread the point absorbed (exact for the
+//      linearised model; the motion's own 6 dof among 3N are left out);
+//   and the motion and points: for a fixed Sigma the likelihood's motion and points are the minimum of
+//      sum_i w_i^2 log(1 + m_i) (the IRLS weights (nu + 3) / (nu + m_i) are proportional to log's), which is
+//      two-view BA with one whitened d = 6 residual per row and the Cauchy loss: the refinement core's
+//      (refine/gauss_newton.h, or Ceres).
+// Sigma and the motion are iterated to a fixed point (relative change of Sigma below 1e-6 and the BA at it
+// converged), parameter-expanded (PX-EM: the scale of tau fitted and divided out, the same fixed point).
+// Under Gaussian noise of covariance C the fit converges to kappa C with kappa the multivariate t scale of a
+// Gaussian in dimension 3: E[4x / (3 (kappa + x))] = 1, x ~ chi2(3), kappa = 0.5808.
+//
+// Guards. Fewer than kMinNoiseRows rows, an estimate that is not a finite positive-definite matrix, or one
+// that does not converge in max_em_iterations (Sigma shrinking along a direction without noise) is a failure
+// with its reason. A Sigma below (kNoiseFloorPx)^2 in every direction is exact data: the fit stops
+// there (the motion is already exact); the test `BundleNoise.NoiseFloorNeverBindsOnTheShippedScenarios`
+// shows it does not bind on real noise.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "estimators/geometry/rigid3.h"
+#include "estimators/geometry/stereo_rig.h"
+#include "estimators/refine/gauss_newton.h"
+
+namespace noisevo {
+
+constexpr int kMinNoiseRows = 8;         // 3 residual dof per row against Sigma's 6 and the motion's 6
+constexpr double kNoiseFloorPx = 1e-6;  // below it in every direction the data are exact
+
+struct InlierNoiseSettings {
+  int max_em_iterations = 200;
+  double sigma_tolerance = 1e-6;  // change of Sigma between EM iterations, |W (Sigma' - Sigma) W^T|_F
+  // false: the joint (unrestricted) fixed point, points not integrated out, E[tau] = (nu + 6)/(nu + m) and no
+  // B V B^T terms. Only a test turns it off, to show the Neyman-Scott bias it has.
+  bool restricted = true;
+  bool parameter_expanded = true;  // PX-EM: the same fixed point, fewer iterations
+  // BA iterations per EM iteration (a generalised EM: each M step improves rather than maximises; the same
+  // fixed point); the final solve at the converged Sigma runs to convergence.
+  int bundle_iterations_per_em = 1;
+};
+
+struct InlierNoiseFit {
+  bool ok = false;
+  std::string failure;
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  int em_iterations = 0;
+  bool at_floor = false;  // stopped at the noise floor (exact data)
+  SolverSummary bundle;   // the last BA solve (at the final Sigma)
+};
+
+// Solves two-view BA for a whitening W (r = W e), with the Cauchy loss on each row's d = 6 residual, from
+// and into (motion, points); `max_iterations` 0: the caller's own limit.
+using CauchyBundleSolve = std::function<SolverSummary(const Eigen::Matrix3d& W, int max_iterations,
+                                                      Rigid3* motion, std::vector<Eigen::Vector3d>* points)>;
+
+// `motion` is the start; points are started at each row's two-view point under it. On success `motion` and
+// `points` hold the fit.
+InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRig& rig,
+                              const CauchyBundleSolve& solve, const InlierNoiseSettings& settings,
+                              Rigid3* motion, std::vector<Eigen::Vector3d>* points);
+
+// One M step for Sigma at a fixed motion and points (the E step inside), for tests.
+Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig, const Rigid3& motion,
+                                 const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix3d& sigma,
+                                 bool restricted, bool parameter_expanded);
+
+// W with W^T W = Sigma^-1 (so |W e|^2 = e^T Sigma^-1 e): L^T for Sigma^-1 = L L^T.
+Eigen::Matrix3d WhiteningOf(const Eigen::Matrix3d& sigma);
+
+}  // namespace noisevo
