@@ -498,6 +498,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
         ro.classification = Classification::kPaper;  // one solve each: the minimum, not the re-classification
         ro.max_iterations = 500;
         ro.tolerance = 1e-15;  // both at the bottom of the valley, not stopped on its slope
+        ro.backend = SolverBackend::kGaussNewton;
         const RefineReport dedicated = Refine(p.matches, s.rig, init, ro);
         ro.backend = SolverBackend::kCeres;
         const RefineReport reference = Refine(p.matches, s.rig, init, ro);
@@ -519,6 +520,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
   const InitReport init = Initialise(p.matches, s.rig, io);
   RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;
+  ro.backend = SolverBackend::kGaussNewton;
   const RefineReport dedicated = Refine(p.matches, s.rig, init, ro);
   ro.backend = SolverBackend::kCeres;
   const RefineReport reference = Refine(p.matches, s.rig, init, ro);
@@ -531,6 +533,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
 TEST(Backends, AutomaticDifferentiationNeedsCeres) {
   RefineOptions ro;
   ro.autodiff = true;
+  ro.backend = SolverBackend::kGaussNewton;
   EXPECT_NE(ro.Check().find("ceres"), std::string::npos);
   ro.backend = SolverBackend::kCeres;
   EXPECT_EQ(ro.Check(), "");

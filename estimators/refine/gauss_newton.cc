@@ -51,7 +51,10 @@ struct TrustRegion {
   double radius = 1e4;
   double decrease = 2.0;
   void Accept(double ratio) {
-    radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3)));
+    // (2 ratio - 1)^3 as products, not std::pow: the same bits in every build (the determinism test
+    // compares an -O3 and an -O0 binary).
+    const double a = 2.0 * ratio - 1.0;
+    radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - a * a * a));
     decrease = 2.0;
   }
   void Reject() {

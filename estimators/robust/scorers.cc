@@ -13,7 +13,9 @@
 namespace noisevo {
 namespace {
 
-const double kLog2Pi = std::log(2.0 * M_PI);
+// A literal, not std::log(2 pi): GCC folds that call at -O3 but not at -O0, and glibc's log and the folded value
+// may differ in the last bit (the determinism test compares such builds).
+constexpr double kLog2Pi = 1.8378770664093454836;
 
 // Mahalanobis distance e^T S e for a symmetric S, from the components.
 inline double Mahalanobis(const Eigen::Matrix3d& S, double a, double b, double c) {
