@@ -33,6 +33,11 @@ find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math: quantiles and speci
 
 include(GNUInstallDirs)
 
+# No floating-point contraction (FMA) anywhere: GCC contracts C++ by default when it optimises for a target with FMA
+# (the x86-64-v3 clone of the residual kernel) and never at -O0, so the release and the debug builds would differ in
+# the last bit (tests/determinism_test.sh requires the same bytes).
+add_compile_options(-ffp-contract=off)
+
 # Warnings for our own targets only.
 add_library(noisevo_warnings INTERFACE)
 # -Wno-restrict: GCC 12 reports false overlaps in std::string concatenation (GCC bug 105329).

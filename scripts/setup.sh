@@ -12,6 +12,7 @@ packages=(
   libcli11-dev                          # command line
   libgtest-dev libgmock-dev             # tests
   libbenchmark-dev                      # benchmarks
+  libopengv-dev                         # OpenGV: the second peer (absolute-pose RANSAC) in the benchmarks
   libboost-math-dev                     # Boost.Math: Student-t quantiles for the CIs
   clang libclang-rt-14-dev              # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh); the runtime is only a Recommends
   python3-scipy                         # independent recomputation of summary.csv in the tests

@@ -8,9 +8,13 @@
 //   Laplace of unit variance per component, b = 1/sqrt(2) (Laplace); g / sqrt(chi2_nu / nu) with g ~ N(0, I),
 //   one chi2 per measurement (multivariate Student-t of scale I).
 //
+// gaussian_mixture: w ~ N(0, I) with probability 1 - f, else k N(0, I) (f = mixture_fraction, k =
+// mixture_factor; one Bernoulli then 3 normals per measurement).
+//
 // Fisher information of the location of z (d = 3): I = kappa (s^2 Sigma)^-1, with kappa = 1 (Gaussian), 2
-// (Laplace: 1/b^2 per unit-variance component, and I_Aw = A^-T I_w A^-1 for any square root A) and (nu + d) /
-// (nu + d + 2) (Student-t; Lange, Little & Taylor 1989). The covariance is s^2 Sigma, times nu / (nu - 2) for
+// (Laplace: 1/b^2 per unit-variance component, and I_Aw = A^-T I_w A^-1 for any square root A), (nu + d) /
+// (nu + d + 2) (Student-t; Lange, Little & Taylor 1989) and, for the mixture, E[h(r)^2 r^2] / 3 by quadrature
+// (inlier_noise.cc). The covariance is s^2 Sigma, times nu / (nu - 2) for
 // Student-t. The bound of an estimator that sees z is built from I, not from the covariance: for heavy tails
 // the two differ (Student-t, nu = 3: the Gaussian of the same covariance has 1/(3 * 0.75) = 0.44 of the
 // information).
@@ -41,12 +45,13 @@ class InlierNoise {
   double InformationFactor() const;
   // The square root A of Sigma that the draws use.
   const Eigen::Matrix3d& SquareRoot() const { return sqrt_; }
-  // Which bound: "gaussian", "laplace", "student_t(nu=3)".
+  // Which bound: "gaussian", "laplace", "student_t(nu=3)", "gaussian_mixture(f=0.25;k=5)".
   std::string BoundName() const;
 
  private:
   NoiseOptions o_;
   StereoRig rig_;
+  double mixture_information_ = 1.0;
   Eigen::Matrix3d sigma_, sqrt_;
 };
 

@@ -55,6 +55,10 @@ std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
       return ScenarioIssue{"noise.covariance_px2", "must be positive semi-definite"};
   }
   if (!(n.student_t_dof > 2)) return ScenarioIssue{"noise.student_t_dof", "must be > 2 (finite variance)"};
+  if (!(n.mixture_fraction >= 0 && n.mixture_fraction <= 1))
+    return ScenarioIssue{"noise.mixture_fraction", "must be in [0, 1]"};
+  if (!(n.mixture_factor > 0 && n.mixture_factor <= 1000))
+    return ScenarioIssue{"noise.mixture_factor", "must be in (0, 1000]"};
   if (!(n.radial_gain >= 0)) return ScenarioIssue{"noise.radial_gain", "must be >= 0"};
   if (!(n.episode_probability >= 0 && n.episode_probability <= 1))
     return ScenarioIssue{"noise.episode_probability", "must be in [0, 1]"};

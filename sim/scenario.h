@@ -79,7 +79,7 @@ struct SceneOptions {
   double facade_height_m = 12.0;
 };
 
-enum class NoiseDistribution { kGaussian, kStudentT, kLaplace };
+enum class NoiseDistribution { kGaussian, kStudentT, kLaplace, kGaussianMixture };
 
 // Inlier noise on each measured (uL, uR, v), drawn independently for frame k-1 and frame k:
 //   e = s(u, v) * s_frame * L * w,   L L^T = Sigma (covariance_px2, or sigma_px^2 I),
@@ -92,6 +92,10 @@ struct NoiseOptions {
   double sigma_px = 0.5;
   std::optional<Eigen::Matrix3d> covariance_px2;  // full covariance over (uL, uR, v); overrides sigma_px
   double student_t_dof = 3.0;
+  // gaussian_mixture: each measurement is N(0, Sigma) with probability 1 - mixture_fraction, else
+  // N(0, mixture_factor^2 Sigma) (mixed-scale noise: a detector's coarse octaves).
+  double mixture_fraction = 0.25;
+  double mixture_factor = 5.0;
   double radial_gain = 0.0;
   double episode_probability = 0.0;  // probability that a frame is an episode (e.g. motion blur)
   double episode_factor = 4.0;

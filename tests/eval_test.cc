@@ -285,6 +285,24 @@ class StudentTLoss final : public ceres::LossFunction {
   double nu_;
 };
 
+// The Gaussian scale mixture's negative log-likelihood, x2, of the whitened squared residual s: rho(s) =
+// -2 log[((1 - f) e^(-s/2) + f k^-3 e^(-s/(2 k^2))) / ((1 - f) + f k^-3)].
+class GaussianMixtureLoss final : public ceres::LossFunction {
+ public:
+  GaussianMixtureLoss(double f, double k) : f_(f), k_(k) {}
+  void Evaluate(double s, double rho[3]) const override {
+    const double a = (1 - f_) * std::exp(-0.5 * s), b = f_ * std::pow(k_, -3.0) * std::exp(-0.5 * s / (k_ * k_));
+    const double d = a + b, n = a + b / (k_ * k_);
+    const double dn = -0.5 * a - 0.5 * b / std::pow(k_, 4.0);
+    rho[0] = -2.0 * std::log(d / ((1 - f_) + f_ * std::pow(k_, -3.0)));
+    rho[1] = n / d;
+    rho[2] = dn / d + n * n / (2 * d * d);
+  }
+
+ private:
+  double f_, k_;
+};
+
 // One component of the whitened motion-only residual (a per-coordinate loss for Laplace noise).
 struct MotionResidualComponent {
   MotionResidualAutoDiff full;
@@ -303,7 +321,8 @@ TEST(CramerRao, EachDistributionsOwnBoundIsReachedByItsMaximumLikelihoodEstimate
   // points, noise on the frame-k measurements only: the motion-only maximum-likelihood fit of 300 rows (900
   // observations for 6 parameters: asymptotic) with the distribution's own negative log-likelihood -- least
   // squares (Gaussian), the multivariate t cost (Student-t, nu = 3), a smoothed L1 per whitened coordinate,
-  // pseudo-Huber with b = 0.1 of the unit scale (Laplace) -- has the covariance of the bound built from
+  // pseudo-Huber with b = 0.1 of the unit scale (Laplace), the mixture's own likelihood (Gaussian mixture, 25%
+  // at 5x) -- has the covariance of the bound built from
   // sim::InlierNoise's information. 600 trials: the trace of an empirical 3x3 covariance has a relative
   // standard deviation of about sqrt(2 / (3 * 600)) = 3.3%; the bounds [0.88, 1.12] are 3.5 of those. The
   // Gaussian of the same covariance (the bound used before) is 2.25 times too loose for Student-t at nu = 3:
@@ -315,7 +334,7 @@ TEST(CramerRao, EachDistributionsOwnBoundIsReachedByItsMaximumLikelihoodEstimate
   s.scene.points_per_pair = 300;
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
   for (sim::NoiseDistribution d : {sim::NoiseDistribution::kGaussian, sim::NoiseDistribution::kStudentT,
-                                   sim::NoiseDistribution::kLaplace}) {
+                                   sim::NoiseDistribution::kLaplace, sim::NoiseDistribution::kGaussianMixture}) {
     sim::NoiseOptions o;
     o.distribution = d;
     o.sigma_px = 0.5;
@@ -336,6 +355,7 @@ TEST(CramerRao, EachDistributionsOwnBoundIsReachedByItsMaximumLikelihoodEstimate
     std::vector<Vector6d> errors;
     Vector6d mean = Vector6d::Zero();
     StudentTLoss t_loss(o.student_t_dof);
+    GaussianMixtureLoss mixture_loss(o.mixture_fraction, o.mixture_factor);
     ceres::SoftLOneLoss l1_loss(0.1);
     for (int trial = 0; trial < trials; ++trial) {
       Rng rng = Rng::For(11, 1, trial, RngPurpose::kInlierNoise);
@@ -356,7 +376,10 @@ TEST(CramerRao, EachDistributionsOwnBoundIsReachedByItsMaximumLikelihoodEstimate
         } else {
           problem.AddResidualBlock(
               new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(new MotionResidualAutoDiff(r)),
-              d == sim::NoiseDistribution::kStudentT ? &t_loss : nullptr, q, t);
+              d == sim::NoiseDistribution::kStudentT         ? static_cast<ceres::LossFunction*>(&t_loss)
+              : d == sim::NoiseDistribution::kGaussianMixture ? &mixture_loss
+                                                              : nullptr,
+              q, t);
         }
       }
       problem.SetManifold(q, new ceres::EigenQuaternionManifold);

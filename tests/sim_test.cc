@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "estimators/geometry/so3.h"
 #include "estimators/geometry/two_view_point.h"
+#include "sim/inlier_noise.h"
 #include "sim/simulator.h"
 #include "sim/trajectory.h"
 
@@ -112,6 +114,44 @@ TEST(Simulator, GaussianSigmaIsMeasuredBackWithinAChiSquareBound) {
     EXPECT_NEAR(ss / n / 0.25, 1.0, 4.5 * std::sqrt(2.0 / n)) << "axis " << axis;
     EXPECT_NEAR(sum / n, 0.0, 4.5 * 0.5 / std::sqrt(n)) << "axis " << axis;
   }
+}
+
+TEST(Simulator, GaussianMixtureNoiseHasItsVarianceAndABracketedInformation) {
+  // 25% of the measurements at 5x sigma: Var = (1 - f + f k^2) sigma^2 = 7 sigma^2; the sample variance of n
+  // values has sd sqrt((E x^4 - (E x^2)^2) / n), E x^4 = 3 sigma^4 (1 - f + f k^4). 4.5 sd allowed.
+  Scenario s = Quiet();
+  s.scene.points_per_pair = 2000;
+  s.trajectory.frames = 7;
+  s.noise.distribution = NoiseDistribution::kGaussianMixture;
+  s.noise.sigma_px = 0.3;
+  const double f = s.noise.mixture_fraction, k = s.noise.mixture_factor, s2 = 0.09;
+  const auto e = InlierNoise(SequenceSimulator(s), 6);
+  const double n = static_cast<double>(e.size());
+  const double m2 = (1 - f + f * k * k) * s2, m4 = 3 * s2 * s2 * (1 - f + f * std::pow(k, 4));
+  for (int axis = 0; axis < 3; ++axis) {
+    double ss = 0;
+    for (const auto& v : e) ss += v(axis) * v(axis);
+    EXPECT_NEAR(ss / n, m2, 4.5 * std::sqrt((m4 - m2 * m2) / n)) << "axis " << axis;
+  }
+  const noisevo::sim::InlierNoise noise(s.noise, s.rig);
+  EXPECT_NEAR(noise.Covariance(Eigen::Vector3d(600, 560, 180), 1.0)(0, 0), m2, 1e-12);
+  // The Fisher information factor: at least that of the Gaussian with the same variance (1 / 7: the
+  // Gaussian carries the least information for its variance) and at most that of knowing each measurement's
+  // component ((1 - f) + f / k^2); exactly 1 without a mixture and 1/k^2 with every measurement at k.
+  const double J = noise.InformationFactor();
+  std::printf("mixture f = %.2f, k = %.0f: information factor %.4f (bracket %.4f, %.4f)\n", f, k, J,
+              1 / (1 - f + f * k * k), 1 - f + f / (k * k));
+  EXPECT_GT(J, 1 / (1 - f + f * k * k));
+  EXPECT_LT(J, 1 - f + f / (k * k));
+  NoiseOptions o = s.noise;
+  o.mixture_fraction = 0.0;
+  EXPECT_NEAR(noisevo::sim::InlierNoise(o, s.rig).InformationFactor(), 1.0, 1e-6);
+  o.mixture_fraction = 1.0;
+  EXPECT_NEAR(noisevo::sim::InlierNoise(o, s.rig).InformationFactor(), 1 / (k * k), 1e-6);
+  o.mixture_fraction = 0.3;
+  o.mixture_factor = 1.0;
+  EXPECT_NEAR(noisevo::sim::InlierNoise(o, s.rig).InformationFactor(), 1.0, 1e-6);
+  EXPECT_EQ(noise.BoundName(), "gaussian_mixture(f=0.25;k=5)");
 }
 
 TEST(Simulator, AnisotropicNoiseReproducesItsCovariance) {

@@ -41,8 +41,8 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
       ->capture_default_str();
   cmd->add_option("--backend", f->backend,
                   "refinement solver: " + SolverBackendNames(" ") +
-                      " (gauss_newton: the dedicated core, 5x faster; ceres: Ceres Solver, the reference and default; the "
-                      "same minimum)")
+                      " (gauss_newton: the dedicated core, the default; ceres: Ceres Solver, the reference; the same "
+                      "minimum)")
       ->capture_default_str();
   cmd->add_option("--solver", f->solver,
                   "minimal solver: " + MinimalSolverNames(" ") +

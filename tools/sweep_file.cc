@@ -133,7 +133,7 @@ std::string DefaultName(const EstimatorFlags& f) {
   name += "/" + f.refine;
   if (f.weights != "none") name += "+" + f.weights;
   if (f.classification != "two_view") name += ":" + f.classification;
-  if (f.backend != "ceres") name += "@" + f.backend;
+  if (f.backend != "gauss_newton") name += "@" + f.backend;
   return name;
 }
 

@@ -22,4 +22,9 @@ struct TwoViewPoint {
 TwoViewPoint RefinePointTwoView(const StereoRig& rig, const Rigid3& curr_from_prev, const StereoMatch& match,
                                 int iterations = 5);
 
+// The same from a given start (the frame k-1 triangulation) with the motion as R, t: for loops over many rows
+// under one motion (no quaternion per row, no second triangulation). Identical numbers to the form above.
+TwoViewPoint RefinePointTwoView(const StereoRig& rig, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                const StereoMatch& match, const Eigen::Vector3d& start, int iterations = 5);
+
 }  // namespace noisevo

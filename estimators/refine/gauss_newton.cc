@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "estimators/geometry/so3.h"
+#include "estimators/refine/motion_kernel.h"
 
 namespace noisevo {
 namespace {
@@ -77,30 +78,44 @@ struct MotionSystem {
   double cost = 0.0;
 };
 
-bool EvaluateMotion(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
-                    const RobustLoss& loss, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                    MotionSystem* s) {
-  s->H.setZero();
-  s->g.setZero();
-  double cost = 0.0;
-  for (const RefineRow& row : rows) {
-    const Eigen::Vector3d Yc = R * row.point + t;
-    if (!(Yc.z() > kMinDepth)) return false;
-    Eigen::Vector3d r;
-    Eigen::Matrix3d WJ;
-    Residual(rig, Yc, row.z_curr, W, &r, &WJ);
-    double rho[3];
-    loss.Evaluate(r.squaredNorm(), rho);
-    const double w2 = row.weight * row.weight;
-    cost += w2 * rho[0];
-    const double c = w2 * rho[1];
-    if (c == 0.0) continue;
-    const Mat36 A = MotionJacobian(WJ, Yc);
-    s->H.noalias() += c * A.transpose() * A;
-    s->g.noalias() += c * A.transpose() * r;
+// The rows once per solve, in the kernels' form (refine/motion_kernel.h).
+MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows) {
+  MotionRowsSoA m;
+  m.n = static_cast<int>(rows.size());
+  m.padded = (m.n + 3) / 4 * 4;
+  for (std::vector<double>* v : {&m.X, &m.Y, &m.Z, &m.ul, &m.ur, &m.v, &m.w2}) v->resize(m.padded);
+  for (int i = 0; i < m.padded; ++i) {
+    const RefineRow& row = rows[i < m.n ? i : 0];  // padding: copies of row 0 with weight 0
+    m.X[i] = row.point.x(), m.Y[i] = row.point.y(), m.Z[i] = row.point.z();
+    m.ul[i] = row.z_curr.x(), m.ur[i] = row.z_curr.y(), m.v[i] = row.z_curr.z();
+    m.w2[i] = i < m.n ? row.weight * row.weight : 0.0;
   }
-  s->cost = 0.5 * cost;
-  return std::isfinite(s->cost);
+  return m;
+}
+
+// H, g and the cost at (R, t); s and c are the rows' squared residuals and IRLS weights (buffers of
+// m.padded). False when a point is at or behind the camera.
+bool EvaluateMotion(const MotionRowsSoA& m, const StereoRig& rig, const Eigen::Matrix3d& W,
+                    const RobustLoss& loss, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double* s,
+                    double* c, MotionSystem* sys) {
+  const MotionKernelParams p = MakeMotionKernelParams(R, t, W, rig);
+  if (MotionSquaredResiduals(m, p, s) > 0) return false;
+  double cost = 0.0;
+  for (int i = 0; i < m.n; ++i) {
+    double rho[3];
+    loss.Evaluate(s[i], rho);
+    cost += m.w2[i] * rho[0];
+    c[i] = m.w2[i] * rho[1];
+  }
+  for (int i = m.n; i < m.padded; ++i) c[i] = 0.0;
+  double out[27];
+  MotionNormalEquations(m, p, c, out);
+  int e = 0;
+  for (int u = 0; u < 6; ++u)
+    for (int w = u; w < 6; ++w, ++e) sys->H(u, w) = sys->H(w, u) = out[e];
+  for (int u = 0; u < 6; ++u) sys->g(u) = out[21 + u];
+  sys->cost = 0.5 * cost;
+  return std::isfinite(sys->cost) && sys->H.allFinite() && sys->g.allFinite();
 }
 
 // The left perturbation of a motion.
@@ -119,8 +134,10 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   SolverSummary summary;
   Eigen::Quaterniond q = motion->rotation;
   Eigen::Vector3d t = motion->translation;
+  const MotionRowsSoA m = MotionRowsOf(rows);  // the solve's only allocations: these and the two buffers
+  std::vector<double> s(m.padded), c(m.padded);
   MotionSystem current, trial;
-  if (!EvaluateMotion(rows, rig, W, loss, q.toRotationMatrix(), t, &current)) {
+  if (!EvaluateMotion(m, rig, W, loss, q.toRotationMatrix(), t, s.data(), c.data(), &current)) {
     Finish(&summary, false, "FAILURE", "the start puts a point at or behind the camera");
     return summary;
   }
@@ -154,7 +171,7 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
       return done(true, "CONVERGENCE", "parameter tolerance reached");
     Perturb(q, t, step, &q_new, &t_new);
     // A point at or behind the camera: the step is rejected (an infinite cost), as in Ceres.
-    if (!EvaluateMotion(rows, rig, W, loss, q_new.toRotationMatrix(), t_new, &trial))
+    if (!EvaluateMotion(m, rig, W, loss, q_new.toRotationMatrix(), t_new, s.data(), c.data(), &trial))
       trial.cost = std::numeric_limits<double>::infinity();
     const double change = current.cost - trial.cost;
     const double predicted = -(current.g.dot(step) + 0.5 * step.dot(current.H * step));

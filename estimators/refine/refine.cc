@@ -190,8 +190,9 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
                                 const Rigid3& motion, double threshold_px) {
   std::vector<int> inliers;
   const double t2 = threshold_px * threshold_px;
+  const Eigen::Matrix3d R = motion.R();
   for (int j = 0; j < m.size(); ++j) {
-    const TwoViewPoint tv = RefinePointTwoView(m.rig, motion, matches[m.row[j]]);
+    const TwoViewPoint tv = RefinePointTwoView(m.rig, R, motion.translation, matches[m.row[j]], m.point_prev[j]);
     if (tv.ok && tv.residual.squaredNorm() < t2) inliers.push_back(m.row[j]);
   }
   std::sort(inliers.begin(), inliers.end());

@@ -63,8 +63,7 @@ std::string SolverBackendNames(const char* separator = ", ");
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;
   Classification classification = Classification::kTwoView;
-  // Ceres until the release/debug byte-identity check passes with the dedicated core (docs/refinement.md).
-  SolverBackend backend = SolverBackend::kCeres;
+  SolverBackend backend = SolverBackend::kGaussNewton;
   bool viso2_weights = false;
   int max_iterations = 50;  // per solve (kBundleNoise: per BA solve inside its EM)
   double tolerance = 1e-12;  // function, gradient and parameter tolerance of each solve (both back ends)

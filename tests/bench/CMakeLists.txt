@@ -1,6 +1,6 @@
 # Google Benchmark programs (option NOISEVO_BUILD_BENCHMARKS). Run with the bench preset:
 #   cmake --preset bench && cmake --build --preset bench && build/bench/tests/bench/noisevo_bench
-# OpenCV appears here only for the solvePnPRansac comparison.
+# OpenCV appears here only for the solvePnPRansac comparison, OpenGV for its absolute-pose RANSAC.
 find_package(benchmark REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
 add_executable(noisevo_bench sim_bench.cc robust_bench.cc refine_bench.cc frontend_bench.cc)
@@ -9,6 +9,14 @@ target_link_libraries(noisevo_bench PRIVATE noisevo::sim noisevo::estimators ${O
 target_include_directories(noisevo_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(noisevo_bench PRIVATE noisevo_frontend)
 target_compile_definitions(noisevo_bench PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}")
+# OpenGV (Debian libopengv-dev, installed by scripts/setup.sh): the second peer beside OpenCV.
+find_package(opengv QUIET)
+if(opengv_FOUND)
+  target_link_libraries(noisevo_bench PRIVATE opengv)
+  target_compile_definitions(noisevo_bench PRIVATE NOISEVO_HAVE_OPENGV=1)
+else()
+  message(STATUS "OpenGV not found: the benchmark binary runs without its OpenGV peer")
+endif()
 
 # CI runs every benchmark once, with a minimal time, so that one that crashes or gives a wrong answer fails.
 if(NOISEVO_BUILD_TESTS)

@@ -5,6 +5,7 @@
 
 #include <map>
 
+#include "estimators/refine/gauss_newton.h"
 #include "estimators/refine/refine.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
@@ -80,6 +81,36 @@ NOISEVO_REFINE_BENCH(ba_noise/msac_inliers/ceres, RefineStrategy::kBundleNoise, 
 // The default: two-view re-classification after the solve.
 NOISEVO_REFINE_BENCH(motion/ransac_inliers/two_view, RefineStrategy::kMotion, 0, kGn, false, false);
 NOISEVO_REFINE_BENCH(ba/ransac_inliers/two_view, RefineStrategy::kBundle, 0, kGn, false, false);
+
+// The dedicated core alone on the benchmark pair's rows (MSAC's truncated quadratic on all 1000 rows, from
+// MSAC's motion): what Refine adds around it (row preparation and selection, the covariance) is left out.
+void BM_CoreMotion(benchmark::State& state, bool bundle) {
+  const RefineData& d = TheRefineData();
+  const PreparedMatches m = PrepareMatches(d.pair.matches, d.scenario.rig, false);
+  std::vector<RefineRow> rows;
+  for (int j = 0; j < m.size(); ++j)
+    rows.push_back(RefineRow{m.row[j], d.pair.matches[m.row[j]].prev, d.pair.matches[m.row[j]].curr,
+                             m.point_prev[j], 1.0});
+  const RobustLoss loss = RobustLoss::TruncatedQuadratic(2.0);
+  SolverSummary summary;
+  Rigid3 motion;
+  BundleWorkspace workspace;
+  std::vector<Eigen::Vector3d> points;
+  for (auto _ : state) {
+    motion = d.init[1].curr_from_prev;
+    points.clear();
+    summary = bundle ? SolveBundleGaussNewton(rows, d.scenario.rig, Eigen::Matrix3d::Identity(), loss, false,
+                                              SolverSettings{}, &motion, &points, &workspace)
+                     : SolveMotionGaussNewton(rows, d.scenario.rig, Eigen::Matrix3d::Identity(), loss,
+                                              SolverSettings{}, &motion);
+  }
+  state.counters["iterations"] = summary.iterations;
+  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(motion, d.pair.curr_from_prev);
+  if (!summary.usable || !(state.counters["trans_err_mm"] < 20.0))
+    state.SkipWithError("the core's motion is unusable or > 20 mm off the truth");
+}
+BENCHMARK_CAPTURE(BM_CoreMotion, motion, false)->Name("core/motion/msac_all_rows")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CoreMotion, ba, true)->Name("core/ba/msac_all_rows")->Unit(benchmark::kMillisecond);
 
 // Cost against size: N = 250, 1000, 4000 putative rows (sigma 0.5 px, 30% outliers), MSAC's fitted model on
 // every row, one solve; the dedicated core and Ceres. Should be linear in N.

@@ -8,6 +8,13 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <opencv2/core/utility.hpp>
+#ifdef NOISEVO_HAVE_OPENGV
+#include <opengv/absolute_pose/CentralAbsoluteAdapter.hpp>
+#include <opengv/absolute_pose/methods.hpp>
+#include <opengv/sac/Ransac.hpp>
+#include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
+#endif
 
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/initialise.h"
@@ -184,6 +191,7 @@ void BM_OpenCvSolvePnPRansac(benchmark::State& state, int flags) {
   const cv::Matx33d K(rig.f, 0, rig.cx, 0, rig.f, rig.cy, 0, 0, 1);
   cv::Mat rvec, tvec;
   std::vector<int> inliers;
+  cv::setNumThreads(1);  // single-thread figures, as ours
   for (auto _ : state) {
     cv::setRNGSeed(1);
     cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false, 1000, 2.0f, 0.99999, inliers,
@@ -206,6 +214,61 @@ BENCHMARK_CAPTURE(BM_OpenCvSolvePnPRansac, p3p, cv::SOLVEPNP_P3P)
 BENCHMARK_CAPTURE(BM_OpenCvSolvePnPRansac, magsac, cv::USAC_MAGSAC)
     ->Name("opencv/solvePnPRansac_USAC_MAGSAC")
     ->Unit(benchmark::kMillisecond);
+
+#ifdef NOISEVO_HAVE_OPENGV
+// OpenGV on the same rows: the unit bearings of frame k's left image and the points triangulated in frame k-1;
+// its absolute-pose RANSAC (Kneip's or Gao's P3P), threshold T = 2 px as OpenGV's 1 - cos(atan(T / f)), at
+// most 1000 iterations at confidence 0.99999, seeded (randomSeed = false: the same samples every run); then,
+// with `refine`, its non-linear refinement of the inliers (optimize_nonlinear, Levenberg-Marquardt on the
+// bearing error). OpenGV counts its own iterations (Ransac::iterations_).
+using OpenGvProblem = opengv::sac_problems::absolute_pose::AbsolutePoseSacProblem;
+void BM_OpenGvRansac(benchmark::State& state, OpenGvProblem::algorithm_t algorithm, bool refine) {
+  const Data& d = TheData();
+  opengv::bearingVectors_t bearings;
+  opengv::points_t points;
+  for (int i = 0; i < d.prepared.size(); ++i) {
+    bearings.push_back(d.prepared.bearing[i].normalized());
+    points.push_back(d.prepared.point_prev[i]);
+  }
+  opengv::absolute_pose::CentralAbsoluteAdapter adapter(bearings, points);
+  opengv::transformation_t T = opengv::transformation_t::Zero();
+  int iterations = 0;
+  size_t inliers = 0;
+  for (auto _ : state) {
+    opengv::sac::Ransac<OpenGvProblem> ransac;
+    ransac.sac_model_ = std::make_shared<OpenGvProblem>(adapter, algorithm, false);
+    ransac.threshold_ = 1.0 - std::cos(std::atan(2.0 / d.scenario.rig.f));
+    ransac.max_iterations_ = 1000;
+    ransac.probability_ = 0.99999;
+    ransac.computeModel();
+    T = ransac.model_coefficients_;
+    if (refine) {
+      adapter.sett(T.col(3));
+      adapter.setR(T.leftCols<3>());
+      T = opengv::absolute_pose::optimize_nonlinear(adapter, ransac.inliers_);
+    }
+    iterations = ransac.iterations_;
+    inliers = ransac.inliers_.size();
+  }
+  // T = [R t] is frame k's camera in frame k-1 (points = R bearing depth + t): curr_from_prev is its inverse.
+  const Eigen::Matrix3d R = T.leftCols<3>();
+  ReportAccuracy(state, Rigid3(Eigen::Matrix3d(R.transpose()), Eigen::Vector3d(-R.transpose() * T.col(3))));
+  state.counters["inliers"] = static_cast<double>(inliers);
+  state.counters["iterations"] = iterations;
+}
+BENCHMARK_CAPTURE(BM_OpenGvRansac, kneip, OpenGvProblem::KNEIP, false)
+    ->Name("opengv/ransac_kneip_p3p")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenGvRansac, gao, OpenGvProblem::GAO, false)
+    ->Name("opengv/ransac_gao_p3p")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenGvRansac, kneip_refined, OpenGvProblem::KNEIP, true)
+    ->Name("opengv/ransac_kneip_p3p+optimize_nonlinear")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenGvRansac, gao_refined, OpenGvProblem::GAO, true)
+    ->Name("opengv/ransac_gao_p3p+optimize_nonlinear")
+    ->Unit(benchmark::kMillisecond);
+#endif
 
 }  // namespace
 }  // namespace noisevo

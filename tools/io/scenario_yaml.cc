@@ -208,12 +208,13 @@ void ReadScene(Reader& r, const YAML::Node& n, sim::SceneOptions* s) {
 void ReadNoise(Reader& r, const YAML::Node& n, sim::NoiseOptions* o) {
   const std::string p = "noise";
   r.CheckKeys(n, p,
-              {"distribution", "sigma_px", "covariance_px2", "student_t_dof", "radial_gain",
-               "episode_probability", "episode_factor"});
+              {"distribution", "sigma_px", "covariance_px2", "student_t_dof", "mixture_fraction",
+               "mixture_factor", "radial_gain", "episode_probability", "episode_factor"});
   r.Enum(n, p, "distribution", &o->distribution,
          {{"gaussian", sim::NoiseDistribution::kGaussian},
           {"student_t", sim::NoiseDistribution::kStudentT},
-          {"laplace", sim::NoiseDistribution::kLaplace}});
+          {"laplace", sim::NoiseDistribution::kLaplace},
+          {"gaussian_mixture", sim::NoiseDistribution::kGaussianMixture}});
   r.Number(n, p, "sigma_px", &o->sigma_px);
   if (n["covariance_px2"].IsDefined()) {
     const YAML::Node c = n["covariance_px2"];
@@ -233,6 +234,8 @@ void ReadNoise(Reader& r, const YAML::Node& n, sim::NoiseOptions* o) {
     o->covariance_px2 = C;
   }
   r.Number(n, p, "student_t_dof", &o->student_t_dof);
+  r.Number(n, p, "mixture_fraction", &o->mixture_fraction);
+  r.Number(n, p, "mixture_factor", &o->mixture_factor);
   r.Number(n, p, "radial_gain", &o->radial_gain);
   r.Number(n, p, "episode_probability", &o->episode_probability);
   r.Number(n, p, "episode_factor", &o->episode_factor);
@@ -394,7 +397,7 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
   e << YAML::Key << "facade_height_m" << YAML::Value << Num(sc.facade_height_m);
   e << YAML::EndMap;
   const auto& n = s.noise;
-  static const char* kDist[] = {"gaussian", "student_t", "laplace"};
+  static const char* kDist[] = {"gaussian", "student_t", "laplace", "gaussian_mixture"};
   e << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "distribution" << YAML::Value << kDist[static_cast<int>(n.distribution)];
   e << YAML::Key << "sigma_px" << YAML::Value << Num(n.sigma_px);
@@ -407,6 +410,8 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
     e << YAML::EndSeq;
   }
   e << YAML::Key << "student_t_dof" << YAML::Value << Num(n.student_t_dof);
+  e << YAML::Key << "mixture_fraction" << YAML::Value << Num(n.mixture_fraction);
+  e << YAML::Key << "mixture_factor" << YAML::Value << Num(n.mixture_factor);
   e << YAML::Key << "radial_gain" << YAML::Value << Num(n.radial_gain);
   e << YAML::Key << "episode_probability" << YAML::Value << Num(n.episode_probability);
   e << YAML::Key << "episode_factor" << YAML::Value << Num(n.episode_factor);
