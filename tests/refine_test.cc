@@ -142,11 +142,20 @@ TEST(FittedNoiseModel, RefinementFollowsTheModelNotTheMethodName) {
   init.noise_model = TruncatedQuadratic{2.0};
   RefineOptions ro;
   ro.strategy = RefineStrategy::kMotion;
+  ro.classification = Classification::kPaper;  // the paper's protocol: MSAC's cost on every row
   const RefineReport r = Refine(p.matches, s.rig, init, ro);
   ASSERT_TRUE(r.success);
   EXPECT_EQ(r.cost, "truncated_quadratic");
   EXPECT_EQ(r.rows.size(), p.matches.size());  // every row, not RANSAC's inliers
   EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 1e-6);
+  // Under the two-view classification the truncated quadratic's minimum: least squares on the rows below T
+  // by their two-view residual, which on exact data are exactly the true inliers.
+  ro.classification = Classification::kTwoView;
+  const RefineReport two_view = Refine(p.matches, s.rig, init, ro);
+  ASSERT_TRUE(two_view.success);
+  EXPECT_EQ(two_view.cost, "truncated_quadratic");
+  EXPECT_EQ(two_view.rows, TrueInliers(p));
+  EXPECT_LT(TranslationDistance(two_view.curr_from_prev, p.curr_from_prev), 1e-6);
   // BA + inlier noise reports the Cauchy model it fitted.
   ro.strategy = RefineStrategy::kBundleNoise;
   const RefineReport bn = Refine(p.matches, s.rig, Initialise(p.matches, s.rig, io), ro);
@@ -415,7 +424,8 @@ TEST(BundleNoise, ASigmaThatCannotBeEstimatedIsAFailedReportNeverANaNPose) {
   ASSERT_TRUE(init.success);
   RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;
-  // Too few rows: 6 inliers.
+  // Too few rows: 6 inliers (kept as given: the paper's classification).
+  ro.classification = Classification::kPaper;
   InitReport few = init;
   few.inliers.assign(init.inliers.begin(), init.inliers.begin() + 6);
   const RefineReport r = Refine(p.matches, s.rig, few, ro);

@@ -453,10 +453,25 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     r.failure = "invalid options: " + why;
     return r;
   }
-  const RefinementCost model = CostFor(init.noise_model);
+  RefinementCost model = CostFor(init.noise_model);
   const bool noise = o.strategy == RefineStrategy::kBundleNoise;
+  const double threshold = ThresholdOf(init.noise_model);
+  const bool two_view = o.classification == Classification::kTwoView && std::isfinite(threshold);
+  // Under the two-view classification MSAC's truncated quadratic is refined as its minimum is characterised:
+  // least squares on the rows below T, the rows re-classified by their two-view residual until the set stops
+  // changing. Refined on every row, min(|e|^2, T^2) per view would drop a far inlier whose frame-k residual
+  // against its frame k-1 point exceeds T from the first iteration (rho' = 0 there), the very loss the
+  // two-view classification exists to avoid (docs/refinement.md).
+  if (two_view && std::holds_alternative<TruncatedQuadratic>(init.noise_model)) {
+    model.inliers_only = true;
+    model.loss = RobustLoss::Squared();
+  }
+  // BA + inlier noise refines inliers: under the two-view classification those of the initial motion.
+  std::vector<int> start_inliers =
+      noise && two_view ? TwoViewInliers(matches, prepared, init.curr_from_prev, threshold) : init.inliers;
+  if (noise && two_view) r.inliers = start_inliers;
   std::vector<Row> rows =
-      SelectRows(matches, prepared, noise || model.inliers_only ? &init.inliers : nullptr, o.viso2_weights);
+      SelectRows(matches, prepared, noise || model.inliers_only ? &start_inliers : nullptr, o.viso2_weights);
   if (rows.size() < 4) {
     r.failure = "too few rows to refine: " + std::to_string(rows.size());
     return r;
@@ -496,8 +511,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   }
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
-  const double threshold = ThresholdOf(init.noise_model);
-  if (o.classification == Classification::kTwoView && !noise && std::isfinite(threshold) && summary.usable) {
+  if (two_view && !noise && summary.usable) {
     for (int round = 0; round < kMaxReclassifications; ++round) {
       std::vector<int> inliers = TwoViewInliers(matches, prepared, motion, threshold);
       const bool changed = inliers != r.inliers;
