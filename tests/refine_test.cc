@@ -399,6 +399,29 @@ TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers)
   }
 }
 
+TEST(BundleNoise, AFittedDegreesOfFreedomGoesToTheGaussianEndOnGaussianNoise) {
+  // --noise-dof 0: nu is fitted with Sigma (ECME). Gaussian noise has no tails: nu goes to the Gaussian end
+  // (the bound, 1000) and the motion is then BA's least squares in all but name; the default stays the
+  // paper's Cauchy, nu = 1. (On Student-t noise, nu = 3 per measurement, the fit gives nu ~ 50 on this pair:
+  // see docs/refinement.md; not asserted.)
+  sim::Scenario s = TsukubaLike(0.5, 0.0, 2000);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  RefineOptions fitted;
+  fitted.noise_dof = 0;
+  const RefineReport r = RefineAllRowsWithNoise(s, p, fitted);
+  const RefineReport cauchy = RefineAllRowsWithNoise(s, p);
+  ASSERT_TRUE(r.success && cauchy.success) << r.failure << cauchy.failure;
+  std::printf("gaussian: fitted nu %.2f (%d EM), translation %.3f mm; Cauchy %.3f mm\n", r.noise_dof,
+              r.em_iterations, 1e3 * TranslationDistance(r.curr_from_prev, p.curr_from_prev),
+              1e3 * TranslationDistance(cauchy.curr_from_prev, p.curr_from_prev));
+  EXPECT_EQ(cauchy.noise_dof, 1.0);
+  EXPECT_EQ(std::get<CauchySigma>(r.noise_model).nu, r.noise_dof);
+  EXPECT_GT(r.noise_dof, 999.0);
+  RefineOptions bad;
+  bad.noise_dof = -1;
+  EXPECT_NE(bad.Check().find("degrees of freedom"), std::string::npos);
+}
+
 TEST(BundleNoise, TheRestrictedLikelihoodRemovesTheNeymanScottBias) {
   // Each row's point absorbs 3 of its 6 residual dof. The joint fit (points not integrated out) sees only the
   // 3 left: on Gaussian noise it converges to less than half of the restricted fit's kappa_3 C.
@@ -450,7 +473,7 @@ TEST(BundleNoise, ASigmaThatCannotBeEstimatedIsAFailedReportNeverANaNPose) {
     rows.push_back(row);
     truth.push_back(p.truth[i].point_prev);
   }
-  const CauchyBundleSolve exact_bundle = [&](const Eigen::Matrix3d&, int, Rigid3* m,
+  const CauchyBundleSolve exact_bundle = [&](const Eigen::Matrix3d&, double, int, Rigid3* m,
                                              std::vector<Eigen::Vector3d>* y) {
     *m = p.curr_from_prev;
     *y = truth;

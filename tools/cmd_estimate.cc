@@ -64,7 +64,10 @@ RefineOptions ToRefineOptions(const EstimatorFlags& f) {
                          ClassificationNames());
   if (!ParseSolverBackend(f.backend, &o.backend))
     throw io::InputError("--backend: '" + f.backend + "' is not one of " + SolverBackendNames());
+  o.noise_dof = f.noise_dof;
   o.viso2_weights = f.weights == "viso2";
+  const std::string why = o.Check();
+  if (!why.empty()) throw io::InputError("--noise-dof: " + why);
   return o;
 }
 
@@ -124,7 +127,10 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
     g["final_cost"] = f.final_cost;
     g["termination"] = f.termination;
     g["backend"] = f.backend;
-    if (f.strategy == "ba_noise") g["em_iterations"] = f.em_iterations;
+    if (f.strategy == "ba_noise") {
+      g["em_iterations"] = f.em_iterations;
+      g["noise_dof"] = f.noise_dof;
+    }
     if (f.sigma.allFinite()) g["sigma_px2"] = Matrix3Json(f.sigma);
     if (f.motion_covariance.allFinite()) {
       nlohmann::json c = nlohmann::json::array();

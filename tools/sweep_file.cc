@@ -103,6 +103,8 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->classification = value.as<std::string>();
     else if (key == "backend")
       f->backend = value.as<std::string>();
+    else if (key == "noise_dof")
+      f->noise_dof = value.as<double>();
     else if (key == "threshold")
       f->threshold_px = value.as<double>();
     else if (key == "iterations")
@@ -134,6 +136,14 @@ std::string DefaultName(const EstimatorFlags& f) {
   if (f.weights != "none") name += "+" + f.weights;
   if (f.classification != "two_view") name += ":" + f.classification;
   if (f.backend != "gauss_newton") name += "@" + f.backend;
+  if (f.noise_dof != 1.0) {
+    char buf[32];
+    if (f.noise_dof == 0)
+      std::snprintf(buf, sizeof buf, "(nu=fit)");
+    else
+      std::snprintf(buf, sizeof buf, "(nu=%g)", f.noise_dof);
+    name += buf;
+  }
   return name;
 }
 
@@ -148,7 +158,7 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
-    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend"};
+    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof"};
 
 }  // namespace
 

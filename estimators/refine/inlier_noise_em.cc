@@ -11,7 +11,7 @@
 namespace noisevo {
 namespace {
 
-constexpr double kNu = 1.0;  // Cauchy
+constexpr double kMinNu = 0.2, kMaxNu = 1000.0;
 
 // A robust starting Sigma for the rows' two-view residuals: a diagonal from the median absolute residuals,
 // then a few restricted Cauchy fixed-point steps on those residuals alone (the points' share is added back
@@ -31,6 +31,32 @@ Eigen::Matrix3d RobustStartCovariance(const std::vector<Eigen::Vector3d>& e_prev
   return sigma;
 }
 
+// ECME's nu step (Liu & Rubin 1995): nu maximises the observed-data likelihood of the rows' Mahalanobis
+// distances m_i under a p-variate t of scale Sigma,
+//   l(nu) = sum_i w_i^2 [lgamma((nu + p)/2) - lgamma(nu/2) - (p/2) log nu - ((nu + p)/2) log(1 + m_i/nu)],
+// by golden-section search on log nu in [kMinNu, kMaxNu]. (The EM step for nu instead crawls towards the
+// Gaussian end: about 0.3 per iteration on Gaussian data.)
+double MaximiseNu(const std::vector<double>& m, const std::vector<double>& w2, double p) {
+  auto l = [&](double log_nu) {
+    const double nu = std::exp(log_nu);
+    const double c = std::lgamma(0.5 * (nu + p)) - std::lgamma(0.5 * nu) - 0.5 * p * std::log(nu);
+    double sum = 0.0;
+    for (size_t i = 0; i < m.size(); ++i) sum += w2[i] * (c - 0.5 * (nu + p) * std::log1p(m[i] / nu));
+    return sum;
+  };
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = std::log(kMinNu), b = std::log(kMaxNu);
+  double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = l(x1), f2 = l(x2);
+  for (int it = 0; it < 50; ++it) {
+    if (f1 < f2) {
+      a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = l(x2);
+    } else {
+      b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = l(x1);
+    }
+  }
+  return std::exp(0.5 * (a + b));
+}
+
 }  // namespace
 
 Eigen::Matrix3d WhiteningOf(const Eigen::Matrix3d& sigma) {
@@ -40,12 +66,15 @@ Eigen::Matrix3d WhiteningOf(const Eigen::Matrix3d& sigma) {
 
 Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig, const Rigid3& motion,
                                  const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix3d& sigma,
-                                 bool restricted, bool px) {
+                                 double nu, bool restricted, bool px, NuUpdate* nu_update) {
   const Eigen::Matrix3d P = sigma.inverse();
   const Eigen::Matrix3d R = motion.R();
   const double p = restricted ? 3.0 : 6.0;  // the residual's dimension the tau weights see
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
   double n = 0.0, tau_sum = 0.0;
+  std::vector<double>* ms = nu_update ? &nu_update->m : nullptr;
+  std::vector<double>* ws = nu_update ? &nu_update->w2 : nullptr;
+  if (ms) ms->clear(), ws->clear();
   for (size_t i = 0; i < rows.size(); ++i) {
     const Eigen::Vector3d& Y = points[i];
     const Eigen::Vector3d Yc = R * Y + motion.translation;
@@ -53,7 +82,7 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
     const Eigen::Vector3d e0 = rows[i].z_prev - rig.Project(Y);
     const Eigen::Vector3d e1 = rows[i].z_curr - rig.Project(Yc);
     const double m = e0.dot(P * e0) + e1.dot(P * e1);
-    const double tau = (kNu + p) / (kNu + m);
+    const double tau = (nu + p) / (nu + m);
     const double w2 = rows[i].weight * rows[i].weight;
     S.noalias() += w2 * tau * (e0 * e0.transpose() + e1 * e1.transpose());
     if (restricted) {
@@ -75,7 +104,9 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
     }
     n += w2;
     tau_sum += w2 * tau;
+    if (ms) ms->push_back(m), ws->push_back(w2);
   }
+  if (nu_update) nu_update->nu = MaximiseNu(*ms, *ws, p);
   // Parameter-expanded EM (Liu, Rubin & Wu 1998): the scale of tau is a free parameter, fitted as the mean
   // E[tau] and divided out. The fixed point is the same (the mean weight is 1 there), reached in far fewer
   // iterations.
@@ -101,16 +132,23 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     e_curr[i] = rows[i].z_curr - rig.Project(*motion * (*points)[i]);
   }
   Eigen::Matrix3d sigma = RobustStartCovariance(e_prev, e_curr);
+  const bool fit_nu = !(settings.dof > 0);
+  NuUpdate nu_update;  // its buffers are reused by every EM iteration
+  nu_update.m.reserve(rows.size());
+  nu_update.w2.reserve(rows.size());
+  double nu = fit_nu ? 1.0 : settings.dof;  // a fitted nu starts at the Cauchy
   const double floor2 = kNoiseFloorPx * kNoiseFloorPx;
   bool converged = false;
   for (fit.em_iterations = 1; fit.em_iterations <= settings.max_em_iterations; ++fit.em_iterations) {
-    fit.bundle = solve(WhiteningOf(sigma), settings.bundle_iterations_per_em, motion, points);
+    fit.bundle = solve(WhiteningOf(sigma), nu, settings.bundle_iterations_per_em, motion, points);
     if (!fit.bundle.usable) {
       fit.failure = "bundle adjustment at the current inlier covariance failed: " + fit.bundle.message;
       return fit;
     }
-    const Eigen::Matrix3d next =
-        InlierNoiseMStep(rows, rig, *motion, *points, sigma, settings.restricted, settings.parameter_expanded);
+    nu_update.nu = nu;
+    const Eigen::Matrix3d next = InlierNoiseMStep(rows, rig, *motion, *points, sigma, nu, settings.restricted,
+                                                  settings.parameter_expanded, fit_nu ? &nu_update : nullptr);
+    const double nu_next = nu_update.nu;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(next);
     if (!next.allFinite() || eig.info() != Eigen::Success) {
       fit.failure = "the inlier covariance estimate is not finite";
@@ -130,8 +168,11 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     // The change in Sigma's own metric, so that a direction collapsing towards 0 never looks converged.
     const Eigen::Matrix3d W = WhiteningOf(next);
     const double change = (W * (next - sigma) * W.transpose()).norm();
+    // nu in its natural tail parameter 1/nu: near the Gaussian end the likelihood is flat in nu itself.
+    const double nu_change = std::abs(1.0 / nu_next - 1.0 / nu);
     sigma = next;
-    if (change < settings.sigma_tolerance) {
+    nu = nu_next;
+    if (change < settings.sigma_tolerance && nu_change < 1e-4) {
       converged = true;
       break;
     }
@@ -148,12 +189,13 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     return fit;
   }
   // The motion and points at the final Sigma.
-  fit.bundle = solve(WhiteningOf(sigma), 0, motion, points);
+  fit.bundle = solve(WhiteningOf(sigma), nu, 0, motion, points);
   if (!fit.bundle.usable) {
     fit.failure = "bundle adjustment at the final inlier covariance failed: " + fit.bundle.message;
     return fit;
   }
   fit.sigma = sigma;
+  fit.nu = nu;
   fit.ok = true;
   return fit;
 }

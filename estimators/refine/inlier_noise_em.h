@@ -63,12 +63,17 @@ struct InlierNoiseSettings {
   // BA iterations per EM iteration (a generalised EM: each M step improves rather than maximises; the same
   // fixed point); the final solve at the converged Sigma runs to convergence.
   int bundle_iterations_per_em = 1;
+  // The t's degrees of freedom: 1, the paper's Cauchy (default); any nu > 0 fixed; 0: fitted by ECME with the
+  // rest (Liu & Rubin 1995: nu maximises the observed likelihood at each Sigma), in [0.2, 1000] (1000:
+  // Gaussian in all but name).
+  double dof = 1.0;
 };
 
 struct InlierNoiseFit {
   bool ok = false;
   std::string failure;
   Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  double nu = 1.0;  // the degrees of freedom used (fitted when settings.dof is 0)
   int em_iterations = 0;
   bool at_floor = false;  // stopped at the noise floor (exact data)
   SolverSummary bundle;   // the last BA solve (at the final Sigma)
@@ -76,7 +81,8 @@ struct InlierNoiseFit {
 
 // Solves two-view BA for a whitening W (r = W e), with the Cauchy loss on each row's d = 6 residual, from
 // and into (motion, points); `max_iterations` 0: the caller's own limit.
-using CauchyBundleSolve = std::function<SolverSummary(const Eigen::Matrix3d& W, int max_iterations,
+// The loss is rho(s) = nu log(1 + s/nu) (the Cauchy for nu = 1).
+using CauchyBundleSolve = std::function<SolverSummary(const Eigen::Matrix3d& W, double nu, int max_iterations,
                                                       Rigid3* motion, std::vector<Eigen::Vector3d>* points)>;
 
 // `motion` is the start; points are started at each row's two-view point under it. On success `motion` and
@@ -86,9 +92,16 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
                               Rigid3* motion, std::vector<Eigen::Vector3d>* points);
 
 // One M step for Sigma at a fixed motion and points (the E step inside), for tests.
+// With `nu_update`, also ECME's nu: the nu maximising the rows' observed likelihood at this Sigma (its m and
+// w2 are buffers).
+struct NuUpdate {
+  double nu = 1.0;
+  std::vector<double> m, w2;
+};
 Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig, const Rigid3& motion,
                                  const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix3d& sigma,
-                                 bool restricted, bool parameter_expanded);
+                                 double nu, bool restricted, bool parameter_expanded,
+                                 NuUpdate* nu_update = nullptr);
 
 // W with W^T W = Sigma^-1 (so |W e|^2 = e^T Sigma^-1 e): L^T for Sigma^-1 = L L^T.
 Eigen::Matrix3d WhiteningOf(const Eigen::Matrix3d& sigma);

@@ -10,6 +10,7 @@
 //          gamma) / nu; rho'(s) = a exp(-s/2) / (a exp(-s/2) + c) is the posterior of being an inlier.
 //   ERODE  pseudo-Huber               rho(s) = 2 b^2 (sqrt(1 + s/b^2) - 1)                (eq. pseudo_huber)
 //   BA + inlier noise, Cauchy         rho(s) = log(1 + s)                                 (eq. cauchy)
+//          and its Student-t generalisation rho(s) = nu log(1 + s/nu) (nu = 1: the Cauchy; rho'(0) = 1)
 //
 // One value type, evaluated through a switch, serves both solver back ends: the dedicated Gauss-Newton core
 // calls Evaluate per row (no virtual call), and Ceres gets it wrapped in CeresLoss. So the two back ends
@@ -26,6 +27,7 @@ struct RobustLoss {
   enum class Kind { kSquared, kTruncatedQuadratic, kGaussianUniform, kPseudoHuber, kCauchy };
   Kind kind = Kind::kSquared;
   // kTruncatedQuadratic: p0 = T^2. kGaussianUniform: p0 = a, p1 = c, p2 = log(a + c). kPseudoHuber: p0 = b^2.
+  // kCauchy: p0 = nu.
   double p0 = 0, p1 = 0, p2 = 0;
 
   static RobustLoss Squared() { return {}; }
@@ -35,7 +37,7 @@ struct RobustLoss {
   // gamma in (0, 1); log_det_sigma = log |Sigma| (px^6); nu the outlier volume.
   static RobustLoss GaussianUniform(double gamma, double log_det_sigma, double nu);
   static RobustLoss PseudoHuber(double b_px) { return {Kind::kPseudoHuber, b_px * b_px}; }
-  static RobustLoss Cauchy() { return {Kind::kCauchy}; }
+  static RobustLoss Cauchy(double nu = 1.0) { return {Kind::kCauchy, nu}; }
 
   bool IsSquared() const { return kind == Kind::kSquared; }
 
@@ -62,8 +64,8 @@ struct RobustLoss {
         return;
       }
       case Kind::kCauchy: {
-        const double inv = 1.0 / (1.0 + s);
-        rho[0] = std::log1p(s), rho[1] = inv, rho[2] = -inv * inv;
+        const double inv = 1.0 / (1.0 + s / p0);
+        rho[0] = p0 * std::log1p(s / p0), rho[1] = inv, rho[2] = -inv * inv / p0;
         return;
       }
     }

@@ -72,7 +72,7 @@ RefinementCost CostFor(const FittedNoiseModel& model) {
             c.known_scale = true;
             // log(1 + e^T Sigma^-1 e): whitened by Sigma.
             c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
-            c.loss = RobustLoss::Cauchy();
+            c.loss = RobustLoss::Cauchy(m.nu);
             return c;
           },
       },
@@ -422,6 +422,7 @@ std::string SolverBackendNames(const char* separator) {
 std::string RefineOptions::Check() const {
   if (max_iterations < 1) return "refinement iterations must be >= 1";
   if (!(tolerance > 0 && tolerance < 1)) return "refinement tolerance must be in (0, 1)";
+  if (!(noise_dof >= 0 && noise_dof <= 1000)) return "noise degrees of freedom must be 0 (fitted) or in (0, 1000]";
   if (autodiff && backend != SolverBackend::kCeres) return "automatic differentiation needs the ceres back end";
   return "";
 }
@@ -485,13 +486,14 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   if (noise) {
     InlierNoiseSettings settings;
     settings.restricted = o.restricted_noise;
-    const CauchyBundleSolve solve = [&](const Eigen::Matrix3d& W, int max_iterations, Rigid3* m,
+    settings.dof = o.noise_dof;
+    const CauchyBundleSolve solve = [&](const Eigen::Matrix3d& W, double nu, int max_iterations, Rigid3* m,
                                         std::vector<Eigen::Vector3d>* y) {
       RefineOptions inner = o;
       if (max_iterations > 0) inner.max_iterations = max_iterations;
       return o.backend == SolverBackend::kCeres
-                 ? SolveBundleCeres(rows, rig, W, RobustLoss::Cauchy(), true, inner, m, y)
-                 : SolveBundleGaussNewton(rows, rig, W, RobustLoss::Cauchy(), true, SettingsOf(inner), m, y,
+                 ? SolveBundleCeres(rows, rig, W, RobustLoss::Cauchy(nu), true, inner, m, y)
+                 : SolveBundleGaussNewton(rows, rig, W, RobustLoss::Cauchy(nu), true, SettingsOf(inner), m, y,
                                           &workspace);
     };
     const InlierNoiseFit fit = FitInlierNoise(rows, rig, solve, settings, &motion, &points);
@@ -504,7 +506,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
       return r;
     }
     r.sigma = fit.sigma;
-    r.noise_model = CauchySigma{r.sigma};
+    r.noise_model = CauchySigma{r.sigma, fit.nu};
+    r.noise_dof = fit.nu;
   } else {
     r.cost = model.name;
     summary = Solve(rows, rig, model, o, &motion, &points, &workspace);
@@ -539,7 +542,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   if (o.estimate_covariance) {
     if (noise) {
       r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, WhiteningOf(r.sigma),
-                                                  RobustLoss::Cauchy(), &r.points, false, true,
+                                                  RobustLoss::Cauchy(r.noise_dof), &r.points, false, true,
                                                   &r.residual_scale2);
     } else {
       r.motion_covariance =

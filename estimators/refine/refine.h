@@ -73,6 +73,8 @@ struct RefineOptions {
   // kBundleNoise: the restricted (points integrated out) likelihood. Only a test turns it off, to show the
   // Neyman-Scott bias of the joint one.
   bool restricted_noise = true;
+  // kBundleNoise: the t's degrees of freedom: 1, the paper's Cauchy (default); nu > 0 fixed; 0 fitted.
+  double noise_dof = 1.0;
 
   std::string Check() const;
 };
@@ -108,6 +110,7 @@ struct RefineReport {
       std::numeric_limits<double>::quiet_NaN();  // sum rho' |r|^2 / (m - p); 1 for noise models
   Eigen::Matrix3d sigma =
       Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kBundleNoise, px^2
+  double noise_dof = std::numeric_limits<double>::quiet_NaN();            // kBundleNoise: the t's nu
   std::vector<int> rows;  // the input rows refined (in the last round)
   // The inliers after refinement (input row indices, ascending): kTwoView's classification under the refined
   // motion, or the initialiser's (kPaper, or a kind without a threshold).

@@ -41,6 +41,7 @@ struct PseudoHuber {
 struct CauchySigma {
   Eigen::Matrix3d sigma =
       Eigen::Matrix3d::Identity();  // scale matrix of the Cauchy (Student-t, nu = 1), px^2
+  double nu = 1.0;                  // its degrees of freedom: 1 (the paper's Cauchy), or fitted (--noise-dof 0)
 };
 
 using FittedNoiseModel =

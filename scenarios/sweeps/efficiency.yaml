@@ -13,3 +13,6 @@ configurations:
   grid:
     init: [ransac, msac, mlesac, amlesac, acransac]
     refine: [motion, ba, ba_noise]
+  list:
+    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0}
+    - {name: "msac/ba_noise(nu=fit)", init: msac, refine: ba_noise, noise_dof: 0}

@@ -9,3 +9,5 @@ configurations:
   grid:
     init: [acransac, msac]
     refine: [motion, ba, ba_noise]
+  list:
+    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0}
