@@ -63,6 +63,23 @@ struct TrustRegion {
     decrease *= 2.0;
   }
   bool Collapsed() const { return radius < 1e-32; }
+
+  // Ceres' judgement of a step that changed the cost by `change` (current - trial; -inf for a trial that put
+  // a point behind a camera) against the model's predicted decrease: take it when it decreased the cost and
+  // either achieved 1e-3 of the prediction or changed the cost by at most ftol x cost (then converged); else
+  // reject it (converged when the change was that small, or when the radius collapsed). Updates the radius.
+  enum class Verdict { kTake, kTakeConverged, kReject, kConverged, kCollapsed };
+  Verdict Judge(double change, double predicted, double cost, double function_tolerance) {
+    const bool small = std::abs(change) <= function_tolerance * cost;
+    if (change > 0.0 && (small || (predicted > 0.0 && change / predicted > 1e-3))) {
+      if (small) return Verdict::kTakeConverged;
+      Accept(change / predicted);
+      return Verdict::kTake;
+    }
+    if (small) return Verdict::kConverged;
+    Reject();
+    return Collapsed() ? Verdict::kCollapsed : Verdict::kReject;
+  }
 };
 
 void Finish(SolverSummary* s, bool usable, const char* termination, const char* message) {
@@ -173,22 +190,21 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
     // A point at or behind the camera: the step is rejected (an infinite cost), as in Ceres.
     if (!EvaluateMotion(m, rig, W, loss, q_new.toRotationMatrix(), t_new, s.data(), c.data(), &trial))
       trial.cost = std::numeric_limits<double>::infinity();
-    const double change = current.cost - trial.cost;
     const double predicted = -(current.g.dot(step) + 0.5 * step.dot(current.H * step));
-    const bool small = std::abs(change) <= settings.function_tolerance * current.cost;
-    if (change > 0.0 && (small || (predicted > 0.0 && change / predicted > 1e-3))) {
-      q = q_new;
-      t = t_new;
-      std::swap(current, trial);
-      if (small) return done(true, "CONVERGENCE", "function tolerance reached");
-      region.Accept(change / predicted);
-      if (current.g.lpNorm<Eigen::Infinity>() <= settings.gradient_tolerance)
-        return done(true, "CONVERGENCE", "gradient tolerance reached");
-    } else {
-      if (small) return done(true, "CONVERGENCE", "function tolerance reached");
-      region.Reject();
-      if (region.Collapsed()) return done(true, "CONVERGENCE", "trust region below its minimum radius");
-    }
+    const auto verdict =
+        region.Judge(current.cost - trial.cost, predicted, current.cost, settings.function_tolerance);
+    if (verdict == TrustRegion::Verdict::kReject) continue;
+    if (verdict == TrustRegion::Verdict::kConverged)
+      return done(true, "CONVERGENCE", "function tolerance reached");
+    if (verdict == TrustRegion::Verdict::kCollapsed)
+      return done(true, "CONVERGENCE", "trust region below its minimum radius");
+    q = q_new;
+    t = t_new;
+    std::swap(current, trial);
+    if (verdict == TrustRegion::Verdict::kTakeConverged)
+      return done(true, "CONVERGENCE", "function tolerance reached");
+    if (current.g.lpNorm<Eigen::Infinity>() <= settings.gradient_tolerance)
+      return done(true, "CONVERGENCE", "gradient tolerance reached");
   }
   return done(true, "NO_CONVERGENCE", "maximum number of iterations reached");
 }
@@ -339,25 +355,23 @@ SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const S
     // A point at or behind a camera: the step is rejected (an infinite cost), as in Ceres.
     if (!EvaluateBundle(rows, rig, W, loss, joint, R_new, t_new, ws->trial_points, &trial, &ws->trial))
       trial.cost = std::numeric_limits<double>::infinity();
-    const double change = current.cost - trial.cost;
-    const double predicted = -(g_dot + 0.5 * dHd);
-    const bool small = std::abs(change) <= settings.function_tolerance * current.cost;
-    if (change > 0.0 && (small || (predicted > 0.0 && change / predicted > 1e-3))) {
-      q = q_new;
-      t = t_new;
-      R = R_new;
-      points->swap(ws->trial_points);
-      std::swap(ws->current, ws->trial);
-      std::swap(current, trial);
-      if (small) return done(true, "CONVERGENCE", "function tolerance reached");
-      region.Accept(change / predicted);
-      if (gradient_max() <= settings.gradient_tolerance)
-        return done(true, "CONVERGENCE", "gradient tolerance reached");
-    } else {
-      if (small) return done(true, "CONVERGENCE", "function tolerance reached");
-      region.Reject();
-      if (region.Collapsed()) return done(true, "CONVERGENCE", "trust region below its minimum radius");
-    }
+    const auto verdict = region.Judge(current.cost - trial.cost, -(g_dot + 0.5 * dHd), current.cost,
+                                      settings.function_tolerance);
+    if (verdict == TrustRegion::Verdict::kReject) continue;
+    if (verdict == TrustRegion::Verdict::kConverged)
+      return done(true, "CONVERGENCE", "function tolerance reached");
+    if (verdict == TrustRegion::Verdict::kCollapsed)
+      return done(true, "CONVERGENCE", "trust region below its minimum radius");
+    q = q_new;
+    t = t_new;
+    R = R_new;
+    points->swap(ws->trial_points);
+    std::swap(ws->current, ws->trial);
+    std::swap(current, trial);
+    if (verdict == TrustRegion::Verdict::kTakeConverged)
+      return done(true, "CONVERGENCE", "function tolerance reached");
+    if (gradient_max() <= settings.gradient_tolerance)
+      return done(true, "CONVERGENCE", "gradient tolerance reached");
   }
   return done(true, "NO_CONVERGENCE", "maximum number of iterations reached");
 }

@@ -13,9 +13,8 @@ namespace {
 
 constexpr double kMinNu = 0.2, kMaxNu = 1000.0;
 
-// A robust starting Sigma for the rows' two-view residuals: a diagonal from the median absolute residuals,
-// then a few restricted Cauchy fixed-point steps on those residuals alone (the points' share is added back
-// by the EM's M step), which outliers barely move.
+// A robust starting Sigma for the rows' two-view residuals: the diagonal of median absolute residuals (robust
+// to the outliers still among the rows); the EM does the rest.
 Eigen::Matrix3d RobustStartCovariance(const std::vector<Eigen::Vector3d>& e_prev,
                                       const std::vector<Eigen::Vector3d>& e_curr) {
   const size_t n = e_prev.size();

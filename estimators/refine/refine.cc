@@ -14,6 +14,7 @@
 #include <cmath>
 #include <memory>
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/geometry/two_view_point.h"
 #include "estimators/refine/gauss_newton.h"
@@ -132,7 +133,6 @@ Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& ri
   Matrix6d H = Matrix6d::Zero();
   double sum_r2 = 0;
   int residuals = 0;
-  auto robust_weight = [&](double s) { return loss.Weight(s); };
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& row = rows[i];
     const Eigen::Vector3d Y = points ? (*points)[i] : row.point;
@@ -141,7 +141,7 @@ Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& ri
     const Eigen::Vector3d r = W * (row.z_curr - rig.Project(Yc));
     const Eigen::Vector3d r_prev = W * (row.z_prev - rig.Project(Y));
     const double w2 = row.weight * row.weight;
-    const double coef = w2 * robust_weight(joint ? r.squaredNorm() + r_prev.squaredNorm() : r.squaredNorm());
+    const double coef = w2 * loss.Weight(joint ? r.squaredNorm() + r_prev.squaredNorm() : r.squaredNorm());
     const Eigen::Matrix3d WJ = W * rig.ProjectJacobian(Yc);
     Eigen::Matrix<double, 3, 6> Am;
     Am.leftCols<3>() = -Hat(Yc);
@@ -153,7 +153,7 @@ Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& ri
     if (points) {
       const Eigen::Matrix3d Ap = WJ * R;
       const Eigen::Vector3d& r0 = r_prev;
-      const double coef0 = joint ? coef : w2 * robust_weight(r0.squaredNorm());
+      const double coef0 = joint ? coef : w2 * loss.Weight(r0.squaredNorm());
       const Eigen::Matrix3d B = W * rig.ProjectJacobian(Y);
       const Eigen::Matrix3d Hpp = coef * Ap.transpose() * Ap + coef0 * B.transpose() * B;
       const Eigen::Matrix<double, 6, 3> Hmp = coef * Am.transpose() * Ap;
@@ -192,7 +192,8 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
   const double t2 = threshold_px * threshold_px;
   const Eigen::Matrix3d R = motion.R();
   for (int j = 0; j < m.size(); ++j) {
-    const TwoViewPoint tv = RefinePointTwoView(m.rig, R, motion.translation, matches[m.row[j]], m.point_prev[j]);
+    const TwoViewPoint tv =
+        RefinePointTwoView(m.rig, R, motion.translation, matches[m.row[j]], m.point_prev[j]);
     if (tv.ok && tv.residual.squaredNorm() < t2) inliers.push_back(m.row[j]);
   }
   std::sort(inliers.begin(), inliers.end());
@@ -241,8 +242,8 @@ struct CeresMotion {
   }
 };
 
-SolverSummary SolveMotionCeres(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
-                               const RefineOptions& o, Rigid3* motion) {
+SolverSummary SolveMotionCeres(const std::vector<Row>& rows, const StereoRig& rig,
+                               const RefinementCost& model, const RefineOptions& o, Rigid3* motion) {
   CeresMotion x(*motion);
   ceres::Problem problem(ProblemOptions());
   const std::unique_ptr<ceres::LossFunction> loss = CeresLossOf(model.loss);
@@ -315,8 +316,9 @@ SolverSummary Solve(const std::vector<Row>& rows, const StereoRig& rig, const Re
                     BundleWorkspace* workspace) {
   const bool ceres_backend = o.backend == SolverBackend::kCeres;
   if (o.strategy == RefineStrategy::kMotion)
-    return ceres_backend ? SolveMotionCeres(rows, rig, model, o, motion)
-                         : SolveMotionGaussNewton(rows, rig, model.whitening, model.loss, SettingsOf(o), motion);
+    return ceres_backend
+               ? SolveMotionCeres(rows, rig, model, o, motion)
+               : SolveMotionGaussNewton(rows, rig, model.whitening, model.loss, SettingsOf(o), motion);
   return ceres_backend ? SolveBundleCeres(rows, rig, model.whitening, model.loss, false, o, motion, points)
                        : SolveBundleGaussNewton(rows, rig, model.whitening, model.loss, false, SettingsOf(o),
                                                 motion, points, workspace);
@@ -343,20 +345,10 @@ constexpr RefineStrategy kAllStrategies[] = {RefineStrategy::kNone, RefineStrate
                                              RefineStrategy::kBundle, RefineStrategy::kBundleNoise};
 }  // namespace
 
-std::string RefineStrategyNames(const char* separator) {
-  std::string s;
-  for (RefineStrategy c : kAllStrategies) s += (s.empty() ? "" : separator) + std::string(ToString(c));
-  return s;
-}
+std::string RefineStrategyNames(const char* separator) { return JoinNames(kAllStrategies, separator); }
 
 bool ParseRefineStrategy(const std::string& text, RefineStrategy* s) {
-  for (RefineStrategy c : kAllStrategies) {
-    if (text == ToString(c)) {
-      *s = c;
-      return true;
-    }
-  }
-  return false;
+  return ParseByName(text, kAllStrategies, s);
 }
 
 const char* ToString(Classification c) {
@@ -374,20 +366,10 @@ constexpr Classification kAllClassifications[] = {Classification::kPaper, Classi
 }  // namespace
 
 bool ParseClassification(const std::string& text, Classification* c) {
-  for (Classification k : kAllClassifications) {
-    if (text == ToString(k)) {
-      *c = k;
-      return true;
-    }
-  }
-  return false;
+  return ParseByName(text, kAllClassifications, c);
 }
 
-std::string ClassificationNames(const char* separator) {
-  std::string s;
-  for (Classification c : kAllClassifications) s += (s.empty() ? "" : separator) + std::string(ToString(c));
-  return s;
-}
+std::string ClassificationNames(const char* separator) { return JoinNames(kAllClassifications, separator); }
 
 const char* ToString(SolverBackend b) {
   switch (b) {
@@ -404,26 +386,18 @@ constexpr SolverBackend kAllBackends[] = {SolverBackend::kGaussNewton, SolverBac
 }  // namespace
 
 bool ParseSolverBackend(const std::string& text, SolverBackend* b) {
-  for (SolverBackend k : kAllBackends) {
-    if (text == ToString(k)) {
-      *b = k;
-      return true;
-    }
-  }
-  return false;
+  return ParseByName(text, kAllBackends, b);
 }
 
-std::string SolverBackendNames(const char* separator) {
-  std::string s;
-  for (SolverBackend b : kAllBackends) s += (s.empty() ? "" : separator) + std::string(ToString(b));
-  return s;
-}
+std::string SolverBackendNames(const char* separator) { return JoinNames(kAllBackends, separator); }
 
 std::string RefineOptions::Check() const {
   if (max_iterations < 1) return "refinement iterations must be >= 1";
   if (!(tolerance > 0 && tolerance < 1)) return "refinement tolerance must be in (0, 1)";
-  if (!(noise_dof >= 0 && noise_dof <= 1000)) return "noise degrees of freedom must be 0 (fitted) or in (0, 1000]";
-  if (autodiff && backend != SolverBackend::kCeres) return "automatic differentiation needs the ceres back end";
+  if (!(noise_dof >= 0 && noise_dof <= 1000))
+    return "noise degrees of freedom must be 0 (fitted) or in (0, 1000]";
+  if (autodiff && backend != SolverBackend::kCeres)
+    return "automatic differentiation needs the ceres back end";
   return "";
 }
 
@@ -541,14 +515,13 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   if (o.strategy != RefineStrategy::kMotion) r.points = points;
   if (o.estimate_covariance) {
     if (noise) {
-      r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, WhiteningOf(r.sigma),
-                                                  RobustLoss::Cauchy(r.noise_dof), &r.points, false, true,
-                                                  &r.residual_scale2);
-    } else {
       r.motion_covariance =
-          GaussNewtonCovariance(rows, rig, r.curr_from_prev, model.whitening, model.loss,
-                                o.strategy == RefineStrategy::kBundle ? &r.points : nullptr,
-                                model.known_scale, false, &r.residual_scale2);
+          GaussNewtonCovariance(rows, rig, r.curr_from_prev, WhiteningOf(r.sigma),
+                                RobustLoss::Cauchy(r.noise_dof), &r.points, false, true, &r.residual_scale2);
+    } else {
+      r.motion_covariance = GaussNewtonCovariance(rows, rig, r.curr_from_prev, model.whitening, model.loss,
+                                                  o.strategy == RefineStrategy::kBundle ? &r.points : nullptr,
+                                                  model.known_scale, false, &r.residual_scale2);
     }
   }
   r.success = true;

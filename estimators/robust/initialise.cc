@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/robust/erode.h"
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/viso2.h"
@@ -128,21 +129,9 @@ const char* ToString(InitMethod m) {
   return "?";
 }
 
-std::string InitMethodNames(const char* separator) {
-  std::string s;
-  for (InitMethod c : kAllMethods) s += (s.empty() ? "" : separator) + std::string(ToString(c));
-  return s;
-}
+std::string InitMethodNames(const char* separator) { return JoinNames(kAllMethods, separator); }
 
-bool ParseInitMethod(const std::string& text, InitMethod* m) {
-  for (InitMethod c : kAllMethods) {
-    if (text == ToString(c)) {
-      *m = c;
-      return true;
-    }
-  }
-  return false;
-}
+bool ParseInitMethod(const std::string& text, InitMethod* m) { return ParseByName(text, kAllMethods, m); }
 
 std::string InitOptions::Check() const {
   if (Iterations() < 1 || Iterations() > 10000000) return "iterations must be in [1, 10000000]";

@@ -1,5 +1,7 @@
 #include "estimators/solvers/minimal_solvers.h"
 
+#include "estimators/geometry/enum_names.h"
+
 namespace noisevo {
 
 const char* ToString(MinimalSolver s) {
@@ -19,20 +21,10 @@ constexpr MinimalSolver kAllSolvers[] = {MinimalSolver::kGaoP3P, MinimalSolver::
                                          MinimalSolver::kStereo3D};
 }  // namespace
 
-std::string MinimalSolverNames(const char* separator) {
-  std::string s;
-  for (MinimalSolver c : kAllSolvers) s += (s.empty() ? "" : separator) + std::string(ToString(c));
-  return s;
-}
+std::string MinimalSolverNames(const char* separator) { return JoinNames(kAllSolvers, separator); }
 
 bool ParseMinimalSolver(const std::string& text, MinimalSolver* s) {
-  for (MinimalSolver c : kAllSolvers) {
-    if (text == ToString(c)) {
-      *s = c;
-      return true;
-    }
-  }
-  return false;
+  return ParseByName(text, kAllSolvers, s);
 }
 
 }  // namespace noisevo
