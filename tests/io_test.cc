@@ -179,6 +179,29 @@ TEST(Scenario, ReplayUsesTheRealTrajectoryRebased) {
   EXPECT_LT(TranslationDistance(sim::CurrFromPrev(sub, 5), truth[105].Inverse() * truth[104]), 1e-9);
 }
 
+// The fuzz harness found this: a poses file reached through a symlink resolved to one path on the first read and
+// to another on the second (weakly_canonical stops resolving symlinks below a missing directory), so the
+// resolved scenario did not read back to itself.
+TEST(Scenario, AReplayPosesFileBehindASymlinkResolvesToOnePath) {
+  std::string poses;
+  for (int k = 0; k < 3; ++k) poses += "1 0 0 0 0 1 0 0 0 0 1 " + std::to_string(k) + "\n";
+  const fs::path real = WriteText("real_dir/poses.txt", poses);
+  const fs::path link = Scratch("link_dir");
+  fs::remove(link);
+  fs::create_directory_symlink(real.parent_path(), link);
+  const std::string yaml = "trajectory:\n  type: replay\n  poses_file: " + (link / "poses.txt").string() + "\n";
+  const sim::Scenario s = ParseScenario(yaml, "replay.yaml", "/");
+  EXPECT_EQ(s.trajectory.poses_file, fs::canonical(real).string());
+  EXPECT_EQ(s.trajectory.frames, 3);
+  const std::string resolved = ScenarioToYaml(s);
+  EXPECT_EQ(ScenarioToYaml(ParseScenario(resolved, "resolved", "/")), resolved);
+  // Below a directory that does not exist the path cannot resolve: it is an error naming it, never a lexical guess.
+  EXPECT_THROW(ParseScenario("trajectory:\n  type: replay\n  poses_file: /nonexistent/../" +
+                                 real.relative_path().string() + "\n",
+                             "replay.yaml", "/"),
+               InputError);
+}
+
 TEST(Scenario, BadFilesAreRejectedNamingFileLineAndKey) {
   struct Case {
     const char* yaml;

@@ -174,7 +174,12 @@ void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, si
       r.Fail(n, "trajectory.poses_file", "a replay trajectory needs a KITTI poses file");
     fs::path file = t->poses_file;
     if (file.is_relative()) file = base_dir / file;
-    t->poses_file = fs::weakly_canonical(file).string();
+    // The canonical path (symlinks resolved) when the file exists, so the resolved scenario reads back to itself;
+    // a path that does not resolve is kept as given, and ReadPoses names it. (weakly_canonical is not idempotent:
+    // below a missing directory it normalises "a/../b" lexically and stops resolving symlinks.)
+    std::error_code ec;
+    const fs::path canonical = fs::canonical(file, ec);
+    t->poses_file = ec ? file.string() : canonical.string();
     t->replay_world_from_cam = ReadPoses(t->poses_file);  // its own errors name the poses file and line
     const int n_poses = static_cast<int>(t->replay_world_from_cam.size());
     const int last = t->last_frame < 0 ? n_poses - 1 : t->last_frame;
