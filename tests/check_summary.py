@@ -48,7 +48,7 @@ def expected_row(rows):
                 "f1_mean": col("f1").mean(), "precision_mean": col("precision").mean(),
                 "recall_mean": col("recall").mean(), "threshold_mean": col("threshold_px").mean(),
                 "threshold_std": np.std(col("threshold_px"), ddof=1) if len(rows) > 1 else 0.0,
-                "init_ms_mean": col("init_ms").mean(), "refine_ms_mean": col("refine_ms").mean()})
+                "iterations_mean": col("iterations").mean(), "init_ms_mean": col("init_ms").mean(), "refine_ms_mean": col("refine_ms").mean()})
     return out
 
 

@@ -40,7 +40,7 @@ check simulate_seed 0 "$noisevo" simulate "$work/exact.yaml" --out "$work/exact2
 diff -q "$work/exact/matches/000001.csv" "$work/exact2/matches/000001.csv" >/dev/null &&
   { echo "FAIL --seed did not change the data"; failures=$((failures + 1)); }
 # estimate: the JSON of CONVENTIONS.md for every method, and clear errors.
-for method in ransac msac mlesac amlesac acransac erode; do
+for method in ransac msac mlesac amlesac acransac erode magsacpp; do
   check "estimate_$method" 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" \
     --init "$method" --threshold 2.79 --iterations 300 --seed 3
   "$python" - "$work/out" "$method" <<'PY' || failures=$((failures + 1))
@@ -64,6 +64,17 @@ for refine in motion ba; do
 done
 check estimate_bad_method 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init lmeds
 expect_stderr estimate_bad_method "--init: 'lmeds' is not one of"
+# Beyond the paper: LO-MSAC and the exact stopping rule through the command line; their misuse is exit 2.
+check estimate_lo_exact 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" \
+  --init msac --lo --adaptive --stopping exact
+"$python" -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["success"] and d["lo_runs"] >= 1 and d["iterations"] < 1000, d' \
+  "$work/out" || { echo "FAIL estimate --lo --stopping exact"; failures=$((failures + 1)); }
+check estimate_bad_stopping 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --stopping soon
+expect_stderr estimate_bad_stopping "--stopping: 'soon' is not one of standard, exact"
+check estimate_bad_lo 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init mlesac --lo
+expect_stderr estimate_bad_lo "local optimisation applies to the threshold scorers"
+check estimate_bad_sigma_max 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init magsacpp --sigma-max 0
+expect_stderr estimate_bad_sigma_max "sigma_max"
 check estimate_bad_threshold 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --threshold -3
 expect_stderr estimate_bad_threshold "threshold"
 check estimate_bad_size 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --image-size 12by3

@@ -520,7 +520,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
   sigma << 0.25, 0.05, 0, 0.05, 0.25, 0, 0, 0, 0.3;
   const FittedNoiseModel models[] = {TopHat{2.0}, TruncatedQuadratic{2.5},
                                      GaussianUniform{sigma, 0.7, 1241.0 * 376 * 200}, PseudoHuber{1.0},
-                                     CauchySigma{sigma}};
+                                     CauchySigma{sigma}, MagsacPlusPlus{3.0}};
   int compared = 0;
   for (int problem = 0; problem < 24; ++problem) {
     const double sigma_px = rng.Uniform(0.3, 1.5);
@@ -558,7 +558,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
         ++compared;
       }
   }
-  EXPECT_EQ(compared, 24 * 5 * 2 - 16);
+  EXPECT_EQ(compared, 24 * 6 * 2 - 16);
   // BA + inlier noise: the same EM on either back end gives the same Sigma and motion.
   const sim::Scenario s = KittiLike(0.7, 0.2, 400);
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);

@@ -46,8 +46,12 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
   o.mlesac_sigma_px = f.sigma_px;
   o.min_depth_m = f.min_depth_m;
   o.adaptive = f.adaptive;
+  if (!ParseStoppingRule(f.stopping, &o.stopping))
+    throw io::InputError("--stopping: '" + f.stopping + "' is not one of " + StoppingRuleNames());
   o.confidence = f.confidence;
   o.orsa = f.orsa;
+  o.local_optimisation = f.local_optimisation;
+  o.magsac_sigma_max_px = f.sigma_max_px;
   o.erode_b_px = f.erode_b_px;
   if (f.acransac_max_threshold_px) o.acransac_max_threshold_px = *f.acransac_max_threshold_px;
   const std::string why = o.Check();
@@ -106,6 +110,7 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
       std::isfinite(r.threshold_px) ? nlohmann::json(r.threshold_px) : nlohmann::json(nullptr);
   j["iterations"] = r.iterations;
   j["hypotheses"] = r.hypotheses;
+  j["lo_runs"] = r.lo_runs;
   PutIfFinite(j, "score", r.score);
   PutIfFinite(j, "gamma", r.gamma);
   PutIfFinite(j, "log10_nfa", r.log10_nfa);

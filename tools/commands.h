@@ -32,8 +32,11 @@ struct EstimatorFlags {
   double sigma_px = 1.0;
   double min_depth_m = 1.0;
   bool adaptive = false;
+  std::string stopping = "standard";  // the adaptive rule: standard or exact
   double confidence = 0.999;
   bool orsa = false;
+  bool local_optimisation = false;  // LO-RANSAC for ransac, msac, acransac
+  double sigma_max_px = 8.0;        // MAGSAC++
   double erode_b_px = 1.0;
   std::optional<double> acransac_max_threshold_px;
   std::string image_size;  // "WxH"; calib.txt has none

@@ -63,7 +63,15 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
   cmd->add_option("--min-depth", f->min_depth_m, "nearest depth (m): disparity range D = f B / min depth")
       ->capture_default_str();
   cmd->add_flag("--adaptive", f->adaptive, "stop sampling once --confidence is reached");
+  cmd->add_option("--stopping", f->stopping,
+                  "adaptive rule: " + StoppingRuleNames(" ") +
+                      " (standard: log(1-p)/log(1-w^4); exact: the all-inlier probability without replacement)")
+      ->capture_default_str();
   cmd->add_option("--confidence", f->confidence, "confidence of the adaptive termination")
+      ->capture_default_str();
+  cmd->add_flag("--lo", f->local_optimisation,
+                "ransac, msac, acransac: local optimisation of each new best model (LO-RANSAC)");
+  cmd->add_option("--sigma-max", f->sigma_max_px, "magsacpp: largest inlier sigma marginalised over (px)")
       ->capture_default_str();
   cmd->add_flag("--orsa", f->orsa, "AC-RANSAC: ORSA, the last 10% of samples from the best inliers");
   cmd->add_option("--erode-b", f->erode_b_px, "ERODE pseudo-Huber b (px)")->capture_default_str();

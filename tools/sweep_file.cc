@@ -117,6 +117,12 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->adaptive = value.as<bool>();
     else if (key == "orsa")
       f->orsa = value.as<bool>();
+    else if (key == "stopping")
+      f->stopping = value.as<std::string>();
+    else if (key == "lo")
+      f->local_optimisation = value.as<bool>();
+    else if (key == "sigma_max")
+      f->sigma_max_px = value.as<double>();
     else if (key == "erode_b")
       f->erode_b_px = value.as<double>();
   } catch (const YAML::Exception&) {
@@ -125,12 +131,18 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
 }
 
 std::string DefaultName(const EstimatorFlags& f) {
-  std::string name = f.init;
+  std::string name = (f.local_optimisation ? "lo-" : "") + f.init;
   if (f.threshold_px) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "(T=%g)", *f.threshold_px);
     name += buf;
   }
+  if (f.init == "magsacpp" && f.sigma_max_px != 8.0) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "(sigma_max=%g)", f.sigma_max_px);
+    name += buf;
+  }
+  if (f.adaptive) name += f.stopping == "exact" ? "~exact" : "~adaptive";
   if (f.solver != "gao") name += "[" + f.solver + "]";
   name += "/" + f.refine;
   if (f.weights != "none") name += "+" + f.weights;
@@ -158,7 +170,8 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
-    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof"};
+    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof",
+    "stopping", "lo", "sigma_max"};
 
 }  // namespace
 

@@ -28,7 +28,8 @@ std::string Header(const Sweep& s) {
   std::string h = "cell";
   for (const auto& a : s.axes) h += "," + a.key;
   h += ",config,trial,frame,success,rot_err_deg,trans_err_m,trans_err_percent,e_wx,e_wy,e_wz,e_tx,e_ty,e_tz,"
-       "inliers_found,precision,recall,f1,threshold_px,crlb_rot_trace,crlb_trans_trace,init_ms,refine_ms\n";
+       "inliers_found,precision,recall,f1,threshold_px,crlb_rot_trace,crlb_trans_trace,iterations,init_ms,"
+       "refine_ms\n";
   return h;
 }
 
@@ -102,12 +103,12 @@ std::string CellCsv(const Sweep& s, const SweepCell& cell, const std::vector<Tri
     const auto& m = r.m;
     std::snprintf(buf, sizeof buf,
                   ",%s,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%."
-                  "9g,%.4f,%.4f\n",
+                  "9g,%d,%.4f,%.4f\n",
                   s.configs[r.config].name.c_str(), r.trial, r.frame, m.success ? 1 : 0, m.rot_err_deg,
                   m.trans_err_m, m.trans_err_percent, m.signed_error(0), m.signed_error(1), m.signed_error(2),
                   m.signed_error(3), m.signed_error(4), m.signed_error(5), m.inliers_found, m.precision,
                   m.recall, m.f1, std::isfinite(m.threshold_px) ? m.threshold_px : 0.0, r.crlb_rot,
-                  r.crlb_trans, m.init_ms, m.refine_ms);
+                  r.crlb_trans, m.iterations, m.init_ms, m.refine_ms);
     out += prefix + buf;
   }
   return out;
@@ -153,7 +154,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
   summary +=
       ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_"
       "mean,"
-      "precision_mean,recall_mean,threshold_mean,threshold_std,init_ms_mean,refine_ms_mean,crlb_bound\n";
+      "precision_mean,recall_mean,threshold_mean,threshold_std,iterations_mean,init_ms_mean,refine_ms_mean,"
+      "crlb_bound\n";
   char buf[64];
   auto num = [&](double x) {
     std::snprintf(buf, sizeof buf, ",%.9g", x);
@@ -188,8 +190,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
       line +=
           num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) + num(Describe(g["recall"]).mean);
       const Stats th = Describe(g["threshold_px"]);
-      line +=
-          num(th.mean) + num(th.sd) + num(Describe(g["init_ms"]).mean) + num(Describe(g["refine_ms"]).mean);
+      line += num(th.mean) + num(th.sd) + num(Describe(g["iterations"]).mean) + num(Describe(g["init_ms"]).mean) +
+              num(Describe(g["refine_ms"]).mean);
       line +=
           "," + eval::CramerRaoBoundName(cell.scenario);  // the Fisher information the bound was built from
       summary += line + "\n";

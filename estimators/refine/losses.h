@@ -11,6 +11,7 @@
 //   ERODE  pseudo-Huber               rho(s) = 2 b^2 (sqrt(1 + s/b^2) - 1)                (eq. pseudo_huber)
 //   BA + inlier noise, Cauchy         rho(s) = log(1 + s)                                 (eq. cauchy)
 //          and its Student-t generalisation rho(s) = nu log(1 + s/nu) (nu = 1: the Cauchy; rho'(0) = 1)
+//   MAGSAC++  sigma-marginalised loss (robust/magsac.h), rho'(0) = 1, rho' = 0 beyond kq sigma_max
 //
 // One value type, evaluated through a switch, serves both solver back ends: the dedicated Gauss-Newton core
 // calls Evaluate per row (no virtual call), and Ceres gets it wrapped in CeresLoss. So the two back ends
@@ -21,23 +22,38 @@
 
 #include <cmath>
 
+#include "estimators/robust/magsac.h"
+
 namespace noisevo {
 
 struct RobustLoss {
-  enum class Kind { kSquared, kTruncatedQuadratic, kGaussianUniform, kPseudoHuber, kCauchy };
+  enum class Kind { kSquared, kTruncatedQuadratic, kGaussianUniform, kPseudoHuber, kCauchy, kMagsacPlusPlus };
   Kind kind = Kind::kSquared;
   // kTruncatedQuadratic: p0 = T^2. kGaussianUniform: p0 = a, p1 = c, p2 = log(a + c). kPseudoHuber: p0 = b^2.
-  // kCauchy: p0 = nu.
+  // kCauchy: p0 = nu. kMagsacPlusPlus: magsac.
   double p0 = 0, p1 = 0, p2 = 0;
+  MagsacLoss magsac;
 
+  static RobustLoss Of(Kind kind, double p0) {
+    RobustLoss l;
+    l.kind = kind;
+    l.p0 = p0;
+    return l;
+  }
   static RobustLoss Squared() { return {}; }
   static RobustLoss TruncatedQuadratic(double threshold_px) {
-    return {Kind::kTruncatedQuadratic, threshold_px * threshold_px};
+    return Of(Kind::kTruncatedQuadratic, threshold_px * threshold_px);
   }
   // gamma in (0, 1); log_det_sigma = log |Sigma| (px^6); nu the outlier volume.
   static RobustLoss GaussianUniform(double gamma, double log_det_sigma, double nu);
-  static RobustLoss PseudoHuber(double b_px) { return {Kind::kPseudoHuber, b_px * b_px}; }
-  static RobustLoss Cauchy(double nu = 1.0) { return {Kind::kCauchy, nu}; }
+  static RobustLoss PseudoHuber(double b_px) { return Of(Kind::kPseudoHuber, b_px * b_px); }
+  static RobustLoss Cauchy(double nu = 1.0) { return Of(Kind::kCauchy, nu); }
+  static RobustLoss MagsacPlusPlus(double sigma_max_px) {
+    RobustLoss l;
+    l.kind = Kind::kMagsacPlusPlus;
+    l.magsac = MagsacLoss::For(sigma_max_px);
+    return l;
+  }
 
   bool IsSquared() const { return kind == Kind::kSquared; }
 
@@ -68,6 +84,9 @@ struct RobustLoss {
         rho[0] = p0 * std::log1p(s / p0), rho[1] = inv, rho[2] = -inv * inv / p0;
         return;
       }
+      case Kind::kMagsacPlusPlus:
+        magsac.Evaluate(s, rho);
+        return;
     }
     rho[0] = s, rho[1] = 1.0, rho[2] = 0.0;  // not reached: every kind returns above
   }

@@ -21,6 +21,7 @@
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/losses.h"
 #include "estimators/refine/stereo_costs.h"
+#include "estimators/robust/magsac.h"
 #include "estimators/robust/prepared_matches.h"
 
 namespace noisevo {
@@ -74,6 +75,13 @@ RefinementCost CostFor(const FittedNoiseModel& model) {
             // log(1 + e^T Sigma^-1 e): whitened by Sigma.
             c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
             c.loss = RobustLoss::Cauchy(m.nu);
+            return c;
+          },
+          [](const MagsacPlusPlus& m) {
+            RefinementCost c;
+            c.name = "magsac_plus_plus";
+            c.inliers_only = false;
+            c.loss = RobustLoss::MagsacPlusPlus(m.sigma_max_px);
             return c;
           },
       },
@@ -181,7 +189,9 @@ double ThresholdOf(const FittedNoiseModel& model) {
                  [](const TruncatedQuadratic& m) { return m.threshold_px; },
                  [](const GaussianUniform&) { return std::numeric_limits<double>::quiet_NaN(); },
                  [](const PseudoHuber&) { return std::numeric_limits<double>::quiet_NaN(); },
-                 [](const CauchySigma&) { return std::numeric_limits<double>::quiet_NaN(); }},
+                 [](const CauchySigma&) { return std::numeric_limits<double>::quiet_NaN(); },
+                 // the cut kq sigma_max, beyond which a row has no weight
+                 [](const MagsacPlusPlus& m) { return MagsacLoss::SigmaQuantile() * m.sigma_max_px; }},
       model);
 }
 

@@ -4,15 +4,19 @@
 // reused buffer, score, keep the best by the scorer's IsLeftBetter. Nothing is allocated per hypothesis and
 // no call per row is virtual. Options: the usual adaptive termination, k = log(1 - p) / log(1 - w^Ns) with w
 // the best hypothesis's inlier ratio, and ORSA (for AC-RANSAC): once a meaningful model exists, the last 10%
-// of the iterations draw their samples from its inliers only (Moisan & Stival 2004).
+// of the iterations draw their samples from its inliers only (Moisan & Stival 2004). Beyond the paper: the
+// exact stopping rule (sampling without replacement), and local optimisation of each new best model
+// (robust/local_optimisation.h).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "estimators/geometry/random.h"
+#include "estimators/robust/local_optimisation.h"
 #include "estimators/robust/prepared_matches.h"
 #include "estimators/robust/residuals.h"
 #include "estimators/robust/sampler.h"
@@ -22,8 +26,10 @@ namespace noisevo {
 
 struct LoopOptions {
   bool adaptive = false;
+  StoppingRule stopping = StoppingRule::kStandard;
   double confidence = 0.999;
   bool orsa = false;
+  LocalOptimisationOptions lo;
   std::uint64_t seed = 1;  // for the ORSA samples only; the main samples come from the SampleSequence
 };
 
@@ -43,6 +49,8 @@ struct LoopResult {
   typename Scorer::Support support;
   int iterations = 0;
   int hypotheses = 0;
+  int lo_runs = 0;  // local optimisations run (one per new best)
+  int lo_fits = 0;  // least-squares fits they made
   std::uint64_t sample_hash = 1469598103934665603ull;
 };
 
@@ -51,16 +59,39 @@ struct LoopResult {
 // 1 - w^Ns is computed as log1p(-w^Ns), so a tiny w (a first hypothesis with almost no support) keeps the
 // whole budget instead of rounding log(1 - w^Ns) to 0 and k to -inf; the comparison is made in double, so
 // no out-of-range value is ever cast to int.
-inline int AdaptiveIterations(double inlier_ratio, int sample_size, double confidence, int done, int budget) {
-  if (!(inlier_ratio > 0)) return budget;  // no support (or NaN): nothing to stop on
-  const double w = std::min(inlier_ratio, 1.0);
-  const double all_inliers = std::pow(w, sample_size);  // probability that a sample is all inliers
-  if (all_inliers >= 1.0) return done;                  // every row is an inlier: the first sample was clean
+// The iterations k = ceil(log(1 - p) / log(1 - P)) for P the probability that one sample is all inliers, in
+// [done, budget].
+inline int IterationsForAllInlierProbability(double all_inliers, double confidence, int done, int budget) {
+  if (!(all_inliers > 0)) return budget;  // no support (or NaN): nothing to stop on
+  if (all_inliers >= 1.0) return done;    // every row is an inlier: the first sample was clean
   const double log_miss = std::log1p(-all_inliers);     // < 0, and finite since all_inliers < 1
   if (!(log_miss < 0)) return budget;                   // w^Ns below double precision: keep sampling
   const double needed = std::ceil(std::log1p(-confidence) / log_miss);
   if (!(needed < static_cast<double>(budget))) return budget;
   return std::max(done, static_cast<int>(needed));  // needed is in [0, budget) here: the cast is defined
+}
+
+inline int AdaptiveIterations(double inlier_ratio, int sample_size, double confidence, int done, int budget) {
+  if (!(inlier_ratio > 0)) return budget;
+  return IterationsForAllInlierProbability(std::pow(std::min(inlier_ratio, 1.0), sample_size), confidence, done,
+                                           budget);
+}
+
+// The exact rule ("Fixing the RANSAC Stopping Criterion", Schoenberger, Larsson & Pollefeys, arXiv 2503.07829,
+// 2025; COLMAP and PoseLib since): a minimal sample holds Ns distinct rows, so with I inliers among N rows
+//   P = C(I, Ns) / C(N, Ns) = prod_{j < Ns} (I - j) / (N - j)   (hypergeometric, not w^Ns),
+// which is smaller than w^Ns (w = I / N): the standard rule stops too early, most of all for small N or I.
+inline double ExactAllInlierProbability(int num_inliers, int n, int sample_size) {
+  if (num_inliers < sample_size || n < sample_size) return 0.0;
+  double p = 1.0;
+  for (int j = 0; j < sample_size; ++j) p *= static_cast<double>(num_inliers - j) / (n - j);
+  return p;
+}
+
+inline int ExactAdaptiveIterations(int num_inliers, int n, int sample_size, double confidence, int done,
+                                   int budget) {
+  return IterationsForAllInlierProbability(ExactAllInlierProbability(std::min(num_inliers, n), n, sample_size),
+                                           confidence, done, budget);
 }
 
 template <typename Scorer>
@@ -82,6 +113,10 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
   std::vector<char> mask;
   Rng orsa_rng = Rng::For(options.seed, 1, 0, RngPurpose::kSampler);
   int orsa_sample[k];
+  std::optional<LocalOptimisationScratch> lo_scratch;
+  if (options.lo.enabled) lo_scratch.emplace(n);
+  Rng lo_rng = Rng::For(options.seed, 2, 0, RngPurpose::kSampler);
+  const auto residuals_of = [&](const Rigid3& X) { Residuals<Scorer>(m, X, buffers); };
   for (int it = 0; it < max_iterations; ++it) {
     const int* sample = samples.sample(it);
     if (it >= orsa_start && result.found && static_cast<int>(pool.size()) > k) {
@@ -109,15 +144,27 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
     result.best = hypothesis;
     result.support = support;
     scorer.OnNewBest(support);
+    if (options.lo.enabled) {
+      ++result.lo_runs;
+      result.lo_fits += LocallyOptimise(m, scorer, view, residuals_of, options.lo, &lo_rng, &*lo_scratch,
+                                        &result.best, &result.support);
+      scorer.OnNewBest(result.support);
+    }
     if (options.orsa) {
-      scorer.Classify(view, support, &mask);
+      if (options.lo.enabled) residuals_of(result.best);  // LO overwrote the buffer
+      scorer.Classify(view, result.support, &mask);
       pool.clear();
       for (int i = 0; i < n; ++i)
         if (mask[i]) pool.push_back(i);
     }
-    if (options.adaptive)  // never more than the current budget
+    if (options.adaptive) {  // never more than the current budget
+      const double ratio = scorer.InlierRatio(result.support, n);
       max_iterations =
-          AdaptiveIterations(scorer.InlierRatio(support, n), k, options.confidence, it + 1, max_iterations);
+          options.stopping == StoppingRule::kExact
+              ? ExactAdaptiveIterations(ratio > 0 ? static_cast<int>(std::lround(std::min(ratio, 1.0) * n)) : 0, n,
+                                        k, options.confidence, it + 1, max_iterations)
+              : AdaptiveIterations(ratio, k, options.confidence, it + 1, max_iterations);
+    }
   }
   return result;
 }

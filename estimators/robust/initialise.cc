@@ -3,10 +3,12 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "estimators/geometry/enum_names.h"
 #include "estimators/robust/erode.h"
 #include "estimators/robust/hypothesise_and_test.h"
+#include "estimators/robust/magsac.h"
 #include "estimators/robust/viso2.h"
 
 namespace noisevo {
@@ -16,7 +18,7 @@ constexpr int kSampleSize = 4;
 
 const InitMethod kAllMethods[] = {InitMethod::kRansac,  InitMethod::kMsac,     InitMethod::kMlesac,
                                   InitMethod::kAmlesac, InitMethod::kAcRansac, InitMethod::kErode,
-                                  InitMethod::kViso2};
+                                  InitMethod::kViso2,   InitMethod::kMagsacPlusPlus};
 
 InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) {
   InitReport r;
@@ -42,12 +44,18 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   ResidualBuffers buffers(m.size());
   LoopOptions loop;
   loop.adaptive = o.adaptive;
+  loop.stopping = o.stopping;
   loop.confidence = o.confidence;
   loop.orsa = o.orsa && o.method == InitMethod::kAcRansac;
+  loop.lo.enabled = o.local_optimisation;
   loop.seed = o.seed;
-  const LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
+  LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
   r.iterations = result.iterations;
   r.hypotheses = result.hypotheses;
+  r.lo_runs = result.lo_runs;
+  if constexpr (std::is_same_v<Scorer, MagsacPlusPlusScorer>) {
+    if (result.found) PolishMagsac(m, scorer, o.magsac_irls_iterations, &result.best, &result.support);
+  }
   r.sample_hash = result.sample_hash;
   if (!result.found) {
     r.failure = o.method == InitMethod::kAcRansac ? "no meaningful model: log10 NFA >= 0 for every hypothesis"
@@ -125,6 +133,8 @@ const char* ToString(InitMethod m) {
       return "erode";
     case InitMethod::kViso2:
       return "viso2";
+    case InitMethod::kMagsacPlusPlus:
+      return "magsacpp";
   }
   return "?";
 }
@@ -150,6 +160,13 @@ std::string InitOptions::Check() const {
   if (!(acransac_max_threshold_px > 0)) return "the AC-RANSAC maximum threshold must be > 0";
   if (!(erode_b_px > 0) || !std::isfinite(erode_b_px)) return "the ERODE b must be a positive number of px";
   if (erode_max_iterations < 1) return "ERODE iterations must be >= 1";
+  if (!(magsac_sigma_max_px > 0) || !std::isfinite(magsac_sigma_max_px))
+    return "the MAGSAC++ sigma_max must be a positive number of px";
+  if (magsac_irls_iterations < 0) return "MAGSAC++ IRLS iterations must be >= 0";
+  if (local_optimisation && method != InitMethod::kRansac && method != InitMethod::kMsac &&
+      method != InitMethod::kAcRansac)
+    return std::string("local optimisation applies to the threshold scorers ransac, msac and acransac, not ") +
+           ToString(method);
   return "";
 }
 
@@ -203,6 +220,8 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
       return RunScorer(
           m, r, o,
           AcRansacScorer(m.size(), kSampleSize, 4.0 * M_PI / (3.0 * nu), o.acransac_max_threshold_px));
+    case InitMethod::kMagsacPlusPlus:
+      return RunScorer(m, r, o, MagsacPlusPlusScorer(o.magsac_sigma_max_px));
     case InitMethod::kErode:
     case InitMethod::kViso2:
       break;

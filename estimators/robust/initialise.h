@@ -9,6 +9,9 @@
 // pseudo-Huber cost from the identity. Rows that are not finite or have a non-positive disparity are dropped
 // and counted (report.rows_rejected). A failure (too few rows, no hypothesis, no meaningful model) is a
 // report with success = false and a reason, never an exception.
+//
+// Beyond the paper: kMagsacPlusPlus (MAGSAC++, robust/magsac.h), local optimisation of the threshold scorers
+// (LO-RANSAC, robust/local_optimisation.h) and the exact stopping rule (robust/hypothesise_and_test.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -20,11 +23,12 @@
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/robust/prepared_matches.h"
 #include "estimators/robust/report.h"
+#include "estimators/robust/sampler.h"
 #include "estimators/solvers/minimal_solvers.h"
 
 namespace noisevo {
 
-enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode, kViso2 };
+enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode, kViso2, kMagsacPlusPlus };
 
 const char* ToString(InitMethod m);
 bool ParseInitMethod(const std::string& text, InitMethod* m);
@@ -43,7 +47,17 @@ struct InitOptions {
   std::optional<int> iterations;
   int Iterations() const { return iterations ? *iterations : method == InitMethod::kViso2 ? 200 : 1000; }
   bool adaptive = false;  // stop early once `confidence` is reached for the best inlier ratio
+  StoppingRule stopping = StoppingRule::kStandard;  // the adaptive rule: standard (w^Ns) or exact
   double confidence = 0.999;
+  // RANSAC, MSAC, AC-RANSAC: locally optimise each new best model (LO-RANSAC, robust/local_optimisation.h).
+  bool local_optimisation = false;
+  // MAGSAC++: the largest inlier sigma marginalised over (px; rows beyond kq sigma_max = 3.37 sigma_max have
+  // no weight), and the IRLS polish's rounds. 8 px: chosen once for the bench's noise range (sigma up to 3 px,
+  // whose residuals against a point triangulated in frame k-1 alone reach 2-3 sigma for far points), not per
+  // experiment; docs/noise-models.md shows the sensitivity (3 px, the 10-px maximum threshold of the MAGSAC++
+  // reference code, loses at sigma >= 2 px).
+  double magsac_sigma_max_px = 8.0;
+  int magsac_irls_iterations = 10;
   double threshold_px = kThresholdPaperPx;  // RANSAC, MSAC, ERODE: inlier threshold T on |e| (d = 3)
   double mlesac_sigma_px = 1.0;  // MLESAC: isotropic inlier sigma (Sigma = sigma^2 I), and AMLESAC's start
   std::optional<Eigen::Matrix3d> mlesac_covariance;  // MLESAC: a full Sigma instead (px^2)

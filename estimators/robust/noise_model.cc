@@ -8,7 +8,8 @@ const char* KindName(const FittedNoiseModel& model) {
                                [](const GaussianUniform&) { return "gaussian_uniform"; },
                                [](const AContrario&) { return "a_contrario"; },
                                [](const PseudoHuber&) { return "pseudo_huber"; },
-                               [](const CauchySigma&) { return "cauchy_sigma"; }},
+                               [](const CauchySigma&) { return "cauchy_sigma"; },
+                               [](const MagsacPlusPlus&) { return "magsac_plus_plus"; }},
                     model);
 }
 

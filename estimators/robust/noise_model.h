@@ -12,6 +12,7 @@
 //   AContrario: AC-RANSAC; least squares on the inliers within the threshold it found.
 //   PseudoHuber: ERODE; 2 b^2 (sqrt(1 + |e|^2 / b^2) - 1) on every row (eq. pseudo_huber).
 //   CauchySigma: BA + inlier noise; log(1 + e^T Sigma^-1 e) on the inliers (eq. cauchy).
+//   MagsacPlusPlus: MAGSAC++ (beyond the paper); its sigma-marginalised loss on every row (robust/magsac.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -44,10 +45,14 @@ struct CauchySigma {
   double nu = 1.0;                  // its degrees of freedom: 1 (the paper's Cauchy), or fitted (--noise-dof 0)
 };
 
-using FittedNoiseModel =
-    std::variant<TopHat, TruncatedQuadratic, GaussianUniform, AContrario, PseudoHuber, CauchySigma>;
+struct MagsacPlusPlus {
+  double sigma_max_px = std::numeric_limits<double>::quiet_NaN();  // the noise scale marginalised over [0, it]
+};
 
-// top_hat, truncated_quadratic, gaussian_uniform, a_contrario, pseudo_huber, cauchy_sigma.
+using FittedNoiseModel = std::variant<TopHat, TruncatedQuadratic, GaussianUniform, AContrario, PseudoHuber,
+                                      CauchySigma, MagsacPlusPlus>;
+
+// top_hat, truncated_quadratic, gaussian_uniform, a_contrario, pseudo_huber, cauchy_sigma, magsac_plus_plus.
 const char* KindName(const FittedNoiseModel& model);
 
 // std::visit(Overloaded{[](const TopHat&) {...}, ...}, model): every kind needs its own case.

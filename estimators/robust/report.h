@@ -15,7 +15,7 @@ namespace noisevo {
 struct InitReport {
   bool success = false;
   std::string failure;       // why not, when !success ("too few points: ...", "no meaningful model", ...)
-  std::string method;        // ransac, msac, mlesac, amlesac, acransac, erode
+  std::string method;        // ransac, msac, mlesac, amlesac, acransac, erode, viso2, magsacpp
   std::string solver;        // gao, lambdatwist, stereo3d (none for erode)
   Rigid3 curr_from_prev;     // identity when !success
   std::vector<int> inliers;  // indices into the caller's rows, ascending
@@ -28,6 +28,7 @@ struct InitReport {
                                                  // log-likelihood, log10 NFA or pseudo-Huber cost
   int iterations = 0;                            // samples drawn (ERODE: optimiser iterations)
   int hypotheses = 0;                            // motions scored
+  int lo_runs = 0;                               // local optimisations (one per new best model)
   int rows_used = 0;                             // usable rows
   int rows_rejected = 0;  // rows dropped for a non-finite value or a non-positive disparity
   double gamma = std::numeric_limits<double>::quiet_NaN();  // inlier ratio (MLESAC, AMLESAC)

@@ -1,8 +1,17 @@
 #include "estimators/robust/sampler.h"
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/random.h"
 
 namespace noisevo {
+
+namespace {
+const StoppingRule kAllStoppingRules[] = {StoppingRule::kStandard, StoppingRule::kExact};
+}  // namespace
+
+const char* ToString(StoppingRule s) { return s == StoppingRule::kExact ? "exact" : "standard"; }
+bool ParseStoppingRule(const std::string& text, StoppingRule* s) { return ParseByName(text, kAllStoppingRules, s); }
+std::string StoppingRuleNames(const char* separator) { return JoinNames(kAllStoppingRules, separator); }
 
 SampleSequence::SampleSequence(std::uint64_t seed, int n, int sample_size, int iterations)
     : sample_size_(sample_size), iterations_(iterations) {

@@ -5,9 +5,19 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace noisevo {
+
+// When adaptive termination stops drawing (robust/hypothesise_and_test.h has both formulas).
+enum class StoppingRule {
+  kStandard,  // k = log(1 - p) / log(1 - w^Ns): samples as if drawn with replacement (Fischler & Bolles)
+  kExact,     // w^Ns replaced by C(I, Ns) / C(N, Ns), without replacement (Schoenberger, Larsson & Pollefeys 2025)
+};
+const char* ToString(StoppingRule s);  // standard, exact
+bool ParseStoppingRule(const std::string& text, StoppingRule* s);
+std::string StoppingRuleNames(const char* separator = ", ");
 
 class SampleSequence {
  public:

@@ -35,6 +35,7 @@ PairMetrics EvaluatePair(const sim::SimulatedPair& pair, const PairEstimate& est
   m.recall = positives == 0 ? 0.0 : static_cast<double>(true_positive) / positives;
   m.f1 = m.precision + m.recall > 0 ? 2 * m.precision * m.recall / (m.precision + m.recall) : 0.0;
   m.threshold_px = estimate.init.threshold_px;
+  m.iterations = estimate.init.iterations;
   m.init_ms = estimate.init_ms;
   m.refine_ms = estimate.refine_ms;
   return m;

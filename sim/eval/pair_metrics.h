@@ -20,6 +20,7 @@ struct PairMetrics {
   int inliers_found = 0;
   double precision = 0, recall = 0, f1 = 0;  // of the reported inliers against the `inlier` truth
   double threshold_px = 0;
+  int iterations = 0;  // minimal samples the initialiser drew (ERODE: its optimiser's iterations)
   double init_ms = 0, refine_ms = 0;
 };
 
