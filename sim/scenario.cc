@@ -76,6 +76,11 @@ std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
   if (!(o.wrong_disparity_min_px > 0 && o.wrong_disparity_max_px >= o.wrong_disparity_min_px))
     return ScenarioIssue{"outliers.wrong_disparity_px", "must be 0 < min <= max"};
   if (!(o.cluster_radius_px > 0)) return ScenarioIssue{"outliers.cluster_radius_px", "must be > 0"};
+  const auto& d = s.match_distance;
+  for (double m : {d.inlier_mean, d.outlier_mean})
+    if (!(m >= 0 && m <= 486)) return ScenarioIssue{"match_distance", "means must be in [0, 486] bits"};
+  for (double sd : {d.inlier_sd, d.outlier_sd})
+    if (!(sd >= 0 && sd <= 486)) return ScenarioIssue{"match_distance", "sds must be in [0, 486] bits"};
   return std::nullopt;
 }
 

@@ -125,6 +125,17 @@ struct OutlierOptions {
   double cluster_radius_px = 80.0;     // image extent of the object
 };
 
+// A descriptor distance for every row (beyond the paper: PROSAC orders the rows by it; the estimators read
+// nothing else of it). Off by default. Hamming distances of A-KAZE's 486-bit MLDB descriptors, drawn
+// N(mean, sd) per row, rounded and clipped to [0, 486]; the defaults are what the front end measured on 12
+// rendered KITTI-sized frames (docs/real-data.md): temporal matches within 3 px of their exact projections
+// 33 +- 18 bits, gross errors (> 10 px) 71 +- 30.
+struct MatchDistanceOptions {
+  bool enabled = false;
+  double inlier_mean = 33.0, inlier_sd = 18.0;
+  double outlier_mean = 71.0, outlier_sd = 30.0;
+};
+
 struct Scenario {
   std::string name = "kitti_like";
   std::string description;
@@ -135,6 +146,7 @@ struct Scenario {
   SceneOptions scene;
   NoiseOptions noise;
   OutlierOptions outliers;
+  MatchDistanceOptions match_distance;
 };
 
 struct ScenarioIssue {

@@ -1,6 +1,7 @@
 #include "sim/simulator.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -235,6 +236,16 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
         pair.truth.push_back(truth);
         break;
       }
+    }
+  }
+  // Descriptor distances last, from their own stream: enabling them changes no other number.
+  if (s.match_distance.enabled) {
+    Rng distance_rng = Rng::For(s.seed, k, trial, RngPurpose::kMatchDistance);
+    const MatchDistanceOptions& d = s.match_distance;
+    for (size_t i = 0; i < pair.matches.size(); ++i) {
+      const bool in = pair.truth[i].inlier;
+      const double x = (in ? d.inlier_mean : d.outlier_mean) + (in ? d.inlier_sd : d.outlier_sd) * distance_rng.Normal();
+      pair.matches[i].distance = std::clamp(std::round(x), 0.0, 486.0);
     }
   }
   return pair;

@@ -51,6 +51,9 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
   o.confidence = f.confidence;
   o.orsa = f.orsa;
   o.local_optimisation = f.local_optimisation;
+  if (!ParseSampling(f.sampling, &o.sampling))
+    throw io::InputError("--sampling: '" + f.sampling + "' is not one of " + SamplingNames());
+  o.sprt = f.sprt;
   o.magsac_sigma_max_px = f.sigma_max_px;
   o.erode_b_px = f.erode_b_px;
   if (f.acransac_max_threshold_px) o.acransac_max_threshold_px = *f.acransac_max_threshold_px;
@@ -111,6 +114,7 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   j["iterations"] = r.iterations;
   j["hypotheses"] = r.hypotheses;
   j["lo_runs"] = r.lo_runs;
+  j["sprt_rejections"] = r.sprt_rejections;
   PutIfFinite(j, "score", r.score);
   PutIfFinite(j, "gamma", r.gamma);
   PutIfFinite(j, "log10_nfa", r.log10_nfa);

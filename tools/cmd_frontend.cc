@@ -30,12 +30,12 @@ void CheckFrontend(const frontend::FrontendOptions& o) {
 }
 
 std::string MatchesCsv(const std::vector<StereoMatch>& matches) {
-  std::string s = "id,ul_prev,ur_prev,v_prev,ul,ur,v\n";
+  std::string s = "id,ul_prev,ur_prev,v_prev,ul,ur,v,distance\n";
   char buf[256];
   for (size_t i = 0; i < matches.size(); ++i) {
     const auto& m = matches[i];
-    std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", i, m.prev.x(), m.prev.y(),
-                  m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z());
+    std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f\n", i, m.prev.x(), m.prev.y(),
+                  m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), m.distance);
     s += buf;
   }
   return s;
@@ -325,7 +325,7 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
   int a, b;
   Range(s, f.first, f.last, &a, &b);
   const StereoRig& rig = s.rig;
-  std::string csv = "frame,ul,v,disparity,octave,e_disparity,e_ul_prev,e_ur_prev,e_v_prev\n";
+  std::string csv = "frame,ul,v,disparity,octave,e_disparity,e_ul_prev,e_ur_prev,e_v_prev,distance\n";
   std::vector<double> ed, er, eu_prev;
   long total = 0, known = 0;
   char buf[256];
@@ -356,9 +356,9 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
                   const Eigen::Vector3d e_prev = m.prev - rig.Project(Yp);
                   ed.push_back(e_disp);
                   eu_prev.push_back(e_prev.x());
-                  std::snprintf(buf, sizeof buf, "%d,%.3f,%.3f,%.3f,%d,%.4f,%.4f,%.4f,%.4f\n", frame,
+                  std::snprintf(buf, sizeof buf, "%d,%.3f,%.3f,%.3f,%d,%.4f,%.4f,%.4f,%.4f,%.0f\n", frame,
                                 m.curr.x(), m.curr.z(), m.curr.x() - m.curr.y(), octaves[i], e_disp,
-                                e_prev.x(), e_prev.y(), e_prev.z());
+                                e_prev.x(), e_prev.y(), e_prev.z(), m.distance);
                   csv += buf;
                 }
               });

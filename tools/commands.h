@@ -36,6 +36,8 @@ struct EstimatorFlags {
   double confidence = 0.999;
   bool orsa = false;
   bool local_optimisation = false;  // LO-RANSAC for ransac, msac, acransac
+  std::string sampling = "uniform";   // or prosac (by the rows' descriptor distance)
+  bool sprt = false;                  // SPRT early rejection
   double sigma_max_px = 8.0;        // MAGSAC++
   double erode_b_px = 1.0;
   std::optional<double> acransac_max_threshold_px;

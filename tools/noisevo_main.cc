@@ -69,6 +69,11 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
       ->capture_default_str();
   cmd->add_option("--confidence", f->confidence, "confidence of the adaptive termination")
       ->capture_default_str();
+  cmd->add_option("--sampling", f->sampling,
+                  "minimal samples: " + SamplingNames(" ") +
+                      " (prosac: progressive, by the matches file's distance column)")
+      ->capture_default_str();
+  cmd->add_flag("--sprt", f->sprt, "SPRT: reject bad hypotheses early (rows consistent within --threshold)");
   cmd->add_flag("--lo", f->local_optimisation,
                 "ransac, msac, acransac: local optimisation of each new best model (LO-RANSAC)");
   cmd->add_option("--sigma-max", f->sigma_max_px, "magsacpp: largest inlier sigma marginalised over (px)")

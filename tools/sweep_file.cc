@@ -119,6 +119,10 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->orsa = value.as<bool>();
     else if (key == "stopping")
       f->stopping = value.as<std::string>();
+    else if (key == "sampling")
+      f->sampling = value.as<std::string>();
+    else if (key == "sprt")
+      f->sprt = value.as<bool>();
     else if (key == "lo")
       f->local_optimisation = value.as<bool>();
     else if (key == "sigma_max")
@@ -142,6 +146,8 @@ std::string DefaultName(const EstimatorFlags& f) {
     std::snprintf(buf, sizeof buf, "(sigma_max=%g)", f.sigma_max_px);
     name += buf;
   }
+  if (f.sampling != "uniform") name += "+" + f.sampling;
+  if (f.sprt) name += "+sprt";
   if (f.adaptive) name += f.stopping == "exact" ? "~exact" : "~adaptive";
   if (f.solver != "gao") name += "[" + f.solver + "]";
   name += "/" + f.refine;
@@ -171,7 +177,7 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
     "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof",
-    "stopping", "lo", "sigma_max"};
+    "stopping", "lo", "sigma_max", "sampling", "sprt"};
 
 }  // namespace
 
@@ -343,6 +349,14 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     }
   }
   if (s.configs.empty()) Fail(source, configs, "no configuration to run");
+  // PROSAC ranks rows by their descriptor distance: every cell must simulate one.
+  for (const auto& c : s.configs)
+    if (c.flags.sampling == "prosac")
+      for (const auto& cell : s.cells)
+        if (!cell.scenario.match_distance.enabled)
+          Fail(source, configs,
+               "configuration '" + c.name + "': sampling prosac needs the scenario's match_distance block (cell " +
+                   std::to_string(cell.index) + " has none; docs/scenarios.md)");
   std::map<std::string, int> seen;
   for (const auto& c : s.configs)
     if (++seen[c.name] > 1) Fail(source, configs, "two configurations are named '" + c.name + "'");

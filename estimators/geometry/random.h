@@ -19,6 +19,7 @@ enum class RngPurpose : std::uint64_t {
   kEpisode = 5,
   kSampler = 6,
   kTest = 7,
+  kMatchDistance = 8,
 };
 
 class Rng {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 
 namespace noisevo {
@@ -17,6 +18,9 @@ namespace noisevo {
 struct StereoMatch {
   Eigen::Vector3d prev = Eigen::Vector3d::Zero();  // (uL, uR, v) in frame k-1
   Eigen::Vector3d curr = Eigen::Vector3d::Zero();  // (uL, uR, v) in frame k
+  // The match's descriptor distance (lower = more alike; the front end's Hamming distance of the temporal
+  // match, or the simulator's model of it), NaN when unknown. Only PROSAC reads it, to order the rows.
+  double distance = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct StereoRig {

@@ -18,9 +18,11 @@
 #include "estimators/geometry/random.h"
 #include "estimators/robust/local_optimisation.h"
 #include "estimators/robust/prepared_matches.h"
+#include "estimators/robust/prosac.h"
 #include "estimators/robust/residuals.h"
 #include "estimators/robust/sampler.h"
 #include "estimators/robust/scorers.h"
+#include "estimators/robust/sprt.h"
 
 namespace noisevo {
 
@@ -30,6 +32,12 @@ struct LoopOptions {
   double confidence = 0.999;
   bool orsa = false;
   LocalOptimisationOptions lo;
+  // SPRT early rejection (robust/sprt.h), rows consistent within sprt_threshold_px.
+  bool sprt = false;
+  double sprt_threshold_px = 2.0;
+  // PROSAC: the rows by rank when the samples are PROSAC's; its termination rule then replaces the adaptive
+  // one (robust/prosac.h).
+  const std::vector<int>* prosac_order = nullptr;
   std::uint64_t seed = 1;  // for the ORSA samples only; the main samples come from the SampleSequence
 };
 
@@ -51,6 +59,7 @@ struct LoopResult {
   int hypotheses = 0;
   int lo_runs = 0;  // local optimisations run (one per new best)
   int lo_fits = 0;  // least-squares fits they made
+  int sprt_rejections = 0;  // hypotheses SPRT rejected before scoring
   std::uint64_t sample_hash = 1469598103934665603ull;
 };
 
@@ -117,6 +126,17 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
   if (options.lo.enabled) lo_scratch.emplace(n);
   Rng lo_rng = Rng::For(options.seed, 2, 0, RngPurpose::kSampler);
   const auto residuals_of = [&](const Rigid3& X) { Residuals<Scorer>(m, X, buffers); };
+  std::optional<Sprt> sprt;
+  if (options.sprt) sprt.emplace(m, options.sprt_threshold_px, options.seed);
+  std::vector<double> prosac_growth;
+  std::vector<char> in_order;
+  if (options.prosac_order) prosac_growth = ProsacGrowth(n, k);
+  // The best model's rows within the SPRT threshold, as its good-model rate.
+  const auto consistent_fraction = [&]() {
+    int c = 0;
+    for (int i = 0; i < n; ++i) c += buffers->sq[i] < sprt->threshold_sq();
+    return static_cast<double>(c) / n;
+  };
   for (int it = 0; it < max_iterations; ++it) {
     const int* sample = samples.sample(it);
     if (it >= orsa_start && result.found && static_cast<int>(pool.size()) > k) {
@@ -135,7 +155,12 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
     Rigid3 hypothesis;
     if (Solver::Solve(m, sample, &hypothesis) == 0) continue;
     ++result.hypotheses;
-    Residuals<Scorer>(m, hypothesis, buffers);
+    if (sprt && !sprt->Accept(hypothesis, buffers->sq.data())) {
+      ++result.sprt_rejections;
+      continue;
+    }
+    // SPRT filled every squared residual of the hypothesis it accepted; components need the full pass.
+    if (!sprt || Scorer::kNeedsComponents) Residuals<Scorer>(m, hypothesis, buffers);
     const typename Scorer::Support support = scorer.Score(view);
     if (!(result.found ? Scorer::IsLeftBetter(support, result.support)
                        : Scorer::IsLeftBetter(support, typename Scorer::Support{})))
@@ -150,20 +175,31 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
                                         &result.best, &result.support);
       scorer.OnNewBest(result.support);
     }
+    if (options.lo.enabled) residuals_of(result.best);  // LO overwrote the buffer
+    if (sprt) sprt->OnNewBest(consistent_fraction());
+    const bool prosac_stop = options.adaptive && options.prosac_order;
+    if (options.orsa || prosac_stop) scorer.Classify(view, result.support, &mask);
     if (options.orsa) {
-      if (options.lo.enabled) residuals_of(result.best);  // LO overwrote the buffer
-      scorer.Classify(view, result.support, &mask);
       pool.clear();
       for (int i = 0; i < n; ++i)
         if (mask[i]) pool.push_back(i);
     }
-    if (options.adaptive) {  // never more than the current budget
-      const double ratio = scorer.InlierRatio(result.support, n);
+    if (prosac_stop) {  // PROSAC's own rule: some top-ranked set is explained
+      in_order.resize(n);
+      for (int j = 0; j < n; ++j) in_order[j] = mask[(*options.prosac_order)[j]];
       max_iterations =
+          ProsacIterations(in_order, prosac_growth, k, options.confidence, it + 1, max_iterations);
+    } else if (options.adaptive) {  // never more than the current budget
+      const double ratio = scorer.InlierRatio(result.support, n);
+      // A good sample must also survive SPRT: P (1 - 1/A).
+      const double survival = sprt ? sprt->GoodModelSurvival() : 1.0;
+      const double all_inliers =
           options.stopping == StoppingRule::kExact
-              ? ExactAdaptiveIterations(ratio > 0 ? static_cast<int>(std::lround(std::min(ratio, 1.0) * n)) : 0, n,
-                                        k, options.confidence, it + 1, max_iterations)
-              : AdaptiveIterations(ratio, k, options.confidence, it + 1, max_iterations);
+              ? ExactAllInlierProbability(
+                    ratio > 0 ? static_cast<int>(std::lround(std::min(ratio, 1.0) * n)) : 0, n, k)
+              : (ratio > 0 ? std::pow(std::min(ratio, 1.0), k) : 0.0);
+      max_iterations =
+          IterationsForAllInlierProbability(all_inliers * survival, options.confidence, it + 1, max_iterations);
     }
   }
   return result;

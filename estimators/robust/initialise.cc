@@ -9,6 +9,7 @@
 #include "estimators/robust/erode.h"
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/magsac.h"
+#include "estimators/robust/prosac.h"
 #include "estimators/robust/viso2.h"
 
 namespace noisevo {
@@ -40,9 +41,24 @@ void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitRe
 
 template <typename Solver, typename Scorer>
 InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o, Scorer& scorer) {
-  const SampleSequence samples(o.seed, m.size(), Solver::kSampleSize, o.Iterations());
+  std::vector<int> order;  // PROSAC's ranking
+  if (o.sampling == Sampling::kProsac) {
+    order = ProsacOrder(m);
+    if (order.empty()) {
+      r.failure =
+          "prosac needs a descriptor distance on every row (the matches file's distance column, or the "
+          "scenario's match_distance block)";
+      return r;
+    }
+  }
+  const SampleSequence samples = o.sampling == Sampling::kProsac
+                                     ? ProsacSequence(o.seed, order, Solver::kSampleSize, o.Iterations())
+                                     : SampleSequence(o.seed, m.size(), Solver::kSampleSize, o.Iterations());
   ResidualBuffers buffers(m.size());
   LoopOptions loop;
+  loop.prosac_order = order.empty() ? nullptr : &order;
+  loop.sprt = o.sprt;
+  loop.sprt_threshold_px = o.threshold_px;
   loop.adaptive = o.adaptive;
   loop.stopping = o.stopping;
   loop.confidence = o.confidence;
@@ -53,6 +69,7 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   r.iterations = result.iterations;
   r.hypotheses = result.hypotheses;
   r.lo_runs = result.lo_runs;
+  r.sprt_rejections = result.sprt_rejections;
   if constexpr (std::is_same_v<Scorer, MagsacPlusPlusScorer>) {
     if (result.found) PolishMagsac(m, scorer, o.magsac_irls_iterations, &result.best, &result.support);
   }
@@ -163,6 +180,8 @@ std::string InitOptions::Check() const {
   if (!(magsac_sigma_max_px > 0) || !std::isfinite(magsac_sigma_max_px))
     return "the MAGSAC++ sigma_max must be a positive number of px";
   if (magsac_irls_iterations < 0) return "MAGSAC++ IRLS iterations must be >= 0";
+  if ((sprt || sampling != Sampling::kUniform) && (method == InitMethod::kErode || method == InitMethod::kViso2))
+    return std::string("sprt and prosac apply to the hypothesise-and-test scorers, not ") + ToString(method);
   if (local_optimisation && method != InitMethod::kRansac && method != InitMethod::kMsac &&
       method != InitMethod::kAcRansac)
     return std::string("local optimisation applies to the threshold scorers ransac, msac and acransac, not ") +

@@ -49,6 +49,10 @@ struct InitOptions {
   bool adaptive = false;  // stop early once `confidence` is reached for the best inlier ratio
   StoppingRule stopping = StoppingRule::kStandard;  // the adaptive rule: standard (w^Ns) or exact
   double confidence = 0.999;
+  // Beyond the paper: PROSAC sampling by descriptor distance (robust/prosac.h; needs StereoMatch::distance on
+  // every row), and SPRT early rejection of hypotheses (robust/sprt.h; rows consistent within threshold_px).
+  Sampling sampling = Sampling::kUniform;
+  bool sprt = false;
   // RANSAC, MSAC, AC-RANSAC: locally optimise each new best model (LO-RANSAC, robust/local_optimisation.h).
   bool local_optimisation = false;
   // MAGSAC++: the largest inlier sigma marginalised over (px; rows beyond kq sigma_max = 3.37 sigma_max have

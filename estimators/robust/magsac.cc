@@ -67,12 +67,13 @@ void PolishMagsac(const PreparedMatches& m, MagsacPlusPlusScorer& scorer, int it
   for (int it = 0; it < iterations; ++it) {
     ComputeResiduals<false>(m, *best, sq.data());
     for (int i = 0; i < n; ++i) w[i] = m.weight[i] * scorer.loss().Weight(sq[i]);
-    const WeightedFit fit = FitMotionWeighted(m, *best, w.data(), 10);
+    // IRLS: one weighted Gauss-Newton step per reweighting (two, for the damping to settle), repeated.
+    const WeightedFit fit = FitMotionWeighted(m, *best, w.data(), 2);
     if (!fit.ok) return;
     ComputeResiduals<false>(m, fit.curr_from_prev, sq.data());
     const MagsacPlusPlusScorer::Support s = scorer.Score(view);
     if (!MagsacPlusPlusScorer::IsLeftBetter(s, *score)) return;  // no gain: the IRLS has settled
-    const bool settled = score->cost - s.cost < 1e-9 * score->cost;
+    const bool settled = score->cost - s.cost < 1e-6 * score->cost;  // a millionth of the score: done
     *best = fit.curr_from_prev;
     *score = s;
     scorer.OnNewBest(s);

@@ -32,6 +32,7 @@ PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const St
     p.bearing.emplace_back((m.curr.x() - rig.cx) / rig.f, (m.curr.z() - rig.cy) / rig.f, 1.0);
     p.point_prev.push_back(prev);
     p.point_curr.push_back(curr);
+    p.distance.push_back(m.distance);
     const double w = viso2_weights ? Viso2Weight(m.curr.x(), rig.cx) : 1.0;
     p.weight.push_back(w);
     weight_sum += w;

@@ -30,6 +30,7 @@ struct PreparedMatches {
   // divided by the mean weight so that weighted costs keep their units; all 1 when weighting is off.
   std::vector<double> weight;
   bool weighted = false;
+  std::vector<double> distance;  // StereoMatch::distance of each usable row (NaN when unknown): PROSAC's ranking
 
   int size() const { return static_cast<int>(row.size()); }
 };

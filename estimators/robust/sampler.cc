@@ -7,7 +7,12 @@ namespace noisevo {
 
 namespace {
 const StoppingRule kAllStoppingRules[] = {StoppingRule::kStandard, StoppingRule::kExact};
+const Sampling kAllSamplings[] = {Sampling::kUniform, Sampling::kProsac};
 }  // namespace
+
+const char* ToString(Sampling s) { return s == Sampling::kProsac ? "prosac" : "uniform"; }
+bool ParseSampling(const std::string& text, Sampling* s) { return ParseByName(text, kAllSamplings, s); }
+std::string SamplingNames(const char* separator) { return JoinNames(kAllSamplings, separator); }
 
 const char* ToString(StoppingRule s) { return s == StoppingRule::kExact ? "exact" : "standard"; }
 bool ParseStoppingRule(const std::string& text, StoppingRule* s) { return ParseByName(text, kAllStoppingRules, s); }

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace noisevo {
@@ -19,11 +20,22 @@ const char* ToString(StoppingRule s);  // standard, exact
 bool ParseStoppingRule(const std::string& text, StoppingRule* s);
 std::string StoppingRuleNames(const char* separator = ", ");
 
+// How minimal samples are drawn: uniformly (the paper), or PROSAC's progressive sets of the rows with the
+// lowest descriptor distance (robust/prosac.h).
+enum class Sampling { kUniform, kProsac };
+const char* ToString(Sampling s);  // uniform, prosac
+bool ParseSampling(const std::string& text, Sampling* s);
+std::string SamplingNames(const char* separator = ", ");
+
 class SampleSequence {
  public:
   // `iterations` samples of `sample_size` distinct indices in [0, n), uniformly, from the stream (seed,
   // kSampler). n must be >= sample_size.
   SampleSequence(std::uint64_t seed, int n, int sample_size, int iterations);
+  // A sequence drawn elsewhere (PROSAC): indices.size() / sample_size samples.
+  SampleSequence(int sample_size, std::vector<int> indices)
+      : sample_size_(sample_size), iterations_(static_cast<int>(indices.size()) / sample_size),
+        indices_(std::move(indices)) {}
 
   const int* sample(int iteration) const {
     return indices_.data() + static_cast<size_t>(iteration) * sample_size_;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>  // before OpenCV's Eigen bridge, which requires it
 #include <cmath>
+#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/core/utility.hpp>
@@ -18,6 +19,7 @@
 
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/initialise.h"
+#include "estimators/robust/magsac.h"
 #include "estimators/robust/sampler.h"
 #include "sim/simulator.h"
 
@@ -118,7 +120,9 @@ void BM_HypothesisAmlesac(benchmark::State& s) {
 void BM_HypothesisAcRansac(benchmark::State& s) {
   BM_Hypothesis(s, AcRansacScorer(TheData().prepared.size(), 4, 4 * M_PI / (3 * Nu()), kInf));
 }
+void BM_HypothesisMagsac(benchmark::State& s) { BM_Hypothesis(s, MagsacPlusPlusScorer(8.0)); }
 BENCHMARK(BM_HypothesisRansac)->Name("hypothesis/ransac");
+BENCHMARK(BM_HypothesisMagsac)->Name("hypothesis/magsacpp");
 BENCHMARK(BM_HypothesisMsac)->Name("hypothesis/msac");
 BENCHMARK(BM_HypothesisMlesac)->Name("hypothesis/mlesac");
 BENCHMARK(BM_HypothesisAmlesac)->Name("hypothesis/amlesac");
@@ -173,6 +177,81 @@ BENCHMARK_CAPTURE(BM_Initialise, acransac, InitMethod::kAcRansac)
 BENCHMARK_CAPTURE(BM_Initialise, erode, InitMethod::kErode)
     ->Name("initialise/erode")
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Initialise, magsacpp, InitMethod::kMagsacPlusPlus)
+    ->Name("initialise/magsacpp")
+    ->Unit(benchmark::kMillisecond);
+
+// Beyond the paper, on pairs of their own: `rate` outliers, the scenario's descriptor-distance model on
+// (scenarios.md, match_distance), 20 KITTI-like pairs per run; time per pair, mean errors over the 20.
+struct PairSet {
+  sim::Scenario scenario;
+  std::vector<sim::SimulatedPair> pairs;
+  std::vector<PreparedMatches> prepared;
+};
+const PairSet& Pairs(double rate, double sigma) {
+  static std::map<std::pair<double, double>, PairSet> cache;
+  auto it = cache.find({rate, sigma});
+  if (it != cache.end()) return it->second;
+  PairSet p;
+  p.scenario.trajectory.frames = 21;
+  p.scenario.noise.sigma_px = sigma;
+  p.scenario.outliers.rate = rate;
+  p.scenario.match_distance.enabled = true;
+  const sim::SequenceSimulator simulator(p.scenario);
+  for (int k = 1; k <= 20; ++k) {
+    p.pairs.push_back(simulator.SimulatePair(k));
+    p.prepared.push_back(PrepareMatches(p.pairs.back().matches, p.scenario.rig, false));
+  }
+  return cache.emplace(std::make_pair(rate, sigma), std::move(p)).first->second;
+}
+void BM_InitialiseOnPairs(benchmark::State& state, InitOptions o, double rate, double sigma) {
+  const PairSet& p = Pairs(rate, sigma);
+  std::vector<InitReport> reports(p.pairs.size());
+  for (auto _ : state)
+    for (size_t i = 0; i < p.pairs.size(); ++i) {
+      o.seed = i + 1;
+      reports[i] = Initialise(p.prepared[i], p.prepared[i].size(), o);
+    }
+  double rot = 0, trans = 0, iterations = 0;
+  for (size_t i = 0; i < p.pairs.size(); ++i) {
+    rot += RotationDistance(reports[i].curr_from_prev, p.pairs[i].curr_from_prev) * 180 / M_PI / p.pairs.size();
+    trans += TranslationDistance(reports[i].curr_from_prev, p.pairs[i].curr_from_prev) / p.pairs.size();
+    iterations += static_cast<double>(reports[i].iterations) / p.pairs.size();
+  }
+  state.counters["rot_err_deg"] = rot;
+  state.counters["trans_err_m"] = trans;
+  state.counters["iterations"] = iterations;
+  state.counters["pairs"] = static_cast<double>(p.pairs.size());  // the time is for all of them
+}
+InitOptions Adaptive(InitMethod method, Sampling sampling, bool sprt, bool lo = false) {
+  InitOptions o;
+  o.method = method;
+  o.adaptive = true;
+  o.sampling = sampling;
+  o.sprt = sprt;
+  o.local_optimisation = lo;
+  return o;
+}
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, msac50, Adaptive(InitMethod::kMsac, Sampling::kUniform, false), 0.5, 0.5)
+    ->Name("beyond/msac_adaptive@50%")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, sprt50, Adaptive(InitMethod::kMsac, Sampling::kUniform, true), 0.5, 0.5)
+    ->Name("beyond/msac_sprt_adaptive@50%")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, prosac50, Adaptive(InitMethod::kMsac, Sampling::kProsac, false), 0.5, 0.5)
+    ->Name("beyond/msac_prosac_adaptive@50%")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, prosac_sprt50, Adaptive(InitMethod::kMsac, Sampling::kProsac, true), 0.5,
+                  0.5)
+    ->Name("beyond/msac_prosac_sprt_adaptive@50%")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, lo50, Adaptive(InitMethod::kMsac, Sampling::kUniform, false, true), 0.5,
+                  0.5)
+    ->Name("beyond/lo_msac_adaptive@50%")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, magsac1, Adaptive(InitMethod::kMagsacPlusPlus, Sampling::kUniform, false),
+                  0.3, 1.0)
+    ->Name("beyond/magsacpp_adaptive@sigma1")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, msac1, Adaptive(InitMethod::kMsac, Sampling::kUniform, false), 0.3, 1.0)
+    ->Name("beyond/msac_adaptive@sigma1")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, acransac1, Adaptive(InitMethod::kAcRansac, Sampling::kUniform, false),
+                  0.3, 1.0)
+    ->Name("beyond/acransac_adaptive@sigma1")->Unit(benchmark::kMillisecond);
 
 // OpenCV on the same rows: 3D points of frame k-1, left image points of frame k, T = 2 px (on its 2D
 // left-image error; ours is on the d = 3 stereo error), at most 1000 iterations. OpenCV requires confidence <
@@ -214,6 +293,68 @@ BENCHMARK_CAPTURE(BM_OpenCvSolvePnPRansac, p3p, cv::SOLVEPNP_P3P)
 BENCHMARK_CAPTURE(BM_OpenCvSolvePnPRansac, magsac, cv::USAC_MAGSAC)
     ->Name("opencv/solvePnPRansac_USAC_MAGSAC")
     ->Unit(benchmark::kMillisecond);
+
+// MAGSAC++ beside OpenCV's USAC_MAGSAC on the same 20 pairs (30% outliers, sigma 0.5 / 1 / 2 px), both
+// adaptive at confidence 0.99999 with at most 1000 samples, single thread. OpenCV's error is the 2D left-image
+// reprojection error and its threshold argument is the largest threshold it considers; it runs at 2 px (the
+// value the other OpenCV rows use) and at 8 px (our sigma_max). Ours: --init magsacpp, sigma_max 8 px.
+void BM_OpenCvMagsacOnPairs(benchmark::State& state, double sigma, double threshold) {
+  const PairSet& p = Pairs(0.3, sigma);
+  const StereoRig& rig = p.scenario.rig;
+  const cv::Matx33d K(rig.f, 0, rig.cx, 0, rig.f, rig.cy, 0, 0, 1);
+  std::vector<std::vector<cv::Point3d>> objects(p.pairs.size());
+  std::vector<std::vector<cv::Point2d>> images(p.pairs.size());
+  for (size_t k = 0; k < p.pairs.size(); ++k)
+    for (int i = 0; i < p.prepared[k].size(); ++i) {
+      objects[k].emplace_back(p.prepared[k].X[i], p.prepared[k].Y[i], p.prepared[k].Z[i]);
+      images[k].emplace_back(p.prepared[k].ul[i], p.prepared[k].v[i]);
+    }
+  std::vector<Rigid3> estimates(p.pairs.size());
+  cv::setNumThreads(1);
+  for (auto _ : state)
+    for (size_t k = 0; k < p.pairs.size(); ++k) {
+      cv::setRNGSeed(static_cast<int>(k + 1));
+      cv::Mat rvec, tvec, R;
+      std::vector<int> inliers;
+      cv::solvePnPRansac(objects[k], images[k], K, cv::noArray(), rvec, tvec, false, 1000,
+                         static_cast<float>(threshold), 0.99999, inliers, cv::USAC_MAGSAC);
+      cv::Rodrigues(rvec, R);
+      Eigen::Matrix3d Re;
+      cv::cv2eigen(R, Re);
+      estimates[k] = Rigid3(Re, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
+    }
+  double rot = 0, trans = 0;
+  for (size_t k = 0; k < p.pairs.size(); ++k) {
+    rot += RotationDistance(estimates[k], p.pairs[k].curr_from_prev) * 180 / M_PI / p.pairs.size();
+    trans += TranslationDistance(estimates[k], p.pairs[k].curr_from_prev) / p.pairs.size();
+  }
+  state.counters["rot_err_deg"] = rot;
+  state.counters["trans_err_m"] = trans;
+  state.counters["pairs"] = static_cast<double>(p.pairs.size());
+}
+InitOptions MagsacAdaptive() {
+  InitOptions o = Adaptive(InitMethod::kMagsacPlusPlus, Sampling::kUniform, false);
+  o.confidence = 0.99999;
+  return o;
+}
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, m05, MagsacAdaptive(), 0.3, 0.5)
+    ->Name("magsac/noisevo_magsacpp@sigma0.5")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvMagsacOnPairs, o05a, 0.5, 2.0)
+    ->Name("magsac/opencv_usac_magsac(T=2)@sigma0.5")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvMagsacOnPairs, o05b, 0.5, 8.0)
+    ->Name("magsac/opencv_usac_magsac(T=8)@sigma0.5")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, m1, MagsacAdaptive(), 0.3, 1.0)
+    ->Name("magsac/noisevo_magsacpp@sigma1")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvMagsacOnPairs, o1a, 1.0, 2.0)
+    ->Name("magsac/opencv_usac_magsac(T=2)@sigma1")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvMagsacOnPairs, o1b, 1.0, 8.0)
+    ->Name("magsac/opencv_usac_magsac(T=8)@sigma1")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InitialiseOnPairs, m2, MagsacAdaptive(), 0.3, 2.0)
+    ->Name("magsac/noisevo_magsacpp@sigma2")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvMagsacOnPairs, o2a, 2.0, 2.0)
+    ->Name("magsac/opencv_usac_magsac(T=2)@sigma2")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvMagsacOnPairs, o2b, 2.0, 8.0)
+    ->Name("magsac/opencv_usac_magsac(T=8)@sigma2")->Unit(benchmark::kMillisecond);
 
 #ifdef NOISEVO_HAVE_OPENGV
 // OpenGV on the same rows: the unit bearings of frame k's left image and the points triangulated in frame k-1;

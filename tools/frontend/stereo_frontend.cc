@@ -94,7 +94,11 @@ std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFram
   for (const cv::DMatch& m : matches) {
     const StereoFeature& p = prev.features[m.queryIdx];
     const StereoFeature& c = curr.features[m.trainIdx];
-    out.push_back({Eigen::Vector3d(p.ul, p.ur, p.vl), Eigen::Vector3d(c.ul, c.ur, c.vl)});
+    StereoMatch match;
+    match.prev = Eigen::Vector3d(p.ul, p.ur, p.vl);
+    match.curr = Eigen::Vector3d(c.ul, c.ur, c.vl);
+    match.distance = m.distance;  // Hamming distance of the two MLDB descriptors, bits
+    out.push_back(match);
     if (curr_index) curr_index->push_back(m.trainIdx);
   }
   return out;

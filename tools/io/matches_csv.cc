@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 #include "tools/io/input_error.h"
 
@@ -40,7 +41,7 @@ MatchesTable ReadMatches(const std::string& path) {
   MatchesTable table;
   std::array<int, 6> column{};
   column.fill(-1);
-  int inlier_col = -1, id_col = -1;
+  int inlier_col = -1, id_col = -1, distance_col = -1;
   size_t num_fields = 0;
   bool have_header = false;
   std::string line;
@@ -55,6 +56,7 @@ MatchesTable ReadMatches(const std::string& path) {
           if (name == kRequired[r]) column[r] = static_cast<int>(i);
         if (name == "inlier") inlier_col = static_cast<int>(i);
         if (name == "id") id_col = static_cast<int>(i);
+        if (name == "distance") distance_col = static_cast<int>(i);
       }
       for (size_t r = 0; r < kRequired.size(); ++r)
         if (column[r] < 0)
@@ -77,6 +79,13 @@ MatchesTable ReadMatches(const std::string& path) {
     m.prev = {v[0], v[1], v[2]};
     m.curr = {v[3], v[4], v[5]};
     table.matches.push_back(m);
+    if (distance_col >= 0) {  // optional: an empty field is an unknown distance
+      const std::string text = Trim(fields[distance_col]);
+      double d = std::numeric_limits<double>::quiet_NaN();
+      if (!text.empty() && text != "nan" && (!ParseDouble(fields[distance_col], &d) || !(d >= 0) || !std::isfinite(d)))
+        throw InputError(Where(path, n, "column 'distance' must be a number >= 0 (or empty: unknown)"));
+      table.matches.back().distance = d;
+    }
     if (inlier_col >= 0) {
       const std::string flag = Trim(fields[inlier_col]);
       if (flag != "0" && flag != "1") throw InputError(Where(path, n, "column 'inlier' must be 0 or 1"));
@@ -100,7 +109,7 @@ std::string FormatSimulatedMatches(const sim::SimulatedPair& pair) {
   std::string s =
       "id,ul_prev,ur_prev,v_prev,ul,ur,v,inlier,kind,ul_prev_clean,ur_prev_clean,v_prev_clean,ul_clean,ur_"
       "clean,"
-      "v_clean,x_prev,y_prev,z_prev\n";
+      "v_clean,x_prev,y_prev,z_prev,distance\n";
   s.reserve(s.size() + pair.matches.size() * 240);
   char buf[512];
   for (size_t i = 0; i < pair.matches.size(); ++i) {
@@ -108,11 +117,11 @@ std::string FormatSimulatedMatches(const sim::SimulatedPair& pair) {
     const sim::MatchTruth& t = pair.truth[i];
     std::snprintf(buf, sizeof buf,
                   "%zu,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%d,%s,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%."
-                  "10f,%.10f\n",
+                  "10f,%.10f,%s\n",
                   i, m.prev.x(), m.prev.y(), m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), t.inlier ? 1 : 0,
                   sim::ToString(t.kind), t.clean_prev.x(), t.clean_prev.y(), t.clean_prev.z(),
                   t.clean_curr.x(), t.clean_curr.y(), t.clean_curr.z(), t.point_prev.x(), t.point_prev.y(),
-                  t.point_prev.z());
+                  t.point_prev.z(), std::isfinite(m.distance) ? std::to_string(static_cast<int>(m.distance)).c_str() : "");
     s += buf;
   }
   return s;

@@ -63,6 +63,9 @@ class Reader {
   void Integer(const YAML::Node& m, const std::string& p, const char* k, int* out) {
     Get(m, p, k, out, "an integer");
   }
+  void Bool(const YAML::Node& m, const std::string& p, const char* k, bool* out) {
+    Get(m, p, k, out, "true or false");
+  }
   void Text(const YAML::Node& m, const std::string& p, const char* k, std::string* out) {
     Get(m, p, k, out, "a string");
   }
@@ -274,6 +277,17 @@ void ReadOutliers(Reader& r, const YAML::Node& n, sim::OutlierOptions* o) {
   r.Number(n, p, "cluster_radius_px", &o->cluster_radius_px);
 }
 
+void ReadMatchDistance(Reader& r, const YAML::Node& n, sim::MatchDistanceOptions* d) {
+  const std::string p = "match_distance";
+  r.CheckKeys(n, p, {"enabled", "inlier_mean", "inlier_sd", "outlier_mean", "outlier_sd"});
+  d->enabled = true;  // a match_distance block turns the model on unless it says enabled: false
+  r.Bool(n, p, "enabled", &d->enabled);
+  r.Number(n, p, "inlier_mean", &d->inlier_mean);
+  r.Number(n, p, "inlier_sd", &d->inlier_sd);
+  r.Number(n, p, "outlier_mean", &d->outlier_mean);
+  r.Number(n, p, "outlier_sd", &d->outlier_sd);
+}
+
 std::string Num(double v) {
   char buf[64];
   const auto res =
@@ -297,7 +311,8 @@ sim::Scenario ReadScenarioNode(const YAML::Node& root, const std::string& source
   if (!root.IsDefined() || root.IsNull()) throw InputError(Where(source, 0, "the scenario is empty"));
   r.CheckKeys(
       root, "",
-      {"name", "description", "seed", "rig", "calibration_bias", "trajectory", "scene", "noise", "outliers"});
+      {"name", "description", "seed", "rig", "calibration_bias", "trajectory", "scene", "noise", "outliers",
+       "match_distance"});
   r.Text(root, "", "name", &s.name);
   r.Text(root, "", "description", &s.description);
   if (root["seed"].IsDefined()) {
@@ -313,6 +328,7 @@ sim::Scenario ReadScenarioNode(const YAML::Node& root, const std::string& source
   if (root["scene"]) ReadScene(r, root["scene"], &s.scene);
   if (root["noise"]) ReadNoise(r, root["noise"], &s.noise);
   if (root["outliers"]) ReadOutliers(r, root["outliers"], &s.outliers);
+  if (root["match_distance"]) ReadMatchDistance(r, root["match_distance"], &s.match_distance);
   if (const auto issue = sim::FindScenarioIssue(s))
     throw InputError(Where(source, r.LineOf(issue->key), "key '" + issue->key + "': " + issue->what));
   return s;
@@ -439,6 +455,16 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
   e << YAML::Key << "cluster_rotation_deg" << YAML::Value << Num(o.cluster_rotation_deg);
   e << YAML::Key << "cluster_radius_px" << YAML::Value << Num(o.cluster_radius_px);
   e << YAML::EndMap;
+  if (s.match_distance.enabled) {  // written only when on: an older resolved scenario reads back the same
+    const auto& d = s.match_distance;
+    e << YAML::Key << "match_distance" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "enabled" << YAML::Value << true;
+    e << YAML::Key << "inlier_mean" << YAML::Value << Num(d.inlier_mean);
+    e << YAML::Key << "inlier_sd" << YAML::Value << Num(d.inlier_sd);
+    e << YAML::Key << "outlier_mean" << YAML::Value << Num(d.outlier_mean);
+    e << YAML::Key << "outlier_sd" << YAML::Value << Num(d.outlier_sd);
+    e << YAML::EndMap;
+  }
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
 }

@@ -1,0 +1,112 @@
+// SPRT early rejection of bad hypotheses (Matas & Chum, "Randomized RANSAC with sequential probability ratio
+// test", ICCV 2005; Chum & Matas, "Optimal randomized RANSAC", PAMI 2008). Before a hypothesis is scored on
+// every row, its rows are checked one by one in a fixed random order; a row is consistent when |e| < T (T =
+// InitOptions::threshold_px). With eps = P(consistent | good model) and delta = P(consistent | bad model),
+// the likelihood ratio
+//   lambda_j = prod_{i <= j} [consistent ? delta / eps : (1 - delta) / (1 - eps)]
+// rejects the hypothesis as soon as lambda_j > A. The threshold A is the fixed point of
+//   A = t_M C / m_S + 1 + log A,   C = (1 - delta) log((1 - delta) / (1 - eps)) + delta log(delta / eps)
+// (the paper's eq. 9, t_M the cost of a hypothesis in row checks, m_S = 1 model per sample). eps starts at
+// 0.1 and becomes the best model's fraction of consistent rows; delta starts at 0.01 and becomes the mean
+// fraction of consistent rows among the rejected hypotheses' checked rows. A good model is rejected with
+// probability about 1/A, so adaptive termination uses P (1 - 1/A) for the all-inlier probability P.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "estimators/geometry/random.h"
+#include "estimators/geometry/rigid3.h"
+#include "estimators/robust/prepared_matches.h"
+
+namespace noisevo {
+
+class Sprt {
+ public:
+  // One hypothesis costs about as much as checking this many rows (measured: Gao P3P + 4th point 0.37 us,
+  // one row's residual about 2.5 ns in this scalar loop).
+  static constexpr double kModelCostInRows = 150.0;
+
+  Sprt(const PreparedMatches& m, double threshold_px, std::uint64_t seed)
+      : m_(m), t2_(threshold_px * threshold_px), order_(m.size()) {
+    std::iota(order_.begin(), order_.end(), 0);
+    Rng rng = Rng::For(seed, 3, 0, RngPurpose::kSampler);
+    for (int i = static_cast<int>(order_.size()) - 1; i > 0; --i)
+      std::swap(order_[i], order_[rng.UniformInt(static_cast<std::uint64_t>(i + 1))]);
+    Update();
+  }
+
+  // False when the hypothesis is rejected (then it need not be scored). Each checked row's squared residual
+  // goes to sq[i], computed exactly as ComputeSquaredResiduals does (same operations in the same order), so
+  // an accepted hypothesis, whose rows were all checked, needs no second residual pass.
+  bool Accept(const Rigid3& X, double* sq) {
+    const Eigen::Matrix3d R = X.R();
+    const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2),
+                 r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2);
+    const double tx = X.translation.x(), ty = X.translation.y(), tz = X.translation.z();
+    const double f = m_.rig.f, cx = m_.rig.cx, cy = m_.rig.cy, fb = m_.rig.f * m_.rig.baseline;
+    double log_lambda = 0;
+    int checked = 0, consistent = 0;
+    for (int i : order_) {
+      const double xc = r00 * m_.X[i] + r01 * m_.Y[i] + r02 * m_.Z[i] + tx;
+      const double yc = r10 * m_.X[i] + r11 * m_.Y[i] + r12 * m_.Z[i] + ty;
+      const double zc = r20 * m_.X[i] + r21 * m_.Y[i] + r22 * m_.Z[i] + tz;
+      const double iz = 1.0 / zc;
+      const double pul = f * xc * iz + cx;
+      const double e0 = m_.ul[i] - pul;
+      const double e1 = m_.ur[i] - (pul - fb * iz);
+      const double e2 = m_.v[i] - (f * yc * iz + cy);
+      sq[i] = e0 * e0 + e1 * e1 + e2 * e2 + (zc > 1e-9 ? 0.0 : 1e30);  // residuals.h: kBehindCamera
+      const bool ok = sq[i] < t2_;
+      ++checked;
+      consistent += ok;
+      log_lambda += ok ? log_consistent_ : log_inconsistent_;
+      if (log_lambda > log_a_) {
+        ++rejections_;
+        rejected_checked_ += checked;
+        rejected_consistent_ += consistent;
+        if (rejections_ % 10 == 0) {  // delta from the rejected models, A with it
+          delta_ = std::clamp(static_cast<double>(rejected_consistent_) / rejected_checked_, 1e-4, 0.5 * epsilon_);
+          Update();
+        }
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // A new best model with this fraction of rows within T: the good-model rate.
+  void OnNewBest(double consistent_fraction) {
+    epsilon_ = std::clamp(consistent_fraction, 2.0 * delta_, 0.999);
+    Update();
+  }
+
+  // The chance that a good model survives: 1 - 1/A.
+  double GoodModelSurvival() const { return 1.0 - 1.0 / a_; }
+  int rejections() const { return rejections_; }
+  double threshold_sq() const { return t2_; }
+
+ private:
+  void Update() {
+    const double c = (1 - delta_) * std::log((1 - delta_) / (1 - epsilon_)) + delta_ * std::log(delta_ / epsilon_);
+    const double k = kModelCostInRows * c;  // m_S = 1
+    a_ = k + 1;
+    for (int i = 0; i < 20; ++i) a_ = k + 1 + std::log(a_);
+    log_a_ = std::log(a_);
+    log_consistent_ = std::log(delta_ / epsilon_);
+    log_inconsistent_ = std::log((1 - delta_) / (1 - epsilon_));
+  }
+
+  const PreparedMatches& m_;
+  double t2_;
+  std::vector<int> order_;
+  double epsilon_ = 0.1, delta_ = 0.01;
+  double a_ = 1, log_a_ = 0, log_consistent_ = 0, log_inconsistent_ = 0;
+  int rejections_ = 0;
+  long rejected_checked_ = 0, rejected_consistent_ = 0;
+};
+
+}  // namespace noisevo
