@@ -127,6 +127,30 @@ TEST(MatchesCsv, ColumnsInAnyOrderOptionalAndExtraColumns) {
   EXPECT_EQ(t.id, (std::vector<long>{17, 18}));
 }
 
+TEST(MatchesCsv, TheDistanceColumnIsReadWrittenAndChecked) {
+  // Written by the simulator when its match_distance model is on, read back to the same integers.
+  sim::Scenario s;
+  s.trajectory.frames = 3;
+  s.scene.points_per_pair = 50;
+  s.match_distance.enabled = true;
+  const sim::SimulatedPair pair = sim::SequenceSimulator(s).SimulatePair(1);
+  const fs::path p = WriteText("dist.csv", FormatSimulatedMatches(pair));
+  const MatchesTable t = ReadMatches(p.string());
+  ASSERT_EQ(t.matches.size(), pair.matches.size());
+  for (size_t i = 0; i < t.matches.size(); ++i) EXPECT_EQ(t.matches[i].distance, pair.matches[i].distance);
+  // Empty or missing: unknown (NaN). Negative, not a number: an error naming the column.
+  const fs::path q = WriteText("d1.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,distance\n1,2,3,4,5,6,\n1,2,3,4,5,6,40\n");
+  const MatchesTable u = ReadMatches(q.string());
+  EXPECT_TRUE(std::isnan(u.matches[0].distance));
+  EXPECT_EQ(u.matches[1].distance, 40.0);
+  EXPECT_TRUE(std::isnan(ReadMatches(WriteText("d0.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5,6\n").string())
+                             .matches[0]
+                             .distance));
+  const fs::path r = WriteText("d2.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,distance\n1,2,3,4,5,6,-3\n");
+  EXPECT_NE(ErrorOf([&] { ReadMatches(r.string()); }).find("d2.csv:2: column 'distance' must be a number >= 0"),
+            std::string::npos);
+}
+
 TEST(MatchesCsv, MalformedFilesNameFileAndLine) {
   const fs::path a = WriteText("a.csv", "ul_prev,ur_prev,v_prev,ul,ur\n1,2,3,4,5\n");
   EXPECT_NE(ErrorOf([&] { ReadMatches(a.string()); }).find("a.csv:1: header has no 'v' column"),
@@ -224,6 +248,9 @@ TEST(Scenario, BadFilesAreRejectedNamingFileLineAndKey) {
       {"scene: [1, 2]\n", "bad.yaml:1: key 'scene': expects a map"},
       {"noise: {sigma_px: 0.5\n", "bad.yaml:2: not valid YAML"},
       {"trajectory:\n  type: replay\n", "key 'trajectory.poses_file': a replay trajectory needs"},
+      {"name: \"e\\r\\r\"\n", "key 'name': must not contain control characters"},
+      {"match_distance: {inlier_sd: -1}\n", "key 'match_distance': sds must be in [0, 486] bits"},
+      {"match_distance: {enabled: maybe}\n", "key 'match_distance.enabled': expects true or false"},
       {"trajectory:\n  type: replay\n  poses_file: missing.txt\n", "missing.txt: cannot be opened"},
       {"", "the scenario is empty"},
   };

@@ -97,6 +97,37 @@ TEST(Simulator, StreetPointsLieOnTheRoadOrAFacade) {
   EXPECT_LT(road, 500);
 }
 
+TEST(Simulator, MatchDistancesHaveTheirTwoDistributionsAndChangeNothingElse) {
+  // N(33, 18) for inliers and N(71, 30) for outliers (rounded, clipped to [0, 486]), 5000 rows at 30% outliers:
+  // the means are measured back within 4 standard errors, the sds within 8% (the clip at 0 shrinks the
+  // inliers' by about 1%).
+  Scenario s;
+  s.trajectory.frames = 3;
+  s.scene.points_per_pair = 5000;
+  const SimulatedPair plain = SequenceSimulator(s).SimulatePair(1);
+  s.match_distance.enabled = true;
+  const SimulatedPair with = SequenceSimulator(s).SimulatePair(1);
+  ASSERT_EQ(plain.matches.size(), with.matches.size());
+  double sum[2] = {0, 0}, sum2[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (size_t i = 0; i < with.matches.size(); ++i) {
+    EXPECT_EQ(with.matches[i].prev, plain.matches[i].prev);  // its own random stream
+    EXPECT_EQ(with.matches[i].curr, plain.matches[i].curr);
+    EXPECT_TRUE(std::isnan(plain.matches[i].distance));
+    const double d = with.matches[i].distance;
+    EXPECT_EQ(d, std::round(d));
+    EXPECT_GE(d, 0);
+    const int k = with.truth[i].inlier ? 0 : 1;
+    sum[k] += d, sum2[k] += d * d, ++count[k];
+  }
+  const double mean[2] = {33, 71}, sd[2] = {18, 30};
+  for (int k = 0; k < 2; ++k) {
+    const double m = sum[k] / count[k], v = std::sqrt(sum2[k] / count[k] - m * m);
+    EXPECT_NEAR(m, mean[k], 4 * sd[k] / std::sqrt(count[k]) + 0.3) << k;
+    EXPECT_NEAR(v, sd[k], 0.08 * sd[k]) << k;
+  }
+}
+
 TEST(Simulator, GaussianSigmaIsMeasuredBackWithinAChiSquareBound) {
   // n zero-mean samples of N(0, sigma^2): n s^2 / sigma^2 ~ chi2(n), so s^2 / sigma^2 has mean 1 and sd
   // sqrt(2/n). With n = 2 * 6 * 2000 = 24000 per axis, sd = 0.0091; we allow 4.5 sd (two-sided p ~ 7e-6) on

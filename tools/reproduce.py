@@ -180,6 +180,26 @@ def main():
         subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "sweep", sdir, "--out",
                         os.path.join(out, "figures", name)], capture_output=True)
 
+    # (7) Beyond the paper: MAGSAC++, LO-RANSAC, PROSAC + SPRT and the exact stopping rule, from the shipped sweeps
+    # (scenarios/sweeps/beyond_*.yaml) as they are (--quick: 20 trials per cell). The outlier sweep's timings are the
+    # comparison: it runs on one thread.
+    R["beyond"] = {}
+    for name in ("beyond_noise", "beyond_outliers", "beyond_stopping", "beyond_efficiency"):
+        src = os.path.join(HERE, "..", "scenarios", "sweeps", name + ".yaml")
+        text = open(src).read().replace("base: ../kitti_like.yaml", "base: " + os.path.abspath(
+            os.path.join(HERE, "..", "scenarios", "kitti_like.yaml")))
+        if q:
+            text = re.sub(r"^trials: \d+", "trials: 20", text, flags=re.M)
+        path = os.path.join(out, "sweeps", name + ".yaml")
+        open(path, "w").write(text)
+        sdir = os.path.join(out, "sweeps", name)
+        if os.path.exists(os.path.join(sdir, "sweep.yaml")) and open(os.path.join(sdir, "sweep.yaml")).read() != text:
+            import shutil
+            shutil.rmtree(sdir)
+        run([nv, "sweep", path, "--out", sdir, "--threads", "1" if name == "beyond_outliers" else str(a.jobs)])
+        import csv
+        R["beyond"][name] = [dict(r) for r in csv.DictReader(open(os.path.join(sdir, "summary.csv")))]
+
     # Figures of the sequences.
     fig = os.path.join(out, "figures")
     for name in ("kitti", "tsukuba"):
@@ -204,7 +224,7 @@ def main():
     json.dump(R, open(os.path.join(out, "results.json"), "w"), indent=1)
     report = a.report or os.path.join(out, "reproduction.md")
     write_report(R, report, out)
-    print("reproduce: %d VO runs, 3 sweeps in %.0f s; wrote %s, %s/results.json, %s/figures/" % (
+    print("reproduce: %d VO runs, 7 sweeps in %.0f s; wrote %s, %s/results.json, %s/figures/" % (
         len(R["vo"]), R["wall_seconds"], report, out, out))
     bad = [c for c in R["claims"] if c["must_hold"] and not c["holds"]]
     for c in R["claims"]:
@@ -382,7 +402,76 @@ def write_report(R, path, out):
                                                       float(r["efficiency_trans"]), float(r["f1_mean"])))
         L.append("")
     L.append("Figures of the sweeps: `%s`." % rel(fig))
+    if "beyond" in R:
+        L.extend(beyond_report(R["beyond"]))
     open(path, "w").write("\n".join(L) + "\n")
+
+
+def beyond_verdicts(B):
+    """The issue's 'what it must show', judged on the shipped sweeps: (claim, holds, detail)."""
+    v = []
+    row = lambda name, key, value, config: next(r for r in B[name] if float(r[key]) == value and r["config"] == config)
+    mm = lambda r, s="mean": 1e3 * float(r["trans_err_m_" + s])
+    sig = sorted({float(r["noise.sigma_px"]) for r in B["beyond_noise"]})
+    beats, within = [], []
+    for s in sig:
+        m, ms, ac = (row("beyond_noise", "noise.sigma_px", s, c) for c in ("magsacpp/motion", "msac/motion", "acransac/motion"))
+        if s >= 1:
+            beats.append((s, mm(m), mm(ms, "ci95_lo")))
+        within.append((s, mm(m), mm(ac, "ci95_hi")))
+    v.append(("MAGSAC++ (untuned, sigma_max 8 px) beats MSAC's fixed T for sigma >= 1 px", all(a < b for _, a, b in beats),
+              "; ".join("sigma %g: %.2f mm vs MSAC's CI from %.2f" % x for x in beats)))
+    v.append(("MAGSAC++ is within AC-RANSAC's CIs or better", all(a <= b for _, a, b in within),
+              "; ".join("sigma %g: %.2f mm vs AC-RANSAC's CI up to %.2f" % x for x in within)))
+    e = next(r for r in B["beyond_efficiency"] if r["config"] == "lo-msac/motion")
+    eb = next(r for r in B["beyond_efficiency"] if r["config"] == "lo-msac/ba")
+    em = next(r for r in B["beyond_efficiency"] if r["config"] == "msac/motion")
+    v.append(("LO-MSAC + motion reaches >= 0.9 CRLB efficiency on kitti_like", float(e["efficiency_trans"]) >= 0.9,
+              "LO-MSAC + motion %.2f (MSAC + motion %.2f: the ceiling is motion-only's, which ignores the frame k-1 "
+              "noise of the triangulated points); LO-MSAC + BA %.2f" % (
+                  float(e["efficiency_trans"]), float(em["efficiency_trans"]), float(eb["efficiency_trans"]))))
+    u = row("beyond_outliers", "outliers.rate", 0.5, "msac~adaptive/motion")
+    ps = row("beyond_outliers", "outliers.rate", 0.5, "msac+prosac+sprt~adaptive/motion")
+    p = row("beyond_outliers", "outliers.rate", 0.5, "msac+prosac~adaptive/motion")
+    speed = float(u["init_ms_mean"]) / float(ps["init_ms_mean"])
+    equal = mm(ps, "ci95_lo") <= mm(u, "ci95_hi") and mm(u, "ci95_lo") <= mm(ps, "ci95_hi")
+    v.append(("PROSAC + SPRT: >= 2x less time at 50% outliers, with equal error", speed >= 2 and equal,
+              "initialisation %.3f ms vs %.3f ms (%.1fx; PROSAC alone %.1fx), %.0f vs %.0f samples; error %.2f vs %.2f mm" % (
+                  float(ps["init_ms_mean"]), float(u["init_ms_mean"]), speed, float(u["init_ms_mean"]) / float(p["init_ms_mean"]),
+                  float(ps["iterations_mean"]), float(u["iterations_mean"]), mm(ps), mm(u))))
+    return v
+
+
+def beyond_report(B):
+    L = ["\n## 7. Beyond the paper: MAGSAC++, LO-RANSAC, PROSAC + SPRT, the exact stopping rule\n",
+         "From the shipped sweeps `scenarios/sweeps/beyond_*.yaml` (docs/noise-models.md describes each method). "
+         "Verdicts on what each was expected to show:\n"]
+    for claim, holds, detail in beyond_verdicts(B):
+        L.append("- **%s**: %s. %s" % (claim, "holds" if holds else "does not hold", detail))
+    L.append("\nNoise level (30% outliers; translation error, mean and 95% CI, mm):\n")
+    L.append("| sigma px | configuration | trans err (mm) | 95% CI | efficiency | F1 |\n|---|---|---|---|---|---|")
+    for r in B["beyond_noise"]:
+        L.append("| %s | %s | %.2f | %.2f–%.2f | %.2f | %.3f |" % (
+            r["noise.sigma_px"], r["config"], 1e3 * float(r["trans_err_m_mean"]), 1e3 * float(r["trans_err_m_ci95_lo"]),
+            1e3 * float(r["trans_err_m_ci95_hi"]), float(r["efficiency_trans"]), float(r["f1_mean"])))
+    L.append("\nOutlier rate (sigma 0.5 px, adaptive at p = 0.999, at most 1000 samples, one thread):\n")
+    L.append("| outliers | configuration | success | trans err (mm) | samples | init ms |\n|---|---|---|---|---|---|")
+    for r in B["beyond_outliers"]:
+        L.append("| %s | %s | %.2f | %.2f | %.0f | %.3f |" % (
+            r["outliers.rate"], r["config"], float(r["success_rate"]), 1e3 * float(r["trans_err_m_mean"]),
+            float(r["iterations_mean"]), float(r["init_ms_mean"])))
+    L.append("\nStopping rule (50% outliers, MSAC, p = 0.999): samples drawn, standard against exact:\n")
+    L.append("| rows | configuration | samples | trans err (mm) |\n|---|---|---|---|")
+    for r in B["beyond_stopping"]:
+        L.append("| %s | %s | %.1f | %.2f |" % (r["scene.points_per_pair"], r["config"], float(r["iterations_mean"]),
+                                               1e3 * float(r["trans_err_m_mean"])))
+    L.append("\nEfficiency on kitti_like (Gaussian 0.5 px, 30% outliers):\n")
+    L.append("| configuration | trans err (mm) | efficiency |\n|---|---|---|")
+    for r in B["beyond_efficiency"]:
+        L.append("| %s | %.2f | %.2f |" % (r["config"], 1e3 * float(r["trans_err_m_mean"]), float(r["efficiency_trans"])))
+    L.append("\nMAGSAC++ beside OpenCV's USAC_MAGSAC on the same rows, single thread: the benchmark `magsac/*` "
+             "(docs/performance.md).")
+    return L
 
 
 if __name__ == "__main__":

@@ -83,12 +83,18 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, size_t size) {
   const Base& base = TheBase();
   Bytes in(data, size);
   InitOptions io;
-  io.method = static_cast<InitMethod>(in.Next() % 7);
+  io.method = static_cast<InitMethod>(in.Next() % 8);
   io.solver = static_cast<MinimalSolver>(in.Next() % 3);
   const unsigned flags = in.Next();
   io.adaptive = flags & 1;
   io.viso2_weights = flags & 2;
   io.orsa = flags & 4;
+  io.stopping = (flags & 32) ? StoppingRule::kExact : StoppingRule::kStandard;
+  io.local_optimisation = flags & 64;  // refused (a failed report) for the non-threshold scorers
+  io.sprt = flags & 128;
+  const unsigned more = in.Next();
+  io.sampling = (more & 1) ? Sampling::kProsac : Sampling::kUniform;  // fails without distances on every row
+  io.magsac_sigma_max_px = 0.5 + (more >> 1) % 16;
   io.iterations = 1 + static_cast<int>(in.Next() % 32);
   io.threshold_px = 0.25 + 0.05 * (in.Next() % 100);
   io.seed = in.Next();
@@ -136,6 +142,8 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, size_t size) {
       default:  // the exact row
         break;
     }
+    // A descriptor distance: unknown, or a small integer (PROSAC's ranking, with ties).
+    m.distance = (op / 10) % 4 == 0 ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(arg % 120);
     rows.push_back(m);
   }
   const int n = static_cast<int>(rows.size());

@@ -68,6 +68,11 @@ class Reader {
   }
   void Text(const YAML::Node& m, const std::string& p, const char* k, std::string* out) {
     Get(m, p, k, out, "a string");
+    // Found by fuzzing: carriage returns inside a plain scalar were kept, written back, and read back one
+    // fewer each time. A name, description or path has no use for control characters: refuse them.
+    for (unsigned char c : *out)
+      if (c < 0x20 || c == 0x7f)
+        Fail(m[k], p.empty() ? std::string(k) : p + "." + k, "must not contain control characters");
   }
 
   void Numbers(const YAML::Node& map, const std::string& prefix, const char* key, double* out, int n) {
