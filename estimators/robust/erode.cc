@@ -5,6 +5,7 @@
 
 #include "estimators/geometry/so3.h"
 #include "estimators/robust/residuals.h"
+#include "estimators/robust/weighted_fit.h"
 
 namespace noisevo {
 namespace {
@@ -49,29 +50,11 @@ PseudoHuberResult MinimisePseudoHuber(const PreparedMatches& m, const Rigid3& st
       H.noalias() += omega * A.transpose() * A;
       g.noalias() += omega * A.transpose() * e;
     }
-    bool improved = false;
-    while (!improved && mu < 1e10) {
-      Matrix6d Hd = H;
-      Hd.diagonal() *= (1.0 + mu);
-      const Vector6d delta = Hd.ldlt().solve(g);
-      if (!delta.allFinite()) {
-        mu *= 10;
-        continue;
-      }
-      const Eigen::Quaterniond dq = ExpQuaternion(delta.head<3>());
-      const Rigid3 candidate(dq * X.rotation, dq * X.translation + delta.tail<3>());
-      const double candidate_cost = PseudoHuberCost(m, candidate, b, &sq);
-      if (candidate_cost < cost) {
-        const double gain = cost - candidate_cost;
-        result.curr_from_prev = candidate;
-        cost = candidate_cost;
-        mu = std::max(mu / 3.0, 1e-10);
-        improved = true;
-        if (gain < 1e-12 * cost || delta.norm() < 1e-12) result.converged = true;
-      } else {
-        mu *= 4.0;
-      }
-    }
+    bool converged = false;
+    const bool improved = DampedStep(
+        H, g, [&](const Rigid3& Y) { return PseudoHuberCost(m, Y, b, &sq); }, &result.curr_from_prev, &cost, &mu,
+        &converged);
+    result.converged = converged;
     if (!improved) result.converged = true;  // no descent direction left: a (local) minimum
     if (result.converged) break;
   }

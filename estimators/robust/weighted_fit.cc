@@ -51,28 +51,10 @@ WeightedFit FitMotionWeighted(const PreparedMatches& m, const Rigid3& start, con
       H.noalias() += weights[i] * A.transpose() * A;
       g.noalias() += weights[i] * A.transpose() * e;
     }
-    bool improved = false, converged = false;
-    while (!improved && mu < 1e10) {
-      Matrix6d Hd = H;
-      Hd.diagonal() *= (1.0 + mu);
-      const Vector6d delta = Hd.ldlt().solve(g);
-      if (!delta.allFinite()) {
-        mu *= 10;
-        continue;
-      }
-      const Eigen::Quaterniond dq = ExpQuaternion(delta.head<3>());
-      const Rigid3 candidate(dq * X.rotation, dq * X.translation + delta.tail<3>());
-      const double candidate_cost = Cost(m, candidate, rows, weights);
-      if (candidate_cost < cost) {
-        converged = cost - candidate_cost < 1e-12 * cost || delta.norm() < 1e-12;
-        fit.curr_from_prev = candidate;
-        cost = candidate_cost;
-        mu = std::max(mu / 3.0, 1e-10);
-        improved = true;
-      } else {
-        mu *= 4.0;
-      }
-    }
+    bool converged = false;
+    const bool improved = DampedStep(
+        H, g, [&](const Rigid3& Y) { return Cost(m, Y, rows, weights); }, &fit.curr_from_prev, &cost, &mu,
+        &converged);
     if (!improved || converged) break;  // a minimum (no descent left), or no further gain
   }
   fit.cost = cost;

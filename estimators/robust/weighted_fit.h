@@ -8,10 +8,45 @@
 // best model, never per hypothesis, so its small scratch allocation is not in a hot loop.
 #pragma once
 
+#include <Eigen/Cholesky>
+#include <algorithm>
+
 #include "estimators/geometry/rigid3.h"
+#include "estimators/geometry/so3.h"
 #include "estimators/robust/prepared_matches.h"
 
 namespace noisevo {
+
+// One damped Gauss-Newton (Levenberg-Marquardt) step on the left tangent, shared by ERODE's IRLS and the
+// weighted fit: solves (H + mu diag(H)) delta = g, tries X <- (Exp(w), dt) X, and keeps the first candidate
+// with cost_of(candidate) < *cost (mu / 3 on success, x 4 on failure, x 10 on a non-finite step). Returns
+// false when no damping up to 1e10 descends (a minimum); *converged is set when the gain or the step is
+// negligible (1e-12 relative).
+template <typename CostOf>
+bool DampedStep(const Matrix6d& H, const Vector6d& g, CostOf cost_of, Rigid3* X, double* cost, double* mu,
+                bool* converged) {
+  while (*mu < 1e10) {
+    Matrix6d Hd = H;
+    Hd.diagonal() *= (1.0 + *mu);
+    const Vector6d delta = Hd.ldlt().solve(g);
+    if (!delta.allFinite()) {
+      *mu *= 10;
+      continue;
+    }
+    const Eigen::Quaterniond dq = ExpQuaternion(delta.head<3>());
+    const Rigid3 candidate(dq * X->rotation, dq * X->translation + delta.tail<3>());
+    const double candidate_cost = cost_of(candidate);
+    if (candidate_cost < *cost) {
+      *converged = *cost - candidate_cost < 1e-12 * *cost || delta.norm() < 1e-12;
+      *X = candidate;
+      *cost = candidate_cost;
+      *mu = std::max(*mu / 3.0, 1e-10);
+      return true;
+    }
+    *mu *= 4.0;
+  }
+  return false;
+}
 
 struct WeightedFit {
   Rigid3 curr_from_prev;
