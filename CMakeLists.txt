@@ -81,7 +81,13 @@ endif()
 
 # Install and export the libraries so another project can find_package(noisevo).
 include(CMakePackageConfigHelpers)
-install(TARGETS noisevo_geometry noisevo_estimators noisevo_sim noisevo_eval
+set(NOISEVO_EXPORTED noisevo_geometry noisevo_estimators noisevo_sim noisevo_eval)
+set(NOISEVO_HAVE_TESTING OFF)
+if(TARGET noisevo_testing)
+  list(APPEND NOISEVO_EXPORTED noisevo_testing)
+  set(NOISEVO_HAVE_TESTING ON)
+endif()
+install(TARGETS ${NOISEVO_EXPORTED}
         EXPORT noisevoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -9,3 +9,14 @@ add_library(noisevo_eval eval/kitti_metric.cc eval/trajectory_metrics.cc eval/pa
 add_library(noisevo::eval ALIAS noisevo_eval)
 set_target_properties(noisevo_eval PROPERTIES EXPORT_NAME eval POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(noisevo_eval PUBLIC noisevo_sim noisevo_estimators PRIVATE $<BUILD_INTERFACE:noisevo_warnings>)
+
+# noisevo::testing: known-answer cases, GoogleTest matchers and statistical checks for any estimator
+# (sim/testing/known_answers.h). Built when GoogleTest is found; exported by find_package(noisevo).
+find_package(GTest QUIET)
+if(GTest_FOUND)
+  add_library(noisevo_testing testing/known_answers.cc)
+  add_library(noisevo::testing ALIAS noisevo_testing)
+  set_target_properties(noisevo_testing PROPERTIES EXPORT_NAME testing POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(noisevo_testing PUBLIC noisevo_eval GTest::gtest GTest::gmock
+                                        PRIVATE $<BUILD_INTERFACE:noisevo_warnings>)
+endif()

@@ -42,6 +42,7 @@ noisevo_test(magsac_test SOURCES magsac_test.cc LIBS noisevo::estimators noisevo
 noisevo_test(local_optimisation_test SOURCES local_optimisation_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(stopping_rule_test SOURCES stopping_rule_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(prosac_sprt_test SOURCES prosac_sprt_test.cc LIBS noisevo::estimators noisevo::sim)
+noisevo_test(testing_kit_test SOURCES testing_kit_test.cc LIBS noisevo::testing)
 noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})

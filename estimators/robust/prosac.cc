@@ -65,11 +65,17 @@ int ProsacIterations(const std::vector<char>& inlier_in_order, const std::vector
   constexpr double kZ95 = 1.6448536269514722;  // the standard normal's 95% quantile
   int best = budget;
   int inliers = 0;
+  double best_p = 0;  // the largest all-inlier probability met so far
   for (int n = 1; n <= n_total; ++n) {
     inliers += inlier_in_order[n - 1] != 0;
     if (n <= sample_size) continue;
     const double mu = (n - sample_size) * kProsacBeta;
     if (inliers < sample_size + mu + kZ95 * std::sqrt(mu * (1 - kProsacBeta))) continue;  // could be chance
+    // k_n = max(T'_n, k(P_n)) with T'_n growing in n and k(P) falling in P: a set no likelier to give a clean
+    // sample than a smaller one cannot need fewer samples, so only a new largest P_n is worth the logarithms.
+    const double p = ExactAllInlierProbability(inliers, n, sample_size);
+    if (!(p > best_p)) continue;
+    best_p = p;
     const int k = ExactAdaptiveIterations(inliers, n, sample_size, confidence, done, budget);
     best = std::min(best, std::max(k, static_cast<int>(std::min<double>(growth[n], budget))));
   }
