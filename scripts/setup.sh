@@ -17,6 +17,8 @@ packages=(
   clang libclang-rt-14-dev              # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh); the runtime is only a Recommends
   python3-scipy                         # independent recomputation of summary.csv in the tests
   python3 python3-matplotlib python3-numpy  # the plot command
+  pybind11-dev python3-dev              # the Python module (tools/python)
+  python3-pytest python3-pandas         # its tests, and sweeps as DataFrames
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

@@ -43,6 +43,13 @@ noisevo_test(local_optimisation_test SOURCES local_optimisation_test.cc LIBS noi
 noisevo_test(stopping_rule_test SOURCES stopping_rule_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(prosac_sprt_test SOURCES prosac_sprt_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(testing_kit_test SOURCES testing_kit_test.cc LIBS noisevo::testing)
+# The Python module (tools/python), when built: pytest on known answers, the CLI's numbers and the errors.
+if(TARGET noisevo_python)
+  add_test(NAME python_test COMMAND ${NOISEVO_PYTHON_MODULE_INTERPRETER} -m pytest -q -p no:cacheprovider
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_test PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;NOISEVO_BIN=$<TARGET_FILE:noisevo>;NOISEVO_SOURCE=${PROJECT_SOURCE_DIR}")
+endif()
 noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})

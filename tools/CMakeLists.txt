@@ -36,3 +36,24 @@ add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.
 target_include_directories(noisevo_frontend SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(noisevo_frontend PUBLIC noisevo_io noisevo_sim ${OpenCV_LIBS} PRIVATE noisevo_warnings)
 
+
+# The Python module `noisevo` (tools/python, docs/python.md): built with the project when pybind11 is found
+# (option NOISEVO_PYTHON, on by default); importable from build/<preset>/python; installed by cmake --install.
+option(NOISEVO_PYTHON "build the Python module when pybind11 is found" ON)
+if(NOISEVO_PYTHON AND NOT NOISEVO_FUZZ)
+  # Debian's interpreter (its numpy and pandas come from the packages setup.sh installs), unless told otherwise.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND AND Python3_FOUND)
+    set_target_properties(noisevo_io noisevo_cli noisevo_frontend PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    pybind11_add_module(noisevo_python python/noisevo_module.cc)
+    set_target_properties(noisevo_python PROPERTIES OUTPUT_NAME noisevo
+                                                    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+    target_link_libraries(noisevo_python PRIVATE noisevo_cli noisevo_warnings)
+    install(TARGETS noisevo_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+    set(NOISEVO_PYTHON_MODULE_INTERPRETER ${Python3_EXECUTABLE} CACHE INTERNAL "the interpreter the module is for")
+  endif()
+endif()

@@ -82,19 +82,16 @@ nlohmann::json Matrix3Json(const Eigen::Matrix3d& M) {
   return {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}, {M(2, 0), M(2, 1), M(2, 2)}};
 }
 
-int RunEstimate(const std::string& calib, const std::string& matches_path, const EstimatorFlags& flags) {
+nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                            const EstimatorFlags& flags) {
   const InitOptions options = ToInitOptions(flags);
   const RefineOptions refine_options = ToRefineOptions(flags);
-  StereoRig rig = io::ReadCalib(calib);
-  ApplyImageSize(flags.image_size, &rig);
-  const io::MatchesTable table = io::ReadMatches(matches_path);
-  if (table.matches.empty()) throw io::InputError(matches_path + ": no data rows");
   auto start = std::chrono::steady_clock::now();
-  const InitReport r = Initialise(table.matches, rig, options);
+  const InitReport r = Initialise(matches, rig, options);
   const double init_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   start = std::chrono::steady_clock::now();
-  const RefineReport f = Refine(table.matches, rig, r, refine_options);
+  const RefineReport f = Refine(matches, rig, r, refine_options);
   const double refine_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const bool success = r.success && f.success;
@@ -119,7 +116,7 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   PutIfFinite(j, "gamma", r.gamma);
   PutIfFinite(j, "log10_nfa", r.log10_nfa);
   if (r.sigma.allFinite()) j["sigma_px2"] = Matrix3Json(r.sigma);
-  j["rows"] = table.matches.size();
+  j["rows"] = matches.size();
   j["rows_used"] = r.rows_used;
   j["rows_rejected"] = r.rows_rejected;
   j["weights"] = flags.weights;
@@ -153,6 +150,18 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
     j["refinement"] = g;
   }
   j["time_ms"] = {{"init", init_ms}, {"refine", refine_ms}};
+  return j;
+}
+
+int RunEstimate(const std::string& calib, const std::string& matches_path, const EstimatorFlags& flags) {
+  ToInitOptions(flags);  // option errors first, before any file is read
+  ToRefineOptions(flags);
+  StereoRig rig = io::ReadCalib(calib);
+  ApplyImageSize(flags.image_size, &rig);
+  const io::MatchesTable table = io::ReadMatches(matches_path);
+  if (table.matches.empty()) throw io::InputError(matches_path + ": no data rows");
+  const nlohmann::json j = EstimateJson(table.matches, rig, flags);
+  const bool success = j["success"].get<bool>();
   std::cout << j.dump(2) << "\n";
   if (!success)
     std::fprintf(stderr, "noisevo: estimate failed: %s\n", j["failure"].get<std::string>().c_str());

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,6 +52,10 @@ RefineOptions ToRefineOptions(const EstimatorFlags& flags);
 void ApplyImageSize(const std::string& text, StereoRig* rig);
 
 int RunEstimate(const std::string& calib, const std::string& matches, const EstimatorFlags& flags);
+// The JSON `estimate` prints, for rows already read (the Python module calls it too: the same numbers).
+// Throws io::InputError for bad flags.
+nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const StereoRig& rig,
+                            const EstimatorFlags& flags);
 
 struct VoFlags {
   std::string sequence;    // a sequence folder (CONVENTIONS.md)

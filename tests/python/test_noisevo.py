@@ -1,0 +1,101 @@
+"""The Python module against known answers, against the command line on the same seed, and its errors.
+
+Run by CTest (python_test) with PYTHONPATH set to the build tree's python/ folder, NOISEVO_BIN the CLI and
+NOISEVO_SOURCE the source tree.
+"""
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import noisevo
+
+BIN = os.environ.get("NOISEVO_BIN", "noisevo")
+SRC = os.environ.get("NOISEVO_SOURCE", ".")
+EXACT = {"noise": {"sigma_px": 0.0}, "outliers": {"rate": 0.3}, "trajectory": {"frames": 5}}
+
+
+def test_exact_data_gives_the_exact_motion_and_the_true_inliers():
+    p = noisevo.simulate(EXACT, frame=2)
+    assert p["matches"].shape == (1000, 6) and p["clean"].shape == (1000, 6) and p["point_prev"].shape == (1000, 3)
+    assert abs(p["inlier"].mean() - 0.7) < 0.05
+    assert np.array_equal(p["matches"][p["inlier"]], p["clean"][p["inlier"]])  # zero noise: measured = clean
+    for init in ("ransac", "msac", "acransac", "magsacpp"):
+        r = noisevo.estimate(p["matches"], p["rig"], init=init, refine="motion", seed=3)
+        assert r["success"], r.get("failure")
+        assert np.abs(np.array(r["R"]) - p["R"]).max() < 1e-9
+        assert np.abs(np.array(r["t"]) - p["t"]).max() < 1e-9
+    r = noisevo.estimate(p["matches"], p["rig"], init="msac", seed=3)
+    assert r["inliers"] == list(np.flatnonzero(p["inlier"]))
+
+
+def test_the_same_numbers_as_the_command_line(tmp_path):
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(json.dumps({"noise": {"sigma_px": 0.7}, "trajectory": {"frames": 4}, "seed": 5}))
+    subprocess.run([BIN, "simulate", str(scenario), "--out", str(tmp_path / "seq")], check=True, capture_output=True)
+    csv = tmp_path / "seq" / "matches" / "000002.csv"
+    cli = json.loads(subprocess.run([BIN, "estimate", "--calib", str(tmp_path / "seq" / "calib.txt"), "--matches",
+                                     str(csv), "--init", "acransac", "--refine", "ba", "--seed", "9",
+                                     "--image-size", "1241x376"], check=True, capture_output=True, text=True).stdout)
+    names = open(csv).readline().strip().split(",")
+    table = np.genfromtxt(csv, delimiter=",", skip_header=1, usecols=[names.index(c) for c in
+                          ("ul_prev", "ur_prev", "v_prev", "ul", "ur", "v")])
+    # The same rows as simulate() gives for the same scenario, pair and seed (the file has 10 decimals).
+    p = noisevo.simulate(str(scenario), frame=2)
+    assert np.abs(table - p["matches"]).max() < 1e-9
+    py = noisevo.estimate(table, p["rig"], init="acransac", refine="ba", seed=9)
+    for key in ("R", "t", "inliers", "iterations", "threshold_px", "success"):
+        assert py[key] == cli[key], key
+    assert py["refinement"]["inliers"] == cli["refinement"]["inliers"]
+
+
+def test_user_errors_are_value_errors_with_the_cli_message(tmp_path):
+    p = noisevo.simulate(EXACT, frame=1)
+    with pytest.raises(ValueError, match="--init: 'lmeds' is not one of"):
+        noisevo.estimate(p["matches"], p["rig"], init="lmeds")
+    with pytest.raises(ValueError, match="unknown option 'thresold'"):
+        noisevo.estimate(p["matches"], p["rig"], thresold=2)
+    with pytest.raises(ValueError, match="matches: expected an N x 6 array"):
+        noisevo.estimate(p["matches"][:, :5], p["rig"])
+    with pytest.raises(ValueError, match="rig: "):
+        noisevo.estimate(p["matches"], {"f": -1})
+    with pytest.raises(ValueError, match="cannot be opened"):
+        noisevo.simulate(str(tmp_path / "missing.yaml"))
+    with pytest.raises(ValueError, match="noise.sigma_px"):
+        noisevo.simulate({"noise": {"sigma_px": -1}})
+    with pytest.raises(ValueError, match="frame: 9 is not a pair"):
+        noisevo.simulate(EXACT, frame=9)
+    # The CLI says the same for the same mistake (exit 2, one line).
+    bad = subprocess.run([BIN, "estimate", "--calib", "/dev/null", "--matches", "/dev/null", "--init", "lmeds"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--init: 'lmeds' is not one of" in bad.stderr
+
+
+def test_a_sweep_returns_its_tables_as_dataframes(tmp_path):
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("name: tiny\nbase: %s/scenarios/kitti_like.yaml\nseed: 3\ntrials: 4\n"
+                     "axes:\n  - key: noise.sigma_px\n    values: [0.5, 1.0]\n"
+                     "configurations:\n  list:\n    - {init: msac, refine: motion}\n    - {init: magsacpp}\n" % SRC)
+    results, summary = noisevo.sweep(str(sweep), str(tmp_path / "out"), threads=2)
+    assert len(results) == 2 * 2 * 4 and len(summary) == 2 * 2
+    assert {"config", "trans_err_m", "iterations", "init_ms"} <= set(results.columns)
+    by = results.groupby("config")["trans_err_m"].mean()
+    assert by["msac/motion"] < 0.02 and by["magsacpp/none"] < 0.02
+    # One thread or two: the same numbers (timings aside).
+    r1, _ = noisevo.sweep(str(sweep), str(tmp_path / "out1"), threads=1)
+    assert np.array_equal(r1.sort_values(["cell", "config", "trial"])["trans_err_m"].to_numpy(),
+                          results.sort_values(["cell", "config", "trial"])["trans_err_m"].to_numpy())
+    with pytest.raises(ValueError):
+        noisevo.sweep(str(tmp_path / "missing.yaml"), str(tmp_path / "out2"))
+
+
+def test_the_example_runs(tmp_path):
+    example = os.path.join(SRC, "tools", "python", "sweep_in_python.py")
+    out = subprocess.run(["python3" if not os.path.exists("/usr/bin/python3") else "/usr/bin/python3", example,
+                          "--out", str(tmp_path / "ex"), "--trials", "3", "--threads", "2"],
+                         capture_output=True, text=True, env=dict(os.environ))
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "ex" / "trans_err_vs_sigma.png").stat().st_size > 1000
+    assert "magsacpp/motion" in out.stdout

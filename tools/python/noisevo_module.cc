@@ -1,0 +1,201 @@
+// The Python module `noisevo` (pybind11): simulate a pair, estimate one, run a sweep. It calls the same
+// functions as the command line (the `estimate` JSON is built by cli::EstimateJson, the sweep by
+// cli::RunSweepCommand), so its numbers are the CLI's; a user error raises ValueError with the CLI's exit-2
+// message. Long calls release the GIL. docs/python.md.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/simulator.h"
+#include "tools/commands.h"
+#include "tools/io/input_error.h"
+#include "tools/io/scenario_yaml.h"
+
+namespace py = pybind11;
+namespace fs = std::filesystem;
+
+namespace noisevo::python {
+namespace {
+
+// A scenario from None (the embedded kitti_like), a path, or a dict (as JSON, which is YAML).
+sim::Scenario ScenarioOf(const py::object& scenario) {
+  if (scenario.is_none()) return io::ParseScenario(io::EmbeddedDefaultScenarioYaml(), "(embedded kitti_like.yaml)", "/");
+  if (py::isinstance<py::dict>(scenario)) {
+    const std::string text = py::module_::import("json").attr("dumps")(scenario).cast<std::string>();
+    return io::ParseScenario(text, "(dict)", fs::current_path());
+  }
+  return io::LoadScenarioFile(py::str(scenario).cast<std::string>());
+}
+
+py::array_t<double> Matrix(const std::vector<double>& v, py::ssize_t rows, py::ssize_t cols) {
+  py::array_t<double> a({rows, cols});
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+py::dict Simulate(const py::object& scenario, int frame, int trial, py::object seed) {
+  sim::Scenario s = ScenarioOf(scenario);
+  if (!seed.is_none()) s.seed = seed.cast<std::uint64_t>();
+  sim::SimulatedPair pair;
+  {
+    py::gil_scoped_release release;
+    const sim::SequenceSimulator simulator(s);
+    if (frame < 1 || frame >= simulator.num_frames())
+      throw io::InputError("frame: " + std::to_string(frame) + " is not a pair of the scenario's " +
+                           std::to_string(simulator.num_frames()) + " frames (1 .. frames - 1)");
+    pair = simulator.SimulatePair(frame, static_cast<std::uint64_t>(trial));
+  }
+  const py::ssize_t n = static_cast<py::ssize_t>(pair.matches.size());
+  std::vector<double> z, clean, point, distance;
+  py::array_t<bool> inlier(n);
+  py::list kind;
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const StereoMatch& m = pair.matches[i];
+    const sim::MatchTruth& t = pair.truth[i];
+    for (const Eigen::Vector3d* v : {&m.prev, &m.curr}) z.insert(z.end(), v->data(), v->data() + 3);
+    for (const Eigen::Vector3d* v : {&t.clean_prev, &t.clean_curr}) clean.insert(clean.end(), v->data(), v->data() + 3);
+    point.insert(point.end(), t.point_prev.data(), t.point_prev.data() + 3);
+    distance.push_back(m.distance);
+    inlier.mutable_at(i) = t.inlier;
+    kind.append(sim::ToString(t.kind));
+  }
+  const Eigen::Matrix3d R = pair.curr_from_prev.R();
+  std::vector<double> r(9);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) r[3 * a + b] = R(a, b);
+  const Eigen::Vector3d& t = pair.curr_from_prev.translation;
+  py::dict rig;
+  rig["f"] = s.rig.f, rig["cx"] = s.rig.cx, rig["cy"] = s.rig.cy, rig["baseline"] = s.rig.baseline;
+  rig["width"] = s.rig.width, rig["height"] = s.rig.height;
+  py::dict d;
+  d["matches"] = Matrix(z, n, 6);  // ul_prev, ur_prev, v_prev, ul, ur, v
+  d["inlier"] = inlier;
+  d["kind"] = kind;
+  d["clean"] = Matrix(clean, n, 6);
+  d["point_prev"] = Matrix(point, n, 3);
+  d["distance"] = Matrix(distance, n, 1).attr("reshape")(n);
+  d["R"] = Matrix(r, 3, 3);
+  d["t"] = Matrix({t.x(), t.y(), t.z()}, 3, 1).attr("reshape")(3);
+  d["rig"] = rig;
+  d["frame"] = frame;
+  d["trial"] = trial;
+  return d;
+}
+
+StereoRig RigOf(const py::dict& d) {
+  StereoRig rig;
+  for (auto item : d) {
+    const std::string k = py::str(item.first);
+    if (k == "f") rig.f = item.second.cast<double>();
+    else if (k == "cx") rig.cx = item.second.cast<double>();
+    else if (k == "cy") rig.cy = item.second.cast<double>();
+    else if (k == "baseline") rig.baseline = item.second.cast<double>();
+    else if (k == "width") rig.width = item.second.cast<int>();
+    else if (k == "height") rig.height = item.second.cast<int>();
+    else throw io::InputError("rig: unknown key '" + k + "' (f, cx, cy, baseline, width, height)");
+  }
+  std::string why;
+  if (!rig.IsValid(&why)) throw io::InputError("rig: " + why);
+  return rig;
+}
+
+// Keyword options into the CLI's flags: the option names of `noisevo estimate`, with underscores.
+cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
+  cli::EstimatorFlags f;
+  for (auto item : kw) {
+    const std::string k = py::str(item.first);
+    const py::handle v = item.second;
+    if (k == "init") f.init = v.cast<std::string>();
+    else if (k == "refine") f.refine = v.cast<std::string>();
+    else if (k == "solver") f.solver = v.cast<std::string>();
+    else if (k == "weights") f.weights = v.cast<std::string>();
+    else if (k == "classification") f.classification = v.cast<std::string>();
+    else if (k == "backend") f.backend = v.cast<std::string>();
+    else if (k == "noise_dof") f.noise_dof = v.cast<double>();
+    else if (k == "threshold") f.threshold_px = v.cast<double>();
+    else if (k == "iterations") f.iterations = v.cast<int>();
+    else if (k == "seed") f.seed = v.cast<std::uint64_t>();
+    else if (k == "sigma") f.sigma_px = v.cast<double>();
+    else if (k == "min_depth") f.min_depth_m = v.cast<double>();
+    else if (k == "adaptive") f.adaptive = v.cast<bool>();
+    else if (k == "stopping") f.stopping = v.cast<std::string>();
+    else if (k == "confidence") f.confidence = v.cast<double>();
+    else if (k == "orsa") f.orsa = v.cast<bool>();
+    else if (k == "lo") f.local_optimisation = v.cast<bool>();
+    else if (k == "sigma_max") f.sigma_max_px = v.cast<double>();
+    else if (k == "sampling") f.sampling = v.cast<std::string>();
+    else if (k == "sprt") f.sprt = v.cast<bool>();
+    else if (k == "erode_b") f.erode_b_px = v.cast<double>();
+    else throw io::InputError("unknown option '" + k + "' (the options of noisevo estimate, with underscores)");
+  }
+  return f;
+}
+
+py::dict Estimate(const py::array_t<double, py::array::c_style | py::array::forcecast>& matches,
+                  const py::dict& rig_dict, const py::object& distance, const py::kwargs& kw) {
+  if (matches.ndim() != 2 || matches.shape(1) != 6)
+    throw io::InputError("matches: expected an N x 6 array (ul_prev, ur_prev, v_prev, ul, ur, v)");
+  const StereoRig rig = RigOf(rig_dict);
+  const cli::EstimatorFlags flags = FlagsOf(kw);
+  const py::ssize_t n = matches.shape(0);
+  if (n == 0) throw io::InputError("matches: no rows");
+  std::vector<StereoMatch> rows(n);
+  const double* p = matches.data();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    rows[i].prev = Eigen::Vector3d(p[6 * i], p[6 * i + 1], p[6 * i + 2]);
+    rows[i].curr = Eigen::Vector3d(p[6 * i + 3], p[6 * i + 4], p[6 * i + 5]);
+  }
+  if (!distance.is_none()) {
+    const auto d = distance.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
+    if (d.ndim() != 1 || d.shape(0) != n) throw io::InputError("distance: expected one value per row");
+    for (py::ssize_t i = 0; i < n; ++i) rows[i].distance = d.data()[i];
+  }
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    j = cli::EstimateJson(rows, rig, flags);
+  }
+  return py::module_::import("json").attr("loads")(j.dump()).cast<py::dict>();
+}
+
+py::tuple Sweep(const std::string& path, const std::string& out, int threads) {
+  {
+    py::gil_scoped_release release;
+    cli::RunSweepCommand(path, out, threads, "");
+  }
+  const py::module_ pandas = py::module_::import("pandas");
+  return py::make_tuple(pandas.attr("read_csv")((fs::path(out) / "results.csv").string()),
+                        pandas.attr("read_csv")((fs::path(out) / "summary.csv").string()));
+}
+
+}  // namespace
+}  // namespace noisevo::python
+
+PYBIND11_MODULE(noisevo, m) {
+  using namespace noisevo::python;
+  m.doc() = "noisevo: simulation and test bench for the noise models of stereo visual odometry (docs/python.md)";
+  // User errors are ValueError with the message the command line prints for exit 2.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const noisevo::io::InputError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+  m.def("simulate", &Simulate, py::arg("scenario") = py::none(), py::arg("frame") = 1, py::arg("trial") = 0,
+        py::arg("seed") = py::none(),
+        "One simulated pair (frame k-1 -> k of Monte-Carlo draw `trial`) of a scenario (None: the embedded "
+        "kitti_like; a YAML path; or a dict of scenario keys): numpy arrays of the rows and their exact truth, and "
+        "the true motion R, t.");
+  m.def("estimate", &Estimate, py::arg("matches"), py::arg("rig"), py::arg("distance") = py::none(),
+        "Initialise and refine one pair: matches N x 6, rig a dict (f, cx, cy, baseline, width, height), keyword "
+        "options those of `noisevo estimate` (init, refine, threshold, seed, ...). Returns the CLI's JSON as a dict.");
+  m.def("sweep", &Sweep, py::arg("path"), py::arg("out"), py::arg("threads") = 1,
+        "Run (or resume) a sweep file into `out`; returns (results, summary) as pandas DataFrames.");
+}
