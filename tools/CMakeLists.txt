@@ -50,10 +50,19 @@ if(NOISEVO_PYTHON AND NOT NOISEVO_FUZZ)
   if(pybind11_FOUND AND Python3_FOUND)
     set_target_properties(noisevo_io noisevo_cli noisevo_frontend PROPERTIES POSITION_INDEPENDENT_CODE ON)
     pybind11_add_module(noisevo_python python/noisevo_module.cc)
-    set_target_properties(noisevo_python PROPERTIES OUTPUT_NAME noisevo
-                                                    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+    # The package python/noisevo: the extension _noisevo beside the pure-Python files (testing.py), copied at
+    # build time.
+    set_target_properties(noisevo_python PROPERTIES OUTPUT_NAME _noisevo
+                                                    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/noisevo)
     target_link_libraries(noisevo_python PRIVATE noisevo_cli noisevo_warnings)
-    install(TARGETS noisevo_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+    file(GLOB NOISEVO_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/package/*.py)
+    foreach(f ${NOISEVO_PYTHON_FILES})
+      get_filename_component(name ${f} NAME)
+      add_custom_command(TARGET noisevo_python POST_BUILD COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f}
+                                 ${PROJECT_BINARY_DIR}/python/noisevo/${name})
+    endforeach()
+    install(TARGETS noisevo_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/noisevo)
+    install(FILES ${NOISEVO_PYTHON_FILES} DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/noisevo)
     set(NOISEVO_PYTHON_MODULE_INTERPRETER ${Python3_EXECUTABLE} CACHE INTERNAL "the interpreter the module is for")
   endif()
 endif()

@@ -99,3 +99,51 @@ def test_the_example_runs(tmp_path):
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "ex" / "trans_err_vs_sigma.png").stat().st_size > 1000
     assert "magsacpp/motion" in out.stdout
+
+
+# noisevo.testing: the known-answer kit from Python.
+import noisevo.testing as nt  # noqa: E402
+
+
+def perturbed(bias):
+    """A fake estimator: the truth perturbed by N(bias, CRLB) in the tangent (efficiency 1, a known bias)."""
+    def estimator(c):
+        rng = np.random.default_rng(1000 + c["trial"])
+        e = np.asarray(bias) + np.linalg.cholesky(c["crlb"]) @ rng.standard_normal(6)
+        w = e[:3]
+        a = np.linalg.norm(w)
+        K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+        dR = np.eye(3) + (np.sin(a) / a) * K + ((1 - np.cos(a)) / a ** 2) * K @ K if a > 0 else np.eye(3)
+        return True, dR @ c["R"], dR @ c["t"] + e[3:], np.flatnonzero(c["inlier"])
+    return estimator
+
+
+def test_kit_cases_are_the_sweeps_trials():
+    cs = nt.cases({"trajectory": {"frames": 5}}, 9)
+    assert [c["frame"] for c in cs] == [1 + t % 4 for t in range(9)] and [c["trial"] for c in cs] == list(range(9))
+    assert cs[3]["crlb"].shape == (6, 6) and np.all(np.linalg.eigvalsh(cs[3]["crlb"]) > 0)
+    nt.assert_pose_near(cs[0]["R"], cs[0]["t"], cs[0], 1e-9, 1e-12)
+    with pytest.raises(AssertionError, match="from the truth"):
+        nt.assert_pose_near(cs[0]["R"], cs[0]["t"] + [0.01, 0, 0], cs[0], 0.1, 0.009)
+
+
+def test_kit_measures_a_known_bias_and_covariance():
+    cs = nt.cases({"trajectory": {"frames": 21}}, 300)
+    s = nt.evaluate(cs, perturbed(np.zeros(6)))
+    assert s["successes"] == 300
+    nt.assert_bias_ci_contains_zero(s)
+    assert 0.7 < s["efficiency_rot"] < 1.4 and 0.7 < s["efficiency_trans"] < 1.4, nt.describe(s)
+    assert s["f1"] == 1.0
+    with pytest.raises(AssertionError, match="outside their CI"):
+        nt.assert_bias_ci_contains_zero(nt.evaluate(cs, perturbed([0, 0, 0, 1e-3, 0, 0])))
+
+
+def test_kit_on_noisevos_msac_and_bundle_adjustment():
+    def msac_ba(c):
+        r = noisevo.estimate(c["matches"], c["rig"], init="msac", refine="ba", seed=c["trial"] + 1)
+        return r["success"], r["R"], r["t"], r["refinement"]["inliers"] if r["success"] else None
+    s = nt.evaluate(nt.cases({"trajectory": {"frames": 21}}, 100), msac_ba)
+    assert s["successes"] == 100
+    nt.assert_bias_ci_contains_zero(s)
+    nt.assert_efficiency_at_least(s, 0.8)  # measured 1.02 over 200 cases (docs/noise-models.md)
+    nt.assert_f1_at_least(s, 0.98)

@@ -1,7 +1,7 @@
-// The Python module `noisevo` (pybind11): simulate a pair, estimate one, run a sweep. It calls the same
-// functions as the command line (the `estimate` JSON is built by cli::EstimateJson, the sweep by
-// cli::RunSweepCommand), so its numbers are the CLI's; a user error raises ValueError with the CLI's exit-2
-// message. Long calls release the GIL. docs/python.md.
+// The extension of the Python package `noisevo` (pybind11; tools/python/package/__init__.py re-exports it):
+// simulate a pair, estimate one, run a sweep. It calls the same functions as the command line (the `estimate`
+// JSON is built by cli::EstimateJson, the sweep by cli::RunSweepCommand), so its numbers are the CLI's; a user
+// error raises ValueError with the CLI's exit-2 message. Long calls release the GIL. docs/python.md.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/eval/pair_metrics.h"
 #include "sim/simulator.h"
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
@@ -41,13 +42,17 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
   sim::Scenario s = ScenarioOf(scenario);
   if (!seed.is_none()) s.seed = seed.cast<std::uint64_t>();
   sim::SimulatedPair pair;
+  Matrix6d crlb;
+  int frames = 0;
   {
     py::gil_scoped_release release;
     const sim::SequenceSimulator simulator(s);
-    if (frame < 1 || frame >= simulator.num_frames())
+    frames = simulator.num_frames();
+    if (frame < 1 || frame >= frames)
       throw io::InputError("frame: " + std::to_string(frame) + " is not a pair of the scenario's " +
-                           std::to_string(simulator.num_frames()) + " frames (1 .. frames - 1)");
+                           std::to_string(frames) + " frames (1 .. frames - 1)");
     pair = simulator.SimulatePair(frame, static_cast<std::uint64_t>(trial));
+    crlb = eval::PairCramerRaoBound(s, pair);
   }
   const py::ssize_t n = static_cast<py::ssize_t>(pair.matches.size());
   std::vector<double> z, clean, point, distance;
@@ -83,6 +88,11 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
   d["rig"] = rig;
   d["frame"] = frame;
   d["trial"] = trial;
+  d["frames"] = frames;
+  std::vector<double> c(36);
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) c[6 * a + b] = crlb(a, b);
+  d["crlb"] = Matrix(c, 6, 6);  // the pair's Cramer-Rao bound on the tangent (w, t), rad and m
   return d;
 }
 
@@ -175,7 +185,7 @@ py::tuple Sweep(const std::string& path, const std::string& out, int threads) {
 }  // namespace
 }  // namespace noisevo::python
 
-PYBIND11_MODULE(noisevo, m) {
+PYBIND11_MODULE(_noisevo, m) {
   using namespace noisevo::python;
   m.doc() = "noisevo: simulation and test bench for the noise models of stereo visual odometry (docs/python.md)";
   // User errors are ValueError with the message the command line prints for exit 2.
