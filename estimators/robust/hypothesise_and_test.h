@@ -58,7 +58,6 @@ struct LoopResult {
   int iterations = 0;
   int hypotheses = 0;
   int lo_runs = 0;  // local optimisations run (one per new best)
-  int lo_fits = 0;  // least-squares fits they made
   int sprt_rejections = 0;  // hypotheses SPRT rejected before scoring
   std::uint64_t sample_hash = 1469598103934665603ull;
 };
@@ -171,11 +170,11 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
     scorer.OnNewBest(support);
     if (options.lo.enabled) {
       ++result.lo_runs;
-      result.lo_fits += LocallyOptimise(m, scorer, view, residuals_of, options.lo, &lo_rng, &*lo_scratch,
-                                        &result.best, &result.support);
+      LocallyOptimise(m, scorer, view, residuals_of, options.lo, &lo_rng, &*lo_scratch, &result.best,
+                      &result.support);
       scorer.OnNewBest(result.support);
+      residuals_of(result.best);  // LO overwrote the buffer
     }
-    if (options.lo.enabled) residuals_of(result.best);  // LO overwrote the buffer
     if (sprt) sprt->OnNewBest(consistent_fraction());
     const bool prosac_stop = options.adaptive && options.prosac_order;
     if (options.orsa || prosac_stop) scorer.Classify(view, result.support, &mask);

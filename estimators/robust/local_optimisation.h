@@ -37,14 +37,14 @@ struct LocalOptimisationOptions {
 
 // Reused across the calls of one loop: nothing here grows after the first call.
 struct LocalOptimisationScratch {
-  explicit LocalOptimisationScratch(int n) : weights(n, 0.0), sq(n) { inliers.reserve(n); }
-  std::vector<double> weights, sq;
+  explicit LocalOptimisationScratch(int n) : weights(n, 0.0) { inliers.reserve(n); }
+  std::vector<double> weights;
   std::vector<int> inliers, subset;
   std::vector<char> mask;
 };
 
 // Improves (*best, *support) in place when the scorer prefers a locally optimised model; returns the number
-// of least-squares fits made. `buffers_sq` etc. are the loop's residual view, overwritten.
+// of least-squares fits made. `residuals(X)` fills `view` for a motion (the loop's buffers, overwritten).
 template <typename Scorer, typename ResidualsFn>
 int LocallyOptimise(const PreparedMatches& m, Scorer& scorer, const ResidualView& view, ResidualsFn residuals,
                     const LocalOptimisationOptions& o, Rng* rng, LocalOptimisationScratch* s, Rigid3* best,

@@ -13,6 +13,34 @@ namespace noisevo {
 
 constexpr double kBehindCamera = 1e30;
 
+// The squared residual of one row under a motion, in the one order of operations both the vectorised kernel
+// (residuals.cc) and SPRT's blocked check (sprt.h) use, so the two give the same bits. Inline and branch-free:
+// it vectorises inside either loop.
+struct RowResidual {
+  double r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz, f, cx, cy, fb;
+  RowResidual(const Rigid3& curr_from_prev, const StereoRig& rig) {
+    const Eigen::Matrix3d R = curr_from_prev.R();
+    r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
+    r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2);
+    tx = curr_from_prev.translation.x(), ty = curr_from_prev.translation.y(), tz = curr_from_prev.translation.z();
+    f = rig.f, cx = rig.cx, cy = rig.cy, fb = rig.f * rig.baseline;
+  }
+  // Points at or behind the camera (depth <= 1e-9) get kBehindCamera added; depth exactly 0 gives NaN, which
+  // every scorer's `<` treats as an outlier. e0, e1, e2: the components (uL, uR, v).
+  double Squared(double X, double Y, double Z, double ul, double ur, double v, double* e0, double* e1,
+                 double* e2) const {
+    const double xc = r00 * X + r01 * Y + r02 * Z + tx;
+    const double yc = r10 * X + r11 * Y + r12 * Z + ty;
+    const double zc = r20 * X + r21 * Y + r22 * Z + tz;
+    const double iz = 1.0 / zc;
+    const double pul = f * xc * iz + cx;
+    *e0 = ul - pul;
+    *e1 = ur - (pul - fb * iz);
+    *e2 = v - (f * yc * iz + cy);
+    return *e0 * *e0 + *e1 * *e1 + *e2 * *e2 + (zc > 1e-9 ? 0.0 : kBehindCamera);
+  }
+};
+
 // True for a usable squared residual: finite and not flagged behind the camera (false for NaN).
 inline bool InFront(double sq) { return sq < kBehindCamera; }
 

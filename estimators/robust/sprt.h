@@ -22,6 +22,7 @@
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/rigid3.h"
 #include "estimators/robust/prepared_matches.h"
+#include "estimators/robust/residuals.h"
 
 namespace noisevo {
 
@@ -49,14 +50,10 @@ class Sprt {
   }
 
   // False when the hypothesis is rejected (then it need not be scored). Each checked row's squared residual
-  // goes to sq[i], computed exactly as ComputeSquaredResiduals does (same operations in the same order), so
+  // goes to sq[i], computed by the same RowResidual as ComputeSquaredResiduals, so
   // an accepted hypothesis, whose rows were all checked, needs no second residual pass.
   bool Accept(const Rigid3& X, double* sq) {
-    const Eigen::Matrix3d R = X.R();
-    const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2),
-                 r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2);
-    const double tx = X.translation.x(), ty = X.translation.y(), tz = X.translation.z();
-    const double f = rig_.f, cx = rig_.cx, cy = rig_.cy, fb = rig_.f * rig_.baseline;
+    const RowResidual row(X, rig_);
     double log_lambda = 0;
     int consistent = 0;
     double block[kBlock];
@@ -64,15 +61,8 @@ class Sprt {
       const int len = std::min(kBlock, n_ - j0);
       for (int k = 0; k < len; ++k) {
         const int j = j0 + k;
-        const double xc = r00 * X_[j] + r01 * Y_[j] + r02 * Z_[j] + tx;
-        const double yc = r10 * X_[j] + r11 * Y_[j] + r12 * Z_[j] + ty;
-        const double zc = r20 * X_[j] + r21 * Y_[j] + r22 * Z_[j] + tz;
-        const double iz = 1.0 / zc;
-        const double pul = f * xc * iz + cx;
-        const double e0 = ul_[j] - pul;
-        const double e1 = ur_[j] - (pul - fb * iz);
-        const double e2 = v_[j] - (f * yc * iz + cy);
-        block[k] = e0 * e0 + e1 * e1 + e2 * e2 + (zc > 1e-9 ? 0.0 : 1e30);  // residuals.h: kBehindCamera
+        double e0, e1, e2;
+        block[k] = row.Squared(X_[j], Y_[j], Z_[j], ul_[j], ur_[j], v_[j], &e0, &e1, &e2);
       }
       int c = 0;
       for (int k = 0; k < len; ++k) {
