@@ -54,6 +54,10 @@ noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})
 set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)
+# A real one-node Slurm cluster (run as root; slurm-wlm and munge from scripts/setup.sh): job array + merge.
+add_test(NAME slurm_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
+                                 ${Python3_EXECUTABLE})
+set_tests_properties(slurm_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 add_test(NAME plot_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)
