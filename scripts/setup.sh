@@ -18,7 +18,7 @@ packages=(
   python3-scipy                         # independent recomputation of summary.csv in the tests
   python3 python3-matplotlib python3-numpy  # the plot command
   pybind11-dev python3-dev              # the Python module (tools/python)
-  python3-pytest python3-pandas         # its tests, and sweeps as DataFrames
+  python3-pytest python3-pandas python3-yaml  # its tests (scenario files read as YAML), sweeps as DataFrames
   python3-opencv                        # the Python example that tests OpenCV's PnP with noisevo.testing
   slurm-wlm munge                       # the job-array scripts (scripts/slurm), tested on a one-node cluster
 )

@@ -20,13 +20,18 @@ double TrueStereoCamera::Distortion(double x, double y) const {
 
 Eigen::Vector3d TrueStereoCamera::Project(const Eigen::Vector3d& Y) const {
   if (exact_) return nominal_.Project(Y);
+  const Eigen::Vector4d z = ProjectBoth(Y);
+  return {z[0], z[1], z[2]};
+}
+
+Eigen::Vector4d TrueStereoCamera::ProjectBoth(const Eigen::Vector3d& Y) const {
   const StereoRig& r = true_rig_;
   const double xl = Y.x() / Y.z(), yl = Y.y() / Y.z();
   const double gl = Distortion(xl, yl);
   const Eigen::Vector3d Yr = right_from_left_rotation_ * (Y - Eigen::Vector3d(r.baseline, 0, 0));
   const double xr = Yr.x() / Yr.z(), yr = Yr.y() / Yr.z();
   const double gr = Distortion(xr, yr);
-  return {r.f * xl * gl + r.cx, r.f * xr * gr + r.cx, r.f * yl * gl + r.cy};
+  return {r.f * xl * gl + r.cx, r.f * xr * gr + r.cx, r.f * yl * gl + r.cy, r.f * yr * gr + r.cy};
 }
 
 bool TrueStereoCamera::Sees(const Eigen::Vector3d& Y, Eigen::Vector3d* z) const {

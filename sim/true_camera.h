@@ -19,6 +19,9 @@ class TrueStereoCamera {
   TrueStereoCamera(const StereoRig& nominal, const CalibrationBias& bias);
 
   Eigen::Vector3d Project(const Eigen::Vector3d& Y) const;
+  // (uL, uR, vL, vR): with the right image's row too, which the measurement drops (for predicting what a
+  // calibration error does to vL - vR on real images: docs/real-data.md).
+  Eigen::Vector4d ProjectBoth(const Eigen::Vector3d& Y) const;
   // Point in front of both cameras and its (uL, v) and (uR, v) inside the image.
   bool Sees(const Eigen::Vector3d& Y, Eigen::Vector3d* z) const;
 

@@ -48,9 +48,10 @@ if(TARGET noisevo_python)
   add_test(NAME python_test COMMAND ${NOISEVO_PYTHON_MODULE_INTERPRETER} -m pytest -q -p no:cacheprovider
                                     ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_test PROPERTIES TIMEOUT 600 ENVIRONMENT
-    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;NOISEVO_BIN=$<TARGET_FILE:noisevo>;NOISEVO_SOURCE=${PROJECT_SOURCE_DIR}")
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;NOISEVO_BIN=$<TARGET_FILE:noisevo>;NOISEVO_SOURCE=${PROJECT_SOURCE_DIR};NOISEVO_SHARED_DATA=${NOISEVO_SHARED_DATA}")
 endif()
 noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
+noisevo_test(noise_fit_test SOURCES noise_fit_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})
 set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)

@@ -160,4 +160,48 @@ fi
 check demo 0 "$noisevo" demo --out "$work/demo"
 grep -q "wrote" "$work/out" || { echo "FAIL demo does not say where files went"; failures=$((failures + 1)); }
 
+# fit-noise and euroc-stats: bad input is exit 2 with one line naming the file, line or option.
+printf 'ul,dv\n' >"$work/empty.csv"
+check fit_noise_no_data 2 "$noisevo" fit-noise --stereo "$work/empty.csv" --out "$work/fit.yaml"
+expect_stderr fit_noise_no_data "no data lines"
+printf 'ul,v\n1,2\n' >"$work/nodv.csv"
+check fit_noise_no_dv 2 "$noisevo" fit-noise --stereo "$work/nodv.csv" --out "$work/fit.yaml"
+expect_stderr fit_noise_no_dv "nodv.csv:1: no column 'dv'"
+printf 'ul,dv\n1,0.1\n2,nan\n' >"$work/nan.csv"
+check fit_noise_nan 2 "$noisevo" fit-noise --stereo "$work/nan.csv" --out "$work/fit.yaml"
+expect_stderr fit_noise_nan "nan.csv:3: column 'dv'"
+printf 'ul,dv\n1,0.1,3\n' >"$work/wide.csv"
+check fit_noise_short_line 2 "$noisevo" fit-noise --stereo "$work/wide.csv" --out "$work/fit.yaml"
+expect_stderr fit_noise_short_line "wide.csv:2: expected 2 fields"
+awk 'BEGIN { print "ul,dv"; for (i = 0; i < 10; i++) print i ",0.1" }' >"$work/few.csv"
+check fit_noise_few 2 "$noisevo" fit-noise --stereo "$work/few.csv" --out "$work/fit.yaml"
+expect_stderr fit_noise_few "fewer than 20"
+[ -e "$work/fit.yaml" ] && { echo "FAIL fit-noise wrote a scenario on bad input"; failures=$((failures + 1)); }
+# A known answer: 4000 Laplace differences of per-image scale 0.4 px, 6% gross, a row offset rising 0.87 px per
+# 1000 columns (a right-camera roll of -0.05 deg).
+awk 'BEGIN { srand(7); b = 0.4 / sqrt(2); print "ul,dv";
+  for (i = 0; i < 4000; i++) { u = 1241 * rand();
+    if (rand() < 0.06) d = (rand() < 0.5 ? -1 : 1) * (6 + 40 * rand());
+    else { e1 = (rand() < 0.5 ? -1 : 1) * -b * log(rand()); e2 = (rand() < 0.5 ? -1 : 1) * -b * log(rand()); d = e1 - e2 }
+    printf "%.4f,%.5f\n", u, d - (-0.05 * 3.14159265 / 180) * (u - 607.1928) } }' >"$work/laplace.csv"
+check fit_noise_laplace 0 "$noisevo" fit-noise --stereo "$work/laplace.csv" --out "$work/fit.yaml"
+grep -q "distribution: laplace" "$work/fit.yaml" || { echo "FAIL fit-noise: expected laplace"; cat "$work/fit.yaml"; failures=$((failures + 1)); }
+/usr/bin/python3 - "$work/fit.yaml" <<'PY' || { echo "FAIL fit-noise: the fitted values"; failures=$((failures + 1)); }
+import sys, yaml
+s = yaml.safe_load(open(sys.argv[1]))
+sigma, rate, roll = s["noise"]["sigma_px"], s["outliers"]["rate"], s["calibration_bias"]["right_rotation_deg"][2]
+print("fit-noise laplace: s %.3f, rate %.4f, roll %.4f deg" % (sigma, rate, roll))
+# s within 5% (3 SE of 3760 Laplace differences' robust scale), rate within 3 binomial SE, roll within 0.005 deg
+sys.exit(0 if abs(sigma - 0.4) < 0.02 and abs(rate - 0.06) < 0.012 and abs(roll + 0.05) < 0.005 else 1)
+PY
+check euroc_no_folder 2 "$noisevo" euroc-stats --euroc "$work"
+expect_stderr euroc_no_folder "mav0/cam0: missing (EuRoC ASL layout)"
+mkdir -p "$work/eu/mav0/cam0/data" "$work/eu/mav0/cam1/data"
+printf '%%YAML:1.0\nintrinsics: [1, 2, 3]\n' >"$work/eu/mav0/cam0/sensor.yaml"
+cp "$work/eu/mav0/cam0/sensor.yaml" "$work/eu/mav0/cam1/sensor.yaml"
+check euroc_bad_sensor 2 "$noisevo" euroc-stats --euroc "$work/eu"
+expect_stderr euroc_bad_sensor "cam0/sensor.yaml: key 'intrinsics': expected 4 numbers"
+check euroc_bad_inject 2 "$noisevo" euroc-stats --euroc "$work/eu" --inject twist=1
+expect_stderr euroc_bad_inject "--inject: unknown key 'twist'"
+
 finish

@@ -21,6 +21,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 # parser. Not installed.
 add_library(noisevo_cli STATIC progress.cc sweep_file.cc sweep_run.cc sweep_tables.cc cmd_simulate.cc cmd_estimate.cc
                                cmd_vo.cc cmd_evaluate.cc cmd_sweep.cc cmd_frontend.cc
+                               cmd_real_noise.cc
                                ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
 target_link_libraries(noisevo_cli PUBLIC noisevo_io noisevo_frontend CLI11::CLI11 Threads::Threads
                                   PRIVATE Boost::headers noisevo_warnings)
@@ -31,8 +32,9 @@ target_link_libraries(noisevo PRIVATE noisevo_cli noisevo_warnings)
 target_compile_definitions(noisevo PRIVATE NOISEVO_SHARED_DATA="${NOISEVO_SHARED_DATA}")
 
 # noisevo_frontend: dataset readers and the A-KAZE stereo front end; the only library that uses OpenCV.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
-add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.cc frontend/renderer.cc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+add_library(noisevo_frontend frontend/stereo_frontend.cc frontend/kitti_dataset.cc frontend/euroc_dataset.cc
+                             frontend/renderer.cc)
 target_include_directories(noisevo_frontend SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(noisevo_frontend PUBLIC noisevo_io noisevo_sim ${OpenCV_LIBS} PRIVATE noisevo_warnings)
 

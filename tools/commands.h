@@ -83,6 +83,24 @@ int RunRender(const std::string& scenario, const std::string& out, const fronten
               std::optional<std::uint64_t> seed);
 int RunFrontendNoise(const FrontendFlags& flags, const std::string& out_csv);
 
+// Real noise on the EuRoC pairs, with known calibration errors injected at rectification (tools/cmd_real_noise.cc).
+struct EurocStatsFlags {
+  std::string root, csv, temporal_csv, injection_csv;
+  std::vector<std::string> inject;  // "k1=0.01,roll_deg=0.05", one a run
+  int first = 0, last = -1;
+  double cut_px = 5.0;
+  frontend::FrontendOptions options;
+};
+int RunEurocStats(const EurocStatsFlags& flags);
+
+// The simulator's noise model fitted to measured differences, written as a scenario.
+struct FitNoiseFlags {
+  std::string stereo_csv, temporal_csv, base, out, report, name, note;
+  double cut_px = 5.0;
+  std::string command_line;  // for the scenario's header
+};
+int RunFitNoise(const FitNoiseFlags& flags);
+
 int RunEvaluate(const std::string& gt, const std::string& est, const std::string& lengths);
 
 int RunSweepCommand(const std::string& path, const std::string& out, int threads, const std::string& shard);

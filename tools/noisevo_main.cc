@@ -194,6 +194,43 @@ int main(int argc, char** argv) {
   fn.seq = "00";
   AddFrontendFlags(frontend_noise, &fn.options);
 
+  EurocStatsFlags es;
+  auto* euroc_stats = app.add_subcommand(
+      "euroc-stats", "real feature noise on EuRoC (ASL layout) stereo pairs, rectified from sensor.yaml, with "
+                     "known calibration errors injected");
+  euroc_stats->add_option("--euroc", es.root, "the folder holding mav0/")->required()->check(CLI::ExistingDirectory);
+  euroc_stats->add_option("--first", es.first, "first pair")->capture_default_str();
+  euroc_stats->add_option("--last", es.last, "last pair (-1: the last)")->capture_default_str();
+  euroc_stats->add_option("--inject", es.inject,
+                          "a calibration error to rectify with, e.g. k1=0.01 or roll_deg=0.05,cx_px=0.5 "
+                          "(keys k1, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px); repeatable");
+  euroc_stats->add_option("--csv", es.csv, "write every mutual stereo match (calibration as given) here");
+  euroc_stats->add_option("--temporal-csv", es.temporal_csv, "write the temporal repeated measurements here");
+  euroc_stats->add_option("--injection-csv", es.injection_csv, "write the table of injected errors here");
+  euroc_stats->add_option("--cut", es.cut_px, "|dv| beyond this is a gross error (px)")->capture_default_str();
+  AddFrontendFlags(euroc_stats, &es.options);
+
+  FitNoiseFlags fit;
+  auto* fit_noise = app.add_subcommand(
+      "fit-noise", "fit the simulator's noise model to measured vL - vR (and temporal) differences; writes a scenario");
+  fit_noise->add_option("--stereo", fit.stereo_csv, "CSV with a dv column (vL - vR) and optionally ul, octave "
+                                                     "(stereo-stats --csv, euroc-stats --csv)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  fit_noise->add_option("--temporal", fit.temporal_csv, "CSV with du, dv columns (euroc-stats --temporal-csv)")
+      ->check(CLI::ExistingFile);
+  fit_noise->add_option("--base", fit.base, "scenario whose rig, scene and trajectory the output keeps")
+      ->check(CLI::ExistingFile);
+  fit_noise->add_option("--out", fit.out, "scenario YAML to write")->required();
+  fit_noise->add_option("--report", fit.report, "JSON with the measured statistics, their bootstrap SEs, every fit");
+  fit_noise->add_option("--name", fit.name, "the scenario's name");
+  fit_noise->add_option("--note", fit.note, "a line for the scenario's header (e.g. how the CSV was made)");
+  fit_noise->add_option("--cut", fit.cut_px, "|dv - median| beyond this is a gross error (px)")->capture_default_str();
+  for (int i = 0; i < argc; ++i) {
+    const std::string arg = i ? argv[i] : "noisevo";
+    fit.command_line += (i ? " " : "") + (arg.find(' ') == std::string::npos ? arg : "\"" + arg + "\"");
+  }
+
   std::vector<std::string> ts_images;
   frontend::FrontendOptions ts_options;
   auto* temporal_stats =
@@ -257,6 +294,8 @@ int main(int argc, char** argv) {
       return RunRender(render_scenario, render_out, render_options, render_seed);
     }
     if (*frontend_noise) return RunFrontendNoise(fn, fn_csv);
+    if (*euroc_stats) return RunEurocStats(es);
+    if (*fit_noise) return RunFitNoise(fit);
     if (*evaluate) return RunEvaluate(gt, est, lengths);
     if (*sweep) return RunSweepCommand(sweep_path, sweep_out, threads, shard);
     if (*merge) {

@@ -1,0 +1,464 @@
+// Real noise fed back into the simulator: `noisevo euroc-stats` measures it on the EuRoC pairs (with known
+// calibration errors injected at rectification), `noisevo fit-noise` fits the simulator's noise model to measured
+// differences and writes a scenario (docs/real-data.md).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "sim/eval/noise_fit.h"
+#include "sim/true_camera.h"
+#include "tools/commands.h"
+#include "tools/frontend/euroc_dataset.h"
+#include "tools/frontend/stereo_frontend.h"
+#include "tools/io/atomic_file.h"
+#include "tools/io/input_error.h"
+#include "tools/io/scenario_yaml.h"
+#include "tools/progress.h"
+
+namespace noisevo::cli {
+namespace fs = std::filesystem;
+namespace {
+
+cv::Mat ReadGrayImage(const std::string& path) {
+  const cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw io::InputError(path + ": not a readable image");
+  return m;
+}
+
+// One stereo match of a rectified EuRoC pair, with the raw pixels behind it (for re-rectifying the same
+// detections under an injected calibration error).
+struct EurocMatch {
+  int pair;
+  double ul, ur, vl, vr;
+  cv::Point2d raw_left, raw_right;
+  int octave;
+  float response;
+};
+
+// The side and centre columns, as the simulator's border/centre ratio takes them (tools/io/sequence_folder.cc).
+bool IsBorder(double u, int width) { return u < 0.1 * width || u > 0.9 * width; }
+bool IsCentre(double u, int width) { return u > 0.4 * width && u < 0.6 * width; }
+
+// Statistics of vL - vR and of the disparity under one calibration, over the same detections.
+struct InjectionRow {
+  std::string injection;
+  int matches = 0;
+  eval::DifferenceStatistics dv;
+  double border_over_centre = 0;     // mean |dv - median| at the side columns over the centre columns
+  double disparity_change_median = 0;  // median change of the disparity against the calibration as given
+  double disparity_change_border = 0, disparity_change_centre = 0;  // mean change, side and centre columns
+  double dv_change_border = 0, dv_change_centre = 0;  // mean change of dv, side and centre columns
+  // What the simulator's calibration-bias model predicts for the same detections (same bands).
+  double predicted_disparity_change_border = 0, predicted_disparity_change_centre = 0;
+  double predicted_dv_change_border = 0, predicted_dv_change_centre = 0;
+};
+
+// The radial error that rectifying with k1 + d leaves when the lens has (k1, k2): the undistorted radius r'
+// solves r' (1 + (k1 + d) r'^2 + k2 r'^4) = r (1 + k1 r^2 + k2 r^4), and the simulator's model of what is left,
+// r' = r (1 + a r^2 + b r^4), is fitted to it by least squares over the image's radii (weight r: uniform over
+// the image area). To first order a = -d, but on a strongly distorted lens (EuRoC's k1 = -0.28) the lens's own
+// slope g' = 1 + 3 k1 r^2 + 5 k2 r^4 makes the error at the corners about half as large again.
+Eigen::Vector2d ResidualDistortion(double k1, double k2, double d, double r_max) {
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  for (int i = 1; i <= 200; ++i) {
+    const double r = r_max * i / 200.0;
+    const double target = r * (1 + k1 * r * r + k2 * r * r * r * r);
+    double q = r;  // Newton on the wrong model's distortion function
+    for (int it = 0; it < 30; ++it) {
+      const double q2 = q * q;
+      const double g = q * (1 + (k1 + d) * q2 + k2 * q2 * q2) - target;
+      const double dg = 1 + 3 * (k1 + d) * q2 + 5 * k2 * q2 * q2;
+      q -= g / dg;
+    }
+    const double rho = q / r - 1;
+    const Eigen::Vector2d basis(r * r, r * r * r * r);
+    A += r * basis * basis.transpose();
+    rhs += r * basis * rho;
+  }
+  return A.ldlt().solve(rhs);
+}
+
+// The simulator's bias (sim/true_camera.h) that the injected rectification error amounts to: the residual
+// distortion above for k1; turning the believed right camera by T turns the rectified right camera by T^-1
+// against the left (R_cam1_from_cam0 is nearly the identity on this rig); a right principal point believed
+// Delta px off moves the right image by -Delta f_rect / f_raw px, which is the right camera turned by
+// -Delta / fu about y (cx) or +Delta / fv about x (cy). The baseline changes no pixel, only the metric scale
+// (depth by 1 + baseline_rel): it has no pixel prediction.
+sim::CalibrationBias SimulatorEquivalent(const frontend::CalibrationError& e, const frontend::EurocSequence& seq,
+                                         const StereoRig& rig) {
+  sim::CalibrationBias b;
+  if (e.k1 != 0) {
+    const double r_max = std::hypot(0.5 * rig.width, 0.5 * rig.height) / rig.f;
+    const Eigen::Vector2d ab = ResidualDistortion(0.5 * (seq.cam0.k1 + seq.cam1.k1),
+                                                  0.5 * (seq.cam0.k2 + seq.cam1.k2), e.k1, r_max);
+    b.k1 = ab[0];
+    b.k2 = ab[1];
+  }
+  b.right_rotation_deg = -Eigen::Vector3d(e.pitch_deg, e.yaw_deg, e.roll_deg) +
+                         Eigen::Vector3d(e.cy_px / seq.cam1.fv, -e.cx_px / seq.cam1.fu, 0.0) * (180.0 / M_PI);
+  return b;
+}
+
+void Predict(const std::vector<EurocMatch>& base, const StereoRig& rig, const sim::CalibrationBias& bias,
+             double cut, InjectionRow* r) {
+  const sim::TrueStereoCamera camera(rig, bias);
+  double bd = 0, cd = 0, bdv = 0, cdv = 0;
+  int bn = 0, cn = 0;
+  for (const auto& m : base) {
+    const double disparity = m.ul - m.ur;
+    if (!(disparity > 0.5) || std::abs(m.vl - m.vr) >= cut) continue;
+    // The point behind the detection (rectified left frame), projected exactly and through the biased camera.
+    const double z = rig.f * rig.baseline / disparity;
+    const Eigen::Vector3d Y((m.ul - rig.cx) * z / rig.f, (m.vl - rig.cy) * z / rig.f, z);
+    const Eigen::Vector4d biased = camera.ProjectBoth(Y);
+    const Eigen::Vector3d exact = rig.Project(Y);
+    const double change = (biased[0] - biased[1]) - (exact[0] - exact[1]);
+    const double dv_change = biased[2] - biased[3];  // exact: vL = vR
+    if (IsBorder(m.ul, rig.width)) bd += change, bdv += dv_change, ++bn;
+    if (IsCentre(m.ul, rig.width)) cd += change, cdv += dv_change, ++cn;
+  }
+  if (bn) r->predicted_disparity_change_border = bd / bn, r->predicted_dv_change_border = bdv / bn;
+  if (cn) r->predicted_disparity_change_centre = cd / cn, r->predicted_dv_change_centre = cdv / cn;
+}
+
+InjectionRow Measure(const std::string& name, const std::vector<EurocMatch>& base,
+                     const std::vector<EurocMatch>& now, int width, double cut) {
+  InjectionRow r;
+  r.injection = name;
+  r.matches = static_cast<int>(now.size());
+  std::vector<double> dv, ddisp;
+  for (const auto& m : now) dv.push_back(m.vl - m.vr);
+  r.dv = eval::MeasureDifferences(dv, cut);
+  double bs = 0, cs = 0, bd = 0, cd = 0, bdv = 0, cdv = 0;
+  int bn = 0, cn = 0;
+  for (size_t i = 0; i < now.size(); ++i) {
+    const double d = dv[i] - r.dv.median;
+    const double change = (now[i].ul - now[i].ur) - (base[i].ul - base[i].ur);
+    const double dv_change = dv[i] - (base[i].vl - base[i].vr);
+    if (std::abs(d) < cut) ddisp.push_back(change);
+    if (std::abs(d) >= cut) continue;
+    if (IsBorder(now[i].ul, width)) bs += std::abs(d), bd += change, bdv += dv_change, ++bn;
+    if (IsCentre(now[i].ul, width)) cs += std::abs(d), cd += change, cdv += dv_change, ++cn;
+  }
+  if (bn && cn && cs > 0) r.border_over_centre = (bs / bn) / (cs / cn);
+  if (bn) r.disparity_change_border = bd / bn, r.dv_change_border = bdv / bn;
+  if (cn) r.disparity_change_centre = cd / cn, r.dv_change_centre = cdv / cn;
+  if (!ddisp.empty()) {
+    std::nth_element(ddisp.begin(), ddisp.begin() + static_cast<long>(ddisp.size() / 2), ddisp.end());
+    r.disparity_change_median = ddisp[ddisp.size() / 2];
+  }
+  return r;
+}
+
+// A CSV with a header line: the named columns as numbers. A missing required column, a short line or a
+// field that is not a number is an io::InputError naming the file and line.
+std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& path,
+                                                          const std::vector<std::string>& required,
+                                                          const std::vector<std::string>& optional) {
+  std::ifstream in(path);
+  if (!in) throw io::InputError(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) throw io::InputError(path + ": empty (expected a header line)");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
+  std::map<std::string, int> index;
+  for (const auto& name : required) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw io::InputError(io::Where(path, 1, "no column '" + name + "' in the header"));
+    index[name] = static_cast<int>(it - header.begin());
+  }
+  for (const auto& name : optional) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it != header.end()) index[name] = static_cast<int>(it - header.begin());
+  }
+  std::map<std::string, std::vector<double>> columns;
+  for (const auto& [name, i] : index) columns[name];
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) cells.push_back(cell);
+    if (cells.size() != header.size())
+      throw io::InputError(io::Where(path, n, "expected " + std::to_string(header.size()) + " fields, got " +
+                                                  std::to_string(cells.size())));
+    for (const auto& [name, i] : index) {
+      double v = 0;
+      if (!io::ParseDouble(cells[static_cast<size_t>(i)], &v) || !std::isfinite(v))
+        throw io::InputError(io::Where(path, n, "column '" + name + "': not a finite number: '" +
+                                                    cells[static_cast<size_t>(i)] + "'"));
+      columns[name].push_back(v);
+    }
+  }
+  if (columns[required.front()].empty()) throw io::InputError(path + ": no data lines");
+  return columns;
+}
+
+nlohmann::json StatsJson(const eval::DifferenceStatistics& s) {
+  return {{"n", s.n},           {"core", s.core}, {"median", s.median}, {"robust_sigma", s.robust_sigma},
+          {"q95", s.q95},       {"q99", s.q99},   {"gross_rate", s.gross_rate}};
+}
+
+nlohmann::json FitJson(const eval::NoiseFit& f) {
+  return {{"family", f.Name()},         {"sigma_px", f.sigma_px},
+          {"mixture_fraction", f.mixture_fraction}, {"mixture_factor", f.mixture_factor},
+          {"core", f.core}, {"mass_beyond_cut", f.mass_beyond_cut},
+          {"model", {{"robust_sigma", f.model_robust_sigma}, {"q95", f.model_q95}, {"q99", f.model_q99}}},
+          {"misfit", f.misfit},         {"reproduces", f.reproduces}, {"converged", f.converged}};
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+int RunEurocStats(const EurocStatsFlags& flags) {
+  const std::string why = flags.options.Check();
+  if (!why.empty()) throw io::InputError(why);
+  std::vector<frontend::CalibrationError> injections = {{}};  // options first: a bad one is named before any file
+  for (const auto& text : flags.inject) injections.push_back(frontend::ParseCalibrationError(text));
+  const frontend::EurocSequence seq = frontend::OpenEurocSequence(flags.root);
+  const int count = static_cast<int>(seq.left.size());
+  const int a = flags.first, b = flags.last < 0 ? count - 1 : flags.last;
+  if (a < 0 || b >= count || a >= b)
+    throw io::InputError("--first/--last: need 0 <= first < last < " + std::to_string(count) + ", got " +
+                         std::to_string(a) + ".." + std::to_string(b));
+  const frontend::EurocRectifier rectifier(seq);
+  const StereoRig& rig = rectifier.rig();
+  std::printf("euroc: %s, pairs %d..%d of %d; rectified rig f %.3f px, (cx, cy) (%.3f, %.3f), baseline %.5f m, %dx%d\n",
+              seq.root.c_str(), a, b, count, rig.f, rig.cx, rig.cy, rig.baseline, rig.width, rig.height);
+
+  // Stereo matches (every mutual match, before the epipolar test) and temporal matches of consecutive frames.
+  std::vector<EurocMatch> matches;
+  std::string temporal_csv = "pair,ul,v,du,dv,octave\n";
+  std::vector<double> temporal_du, temporal_dv;
+  frontend::StereoFrame prev;
+  Progress progress("euroc-stats", b - a + 1);
+  for (int k = a; k <= b; ++k) {
+    cv::Mat left, right;
+    rectifier.Rectify(ReadGrayImage(seq.left[k]), ReadGrayImage(seq.right[k]), &left, &right);
+    std::vector<frontend::StereoFeature> all;
+    frontend::StereoFrame frame = frontend::DetectStereo(left, right, flags.options, &all);
+    for (const auto& f : all)
+      matches.push_back({k, f.ul, f.ur, f.vl, f.vr, rectifier.RawFromRectified({f.ul, f.vl}, true),
+                         rectifier.RawFromRectified({f.ur, f.vr}, false), f.octave, f.response});
+    if (k > a) {
+      // The same feature in two frames of a rig that barely moves: after the frame-to-frame homography (the
+      // small rotation; the translation's parallax is under 0.01 px here) the residual is two detections' error.
+      std::vector<int> curr_index;
+      const std::vector<StereoMatch> t = frontend::MatchTemporal(prev, frame, flags.options, &curr_index);
+      if (t.size() >= 8) {
+        std::vector<cv::Point2d> p0, p1;
+        for (const auto& m : t) p0.emplace_back(m.prev.x(), m.prev.z()), p1.emplace_back(m.curr.x(), m.curr.z());
+        const cv::Mat H = cv::findHomography(p0, p1, cv::RANSAC, 1.0);
+        if (!H.empty()) {
+          std::vector<cv::Point2d> mapped;
+          cv::perspectiveTransform(p0, mapped, H);
+          char buf[128];
+          for (size_t i = 0; i < t.size(); ++i) {
+            const double du = p1[i].x - mapped[i].x, dv = p1[i].y - mapped[i].y;
+            temporal_du.push_back(du), temporal_dv.push_back(dv);
+            std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f,%.4f,%.4f,%d\n", k, p1[i].x, p1[i].y, du, dv,
+                          frame.features[static_cast<size_t>(curr_index[i])].octave);
+            temporal_csv += buf;
+          }
+        }
+      }
+    }
+    prev = std::move(frame);
+    progress.Update(k - a + 1);
+  }
+  progress.Finish();
+
+  // The same detections under each calibration: the raw pixels rectified with the injected error.
+  std::vector<InjectionRow> rows;
+  for (const auto& e : injections) {
+    std::vector<EurocMatch> now = matches;
+    if (!e.IsZero()) {
+      const frontend::EurocRectifier injected(seq, e, &rectifier);
+      for (auto& m : now) {
+        const cv::Point2d l = injected.RectifiedFromRaw(m.raw_left, true);
+        const cv::Point2d r = injected.RectifiedFromRaw(m.raw_right, false);
+        m.ul = l.x, m.vl = l.y, m.ur = r.x, m.vr = r.y;
+      }
+    }
+    rows.push_back(Measure(e.Describe(), matches, now, rig.width, flags.cut_px));
+    Predict(matches, rig, SimulatorEquivalent(e, seq, rig), flags.cut_px, &rows.back());
+  }
+  std::printf("stereo matches (mutual, before the epipolar test): %zu over %d pairs\n", matches.size(), b - a + 1);
+  std::printf("vL - vR of the same detections under each calibration, and the change of the disparity and of "
+              "vL - vR at the side (b) and centre (c) columns: real | simulator's prediction (px)\n");
+  std::printf("%-22s %7s %9s %8s %8s %15s %15s %15s %15s\n", "injected error", "median", "robust sd", "gross",
+              "bord/ctr", "d_disp b", "d_disp c", "d_dv b", "d_dv c");
+  for (const auto& r : rows)
+    std::printf("%-22s %7.3f %9.3f %7.2f%% %8.2f %7.3f|%-7.3f %7.3f|%-7.3f %7.3f|%-7.3f %7.3f|%-7.3f\n",
+                r.injection.c_str(), r.dv.median, r.dv.robust_sigma, 100 * r.dv.gross_rate, r.border_over_centre,
+                r.disparity_change_border, r.predicted_disparity_change_border, r.disparity_change_centre,
+                r.predicted_disparity_change_centre, r.dv_change_border, r.predicted_dv_change_border,
+                r.dv_change_centre, r.predicted_dv_change_centre);
+  const eval::DifferenceStatistics tu = eval::MeasureDifferences(temporal_du, flags.cut_px);
+  const eval::DifferenceStatistics tv = eval::MeasureDifferences(temporal_dv, flags.cut_px);
+  std::printf("temporal (same feature, consecutive frames, after the homography): %zu matches; du robust sd %.3f px, "
+              "dv robust sd %.3f px (two detections each)\n",
+              temporal_du.size(), tu.robust_sigma, tv.robust_sigma);
+
+  if (!flags.csv.empty()) {
+    std::string csv = "pair,ul,ur,vl,vr,dv,disparity,octave,response\n";
+    char buf[192];
+    for (const auto& m : matches) {
+      std::snprintf(buf, sizeof buf, "%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%.6g\n", m.pair, m.ul, m.ur, m.vl, m.vr,
+                    m.vl - m.vr, m.ul - m.ur, m.octave, m.response);
+      csv += buf;
+    }
+    io::WriteFileAtomic(flags.csv, csv);
+    std::printf("  wrote %s\n", flags.csv.c_str());
+  }
+  if (!flags.temporal_csv.empty()) {
+    io::WriteFileAtomic(flags.temporal_csv, temporal_csv);
+    std::printf("  wrote %s\n", flags.temporal_csv.c_str());
+  }
+  if (!flags.injection_csv.empty()) {
+    std::string csv =
+        "injection,matches,dv_median,dv_robust_sigma,dv_q95,dv_q99,dv_gross_rate,border_over_centre,"
+        "disparity_change_median,disparity_change_border,disparity_change_centre,dv_change_border,"
+        "dv_change_centre,predicted_disparity_change_border,predicted_disparity_change_centre,"
+        "predicted_dv_change_border,predicted_dv_change_centre\n";
+    char buf[480];
+    for (const auto& r : rows) {
+      std::snprintf(buf, sizeof buf,
+                    "\"%s\",%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+                    r.injection.c_str(), r.matches, r.dv.median, r.dv.robust_sigma, r.dv.q95, r.dv.q99,
+                    r.dv.gross_rate, r.border_over_centre, r.disparity_change_median, r.disparity_change_border,
+                    r.disparity_change_centre, r.dv_change_border, r.dv_change_centre,
+                    r.predicted_disparity_change_border, r.predicted_disparity_change_centre,
+                    r.predicted_dv_change_border, r.predicted_dv_change_centre);
+      csv += buf;
+    }
+    io::WriteFileAtomic(flags.injection_csv, csv);
+    std::printf("  wrote %s\n", flags.injection_csv.c_str());
+  }
+  return 0;
+}
+
+int RunFitNoise(const FitNoiseFlags& flags) {
+  if (!(flags.cut_px > 0)) throw io::InputError("--cut: must be > 0");
+  sim::Scenario s = flags.base.empty() ? sim::Scenario{} : io::LoadScenarioFile(flags.base);
+  const auto stereo = ReadCsvColumns(flags.stereo_csv, {"dv"}, {"ul", "octave"});
+  const std::vector<double>& dv = stereo.at("dv");
+  if (dv.size() < 20) throw io::InputError(flags.stereo_csv + ": fewer than 20 matches");
+  // 1. The row offset along the columns (a rectification roll and pitch), then the spread about it.
+  eval::RowOffset offset;
+  std::vector<double> residual = dv;
+  if (stereo.count("ul")) {
+    offset = eval::FitRowOffset(dv, stereo.at("ul"), s.rig.cx, flags.cut_px);
+    for (size_t i = 0; i < dv.size(); ++i) residual[i] -= offset.intercept_px + offset.slope * (stereo.at("ul")[i] - s.rig.cx);
+  }
+  const eval::DifferenceStatistics measured = eval::MeasureDifferences(dv, flags.cut_px);
+  const eval::DifferenceStatistics measured_se = eval::BootstrapStandardErrors(dv, flags.cut_px, 200, 1);
+  // The spread about the row offset: what the simulated noise must reproduce (the offset is the bias's).
+  const eval::DifferenceStatistics core = eval::MeasureDifferences(residual, flags.cut_px);
+  const eval::DifferenceStatistics core_se = eval::BootstrapStandardErrors(residual, flags.cut_px, 200, 2);
+  const std::vector<eval::NoiseFit> fits = eval::FitDifferenceNoise(residual, flags.cut_px);
+  const eval::NoiseFit& best = fits.front();
+  if (!best.converged) throw std::runtime_error("fit-noise: no family's fit converged");
+
+  // 2. Repeated detections of a feature in consecutive frames (when given): reported, not fitted into the
+  // scenario. In nearly the same image they see only the detector's jitter under sensor noise, a fraction of
+  // what a change of viewpoint between two cameras does (docs/real-data.md), so they bound the noise from below.
+  nlohmann::json temporal_json = nullptr;
+  std::string temporal_line;
+  if (!flags.temporal_csv.empty()) {
+    const auto temporal = ReadCsvColumns(flags.temporal_csv, {"du", "dv"}, {});
+    const eval::DifferenceStatistics tu = eval::MeasureDifferences(temporal.at("du"), flags.cut_px);
+    const eval::DifferenceStatistics tv = eval::MeasureDifferences(temporal.at("dv"), flags.cut_px);
+    temporal_json = {{"du", StatsJson(tu)}, {"dv", StatsJson(tv)}};
+    temporal_line = "# Repeated detections (" + std::to_string(tu.n) + " temporal matches): robust sd du " +
+                    Fixed(tu.robust_sigma, 3) + " px, dv " + Fixed(tv.robust_sigma, 3) +
+                    " px (the detector's jitter alone; not in the scenario)\n";
+  }
+
+  // 3. The scenario: the base with the fitted noise (one scale for every coordinate: a stereo pair measures
+  // the row only), gross share and row offset.
+  s.noise.distribution = best.distribution;
+  s.noise.sigma_px = best.sigma_px;
+  s.noise.covariance_px2.reset();
+  if (best.distribution == sim::NoiseDistribution::kGaussianMixture) {
+    s.noise.mixture_fraction = best.mixture_fraction;
+    s.noise.mixture_factor = best.mixture_factor;
+  }
+  // The share beyond the cut is what the fitted family puts there (T) and what the outliers do: a uniform
+  // outlier's row lands within +-cut of the true row with probability about 2 cut / height, so
+  // gross = (1 - r) T + r (1 - 2 cut / height), solved for the rate r.
+  const double beyond = std::max(0.5, 1.0 - 2.0 * flags.cut_px / s.rig.height);
+  s.outliers = sim::OutlierOptions{};
+  s.outliers.rate = std::clamp((measured.gross_rate - best.mass_beyond_cut) / (beyond - best.mass_beyond_cut), 0.0, 1.0);
+  s.outliers.weight_uniform = 1.0;
+  s.bias.right_rotation_deg =
+      Eigen::Vector3d(offset.intercept_px / s.rig.f, 0.0, -offset.slope) * (180.0 / M_PI);
+  if (!flags.name.empty()) s.name = flags.name;
+  s.description = "noise fitted by noisevo fit-noise to " + fs::path(flags.stereo_csv).filename().string() +
+                  (flags.temporal_csv.empty() ? "" : " and " + fs::path(flags.temporal_csv).filename().string());
+
+  std::string header = "# Made by noisevo fit-noise (docs/real-data.md):\n#   " + flags.command_line + "\n";
+  if (!flags.note.empty()) header += "# " + flags.note + "\n";
+  header += "# Measured vL - vR (" + std::to_string(measured.n) + " matches): median " + Fixed(measured.median, 3) +
+            " px, robust sd " + Fixed(measured.robust_sigma, 3) + " +- " + Fixed(measured_se.robust_sigma, 3) +
+            ", q95 " + Fixed(measured.q95, 3) + ", q99 " + Fixed(measured.q99, 3) + ", beyond " +
+            Fixed(flags.cut_px, 1) + " px " + Fixed(100 * measured.gross_rate, 2) + "%\n";
+  header += "# About the row offset: robust sd " + Fixed(core.robust_sigma, 3) + ", q95 " + Fixed(core.q95, 3) +
+            ", q99 " + Fixed(core.q99, 3) + " px (what the noise below reproduces)\n";
+  header += "# Families (per-image scale s; largest relative misfit of the three):";
+  for (const auto& f : fits) header += " " + f.Name() + " s=" + Fixed(f.sigma_px, 3) + " " + Fixed(100 * f.misfit, 1) + "%;";
+  header += "\n# Row offset: " + Fixed(offset.intercept_px, 3) + " px + " + Fixed(offset.slope * 1000, 4) +
+            " px per 1000 columns from cx -> right_rotation_deg [pitch, 0, roll]\n";
+  header += temporal_line;
+  if (stereo.count("octave")) {
+    std::map<int, std::vector<double>> by_octave;
+    for (size_t i = 0; i < residual.size(); ++i) by_octave[static_cast<int>(stereo.at("octave")[i])].push_back(residual[i]);
+    header += "# Robust sd of vL - vR by A-KAZE octave (the scenario has one scale for all):";
+    for (const auto& [o, v] : by_octave) {
+      if (v.size() < 20) continue;
+      header += " " + std::to_string(o) + ": " + Fixed(eval::MeasureDifferences(v, flags.cut_px).robust_sigma, 3) +
+                " (" + std::to_string(v.size()) + ")";
+    }
+    header += "\n";
+  }
+  io::WriteFileAtomic(flags.out, header + io::ScenarioToYaml(s));
+  if (!flags.report.empty()) {
+    nlohmann::json fits_json = nlohmann::json::array();
+    for (const auto& f : fits) fits_json.push_back(FitJson(f));
+    const nlohmann::json report = {
+        {"stereo_csv", flags.stereo_csv},
+        {"cut_px", flags.cut_px},
+        {"measured", StatsJson(measured)},
+        {"measured_standard_error", StatsJson(measured_se)},
+        {"about_row_offset", StatsJson(core)},
+        {"about_row_offset_standard_error", StatsJson(core_se)},
+        {"fits", fits_json},
+        {"row_offset", {{"intercept_px", offset.intercept_px}, {"slope", offset.slope}, {"u0", offset.u0}, {"used", offset.used}}},
+        {"temporal", temporal_json},
+        {"outlier_rate", s.outliers.rate}};
+    io::WriteFileAtomic(flags.report, report.dump(2) + "\n");
+  }
+  std::printf("fit-noise: %s, per-image s = %.3f px, gross %.2f%% (outlier rate %.4f), row offset %.3f px %+.4f "
+              "px/1000 columns; wrote %s\n",
+              best.Name().c_str(), best.sigma_px, 100 * measured.gross_rate, s.outliers.rate, offset.intercept_px, offset.slope * 1000, flags.out.c_str());
+  return 0;
+}
+
+}  // namespace noisevo::cli
