@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "estimators/vo/stereo_vo.h"
 #include "sim/eval/noise_fit.h"
 #include "sim/true_camera.h"
 #include "tools/commands.h"
@@ -45,6 +46,21 @@ struct EurocMatch {
 // The side and centre columns, as the simulator's border/centre ratio takes them (tools/io/sequence_folder.cc).
 bool IsBorder(double u, int width) { return u < 0.1 * width || u > 0.9 * width; }
 bool IsCentre(double u, int width) { return u > 0.4 * width && u < 0.6 * width; }
+
+// A temporal match of two rectified stereo features, kept as the raw pixels behind its four image points so that
+// VO can be rerun under an injected calibration error without detecting again.
+struct RawTemporalMatch {
+  int pair;
+  cv::Point2d prev_left, prev_right, curr_left, curr_right;
+};
+
+// One VO configuration on the real pairs: the per-frame motion (the rig barely moves, so it is mostly jitter),
+// the path length and the first-to-last motion.
+struct VoRow {
+  std::string injection, config;
+  int pairs = 0, failed = 0;
+  double median_step_mm = 0, median_step_deg = 0, path_mm = 0, end_mm = 0, end_deg = 0;
+};
 
 // Statistics of vL - vR and of the disparity under one calibration, over the same detections.
 struct InjectionRow {
@@ -225,6 +241,59 @@ std::string Fixed(double v, int digits) {
   return buf;
 }
 
+double MedianValue(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Each configuration ("init/refine") on every pair, with the rows rectified by `rectifier` (the calibration as
+// given or with an injected error) and its rig (the baseline an injected error believes).
+void RunVoOnPairs(const std::vector<RawTemporalMatch>& temporal, const frontend::EurocRectifier& rectifier,
+                  const std::string& injection, const std::vector<std::string>& configs, int first, int last,
+                  std::vector<VoRow>* out) {
+  std::map<int, std::vector<StereoMatch>> pairs;
+  for (const auto& m : temporal) {
+    const cv::Point2d pl = rectifier.RectifiedFromRaw(m.prev_left, true), pr = rectifier.RectifiedFromRaw(m.prev_right, false);
+    const cv::Point2d cl = rectifier.RectifiedFromRaw(m.curr_left, true), cr = rectifier.RectifiedFromRaw(m.curr_right, false);
+    StereoMatch s;
+    s.prev = Eigen::Vector3d(pl.x, pr.x, pl.y);
+    s.curr = Eigen::Vector3d(cl.x, cr.x, cl.y);
+    pairs[m.pair].push_back(s);
+  }
+  for (const std::string& text : configs) {
+    const size_t slash = text.find('/');
+    EstimatorFlags f;
+    f.init = text.substr(0, slash);
+    f.refine = slash == std::string::npos ? "none" : text.substr(slash + 1);
+    VoConfig config;
+    config.init = ToInitOptions(f);  // a bad name is an InputError naming the option
+    config.refine = ToRefineOptions(f);
+    VoRow r;
+    r.injection = injection;
+    r.config = text;
+    std::vector<double> steps_mm, steps_deg;
+    Rigid3 curr_from_first;
+    for (int k = first + 1; k <= last; ++k) {
+      const auto it = pairs.find(k);
+      static const std::vector<StereoMatch> none;
+      const PairEstimate e = EstimatePair(it == pairs.end() ? none : it->second, rectifier.rig(), config, k);
+      ++r.pairs;
+      if (!e.success) ++r.failed;
+      const Rigid3& step = e.curr_from_prev;
+      steps_mm.push_back(1000 * step.translation.norm());
+      steps_deg.push_back(RotationDistance(step, Rigid3()) * 180.0 / M_PI);
+      r.path_mm += steps_mm.back();
+      curr_from_first = step * curr_from_first;
+    }
+    r.median_step_mm = MedianValue(steps_mm);
+    r.median_step_deg = MedianValue(steps_deg);
+    r.end_mm = 1000 * curr_from_first.translation.norm();
+    r.end_deg = RotationDistance(curr_from_first, Rigid3()) * 180.0 / M_PI;
+    out->push_back(r);
+  }
+}
+
 }  // namespace
 
 int RunEurocStats(const EurocStatsFlags& flags) {
@@ -247,6 +316,7 @@ int RunEurocStats(const EurocStatsFlags& flags) {
   std::vector<EurocMatch> matches;
   std::string temporal_csv = "pair,ul,v,du,dv,octave\n";
   std::vector<double> temporal_du, temporal_dv;
+  std::vector<RawTemporalMatch> temporal;
   frontend::StereoFrame prev;
   Progress progress("euroc-stats", b - a + 1);
   for (int k = a; k <= b; ++k) {
@@ -262,6 +332,19 @@ int RunEurocStats(const EurocStatsFlags& flags) {
       // small rotation; the translation's parallax is under 0.01 px here) the residual is two detections' error.
       std::vector<int> curr_index;
       const std::vector<StereoMatch> t = frontend::MatchTemporal(prev, frame, flags.options, &curr_index);
+      // The previous feature of each match, found by its (uL, vL): MatchTemporal returns the feature's own values.
+      std::map<std::pair<double, double>, const frontend::StereoFeature*> prev_by_position;
+      for (const auto& f : prev.features) prev_by_position[{f.ul, f.vl}] = &f;
+      for (size_t i = 0; i < t.size(); ++i) {
+        const auto it = prev_by_position.find({t[i].prev.x(), t[i].prev.z()});
+        if (it == prev_by_position.end()) continue;
+        const frontend::StereoFeature& p = *it->second;
+        const frontend::StereoFeature& c = frame.features[static_cast<size_t>(curr_index[i])];
+        temporal.push_back({k, rectifier.RawFromRectified({p.ul, p.vl}, true),
+                            rectifier.RawFromRectified({p.ur, p.vr}, false),
+                            rectifier.RawFromRectified({c.ul, c.vl}, true),
+                            rectifier.RawFromRectified({c.ur, c.vr}, false)});
+      }
       if (t.size() >= 8) {
         std::vector<cv::Point2d> p0, p1;
         for (const auto& m : t) p0.emplace_back(m.prev.x(), m.prev.z()), p1.emplace_back(m.curr.x(), m.curr.z());
@@ -287,10 +370,12 @@ int RunEurocStats(const EurocStatsFlags& flags) {
 
   // The same detections under each calibration: the raw pixels rectified with the injected error.
   std::vector<InjectionRow> rows;
+  std::vector<VoRow> vo_rows;
   for (const auto& e : injections) {
     std::vector<EurocMatch> now = matches;
+    const frontend::EurocRectifier injected(seq, e, &rectifier);
+    if (!flags.vo.empty()) RunVoOnPairs(temporal, injected, e.Describe(), flags.vo, a, b, &vo_rows);
     if (!e.IsZero()) {
-      const frontend::EurocRectifier injected(seq, e, &rectifier);
       for (auto& m : now) {
         const cv::Point2d l = injected.RectifiedFromRaw(m.raw_left, true);
         const cv::Point2d r = injected.RectifiedFromRaw(m.raw_right, false);
@@ -311,6 +396,15 @@ int RunEurocStats(const EurocStatsFlags& flags) {
                 r.disparity_change_border, r.predicted_disparity_change_border, r.disparity_change_centre,
                 r.predicted_disparity_change_centre, r.dv_change_border, r.predicted_dv_change_border,
                 r.dv_change_centre, r.predicted_dv_change_centre);
+  if (!vo_rows.empty()) {
+    std::printf("VO on the real pairs (the rig barely moves: the per-frame motion is mostly jitter):\n");
+    std::printf("%-22s %-18s %6s %6s %12s %13s %10s %12s %11s\n", "injected error", "configuration", "pairs", "failed",
+                "median step", "median step", "path", "first->last", "first->last");
+    for (const auto& r : vo_rows)
+      std::printf("%-22s %-18s %6d %6d %9.3f mm %9.4f deg %7.2f mm %9.2f mm %7.3f deg\n", r.injection.c_str(),
+                  r.config.c_str(), r.pairs, r.failed, r.median_step_mm, r.median_step_deg, r.path_mm, r.end_mm,
+                  r.end_deg);
+  }
   const eval::DifferenceStatistics tu = eval::MeasureDifferences(temporal_du, flags.cut_px);
   const eval::DifferenceStatistics tv = eval::MeasureDifferences(temporal_dv, flags.cut_px);
   std::printf("temporal (same feature, consecutive frames, after the homography): %zu matches; du robust sd %.3f px, "
@@ -331,6 +425,18 @@ int RunEurocStats(const EurocStatsFlags& flags) {
   if (!flags.temporal_csv.empty()) {
     io::WriteFileAtomic(flags.temporal_csv, temporal_csv);
     std::printf("  wrote %s\n", flags.temporal_csv.c_str());
+  }
+  if (!flags.vo_csv.empty()) {
+    std::string csv = "injection,config,pairs,failed,median_step_mm,median_step_deg,path_mm,end_mm,end_deg\n";
+    char buf[256];
+    for (const auto& r : vo_rows) {
+      std::snprintf(buf, sizeof buf, "\"%s\",%s,%d,%d,%.5f,%.6f,%.4f,%.4f,%.5f\n", r.injection.c_str(),
+                    r.config.c_str(), r.pairs, r.failed, r.median_step_mm, r.median_step_deg, r.path_mm, r.end_mm,
+                    r.end_deg);
+      csv += buf;
+    }
+    io::WriteFileAtomic(flags.vo_csv, csv);
+    std::printf("  wrote %s\n", flags.vo_csv.c_str());
   }
   if (!flags.injection_csv.empty()) {
     std::string csv =

@@ -85,8 +85,9 @@ int RunFrontendNoise(const FrontendFlags& flags, const std::string& out_csv);
 
 // Real noise on the EuRoC pairs, with known calibration errors injected at rectification (tools/cmd_real_noise.cc).
 struct EurocStatsFlags {
-  std::string root, csv, temporal_csv, injection_csv;
+  std::string root, csv, temporal_csv, injection_csv, vo_csv;
   std::vector<std::string> inject;  // "k1=0.01,roll_deg=0.05", one a run
+  std::vector<std::string> vo;      // "msac/ba": VO configurations to run on the pairs under each calibration
   int first = 0, last = -1;
   double cut_px = 5.0;
   frontend::FrontendOptions options;

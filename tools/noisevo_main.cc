@@ -207,6 +207,8 @@ int main(int argc, char** argv) {
   euroc_stats->add_option("--csv", es.csv, "write every mutual stereo match (calibration as given) here");
   euroc_stats->add_option("--temporal-csv", es.temporal_csv, "write the temporal repeated measurements here");
   euroc_stats->add_option("--injection-csv", es.injection_csv, "write the table of injected errors here");
+  euroc_stats->add_option("--vo", es.vo, "run VO with this INIT/REFINE (e.g. msac/ba) under each calibration; repeatable");
+  euroc_stats->add_option("--vo-csv", es.vo_csv, "write the VO table here");
   euroc_stats->add_option("--cut", es.cut_px, "|dv| beyond this is a gross error (px)")->capture_default_str();
   AddFrontendFlags(euroc_stats, &es.options);
 

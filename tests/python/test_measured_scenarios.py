@@ -123,3 +123,64 @@ def test_the_simulators_bias_model_predicts_what_injected_calibration_errors_do_
     assert table.loc["yaw_deg=0.05", "disparity_change_centre"] > 0.3
     assert table.loc["k1=0.01", "disparity_change_border"] < -0.4
     assert abs(table.loc["baseline_rel=0.005", "disparity_change_border"]) < 1e-3
+
+
+@needs_data
+def test_vo_on_the_real_euroc_pairs_agrees_with_an_opencv_pnp_between_the_end_frames(tmp_path):
+    """noisevo's VO chained over pairs 0..20 of EuRoC (its reader, rectification, A-KAZE front end, MSAC + BA)
+    against a second implementation: OpenCV from Python rectifies frames 0 and 20 from sensor.yaml itself, matches
+    A-KAZE features, triangulates frame 0 and solves PnP (RANSAC + LM) for frame 20. The rig barely moves (about
+    1 mm); the chained VO's per-frame jitter (about 0.2 mm, a random walk over 20 steps) bounds the agreement."""
+    import cv2
+    run("euroc-stats", "--euroc", os.path.join(DATA, "euroc", "V1_01_micro"), "--last", "20", "--vo", "msac/ba",
+        "--vo-csv", str(tmp_path / "vo.csv"))
+    import pandas as pd
+    vo = pd.read_csv(tmp_path / "vo.csv").iloc[0]
+    assert vo["failed"] == 0 and vo["median_step_mm"] < 0.5
+
+    root = os.path.join(DATA, "euroc", "V1_01_micro", "mav0")
+    def camera(name):
+        text = open(os.path.join(root, name, "sensor.yaml")).read().replace("%YAML:1.0", "")
+        y = yaml.safe_load(text)
+        fu, fv, cu, cv = y["intrinsics"]
+        return (np.array([[fu, 0, cu], [0, fv, cv], [0, 0, 1.0]]), np.array(y["distortion_coefficients"]),
+                np.array(y["T_BS"]["data"]).reshape(4, 4), [os.path.join(root, name, "data", l.split(",")[1].strip())
+                                                            for l in open(os.path.join(root, name, "data.csv"))
+                                                            if not l.startswith("#")])
+    K0, D0, T0, left = camera("cam0")
+    K1, D1, T1, right = camera("cam1")
+    T = np.linalg.inv(T1) @ T0
+    size = (752, 480)
+    R1, R2, P1, P2, _, _, _ = cv2.stereoRectify(K0, D0, K1, D1, size, T[:3, :3], T[:3, 3],
+                                                flags=cv2.CALIB_ZERO_DISPARITY, alpha=0)
+    maps = [cv2.initUndistortRectifyMap(K, D, R, P, size, cv2.CV_32FC1) for K, D, R, P in
+            ((K0, D0, R1, P1), (K1, D1, R2, P2))]
+    def rectified(i):
+        return [cv2.remap(cv2.imread(p[i], cv2.IMREAD_GRAYSCALE), *m, cv2.INTER_LINEAR)
+                for p, m in ((left, maps[0]), (right, maps[1]))]
+    akaze = cv2.AKAZE_create()
+    bf = cv2.BFMatcher(cv2.NORM_HAMMING, crossCheck=True)
+    (l0, r0), (l20, _) = rectified(0), rectified(20)
+    kl, dl = akaze.detectAndCompute(l0, None)
+    kr, dr = akaze.detectAndCompute(r0, None)
+    f, cx, cy, B = P1[0, 0], P1[0, 2], P1[1, 2], -P2[0, 3] / P2[0, 0]
+    points, descriptors = [], []
+    for m in bf.match(dl, dr):
+        (ul, vl), (ur, vr) = kl[m.queryIdx].pt, kr[m.trainIdx].pt
+        if abs(vl - vr) <= 1 and 1 < ul - ur < 200:
+            z = f * B / (ul - ur)
+            points.append(((ul - cx) * z / f, (vl - cy) * z / f, z))
+            descriptors.append(dl[m.queryIdx])
+    k20, d20 = akaze.detectAndCompute(l20, None)
+    temporal = bf.match(np.array(descriptors), d20)
+    obj = np.array([points[m.queryIdx] for m in temporal])
+    img = np.array([k20[m.trainIdx].pt for m in temporal])
+    Kr = np.array([[f, 0, cx], [0, f, cy], [0, 0, 1]])
+    cv2.setRNGSeed(1)
+    ok, rvec, tvec, inliers = cv2.solvePnPRansac(obj, img, Kr, None, reprojectionError=1.0, iterationsCount=2000,
+                                                 flags=cv2.SOLVEPNP_P3P)
+    assert ok and len(inliers) > 50
+    rvec, tvec = cv2.solvePnPRefineLM(obj[inliers.ravel()], img[inliers.ravel()], Kr, None, rvec, tvec)
+    end_mm, end_deg = 1000 * np.linalg.norm(tvec), math.degrees(np.linalg.norm(rvec))
+    print("first->last: noisevo %.2f mm %.3f deg, OpenCV PnP %.2f mm %.3f deg" % (vo["end_mm"], vo["end_deg"], end_mm, end_deg))
+    assert abs(vo["end_mm"] - end_mm) < 1.0 and abs(vo["end_deg"] - end_deg) < 0.02  # measured 0.44 | 0.25 mm, 0.062 | 0.061 deg
