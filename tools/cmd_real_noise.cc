@@ -464,13 +464,16 @@ int RunEurocStats(const EurocStatsFlags& flags) {
 int RunFitNoise(const FitNoiseFlags& flags) {
   if (!(flags.cut_px > 0)) throw io::InputError("--cut: must be > 0");
   sim::Scenario s = flags.base.empty() ? sim::Scenario{} : io::LoadScenarioFile(flags.base);
-  const auto stereo = ReadCsvColumns(flags.stereo_csv, {"dv"}, {"ul", "octave"});
-  const std::vector<double>& dv = stereo.at("dv");
+  const auto stereo = ReadCsvColumns(flags.stereo_csv, {flags.column}, {"ul", "octave"});
+  const std::vector<double>& dv = stereo.at(flags.column);
+  // Only vL - vR has a row offset that is a rectification roll and pitch; another column (a rendered
+  // sequence's e_disparity, say) is fitted for its spread alone.
+  const bool row_column = flags.column == "dv";
   if (dv.size() < 20) throw io::InputError(flags.stereo_csv + ": fewer than 20 matches");
   // 1. The row offset along the columns (a rectification roll and pitch), then the spread about it.
   eval::RowOffset offset;
   std::vector<double> residual = dv;
-  if (stereo.count("ul")) {
+  if (row_column && stereo.count("ul")) {
     offset = eval::FitRowOffset(dv, stereo.at("ul"), s.rig.cx, flags.cut_px);
     for (size_t i = 0; i < dv.size(); ++i) residual[i] -= offset.intercept_px + offset.slope * (stereo.at("ul")[i] - s.rig.cx);
   }
@@ -514,29 +517,32 @@ int RunFitNoise(const FitNoiseFlags& flags) {
   s.outliers = sim::OutlierOptions{};
   s.outliers.rate = std::clamp((measured.gross_rate - best.mass_beyond_cut) / (beyond - best.mass_beyond_cut), 0.0, 1.0);
   s.outliers.weight_uniform = 1.0;
-  s.bias.right_rotation_deg =
-      Eigen::Vector3d(offset.intercept_px / s.rig.f, 0.0, -offset.slope) * (180.0 / M_PI);
+  if (row_column)
+    s.bias.right_rotation_deg = Eigen::Vector3d(offset.intercept_px / s.rig.f, 0.0, -offset.slope) * (180.0 / M_PI);
   if (!flags.name.empty()) s.name = flags.name;
   s.description = "noise fitted by noisevo fit-noise to " + fs::path(flags.stereo_csv).filename().string() +
                   (flags.temporal_csv.empty() ? "" : " and " + fs::path(flags.temporal_csv).filename().string());
 
   std::string header = "# Made by noisevo fit-noise (docs/real-data.md):\n#   " + flags.command_line + "\n";
   if (!flags.note.empty()) header += "# " + flags.note + "\n";
-  header += "# Measured vL - vR (" + std::to_string(measured.n) + " matches): median " + Fixed(measured.median, 3) +
+  const std::string what = row_column ? "vL - vR" : flags.column;
+  header += "# Measured " + what + " (" + std::to_string(measured.n) + " matches): median " + Fixed(measured.median, 3) +
             " px, robust sd " + Fixed(measured.robust_sigma, 3) + " +- " + Fixed(measured_se.robust_sigma, 3) +
             ", q95 " + Fixed(measured.q95, 3) + ", q99 " + Fixed(measured.q99, 3) + ", beyond " +
             Fixed(flags.cut_px, 1) + " px " + Fixed(100 * measured.gross_rate, 2) + "%\n";
-  header += "# About the row offset: robust sd " + Fixed(core.robust_sigma, 3) + ", q95 " + Fixed(core.q95, 3) +
+  header += std::string(row_column ? "# About the row offset" : "# About the median") + ": robust sd " + Fixed(core.robust_sigma, 3) + ", q95 " + Fixed(core.q95, 3) +
             ", q99 " + Fixed(core.q99, 3) + " px (what the noise below reproduces)\n";
   header += "# Families (per-image scale s; largest relative misfit of the three):";
   for (const auto& f : fits) header += " " + f.Name() + " s=" + Fixed(f.sigma_px, 3) + " " + Fixed(100 * f.misfit, 1) + "%;";
-  header += "\n# Row offset: " + Fixed(offset.intercept_px, 3) + " px + " + Fixed(offset.slope * 1000, 4) +
+  header += "\n";
+  if (row_column)
+    header += "# Row offset: " + Fixed(offset.intercept_px, 3) + " px + " + Fixed(offset.slope * 1000, 4) +
             " px per 1000 columns from cx -> right_rotation_deg [pitch, 0, roll]\n";
   header += temporal_line;
   if (stereo.count("octave")) {
     std::map<int, std::vector<double>> by_octave;
     for (size_t i = 0; i < residual.size(); ++i) by_octave[static_cast<int>(stereo.at("octave")[i])].push_back(residual[i]);
-    header += "# Robust sd of vL - vR by A-KAZE octave (the scenario has one scale for all):";
+    header += "# Robust sd of " + what + " by A-KAZE octave (the scenario has one scale for all):";
     for (const auto& [o, v] : by_octave) {
       if (v.size() < 20) continue;
       header += " " + std::to_string(o) + ": " + Fixed(eval::MeasureDifferences(v, flags.cut_px).robust_sigma, 3) +

@@ -97,6 +97,7 @@ int RunEurocStats(const EurocStatsFlags& flags);
 // The simulator's noise model fitted to measured differences, written as a scenario.
 struct FitNoiseFlags {
   std::string stereo_csv, temporal_csv, base, out, report, name, note;
+  std::string column = "dv";  // the difference to fit: dv (vL - vR), or e.g. e_disparity of frontend-noise
   double cut_px = 5.0;
   std::string command_line;  // for the scenario's header
 };

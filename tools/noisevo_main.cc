@@ -226,6 +226,10 @@ int main(int argc, char** argv) {
   fit_noise->add_option("--out", fit.out, "scenario YAML to write")->required();
   fit_noise->add_option("--report", fit.report, "JSON with the measured statistics, their bootstrap SEs, every fit");
   fit_noise->add_option("--name", fit.name, "the scenario's name");
+  fit_noise->add_option("--column", fit.column,
+                        "the difference of two detections to fit: dv (vL - vR; its row offset becomes a roll and "
+                        "pitch), or another, e.g. e_disparity of frontend-noise --csv")
+      ->capture_default_str();
   fit_noise->add_option("--note", fit.note, "a line for the scenario's header (e.g. how the CSV was made)");
   fit_noise->add_option("--cut", fit.cut_px, "|dv - median| beyond this is a gross error (px)")->capture_default_str();
   for (int i = 0; i < argc; ++i) {
