@@ -81,6 +81,8 @@ std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
     if (!(m >= 0 && m <= 486)) return ScenarioIssue{"match_distance", "means must be in [0, 486] bits"};
   for (double sd : {d.inlier_sd, d.outlier_sd})
     if (!(sd >= 0 && sd <= 486)) return ScenarioIssue{"match_distance", "sds must be in [0, 486] bits"};
+  if (s.tracks.enabled && !(s.tracks.mean_length >= 2 && s.tracks.mean_length <= 100))
+    return ScenarioIssue{"tracks.mean_length", "must be in [2, 100] frames"};
   return std::nullopt;
 }
 

@@ -136,6 +136,16 @@ struct MatchDistanceOptions {
   double outlier_mean = 71.0, outlier_sd = 30.0;
 };
 
+// Feature tracks across frames (beyond the paper): the static inlier points of consecutive pairs are shared, as a
+// real front end tracks a feature through several frames. A track is born in frame b with a geometric length
+// L >= 2 of mean `mean_length` frames (capped at 4 x mean_length), lives while the point stays in view and in
+// the depth range, and each of its observations is drawn once: its frame-k measurement is the curr of pair k and
+// the prev of pair k + 1. Off unless the block is present (docs/simulator.md).
+struct TrackOptions {
+  bool enabled = false;
+  double mean_length = 5.2;  // frames a tracked feature is seen in, on average: A-KAZE on real KITTI 07 (5.23)
+};
+
 struct Scenario {
   std::string name = "kitti_like";
   std::string description;
@@ -147,6 +157,7 @@ struct Scenario {
   NoiseOptions noise;
   OutlierOptions outliers;
   MatchDistanceOptions match_distance;
+  TrackOptions tracks;
 };
 
 struct ScenarioIssue {

@@ -27,18 +27,21 @@ struct PairContext {
   double episode_curr_factor;
 };
 
-double SampleDepth(const SceneOptions& o, Rng& rng) {
+// The depth of a random scene's point from one uniform u in [0, 1).
+double DepthFromUniform(const SceneOptions& o, double u) {
   const double a = o.min_depth_m, b = o.max_depth_m;
   switch (o.depth_distribution) {
     case DepthDistribution::kUniform:
-      return rng.Uniform(a, b);
+      return a + (b - a) * u;
     case DepthDistribution::kInverseUniform:
-      return 1.0 / rng.Uniform(1.0 / b, 1.0 / a);  // uniform in disparity, as image features are
+      return 1.0 / (1.0 / b + (1.0 / a - 1.0 / b) * u);  // uniform in disparity, as image features are
     case DepthDistribution::kLogUniform:
-      return std::exp(rng.Uniform(std::log(a), std::log(b)));
+      return std::exp(std::log(a) + (std::log(b) - std::log(a)) * u);
   }
   return a;
 }
+
+double SampleDepth(const SceneOptions& o, Rng& rng) { return DepthFromUniform(o, rng.Uniform01()); }
 
 // Depth along the ray (x, y, 1) of pixel (u, v) to the first street surface, or a negative value for sky.
 double StreetDepth(const SceneOptions& o, const Eigen::Vector3d& ray) {
@@ -174,6 +177,47 @@ SequenceSimulator::SequenceSimulator(Scenario scenario)
   const std::string why = CheckScenario(scenario_);
   if (!why.empty()) throw std::invalid_argument(why);
   world_from_cam_ = MakeTrajectory(scenario_.trajectory, scenario_.seed);
+  for (const Rigid3& T : world_from_cam_) cam_from_world_.push_back(T.Inverse());
+}
+
+int SequenceSimulator::TrackBirthsPerFrame() const {
+  // A track of mean length m spans m - 1 pairs; 1.5x covers those that leave the view early.
+  const double inliers = scenario_.scene.points_per_pair * (1.0 - scenario_.outliers.rate);
+  return static_cast<int>(std::ceil(1.5 * inliers / (scenario_.tracks.mean_length - 1.0))) + 1;
+}
+
+std::vector<SequenceSimulator::Track> SequenceSimulator::TracksOfPair(int k, std::uint64_t trial) const {
+  const Scenario& s = scenario_;
+  const double m = s.tracks.mean_length;
+  const int cap = static_cast<int>(std::ceil(4 * m));
+  const double p = 1.0 / (m - 1.0);  // L - 2 ~ Geometric(p): E[L] = 2 + (1 - p) / p = m
+  const int births = TrackBirthsPerFrame();
+  const StereoRig& rig = s.rig;
+  auto seen = [&](const Eigen::Vector3d& world, int frame) {
+    const Eigen::Vector3d Y = cam_from_world_[frame] * world;
+    Eigen::Vector3d z;
+    return InDepthRange(s.scene, Y.z()) && camera_.Sees(Y, &z);
+  };
+  std::vector<Track> alive;
+  for (int b = std::max(0, k - cap); b <= k - 1; ++b) {
+    // A frame's births are one stream of four uniforms each (length, pixel, depth): stateless, so any pair
+    // regenerates exactly the tracks its neighbours see.
+    Rng rng = Rng::For(s.seed, static_cast<std::uint64_t>(b), trial, RngPurpose::kTracks);
+    for (int i = 0; i < births; ++i) {
+      const double ul = rng.Uniform01(), u = rng.Uniform(0, rig.width), v = rng.Uniform(0, rig.height);
+      const double du = rng.Uniform01();
+      const int length = p >= 1 ? 2 : std::min(cap, 2 + static_cast<int>(std::floor(std::log1p(-ul) / std::log1p(-p))));
+      if (b + length - 1 < k) continue;
+      const Eigen::Vector3d ray((u - rig.cx) / rig.f, (v - rig.cy) / rig.f, 1.0);
+      const double depth = s.scene.type == SceneType::kStreet ? StreetDepth(s.scene, ray) : DepthFromUniform(s.scene, du);
+      if (!InDepthRange(s.scene, depth)) continue;
+      const Eigen::Vector3d world = world_from_cam_[b] * (ray * depth);
+      bool visible = true;  // a track ends at the first frame it is not seen in
+      for (int j = b; j <= k && visible; ++j) visible = seen(world, j);
+      if (visible) alive.push_back({static_cast<std::int64_t>(b) * (1 << 20) + i, world});
+    }
+  }
+  return alive;
 }
 
 bool SequenceSimulator::IsEpisode(int k, std::uint64_t trial) const {
@@ -222,11 +266,36 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
 
   pair.matches.reserve(n);
   pair.truth.reserve(n);
+  std::vector<Track> tracks;
+  if (s.tracks.enabled) tracks = TracksOfPair(k, trial);
+  size_t next_track = 0;
   while (static_cast<int>(pair.matches.size()) < n) {
     // The row's status is drawn once and kept while its geometry is retried, so the outlier fraction is
     // exactly Bernoulli(rate) per row whatever the kinds' acceptance rates.
     const bool outlier = outlier_rng.Bernoulli(s.outliers.rate);
     const OutlierKind kind = outlier ? DrawOutlierKind(s.outliers, outlier_rng) : OutlierKind::kNone;
+    if (kind == OutlierKind::kNone && next_track < tracks.size()) {
+      // A tracked feature: each observation's noise comes from the track's own stream for that frame, so the
+      // frame-k measurement here is the prev measurement of the same track in pair k + 1.
+      const Track& t = tracks[next_track++];
+      const std::uint64_t track_seed = HashKey(s.seed, static_cast<std::uint64_t>(t.id), trial,
+                                               static_cast<std::uint64_t>(RngPurpose::kTracks));
+      MatchTruth truth;
+      truth.track = t.id;
+      truth.point_prev = cam_from_world_[k - 1] * t.world;
+      truth.clean_prev = camera_.Project(truth.point_prev);
+      truth.clean_curr = camera_.Project(cam_from_world_[k] * t.world);
+      Rng prev_rng = Rng::For(track_seed, static_cast<std::uint64_t>(k - 1), trial, RngPurpose::kTrackNoise);
+      Rng curr_rng = Rng::For(track_seed, static_cast<std::uint64_t>(k), trial, RngPurpose::kTrackNoise);
+      StereoMatch m;
+      m.prev = truth.clean_prev + noise_.Draw(truth.clean_prev, c.episode_prev_factor, prev_rng);
+      m.curr = truth.clean_curr + noise_.Draw(truth.clean_curr, c.episode_curr_factor, curr_rng);
+      if (m.prev.x() - m.prev.y() > 1e-3 && m.curr.x() - m.curr.y() > 1e-3) {
+        pair.matches.push_back(m);
+        pair.truth.push_back(truth);
+        continue;
+      }
+    }
     while (true) {
       if (++attempts > max_attempts) give_up();
       StereoMatch m;

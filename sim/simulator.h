@@ -28,6 +28,9 @@ struct MatchTruth {
   // displacement.
   Eigen::Vector3d clean_prev = Eigen::Vector3d::Zero();
   Eigen::Vector3d clean_curr = Eigen::Vector3d::Zero();
+  // With tracks on: the feature track this inlier row belongs to (birth frame b, index i within that frame's
+  // births, as b * 2^20 + i), shared by every pair the track spans; -1 for a row of this pair alone.
+  std::int64_t track = -1;
 };
 
 struct SimulatedPair {
@@ -63,11 +66,21 @@ class SequenceSimulator {
   // Whether frame k is a noise episode (a property of the frame, shared by the two pairs that use it).
   bool IsEpisode(int k, std::uint64_t trial = 0) const;
 
+  // With tracks on: the tracks seen in both frames of pair k, oldest first (their world points and ids).
+  struct Track {
+    std::int64_t id;
+    Eigen::Vector3d world;
+  };
+  std::vector<Track> TracksOfPair(int k, std::uint64_t trial = 0) const;
+  // Births per frame: enough that the pair's share of inliers is filled from tracks (the rest is dropped).
+  int TrackBirthsPerFrame() const;
+
  private:
   Scenario scenario_;
   TrueStereoCamera camera_;
   InlierNoise noise_;
   std::vector<Rigid3> world_from_cam_;
+  std::vector<Rigid3> cam_from_world_;
 };
 
 }  // namespace noisevo::sim

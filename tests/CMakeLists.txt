@@ -14,6 +14,7 @@ endfunction()
 
 noisevo_test(geometry_test SOURCES geometry_test.cc LIBS noisevo::geometry)
 noisevo_test(sim_test SOURCES sim_test.cc LIBS noisevo::sim)
+noisevo_test(tracks_test SOURCES tracks_test.cc LIBS noisevo::sim)
 noisevo_test(io_test SOURCES io_test.cc LIBS noisevo_io)
 
 # The command line as a user meets it: exit codes, error lines, and the sequence folder checked by an outside script

@@ -20,6 +20,8 @@ enum class RngPurpose : std::uint64_t {
   kSampler = 6,
   kTest = 7,
   kMatchDistance = 8,
+  kTracks = 9,      // a frame's track births: lengths and points
+  kTrackNoise = 10,  // one observation of one track
 };
 
 class Rng {

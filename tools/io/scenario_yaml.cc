@@ -293,6 +293,14 @@ void ReadMatchDistance(Reader& r, const YAML::Node& n, sim::MatchDistanceOptions
   r.Number(n, p, "outlier_sd", &d->outlier_sd);
 }
 
+void ReadTracks(Reader& r, const YAML::Node& n, sim::TrackOptions* t) {
+  const std::string p = "tracks";
+  r.CheckKeys(n, p, {"enabled", "mean_length"});
+  t->enabled = true;  // a tracks block turns them on unless it says enabled: false
+  r.Bool(n, p, "enabled", &t->enabled);
+  r.Number(n, p, "mean_length", &t->mean_length);
+}
+
 std::string Num(double v) {
   char buf[64];
   const auto res =
@@ -317,7 +325,7 @@ sim::Scenario ReadScenarioNode(const YAML::Node& root, const std::string& source
   r.CheckKeys(
       root, "",
       {"name", "description", "seed", "rig", "calibration_bias", "trajectory", "scene", "noise", "outliers",
-       "match_distance"});
+       "match_distance", "tracks"});
   r.Text(root, "", "name", &s.name);
   r.Text(root, "", "description", &s.description);
   if (root["seed"].IsDefined()) {
@@ -334,6 +342,7 @@ sim::Scenario ReadScenarioNode(const YAML::Node& root, const std::string& source
   if (root["noise"]) ReadNoise(r, root["noise"], &s.noise);
   if (root["outliers"]) ReadOutliers(r, root["outliers"], &s.outliers);
   if (root["match_distance"]) ReadMatchDistance(r, root["match_distance"], &s.match_distance);
+  if (root["tracks"]) ReadTracks(r, root["tracks"], &s.tracks);
   if (const auto issue = sim::FindScenarioIssue(s))
     throw InputError(Where(source, r.LineOf(issue->key), "key '" + issue->key + "': " + issue->what));
   return s;
@@ -468,6 +477,12 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
     e << YAML::Key << "inlier_sd" << YAML::Value << Num(d.inlier_sd);
     e << YAML::Key << "outlier_mean" << YAML::Value << Num(d.outlier_mean);
     e << YAML::Key << "outlier_sd" << YAML::Value << Num(d.outlier_sd);
+    e << YAML::EndMap;
+  }
+  if (s.tracks.enabled) {  // written only when on, as match_distance
+    e << YAML::Key << "tracks" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "enabled" << YAML::Value << true;
+    e << YAML::Key << "mean_length" << YAML::Value << Num(s.tracks.mean_length);
     e << YAML::EndMap;
   }
   e << YAML::EndMap;
