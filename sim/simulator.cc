@@ -181,9 +181,10 @@ SequenceSimulator::SequenceSimulator(Scenario scenario)
 }
 
 int SequenceSimulator::TrackBirthsPerFrame() const {
-  // A track of mean length m spans m - 1 pairs; 1.5x covers those that leave the view early.
+  // A track of mean length m spans m - 1 pairs; 3x covers those that leave the view early (at KITTI-like
+  // motion about half the points leave a street view before their length is up).
   const double inliers = scenario_.scene.points_per_pair * (1.0 - scenario_.outliers.rate);
-  return static_cast<int>(std::ceil(1.5 * inliers / (scenario_.tracks.mean_length - 1.0))) + 1;
+  return static_cast<int>(std::ceil(3.0 * inliers / (scenario_.tracks.mean_length - 1.0))) + 1;
 }
 
 std::vector<SequenceSimulator::Track> SequenceSimulator::TracksOfPair(int k, std::uint64_t trial) const {
@@ -217,6 +218,12 @@ std::vector<SequenceSimulator::Track> SequenceSimulator::TracksOfPair(int k, std
       if (visible) alive.push_back({static_cast<std::int64_t>(b) * (1 << 20) + i, world});
     }
   }
+  // A fixed priority per track (a hash of its id), so that consecutive pairs, which take the first rows they
+  // need, pick the same tracks: a track is used in every pair it is alive in, or in none.
+  auto priority = [&](const Track& t) {
+    return HashKey(s.seed, static_cast<std::uint64_t>(t.id), trial, static_cast<std::uint64_t>(RngPurpose::kTrackNoise));
+  };
+  std::sort(alive.begin(), alive.end(), [&](const Track& x, const Track& y) { return priority(x) < priority(y); });
   return alive;
 }
 

@@ -66,7 +66,8 @@ class SequenceSimulator {
   // Whether frame k is a noise episode (a property of the frame, shared by the two pairs that use it).
   bool IsEpisode(int k, std::uint64_t trial = 0) const;
 
-  // With tracks on: the tracks seen in both frames of pair k, oldest first (their world points and ids).
+  // With tracks on: the tracks seen in both frames of pair k (their world points and ids), in the order of a
+  // fixed per-track priority, so that consecutive pairs that need fewer rows than are alive pick the same ones.
   struct Track {
     std::int64_t id;
     Eigen::Vector3d world;

@@ -147,3 +147,13 @@ def test_kit_on_noisevos_msac_and_bundle_adjustment():
     nt.assert_bias_ci_contains_zero(s)
     nt.assert_efficiency_at_least(s, 0.8)  # measured 1.02 over 200 cases (docs/noise-models.md)
     nt.assert_f1_at_least(s, 0.98)
+
+
+def test_tracks_share_a_frames_measurement_between_consecutive_pairs():
+    sc = {"trajectory": {"frames": 8}, "tracks": {"mean_length": 5.2}}  # 700 tracked rows a pair, ~60% continue
+    a, b = noisevo.simulate(sc, frame=3), noisevo.simulate(sc, frame=4)
+    curr = {t: row[3:] for t, row in zip(a["track"], a["matches"]) if t >= 0}
+    shared = [(row[:3], curr[t]) for t, row in zip(b["track"], b["matches"]) if t in curr]
+    assert len(shared) > 300
+    assert all(np.array_equal(p, c) for p, c in shared)
+    assert np.all(noisevo.simulate({"trajectory": {"frames": 8}}, frame=3)["track"] == -1)

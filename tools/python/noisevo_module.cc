@@ -57,6 +57,7 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
   const py::ssize_t n = static_cast<py::ssize_t>(pair.matches.size());
   std::vector<double> z, clean, point, distance;
   py::array_t<bool> inlier(n);
+  py::array_t<std::int64_t> track(n);
   py::list kind;
   for (py::ssize_t i = 0; i < n; ++i) {
     const StereoMatch& m = pair.matches[i];
@@ -66,6 +67,7 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
     point.insert(point.end(), t.point_prev.data(), t.point_prev.data() + 3);
     distance.push_back(m.distance);
     inlier.mutable_at(i) = t.inlier;
+    track.mutable_at(i) = t.track;
     kind.append(sim::ToString(t.kind));
   }
   const Eigen::Matrix3d R = pair.curr_from_prev.R();
@@ -80,6 +82,7 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
   d["matches"] = Matrix(z, n, 6);  // ul_prev, ur_prev, v_prev, ul, ur, v
   d["inlier"] = inlier;
   d["kind"] = kind;
+  d["track"] = track;  // the feature track of each row (tracks: on), -1 for a row of this pair alone
   d["clean"] = Matrix(clean, n, 6);
   d["point_prev"] = Matrix(point, n, 3);
   d["distance"] = Matrix(distance, n, 1).attr("reshape")(n);
