@@ -68,17 +68,6 @@ SH
 chmod +x "$work/noisevo_flaky.sh"
 
 cd "$work"
-# Slurm makes a requeued job eligible only about two minutes later; the test releases such jobs at once.
-(
-  while true; do
-    for job in $(squeue -h -t PD -o '%i %r' 2>/dev/null | awk '$2 == "BeginTime" {print $1}'); do
-      scontrol update JobId="$job" StartTime=now 2>/dev/null
-    done
-    sleep 0.5
-  done
-) &
-releaser=$!
-cleanup="kill $releaser 2>/dev/null; $cleanup"
 NOISEVO="$work/noisevo_flaky.sh" bash "$src/scripts/slurm/submit_sweep.sh" "$work/sweep.yaml" "$work/slurm" 3 --wait \
   --cpus-per-task=1 >"$work/submit.out" 2>&1
 rc=$?

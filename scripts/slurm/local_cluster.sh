@@ -68,7 +68,10 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$socket
+# cred_expire: a job credential's lifetime, which is also how long a requeued job waits before it may start again
+# (the default 120 s would make a requeue test wait two minutes; a job released sooner is killed, "credential
+# revoked"). 10 s is ample for a one-node cluster.
+AuthInfo=socket=$socket,cred_expire=10
 StateSaveLocation=$dir/state
 SlurmdSpoolDir=$dir/spool
 SlurmctldPidFile=$dir/run/slurmctld.pid
@@ -86,8 +89,8 @@ MpiDefault=none
 SwitchType=switch/none
 ReturnToService=2
 SchedulerType=sched/backfill
-# Requeued tasks may start again at once (the default holds them for a while).
-SchedulerParameters=bf_interval=1
+# Pending jobs are looked at every 1-2 s (the defaults are 30 and 60 s).
+SchedulerParameters=bf_interval=1,sched_interval=2
 MinJobAge=600
 KillWait=10
 NodeName=$host NodeHostname=$host CPUs=$cpus RealMemory=$mem_mb State=UNKNOWN

@@ -36,7 +36,7 @@ esac
 if [ "$attempt" -le "${NOISEVO_MAX_REQUEUE:-3}" ]; then
   echo "shard $task/$shards: noisevo exited $rc; requeued, the next attempt resumes the cells not written"
   # Requeue this task only: for the array's last task SLURM_JOB_ID is the array's own id, which would requeue all.
-  # Slurm makes a requeued job eligible again about two minutes later.
+  # Slurm makes a requeued job eligible again once its credential has expired (cred_expire, 120 s by default).
   if scontrol requeue "${SLURM_ARRAY_JOB_ID}_${task}"; then
     # The requeue ends this job; until it does, do not exit (a failed exit would fail the merge's dependency).
     exec sleep 600
