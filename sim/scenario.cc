@@ -83,6 +83,11 @@ std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
     if (!(sd >= 0 && sd <= 486)) return ScenarioIssue{"match_distance", "sds must be in [0, 486] bits"};
   if (s.tracks.enabled && !(s.tracks.mean_length >= 2 && s.tracks.mean_length <= 100))
     return ScenarioIssue{"tracks.mean_length", "must be in [2, 100] frames"};
+  // A track's id holds its index within its frame's births in 20 bits (sim/simulator.h): the births per frame,
+  // 3 n (1 - rate) / (m - 1) + 1, must stay below 2^20.
+  if (s.tracks.enabled &&
+      !(3.0 * s.scene.points_per_pair * (1.0 - s.outliers.rate) / (s.tracks.mean_length - 1.0) + 2 < (1 << 20)))
+    return ScenarioIssue{"tracks.mean_length", "too short for scene.points_per_pair: more than 2^20 track births a frame"};
   return std::nullopt;
 }
 

@@ -220,11 +220,16 @@ std::vector<SequenceSimulator::Track> SequenceSimulator::TracksOfPair(int k, std
   }
   // A fixed priority per track (a hash of its id), so that consecutive pairs, which take the first rows they
   // need, pick the same tracks: a track is used in every pair it is alive in, or in none.
-  auto priority = [&](const Track& t) {
-    return HashKey(s.seed, static_cast<std::uint64_t>(t.id), trial, static_cast<std::uint64_t>(RngPurpose::kTrackNoise));
-  };
-  std::sort(alive.begin(), alive.end(), [&](const Track& x, const Track& y) { return priority(x) < priority(y); });
-  return alive;
+  std::vector<std::pair<std::uint64_t, size_t>> order;
+  for (size_t i = 0; i < alive.size(); ++i)
+    order.emplace_back(HashKey(s.seed, static_cast<std::uint64_t>(alive[i].id), trial,
+                               static_cast<std::uint64_t>(RngPurpose::kTrackNoise)),
+                       i);
+  std::sort(order.begin(), order.end());
+  std::vector<Track> sorted;
+  sorted.reserve(alive.size());
+  for (const auto& [key, i] : order) sorted.push_back(alive[i]);
+  return sorted;
 }
 
 bool SequenceSimulator::IsEpisode(int k, std::uint64_t trial) const {

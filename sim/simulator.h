@@ -29,7 +29,7 @@ struct MatchTruth {
   Eigen::Vector3d clean_prev = Eigen::Vector3d::Zero();
   Eigen::Vector3d clean_curr = Eigen::Vector3d::Zero();
   // With tracks on: the feature track this inlier row belongs to (birth frame b, index i within that frame's
-  // births, as b * 2^20 + i), shared by every pair the track spans; -1 for a row of this pair alone.
+  // births, as b * 2^20 + i: CheckScenario keeps the births per frame below 2^20), shared by every pair the track spans; -1 for a row of this pair alone.
   std::int64_t track = -1;
 };
 

@@ -117,6 +117,11 @@ TEST(Tracks, OffByDefaultAndChecked) {
   s.tracks.enabled = true;
   s.tracks.mean_length = 1.5;
   EXPECT_NE(CheckScenario(s).find("tracks.mean_length"), std::string::npos);
+  s.tracks.mean_length = 2;  // a million rows a pair with tracks of 2 frames: 2.1 million births a frame
+  s.scene.points_per_pair = 1000000;
+  EXPECT_NE(CheckScenario(s).find("2^20 track births"), std::string::npos);
+  s.tracks.mean_length = 5.2;
+  EXPECT_EQ(CheckScenario(s), "");
 }
 
 }  // namespace

@@ -18,11 +18,7 @@ namespace noisevo::cli {
 namespace fs = std::filesystem;
 namespace {
 
-cv::Mat ReadGray(const std::string& path) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw io::InputError(path + ": not a readable image");
-  return m;
-}
+using frontend::ReadGrayImage;
 
 void CheckFrontend(const frontend::FrontendOptions& o) {
   const std::string why = o.Check();
@@ -56,10 +52,10 @@ void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b
 template <typename F>
 void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend::FrontendOptions& o,
                  F on_pair) {
-  frontend::StereoFrame prev = frontend::DetectStereo(ReadGray(s.left[a]), ReadGray(s.right[a]), o);
+  frontend::StereoFrame prev = frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), o);
   Progress progress("front end", b - a);
   for (int k = a + 1; k <= b; ++k) {
-    frontend::StereoFrame curr = frontend::DetectStereo(ReadGray(s.left[k]), ReadGray(s.right[k]), o);
+    frontend::StereoFrame curr = frontend::DetectStereo(ReadGrayImage(s.left[k]), ReadGrayImage(s.right[k]), o);
     std::vector<int> index;
     const std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, o, &index);
     std::vector<int> octaves;
@@ -143,13 +139,13 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   Range(s, f.first, f.last, &a, &b);
   // The library's pipeline does the chaining and the constant-velocity stand-in; the loader runs the front
   // end, frame by frame (RunVo asks for pairs in order).
-  frontend::StereoFrame prev = frontend::DetectStereo(ReadGray(s.left[a]), ReadGray(s.right[a]), f.options);
+  frontend::StereoFrame prev = frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), f.options);
   Progress progress("vo", b - a);
   const VoResult result = RunVo(
       b - a + 1,
       [&](int k) {
         frontend::StereoFrame curr =
-            frontend::DetectStereo(ReadGray(s.left[a + k]), ReadGray(s.right[a + k]), f.options);
+            frontend::DetectStereo(ReadGrayImage(s.left[a + k]), ReadGrayImage(s.right[a + k]), f.options);
         std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, f.options);
         prev = std::move(curr);
         return matches;
@@ -185,7 +181,7 @@ int RunStereoStats(const std::string& left, const std::string& right, const std:
                    const frontend::FrontendOptions& o) {
   CheckFrontend(o);
   std::vector<frontend::StereoFeature> all;
-  const frontend::StereoFrame frame = frontend::DetectStereo(ReadGray(left), ReadGray(right), o, &all);
+  const frontend::StereoFrame frame = frontend::DetectStereo(ReadGrayImage(left), ReadGrayImage(right), o, &all);
   std::vector<double> dv, adv;
   for (const auto& f : all) dv.push_back(f.vl - f.vr), adv.push_back(std::abs(f.vl - f.vr));
   // Robust sigma over the plausible matches (|dv| < 5 px): 1.4826 x the median absolute deviation.
@@ -231,7 +227,7 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
   if (images.size() < 2) throw io::InputError("temporal-stats: give at least two images");
   std::printf("%-40s %8s %12s %12s %12s\n", "pair", "matches", "median |d|", "p90 |d|", "median dv");
   for (size_t i = 1; i < images.size(); ++i) {
-    const auto d = frontend::MatchLeftOnly(ReadGray(images[i - 1]), ReadGray(images[i]), o);
+    const auto d = frontend::MatchLeftOnly(ReadGrayImage(images[i - 1]), ReadGrayImage(images[i]), o);
     std::vector<double> mag, dv;
     for (const auto& p : d) mag.push_back(std::hypot(p.x, p.y)), dv.push_back(p.y);
     std::vector<double> sorted = mag;

@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "estimators/vo/stereo_vo.h"
@@ -26,12 +26,6 @@
 namespace noisevo::cli {
 namespace fs = std::filesystem;
 namespace {
-
-cv::Mat ReadGrayImage(const std::string& path) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw io::InputError(path + ": not a readable image");
-  return m;
-}
 
 // One stereo match of a rectified EuRoC pair, with the raw pixels behind it (for re-rectifying the same
 // detections under an injected calibration error).
@@ -321,7 +315,7 @@ int RunEurocStats(const EurocStatsFlags& flags) {
   Progress progress("euroc-stats", b - a + 1);
   for (int k = a; k <= b; ++k) {
     cv::Mat left, right;
-    rectifier.Rectify(ReadGrayImage(seq.left[k]), ReadGrayImage(seq.right[k]), &left, &right);
+    rectifier.Rectify(frontend::ReadGrayImage(seq.left[k]), frontend::ReadGrayImage(seq.right[k]), &left, &right);
     std::vector<frontend::StereoFeature> all;
     frontend::StereoFrame frame = frontend::DetectStereo(left, right, flags.options, &all);
     for (const auto& f : all)
@@ -373,7 +367,10 @@ int RunEurocStats(const EurocStatsFlags& flags) {
   std::vector<VoRow> vo_rows;
   for (const auto& e : injections) {
     std::vector<EurocMatch> now = matches;
-    const frontend::EurocRectifier injected(seq, e, &rectifier);
+    // The calibration as given is the rectifier already built; only an injected error needs its own.
+    std::optional<frontend::EurocRectifier> own;
+    if (!e.IsZero()) own.emplace(seq, e, &rectifier);
+    const frontend::EurocRectifier& injected = own ? *own : rectifier;
     if (!flags.vo.empty()) RunVoOnPairs(temporal, injected, e.Describe(), flags.vo, a, b, &vo_rows);
     if (!e.IsZero()) {
       for (auto& m : now) {

@@ -29,12 +29,6 @@ double Quantile(const std::vector<double>& sorted, double q) {
   return sorted[i] + (pos - static_cast<double>(i)) * (sorted[i + 1] - sorted[i]);
 }
 
-template <typename T>
-T Logistic(const T& x) {
-  using std::exp;
-  return T(1.0) / (T(1.0) + exp(-x));
-}
-
 // P(|d| < x) under one family with parameters p = (s, f, k) (f, k: mixture only).
 double CoreCdf(sim::NoiseDistribution family, const double* p, double x) {
   const double s = p[0];

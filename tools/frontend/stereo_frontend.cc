@@ -4,8 +4,17 @@
 #include <cmath>
 #include <map>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tools/io/input_error.h"
 
 namespace noisevo::frontend {
+
+cv::Mat ReadGrayImage(const std::string& path) {
+  const cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw io::InputError(path + ": not a readable image");
+  return m;
+}
 namespace {
 
 void Detect(const cv::Mat& image, const FrontendOptions& o, std::vector<cv::KeyPoint>* keypoints,

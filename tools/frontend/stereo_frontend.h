@@ -39,6 +39,9 @@ struct StereoFrame {
   int left_keypoints = 0, right_keypoints = 0, mutual_matches = 0;  // for statistics
 };
 
+// An 8-bit gray image from a file; io::InputError naming the file when it cannot be read.
+cv::Mat ReadGrayImage(const std::string& path);
+
 // Detects and stereo-matches one rectified pair (8-bit gray images of the same size). `all_mutual`, if given,
 // receives every mutual match before the epipolar and disparity tests (for measuring the real row difference
 // vL - vR).
