@@ -175,7 +175,10 @@ check fit_noise_short_line 2 "$noisevo" fit-noise --stereo "$work/wide.csv" --ou
 expect_stderr fit_noise_short_line "wide.csv:2: expected 2 fields"
 awk 'BEGIN { print "ul,dv"; for (i = 0; i < 10; i++) print i ",0.1" }' >"$work/few.csv"
 check fit_noise_few 2 "$noisevo" fit-noise --stereo "$work/few.csv" --out "$work/fit.yaml"
-expect_stderr fit_noise_few "fewer than 20"
+expect_stderr fit_noise_few "few.csv: fewer than 20"
+awk 'BEGIN { print "ul,dv"; for (i = 0; i < 50; i++) print i ",0.25" }' >"$work/flat.csv"
+check fit_noise_no_spread 2 "$noisevo" fit-noise --stereo "$work/flat.csv" --out "$work/fit.yaml"
+expect_stderr fit_noise_no_spread "flat.csv: fit-noise: the differences have no spread"
 [ -e "$work/fit.yaml" ] && { echo "FAIL fit-noise wrote a scenario on bad input"; failures=$((failures + 1)); }
 # A known answer: 4000 Laplace differences of per-image scale 0.4 px, 6% gross, a row offset rising 0.87 px per
 # 1000 columns (a right-camera roll of -0.05 deg).

@@ -479,7 +479,13 @@ int RunFitNoise(const FitNoiseFlags& flags) {
   // The spread about the row offset: what the simulated noise must reproduce (the offset is the bias's).
   const eval::DifferenceStatistics core = eval::MeasureDifferences(residual, flags.cut_px);
   const eval::DifferenceStatistics core_se = eval::BootstrapStandardErrors(residual, flags.cut_px, 200, 2);
-  const std::vector<eval::NoiseFit> fits = eval::FitDifferenceNoise(residual, flags.cut_px);
+  // Too few rows inside the cut, or no spread, is the file's fault: said as such (exit 2), not as an invalid scenario.
+  std::vector<eval::NoiseFit> fits;
+  try {
+    fits = eval::FitDifferenceNoise(residual, flags.cut_px);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(flags.stereo_csv + ": " + e.what());
+  }
   const eval::NoiseFit& best = fits.front();
   if (!best.converged) throw std::runtime_error("fit-noise: no family's fit converged");
 
