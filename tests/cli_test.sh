@@ -71,6 +71,12 @@ check estimate_lo_exact 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --ma
   "$work/out" || { echo "FAIL estimate --lo --stopping exact"; failures=$((failures + 1)); }
 check estimate_bad_stopping 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --stopping soon
 expect_stderr estimate_bad_stopping "--stopping: 'soon' is not one of standard, exact"
+check estimate_refine_cost_squared 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" \
+  --init erode --refine ba --refine-cost squared
+"$python" -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["success"] and d["refinement"]["cost"] == "squared", d' \
+  "$work/out" || { echo "FAIL estimate --refine-cost squared"; failures=$((failures + 1)); }
+check estimate_bad_refine_cost 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine ba --refine-cost huber
+expect_stderr estimate_bad_refine_cost "--refine-cost: 'huber' is not one of fitted, squared"
 check estimate_bad_lo 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init mlesac --lo
 expect_stderr estimate_bad_lo "local optimisation applies to the threshold scorers"
 check estimate_bad_sigma_max 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init magsacpp --sigma-max 0

@@ -163,6 +163,44 @@ TEST(FittedNoiseModel, RefinementFollowsTheModelNotTheMethodName) {
   EXPECT_STREQ(KindName(bn.noise_model), "cauchy_sigma");
 }
 
+TEST(RefineCost, SquaredRefinesEveryKindAsLeastSquaresOnItsInliers) {
+  // --refine-cost squared: the same refinement whatever the initialiser fitted. ERODE's result refined that way
+  // is exactly the result of a top-hat model (least squares on the inliers) with the same inliers and start;
+  // with the default (fitted) it is its pseudo-Huber on every usable row.
+  const sim::Scenario s = KittiLike(0.5, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  InitOptions io;
+  io.method = InitMethod::kErode;
+  const InitReport erode = Initialise(p.matches, s.rig, io);
+  ASSERT_TRUE(erode.success);
+  ASSERT_GE(erode.inliers.size(), 100u);
+  InitReport top_hat = erode;
+  top_hat.noise_model = TopHat{2.0};
+  for (RefineStrategy strategy : {RefineStrategy::kMotion, RefineStrategy::kBundle}) {
+    RefineOptions ro;
+    ro.strategy = strategy;
+    ro.classification = Classification::kPaper;
+    const RefineReport fitted = Refine(p.matches, s.rig, erode, ro);
+    ro.cost = RefineCostChoice::kSquared;
+    const RefineReport squared = Refine(p.matches, s.rig, erode, ro);
+    ro.cost = RefineCostChoice::kFitted;
+    const RefineReport reference = Refine(p.matches, s.rig, top_hat, ro);
+    ASSERT_TRUE(fitted.success && squared.success && reference.success);
+    EXPECT_EQ(fitted.cost, "pseudo_huber");
+    EXPECT_GT(fitted.rows.size(), erode.inliers.size());
+    EXPECT_EQ(squared.cost, "squared");
+    EXPECT_EQ(squared.rows.size(), erode.inliers.size());
+    EXPECT_EQ(squared.rows, reference.rows);
+    EXPECT_EQ(squared.curr_from_prev.translation, reference.curr_from_prev.translation);
+    EXPECT_EQ(squared.curr_from_prev.rotation.coeffs(), reference.curr_from_prev.rotation.coeffs());
+    EXPECT_GT(TranslationDistance(squared.curr_from_prev, fitted.curr_from_prev), 1e-9);
+  }
+  RefineCostChoice c;
+  EXPECT_TRUE(ParseRefineCostChoice("squared", &c) && c == RefineCostChoice::kSquared);
+  EXPECT_FALSE(ParseRefineCostChoice("huber", &c));
+  EXPECT_EQ(RefineCostChoiceNames(), "fitted, squared");
+}
+
 TEST(Classification, TwoViewReclassificationRecoversTheInliersThePaperProtocolDrops) {
   // Measured on main before: RANSAC and MSAC at sigma = 0.5 px and T = 2 px reached F1 = 0.87, a fifth of the
   // true inliers dropped because far points triangulated in frame k-1 alone project pixels off under a metre

@@ -71,6 +71,8 @@ RefineOptions ToRefineOptions(const EstimatorFlags& f) {
                          ClassificationNames());
   if (!ParseSolverBackend(f.backend, &o.backend))
     throw io::InputError("--backend: '" + f.backend + "' is not one of " + SolverBackendNames());
+  if (!ParseRefineCostChoice(f.refine_cost, &o.cost))
+    throw io::InputError("--refine-cost: '" + f.refine_cost + "' is not one of " + RefineCostChoiceNames());
   o.noise_dof = f.noise_dof;
   o.viso2_weights = f.weights == "viso2";
   const std::string why = o.Check();

@@ -26,6 +26,7 @@ struct EstimatorFlags {
   std::string weights = "none";
   std::string classification = "two_view";  // paper: the initialiser's inliers are kept through refinement
   std::string backend = "gauss_newton";     // refinement solver: gauss_newton (dedicated) or ceres
+  std::string refine_cost = "fitted";       // fitted (the initialiser's noise model) or squared (LS on its inliers)
   double noise_dof = 1.0;                   // ba_noise: the t's nu (1: Cauchy, the paper; 0: fitted)
   std::optional<double> threshold_px;
   std::optional<int> iterations;  // default 1000 (the paper), 200 for viso2 (LIBVISO2)

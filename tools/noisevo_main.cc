@@ -44,6 +44,11 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
                       " (gauss_newton: the dedicated core, the default; ceres: Ceres Solver, the reference; the same "
                       "minimum)")
       ->capture_default_str();
+  cmd->add_option("--refine-cost", f->refine_cost,
+                  "refinement cost: " + RefineCostChoiceNames(" ") +
+                      " (fitted: the initialiser's own noise model, the paper's; squared: least squares on the "
+                      "initialiser's inliers for every initialiser, the same refinement for all)")
+      ->capture_default_str();
   cmd->add_option("--noise-dof", f->noise_dof,
                   "ba_noise: degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)")
       ->capture_default_str();

@@ -103,6 +103,8 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->classification = value.as<std::string>();
     else if (key == "backend")
       f->backend = value.as<std::string>();
+    else if (key == "refine_cost")
+      f->refine_cost = value.as<std::string>();
     else if (key == "noise_dof")
       f->noise_dof = value.as<double>();
     else if (key == "threshold")
@@ -151,6 +153,7 @@ std::string DefaultName(const EstimatorFlags& f) {
   if (f.adaptive) name += f.stopping == "exact" ? "~exact" : "~adaptive";
   if (f.solver != "gao") name += "[" + f.solver + "]";
   name += "/" + f.refine;
+  if (f.refine_cost != "fitted") name += "(" + f.refine_cost + ")";
   if (f.weights != "none") name += "+" + f.weights;
   if (f.classification != "two_view") name += ":" + f.classification;
   if (f.backend != "gauss_newton") name += "@" + f.backend;
@@ -176,7 +179,7 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
-    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof",
+    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof", "refine_cost",
     "stopping", "lo", "sigma_max", "sampling", "sprt"};
 
 }  // namespace

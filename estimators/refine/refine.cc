@@ -381,6 +381,26 @@ bool ParseClassification(const std::string& text, Classification* c) {
 
 std::string ClassificationNames(const char* separator) { return JoinNames(kAllClassifications, separator); }
 
+const char* ToString(RefineCostChoice c) {
+  switch (c) {
+    case RefineCostChoice::kFitted:
+      return "fitted";
+    case RefineCostChoice::kSquared:
+      return "squared";
+  }
+  return "?";
+}
+
+namespace {
+constexpr RefineCostChoice kAllCostChoices[] = {RefineCostChoice::kFitted, RefineCostChoice::kSquared};
+}  // namespace
+
+bool ParseRefineCostChoice(const std::string& text, RefineCostChoice* c) {
+  return ParseByName(text, kAllCostChoices, c);
+}
+
+std::string RefineCostChoiceNames(const char* separator) { return JoinNames(kAllCostChoices, separator); }
+
 const char* ToString(SolverBackend b) {
   switch (b) {
     case SolverBackend::kGaussNewton:
@@ -438,7 +458,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     r.failure = "invalid options: " + why;
     return r;
   }
-  RefinementCost model = CostFor(init.noise_model);
+  // kSquared: least squares on the initialiser's inliers (RefinementCost's defaults), the same for every kind.
+  RefinementCost model = o.cost == RefineCostChoice::kSquared ? RefinementCost{} : CostFor(init.noise_model);
   const bool noise = o.strategy == RefineStrategy::kBundleNoise;
   const double threshold = ThresholdOf(init.noise_model);
   const bool two_view = o.classification == Classification::kTwoView && std::isfinite(threshold);

@@ -54,6 +54,19 @@ bool ParseClassification(const std::string& text, Classification* c);
 std::string ClassificationNames(const char* separator = ", ");
 constexpr int kMaxReclassifications = 4;
 
+// Which cost refines an initialiser's result:
+//   kFitted   the cost of the noise model the initialiser fitted (CostFor; the paper's section "Handling
+//             outliers": MSAC, MLESAC and ERODE refine their own cost, RANSAC and AC-RANSAC least squares on
+//             their inliers);
+//   kSquared  least squares on the initialiser's inliers, whatever it fitted: the same refinement for every
+//             initialiser, so that a comparison after refinement measures the inlier sets and starting
+//             motions, not the costs (the sensitivity study, docs/reproduction.md). ba_noise keeps its own
+//             Cauchy cost either way.
+enum class RefineCostChoice { kFitted, kSquared };
+const char* ToString(RefineCostChoice c);  // fitted, squared
+bool ParseRefineCostChoice(const std::string& text, RefineCostChoice* c);
+std::string RefineCostChoiceNames(const char* separator = ", ");
+
 // Which solver minimises the refinement cost: gauss_newton (dedicated, default) or ceres (reference).
 enum class SolverBackend { kGaussNewton, kCeres };
 const char* ToString(SolverBackend b);  // gauss_newton, ceres
@@ -63,6 +76,7 @@ std::string SolverBackendNames(const char* separator = ", ");
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;
   Classification classification = Classification::kTwoView;
+  RefineCostChoice cost = RefineCostChoice::kFitted;
   SolverBackend backend = SolverBackend::kGaussNewton;
   bool viso2_weights = false;
   int max_iterations = 50;  // per solve (kBundleNoise: per BA solve inside its EM)

@@ -127,6 +127,7 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
     else if (k == "solver") f.solver = v.cast<std::string>();
     else if (k == "weights") f.weights = v.cast<std::string>();
     else if (k == "classification") f.classification = v.cast<std::string>();
+    else if (k == "refine_cost") f.refine_cost = v.cast<std::string>();
     else if (k == "backend") f.backend = v.cast<std::string>();
     else if (k == "noise_dof") f.noise_dof = v.cast<double>();
     else if (k == "threshold") f.threshold_px = v.cast<double>();
