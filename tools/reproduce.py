@@ -6,7 +6,10 @@
 Runs, through the noisevo binary, the experiments of docs/reproduction.md: (1) the border bias and the LIBVISO2
 weighting, (2) the initialisers with the KITTI metric and the AC-RANSAC threshold per frame, (3) the refinement
 strategies and the paper's improvement figure, (4) the LIBVISO2 baseline, (5) timing, (6) beyond the paper: noise-level
-and outlier sweeps against the Cramer-Rao bound. Writes DIR/results.json (every number), DIR/figures/*.png, and the
+and outlier sweeps against the Cramer-Rao bound, (7) MAGSAC++, LO-RANSAC, PROSAC + SPRT, (8) the sensitivity study of
+each claim that does not reproduce (tools/sensitivity.py). The KITTI-like scene is the calibrated one
+(scenarios/kitti_calibrated.yaml: measured noise, realistic calibration bias, feature tracks); the earlier KITTI-like
+scene (Laplace 0.5 px, the kitti_border_bias stress bias) is run beside it as a stress test. Writes DIR/results.json (every number), DIR/figures/*.png, and the
 report (default DIR/reproduction.md). --quick: short sequences and few trials, a few minutes on 2 cores.
 """
 import argparse
@@ -18,6 +21,11 @@ import platform
 import re
 import subprocess
 import sys
+
+import yaml
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import sensitivity  # noqa: E402  (tools/sensitivity.py, beside this file)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INITS = [("ransac", {}), ("ransac(T=2.79)", {"threshold": "2.79"}), ("msac", {}), ("mlesac", {}), ("amlesac", {}),
@@ -70,7 +78,7 @@ def main():
     if a.report_only:
         R = json.load(open(os.path.join(out, "results.json")))
         R["claims"] = claims(R)
-        json.dump(R, open(os.path.join(out, "results.json"), "w"), indent=1)
+        json.dump(R, open(os.path.join(out, "results.json"), "w"), indent=1, default=float)
         write_report(R, a.report or os.path.join(out, "reproduction.md"), out)
         for c in R["claims"]:
             print("  [%s] %s" % ("holds" if c["holds"] else "DOES NOT HOLD", c["claim"]))
@@ -83,9 +91,10 @@ def main():
     R = {"command": " ".join(sys.argv), "seed": a.seed, "quick": q, "frames": {"kitti": kf, "tsukuba": tf}}
     R["version"] = run([nv, "--version"]).strip()
 
-    # Scenarios: realistic outliers (uniform, near misses from repeated texture, and a vehicle driving ahead with the
-    # camera) and Laplace inlier noise (what the real KITTI pair shows, docs/real-data.md). KITTI-like has the
-    # kitti_border_bias calibration bias and uses the LIBVISO2 weights, as the paper does on KITTI.
+    # Scenarios. KITTI-like is the calibrated scene (scenarios/kitti_calibrated.yaml: the noise fitted to the real
+    # KITTI pair, a calibration bias of realistic size, feature tracks, 30% outliers of three kinds). Beside it, as
+    # stress tests, the earlier KITTI-like scenes: Laplace 0.5 px with the kitti_border_bias bias (20-100x a real
+    # calibration's) and the same without bias. The KITTI-like runs use the LIBVISO2 weights, as the paper does.
     outliers_k = ["rate: 0.3", "weights: {uniform: 2, near_miss: 1, cluster: 1}", "cluster_translation_m: [0, 0, 1]",
                   "cluster_rotation_deg: 0", "cluster_radius_px: 120"]
     # New Tsukuba's scene is static (an office rendered around a moving camera): no moving object unless asked for.
@@ -98,8 +107,14 @@ def main():
     car = ["type: car", "frames: FRAMES", "speed_mps: 10", "yaw_rate_amplitude_deg_s: 15"]
     noise = ["distribution: laplace", "sigma_px: 0.5"]
     bias = ["k1: -0.08", "right_rotation_deg: [0, 0.02, 0]"]
+    calibrated = yaml.safe_load(open(os.path.join(HERE, "..", "scenarios", "kitti_calibrated.yaml")))
+    calibrated["seed"] = a.seed
+    calibrated["trajectory"]["frames"] = kf
+    if a.no_tracks:
+        calibrated.pop("tracks", None)
     scen = {
-        "kitti": scenario("kitti_like_biased", ["rig: {preset: kitti}"], kf, a.seed,
+        "kitti": yaml.safe_dump(calibrated, sort_keys=False),
+        "kitti_stress": scenario("kitti_like_stress_bias", ["rig: {preset: kitti}"], kf, a.seed,
                           {"trajectory": car, "noise": noise, "outliers": outliers_k, "calibration_bias": bias,
                            "scene": ["type: street"], **tracks}),
         "kitti_unbiased": scenario("kitti_like_unbiased", ["rig: {preset: kitti}"], kf, a.seed,
@@ -120,20 +135,21 @@ def main():
         log = run([nv, "simulate", path, "--out", seq])
         R["border_ratio"][name] = float(re.search(r"border/centre ratio ([0-9.]+)", log).group(1))
         seqs[name] = seq
-    lengths = {"kitti": "paper" if not q else "4,8,16", "kitti_unbiased": "paper" if not q else "4,8,16",
+    lengths = {"kitti": "paper" if not q else "4,8,16", "kitti_stress": "paper" if not q else "4,8,16",
+               "kitti_unbiased": "paper" if not q else "4,8,16",
                "tsukuba": "tsukuba" if not q else "0.05,0.1,0.2"}
 
     # Every VO run to do: (key, sequence, init name, flags).
     jobs = []
     def job(key, seq, init, extra, refine, weights):
         jobs.append((key, seq, init, extra, refine, weights))
-    for seq in ("kitti", "tsukuba"):
-        w = "viso2" if seq == "kitti" else "none"
+    for seq in ("kitti", "kitti_stress", "tsukuba"):
+        w = "viso2" if seq.startswith("kitti") else "none"
         for init, extra in INITS:
             for refine in ("none", "motion", "ba", "ba_noise"):
                 job("%s|%s|%s|%s" % (seq, init, refine, w), seq, init, extra, refine, w)
         job("%s|viso2|none|%s" % (seq, w), seq, "viso2", {}, "none", w)
-    for seq in ("kitti", "kitti_unbiased", "tsukuba"):
+    for seq in ("kitti", "kitti_stress", "kitti_unbiased", "tsukuba"):
         for refine in ("motion", "ba"):
             for w in ("none", "viso2"):
                 job("%s|msac|%s|%s" % (seq, refine, w), seq, "msac", {}, refine, w)
@@ -165,7 +181,7 @@ def main():
     sweeps = {
         "noise_level": ("noise.sigma_px", [0.25, 0.5, 1.0, 2.0] if q else [0.1, 0.25, 0.5, 1.0, 2.0, 3.0]),
         "outlier_rate": ("outliers.rate", [0.0, 0.3, 0.6] if q else [0.0, 0.2, 0.4, 0.6, 0.8]),
-        "bias_size": ("calibration_bias.k1", [0.0, -0.04, -0.08, -0.12]),
+        "bias_size": ("calibration_bias.k1", [0.0, -0.00057, -0.01, -0.04, -0.08]),
     }
     R["sweeps"] = {}
     for name, (key, values) in sweeps.items():
@@ -212,10 +228,15 @@ def main():
         import csv
         R["beyond"][name] = [dict(r) for r in csv.DictReader(open(os.path.join(sdir, "summary.csv")))]
 
+    # (8) The sensitivity study of each claim that does not reproduce (tools/sensitivity.py).
+    R["sensitivity"] = sensitivity.study(nv, os.path.join(out, "sensitivity"), q, a.seed, a.jobs,
+                                         fig_dir=os.path.join(out, "figures"))
+
     # Figures of the sequences.
     fig = os.path.join(out, "figures")
-    for name in ("kitti", "tsukuba"):
+    for name in ("kitti", "kitti_stress", "tsukuba"):
         subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "border", seqs[name], "--out", fig], capture_output=True)
+    for name in ("kitti", "tsukuba"):
         subprocess.run([sys.executable, os.path.join(HERE, "plot.py"), "thresholds",
                         R["vo"]["%s|acransac|none|%s" % (name, "viso2" if name == "kitti" else "none")]["report"],
                         "--out", fig], capture_output=True)
@@ -233,10 +254,10 @@ def main():
     R["started_utc"] = started.strftime("%Y-%m-%dT%H:%M:%SZ")
     R["wall_seconds"] = (datetime.datetime.utcnow() - started).total_seconds()
     R["claims"] = claims(R)
-    json.dump(R, open(os.path.join(out, "results.json"), "w"), indent=1)
+    json.dump(R, open(os.path.join(out, "results.json"), "w"), indent=1, default=float)
     report = a.report or os.path.join(out, "reproduction.md")
     write_report(R, report, out)
-    print("reproduce: %d VO runs, 7 sweeps in %.0f s; wrote %s, %s/results.json, %s/figures/" % (
+    print("reproduce: %d VO runs, 9 sweeps and the sensitivity study in %.0f s; wrote %s, %s/results.json, %s/figures/" % (
         len(R["vo"]), R["wall_seconds"], report, out, out))
     bad = [c for c in R["claims"] if c["must_hold"] and not c["holds"]]
     for c in R["claims"]:
@@ -252,7 +273,7 @@ def bars(R, fig):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    for seq, w in (("kitti", "viso2"), ("tsukuba", "none")):
+    for seq, w in (("kitti", "viso2"), ("kitti_stress", "viso2"), ("tsukuba", "none")):
         names = [n for n, _ in INITS]
         f, ax = plt.subplots(1, 2, figsize=(11, 4))
         ax[0].bar(names, [err(R, seq, n, "none", w)["t_err_percent"] for n in names])
@@ -261,7 +282,8 @@ def bars(R, fig):
         ax[1].set_ylabel("rotation error (1e-3 deg/m)")
         for x in ax:
             x.tick_params(axis="x", rotation=45)
-            x.set_title("initialisation, %s-like" % seq, fontsize=9)
+            x.set_title("initialisation, %s" % {"kitti": "KITTI-like (calibrated)", "kitti_stress": "KITTI-like stress test",
+                                                 "tsukuba": "Tsukuba-like"}[seq], fontsize=9)
         f.tight_layout()
         f.savefig(os.path.join(fig, "init_%s.png" % seq), dpi=120)
         plt.close(f)
@@ -272,20 +294,36 @@ def improvement(motion, ref):
 
 
 def claims(R):
+    """The paper's claims, judged on the calibrated KITTI-like scene (and on the stress test where the claim needs a
+    large bias); `must_hold` only where the verdict must come out so on exact synthetic data (reproduce_quick_test);
+    `sensitivity` the verdict of section 8 for the claims that do not reproduce."""
     c = []
-    def add(claim, holds, must_hold, detail):
-        c.append({"claim": claim, "holds": bool(holds), "must_hold": must_hold, "detail": detail})
+    S = R.get("sensitivity", {}).get("verdicts", {})
+    def add(claim, holds, must_hold, detail, sens=""):
+        c.append({"claim": claim, "holds": bool(holds), "must_hold": must_hold, "detail": detail, "sensitivity": sens})
     b = R["border_ratio"]
-    add("border errors grow only with calibration bias", b["kitti"] > 1.5 and b["kitti_unbiased"] < 1.2 and b["tsukuba"] < 1.2,
-        True, "border/centre ratio: biased KITTI-like %.2f, unbiased %.2f, Tsukuba-like %.2f" % (
-            b["kitti"], b["kitti_unbiased"], b["tsukuba"]))
-    wb = [err(R, "kitti", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti", "msac", r, "none")["t_err_percent"] for r in ("motion", "ba")]
+    add("border errors grow only with calibration bias (stress-test bias)",
+        b["kitti_stress"] > 1.5 and b["kitti_unbiased"] < 1.2 and b["tsukuba"] < 1.2, True,
+        "border/centre ratio: stress-biased KITTI-like %.2f, unbiased %.2f, Tsukuba-like %.2f" % (
+            b["kitti_stress"], b["kitti_unbiased"], b["tsukuba"]))
+    add("border errors grow with a calibration bias of realistic size", b["kitti"] > 1.5, False,
+        "border/centre ratio on the calibrated KITTI-like scene: %.2f. A realistic bias (0.3 px of residual distortion "
+        "at the corners, the measured roll and pitch) is below the noise; the border effect needs 20-100x it "
+        "(docs/real-data.md, scenarios/sweeps/realistic_bias.yaml)" % b["kitti"])
+    wb = [err(R, "kitti_stress", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti_stress", "msac", r, "none")["t_err_percent"]
+          for r in ("motion", "ba")]
     wu = [err(R, s, "msac", r, "viso2")["t_err_percent"] / err(R, s, "msac", r, "none")["t_err_percent"]
           for s in ("kitti_unbiased", "tsukuba") for r in ("motion", "ba")]
-    add("the LIBVISO2 weighting helps only with calibration bias", max(wb) < 0.9 and min(wu) > 0.95, True,
-        "t_err with / without weights: biased %s, unbiased %s" % (["%.2f" % x for x in wb], ["%.2f" % x for x in wu]))
+    add("the LIBVISO2 weighting helps only with calibration bias (stress-test bias)", max(wb) < 0.9 and min(wu) > 0.95,
+        True, "t_err with / without weights: stress-biased %s, unbiased %s" % (
+            ["%.2f" % x for x in wb], ["%.2f" % x for x in wu]))
+    wc = [err(R, "kitti", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti", "msac", r, "none")["t_err_percent"]
+          for r in ("motion", "ba")]
+    add("the LIBVISO2 weighting helps on KITTI (calibrated scene)", max(wc) < 0.95, False,
+        "t_err with / without weights, MSAC + motion, + BA: %s. At a realistic bias the weights only discard "
+        "information" % ["%.2f" % x for x in wc])
     # The paper's gains on Tsukuba are 1-3%: judged on the mean improvement over the initialisers, per initialiser too
-    # noisy a test. With the calibration bias (KITTI-like) BA fits the bias: recorded, not asserted.
+    # noisy a test.
     names = [n for n, _ in INITS if n != "erode"]
     gain_t = [improvement(err(R, "tsukuba", n, "motion", "none")["t_err_percent"], err(R, "tsukuba", n, "ba", "none")["t_err_percent"])
               for n in names]
@@ -294,33 +332,34 @@ def claims(R):
     add("BA beats motion-only (Tsukuba-like, exact calibration; mean over the initialisers)", sum(gain_t) / len(gain_t) > 0,
         not R["quick"], "improvement 100(A_motion/A_BA - 1) in t_err: mean %.1f%%, per initialiser %s" % (
             sum(gain_t) / len(gain_t), ["%.1f" % g for g in gain_t]))
-    gain_k = [improvement(err(R, "kitti", n, "motion", "viso2")["t_err_percent"], err(R, "kitti", n, "ba", "viso2")["t_err_percent"])
-              for n in names]
-    add("BA considerably improves on motion-only (KITTI-like, with the calibration bias)", sum(gain_k) / len(gain_k) > 10,
-        False, "mean improvement %.1f%% (per initialiser %s): with an unmodelled bias, BA trusts both views of a wrong "
-        "model and fits the bias; the paper found +96 to +130%% on real KITTI" % (sum(gain_k) / len(gain_k),
-                                                                             ["%.1f" % g for g in gain_k]))
+    gain = {s: [improvement(err(R, s, n, "motion", "viso2")["t_err_percent"], err(R, s, n, "ba", "viso2")["t_err_percent"])
+                for n in names] for s in ("kitti", "kitti_stress")}
+    mean = {s: sum(v) / len(v) for s, v in gain.items()}
+    add("BA considerably improves on motion-only (KITTI-like; the paper: +96% to +130%)", mean["kitti"] > 50, False,
+        "mean improvement in t_err over the initialisers: calibrated %.1f%% (per initialiser %s); stress test %.1f%%" % (
+            mean["kitti"], ["%.1f" % g for g in gain["kitti"]], mean["kitti_stress"]), S.get("ba", ""))
     ek = err(R, "kitti", "erode", "none", "viso2")["t_err_percent"] / err(R, "kitti", "msac", "none", "viso2")["t_err_percent"]
     et = err(R, "tsukuba", "erode", "none", "none")["t_err_percent"] / err(R, "tsukuba", "msac", "none", "none")["t_err_percent"]
-    # Not gating: on synthetic data ERODE's LM from the identity converges at KITTI-like motion; what hurts it is the
-    # pseudo-Huber's outlier bias, largest relative to a small step (docs/noise-models.md). Recorded, not asserted.
     add("ERODE fails at large motion and not at small", ek > 1.5 and ek > et, False,
-        "t_err ERODE / MSAC: KITTI-like %.2f, Tsukuba-like %.2f. ERODE converges from the identity at KITTI-like motion "
-        "here; its pseudo-Huber cost is biased by outliers, most relative to a 1 cm step (docs/noise-models.md)" % (ek, et))
+        "t_err ERODE / MSAC: KITTI-like %.2f, Tsukuba-like %.2f" % (ek, et), S.get("erode", ""))
     rows = [r for r in R["sweeps"]["noise_level"] if r["config"] == "acransac/motion:paper"]
     th = [float(r["threshold_mean"]) for r in sorted(rows, key=lambda r: float(r["noise.sigma_px"]))]
     add("AC-RANSAC's threshold follows sigma", all(x < y for x, y in zip(th, th[1:])), True,
         "mean threshold per sigma: %s px" % ["%.2f" % x for x in th])
+    rank = lambda s: sorted((err(R, s, n, "none", "viso2")["t_err_percent"], n) for n, _ in INITS)
+    add("MSAC and AC-RANSAC are the best initialisers (KITTI-like)", rank("kitti")[0][1] in ("msac", "acransac"), False,
+        "by t_err, calibrated: %s; stress test: %s" % (
+            ", ".join("%s %.2f%%" % (n, t) for t, n in rank("kitti")[:3]),
+            ", ".join("%s %.2f%%" % (n, t) for t, n in rank("kitti_stress")[:3])), S.get("init", ""))
     best = min((e["t_err_percent"], k) for k, e in R["vo"].items() if k.startswith("kitti|") and "|none|" not in k)
-    add("MSAC and AC-RANSAC are the best initialisers (KITTI-like)", sorted(
-        (err(R, "kitti", n, "none", "viso2")["t_err_percent"], n) for n, _ in INITS)[0][1] in ("msac", "acransac"), False,
-        "best initialiser by t_err: %s" % sorted((err(R, "kitti", n, "none", "viso2")["t_err_percent"], n) for n, _ in INITS)[0][1])
     ac_noise = err(R, "kitti", "acransac", "ba_noise", "viso2")["t_err_percent"]
     ac_ba = err(R, "kitti", "acransac", "ba", "viso2")["t_err_percent"]
     add("BA + inlier noise improves on BA (KITTI-like)", ac_noise < ac_ba, False,
-        "AC-RANSAC t_err: BA %.3f%%, BA + noise %.3f%%; best refined run %s %.3f%%" % (ac_ba, ac_noise, best[1], best[0]))
+        "AC-RANSAC t_err on the calibrated scene: BA %.3f%%, BA + noise %.3f%%; best refined run %s %.3f%%" % (
+            ac_ba, ac_noise, best[1], best[0]))
     v2 = err(R, "kitti", "viso2", "none", "viso2")["t_err_percent"]
-    add("our refinements outperform LIBVISO2", best[0] < v2, False, "best %.3f%% vs LIBVISO2 %.3f%%" % (best[0], v2))
+    add("our refinements outperform LIBVISO2", best[0] < v2, False,
+        "calibrated KITTI-like: best %.3f%% vs LIBVISO2 %.3f%%" % (best[0], v2))
     return c
 
 
@@ -333,11 +372,15 @@ def write_report(R, path, out):
              "(all of them in `%s`); rerunning the command with the same seed gives the same numbers (timings aside).\n" % (
                  R["command"], R["started_utc"], R["machine"]["host"], R["machine"]["cpus"], R["version"], R["seed"],
                  R["wall_seconds"], rel(os.path.join(out, "results.json"))))
-    L.append("Synthetic scenes are not KITTI: the noise is Laplace (σ = 0.5 px, what the real KITTI pair shows, "
-             "docs/real-data.md), 30%% outliers (uniform, near misses; on KITTI-like also a vehicle driving with the camera), "
-             "%d frames of KITTI-like motion (1 m/frame) with the kitti_border_bias calibration bias (a stress test: "
-             "20-100x a realistic calibration, docs/real-data.md) and %d frames of Tsukuba-like motion (1 cm/frame, exact "
-             "calibration, a static scene%s). Tsukuba-like segments are the paper's 5, 10, 50, 100, 150, ..., 400 cm: the "
+    L.append("Synthetic scenes are not KITTI, but the KITTI-like one is calibrated on it. **KITTI-like** "
+             "(`scenarios/kitti_calibrated.yaml`, %d frames, 1 m/frame): the inlier noise noisevo fit-noise measured on the "
+             "real KITTI 00 pair (a Gaussian mixture, s = 0.31 px, 13.9%% of the measurements at 10×), a calibration bias "
+             "of realistic size (the measured right-camera roll and pitch; bounds for yaw, residual distortion, focal and "
+             "baseline; docs/real-data.md) and 30%% outliers (uniform, near misses, a vehicle driving with the camera). "
+             "**KITTI-like stress test** (`kitti_stress`, the scene of the earlier reproductions): Laplace noise "
+             "σ = 0.5 px, the same outliers, and the kitti_border_bias bias (k1 = −0.08 and a 0.02° yaw: 20-100× a "
+             "realistic calibration); `kitti_unbiased` is it without bias. **Tsukuba-like**: %d frames of 1 cm/frame, "
+             "Laplace 0.5 px, exact calibration, a static scene%s. Tsukuba-like segments are the paper's 5, 10, 50, 100, 150, ..., 400 cm: the "
              "simulated path is 4 m, so they span it from a few frames to all of it, as the paper's do on its 1800 frames. "
              "New Tsukuba's ground truth is in cm, so the paper's Tsukuba rotation errors are most likely deg/cm: ours "
              "are given in both. %s %s\n" % (
@@ -349,52 +392,65 @@ def write_report(R, path, out):
                  "**Quick run**: short sequences, so the KITTI metric uses segments of 4, 8, 16 m and 5, 10, 20 cm, not "
                  "the paper's lengths; absolute numbers are not comparable with the paper's, the comparisons are."
                  if R["quick"] else "KITTI metric on the paper's lengths (100, 150, …, 800 m; 5 cm … 4 m)."))
-    L.append("## Claims\n\n| claim of the paper | on synthetic data | detail |\n|---|---|---|")
+    L.append("## Claims\n\nEach claim is judged on the calibrated KITTI-like scene unless it names the stress test. "
+             "Those that do not reproduce have a sensitivity result (section 8): one factor at a time around the "
+             "calibrated scene, the conditions under which the paper's effect appears.\n")
+    L.append("| claim of the paper | on synthetic data | detail | sensitivity (section 8) |\n|---|---|---|---|")
     for c in R["claims"]:
-        L.append("| %s | %s | %s |" % (c["claim"], "reproduced" if c["holds"] else "not reproduced", c["detail"]))
+        L.append("| %s | %s | %s | %s |" % (c["claim"], "reproduced" if c["holds"] else "not reproduced", c["detail"],
+                                           c.get("sensitivity", "")))
     L.append("")
     b = R["border_ratio"]
     L.append("## 1. The border bias and the LIBVISO2 weighting\n")
     L.append("Reprojection error under the true motion (two-view point, nominal rig), mean in the outer 20%% of columns "
-             "over the central 20%%: biased KITTI-like **%.2f**, unbiased %.2f, Tsukuba-like %.2f. The bias: residual radial "
-             "distortion k1 = −0.08 and a 0.02° yaw of the right camera (docs/simulator.md explains the search).\n" % (
-                 b["kitti"], b["kitti_unbiased"], b["tsukuba"]))
-    L.append("![border](%s) ![border tsukuba](%s)\n" % (rel(os.path.join(fig, "border_kitti.png")),
-                                                      rel(os.path.join(fig, "border_tsukuba.png"))))
+             "over the central 20%%: calibrated KITTI-like **%.2f** (a realistic bias), stress test **%.2f** (residual "
+             "radial distortion k1 = −0.08 and a 0.02° yaw of the right camera; docs/simulator.md explains the search), "
+             "unbiased %.2f, Tsukuba-like %.2f. The border effect needs the stress test's bias; at a realistic one it is "
+             "below the noise.\n" % (b["kitti"], b["kitti_stress"], b["kitti_unbiased"], b["tsukuba"]))
+    L.append("![border](%s) ![border stress](%s) ![border tsukuba](%s)\n" % (
+        rel(os.path.join(fig, "border_kitti.png")), rel(os.path.join(fig, "border_kitti_stress.png")),
+        rel(os.path.join(fig, "border_tsukuba.png"))))
     L.append("| sequence | refinement | t_err without weights (%) | with (%) | r_err without (deg/m) | with |\n|---|---|---|---|---|---|")
-    for s in ("kitti", "kitti_unbiased", "tsukuba"):
+    for s in ("kitti", "kitti_stress", "kitti_unbiased", "tsukuba"):
         for r in ("motion", "ba"):
             a0, a1 = err(R, s, "msac", r, "none"), err(R, s, "msac", r, "viso2")
             L.append("| %s | MSAC + %s | %.3f | %.3f | %.2e | %.2e |" % (s, r, a0["t_err_percent"], a1["t_err_percent"],
                                                                      a0["r_err_deg_per_m"], a1["r_err_deg_per_m"]))
-    L.append("\nThe benefit of the weights against the bias size (pair-level sweep over k1, MSAC):\n")
+    L.append("\nThe benefit of the weights against the bias size (pair-level sweep over k1 on the calibrated scene, its "
+             "other bias components kept; −0.00057 is its own, −0.08 the stress test's; MSAC):\n")
     L.append("| k1 | configuration | trans err (mm) |\n|---|---|---|")
     for r in R["sweeps"]["bias_size"]:
         L.append("| %s | %s | %.2f |" % (r["calibration_bias.k1"], r["config"], 1e3 * float(r["trans_err_m_mean"])))
     L.append("\n## 2. Initialisation (1000 iterations, the same minimal samples for every scorer)\n")
-    L.append("| initialiser | KITTI-like t_err (%) | r_err (1e-3 deg/m) | Tsukuba-like t_err (%) | r_err (1e-3 deg/m) | r_err (1e-3 deg/cm) | paper, KITTI |\n|---|---|---|---|---|---|---|")
+    L.append("| initialiser | KITTI-like t_err (%) | r_err (1e-3 deg/m) | stress test t_err (%) | r_err (1e-3 deg/m) | "
+             "Tsukuba-like t_err (%) | r_err (1e-3 deg/m) | r_err (1e-3 deg/cm) | paper, KITTI |\n|---|---|---|---|---|---|---|---|---|")
     for n, _ in INITS:
-        k, t = err(R, "kitti", n, "none", "viso2"), err(R, "tsukuba", n, "none", "none")
+        k, ks, t = err(R, "kitti", n, "none", "viso2"), err(R, "kitti_stress", n, "none", "viso2"), err(R, "tsukuba", n, "none", "none")
         p = PAPER["init_kitti"].get(n)
-        L.append("| %s | %.3f | %.3f | %.3f | %.3f | %.4f | %s |" % (n, k["t_err_percent"], 1e3 * k["r_err_deg_per_m"], t["t_err_percent"],
-                                                         1e3 * t["r_err_deg_per_m"], 10 * t["r_err_deg_per_m"],
-                                                         "%.2f%% / %.2f" % (p[0], 1e3 * p[1]) if p else ""))
+        L.append("| %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f | %s |" % (
+            n, k["t_err_percent"], 1e3 * k["r_err_deg_per_m"], ks["t_err_percent"], 1e3 * ks["r_err_deg_per_m"],
+            t["t_err_percent"], 1e3 * t["r_err_deg_per_m"], 10 * t["r_err_deg_per_m"],
+            "%.2f%% / %.2f" % (p[0], 1e3 * p[1]) if p else ""))
     for s in ("kitti", "tsukuba"):
         th = [x for x in err(R, s, "acransac", "none", "viso2" if s == "kitti" else "none")["thresholds"] if x is not None]
         m = sum(th) / len(th)
         sd = (sum((x - m) ** 2 for x in th) / len(th)) ** 0.5
         L.append("\nAC-RANSAC adaptive threshold per frame, %s-like: mean **%.2f px**, sd %.2f px." % (s, m, sd))
-    L.append("\n![init kitti](%s) ![init tsukuba](%s)\n" % (rel(os.path.join(fig, "init_kitti.png")), rel(os.path.join(fig, "init_tsukuba.png"))))
+    L.append("\n![init kitti](%s) ![init kitti stress](%s) ![init tsukuba](%s)\n" % (
+        rel(os.path.join(fig, "init_kitti.png")), rel(os.path.join(fig, "init_kitti_stress.png")),
+        rel(os.path.join(fig, "init_tsukuba.png"))))
     for name in sorted(os.listdir(fig)):
         if name.startswith("thresholds_"):
             L.append("![%s](%s)" % (name, rel(os.path.join(fig, name))))
     L.append("\nThe cost functions of the initialisers (the paper's figure): ![costs](%s)\n" % rel(os.path.join(fig, "cost_functions.png")))
     L.append("## 3. Refinement: improvement 100·(A_motion/A_ref − 1) in %\n")
-    for s, w, key in (("kitti", "viso2", "improve_kitti"), ("tsukuba", "none", "improve_tsukuba")):
-        L.append("%s-like (ours; the paper's in brackets):\n" % s)
+    title = {"kitti": "KITTI-like, calibrated", "kitti_stress": "KITTI-like stress test", "tsukuba": "Tsukuba-like"}
+    for s, w, key in (("kitti", "viso2", "improve_kitti"), ("kitti_stress", "viso2", "improve_kitti"),
+                      ("tsukuba", "none", "improve_tsukuba")):
+        L.append("%s (ours; the paper's in brackets):\n" % title[s])
         L.append("| initialiser | BA translation | BA rotation | BA + noise translation | BA + noise rotation |\n|---|---|---|---|---|")
         for n, _ in INITS:
-            if s == "kitti" and n == "erode":
+            if s.startswith("kitti") and n == "erode":
                 continue
             m, ba, bn = err(R, s, n, "motion", w), err(R, s, n, "ba", w), err(R, s, n, "ba_noise", w)
             p = PAPER[key].get(n.replace("(T=2.79)", "(T=2.79)"))
@@ -403,25 +459,28 @@ def write_report(R, path, out):
             L.append("| %s | %s |" % (n, " | ".join("%.1f%s" % (v, " [%.2f]" % p[i] if p else "") for i, v in enumerate(vals))))
         L.append("")
     L.append("The best refinement of each scene beside the paper's (the lowest t_err over every initialiser and refinement):\n")
-    for s, w, pk in (("kitti", "viso2", "best_refine_kitti"), ("tsukuba", "none", "best_refine_tsukuba")):
+    for s, w, pk in (("kitti", "viso2", "best_refine_kitti"), ("kitti_stress", "viso2", "best_refine_kitti"),
+                     ("tsukuba", "none", "best_refine_tsukuba")):
         best = min(((n, r) for n, _ in INITS for r in ("motion", "ba", "ba_noise")),
                    key=lambda x: err(R, s, x[0], x[1], w)["t_err_percent"])
         v = err(R, s, best[0], best[1], w)
         unit = ("%.2e deg/m = %.2e deg/cm" % (v["r_err_deg_per_m"], v["r_err_deg_per_m"] / 100)) if s == "tsukuba" else \
             "%.2e deg/m" % v["r_err_deg_per_m"]
-        L.append("- %s-like: %s + %s, %.3f%% and %s (the paper's best: %.2f%% and %.2e%s)." % (
-            s, best[0], best[1], v["t_err_percent"], unit, PAPER[pk][0], PAPER[pk][1],
+        L.append("- %s: %s + %s, %.3f%% and %s (the paper's best: %.2f%% and %.2e%s)." % (
+            title[s], best[0], best[1], v["t_err_percent"], unit, PAPER[pk][0], PAPER[pk][1],
             ", most likely deg/cm" if s == "tsukuba" else " deg/m"))
     L.append("")
     L.append("## 4. LIBVISO2 on the same data\n")
-    for s, w, pk in (("kitti", "viso2", "viso2_kitti"), ("tsukuba", "none", "viso2_tsukuba")):
+    for s, w, pk in (("kitti", "viso2", "viso2_kitti"), ("kitti_stress", "viso2", "viso2_kitti"),
+                     ("tsukuba", "none", "viso2_tsukuba")):
         v = err(R, s, "viso2", "none", w)
         if s == "tsukuba":
-            L.append("- %s-like: %.3f%% and %.2e deg/m = %.2e deg/cm (paper: %.2f%% and %.2e, most likely deg/cm)." % (
-                s, v["t_err_percent"], v["r_err_deg_per_m"], v["r_err_deg_per_m"] / 100, *PAPER[pk]))
+            L.append("- %s: %.3f%% and %.2e deg/m = %.2e deg/cm (paper: %.2f%% and %.2e, most likely deg/cm)." % (
+                title[s], v["t_err_percent"], v["r_err_deg_per_m"], v["r_err_deg_per_m"] / 100, *PAPER[pk]))
         else:
-            L.append("- %s-like: %.3f%% and %.2e deg/m (paper: %.2f%% and %.2e deg/m)." % (s, v["t_err_percent"], v["r_err_deg_per_m"], *PAPER[pk]))
-    L.append("\nTrajectories from above (ground truth, AC-RANSAC + BA, LIBVISO2; KITTI-like): ![trajectories](%s)" %
+            L.append("- %s: %.3f%% and %.2e deg/m (paper: %.2f%% and %.2e deg/m)." % (
+                title[s], v["t_err_percent"], v["r_err_deg_per_m"], *PAPER[pk]))
+    L.append("\nTrajectories from above (ground truth, AC-RANSAC + BA, LIBVISO2; calibrated KITTI-like): ![trajectories](%s)" %
              rel(os.path.join(fig, "trajectories.png")))
     L.append("\n## 5. Timing (single-threaded, per pair, from the VO reports; docs/performance.md has the benchmarks)\n")
     L.append("| initialiser | ms per pair | ms per iteration |\n|---|---|---|")
@@ -432,7 +491,7 @@ def write_report(R, path, out):
     for r in ("motion", "ba", "ba_noise"):
         L.append("| %s | %.2f |" % (r, err(R, "kitti", "msac", r, "viso2")["refine_ms"]))
     L.append("\n## 6. Beyond the paper: against the Cramér–Rao bound\n")
-    L.append("Pair-level sweeps on the unbiased KITTI-like scenario (efficiency = tr(CRLB)/tr(covariance), translation):\n")
+    L.append("Pair-level sweeps on kitti_unbiased, the stress test without its bias (efficiency = tr(CRLB)/tr(covariance), translation):\n")
     for name, key in (("noise_level", "noise.sigma_px"), ("outlier_rate", "outliers.rate")):
         L.append("| %s | configuration | trans err (mm) | efficiency | F1 |\n|---|---|---|---|---|" % key)
         for r in R["sweeps"][name]:
@@ -442,6 +501,8 @@ def write_report(R, path, out):
     L.append("Figures of the sweeps: `%s`." % rel(fig))
     if "beyond" in R:
         L.extend(beyond_report(R["beyond"]))
+    if "sensitivity" in R:
+        L.extend(sensitivity.report(R["sensitivity"], rel, fig))
     open(path, "w").write("\n".join(L) + "\n")
 
 
