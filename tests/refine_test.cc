@@ -437,6 +437,89 @@ TEST(BundleNoise, RecoversAnAnisotropicInlierCovarianceAndIsNotBrokenByOutliers)
   }
 }
 
+// The Sigma the restricted Cauchy EM converges to, derived for small motion: with both views' Jacobians equal
+// the two-view point leaves e_prev = -e_curr = d / 2, d = w_prev - w_curr, and the fixed point of the M step is
+// Sigma = Sigma_d / 2 with Sigma_d the 3-variate t (nu = 1) scatter of d (inlier_noise_em.cc). Rows enter only
+// if |e_6| = |d| / sqrt(2) < T (the two-view classification at threshold T; T = inf: every row). Computed by
+// Monte Carlo from the simulator's own sampler, n draws of d, and the same fixed point.
+Eigen::Matrix3d ExpectedCauchySigma(const sim::NoiseOptions& noise, const StereoRig& rig, double T, int n) {
+  const sim::InlierNoise sampler(noise, rig);
+  const Eigen::Vector3d clean(rig.cx, rig.cx - 50.0, rig.cy);  // at the principal point: no radial gain
+  Rng rng = Rng::For(77, 0, 0, RngPurpose::kTest);
+  std::vector<Eigen::Vector3d> d;
+  while (static_cast<int>(d.size()) < n) {
+    const Eigen::Vector3d x = sampler.Draw(clean, 1.0, rng) - sampler.Draw(clean, 1.0, rng);
+    if (x.norm() < std::sqrt(2.0) * T) d.push_back(x);
+  }
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (const auto& x : d) S += x * x.transpose() / n;
+  for (int it = 0; it < 150; ++it) {
+    const Eigen::Matrix3d P = S.inverse();
+    Eigen::Matrix3d next = Eigen::Matrix3d::Zero();
+    double tau_sum = 0;
+    for (const auto& x : d) {
+      const double tau = 4.0 / (1.0 + x.dot(P * x));  // (nu + p) / (nu + m), nu = 1, p = 3
+      next += tau * x * x.transpose();
+      tau_sum += tau;
+    }
+    S = next / tau_sum;  // PX-EM, as the fit: the same fixed point
+  }
+  return S / 2.0;
+}
+
+TEST(BundleNoise, RecoversTheExpectedSigmaOnMixedScaleAnisotropicNoise) {
+  // Issue 10's mixed noise: sigma_u 0.3 px, sigma_v 0.6 px, corr(uL, uR) 0.5, 25% of the measurements at 5x.
+  // Sigma is a Cauchy scatter, not the covariance: its expected value is derived above (small motion:
+  // Tsukuba-like, 1 cm). Every entry within 10% of sqrt(E_ii E_jj), (a) refining every row, where the value
+  // has a closed form (the scatter of a Gaussian scale mixture, CauchyScaleOfGaussian), and (b) refining MSAC's
+  // two-view inliers (T = 2 px), where the 5x measurements beyond T are cut: the prediction truncates d the
+  // same way. Earlier measurements compared (b) with the untruncated value and found 0.69-0.86 of it.
+  sim::Scenario s = TsukubaLike(0.0, 0.0, 4000);
+  Eigen::Matrix3d C;
+  C << 0.09, 0.045, 0.0, 0.045, 0.09, 0.0, 0.0, 0.0, 0.36;
+  s.noise.covariance_px2 = C;
+  s.noise.distribution = sim::NoiseDistribution::kGaussianMixture;
+  s.noise.mixture_fraction = 0.25;
+  s.noise.mixture_factor = 5.0;
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
+  auto expect_sigma = [](const Eigen::Matrix3d& fit, const Eigen::Matrix3d& expected, const char* what) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        EXPECT_NEAR(fit(i, j), expected(i, j), 0.10 * std::sqrt(expected(i, i) * expected(j, j)))
+            << what << " " << i << "," << j << "\n"
+            << fit << "\nexpected\n"
+            << expected;
+  };
+  // (a) Every row (the paper's classification keeps them all). d / sqrt(2) is a scale mixture of C: 1 (both
+  // core), 13 (one at 5x), 25 (both).
+  RefineOptions every_row;
+  every_row.classification = Classification::kPaper;
+  const RefineReport all = RefineAllRowsWithNoise(s, p, every_row);
+  EXPECT_EQ(all.rows.size(), p.matches.size());
+  ASSERT_TRUE(all.success) << all.failure;
+  const double kappa = CauchyScaleOfGaussian(3, {{0.5625, 1.0}, {0.375, 13.0}, {0.0625, 25.0}});
+  const Eigen::Matrix3d closed_form = kappa * C;
+  const Eigen::Matrix3d monte_carlo = ExpectedCauchySigma(s.noise, s.rig, 1e9, 100000);
+  expect_sigma(monte_carlo, closed_form, "Monte Carlo against the closed form");
+  expect_sigma(all.sigma, closed_form, "every row");
+  // (b) MSAC's inliers under the two-view classification (the default): those within T = 2 px.
+  InitOptions io;
+  io.method = InitMethod::kMsac;
+  const InitReport init = Initialise(p.matches, s.rig, io);
+  ASSERT_TRUE(init.success);
+  RefineOptions ro;
+  ro.strategy = RefineStrategy::kBundleNoise;
+  const RefineReport cut = Refine(p.matches, s.rig, init, ro);
+  ASSERT_TRUE(cut.success) << cut.failure;
+  const Eigen::Matrix3d truncated = ExpectedCauchySigma(s.noise, s.rig, 2.0, 100000);
+  std::printf("kappa %.4f; every row: fit diag %.4f %.4f %.4f (expected %.4f %.4f %.4f); inliers within T: fit "
+              "%.4f %.4f %.4f, uL-uR %.4f (expected %.4f %.4f %.4f, %.4f), %zu rows\n",
+              kappa, all.sigma(0, 0), all.sigma(1, 1), all.sigma(2, 2), closed_form(0, 0), closed_form(1, 1),
+              closed_form(2, 2), cut.sigma(0, 0), cut.sigma(1, 1), cut.sigma(2, 2), cut.sigma(0, 1),
+              truncated(0, 0), truncated(1, 1), truncated(2, 2), truncated(0, 1), cut.rows.size());
+  expect_sigma(cut.sigma, truncated, "two-view inliers");
+}
+
 TEST(BundleNoise, AFittedDegreesOfFreedomGoesToTheGaussianEndOnGaussianNoise) {
   // --noise-dof 0: nu is fitted with Sigma (ECME). Gaussian noise has no tails: nu goes to the Gaussian end
   // (the bound, 1000) and the motion is then BA's least squares in all but name; the default stays the
