@@ -472,10 +472,31 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     model.inliers_only = true;
     model.loss = RobustLoss::Squared();
   }
-  // BA + inlier noise refines inliers: under the two-view classification those of the initial motion.
-  std::vector<int> start_inliers =
-      noise && two_view ? TwoViewInliers(matches, prepared, init.curr_from_prev, threshold) : init.inliers;
-  if (noise && two_view) r.inliers = start_inliers;
+  // BA + inlier noise refines inliers. Under the two-view classification: those of least-squares BA on the
+  // two-view inliers, re-classified as its motion is refined until the set stops changing (as BA does), and
+  // the EM starts from that motion. Classified once at the raw initial motion instead, a rough 4-point
+  // hypothesis (MSAC's fixed T) keeps the wrong rows for the whole fit.
+  Rigid3 start_motion = init.curr_from_prev;
+  std::vector<int> start_inliers = init.inliers;
+  if (noise && two_view) {
+    start_inliers = TwoViewInliers(matches, prepared, start_motion, threshold);
+    RefineOptions bundle = o;
+    bundle.strategy = RefineStrategy::kBundle;
+    BundleWorkspace ws;
+    for (int round = 0; round <= kMaxReclassifications; ++round) {
+      const std::vector<Row> ls_rows = SelectRows(matches, prepared, &start_inliers, o.viso2_weights);
+      if (ls_rows.size() < 4) break;
+      Rigid3 m = start_motion;
+      std::vector<Eigen::Vector3d> y;
+      if (!Solve(ls_rows, rig, RefinementCost{}, bundle, &m, &y, &ws).usable || !m.translation.allFinite()) break;
+      start_motion = m;
+      std::vector<int> next = TwoViewInliers(matches, prepared, start_motion, threshold);
+      const bool changed = next != start_inliers;
+      start_inliers = std::move(next);
+      if (!changed) break;
+    }
+    r.inliers = start_inliers;
+  }
   std::vector<Row> rows =
       SelectRows(matches, prepared, noise || model.inliers_only ? &start_inliers : nullptr, o.viso2_weights);
   if (rows.size() < 4) {
@@ -484,7 +505,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   }
   for (const Row& row : rows) r.rows.push_back(row.input_row);
   r.backend = ToString(o.backend);
-  Rigid3 motion = init.curr_from_prev;
+  Rigid3 motion = start_motion;
   std::vector<Eigen::Vector3d> points;
   BundleWorkspace workspace;
   SolverSummary summary;
