@@ -13,37 +13,8 @@
 namespace noisevo {
 namespace {
 
-using Mat36 = Eigen::Matrix<double, 3, 6>;
-using Mat63 = Eigen::Matrix<double, 6, 3>;
-
 constexpr double kMinDepth = 1e-9;  // as the Ceres costs: a point at or behind a camera fails the evaluation
 constexpr int kMaxInvalidSteps = 5;
-
-// e = z - pi(Y) and W dpi/dY (rows uL, uR, v). Y.z() must be positive.
-inline void Residual(const StereoRig& rig, const Eigen::Vector3d& Y, const Eigen::Vector3d& z,
-                     const Eigen::Matrix3d& W, Eigen::Vector3d* r, Eigen::Matrix3d* WJ) {
-  const double iz = 1.0 / Y.z();
-  const double fx = rig.f * iz, fb = rig.f * rig.baseline * iz;
-  const double ul = fx * Y.x() + rig.cx;
-  const Eigen::Vector3d e(z.x() - ul, z.y() - (ul - fb), z.z() - (fx * Y.y() + rig.cy));
-  Eigen::Matrix3d J;
-  J << fx, 0.0, -fx * Y.x() * iz,  //
-      fx, 0.0, -(fx * Y.x() - fb) * iz, 0.0, fx, -fx * Y.y() * iz;
-  *r = W * e;
-  *WJ = W * J;
-}
-
-// dr/d(w, t) of r = W (z - pi(Y_curr)) under the left perturbation: row i is [(a_i x Y_curr)^T, -a_i^T]
-// with a_i the i-th row of W dpi/dY.
-inline Mat36 MotionJacobian(const Eigen::Matrix3d& WJ, const Eigen::Vector3d& Yc) {
-  Mat36 A;
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d a = WJ.row(i).transpose();
-    A.block<1, 3>(i, 0) = a.cross(Yc).transpose();
-    A.block<1, 3>(i, 3) = -a.transpose();
-  }
-  return A;
-}
 
 inline double Damping(double h) { return std::clamp(h, 1e-6, 1e32); }
 
@@ -110,12 +81,10 @@ MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows) {
   return m;
 }
 
-// H, g and the cost at (R, t); s and c are the rows' squared residuals and IRLS weights (buffers of
-// m.padded). False when a point is at or behind the camera.
-bool EvaluateMotion(const MotionRowsSoA& m, const StereoRig& rig, const Eigen::Matrix3d& W,
-                    const RobustLoss& loss, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double* s,
-                    double* c, MotionSystem* sys) {
-  const MotionKernelParams p = MakeMotionKernelParams(R, t, W, rig);
+// The cost at p's (R, t) and the rows' IRLS weights c (s: their squared residuals; buffers of m.padded).
+// False when a point is at or behind the camera or the cost is not finite.
+bool MotionCost(const MotionRowsSoA& m, const MotionKernelParams& p, const RobustLoss& loss, double* s,
+                double* c, double* cost_out) {
   if (MotionSquaredResiduals(m, p, s) > 0) return false;
   double cost = 0.0;
   for (int i = 0; i < m.n; ++i) {
@@ -125,14 +94,19 @@ bool EvaluateMotion(const MotionRowsSoA& m, const StereoRig& rig, const Eigen::M
     c[i] = m.w2[i] * rho[1];
   }
   for (int i = m.n; i < m.padded; ++i) c[i] = 0.0;
+  *cost_out = 0.5 * cost;
+  return std::isfinite(*cost_out);
+}
+
+// H and g at p from MotionCost's weights c there; false when not finite.
+bool MotionNormal(const MotionRowsSoA& m, const MotionKernelParams& p, const double* c, MotionSystem* sys) {
   double out[27];
   MotionNormalEquations(m, p, c, out);
   int e = 0;
   for (int u = 0; u < 6; ++u)
     for (int w = u; w < 6; ++w, ++e) sys->H(u, w) = sys->H(w, u) = out[e];
   for (int u = 0; u < 6; ++u) sys->g(u) = out[21 + u];
-  sys->cost = 0.5 * cost;
-  return std::isfinite(sys->cost) && sys->H.allFinite() && sys->g.allFinite();
+  return sys->H.allFinite() && sys->g.allFinite();
 }
 
 // The left perturbation of a motion.
@@ -154,7 +128,9 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   const MotionRowsSoA m = MotionRowsOf(rows);  // the solve's only allocations: these and the two buffers
   std::vector<double> s(m.padded), c(m.padded);
   MotionSystem current, trial;
-  if (!EvaluateMotion(m, rig, W, loss, q.toRotationMatrix(), t, s.data(), c.data(), &current)) {
+  const MotionKernelParams start = MakeMotionKernelParams(q.toRotationMatrix(), t, W, rig);
+  if (!MotionCost(m, start, loss, s.data(), c.data(), &current.cost) ||
+      !MotionNormal(m, start, c.data(), &current)) {
     Finish(&summary, false, "FAILURE", "the start puts a point at or behind the camera");
     return summary;
   }
@@ -188,7 +164,11 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
       return done(true, "CONVERGENCE", "parameter tolerance reached");
     Perturb(q, t, step, &q_new, &t_new);
     // A point at or behind the camera: the step is rejected (an infinite cost), as in Ceres.
-    if (!EvaluateMotion(m, rig, W, loss, q_new.toRotationMatrix(), t_new, s.data(), c.data(), &trial))
+    // H and g only where the cost went down (a step that raises it is rejected whatever they are): a
+    // trial that cannot be evaluated, or whose system is not finite, has an infinite cost.
+    const MotionKernelParams at = MakeMotionKernelParams(q_new.toRotationMatrix(), t_new, W, rig);
+    if (!MotionCost(m, at, loss, s.data(), c.data(), &trial.cost) ||
+        (trial.cost < current.cost && !MotionNormal(m, at, c.data(), &trial)))
       trial.cost = std::numeric_limits<double>::infinity();
     const double predicted = -(current.g.dot(step) + 0.5 * step.dot(current.H * step));
     const auto verdict =
@@ -209,16 +189,50 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   return done(true, "NO_CONVERGENCE", "maximum number of iterations reached");
 }
 
-void BundleWorkspace::Resize(size_t n) {
-  for (Blocks* b : {&current, &trial}) {
-    b->Hmp.resize(n);
-    b->Hpp.resize(n);
-    b->gp.resize(n);
+bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
+                       const RobustLoss& loss, const Rigid3& motion, Matrix6d* H, double* weighted_r2,
+                       int* residuals) {
+  const MotionRowsSoA m = MotionRowsOf(rows);
+  std::vector<double> s(m.padded), c(m.padded, 0.0);
+  const MotionKernelParams p = MakeMotionKernelParams(motion.R(), motion.translation, W, rig);
+  if (MotionSquaredResiduals(m, p, s.data()) > 0) return false;
+  double sum = 0.0;
+  int count = 0;
+  for (int i = 0; i < m.n; ++i) {
+    if (!(m.Z[i] > kMinDepth)) return false;
+    c[i] = m.w2[i] * loss.Weight(s[i]);
+    sum += c[i] * s[i];
+    count += c[i] > 0 ? 3 : 0;
   }
-  K.resize(n);
-  Pinv.resize(n);
-  step.resize(n);
+  double out[27];
+  MotionNormalEquations(m, p, c.data(), out);
+  int e = 0;
+  for (int u = 0; u < 6; ++u)
+    for (int w = u; w < 6; ++w, ++e) (*H)(u, w) = (*H)(w, u) = out[e];
+  *weighted_r2 = sum;
+  *residuals = count;
+  return true;
+}
+
+void BundleWorkspace::Resize(size_t n) {
+  const int padded = static_cast<int>((n + 3) / 4 * 4);
+  current.Resize(padded);
+  trial.Resize(padded);
+  for (std::vector<double>& v : pinv) v.resize(padded);  // BundleReduce writes every padded row
   trial_points.resize(n);
+}
+
+void FillBundleRows(const std::vector<RefineRow>& rows, BundleRowsSoA* m) {
+  m->n = static_cast<int>(rows.size());
+  m->padded = (m->n + 3) / 4 * 4;
+  for (std::vector<double>* v : {&m->ul0, &m->ur0, &m->v0, &m->ul1, &m->ur1, &m->v1, &m->w2})
+    v->resize(m->padded);
+  for (int i = 0; i < m->padded; ++i) {
+    const RefineRow& row = rows[i < m->n ? i : 0];  // padding: copies of row 0 with weight 0
+    m->ul0[i] = row.z_prev.x(), m->ur0[i] = row.z_prev.y(), m->v0[i] = row.z_prev.z();
+    m->ul1[i] = row.z_curr.x(), m->ur1[i] = row.z_curr.y(), m->v1[i] = row.z_curr.z();
+    m->w2[i] = i < m->n ? row.weight * row.weight : 0.0;
+  }
 }
 
 namespace {
@@ -229,53 +243,49 @@ struct BundleTotals {
   double cost = 0.0;
 };
 
-bool EvaluateBundle(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
+bool EvaluateBundle(const BundleRowsSoA& soa, const StereoRig& rig, const Eigen::Matrix3d& W,
                     const RobustLoss& loss, bool joint, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                     const std::vector<Eigen::Vector3d>& points, BundleTotals* totals,
-                    BundleWorkspace::Blocks* blocks) {
-  totals->Hmm.setZero();
-  totals->gm.setZero();
-  double cost = 0.0;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const RefineRow& row = rows[i];
-    const Eigen::Vector3d& Y = points[i];
-    const Eigen::Vector3d Yc = R * Y + t;
-    if (!(Y.z() > kMinDepth) || !(Yc.z() > kMinDepth)) return false;
-    Eigen::Vector3d r0, r1;
-    Eigen::Matrix3d WJ0, WJ1;
-    Residual(rig, Y, row.z_prev, W, &r0, &WJ0);
-    Residual(rig, Yc, row.z_curr, W, &r1, &WJ1);
-    const double s0 = r0.squaredNorm(), s1 = r1.squaredNorm();
-    const double w2 = row.weight * row.weight;
-    double c0, c1, rho[3];
-    if (joint) {
-      loss.Evaluate(s0 + s1, rho);
-      cost += w2 * rho[0];
-      c0 = c1 = w2 * rho[1];
-    } else {
-      loss.Evaluate(s0, rho);
-      cost += w2 * rho[0];
-      c0 = w2 * rho[1];
-      loss.Evaluate(s1, rho);
-      cost += w2 * rho[0];
-      c1 = w2 * rho[1];
-    }
-    // dr0/dY = -W J(Y); dr1/d(w, t) = A; dr1/dY = -W J(Yc) R.
-    const Mat36 A = MotionJacobian(WJ1, Yc);
-    const Eigen::Matrix3d Ap = -WJ1 * R;
-    totals->Hmm.noalias() += c1 * A.transpose() * A;
-    totals->gm.noalias() += c1 * A.transpose() * r1;
-    blocks->Hmp[i].noalias() = c1 * A.transpose() * Ap;
-    blocks->Hpp[i].noalias() = c0 * WJ0.transpose() * WJ0;
-    blocks->Hpp[i].noalias() += c1 * Ap.transpose() * Ap;
-    blocks->gp[i].noalias() = -c0 * WJ0.transpose() * r0;
-    blocks->gp[i].noalias() += c1 * Ap.transpose() * r1;
-  }
-  totals->cost = 0.5 * cost;
+                    BundleBlocksSoA* blocks) {
+  BundleSums sums;
+  if (!BundleNormalEquations(soa, MakeMotionKernelParams(R, t, W, rig), loss, joint, points.data(), blocks,
+                             &sums))
+    return false;
+  int e = 0;
+  for (int u = 0; u < 6; ++u)
+    for (int w = u; w < 6; ++w, ++e) totals->Hmm(u, w) = totals->Hmm(w, u) = sums.mm[e];
+  for (int u = 0; u < 6; ++u) totals->gm(u) = sums.mm[21 + u];
+  totals->cost = sums.cost;
   return std::isfinite(totals->cost);
 }
 
 }  // namespace
+
+bool BundleInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
+                       const RobustLoss& loss, bool joint, const Rigid3& motion,
+                       const std::vector<Eigen::Vector3d>& points, Matrix6d* H, double* weighted_r2,
+                       int* residual_dof) {
+  const size_t n = rows.size();
+  if (points.size() != n) return false;
+  BundleRowsSoA soa;
+  FillBundleRows(rows, &soa);
+  BundleBlocksSoA b;
+  b.Resize(soa.padded);
+  BundleSums sums;
+  if (!BundleNormalEquations(soa, MakeMotionKernelParams(motion.R(), motion.translation, W, rig), loss, joint,
+                             points.data(), &b, &sums))
+    return false;
+  int e = 0;
+  for (int u = 0; u < 6; ++u)
+    for (int w = u; w < 6; ++w, ++e) (*H)(u, w) = (*H)(w, u) = sums.mm[e];
+  for (int i = 0; i < soa.n; ++i) {  // a row with no weight in either view has zero blocks: nothing to remove
+    const Eigen::Matrix<double, 6, 3> Hmp = b.Hmp(i);
+    if (!Hmp.isZero(0.0)) H->noalias() -= Hmp * b.Hpp(i).ldlt().solve(Hmp.transpose());
+  }
+  *weighted_r2 = sums.weighted_r2;
+  *residual_dof = sums.residual_dof;
+  return true;
+}
 
 SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss, bool joint,
@@ -288,11 +298,13 @@ SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const S
     for (size_t i = 0; i < n; ++i) (*points)[i] = rows[i].point;
   }
   ws->Resize(n);
+  FillBundleRows(rows, &ws->rows);
+  const int padded = ws->rows.padded;
   Eigen::Quaterniond q = motion->rotation;
   Eigen::Vector3d t = motion->translation;
   Eigen::Matrix3d R = q.toRotationMatrix();
   BundleTotals current, trial;
-  if (!EvaluateBundle(rows, rig, W, loss, joint, R, t, *points, &current, &ws->current)) {
+  if (!EvaluateBundle(ws->rows, rig, W, loss, joint, R, t, *points, &current, &ws->current)) {
     Finish(&summary, false, "FAILURE", "the start puts a point at or behind a camera");
     return summary;
   }
@@ -300,7 +312,8 @@ SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const S
   summary.iterations = 1;
   auto gradient_max = [&] {
     double g = current.gm.lpNorm<Eigen::Infinity>();
-    for (size_t i = 0; i < n; ++i) g = std::max(g, ws->current.gp[i].lpNorm<Eigen::Infinity>());
+    for (const std::vector<double>& gp : ws->current.gp)
+      for (int i = 0; i < padded; ++i) g = std::max(g, std::abs(gp[i]));  // padding rows: 0
     return g;
   };
   auto done = [&](bool usable, const char* termination, const char* message) {
@@ -315,30 +328,24 @@ SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const S
   int invalid = 0;
   for (int it = 0; it < settings.max_iterations; ++it) {
     ++summary.iterations;
-    // Reduced system S dm = -b: the damped point blocks eliminated row by row.
-    const BundleWorkspace::Blocks& B = ws->current;
+    // Reduced system S dm = -b: the damped point blocks eliminated row by row (refine/bundle_kernel.h).
+    double reduced[27];
+    BundleReduce(ws->current, padded, region.radius, &ws->pinv, reduced);
     Matrix6d S = current.Hmm;
     for (int k = 0; k < 6; ++k) S(k, k) += Damping(current.Hmm(k, k)) / region.radius;
+    int e = 0;
+    for (int u = 0; u < 6; ++u)
+      for (int w = u; w < 6; ++w, ++e) {
+        S(u, w) += reduced[e];
+        if (w != u) S(w, u) = S(u, w);
+      }
     Vector6d b = current.gm;
-    for (size_t i = 0; i < n; ++i) {
-      Eigen::Matrix3d P = B.Hpp[i];
-      for (int k = 0; k < 3; ++k) P(k, k) += Damping(B.Hpp[i](k, k)) / region.radius;
-      ws->Pinv[i] = P.inverse();
-      ws->K[i].noalias() = B.Hmp[i] * ws->Pinv[i];
-      S.noalias() -= ws->K[i] * B.Hmp[i].transpose();
-      b.noalias() -= ws->K[i] * B.gp[i];
-    }
+    for (int u = 0; u < 6; ++u) b(u) += reduced[21 + u];
     const Vector6d dm = S.ldlt().solve(-b);
-    double step2 = dm.squaredNorm(), x2 = 1.0 + t.squaredNorm();
-    double g_dot = current.gm.dot(dm), dHd = dm.dot(current.Hmm * dm);
-    for (size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d dp = -ws->Pinv[i] * (B.gp[i] + B.Hmp[i].transpose() * dm);
-      ws->step[i] = dp;
-      step2 += dp.squaredNorm();
-      x2 += (*points)[i].squaredNorm();
-      g_dot += B.gp[i].dot(dp);
-      dHd += 2.0 * dm.dot(B.Hmp[i] * dp) + dp.dot(B.Hpp[i] * dp);
-    }
+    const BundleStepSums sums = BundleBackSubstitute(ws->current, ws->pinv, static_cast<int>(n), dm.data(),
+                                                     points->data(), ws->trial_points.data());
+    const double step2 = dm.squaredNorm() + sums.step2, x2 = 1.0 + t.squaredNorm() + sums.x2;
+    const double g_dot = current.gm.dot(dm) + sums.g_dot, dHd = dm.dot(current.Hmm * dm) + sums.dHd;
     if (!std::isfinite(step2)) {  // the linear solve failed: an invalid step
       region.Reject();
       if (++invalid >= kMaxInvalidSteps) return done(false, "FAILURE", "five linear solves in a row failed");
@@ -351,9 +358,8 @@ SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const S
     Eigen::Vector3d t_new;
     Perturb(q, t, dm, &q_new, &t_new);
     const Eigen::Matrix3d R_new = q_new.toRotationMatrix();
-    for (size_t i = 0; i < n; ++i) ws->trial_points[i] = (*points)[i] + ws->step[i];
     // A point at or behind a camera: the step is rejected (an infinite cost), as in Ceres.
-    if (!EvaluateBundle(rows, rig, W, loss, joint, R_new, t_new, ws->trial_points, &trial, &ws->trial))
+    if (!EvaluateBundle(ws->rows, rig, W, loss, joint, R_new, t_new, ws->trial_points, &trial, &ws->trial))
       trial.cost = std::numeric_limits<double>::infinity();
     const auto verdict = region.Judge(current.cost - trial.cost, -(g_dot + 0.5 * dHd), current.cost,
                                       settings.function_tolerance);

@@ -32,6 +32,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
+#include "estimators/refine/bundle_kernel.h"
 #include "estimators/refine/losses.h"
 
 namespace noisevo {
@@ -65,18 +66,33 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
                                      const Eigen::Matrix3d& W, const RobustLoss& loss,
                                      const SolverSettings& settings, Rigid3* motion);
 
-// Per-row blocks of the bundle system, kept between calls so that a sequence of solves (BA + inlier noise)
+// The motion-only Gauss-Newton information at `motion` for the covariance: H = sum w^2 rho'(|r|^2) A^T A (the
+// solver's normal matrix), the weighted squared residuals sum w^2 rho' |r|^2 and the number of residual
+// scalars with weight (3 per row with rho' > 0). False, and nothing written, when a point is at or behind a
+// camera.
+bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
+                       const RobustLoss& loss, const Rigid3& motion, Matrix6d* H, double* weighted_r2,
+                       int* residuals);
+
+// The same for two-view BA at (motion, points), the points marginalised: H = H_mm - sum H_mp H_pp^-1 H_pm
+// (the solver's undamped reduced system), the weighted squared residuals of both views and the residual
+// scalars with weight less the points' 3 per row. False, and nothing written, when a point is at or behind a
+// camera.
+bool BundleInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
+                       const RobustLoss& loss, bool joint, const Rigid3& motion,
+                       const std::vector<Eigen::Vector3d>& points, Matrix6d* H, double* weighted_r2,
+                       int* residual_dof);
+
+// The rows' measurements in the bundle kernels' form (refine/bundle_kernel.h), padded to a multiple of 4.
+void FillBundleRows(const std::vector<RefineRow>& rows, BundleRowsSoA* soa);
+
+// The bundle kernels' buffers, kept between calls so that a sequence of solves (BA + inlier noise)
 // allocates once.
 struct BundleWorkspace {
-  struct Blocks {
-    std::vector<Eigen::Matrix<double, 6, 3>> Hmp;
-    std::vector<Eigen::Matrix3d> Hpp;
-    std::vector<Eigen::Vector3d> gp;
-  };
-  Blocks current, trial;
-  std::vector<Eigen::Matrix<double, 6, 3>> K;  // Hmp (Hpp + D)^-1
-  std::vector<Eigen::Matrix3d> Pinv;           // (Hpp + D)^-1
-  std::vector<Eigen::Vector3d> step, trial_points;
+  BundleRowsSoA rows;              // the rows' measurements in the kernels' form
+  BundleBlocksSoA current, trial;  // the blocks at the current point and at the trial step
+  SymmetricBlocksSoA pinv;         // (H_pp + D_p)^-1 per row
+  std::vector<Eigen::Vector3d> trial_points;
   void Resize(size_t n);
 };
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "estimators/geometry/two_view_point.h"
+#include "estimators/refine/noise_kernel.h"
 
 namespace noisevo {
 namespace {
@@ -63,53 +64,64 @@ Eigen::Matrix3d WhiteningOf(const Eigen::Matrix3d& sigma) {
   return Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(inverse).matrixL()).transpose();
 }
 
+namespace {
+
+// The restricted term B V B^T + A V A^T of one row with V the pseudo-inverse of B^T P B + A^T P A (its columns
+// scaled to unit diagonal first): for the rows the noise kernel flags, whose point has (almost) no depth
+// information.
+Eigen::Matrix3d RestrictedTermPseudoInverse(const StereoRig& rig, const Eigen::Matrix3d& R,
+                                            const Eigen::Vector3d& Y, const Eigen::Vector3d& Yc,
+                                            const Eigen::Matrix3d& P) {
+  Eigen::Matrix3d B = rig.ProjectJacobian(Y);
+  Eigen::Matrix3d A = rig.ProjectJacobian(Yc) * R;
+  const Eigen::Matrix3d M = B.transpose() * P * B + A.transpose() * P * A;
+  const Eigen::Vector3d d = M.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(d.asDiagonal() * M * d.asDiagonal());
+  const Eigen::Vector3d lambda = eig.eigenvalues();
+  Eigen::Vector3d inverse = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 3; ++k)
+    if (lambda(k) > 1e-12 * lambda(2)) inverse(k) = 1.0 / lambda(k);
+  B = B * d.asDiagonal() * eig.eigenvectors();
+  A = A * d.asDiagonal() * eig.eigenvectors();
+  return B * inverse.asDiagonal() * B.transpose() + A * inverse.asDiagonal() * A.transpose();
+}
+
+}  // namespace
+
 Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig, const Rigid3& motion,
                                  const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix3d& sigma,
                                  double nu, bool restricted, bool px, NuUpdate* nu_update) {
   const Eigen::Matrix3d P = sigma.inverse();
   const Eigen::Matrix3d R = motion.R();
   const double p = restricted ? 3.0 : 6.0;  // the residual's dimension the tau weights see
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  double n = 0.0, tau_sum = 0.0;
+  // The E step and the sums of the M step, four rows at a time (refine/noise_kernel.h).
+  BundleRowsSoA soa;
+  FillBundleRows(rows, &soa);
+  std::vector<double> m(soa.padded);
+  std::vector<char> in_front(soa.padded), pinv(soa.padded);
+  double P_rows[9];
+  for (int k = 0; k < 9; ++k) P_rows[k] = P(k / 3, k % 3);
+  NoiseStepSums sums;
+  NoiseStep(soa, MakeMotionKernelParams(R, motion.translation, Eigen::Matrix3d::Identity(), rig), points.data(),
+            P_rows, nu, p, restricted, m.data(), in_front.data(), pinv.data(), &sums);
+  Eigen::Matrix3d S;
+  S << sums.S[0], sums.S[1], sums.S[2], sums.S[1], sums.S[3], sums.S[4], sums.S[2], sums.S[4], sums.S[5];
   std::vector<double>* ms = nu_update ? &nu_update->m : nullptr;
   std::vector<double>* ws = nu_update ? &nu_update->w2 : nullptr;
   if (ms) ms->clear(), ws->clear();
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const Eigen::Vector3d& Y = points[i];
-    const Eigen::Vector3d Yc = R * Y + motion.translation;
-    if (!(Y.z() > 0) || !(Yc.z() > 0)) continue;
-    const Eigen::Vector3d e0 = rows[i].z_prev - rig.Project(Y);
-    const Eigen::Vector3d e1 = rows[i].z_curr - rig.Project(Yc);
-    const double m = e0.dot(P * e0) + e1.dot(P * e1);
-    const double tau = (nu + p) / (nu + m);
+  for (int i = 0; i < soa.n; ++i) {
+    if (!in_front[i]) continue;
     const double w2 = rows[i].weight * rows[i].weight;
-    S.noalias() += w2 * tau * (e0 * e0.transpose() + e1 * e1.transpose());
-    if (restricted) {
-      // B V B^T + A V A^T, V = (B^T P B + A^T P A)^-1, with the columns scaled to unit diagonal first (a far
-      // point's depth column is tiny) and a pseudo-inverse (a point at infinity has no depth information).
-      Eigen::Matrix3d B = rig.ProjectJacobian(Y);
-      Eigen::Matrix3d A = rig.ProjectJacobian(Yc) * R;
-      const Eigen::Matrix3d M = B.transpose() * P * B + A.transpose() * P * A;
-      const Eigen::Vector3d d = M.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(d.asDiagonal() * M * d.asDiagonal());  // closed form: the hot loop of the M step
-      const Eigen::Vector3d lambda = eig.eigenvalues();
-      Eigen::Vector3d inverse = Eigen::Vector3d::Zero();
-      for (int k = 0; k < 3; ++k)
-        if (lambda(k) > 1e-12 * lambda(2)) inverse(k) = 1.0 / lambda(k);
-      B = B * d.asDiagonal() * eig.eigenvectors();
-      A = A * d.asDiagonal() * eig.eigenvectors();
-      S.noalias() += w2 * (B * inverse.asDiagonal() * B.transpose() + A * inverse.asDiagonal() * A.transpose());
-    }
-    n += w2;
-    tau_sum += w2 * tau;
-    if (ms) ms->push_back(m), ws->push_back(w2);
+    if (pinv[i])
+      S.noalias() += w2 * RestrictedTermPseudoInverse(rig, R, points[i], R * points[i] + motion.translation, P);
+    if (ms) ms->push_back(m[i]), ws->push_back(w2);
   }
   if (nu_update) nu_update->nu = MaximiseNu(*ms, *ws, p);
   // Parameter-expanded EM (Liu, Rubin & Wu 1998): the scale of tau is a free parameter, fitted as the mean
   // E[tau] and divided out. The fixed point is the same (the mean weight is 1 there), reached in far fewer
   // iterations.
-  return S / (2.0 * (px ? tau_sum : n));
+  return S / (2.0 * (px ? sums.tau_sum : sums.n));
 }
 
 InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRig& rig,

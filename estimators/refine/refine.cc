@@ -16,11 +16,11 @@
 
 #include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/so3.h"
-#include "estimators/geometry/two_view_point.h"
 #include "estimators/refine/gauss_newton.h"
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/losses.h"
 #include "estimators/refine/stereo_costs.h"
+#include "estimators/refine/two_view_kernel.h"
 #include "estimators/robust/magsac.h"
 #include "estimators/robust/prepared_matches.h"
 
@@ -141,7 +141,11 @@ Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& ri
   Matrix6d H = Matrix6d::Zero();
   double sum_r2 = 0;
   int residuals = 0;
-  for (size_t i = 0; i < rows.size(); ++i) {
+  // The solvers' own normal-equation kernels; row by row below only when a point is behind a camera.
+  const bool kernel =
+      points ? BundleInformation(rows, rig, W, loss, joint, motion, *points, &H, &sum_r2, &residuals)
+             : !joint && MotionInformation(rows, rig, W, loss, motion, &H, &sum_r2, &residuals);
+  for (size_t i = 0; i < (kernel ? 0 : rows.size()); ++i) {
     const Row& row = rows[i];
     const Eigen::Vector3d Y = points ? (*points)[i] : row.point;
     const Eigen::Vector3d Yc = R * Y + motion.translation;
@@ -198,14 +202,18 @@ double ThresholdOf(const FittedNoiseModel& model) {
 // Classification::kTwoView: the usable rows whose two-view residual under `motion` is below T.
 std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const PreparedMatches& m,
                                 const Rigid3& motion, double threshold_px) {
+  // Each row's best point for both frames (RefinePointTwoView), four rows at a time
+  // (refine/two_view_kernel.h).
+  const TwoViewRowsSoA soa = TwoViewRowsOf(matches, m);
+  std::vector<double> s(soa.padded);
+  if (soa.n > 0)
+    TwoViewSquaredResiduals(
+        soa, MakeMotionKernelParams(motion.R(), motion.translation, Eigen::Matrix3d::Identity(), m.rig), 5,
+        s.data());
   std::vector<int> inliers;
   const double t2 = threshold_px * threshold_px;
-  const Eigen::Matrix3d R = motion.R();
-  for (int j = 0; j < m.size(); ++j) {
-    const TwoViewPoint tv =
-        RefinePointTwoView(m.rig, R, motion.translation, matches[m.row[j]], m.point_prev[j]);
-    if (tv.ok && tv.residual.squaredNorm() < t2) inliers.push_back(m.row[j]);
-  }
+  for (int j = 0; j < soa.n; ++j)
+    if (s[j] < t2) inliers.push_back(m.row[j]);  // NaN (no two-view point) is never below
   std::sort(inliers.begin(), inliers.end());
   return inliers;
 }
@@ -458,7 +466,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     r.failure = "invalid options: " + why;
     return r;
   }
-  // kSquared: least squares on the initialiser's inliers (RefinementCost's defaults), the same for every kind.
+  // kSquared: least squares on the initialiser's inliers (RefinementCost's defaults), the same for every
+  // kind.
   RefinementCost model = o.cost == RefineCostChoice::kSquared ? RefinementCost{} : CostFor(init.noise_model);
   const bool noise = o.strategy == RefineStrategy::kBundleNoise;
   const double threshold = ThresholdOf(init.noise_model);
@@ -488,7 +497,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
       if (ls_rows.size() < 4) break;
       Rigid3 m = start_motion;
       std::vector<Eigen::Vector3d> y;
-      if (!Solve(ls_rows, rig, RefinementCost{}, bundle, &m, &y, &ws).usable || !m.translation.allFinite()) break;
+      if (!Solve(ls_rows, rig, RefinementCost{}, bundle, &m, &y, &ws).usable || !m.translation.allFinite())
+        break;
       start_motion = m;
       std::vector<int> next = TwoViewInliers(matches, prepared, start_motion, threshold);
       const bool changed = next != start_inliers;

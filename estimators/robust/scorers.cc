@@ -84,24 +84,36 @@ double ThresholdScorer::Classify(const ResidualView& r, const Support&, std::vec
   return t_;
 }
 
-MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
-  Support s;
-  // Four partial sums: floating-point addition is not associative, so the compiler will not split one chain
-  // itself.
+namespace {
+
+// sum_i w_i min(sq_i, t2) and #{sq_i < t2}: MSAC's hot loop, compiled for x86-64-v3 and the baseline like the
+// residual kernel. Four partial sums, row i in sum i mod 4 (floating-point addition is not associative, so
+// the compiler will not split one chain itself); the same bits in both compilations.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) double TruncatedSum(
+    const double* __restrict sq, const double* __restrict w, int n, double t2, int* inliers) {
   double c[4] = {0, 0, 0, 0};
-  int inliers = 0;
-  const double* __restrict sq = r.sq;
-  const int n4 = r.n & ~3;
-  if (r.w) {
-    for (int i = 0; i < r.n; ++i) c[i & 3] += r.w[i] * (sq[i] < t2_ ? sq[i] : t2_);
+  int count[4] = {0, 0, 0, 0};
+  const int n4 = n & ~3;
+  if (w) {
+    for (int i = 0; i < n; ++i) c[i & 3] += w[i] * (sq[i] < t2 ? sq[i] : t2);
+    for (int i = 0; i < n; ++i) count[0] += sq[i] < t2;
   } else {
     for (int i = 0; i < n4; i += 4)
-      for (int k = 0; k < 4; ++k) c[k] += sq[i + k] < t2_ ? sq[i + k] : t2_;
-    for (int i = n4; i < r.n; ++i) c[0] += sq[i] < t2_ ? sq[i] : t2_;
+      for (int k = 0; k < 4; ++k) {
+        c[k] += sq[i + k] < t2 ? sq[i + k] : t2;
+        count[k] += sq[i + k] < t2;
+      }
+    for (int i = n4; i < n; ++i) c[0] += sq[i] < t2 ? sq[i] : t2, count[0] += sq[i] < t2;
   }
-  for (int i = 0; i < r.n; ++i) inliers += sq[i] < t2_;
-  s.cost = (c[0] + c[1]) + (c[2] + c[3]);
-  s.num_inliers = inliers;
+  *inliers = (count[0] + count[1]) + (count[2] + count[3]);
+  return (c[0] + c[1]) + (c[2] + c[3]);
+}
+
+}  // namespace
+
+MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
+  Support s;
+  s.cost = TruncatedSum(r.sq, r.w, r.n, t2_, &s.num_inliers);
   return s;
 }
 

@@ -174,5 +174,31 @@ BENCHMARK_CAPTURE(BM_Pipeline, ba_noise, RefineStrategy::kBundleNoise)
     ->Name("pipeline/msac+ba_noise")
     ->Unit(benchmark::kMillisecond);
 
+// The pipeline issue 12 sets against OpenCV's solvePnPRansac P3P (robust_bench.cc: the same pair, T = 2 px,
+// confidence 0.99999): adaptive MSAC + motion-only, one timed call per pair, under the default two-view
+// classification and the paper's (the initialiser's inliers kept).
+void BM_PipelineAdaptive(benchmark::State& state, bool paper) {
+  const RefineData& d = TheRefineData();
+  VoConfig config;
+  config.init.method = InitMethod::kMsac;
+  config.init.adaptive = true;
+  config.init.confidence = 0.99999;
+  config.refine.strategy = RefineStrategy::kMotion;
+  if (paper) config.refine.classification = Classification::kPaper;
+  PairEstimate e;
+  for (auto _ : state) e = EstimatePair(d.pair.matches, d.scenario.rig, config, 1);
+  state.counters["iterations"] = e.init.iterations;
+  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(e.curr_from_prev, d.pair.curr_from_prev);
+  state.counters["rot_err_deg"] = RotationDistance(e.curr_from_prev, d.pair.curr_from_prev) * 180.0 / M_PI;
+  if (!e.success || !(state.counters["trans_err_mm"] < 20.0))
+    state.SkipWithError("the pipeline failed or is > 20 mm off");
+}
+BENCHMARK_CAPTURE(BM_PipelineAdaptive, two_view, false)
+    ->Name("pipeline/adaptive_msac+motion")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineAdaptive, paper, true)
+    ->Name("pipeline/adaptive_msac+motion/paper")
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace noisevo

@@ -256,8 +256,10 @@ BENCHMARK_CAPTURE(BM_InitialiseOnPairs, acransac1, Adaptive(InitMethod::kAcRansa
 // OpenCV on the same rows: 3D points of frame k-1, left image points of frame k, T = 2 px (on its 2D
 // left-image error; ours is on the d = 3 stereo error), at most 1000 iterations. OpenCV requires confidence <
 // 1 and always stops adaptively, so both sides run at confidence 0.99999 (ours: initialise_adaptive/*).
-// OpenCV does not report its iteration count: `iterations` is its own update rule (RANSACUpdateNumIters) at
-// its final inlier ratio, N_s = 4.
+// OpenCV does not report its iteration count, so it is measured: the same data re-run with a fixed count k
+// (OpenCV's RANSAC draws from a fixed seed) gives the adaptive run's inliers from the iteration that found its
+// best model on (`best_found_at`, the smallest such k, by bisection); the loop then runs on to its own update
+// rule at the final inlier ratio, N_s = 4 (`rule_at_final_ratio`), so `iterations` = the larger of the two.
 void BM_OpenCvSolvePnPRansac(benchmark::State& state, int flags) {
   const Data& d = TheData();
   const StereoRig& rig = d.scenario.rig;
@@ -284,8 +286,22 @@ void BM_OpenCvSolvePnPRansac(benchmark::State& state, int flags) {
                  Rigid3(Re, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2))));
   state.counters["inliers"] = static_cast<double>(inliers.size());
   const double w = static_cast<double>(inliers.size()) / d.prepared.size();
-  state.counters["iterations"] =
-      std::min(1000.0, std::round(std::log(1e-5) / std::log(1.0 - std::pow(w, 4))));
+  const double rule = std::min(1000.0, std::round(std::log(1e-5) / std::log(1.0 - std::pow(w, 4))));
+  int lo = 1, hi = 1000;
+  while (lo < hi) {
+    const int k = (lo + hi) / 2;
+    std::vector<int> fixed;
+    cv::Mat rv, tv;
+    cv::setRNGSeed(1);
+    cv::solvePnPRansac(object, image, K, cv::noArray(), rv, tv, false, k, 2.0f, 0.99999, fixed, flags);
+    if (fixed == inliers)
+      hi = k;
+    else
+      lo = k + 1;
+  }
+  state.counters["best_found_at"] = lo;
+  state.counters["rule_at_final_ratio"] = rule;
+  state.counters["iterations"] = std::max<double>(lo, rule);
 }
 BENCHMARK_CAPTURE(BM_OpenCvSolvePnPRansac, p3p, cv::SOLVEPNP_P3P)
     ->Name("opencv/solvePnPRansac_P3P")
