@@ -226,12 +226,17 @@ def plot_border(seq, out):
                 J[:, 2, 2] = -f * P[:, 1] * iz * iz
                 return J
             J = np.concatenate([jac(Y), jac(Yc) @ R], 1)
-            step = np.linalg.solve(np.einsum("nki,nkj->nij", J, J), np.einsum("nki,nk->ni", J, r))
+            H = np.einsum("nki,nkj->nij", J, J)
+            # A far point's depth column can vanish (a singular H): a relative damping of 1e-12 keeps the
+            # solve defined without moving any well-posed point.
+            H += 1e-12 * np.trace(H, axis1=1, axis2=2)[:, None, None] * np.eye(3)
+            step = np.linalg.solve(H, np.einsum("nki,nk->ni", J, r)[..., None])[..., 0]
             Y = Y + step
         Yc = Y @ R.T + t
         r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
-        cols.append(z1[:, 0])
-        errs.append(np.linalg.norm(r, axis=1))
+        ok = np.isfinite(r).all(axis=1) & (d > 0)  # a row without a point (non-positive disparity) has no error
+        cols.append(z1[ok, 0])
+        errs.append(np.linalg.norm(r[ok], axis=1))
     u, e = np.concatenate(cols), np.concatenate(errs)
     width = 2 * cx
     bins = np.linspace(0, width, 21)
