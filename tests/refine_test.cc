@@ -770,15 +770,8 @@ TEST(Kernels, TheFourLaneBlocksEqualThePlainFormulasRowByRow) {
     // Two-view BA blocks, per view and joint.
     for (bool joint : {false, true}) {
       BundleRowsSoA soa;
-      soa.n = 7, soa.padded = 8;
-      for (std::vector<double>* v : {&soa.ul0, &soa.ur0, &soa.v0, &soa.ul1, &soa.ur1, &soa.v1, &soa.w2})
-        v->assign(8, 0.0);
-      for (int i = 0; i < 8; ++i) {
-        const RefineRow& row = rows[i < 7 ? i : 0];
-        soa.ul0[i] = row.z_prev.x(), soa.ur0[i] = row.z_prev.y(), soa.v0[i] = row.z_prev.z();
-        soa.ul1[i] = row.z_curr.x(), soa.ur1[i] = row.z_curr.y(), soa.v1[i] = row.z_curr.z();
-        soa.w2[i] = i < 7 ? row.weight * row.weight : 0.0;
-      }
+      FillBundleRows(rows, &soa);
+      ASSERT_EQ(soa.padded, 8);
       BundleBlocksSoA blocks;
       blocks.Resize(8);
       BundleSums sums;

@@ -37,8 +37,6 @@ constexpr int kUpper[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
 // The upper-triangle index of (j, q), either order.
 constexpr int kSym[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
 
-inline void Store(std::vector<double>& v, int i, const V4& x) { lanes::Put(v, i, x); }
-
 }  // namespace
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) bool BundleNormalEquations(
@@ -107,18 +105,18 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) bool BundleNormalEqu
       acc[21 + u] += c1 * (A[0][u] * v1.r[0] + A[1][u] * v1.r[1] + A[2][u] * v1.r[2]);
     for (int u = 0; u < 6; ++u)
       for (int j = 0; j < 3; ++j)
-        Store(blocks->hmp[3 * u + j], i0,
-              c1 * (A[0][u] * Pk[0][j] + A[1][u] * Pk[1][j] + A[2][u] * Pk[2][j]));
+        lanes::Put(blocks->hmp[3 * u + j], i0,
+                   c1 * (A[0][u] * Pk[0][j] + A[1][u] * Pk[1][j] + A[2][u] * Pk[2][j]));
     for (int k = 0; k < 6; ++k) {
       const int j = kUpper[k][0], q = kUpper[k][1];
-      Store(blocks->hpp[k], i0,
-            c0 * (v0.a[0][j] * v0.a[0][q] + v0.a[1][j] * v0.a[1][q] + v0.a[2][j] * v0.a[2][q]) +
-                c1 * (Pk[0][j] * Pk[0][q] + Pk[1][j] * Pk[1][q] + Pk[2][j] * Pk[2][q]));
+      lanes::Put(blocks->hpp[k], i0,
+                 c0 * (v0.a[0][j] * v0.a[0][q] + v0.a[1][j] * v0.a[1][q] + v0.a[2][j] * v0.a[2][q]) +
+                     c1 * (Pk[0][j] * Pk[0][q] + Pk[1][j] * Pk[1][q] + Pk[2][j] * Pk[2][q]));
     }
     for (int j = 0; j < 3; ++j)
-      Store(blocks->gp[j], i0,
-            c1 * (Pk[0][j] * v1.r[0] + Pk[1][j] * v1.r[1] + Pk[2][j] * v1.r[2]) -
-                c0 * (v0.a[0][j] * v0.r[0] + v0.a[1][j] * v0.r[1] + v0.a[2][j] * v0.r[2]));
+      lanes::Put(blocks->gp[j], i0,
+                 c1 * (Pk[0][j] * v1.r[0] + Pk[1][j] * v1.r[1] + Pk[2][j] * v1.r[2]) -
+                     c0 * (v0.a[0][j] * v0.r[0] + v0.a[1][j] * v0.r[1] + v0.a[2][j] * v0.r[2]));
   }
   for (int e = 0; e < 27; ++e) sums->mm[e] = lanes::Sum(acc[e]);
   sums->cost = 0.5 * cost;
@@ -149,7 +147,7 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void BundleReduce(co
     const V4 inv_det = 1.0 / (a * A00 + bb * A01 + c * A02);
     const V4 Pi[6] = {A00 * inv_det, A01 * inv_det, A02 * inv_det,
                       A11 * inv_det, A12 * inv_det, A22 * inv_det};
-    for (int k = 0; k < 6; ++k) Store((*pinv)[k], i0, Pi[k]);
+    for (int k = 0; k < 6; ++k) lanes::Put((*pinv)[k], i0, Pi[k]);
     V4 hmp[6][3], K[6][3], g[3];
     for (int u = 0; u < 6; ++u)
       for (int j = 0; j < 3; ++j) lanes::Get(b.hmp[3 * u + j], i0, &hmp[u][j]);

@@ -193,22 +193,20 @@ bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig,
                        const RobustLoss& loss, const Rigid3& motion, Matrix6d* H, double* weighted_r2,
                        int* residuals) {
   const MotionRowsSoA m = MotionRowsOf(rows);
-  std::vector<double> s(m.padded), c(m.padded, 0.0);
+  for (int i = 0; i < m.n; ++i)
+    if (!(m.Z[i] > kMinDepth)) return false;
+  std::vector<double> s(m.padded), c(m.padded);
   const MotionKernelParams p = MakeMotionKernelParams(motion.R(), motion.translation, W, rig);
-  if (MotionSquaredResiduals(m, p, s.data()) > 0) return false;
+  MotionSystem sys;
+  if (!MotionCost(m, p, loss, s.data(), c.data(), &sys.cost)) return false;
+  MotionNormal(m, p, c.data(), &sys);  // a system that is not finite gives a NaN covariance downstream
   double sum = 0.0;
   int count = 0;
   for (int i = 0; i < m.n; ++i) {
-    if (!(m.Z[i] > kMinDepth)) return false;
-    c[i] = m.w2[i] * loss.Weight(s[i]);
     sum += c[i] * s[i];
     count += c[i] > 0 ? 3 : 0;
   }
-  double out[27];
-  MotionNormalEquations(m, p, c.data(), out);
-  int e = 0;
-  for (int u = 0; u < 6; ++u)
-    for (int w = u; w < 6; ++w, ++e) (*H)(u, w) = (*H)(w, u) = out[e];
+  *H = sys.H;
   *weighted_r2 = sum;
   *residuals = count;
   return true;

@@ -66,9 +66,9 @@ Eigen::Matrix3d WhiteningOf(const Eigen::Matrix3d& sigma) {
 
 namespace {
 
-// The restricted term B V B^T + A V A^T of one row with V the pseudo-inverse of B^T P B + A^T P A (its columns
-// scaled to unit diagonal first): for the rows the noise kernel flags, whose point has (almost) no depth
-// information.
+// The restricted term B V B^T + A V A^T of one row with V the pseudo-inverse of B^T P B + A^T P A (its
+// columns scaled to unit diagonal first): for the rows the noise kernel flags, whose point has (almost) no
+// depth information.
 Eigen::Matrix3d RestrictedTermPseudoInverse(const StereoRig& rig, const Eigen::Matrix3d& R,
                                             const Eigen::Vector3d& Y, const Eigen::Vector3d& Yc,
                                             const Eigen::Matrix3d& P) {
@@ -89,9 +89,10 @@ Eigen::Matrix3d RestrictedTermPseudoInverse(const StereoRig& rig, const Eigen::M
 
 }  // namespace
 
-Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig, const Rigid3& motion,
-                                 const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix3d& sigma,
-                                 double nu, bool restricted, bool px, NuUpdate* nu_update) {
+Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig,
+                                 const Rigid3& motion, const std::vector<Eigen::Vector3d>& points,
+                                 const Eigen::Matrix3d& sigma, double nu, bool restricted, bool px,
+                                 NuUpdate* nu_update) {
   const Eigen::Matrix3d P = sigma.inverse();
   const Eigen::Matrix3d R = motion.R();
   const double p = restricted ? 3.0 : 6.0;  // the residual's dimension the tau weights see
@@ -103,8 +104,8 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
   double P_rows[9];
   for (int k = 0; k < 9; ++k) P_rows[k] = P(k / 3, k % 3);
   NoiseStepSums sums;
-  NoiseStep(soa, MakeMotionKernelParams(R, motion.translation, Eigen::Matrix3d::Identity(), rig), points.data(),
-            P_rows, nu, p, restricted, m.data(), in_front.data(), pinv.data(), &sums);
+  NoiseStep(soa, MakeMotionKernelParams(R, motion.translation, Eigen::Matrix3d::Identity(), rig),
+            points.data(), P_rows, nu, p, restricted, m.data(), in_front.data(), pinv.data(), &sums);
   Eigen::Matrix3d S;
   S << sums.S[0], sums.S[1], sums.S[2], sums.S[1], sums.S[3], sums.S[4], sums.S[2], sums.S[4], sums.S[5];
   std::vector<double>* ms = nu_update ? &nu_update->m : nullptr;
@@ -112,9 +113,10 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
   if (ms) ms->clear(), ws->clear();
   for (int i = 0; i < soa.n; ++i) {
     if (!in_front[i]) continue;
-    const double w2 = rows[i].weight * rows[i].weight;
+    const double w2 = soa.w2[i];
     if (pinv[i])
-      S.noalias() += w2 * RestrictedTermPseudoInverse(rig, R, points[i], R * points[i] + motion.translation, P);
+      S.noalias() +=
+          w2 * RestrictedTermPseudoInverse(rig, R, points[i], R * points[i] + motion.translation, P);
     if (ms) ms->push_back(m[i]), ws->push_back(w2);
   }
   if (nu_update) nu_update->nu = MaximiseNu(*ms, *ws, p);

@@ -481,30 +481,22 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     model.inliers_only = true;
     model.loss = RobustLoss::Squared();
   }
-  // BA + inlier noise refines inliers. Under the two-view classification: those of least-squares BA on the
-  // two-view inliers, re-classified as its motion is refined until the set stops changing (as BA does), and
-  // the EM starts from that motion. Classified once at the raw initial motion instead, a rough 4-point
-  // hypothesis (MSAC's fixed T) keeps the wrong rows for the whole fit.
+  // BA + inlier noise refines inliers. Under the two-view classification it starts where least-squares BA
+  // ends: BA on the two-view inliers of the initial motion with its own re-classification (this function,
+  // kBundle with the squared cost), and that motion. Classified once at the raw initial motion instead, a rough
+  // 4-point hypothesis (MSAC's fixed T) keeps the wrong rows for the whole fit.
   Rigid3 start_motion = init.curr_from_prev;
   std::vector<int> start_inliers = init.inliers;
   if (noise && two_view) {
-    start_inliers = TwoViewInliers(matches, prepared, start_motion, threshold);
-    RefineOptions bundle = o;
-    bundle.strategy = RefineStrategy::kBundle;
-    BundleWorkspace ws;
-    for (int round = 0; round <= kMaxReclassifications; ++round) {
-      const std::vector<Row> ls_rows = SelectRows(matches, prepared, &start_inliers, o.viso2_weights);
-      if (ls_rows.size() < 4) break;
-      Rigid3 m = start_motion;
-      std::vector<Eigen::Vector3d> y;
-      if (!Solve(ls_rows, rig, RefinementCost{}, bundle, &m, &y, &ws).usable || !m.translation.allFinite())
-        break;
-      start_motion = m;
-      std::vector<int> next = TwoViewInliers(matches, prepared, start_motion, threshold);
-      const bool changed = next != start_inliers;
-      start_inliers = std::move(next);
-      if (!changed) break;
-    }
+    InitReport least_squares_start = init;
+    least_squares_start.inliers = TwoViewInliers(matches, prepared, init.curr_from_prev, threshold);
+    RefineOptions least_squares = o;
+    least_squares.strategy = RefineStrategy::kBundle;
+    least_squares.cost = RefineCostChoice::kSquared;
+    least_squares.estimate_covariance = false;
+    const RefineReport bundle = Refine(matches, prepared, least_squares_start, least_squares);
+    start_inliers = bundle.success ? bundle.inliers : least_squares_start.inliers;
+    if (bundle.success) start_motion = bundle.curr_from_prev;
     r.inliers = start_inliers;
   }
   std::vector<Row> rows =

@@ -37,25 +37,28 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void TwoViewSquaredR
     lanes::Load3(m.X, m.Y, m.Z, i0, &X, &Y, &Z);
     lanes::Load3(m.ul0, m.ur0, m.v0, i0, &ul0, &ur0, &v0);
     lanes::Load3(m.ul1, m.ur1, m.v1, i0, &ul1, &ur1, &v1);
-    bool active[4] = {true, true, true, true};
+    // Per lane: stepping; converged (its residual at the new point is taken at the next evaluation, with no
+    // depth test, as RefinePointTwoView does); done (result set, or it left a camera: NaN).
+    enum State { kStepping, kConverged, kDone };
+    State state[4] = {kStepping, kStepping, kStepping, kStepping};
     double result[4] = {nan, nan, nan, nan};
     for (int it = 0; it <= iterations; ++it) {
       V4 xc, yc, zc;
       lanes::Transform(p, X, Y, Z, &xc, &yc, &zc);
       for (int l = 0; l < 4; ++l)
-        if (active[l] && !(Z[l] > 0 && zc[l] > 0)) active[l] = false;  // left a camera: not ok (NaN)
-      if (!(active[0] || active[1] || active[2] || active[3])) break;
-      lanes::View a;
+        if (state[l] == kStepping && !(Z[l] > 0 && zc[l] > 0)) state[l] = kDone;  // left a camera
+      lanes::View a, b;
       lanes::StereoView(p, X, Y, Z, ul0, ur0, v0, &a);
-      lanes::View b;
       lanes::StereoView(p, xc, yc, zc, ul1, ur1, v1, &b);
       const V4 e2 = a.r[0] * a.r[0] + a.r[1] * a.r[1] + a.r[2] * a.r[2] + b.r[0] * b.r[0] + b.r[1] * b.r[1] +
                     b.r[2] * b.r[2];
-      if (it == iterations) {
-        for (int l = 0; l < 4; ++l)
-          if (active[l]) result[l] = e2[l];
-        break;
+      bool stepping = false;
+      for (int l = 0; l < 4; ++l) {
+        if (state[l] == kConverged || (state[l] == kStepping && it == iterations))
+          result[l] = e2[l], state[l] = kDone;
+        stepping = stepping || state[l] == kStepping;
       }
+      if (!stepping) break;
       // J = [dpi/dY at Y; dpi/dY at Y_c times R] (6 x 3): H = J^T J, g = J^T e, step = H^-1 g.
       V4 J[6][3];
       for (int k = 0; k < 3; ++k) {
@@ -98,24 +101,10 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void TwoViewSquaredR
       const V4 x2 = y2 / L22, x1 = (y1 - L21 * x2) / L11, x0 = (y0 - L10 * x1 - L20 * x2) / L00;
       const V4 Xn = X + x0, Yn = Y + x1, Zn = Z + x2;
       const V4 step2 = x0 * x0 + x1 * x1 + x2 * x2, norm2 = Xn * Xn + Yn * Yn + Zn * Zn;
-      bool finished[4] = {false, false, false, false};
       for (int l = 0; l < 4; ++l) {
-        if (!active[l]) continue;
+        if (state[l] != kStepping) continue;
         X[l] = Xn[l], Y[l] = Yn[l], Z[l] = Zn[l];
-        // |step| < 1e-12 |Y| (squared): converged; its residual at the new point, with no depth test.
-        if (step2[l] < 1e-24 * norm2[l]) finished[l] = true;
-      }
-      if (finished[0] || finished[1] || finished[2] || finished[3]) {
-        V4 fxc, fyc, fzc;
-        lanes::Transform(p, X, Y, Z, &fxc, &fyc, &fzc);
-        lanes::View fa;
-        lanes::StereoView(p, X, Y, Z, ul0, ur0, v0, &fa);
-        lanes::View fb;
-        lanes::StereoView(p, fxc, fyc, fzc, ul1, ur1, v1, &fb);
-        const V4 f2 = fa.r[0] * fa.r[0] + fa.r[1] * fa.r[1] + fa.r[2] * fa.r[2] + fb.r[0] * fb.r[0] +
-                      fb.r[1] * fb.r[1] + fb.r[2] * fb.r[2];
-        for (int l = 0; l < 4; ++l)
-          if (finished[l]) result[l] = f2[l], active[l] = false;
+        if (step2[l] < 1e-24 * norm2[l]) state[l] = kConverged;  // |step| < 1e-12 |Y|, squared
       }
     }
     for (int l = 0; l < 4; ++l) s[i0 + l] = std::isfinite(result[l]) ? result[l] : nan;
