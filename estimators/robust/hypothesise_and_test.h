@@ -1,7 +1,9 @@
 // The hypothesise-and-test loop: a template over the minimal solver and the scorer (the noise model).
 //
 // For each minimal sample of the shared SampleSequence: solve, compute the residuals of all rows into a
-// reused buffer, score, keep the best by the scorer's IsLeftBetter. Nothing is allocated per hypothesis and
+// reused buffer, score, keep the best by the scorer's IsLeftBetter. RANSAC and MSAC score while they compute
+// the residuals and stop a hypothesis once its partial cost has reached the best cost (it cannot win: the
+// same best model, iterations and support as the full pass, bit for bit; tested). Nothing is allocated per hypothesis and
 // no call per row is virtual. Options: the usual adaptive termination, k = log(1 - p) / log(1 - w^Ns) with w
 // the best hypothesis's inlier ratio, and ORSA (for AC-RANSAC): once a meaningful model exists, the last 10%
 // of the iterations draw their samples from its inliers only (Moisan & Stival 2004). Beyond the paper: the
@@ -11,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -59,6 +62,7 @@ struct LoopResult {
   int hypotheses = 0;
   int lo_runs = 0;  // local optimisations run (one per new best)
   int sprt_rejections = 0;  // hypotheses SPRT rejected before scoring
+  int early_exits = 0;      // hypotheses whose scoring stopped once they could not beat the best
   std::uint64_t sample_hash = 1469598103934665603ull;
 };
 
@@ -101,6 +105,14 @@ inline int ExactAdaptiveIterations(int num_inliers, int n, int sample_size, doub
   return IterationsForAllInlierProbability(ExactAllInlierProbability(std::min(num_inliers, n), n, sample_size),
                                            confidence, done, budget);
 }
+
+// A scorer that computes the residuals itself and can stop early (RansacScorer, MsacScorer).
+template <typename Scorer>
+concept ScoresMotion = requires(const Scorer& s, const PreparedMatches& m, const Rigid3& X,
+                                 const typename Scorer::Support& best, double* sq,
+                                 typename Scorer::Support* out) {
+  { s.ScoreMotion(m, X, best, sq, out) } -> std::same_as<bool>;
+};
 
 template <typename Scorer>
 inline void Residuals(const PreparedMatches& m, const Rigid3& motion, ResidualBuffers* b) {
@@ -158,9 +170,22 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
       ++result.sprt_rejections;
       continue;
     }
-    // SPRT filled every squared residual of the hypothesis it accepted; components need the full pass.
-    if (!sprt || Scorer::kNeedsComponents) Residuals<Scorer>(m, hypothesis, buffers);
-    const typename Scorer::Support support = scorer.Score(view);
+    typename Scorer::Support support;
+    if constexpr (ScoresMotion<Scorer>) {
+      // RANSAC, MSAC: residuals and score in one pass, stopped once the hypothesis cannot beat the best (the
+      // same best as the full pass: threshold_sums.h). SPRT filled the residuals already.
+      if (sprt) {
+        support = scorer.Score(view);
+      } else if (!scorer.ScoreMotion(m, hypothesis, result.found ? result.support : typename Scorer::Support{},
+                                     buffers->sq.data(), &support)) {
+        ++result.early_exits;
+        continue;
+      }
+    } else {
+      // SPRT filled every squared residual of the hypothesis it accepted; components need the full pass.
+      if (!sprt || Scorer::kNeedsComponents) Residuals<Scorer>(m, hypothesis, buffers);
+      support = scorer.Score(view);
+    }
     if (!(result.found ? Scorer::IsLeftBetter(support, result.support)
                        : Scorer::IsLeftBetter(support, typename Scorer::Support{})))
       continue;

@@ -14,15 +14,16 @@ namespace noisevo {
 constexpr double kBehindCamera = 1e30;
 
 // The squared residual of one row under a motion, in the one order of operations both the vectorised kernel
-// (residuals.cc) and SPRT's blocked check (sprt.h) use, so the two give the same bits. Inline and branch-free:
-// it vectorises inside either loop.
+// (residuals.cc) and SPRT's blocked check (sprt.h) use, so the two give the same bits. Inline and
+// branch-free: it vectorises inside either loop.
 struct RowResidual {
   double r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz, f, cx, cy, fb;
   RowResidual(const Rigid3& curr_from_prev, const StereoRig& rig) {
     const Eigen::Matrix3d R = curr_from_prev.R();
     r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
     r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2);
-    tx = curr_from_prev.translation.x(), ty = curr_from_prev.translation.y(), tz = curr_from_prev.translation.z();
+    tx = curr_from_prev.translation.x(), ty = curr_from_prev.translation.y(),
+    tz = curr_from_prev.translation.z();
     f = rig.f, cx = rig.cx, cy = rig.cy, fb = rig.f * rig.baseline;
   }
   // Points at or behind the camera (depth <= 1e-9) get kBehindCamera added; depth exactly 0 gives NaN, which
@@ -50,6 +51,17 @@ inline bool InFront(double sq) { return sq < kBehindCamera; }
 void ComputeSquaredResiduals(const PreparedMatches& m, const Rigid3& curr_from_prev, double* sq);
 void ComputeResidualComponents(const PreparedMatches& m, const Rigid3& curr_from_prev, double* sq, double* eu,
                                double* er, double* ev);
+
+// MSAC's and RANSAC's scores fused with the residuals (threshold_sums.h): rows go in blocks of kScoreBlock,
+// each block's squared residuals into sq, then into the score's sums; after each block the partial cost is
+// compared with `bound` (the best cost so far) and the pass stops, returning false, once it has reached it:
+// the hypothesis cannot be better, so its remaining rows need not be computed. A complete pass returns true
+// with the same bits as ComputeSquaredResiduals followed by the scorer's own sums. t2 = T^2; weights are m's.
+constexpr int kScoreBlock = 32;
+bool TruncatedCostOfMotion(const PreparedMatches& m, const Rigid3& curr_from_prev, double t2, double bound,
+                           double* sq, double* cost, int* inliers);
+bool OutlierCostOfMotion(const PreparedMatches& m, const Rigid3& curr_from_prev, double t2, double bound,
+                         double* sq, double* cost, int* inliers);
 
 template <bool kComponents>
 inline void ComputeResiduals(const PreparedMatches& m, const Rigid3& curr_from_prev, double* sq,

@@ -9,12 +9,13 @@
 #include <cstring>
 
 #include "estimators/robust/residuals.h"
+#include "estimators/robust/threshold_sums.h"
 
 namespace noisevo {
 namespace {
 
-// A literal, not std::log(2 pi): GCC folds that call at -O3 but not at -O0, and glibc's log and the folded value
-// may differ in the last bit (the determinism test compares such builds).
+// A literal, not std::log(2 pi): GCC folds that call at -O3 but not at -O0, and glibc's log and the folded
+// value may differ in the last bit (the determinism test compares such builds).
 constexpr double kLog2Pi = 1.8378770664093454836;
 
 // Mahalanobis distance e^T S e for a symmetric S, from the components.
@@ -65,18 +66,14 @@ double ThresholdClassify(const ResidualView& r, double t2, std::vector<char>* in
 
 // ---------------------------------------------------------------- RANSAC, MSAC
 RansacScorer::Support RansacScorer::Score(const ResidualView& r) {
-  Support s;
-  int inliers = 0;
-  for (int i = 0; i < r.n; ++i) inliers += r.sq[i] < t2_;
-  s.num_inliers = inliers;
-  if (!r.w) {
-    s.cost = r.n - inliers;
-    return s;
-  }
-  double cost = 0.0;
-  for (int i = 0; i < r.n; ++i) cost += r.sq[i] < t2_ ? 0.0 : r.w[i];
-  s.cost = cost;
-  return s;
+  OutlierCount sums;
+  sums.Add(r.sq, r.w, 0, r.n, t2_);
+  return {sums.Cost(r.w != nullptr), sums.inliers};
+}
+
+bool RansacScorer::ScoreMotion(const PreparedMatches& m, const Rigid3& curr_from_prev, const Support& best,
+                               double* sq, Support* support) const {
+  return OutlierCostOfMotion(m, curr_from_prev, t2_, best.cost, sq, &support->cost, &support->num_inliers);
 }
 
 double ThresholdScorer::Classify(const ResidualView& r, const Support&, std::vector<char>* inlier) const {
@@ -86,27 +83,16 @@ double ThresholdScorer::Classify(const ResidualView& r, const Support&, std::vec
 
 namespace {
 
-// sum_i w_i min(sq_i, t2) and #{sq_i < t2}: MSAC's hot loop, compiled for x86-64-v3 and the baseline like the
-// residual kernel. Four partial sums, row i in sum i mod 4 (floating-point addition is not associative, so
-// the compiler will not split one chain itself); the same bits in both compilations.
-__attribute__((target_clones("arch=x86-64-v3", "default"))) double TruncatedSum(
-    const double* __restrict sq, const double* __restrict w, int n, double t2, int* inliers) {
-  double c[4] = {0, 0, 0, 0};
-  int count[4] = {0, 0, 0, 0};
-  const int n4 = n & ~3;
-  if (w) {
-    for (int i = 0; i < n; ++i) c[i & 3] += w[i] * (sq[i] < t2 ? sq[i] : t2);
-    for (int i = 0; i < n; ++i) count[0] += sq[i] < t2;
-  } else {
-    for (int i = 0; i < n4; i += 4)
-      for (int k = 0; k < 4; ++k) {
-        c[k] += sq[i + k] < t2 ? sq[i + k] : t2;
-        count[k] += sq[i + k] < t2;
-      }
-    for (int i = n4; i < n; ++i) c[0] += sq[i] < t2 ? sq[i] : t2, count[0] += sq[i] < t2;
-  }
-  *inliers = (count[0] + count[1]) + (count[2] + count[3]);
-  return (c[0] + c[1]) + (c[2] + c[3]);
+// MSAC's hot loop (threshold_sums.h), compiled for x86-64-v3 and the baseline like the residual kernel; the
+// same bits in both compilations.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) double TruncatedSum(const double* __restrict sq,
+                                                                                const double* __restrict w,
+                                                                                int n, double t2,
+                                                                                int* inliers) {
+  TruncatedLanes lanes;
+  lanes.Add(sq, w, 0, n, n & ~3, t2);
+  *inliers = lanes.Inliers();
+  return lanes.Sum();
 }
 
 }  // namespace
@@ -115,6 +101,11 @@ MsacScorer::Support MsacScorer::Score(const ResidualView& r) {
   Support s;
   s.cost = TruncatedSum(r.sq, r.w, r.n, t2_, &s.num_inliers);
   return s;
+}
+
+bool MsacScorer::ScoreMotion(const PreparedMatches& m, const Rigid3& curr_from_prev, const Support& best,
+                             double* sq, Support* support) const {
+  return TruncatedCostOfMotion(m, curr_from_prev, t2_, best.cost, sq, &support->cost, &support->num_inliers);
 }
 
 // ---------------------------------------------------------------- MLESAC

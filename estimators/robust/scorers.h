@@ -3,8 +3,9 @@
 //
 // A scorer sees only the buffer of residuals of one hypothesis (squared norms, and the components where the
 // model needs a covariance), never the geometry, so adding a noise model touches no loop (COLMAP's support
-// measurers). Each keeps its own scratch buffers, sized once, so scoring allocates nothing. Equations are the
-// paper's (eq. labels in
+// measurers). The one exception is a speed-up with the same result: RANSAC and MSAC can also compute the
+// residuals themselves (ScoreMotion) and stop once a hypothesis cannot beat the best. Each keeps its own
+// scratch buffers, sized once, so scoring allocates nothing. Equations are the paper's (eq. labels in
 // ../shared/paper/noise-models-stereo-vo.tex). Weights, when on, are the mean-normalised LIBVISO2 weights
 // (eq. viso_weight) multiplying each row's cost; classification into inliers never uses them.
 #pragma once
@@ -15,7 +16,9 @@
 #include <limits>
 #include <vector>
 
+#include "estimators/geometry/rigid3.h"
 #include "estimators/robust/noise_model.h"
+#include "estimators/robust/prepared_matches.h"
 #include "estimators/robust/report.h"
 
 namespace noisevo {
@@ -57,6 +60,11 @@ class RansacScorer : public ThresholdScorer {
  public:
   using ThresholdScorer::ThresholdScorer;
   Support Score(const ResidualView& r);
+  // The residuals of a hypothesis into sq[0..n) and its Support in one pass; false, with sq and *support
+  // partly filled, once its partial cost reaches best.cost: it cannot be better (threshold_sums.h). A
+  // complete Support has the same bits as Score on the same rows.
+  bool ScoreMotion(const PreparedMatches& m, const Rigid3& curr_from_prev, const Support& best, double* sq,
+                   Support* support) const;
   FittedNoiseModel Fitted(const Support&, double) const { return TopHat{t_}; }
 };
 
@@ -65,6 +73,9 @@ class MsacScorer : public ThresholdScorer {
  public:
   using ThresholdScorer::ThresholdScorer;
   Support Score(const ResidualView& r);
+  // As RansacScorer::ScoreMotion.
+  bool ScoreMotion(const PreparedMatches& m, const Rigid3& curr_from_prev, const Support& best, double* sq,
+                   Support* support) const;
   FittedNoiseModel Fitted(const Support&, double) const { return TruncatedQuadratic{t_}; }
 };
 
