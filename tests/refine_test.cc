@@ -527,6 +527,51 @@ TEST(BundleNoise, RecoversTheExpectedSigmaOnMixedScaleAnisotropicNoise) {
   expect_sigma(cut.sigma, truncated, "two-view inliers");
 }
 
+TEST(BundleNoise, SquaremReachesThePlainEmFixedPointInFewerIterations) {
+  // SQUAREM only extrapolates along the EM's own path and declares convergence on a plain EM step, so both
+  // stop within the same tolerance (1e-6 per step, at a linear rate of ~0.85: ~6e-6 from the fixed point):
+  // Sigma within 3e-5 in its own whitened metric, the motion within 1e-6 m and 1e-7 rad. Gaussian,
+  // anisotropic, heavy-tailed and contaminated rows; nu fixed and fitted.
+  struct Case {
+    const char* name;
+    sim::Scenario scenario;
+    double dof;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"kitti gaussian", KittiLike(0.5, 0.0), 1.0});
+  cases.push_back({"tsukuba anisotropic, 10% outliers", TsukubaLike(0.0, 0.1), 1.0});
+  cases.back().scenario.noise.covariance_px2 = Eigen::Matrix3d(Eigen::Vector3d(0.09, 0.09, 0.64).asDiagonal());
+  cases.push_back({"kitti student-t, nu fitted", KittiLike(0.5, 0.0), 0.0});
+  cases.back().scenario.noise.distribution = sim::NoiseDistribution::kStudentT;
+  cases.push_back({"kitti laplace", KittiLike(0.5, 0.0), 1.0});
+  cases.back().scenario.noise.distribution = sim::NoiseDistribution::kLaplace;
+  int plain_total = 0, squarem_total = 0;
+  for (const Case& c : cases) {
+    const sim::SimulatedPair p = sim::SequenceSimulator(c.scenario).SimulatePair(2);
+    RefineOptions plain;
+    plain.noise_dof = c.dof;
+    plain.accelerate_noise = false;
+    RefineOptions squarem = plain;
+    squarem.accelerate_noise = true;
+    const RefineReport a = RefineAllRowsWithNoise(c.scenario, p, plain);
+    const RefineReport b = RefineAllRowsWithNoise(c.scenario, p, squarem);
+    SCOPED_TRACE(c.name);
+    ASSERT_TRUE(a.success && b.success) << a.failure << b.failure;
+    const Eigen::Matrix3d W = WhiteningOf(a.sigma);
+    const double sigma_change = (W * (b.sigma - a.sigma) * W.transpose()).norm();
+    std::printf("%s: EM %d plain, %d SQUAREM; Sigma %.1e apart, motion %.1e m, nu %.3f / %.3f\n", c.name,
+                a.em_iterations, b.em_iterations, sigma_change,
+                TranslationDistance(a.curr_from_prev, b.curr_from_prev), a.noise_dof, b.noise_dof);
+    EXPECT_LT(sigma_change, 3e-5);
+    EXPECT_LT(TranslationDistance(a.curr_from_prev, b.curr_from_prev), 1e-6);
+    EXPECT_LT(RotationDistance(a.curr_from_prev, b.curr_from_prev), 1e-7);
+    EXPECT_NEAR(1.0 / a.noise_dof, 1.0 / b.noise_dof, 1e-3);
+    EXPECT_LT(b.em_iterations, a.em_iterations);
+    plain_total += a.em_iterations, squarem_total += b.em_iterations;
+  }
+  EXPECT_LT(squarem_total, 0.6 * plain_total);
+}
+
 TEST(BundleNoise, AFittedDegreesOfFreedomGoesToTheGaussianEndOnGaussianNoise) {
   // --noise-dof 0: nu is fitted with Sigma (ECME). Gaussian noise has no tails: nu goes to the Gaussian end
   // (the bound, 1000) and the motion is then BA's least squares in all but name; the default stays the

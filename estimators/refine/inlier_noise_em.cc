@@ -152,11 +152,16 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
   double nu = fit_nu ? 1.0 : settings.dof;  // a fitted nu starts at the Cauchy
   const double floor2 = kNoiseFloorPx * kNoiseFloorPx;
   bool converged = false;
-  for (fit.em_iterations = 1; fit.em_iterations <= settings.max_em_iterations; ++fit.em_iterations) {
+  int iterations = 0;
+  // One EM iteration from (sigma, nu): a BA step at sigma, then the M step, into (sigma, nu). False on a
+  // failure (fit.failure says why); *done when this step's change is within the tolerance, or the data are
+  // exact (the noise floor).
+  const auto em_step = [&](bool* done) {
+    ++iterations;
     fit.bundle = solve(WhiteningOf(sigma), nu, settings.bundle_iterations_per_em, motion, points);
     if (!fit.bundle.usable) {
       fit.failure = "bundle adjustment at the current inlier covariance failed: " + fit.bundle.message;
-      return fit;
+      return false;
     }
     nu_update.nu = nu;
     const Eigen::Matrix3d next = InlierNoiseMStep(rows, rig, *motion, *points, sigma, nu, settings.restricted,
@@ -165,18 +170,18 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(next);
     if (!next.allFinite() || eig.info() != Eigen::Success) {
       fit.failure = "the inlier covariance estimate is not finite";
-      return fit;
+      return false;
     }
     const Eigen::Vector3d lambda = eig.eigenvalues();
     if (lambda(2) < floor2) {  // exact data: every direction below the floor
-      fit.at_floor = converged = true;
+      fit.at_floor = *done = true;
       sigma = floor2 * Eigen::Matrix3d::Identity();
-      break;
+      return true;
     }
     if (!(lambda(0) > 1e-12 * lambda(2))) {
       fit.failure = "the inlier covariance estimate is singular (eigenvalues " + std::to_string(lambda(0)) +
                     ", " + std::to_string(lambda(1)) + ", " + std::to_string(lambda(2)) + " px^2)";
-      return fit;
+      return false;
     }
     // The change in Sigma's own metric, so that a direction collapsing towards 0 never looks converged.
     const Eigen::Matrix3d W = WhiteningOf(next);
@@ -185,12 +190,37 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     const double nu_change = std::abs(1.0 / nu_next - 1.0 / nu);
     sigma = next;
     nu = nu_next;
-    if (change < settings.sigma_tolerance && nu_change < 1e-4) {
-      converged = true;
-      break;
+    *done = change < settings.sigma_tolerance && nu_change < 1e-4;
+    return true;
+  };
+  while (iterations < settings.max_em_iterations && !converged) {
+    const Eigen::Matrix3d sigma0 = sigma;
+    if (!em_step(&converged)) return fit;
+    if (converged || !settings.accelerate || iterations >= settings.max_em_iterations) continue;
+    const Eigen::Matrix3d sigma1 = sigma;
+    if (!em_step(&converged)) return fit;
+    if (converged) continue;
+    // SQUAREM (Varadhan & Roland 2008, scheme S3): from the two steps r = F(S0) - S0 and v = F(F(S0)) - 2 F(S0)
+    // + S0, the extrapolation S0 - 2 a r + a^2 v with a = -|r| / |v| (in S0's whitened metric); a = -1 is
+    // the plain second step. The step is halved towards it until the result is positive definite above the
+    // floor. The next EM step starts from it, and convergence is only ever declared on a plain EM step, so
+    // the fixed point and its tolerance are the plain EM's.
+    const Eigen::Matrix3d W0 = WhiteningOf(sigma0);
+    const Eigen::Matrix3d r = sigma1 - sigma0, v = sigma - 2.0 * sigma1 + sigma0;
+    const double r_norm = (W0 * r * W0.transpose()).norm(), v_norm = (W0 * v * W0.transpose()).norm();
+    double alpha = v_norm > 0 ? -r_norm / v_norm : -1.0;
+    for (; alpha < -1.0; alpha = 0.5 * (alpha - 1.0)) {
+      if (alpha > -1.0 - 1e-3) break;  // the plain step is as good
+      const Eigen::Matrix3d extrapolated = sigma0 - 2.0 * alpha * r + alpha * alpha * v;
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(extrapolated);
+      if (extrapolated.allFinite() && eig.info() == Eigen::Success && eig.eigenvalues()(0) > floor2) {
+        sigma = extrapolated;
+        ++fit.extrapolations;
+        break;
+      }
     }
   }
-  fit.em_iterations = std::min(fit.em_iterations, settings.max_em_iterations);
+  fit.em_iterations = iterations;
   if (!converged) {
     // In practice a direction without noise, along which Sigma keeps shrinking (measured: 33 iterations on
     // the shipped scenarios).

@@ -28,7 +28,8 @@
 //      two-view BA with one whitened d = 6 residual per row and the Cauchy loss: the refinement core's
 //      (refine/gauss_newton.h, or Ceres).
 // Sigma and the motion are iterated to a fixed point (relative change of Sigma below 1e-6 and the BA at it
-// converged), parameter-expanded (PX-EM: the scale of tau fitted and divided out, the same fixed point).
+// converged), parameter-expanded (PX-EM: the scale of tau fitted and divided out, the same fixed point) and
+// accelerated by SQUAREM (the same fixed point again).
 // Under Gaussian noise of covariance C the fit converges to kappa C with kappa the multivariate t scale of a
 // Gaussian in dimension 3: E[4x / (3 (kappa + x))] = 1, x ~ chi2(3), kappa = 0.5808.
 //
@@ -60,6 +61,10 @@ struct InlierNoiseSettings {
   // B V B^T terms. Only a test turns it off, to show the Neyman-Scott bias it has.
   bool restricted = true;
   bool parameter_expanded = true;  // PX-EM: the same fixed point, fewer iterations
+  // SQUAREM (Varadhan & Roland 2008) on Sigma: each pair of EM steps is extrapolated along its own path. The
+  // same fixed point and tolerance (convergence is tested on plain EM steps only); about 2-3x fewer
+  // iterations, since plain EM here converges linearly at about 0.85 per iteration (docs/refinement.md).
+  bool accelerate = true;
   // BA iterations per EM iteration (a generalised EM: each M step improves rather than maximises; the same
   // fixed point); the final solve at the converged Sigma runs to convergence.
   int bundle_iterations_per_em = 1;
@@ -74,7 +79,8 @@ struct InlierNoiseFit {
   std::string failure;
   Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
   double nu = 1.0;  // the degrees of freedom used (fitted when settings.dof is 0)
-  int em_iterations = 0;
+  int em_iterations = 0;  // EM steps (each one BA step and one M step)
+  int extrapolations = 0;  // SQUAREM extrapolations taken
   bool at_floor = false;  // stopped at the noise floor (exact data)
   SolverSummary bundle;   // the last BA solve (at the final Sigma)
 };

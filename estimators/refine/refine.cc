@@ -515,6 +515,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     InlierNoiseSettings settings;
     settings.restricted = o.restricted_noise;
     settings.dof = o.noise_dof;
+    settings.accelerate = o.accelerate_noise;
     const CauchyBundleSolve solve = [&](const Eigen::Matrix3d& W, double nu, int max_iterations, Rigid3* m,
                                         std::vector<Eigen::Vector3d>* y) {
       RefineOptions inner = o;

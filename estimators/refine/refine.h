@@ -89,6 +89,9 @@ struct RefineOptions {
   bool restricted_noise = true;
   // kBundleNoise: the t's degrees of freedom: 1, the paper's Cauchy (default); nu > 0 fixed; 0 fitted.
   double noise_dof = 1.0;
+  // kBundleNoise: SQUAREM-accelerated EM (refine/inlier_noise_em.h; the same fixed point in about 2.5x fewer
+  // iterations). false: the plain EM, the reference a test compares it with.
+  bool accelerate_noise = true;
 
   std::string Check() const;
 };
