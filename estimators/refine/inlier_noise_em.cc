@@ -200,9 +200,9 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     const Eigen::Matrix3d sigma1 = sigma;
     if (!em_step(&converged)) return fit;
     if (converged) continue;
-    // SQUAREM (Varadhan & Roland 2008, scheme S3): from the two steps r = F(S0) - S0 and v = F(F(S0)) - 2 F(S0)
-    // + S0, the extrapolation S0 - 2 a r + a^2 v with a = -|r| / |v| (in S0's whitened metric); a = -1 is
-    // the plain second step. The step is halved towards it until the result is positive definite above the
+    // SQUAREM (Varadhan & Roland 2008, scheme S3): from the two steps r = F(S0) - S0 and
+    // v = F(F(S0)) - 2 F(S0) + S0, the extrapolation S0 - 2 a r + a^2 v with a = -|r| / |v| (in S0's
+    // whitened metric); a = -1 is the plain second step. The step is halved towards it until the result is positive definite above the
     // floor. The next EM step starts from it, and convergence is only ever declared on a plain EM step, so
     // the fixed point and its tolerance are the plain EM's.
     const Eigen::Matrix3d W0 = WhiteningOf(sigma0);
