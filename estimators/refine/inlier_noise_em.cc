@@ -202,9 +202,9 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     if (converged) continue;
     // SQUAREM (Varadhan & Roland 2008, scheme S3): from the two steps r = F(S0) - S0 and
     // v = F(F(S0)) - 2 F(S0) + S0, the extrapolation S0 - 2 a r + a^2 v with a = -|r| / |v| (in S0's
-    // whitened metric); a = -1 is the plain second step. The step is halved towards it until the result is positive definite above the
-    // floor. The next EM step starts from it, and convergence is only ever declared on a plain EM step, so
-    // the fixed point and its tolerance are the plain EM's.
+    // whitened metric); a = -1 is the plain second step. The step is halved towards it until the result is
+    // positive definite above the floor. The next EM step starts from it, and convergence is only ever
+    // declared on a plain EM step, so the fixed point and its tolerance are the plain EM's.
     const Eigen::Matrix3d W0 = WhiteningOf(sigma0);
     const Eigen::Matrix3d r = sigma1 - sigma0, v = sigma - 2.0 * sigma1 + sigma0;
     const double r_norm = (W0 * r * W0.transpose()).norm(), v_norm = (W0 * v * W0.transpose()).norm();
