@@ -81,27 +81,41 @@ MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows) {
   return m;
 }
 
-// The cost at p's (R, t) and the rows' IRLS weights c (s: their squared residuals; buffers of m.padded).
-// False when a point is at or behind the camera or the cost is not finite.
-bool MotionCost(const MotionRowsSoA& m, const MotionKernelParams& p, const RobustLoss& loss, double* s,
-                double* c, double* cost_out) {
+// A solve's buffers of m.padded: the squared residuals s, the IRLS weights c, and the rows with c != 0.
+struct MotionBuffers {
+  explicit MotionBuffers(int padded) : s(padded), c(padded), active(padded) {}
+  std::vector<double> s, c;
+  std::vector<int> active;
+  int num_active = 0;
+};
+
+// The cost at p's (R, t), the rows' IRLS weights c and the rows with c != 0. False when a point is at or
+// behind the camera or the cost is not finite.
+bool MotionCost(const MotionRowsSoA& m, const MotionKernelParams& p, const RobustLoss& loss, MotionBuffers* b,
+                double* cost_out) {
+  double* s = b->s.data();
+  double* c = b->c.data();
   if (MotionSquaredResiduals(m, p, s) > 0) return false;
   double cost = 0.0;
+  b->num_active = 0;
   for (int i = 0; i < m.n; ++i) {
     double rho[3];
     loss.Evaluate(s[i], rho);
     cost += m.w2[i] * rho[0];
     c[i] = m.w2[i] * rho[1];
+    b->active[b->num_active] = i;
+    b->num_active += c[i] != 0.0;
   }
   for (int i = m.n; i < m.padded; ++i) c[i] = 0.0;
   *cost_out = 0.5 * cost;
   return std::isfinite(*cost_out);
 }
 
-// H and g at p from MotionCost's weights c there; false when not finite.
-bool MotionNormal(const MotionRowsSoA& m, const MotionKernelParams& p, const double* c, MotionSystem* sys) {
+// H and g at p from MotionCost's weights there; false when not finite.
+bool MotionNormal(const MotionRowsSoA& m, const MotionKernelParams& p, const MotionBuffers& b,
+                  MotionSystem* sys) {
   double out[27];
-  MotionNormalEquations(m, p, c, out);
+  MotionNormalEquations(m, p, b.c.data(), b.active.data(), b.num_active, out);
   int e = 0;
   for (int u = 0; u < 6; ++u)
     for (int w = u; w < 6; ++w, ++e) sys->H(u, w) = sys->H(w, u) = out[e];
@@ -125,12 +139,11 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   SolverSummary summary;
   Eigen::Quaterniond q = motion->rotation;
   Eigen::Vector3d t = motion->translation;
-  const MotionRowsSoA m = MotionRowsOf(rows);  // the solve's only allocations: these and the two buffers
-  std::vector<double> s(m.padded), c(m.padded);
+  const MotionRowsSoA m = MotionRowsOf(rows);  // the solve's only allocations: these and its buffers
+  MotionBuffers buffers(m.padded);
   MotionSystem current, trial;
   const MotionKernelParams start = MakeMotionKernelParams(q.toRotationMatrix(), t, W, rig);
-  if (!MotionCost(m, start, loss, s.data(), c.data(), &current.cost) ||
-      !MotionNormal(m, start, c.data(), &current)) {
+  if (!MotionCost(m, start, loss, &buffers, &current.cost) || !MotionNormal(m, start, buffers, &current)) {
     Finish(&summary, false, "FAILURE", "the start puts a point at or behind the camera");
     return summary;
   }
@@ -167,8 +180,8 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
     // H and g only where the cost went down (a step that raises it is rejected whatever they are): a
     // trial that cannot be evaluated, or whose system is not finite, has an infinite cost.
     const MotionKernelParams at = MakeMotionKernelParams(q_new.toRotationMatrix(), t_new, W, rig);
-    if (!MotionCost(m, at, loss, s.data(), c.data(), &trial.cost) ||
-        (trial.cost < current.cost && !MotionNormal(m, at, c.data(), &trial)))
+    if (!MotionCost(m, at, loss, &buffers, &trial.cost) ||
+        (trial.cost < current.cost && !MotionNormal(m, at, buffers, &trial)))
       trial.cost = std::numeric_limits<double>::infinity();
     const double predicted = -(current.g.dot(step) + 0.5 * step.dot(current.H * step));
     const auto verdict =
@@ -195,11 +208,13 @@ bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig,
   const MotionRowsSoA m = MotionRowsOf(rows);
   for (int i = 0; i < m.n; ++i)
     if (!(m.Z[i] > kMinDepth)) return false;
-  std::vector<double> s(m.padded), c(m.padded);
+  MotionBuffers b(m.padded);
   const MotionKernelParams p = MakeMotionKernelParams(motion.R(), motion.translation, W, rig);
   MotionSystem sys;
-  if (!MotionCost(m, p, loss, s.data(), c.data(), &sys.cost)) return false;
-  MotionNormal(m, p, c.data(), &sys);  // a system that is not finite gives a NaN covariance downstream
+  if (!MotionCost(m, p, loss, &b, &sys.cost)) return false;
+  MotionNormal(m, p, b, &sys);  // a system that is not finite gives a NaN covariance downstream
+  const double* s = b.s.data();
+  const double* c = b.c.data();
   double sum = 0.0;
   int count = 0;
   for (int i = 0; i < m.n; ++i) {

@@ -51,19 +51,27 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) int MotionSquaredRes
 }
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void MotionNormalEquations(
-    const MotionRowsSoA& m, const MotionKernelParams& p, const double* __restrict c, double out[27]) {
-  // 27 accumulators of 4 lanes: lane l sums rows i = l mod 4, in order; the lanes are added at the end.
+    const MotionRowsSoA& m, const MotionKernelParams& p, const double* __restrict c, const int* __restrict active,
+    int num_active, double out[27]) {
+  // 27 accumulators of 4 lanes: lane l sums the active rows j = l mod 4, in order; the lanes are added at the
+  // end. The last group's missing lanes repeat the first active row with weight 0.
   V4 acc[27];
   for (V4& a : acc) a = V4{};
-  for (int i0 = 0; i0 < m.padded; i0 += 4) {
+  for (int j0 = 0; j0 < num_active; j0 += 4) {
+    V4 X, Y, Z, ul, ur, v, ci;
+    for (int l = 0; l < 4; ++l) {
+      const bool real = j0 + l < num_active;
+      const int i = active[real ? j0 + l : 0];
+      X[l] = m.X[i], Y[l] = m.Y[i], Z[l] = m.Z[i], ul[l] = m.ul[i], ur[l] = m.ur[i], v[l] = m.v[i];
+      ci[l] = real ? c[i] : 0.0;
+    }
     V4 xc, yc, zc;
+    lanes::Transform(p, X, Y, Z, &xc, &yc, &zc);
     lanes::View g;
-    RowsView(m, p, i0, &xc, &yc, &zc, &g);
+    lanes::StereoView(p, xc, yc, zc, ul, ur, v, &g);
     const V4* r = g.r;
     V4 A[3][6];
     lanes::MotionJacobian(g, xc, yc, zc, A);
-    V4 ci;
-    lanes::Get(c, i0, &ci);
     int e = 0;
     for (int u = 0; u < 6; ++u)
       for (int w = u; w < 6; ++w, ++e)

@@ -37,8 +37,10 @@ MotionKernelParams MakeMotionKernelParams(const Eigen::Matrix3d& R, const Eigen:
 // 1e-9), whose s is then meaningless.
 int MotionSquaredResiduals(const MotionRowsSoA& rows, const MotionKernelParams& p, double* s);
 
-// H (upper triangle, 21 entries row by row) and g (6) into out[0..27) from the weights c_i (0 on padding).
+// H (upper triangle, 21 entries row by row) and g (6) into out[0..27) from the weights c_i, over the rows
+// active[0..num_active): those with c_i != 0. A row with c_i = 0 adds nothing, and a truncated loss leaves
+// many (MSAC's truncated quadratic: the ~45% of rows beyond T), so they are not computed at all.
 void MotionNormalEquations(const MotionRowsSoA& rows, const MotionKernelParams& p, const double* c,
-                           double out[27]);
+                           const int* active, int num_active, double out[27]);
 
 }  // namespace noisevo

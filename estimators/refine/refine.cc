@@ -98,6 +98,7 @@ std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const Prepa
     for (int i : *inliers)
       if (i >= 0 && i < static_cast<int>(matches.size())) keep[i] = 1;
   std::vector<Row> rows;
+  rows.reserve(inliers ? inliers->size() : m.size());
   double weight_sum = 0;
   for (int j = 0; j < m.size(); ++j) {
     const int i = m.row[j];

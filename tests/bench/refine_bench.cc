@@ -177,9 +177,10 @@ BENCHMARK_CAPTURE(BM_Pipeline, ba_noise, RefineStrategy::kBundleNoise)
 // The pipeline issue 12 sets against OpenCV's solvePnPRansac P3P (robust_bench.cc: the same pair, T = 2 px,
 // confidence 0.99999): adaptive MSAC + motion-only, one timed call per pair, under the default two-view
 // classification and the paper's (the initialiser's inliers kept).
-void BM_PipelineAdaptive(benchmark::State& state, bool paper) {
+void BM_PipelineAdaptive(benchmark::State& state, bool paper, bool sprt = false) {
   const RefineData& d = TheRefineData();
   VoConfig config;
+  config.init.sprt = sprt;
   config.init.method = InitMethod::kMsac;
   config.init.adaptive = true;
   config.init.confidence = 0.99999;
@@ -198,6 +199,12 @@ BENCHMARK_CAPTURE(BM_PipelineAdaptive, two_view, false)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PipelineAdaptive, paper, true)
     ->Name("pipeline/adaptive_msac+motion/paper")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineAdaptive, sprt, false, true)
+    ->Name("pipeline/adaptive_msac+motion/sprt")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineAdaptive, paper_sprt, true, true)
+    ->Name("pipeline/adaptive_msac+motion/paper+sprt")
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
