@@ -8,19 +8,20 @@
 namespace noisevo {
 namespace {
 
+// Rows [i0, i1): squared residuals into sq and, with kComponents, the components into eu, er, ev. Branch-free
+// so that the compiler vectorises it (RowResidual: a select, no guarded division); always inlined, so that
+// it is compiled for each target of its callers.
 template <bool kComponents>
-inline void ResidualKernel(const PreparedMatches& m, const Rigid3& curr_from_prev, double* __restrict sq,
-                           double* __restrict eu, double* __restrict er, double* __restrict ev) {
-  const RowResidual row(curr_from_prev, m.rig);
+__attribute__((always_inline)) inline void ResidualRows(const PreparedMatches& m, const RowResidual& row, int i0,
+                                                        int i1, double* __restrict sq, double* __restrict eu,
+                                                        double* __restrict er, double* __restrict ev) {
   const double* __restrict X = m.X.data();
   const double* __restrict Y = m.Y.data();
   const double* __restrict Z = m.Z.data();
   const double* __restrict ul = m.ul.data();
   const double* __restrict ur = m.ur.data();
   const double* __restrict v = m.v.data();
-  const int n = m.size();
-  // Branch-free so that the compiler vectorises it (RowResidual: a select, no guarded division).
-  for (int i = 0; i < n; ++i) {
+  for (int i = i0; i < i1; ++i) {
     double e0, e1, e2;
     sq[i] = row.Squared(X[i], Y[i], Z[i], ul[i], ur[i], v[i], &e0, &e1, &e2);
     if constexpr (kComponents) {
@@ -31,19 +32,10 @@ inline void ResidualKernel(const PreparedMatches& m, const Rigid3& curr_from_pre
   }
 }
 
-// Rows [i0, i1) of the squared residuals, as ResidualKernel<false> computes them.
-__attribute__((always_inline)) inline void SquaredBlock(const PreparedMatches& m, const RowResidual& row,
-                                                        int i0, int i1, double* __restrict sq) {
-  const double* __restrict X = m.X.data();
-  const double* __restrict Y = m.Y.data();
-  const double* __restrict Z = m.Z.data();
-  const double* __restrict ul = m.ul.data();
-  const double* __restrict ur = m.ur.data();
-  const double* __restrict v = m.v.data();
-  for (int i = i0; i < i1; ++i) {
-    double e0, e1, e2;
-    sq[i] = row.Squared(X[i], Y[i], Z[i], ul[i], ur[i], v[i], &e0, &e1, &e2);
-  }
+template <bool kComponents>
+inline void ResidualKernel(const PreparedMatches& m, const Rigid3& curr_from_prev, double* __restrict sq,
+                           double* __restrict eu, double* __restrict er, double* __restrict ev) {
+  ResidualRows<kComponents>(m, RowResidual(curr_from_prev, m.rig), 0, m.size(), sq, eu, er, ev);
 }
 
 // The fused pass: `Sums` is TruncatedLanes or OutlierCount.
@@ -64,7 +56,7 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
   };
   for (int i0 = 0; i0 < n; i0 += kScoreBlock) {
     const int i1 = std::min(i0 + kScoreBlock, n);
-    SquaredBlock(m, row, i0, i1, sq);
+    ResidualRows<false>(m, row, i0, i1, sq, nullptr, nullptr, nullptr);
     if constexpr (std::is_same_v<Sums, TruncatedLanes>) {
       sums.Add(sq, w, i0, i1, n & ~3, t2);
     } else {
