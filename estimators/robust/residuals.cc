@@ -1,6 +1,7 @@
 #include "estimators/robust/residuals.h"
 
 #include <algorithm>
+#include <cstring>
 #include <type_traits>
 
 #include "estimators/robust/threshold_sums.h"
@@ -73,11 +74,83 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
   return true;
 }
 
+// MSAC without weights, the hot path of the sweeps, as explicit four-lane vectors: lane l of a group holds row
+// i + l and performs RowResidual::Squared's operations in its order (element-wise IEEE operations, no
+// contraction), so the residuals have the same bits; lane l's accumulator is TruncatedLanes' sum l, so the
+// sums have the same bits too. The selects are bit masks (the same in GCC and Clang). No vector crosses a
+// function boundary: the two compilations pass them differently (refine/lanes.h).
+typedef double V4 __attribute__((vector_size(32)));
+typedef long long V4i __attribute__((vector_size(32)));
+
+__attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedMatches& m,
+                                                                 const Rigid3& curr_from_prev, double t2,
+                                                                 double bound, double* sq, double* cost,
+                                                                 int* inliers) {
+  const RowResidual row(curr_from_prev, m.rig);
+  const int n = m.size(), n4 = n & ~3;
+  const V4 t2v = {t2, t2, t2, t2};
+  const V4 min_depth = {1e-9, 1e-9, 1e-9, 1e-9};
+  V4i behind_bits;
+  {
+    const V4 behind = {kBehindCamera, kBehindCamera, kBehindCamera, kBehindCamera};
+    std::memcpy(&behind_bits, &behind, sizeof behind);
+  }
+  V4 acc = {0, 0, 0, 0};
+  V4i count = {0, 0, 0, 0};
+  TruncatedLanes lanes;
+  const auto partial = [&] { return (acc[0] + acc[1]) + (acc[2] + acc[3]); };
+  for (int i0 = 0; i0 < n4; i0 += kScoreBlock) {
+    const int i1 = std::min(i0 + kScoreBlock, n4);
+    for (int i = i0; i < i1; i += 4) {
+      V4 X, Y, Z, ul, ur, v;
+      std::memcpy(&X, m.X.data() + i, sizeof X);
+      std::memcpy(&Y, m.Y.data() + i, sizeof Y);
+      std::memcpy(&Z, m.Z.data() + i, sizeof Z);
+      std::memcpy(&ul, m.ul.data() + i, sizeof ul);
+      std::memcpy(&ur, m.ur.data() + i, sizeof ur);
+      std::memcpy(&v, m.v.data() + i, sizeof v);
+      const V4 xc = row.r00 * X + row.r01 * Y + row.r02 * Z + row.tx;
+      const V4 yc = row.r10 * X + row.r11 * Y + row.r12 * Z + row.ty;
+      const V4 zc = row.r20 * X + row.r21 * Y + row.r22 * Z + row.tz;
+      const V4 iz = 1.0 / zc;
+      const V4 pul = row.f * xc * iz + row.cx;
+      const V4 e0 = ul - pul;
+      const V4 e1 = ur - (pul - row.fb * iz);
+      const V4 e2 = v - (row.f * yc * iz + row.cy);
+      const V4i in_front = zc > min_depth;  // -1 or 0 per lane; false for NaN
+      V4 penalty;
+      const V4i penalty_bits = behind_bits & ~in_front;  // +0.0 in front, kBehindCamera behind
+      std::memcpy(&penalty, &penalty_bits, sizeof penalty);
+      const V4 s = e0 * e0 + e1 * e1 + e2 * e2 + penalty;
+      std::memcpy(sq + i, &s, sizeof s);
+      const V4i inlier = s < t2v;  // false for NaN: the row costs T^2
+      V4i s_bits, t2_bits;
+      std::memcpy(&s_bits, &s, sizeof s);
+      std::memcpy(&t2_bits, &t2v, sizeof t2v);
+      const V4i term_bits = (s_bits & inlier) | (t2_bits & ~inlier);
+      V4 term;
+      std::memcpy(&term, &term_bits, sizeof term);
+      acc += term;
+      count -= inlier;
+    }
+    if (i1 < n && !(partial() < bound)) return false;
+  }
+  for (int l = 0; l < 4; ++l) lanes.c[l] = acc[l], lanes.count[l] = static_cast<int>(count[l]);
+  if (n4 < n) {  // the rows past the last multiple of four, as TruncatedLanes adds them
+    ResidualRows<false>(m, row, n4, n, sq, nullptr, nullptr, nullptr);
+    lanes.Add(sq, nullptr, n4, n, n4, t2);
+  }
+  *cost = lanes.Sum();
+  *inliers = lanes.Inliers();
+  return true;
+}
+
 }  // namespace
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) bool TruncatedCostOfMotion(
     const PreparedMatches& m, const Rigid3& curr_from_prev, double t2, double bound, double* sq, double* cost,
     int* inliers) {
+  if (!m.weighted) return TruncatedVectorKernel(m, curr_from_prev, t2, bound, sq, cost, inliers);
   return ScoreKernel<TruncatedLanes>(m, curr_from_prev, t2, bound, sq, cost, inliers);
 }
 
