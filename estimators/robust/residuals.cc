@@ -13,9 +13,10 @@ namespace {
 // so that the compiler vectorises it (RowResidual: a select, no guarded division); always inlined, so that
 // it is compiled for each target of its callers.
 template <bool kComponents>
-__attribute__((always_inline)) inline void ResidualRows(const PreparedMatches& m, const RowResidual& row, int i0,
-                                                        int i1, double* __restrict sq, double* __restrict eu,
-                                                        double* __restrict er, double* __restrict ev) {
+__attribute__((always_inline)) inline void ResidualRows(const PreparedMatches& m, const RowResidual& row,
+                                                        int i0, int i1, double* __restrict sq,
+                                                        double* __restrict eu, double* __restrict er,
+                                                        double* __restrict ev) {
   const double* __restrict X = m.X.data();
   const double* __restrict Y = m.Y.data();
   const double* __restrict Z = m.Z.data();
@@ -74,8 +75,8 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
   return true;
 }
 
-// MSAC without weights, the hot path of the sweeps, as explicit four-lane vectors: lane l of a group holds row
-// i + l and performs RowResidual::Squared's operations in its order (element-wise IEEE operations, no
+// MSAC without weights, the hot path of the sweeps, as explicit four-lane vectors: lane l of a group holds
+// row i + l and performs RowResidual::Squared's operations in its order (element-wise IEEE operations, no
 // contraction), so the residuals have the same bits; lane l's accumulator is TruncatedLanes' sum l, so the
 // sums have the same bits too. The selects are bit masks (the same in GCC and Clang). No vector crosses a
 // function boundary: the two compilations pass them differently (refine/lanes.h).
