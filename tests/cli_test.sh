@@ -77,6 +77,23 @@ check estimate_refine_cost_squared 0 "$noisevo" estimate --calib "$work/seq/cali
   "$work/out" || { echo "FAIL estimate --refine-cost squared"; failures=$((failures + 1)); }
 check estimate_bad_refine_cost 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine ba --refine-cost huber
 expect_stderr estimate_bad_refine_cost "--refine-cost: 'huber' is not one of fitted, squared"
+# BA + inlier noise with the plain EM reaches the SQUAREM fixed point: the same motion to 1e-6 m, more EM steps.
+check estimate_noise_squarem 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" \
+  --refine ba_noise
+cp "$work/out" "$work/squarem.json"
+check estimate_noise_plain 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" \
+  --refine ba_noise --noise-em plain
+cp "$work/out" "$work/plain.json"
+"$python" -c '
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert a["success"] and b["success"], (a, b)
+assert a["refinement"]["noise_em"] == "squarem" and b["refinement"]["noise_em"] == "plain"
+assert max(abs(x - y) for x, y in zip(a["t"], b["t"])) < 1e-6, (a["t"], b["t"])
+assert a["refinement"]["em_iterations"] < b["refinement"]["em_iterations"]
+' "$work/squarem.json" "$work/plain.json" || { echo "FAIL estimate --noise-em plain against squarem"; failures=$((failures + 1)); }
+check estimate_bad_noise_em 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine ba_noise --noise-em fast
+expect_stderr estimate_bad_noise_em "--noise-em: 'fast' is not one of squarem, plain"
 check estimate_bad_lo 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init mlesac --lo
 expect_stderr estimate_bad_lo "local optimisation applies to the threshold scorers"
 check estimate_bad_sigma_max 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init magsacpp --sigma-max 0

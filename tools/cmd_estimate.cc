@@ -74,6 +74,9 @@ RefineOptions ToRefineOptions(const EstimatorFlags& f) {
   if (!ParseRefineCostChoice(f.refine_cost, &o.cost))
     throw io::InputError("--refine-cost: '" + f.refine_cost + "' is not one of " + RefineCostChoiceNames());
   o.noise_dof = f.noise_dof;
+  if (f.noise_em != "squarem" && f.noise_em != "plain")
+    throw io::InputError("--noise-em: '" + f.noise_em + "' is not one of squarem, plain");
+  o.accelerate_noise = f.noise_em == "squarem";
   o.viso2_weights = f.weights == "viso2";
   const std::string why = o.Check();
   if (!why.empty()) throw io::InputError("--noise-dof: " + why);
@@ -138,6 +141,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
     if (f.strategy == "ba_noise") {
       g["em_iterations"] = f.em_iterations;
       g["noise_dof"] = f.noise_dof;
+      g["noise_em"] = flags.noise_em;
     }
     if (f.sigma.allFinite()) g["sigma_px2"] = Matrix3Json(f.sigma);
     if (f.motion_covariance.allFinite()) {

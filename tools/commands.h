@@ -28,6 +28,7 @@ struct EstimatorFlags {
   std::string backend = "gauss_newton";     // refinement solver: gauss_newton (dedicated) or ceres
   std::string refine_cost = "fitted";       // fitted (the initialiser's noise model) or squared (LS on its inliers)
   double noise_dof = 1.0;                   // ba_noise: the t's nu (1: Cauchy, the paper; 0: fitted)
+  std::string noise_em = "squarem";         // ba_noise: the EM, SQUAREM-accelerated or plain (the same fixed point)
   std::optional<double> threshold_px;
   std::optional<int> iterations;  // default 1000 (the paper), 200 for viso2 (LIBVISO2)
   std::uint64_t seed = 1;

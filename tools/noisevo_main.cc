@@ -52,6 +52,10 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
   cmd->add_option("--noise-dof", f->noise_dof,
                   "ba_noise: degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)")
       ->capture_default_str();
+  cmd->add_option("--noise-em", f->noise_em,
+                  "ba_noise: the EM for the inlier covariance, squarem (accelerated, the default) or plain (the "
+                  "reference); the same fixed point")
+      ->capture_default_str();
   cmd->add_option("--solver", f->solver,
                   "minimal solver: " + MinimalSolverNames(" ") +
                       " (gao: Gao P3P + 4th point, the paper's; lambdatwist: P3P; stereo3d: 3D-3D)")

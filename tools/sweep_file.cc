@@ -107,6 +107,8 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->refine_cost = value.as<std::string>();
     else if (key == "noise_dof")
       f->noise_dof = value.as<double>();
+    else if (key == "noise_em")
+      f->noise_em = value.as<std::string>();
     else if (key == "threshold")
       f->threshold_px = value.as<double>();
     else if (key == "iterations")
@@ -165,6 +167,7 @@ std::string DefaultName(const EstimatorFlags& f) {
       std::snprintf(buf, sizeof buf, "(nu=%g)", f.noise_dof);
     name += buf;
   }
+  if (f.noise_em != "squarem") name += "(em=" + f.noise_em + ")";
   return name;
 }
 
@@ -179,7 +182,7 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
-    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof", "refine_cost",
+    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof", "noise_em", "refine_cost",
     "stopping", "lo", "sigma_max", "sampling", "sprt"};
 
 }  // namespace

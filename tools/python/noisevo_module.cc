@@ -130,6 +130,7 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
     else if (k == "refine_cost") f.refine_cost = v.cast<std::string>();
     else if (k == "backend") f.backend = v.cast<std::string>();
     else if (k == "noise_dof") f.noise_dof = v.cast<double>();
+    else if (k == "noise_em") f.noise_em = v.cast<std::string>();
     else if (k == "threshold") f.threshold_px = v.cast<double>();
     else if (k == "iterations") f.iterations = v.cast<int>();
     else if (k == "seed") f.seed = v.cast<std::uint64_t>();
