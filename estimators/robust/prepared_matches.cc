@@ -10,6 +10,8 @@ PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const St
   const size_t n = matches.size();
   for (auto* v : {&p.X, &p.Y, &p.Z, &p.ul, &p.ur, &p.v, &p.weight}) v->reserve(n);
   p.row.reserve(n);
+  for (auto* v : {&p.bearing, &p.point_prev, &p.point_curr}) v->reserve(n);
+  p.distance.reserve(n);
   double weight_sum = 0;
   for (size_t i = 0; i < n; ++i) {
     const StereoMatch& m = matches[i];

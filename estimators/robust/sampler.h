@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "estimators/geometry/random.h"
+
 namespace noisevo {
 
 // When adaptive termination stops drawing (robust/hypothesise_and_test.h has both formulas).
@@ -27,6 +29,9 @@ const char* ToString(Sampling s);  // uniform, prosac
 bool ParseSampling(const std::string& text, Sampling* s);
 std::string SamplingNames(const char* separator = ", ");
 
+// The samples are drawn in order from one stream, a chunk at a time as the loop first asks for them: an
+// adaptive run that stops after 200 of 1000 samples draws about 200 (the same numbers as drawing all 1000
+// up front). Not for concurrent use: each loop has its own sequence.
 class SampleSequence {
  public:
   // `iterations` samples of `sample_size` distinct indices in [0, n), uniformly, from the stream (seed,
@@ -35,9 +40,12 @@ class SampleSequence {
   // A sequence drawn elsewhere (PROSAC): indices.size() / sample_size samples.
   SampleSequence(int sample_size, std::vector<int> indices)
       : sample_size_(sample_size), iterations_(static_cast<int>(indices.size()) / sample_size),
-        indices_(std::move(indices)) {}
+        indices_(std::move(indices)), rng_(0), drawn_(iterations_) {}
 
+  // Sample `iteration` (< iterations()). The storage for every sample exists from the start, so a pointer
+  // returned stays valid while later samples are drawn.
   const int* sample(int iteration) const {
+    if (iteration >= drawn_) Draw(iteration + 1);
     return indices_.data() + static_cast<size_t>(iteration) * sample_size_;
   }
   int sample_size() const { return sample_size_; }
@@ -46,9 +54,16 @@ class SampleSequence {
   std::uint64_t Hash() const;
 
  private:
+  static constexpr int kChunk = 64;  // samples drawn at a time
+  // Draws samples up to at least `count` (a whole chunk, at most iterations()).
+  void Draw(int count) const;
+
   int sample_size_;
   int iterations_;
-  std::vector<int> indices_;
+  int n_ = 0;
+  mutable std::vector<int> indices_;
+  mutable Rng rng_;
+  mutable int drawn_ = 0;
 };
 
 // FNV-1a of a run of indices, chained from `h`.
