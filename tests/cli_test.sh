@@ -62,6 +62,10 @@ for refine in motion ba; do
   /usr/bin/python3 "$src/tests/check_poses.py" estimate "$work/seq/poses.txt" 2 "$work/out" 0.015 0.05 ||
     { echo "FAIL estimate --refine $refine: motion off poses.txt"; failures=$((failures + 1)); }
 done
+# RANSAC and MSAC stop scoring hopeless hypotheses early, and say how many (most of the 1000 here).
+check estimate_early_exits 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv"
+"$python" -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["success"] and d["hypotheses"] // 2 < d["early_exits"] < d["hypotheses"], d' \
+  "$work/out" || { echo "FAIL estimate early_exits"; failures=$((failures + 1)); }
 check estimate_bad_method 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init lmeds
 expect_stderr estimate_bad_method "--init: 'lmeds' is not one of"
 # Beyond the paper: LO-MSAC and the exact stopping rule through the command line; their misuse is exit 2.

@@ -117,6 +117,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["hypotheses"] = r.hypotheses;
   j["lo_runs"] = r.lo_runs;
   j["sprt_rejections"] = r.sprt_rejections;
+  j["early_exits"] = r.early_exits;
   PutIfFinite(j, "score", r.score);
   PutIfFinite(j, "gamma", r.gamma);
   PutIfFinite(j, "log10_nfa", r.log10_nfa);

@@ -3,12 +3,12 @@
 // For each minimal sample of the shared SampleSequence: solve, compute the residuals of all rows into a
 // reused buffer, score, keep the best by the scorer's IsLeftBetter. RANSAC and MSAC score while they compute
 // the residuals and stop a hypothesis once its partial cost has reached the best cost (it cannot win: the
-// same best model, iterations and support as the full pass, bit for bit; tested). Nothing is allocated per hypothesis and
-// no call per row is virtual. Options: the usual adaptive termination, k = log(1 - p) / log(1 - w^Ns) with w
-// the best hypothesis's inlier ratio, and ORSA (for AC-RANSAC): once a meaningful model exists, the last 10%
-// of the iterations draw their samples from its inliers only (Moisan & Stival 2004). Beyond the paper: the
-// exact stopping rule (sampling without replacement), and local optimisation of each new best model
-// (robust/local_optimisation.h).
+// same best model, iterations and support as the full pass, bit for bit; tested). Nothing is allocated per
+// hypothesis and no call per row is virtual. Options: the usual adaptive termination, k = log(1 - p) /
+// log(1 - w^Ns) with w the best hypothesis's inlier ratio, and ORSA (for AC-RANSAC): once a meaningful model
+// exists, the last 10% of the iterations draw their samples from its inliers only (Moisan & Stival 2004).
+// Beyond the paper: the exact stopping rule (sampling without replacement), and local optimisation of each
+// new best model (robust/local_optimisation.h).
 #pragma once
 
 #include <algorithm>

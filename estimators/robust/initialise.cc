@@ -70,6 +70,7 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   r.hypotheses = result.hypotheses;
   r.lo_runs = result.lo_runs;
   r.sprt_rejections = result.sprt_rejections;
+  r.early_exits = result.early_exits;
   if constexpr (std::is_same_v<Scorer, MagsacPlusPlusScorer>) {
     if (result.found) PolishMagsac(m, scorer, o.magsac_irls_iterations, &result.best, &result.support);
   }

@@ -30,6 +30,7 @@ struct InitReport {
   int hypotheses = 0;                            // motions scored
   int lo_runs = 0;                               // local optimisations (one per new best model)
   int sprt_rejections = 0;                       // hypotheses SPRT rejected before scoring them
+  int early_exits = 0;  // RANSAC, MSAC: hypotheses whose scoring stopped once they could not beat the best
   int rows_used = 0;                             // usable rows
   int rows_rejected = 0;  // rows dropped for a non-finite value or a non-positive disparity
   double gamma = std::numeric_limits<double>::quiet_NaN();  // inlier ratio (MLESAC, AMLESAC)
