@@ -5,7 +5,9 @@
 // or not.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/initialise.h"
@@ -53,6 +55,13 @@ std::vector<Rigid3> Hypotheses(const PreparedMatches& m, const Rigid3& truth) {
     x.translation += scale * Eigen::Vector3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
     out.push_back(x);
   }
+  // Every point behind the camera (turned half round), and a motion that is not a number.
+  Rigid3 behind = truth;
+  behind.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())) * truth.rotation;
+  out.push_back(behind);
+  Rigid3 nan = truth;
+  nan.translation.x() = std::numeric_limits<double>::quiet_NaN();
+  out.push_back(nan);
   const SampleSequence samples(3, m.size(), 4, 60);
   for (int it = 0; it < samples.iterations(); ++it) {
     Rigid3 x;
@@ -97,6 +106,37 @@ void ExpectFusedMatchesFullPass(bool weighted) {
   // Both outcomes occur: bounds well below the cost stop early, bounds above it never do.
   EXPECT_GT(stopped, 50);
   EXPECT_GT(complete, 50);
+}
+
+// Fewer rows than one vector group or one block, and none at all: the tail alone, the same bits.
+TEST(FusedScore, TinyAndEmptyRowSetsMatchTheFullPass) {
+  const sim::Scenario s = KittiLike(0.5, 0.3, 40);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  for (int rows : {0, 1, 3, 4, 5, 33}) {
+    for (bool weighted : {false, true}) {
+      const std::vector<StereoMatch> some(p.matches.begin(), p.matches.begin() + rows);
+      const PreparedMatches m = PrepareMatches(some, s.rig, weighted);
+      ResidualBuffers full(m.size());
+      std::vector<double> fused(m.size() + 1);
+      MsacScorer msac(2.0);
+      RansacScorer ransac(2.0);
+      ComputeSquaredResiduals(m, p.curr_from_prev, full.sq.data());
+      const auto msac_full = msac.Score(full.View(m));
+      const auto ransac_full = ransac.Score(full.View(m));
+      MsacScorer::Support msac_fused;
+      RansacScorer::Support ransac_fused;
+      SCOPED_TRACE(std::to_string(m.size()) + " rows" + (weighted ? ", weighted" : ""));
+      ASSERT_TRUE(msac.ScoreMotion(m, p.curr_from_prev, {}, fused.data(), &msac_fused));
+      ASSERT_TRUE(ransac.ScoreMotion(m, p.curr_from_prev, {}, fused.data(), &ransac_fused));
+      EXPECT_TRUE(SameBits(msac_fused.cost, msac_full.cost));
+      EXPECT_EQ(msac_fused.num_inliers, msac_full.num_inliers);
+      EXPECT_TRUE(SameBits(ransac_fused.cost, ransac_full.cost));
+      EXPECT_EQ(ransac_fused.num_inliers, ransac_full.num_inliers);
+      if (m.size() == 0) {
+        EXPECT_EQ(msac_fused.cost, 0.0);
+      }
+    }
+  }
 }
 
 TEST(FusedScore, MsacMatchesTheFullPass) { ExpectFusedMatchesFullPass<MsacScorer>(false); }

@@ -209,13 +209,12 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     const Eigen::Matrix3d r = sigma1 - sigma0, v = sigma - 2.0 * sigma1 + sigma0;
     const double r_norm = (W0 * r * W0.transpose()).norm(), v_norm = (W0 * v * W0.transpose()).norm();
     double alpha = v_norm > 0 ? -r_norm / v_norm : -1.0;
-    for (; alpha < -1.0; alpha = 0.5 * (alpha - 1.0)) {
-      if (alpha > -1.0 - 1e-3) break;  // the plain step is as good
+    // Within 1e-3 of -1 the plain step (sigma as it is) is as good.
+    for (; alpha < -1.0 - 1e-3; alpha = 0.5 * (alpha - 1.0)) {
       const Eigen::Matrix3d extrapolated = sigma0 - 2.0 * alpha * r + alpha * alpha * v;
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(extrapolated);
       if (extrapolated.allFinite() && eig.info() == Eigen::Success && eig.eigenvalues()(0) > floor2) {
         sigma = extrapolated;
-        ++fit.extrapolations;
         break;
       }
     }

@@ -80,7 +80,6 @@ struct InlierNoiseFit {
   Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
   double nu = 1.0;  // the degrees of freedom used (fitted when settings.dof is 0)
   int em_iterations = 0;  // EM steps (each one BA step and one M step)
-  int extrapolations = 0;  // SQUAREM extrapolations taken
   bool at_floor = false;  // stopped at the noise floor (exact data)
   SolverSummary bundle;   // the last BA solve (at the final Sigma)
 };

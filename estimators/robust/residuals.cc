@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <type_traits>
 
 #include "estimators/robust/threshold_sums.h"
 
@@ -48,30 +47,15 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
   const RowResidual row(curr_from_prev, m.rig);
   const double* w = m.weighted ? m.weight.data() : nullptr;
   const int n = m.size();
-  Sums sums;
-  const auto partial_cost = [&] {
-    if constexpr (std::is_same_v<Sums, TruncatedLanes>) {
-      return sums.Sum();
-    } else {
-      return sums.Cost(w != nullptr);
-    }
-  };
+  Sums sums(n);
   for (int i0 = 0; i0 < n; i0 += kScoreBlock) {
     const int i1 = std::min(i0 + kScoreBlock, n);
     ResidualRows<false>(m, row, i0, i1, sq, nullptr, nullptr, nullptr);
-    if constexpr (std::is_same_v<Sums, TruncatedLanes>) {
-      sums.Add(sq, w, i0, i1, n & ~3, t2);
-    } else {
-      sums.Add(sq, w, i0, i1, t2);
-    }
-    if (i1 < n && !(partial_cost() < bound)) return false;
+    sums.Add(sq, w, i0, i1, t2);
+    if (i1 < n && !(sums.Cost() < bound)) return false;
   }
-  *cost = partial_cost();
-  if constexpr (std::is_same_v<Sums, TruncatedLanes>) {
-    *inliers = sums.Inliers();
-  } else {
-    *inliers = sums.inliers;
-  }
+  *cost = sums.Cost();
+  *inliers = sums.Inliers();
   return true;
 }
 
@@ -91,14 +75,12 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
   const int n = m.size(), n4 = n & ~3;
   const V4 t2v = {t2, t2, t2, t2};
   const V4 min_depth = {1e-9, 1e-9, 1e-9, 1e-9};
-  V4i behind_bits;
-  {
-    const V4 behind = {kBehindCamera, kBehindCamera, kBehindCamera, kBehindCamera};
-    std::memcpy(&behind_bits, &behind, sizeof behind);
-  }
+  const V4 behind = {kBehindCamera, kBehindCamera, kBehindCamera, kBehindCamera};
+  V4i behind_bits, t2_bits;
+  std::memcpy(&behind_bits, &behind, sizeof behind);
+  std::memcpy(&t2_bits, &t2v, sizeof t2v);
   V4 acc = {0, 0, 0, 0};
   V4i count = {0, 0, 0, 0};
-  TruncatedLanes lanes;
   const auto partial = [&] { return (acc[0] + acc[1]) + (acc[2] + acc[3]); };
   for (int i0 = 0; i0 < n4; i0 += kScoreBlock) {
     const int i1 = std::min(i0 + kScoreBlock, n4);
@@ -125,9 +107,8 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
       const V4 s = e0 * e0 + e1 * e1 + e2 * e2 + penalty;
       std::memcpy(sq + i, &s, sizeof s);
       const V4i inlier = s < t2v;  // false for NaN: the row costs T^2
-      V4i s_bits, t2_bits;
+      V4i s_bits;
       std::memcpy(&s_bits, &s, sizeof s);
-      std::memcpy(&t2_bits, &t2v, sizeof t2v);
       const V4i term_bits = (s_bits & inlier) | (t2_bits & ~inlier);
       V4 term;
       std::memcpy(&term, &term_bits, sizeof term);
@@ -136,12 +117,13 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
     }
     if (i1 < n && !(partial() < bound)) return false;
   }
+  TruncatedLanes lanes(n);
   for (int l = 0; l < 4; ++l) lanes.c[l] = acc[l], lanes.count[l] = static_cast<int>(count[l]);
   if (n4 < n) {  // the rows past the last multiple of four, as TruncatedLanes adds them
     ResidualRows<false>(m, row, n4, n, sq, nullptr, nullptr, nullptr);
-    lanes.Add(sq, nullptr, n4, n, n4, t2);
+    lanes.Add(sq, nullptr, n4, n, t2);
   }
-  *cost = lanes.Sum();
+  *cost = lanes.Cost();
   *inliers = lanes.Inliers();
   return true;
 }

@@ -66,9 +66,9 @@ double ThresholdClassify(const ResidualView& r, double t2, std::vector<char>* in
 
 // ---------------------------------------------------------------- RANSAC, MSAC
 RansacScorer::Support RansacScorer::Score(const ResidualView& r) {
-  OutlierCount sums;
+  OutlierCount sums(r.n);
   sums.Add(r.sq, r.w, 0, r.n, t2_);
-  return {sums.Cost(r.w != nullptr), sums.inliers};
+  return {sums.Cost(), sums.Inliers()};
 }
 
 bool RansacScorer::ScoreMotion(const PreparedMatches& m, const Rigid3& curr_from_prev, const Support& best,
@@ -89,10 +89,10 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) double TruncatedSum(
                                                                                 const double* __restrict w,
                                                                                 int n, double t2,
                                                                                 int* inliers) {
-  TruncatedLanes lanes;
-  lanes.Add(sq, w, 0, n, n & ~3, t2);
+  TruncatedLanes lanes(n);
+  lanes.Add(sq, w, 0, n, t2);
   *inliers = lanes.Inliers();
-  return lanes.Sum();
+  return lanes.Cost();
 }
 
 }  // namespace
