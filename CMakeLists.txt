@@ -13,6 +13,12 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# ccache (Debian's ccache, installed by scripts/setup.sh) when present: rebuilds of an unchanged file, in another
+# build folder of the same checkout or after a mutation is undone (scripts/mutation_check.sh), come from its cache.
+find_program(NOISEVO_CCACHE ccache)
+if(NOISEVO_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${NOISEVO_CCACHE}")
+endif()
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

@@ -3,7 +3,7 @@
 # Run as root (or with sudo) on a fresh machine; it is safe to run again.
 set -euo pipefail
 packages=(
-  cmake ninja-build g++ git             # toolchain
+  cmake ninja-build g++ git ccache      # toolchain; ccache: rebuilds of unchanged files come from its cache
   libeigen3-dev                         # Eigen 3.4: all linear algebra
   libceres-dev                          # Ceres 2.1: refinement
   libopencv-dev                         # OpenCV 4.6: image front end and the solvePnPRansac comparison only

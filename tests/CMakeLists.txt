@@ -23,6 +23,10 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                ${Python3_EXECUTABLE})
 set_tests_properties(cli_test PROPERTIES TIMEOUT 600)
+# Edge inputs that once gave silent wrong answers or unclear errors: failed estimates or exit 2 naming the input.
+add_test(NAME edge_inputs_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/edge_inputs_test.sh $<TARGET_FILE:noisevo>
+                                      ${PROJECT_SOURCE_DIR} /usr/bin/python3)
+set_tests_properties(edge_inputs_test PROPERTIES TIMEOUT 600)
 # The real KITTI images of ../shared/data: skipped (exit 77) without it, failed when it is there but incomplete or in CI.
 add_test(NAME cli_real_images_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_images_test.sh $<TARGET_FILE:noisevo>
                                            ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})

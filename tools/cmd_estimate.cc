@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,11 +16,22 @@ namespace {}  // namespace
 
 void ApplyImageSize(const std::string& text, StereoRig* rig) {
   if (text.empty()) return;
+  // Digits only, each side parsed into a 64-bit integer and range-checked: sscanf's %d wraps 4294967297 to 1.
+  const auto x = text.find_first_of("xX");
+  const auto side = [&](std::string_view digits, int* value) {
+    long long v = 0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    if (digits.empty() || digits.front() == '-' || ec != std::errc() || end != digits.data() + digits.size() ||
+        v < 1 || v > kMaxImageSidePx)
+      return false;
+    *value = static_cast<int>(v);
+    return true;
+  };
   int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 ||
-      h <= 0)
-    throw io::InputError("--image-size: expected WIDTHxHEIGHT in px, e.g. 1241x376, got '" + text + "'");
+  if (x == std::string::npos || !side(std::string_view(text).substr(0, x), &w) ||
+      !side(std::string_view(text).substr(x + 1), &h))
+    throw io::InputError("--image-size: expected WIDTHxHEIGHT, each a whole number of px in [1, " +
+                         std::to_string(kMaxImageSidePx) + "], e.g. 1241x376, got '" + text + "'");
   rig->width = w;
   rig->height = h;
 }
@@ -91,6 +104,15 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
                             const EstimatorFlags& flags) {
   const InitOptions options = ToInitOptions(flags);
   const RefineOptions refine_options = ToRefineOptions(flags);
+  // PROSAC can never succeed without a ranking: the user's input, so exit 2 (not a failed estimate).
+  if (options.sampling == Sampling::kProsac) {
+    const auto unknown =
+        std::count_if(matches.begin(), matches.end(), [](const StereoMatch& m) { return !std::isfinite(m.distance); });
+    if (unknown > 0)
+      throw io::InputError("--sampling prosac: " + std::to_string(unknown) + " of " + std::to_string(matches.size()) +
+                           " rows have no descriptor distance (the matches file's 'distance' column; empty or nan "
+                           "is unknown)");
+  }
   auto start = std::chrono::steady_clock::now();
   const InitReport r = Initialise(matches, rig, options);
   const double init_ms =

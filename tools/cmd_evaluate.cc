@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,15 @@ int RunEvaluate(const std::string& gt_path, const std::string& est_path, const s
                          std::to_string(gt.size()));
   if (gt.size() < 2) throw io::InputError(gt_path + ": fewer than 2 poses");
   const eval::KittiResult k = eval::KittiOdometryError(gt, est, lengths);
+  // No segment is no score: a 0.0 would read as a perfect one.
+  if (k.segments == 0) {
+    const double path = eval::TrajectoryDistances(gt).back();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the %.2f m path holds no segment of these lengths (shortest %.3g m); give "
+                                   "shorter ones, e.g. --lengths %.3g,%.3g,%.3g",
+                  path, *std::min_element(lengths.begin(), lengths.end()), path / 8, path / 4, path / 2);
+    throw io::InputError("--lengths '" + lengths_text + "': " + buf);
+  }
   const eval::TrajectoryErrors t = eval::CompareTrajectories(gt, est);
   nlohmann::json j;
   j["t_err_percent"] = k.t_err_percent;
@@ -32,8 +42,9 @@ int RunEvaluate(const std::string& gt_path, const std::string& est_path, const s
   for (const auto& pl : k.per_length)
     j["per_length"].push_back({{"length_m", pl.length},
                                {"segments", pl.segments},
-                               {"t_err_percent", pl.t_err_percent},
-                               {"r_err_deg_per_m", pl.r_err_deg_per_m}});
+                               // null, not 0, for a length with no segment
+                               {"t_err_percent", pl.segments ? nlohmann::json(pl.t_err_percent) : nullptr},
+                               {"r_err_deg_per_m", pl.segments ? nlohmann::json(pl.r_err_deg_per_m) : nullptr}});
   j["frames"] = gt.size();
   j["path_length_m"] = eval::TrajectoryDistances(gt).back();
   j["ate_rmse_m"] = t.ate_rmse_m;
@@ -41,7 +52,6 @@ int RunEvaluate(const std::string& gt_path, const std::string& est_path, const s
   j["ate_max_m"] = t.ate_max_m;
   j["rpe_trans_rmse_m"] = t.rpe_trans_rmse_m;
   j["rpe_rot_rmse_deg"] = t.rpe_rot_rmse_deg;
-  if (k.segments == 0) j["note"] = "the path is shorter than every segment length: no segment to evaluate";
   std::cout << j.dump(2) << "\n";
   return 0;
 }

@@ -119,7 +119,7 @@ int RunMatches(const FrontendFlags& f) {
   io::WriteFileAtomic(dir / "scenario.yaml", yaml);
   staged.Commit();
   std::printf(
-      "matches: %d pairs of %s, %ld temporal matches (%.0f a pair); wrote %s/{calib.txt, matches/%s%s}\n",
+      "matches: %d pairs of %s, %ld temporal matches (%.0f a pair); wrote %s/{calib.txt, matches/, %s%s}\n",
       b - a, s.directory.c_str(), rows, static_cast<double>(rows) / (b - a), f.out.c_str(),
       s.ground_truth.empty() ? "" : "poses.txt, ", "scenario.yaml");
   return 0;
@@ -155,8 +155,10 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   const std::vector<Rigid3>& poses = result.world_from_cam;
   const int failed = result.failed_pairs;
   io::WriteFileAtomic(flags.out, io::FormatPoses(poses));
-  std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s\n",
-              s.directory.c_str(), a, b, b - a, failed, flags.out.c_str());
+  if (!flags.report.empty()) io::WriteFileAtomic(flags.report, VoReportJson(s.directory, flags.estimator, result).dump(1) + "\n");
+  std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s%s%s\n",
+              s.directory.c_str(), a, b, b - a, failed, flags.out.c_str(), flags.report.empty() ? "" : " and ",
+              flags.report.c_str());
   if (!s.ground_truth.empty()) {
     const std::vector<Rigid3> gt = RebasedTruth(s, a, b);
     // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path.

@@ -178,9 +178,14 @@ std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& pat
   std::string line;
   if (!std::getline(in, line)) throw io::InputError(path + ": empty (expected a header line)");
   if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark is not part of the name
   std::vector<std::string> header;
   std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
+  for (std::string cell; std::getline(hs, cell, ',');) {
+    if (std::find(header.begin(), header.end(), cell) != header.end())
+      throw io::InputError(io::Where(path, 1, "header names column '" + cell + "' twice"));
+    header.push_back(cell);
+  }
   std::map<std::string, int> index;
   for (const auto& name : required) {
     const auto it = std::find(header.begin(), header.end(), name);
@@ -241,6 +246,31 @@ double MedianValue(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// "INIT/REFINE" (e.g. msac/ba) into estimator options; a bad name is an InputError naming --vo.
+VoConfig ParseVoConfig(const std::string& text) {
+  const size_t slash = text.find('/');
+  EstimatorFlags f;
+  f.init = text.substr(0, slash);
+  f.refine = slash == std::string::npos ? "none" : text.substr(slash + 1);
+  VoConfig config;
+  try {
+    config.init = ToInitOptions(f);
+    config.refine = ToRefineOptions(f);
+  } catch (const io::InputError& e) {
+    throw io::InputError("--vo '" + text + "': " + e.what());
+  }
+  return config;
+}
+
+// Checked before any file is read: a positive, finite number of px.
+void CheckCut(double cut_px) {
+  if (!(cut_px > 0 && cut_px <= 1000)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "--cut: must be a number of px in (0, 1000], got %g", cut_px);
+    throw io::InputError(buf);
+  }
+}
+
 // Each configuration ("init/refine") on every pair, with the rows rectified by `rectifier` (the calibration as
 // given or with an injected error) and its rig (the baseline an injected error believes).
 void RunVoOnPairs(const std::vector<RawTemporalMatch>& temporal, const frontend::EurocRectifier& rectifier,
@@ -256,13 +286,7 @@ void RunVoOnPairs(const std::vector<RawTemporalMatch>& temporal, const frontend:
     pairs[m.pair].push_back(s);
   }
   for (const std::string& text : configs) {
-    const size_t slash = text.find('/');
-    EstimatorFlags f;
-    f.init = text.substr(0, slash);
-    f.refine = slash == std::string::npos ? "none" : text.substr(slash + 1);
-    VoConfig config;
-    config.init = ToInitOptions(f);  // a bad name is an InputError naming the option
-    config.refine = ToRefineOptions(f);
+    const VoConfig config = ParseVoConfig(text);
     VoRow r;
     r.injection = injection;
     r.config = text;
@@ -293,6 +317,8 @@ void RunVoOnPairs(const std::vector<RawTemporalMatch>& temporal, const frontend:
 int RunEurocStats(const EurocStatsFlags& flags) {
   const std::string why = flags.options.Check();
   if (!why.empty()) throw io::InputError(why);
+  CheckCut(flags.cut_px);
+  for (const std::string& text : flags.vo) ParseVoConfig(text);
   std::vector<frontend::CalibrationError> injections = {{}};  // options first: a bad one is named before any file
   for (const auto& text : flags.inject) injections.push_back(frontend::ParseCalibrationError(text));
   const frontend::EurocSequence seq = frontend::OpenEurocSequence(flags.root);
@@ -459,7 +485,12 @@ int RunEurocStats(const EurocStatsFlags& flags) {
 }
 
 int RunFitNoise(const FitNoiseFlags& flags) {
-  if (!(flags.cut_px > 0)) throw io::InputError("--cut: must be > 0");
+  CheckCut(flags.cut_px);
+  // Each is one line of the scenario's header or YAML: a line break or another control character would end it.
+  for (const auto& [option, text] : {std::pair{"--name", &flags.name}, std::pair{"--note", &flags.note}})
+    for (unsigned char c : *text)
+      if (c < 0x20 || c == 0x7f)
+        throw io::InputError(std::string(option) + ": must be one line of text (it holds a control character)");
   sim::Scenario s = flags.base.empty() ? sim::Scenario{} : io::LoadScenarioFile(flags.base);
   const auto stereo = ReadCsvColumns(flags.stereo_csv, {flags.column}, {"ul", "octave"});
   const std::vector<double>& dv = stereo.at(flags.column);
@@ -487,7 +518,9 @@ int RunFitNoise(const FitNoiseFlags& flags) {
     throw io::InputError(flags.stereo_csv + ": " + e.what());
   }
   const eval::NoiseFit& best = fits.front();
-  if (!best.converged) throw std::runtime_error("fit-noise: no family's fit converged");
+  if (!best.converged)
+    throw io::InputError(flags.stereo_csv + ": no noise family's fit converged on column '" + flags.column +
+                         "' (too few rows inside --cut, or a spread no family reproduces)");
 
   // 2. Repeated detections of a feature in consecutive frames (when given): reported, not fitted into the
   // scenario. In nearly the same image they see only the detector's jitter under sensor noise, a fraction of

@@ -43,6 +43,13 @@ int RunSweepCommand(const std::string& path, const std::string& out, int threads
   return 0;
 }
 
+int RunSweepCheck(const std::string& path) {
+  const Sweep sweep = LoadSweep(path);
+  std::printf("sweep: %s: %zu cells x %zu configurations x %d trials; valid\n", path.c_str(), sweep.cells.size(),
+              sweep.configs.size(), sweep.trials);
+  return 0;
+}
+
 int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out) {
   MergeSweeps(dirs, out);
   PrintSummaryTable(out, 60);

@@ -64,6 +64,19 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
 
 }  // namespace
 
+nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator, const VoResult& result) {
+  nlohmann::json j;
+  j["sequence"] = source;
+  j["init"] = estimator.init;
+  j["refine"] = estimator.refine;
+  j["seed"] = estimator.seed;
+  j["failed_pairs"] = result.failed_pairs;
+  j["pairs"] = nlohmann::json::array();
+  for (size_t k = 0; k < result.pairs.size(); ++k)
+    j["pairs"].push_back(PairJson(static_cast<int>(k + 1), result.pairs[k]));
+  return j;
+}
+
 int RunVoCommand(const VoFlags& flags) {
   if (!flags.kitti_root.empty() && !flags.sequence.empty())
     throw io::InputError("vo: give --sequence or --kitti, not both");
@@ -96,18 +109,8 @@ int RunVoCommand(const VoFlags& flags) {
       rig, config, [&](int k) { progress.Update(k); });
   progress.Finish();
   io::WriteFileAtomic(flags.out, io::FormatPoses(result.world_from_cam));
-  if (!flags.report.empty()) {
-    nlohmann::json j;
-    j["sequence"] = fs::absolute(dir).string();
-    j["init"] = flags.estimator.init;
-    j["refine"] = flags.estimator.refine;
-    j["seed"] = flags.estimator.seed;
-    j["failed_pairs"] = result.failed_pairs;
-    j["pairs"] = nlohmann::json::array();
-    for (size_t k = 0; k < result.pairs.size(); ++k)
-      j["pairs"].push_back(PairJson(static_cast<int>(k + 1), result.pairs[k]));
-    io::WriteFileAtomic(flags.report, j.dump(1) + "\n");
-  }
+  if (!flags.report.empty())
+    io::WriteFileAtomic(flags.report, VoReportJson(fs::absolute(dir).string(), flags.estimator, result).dump(1) + "\n");
   double ms = 0, rot = 0, trans = 0;
   for (const PairEstimate& p : result.pairs) ms += p.init_ms + p.refine_ms;
   std::printf("vo: %d pairs, %d failed (constant velocity used), %.2f ms per pair (%s + %s)\n", pairs,

@@ -10,6 +10,7 @@
 
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
+#include "estimators/vo/stereo_vo.h"
 #include "tools/frontend/renderer.h"
 #include "tools/frontend/stereo_frontend.h"
 
@@ -50,7 +51,8 @@ struct EstimatorFlags {
 // Check the flags and turn them into library options; throw InputError naming the option.
 InitOptions ToInitOptions(const EstimatorFlags& flags);
 RefineOptions ToRefineOptions(const EstimatorFlags& flags);
-// "WxH" into the rig's image size (nothing when empty).
+// "WxH" into the rig's image size (nothing when empty); each side a whole number in [1, kMaxImageSidePx].
+constexpr int kMaxImageSidePx = 100000;
 void ApplyImageSize(const std::string& text, StereoRig* rig);
 
 int RunEstimate(const std::string& calib, const std::string& matches, const EstimatorFlags& flags);
@@ -68,6 +70,8 @@ struct VoFlags {
   EstimatorFlags estimator;
 };
 int RunVoCommand(const VoFlags& flags);
+// The per-pair JSON report of `vo --report` (every input: sequence folder, KITTI or Tsukuba).
+nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator, const VoResult& result);
 
 // The image front end (tools/frontend): its options, the real-image commands.
 struct FrontendFlags {
@@ -108,6 +112,8 @@ int RunFitNoise(const FitNoiseFlags& flags);
 int RunEvaluate(const std::string& gt, const std::string& est, const std::string& lengths);
 
 int RunSweepCommand(const std::string& path, const std::string& out, int threads, const std::string& shard);
+// Parses and checks a sweep file whole (exit 2 naming its line when it is bad); runs nothing.
+int RunSweepCheck(const std::string& path);
 int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out);
 // The demo sweep compiled into the program (scenarios/sweeps/demo.yaml).
 const std::string& EmbeddedDemoSweepYaml();

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <string>
+
+#include <glog/logging.h>
 
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
@@ -12,6 +15,13 @@
 
 namespace noisevo::cli {
 namespace {
+
+// CLI11 reads "-1" into an unsigned 64-bit option as 2^64 - 1: a sign is refused before the conversion.
+const CLI::Validator kNoSign(
+    [](std::string& text) {
+      return text.find('-') == std::string::npos ? std::string() : "'" + text + "' is not a whole number >= 0";
+    },
+    "UINT", "no sign");
 
 void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
   cmd->add_option("--akaze-threshold", o->akaze_threshold, "A-KAZE detector threshold")
@@ -64,7 +74,7 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
                   "inlier threshold T, px, on |e| with d = 3 (default 2; 2.79 is the "
                   "chi-square 95% value for sigma = 1 px)");
   cmd->add_option("--iterations", f->iterations, "minimal samples drawn (default 1000; viso2: 200)");
-  cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str();
+  cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str()->check(kNoSign);
   cmd->add_option("--weights", f->weights, "feature weights: none, viso2 (LIBVISO2's, eq. viso_weight)")
       ->capture_default_str();
   cmd->add_option("--sigma", f->sigma_px, "MLESAC inlier sigma (px), and AMLESAC's starting value")
@@ -95,12 +105,34 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
                   "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
 }
 
+// CLI11 says "Could not convert: --iterations = 1e3"; the user is told the option, the value and the type expected.
+std::string ConversionMessage(const CLI::App& app, const std::string& what) {
+  const std::string prefix = "Could not convert: ";
+  const auto eq = what.find(" = ");
+  if (what.rfind(prefix, 0) != 0 || eq == std::string::npos) return what;
+  const std::string name = what.substr(prefix.size(), eq - prefix.size());
+  const std::string value = what.substr(eq + 3);
+  std::string expected = "a value of another type";
+  for (const CLI::App* sub : app.get_subcommands()) {
+    const CLI::Option* opt = sub->get_option_no_throw(name);
+    if (!opt) continue;
+    const std::string type = opt->get_type_name();
+    if (type.find("UINT") != std::string::npos) expected = "a whole number >= 0, in digits";
+    else if (type.find("INT") != std::string::npos) expected = "a whole number, in digits";
+    else if (type.find("FLOAT") != std::string::npos) expected = "a number";
+  }
+  return name + ": '" + value + "' is not " + expected;
+}
+
 }  // namespace
 }  // namespace noisevo::cli
 
 int main(int argc, char** argv) {
   using namespace noisevo;
   using namespace noisevo::cli;
+  // Ceres logs through glog: nothing below FATAL reaches the terminal (a command prints its own one line).
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  FLAGS_stderrthreshold = google::GLOG_FATAL;
   CLI::App app{
       "noisevo: simulation and test bench for the noise models of feature-based stereo visual odometry"};
   app.require_subcommand(1);
@@ -114,7 +146,7 @@ int main(int argc, char** argv) {
   simulate->add_option("scenario", scenario_path, "scenario YAML (default: the embedded kitti_like scenario)")
       ->check(CLI::ExistingFile);
   simulate->add_option("--out", out, "output sequence folder")->required();
-  simulate->add_option("--seed", seed, "replaces the scenario's seed");
+  simulate->add_option("--seed", seed, "replaces the scenario's seed")->check(kNoSign);
 
   std::string demo_out = "results/demo";
   auto* demo =
@@ -178,7 +210,7 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   render->add_option("--out", render_out, "KITTI Odometry root to write")->required();
-  render->add_option("--seed", render_seed, "replaces the scenario's seed");
+  render->add_option("--seed", render_seed, "replaces the scenario's seed")->check(kNoSign);
   render->add_option("--sensor-noise", render_options.sensor_noise, "pixel noise sigma (gray levels)")
       ->capture_default_str();
   render->add_option("--blur", render_options.blur_sigma_px, "Gaussian blur sigma (px)")
@@ -271,7 +303,10 @@ int main(int argc, char** argv) {
   auto* sweep =
       app.add_subcommand("sweep", "run a Monte-Carlo sweep (docs/sweeps.md); resumes an interrupted one");
   sweep->add_option("sweep", sweep_path, "sweep YAML")->required()->check(CLI::ExistingFile);
-  sweep->add_option("--out", sweep_out, "output folder")->required();
+  bool sweep_check = false;
+  sweep->add_option("--out", sweep_out, "output folder (required unless --check)");
+  sweep->add_flag("--check", sweep_check,
+                  "only parse and check the sweep file (every cell's scenario, every configuration); nothing runs");
   sweep->add_option("--threads", threads, "worker threads (0: all cores)")->capture_default_str();
   sweep->add_option("--shard", shard,
                     "I/N: run the cells with index % N == I (0 <= I < N), e.g. on a Slurm array");
@@ -285,6 +320,9 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::ConversionError& e) {
+    std::fprintf(stderr, "noisevo: %s\n", ConversionMessage(app, e.what()).c_str());
+    return 2;
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);   // --help, --help-all, --version
     std::fprintf(stderr, "noisevo: %s\n", e.what());  // one line naming the option (CONVENTIONS.md)
@@ -312,7 +350,11 @@ int main(int argc, char** argv) {
     if (*euroc_stats) return RunEurocStats(es);
     if (*fit_noise) return RunFitNoise(fit);
     if (*evaluate) return RunEvaluate(gt, est, lengths);
-    if (*sweep) return RunSweepCommand(sweep_path, sweep_out, threads, shard);
+    if (*sweep) {
+      if (sweep_check) return RunSweepCheck(sweep_path);
+      if (sweep_out.empty()) throw io::InputError("--out is required (or --check)");
+      return RunSweepCommand(sweep_path, sweep_out, threads, shard);
+    }
     if (*merge) {
       std::string first = merge_dirs.front();
       while (first.size() > 1 && first.back() == '/') first.pop_back();

@@ -55,10 +55,12 @@ def plot_sweep(folder, out):
     rows = read_csv(os.path.join(folder, "summary.csv"))
     if not rows:
         sys.exit("plot: %s has no summary rows" % folder)
-    fixed = {"cell", "config"}
-    axes = [k for k in rows[0].keys() if k not in fixed and not any(
-        k.startswith(p) for p in ("trials", "success", "rot_err", "trans_err", "bias_", "cov_", "crlb_", "efficiency",
-                                  "f1", "precision", "recall", "threshold", "init_ms", "refine_ms"))]
+    # The axes are the columns between `cell` and `config` (docs/sweeps.md: summary.csv is cell, the axes, config,
+    # then the measured columns), never a measured column such as iterations_mean.
+    columns = list(rows[0].keys())
+    if "cell" not in columns or "config" not in columns or columns.index("config") < columns.index("cell"):
+        sys.exit("plot: %s: summary.csv must begin with cell, the axes, config" % folder)
+    axes = columns[columns.index("cell") + 1:columns.index("config")]
     configs = list(dict.fromkeys(r["config"] for r in rows))
     metrics = [("rot_err_deg", "rotation error (deg)", 1.0), ("trans_err_m", "translation error (mm)", 1e3)]
     if not axes or all(len({r[a] for r in rows}) == 1 for a in axes):

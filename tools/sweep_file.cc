@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "tools/io/input_error.h"
 #include "tools/io/scenario_yaml.h"
@@ -180,6 +181,8 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
   }
 }
 
+constexpr size_t kMaxConfigurations = 10000;
+
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
     "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof", "noise_em", "refine_cost",
@@ -209,14 +212,24 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   CheckKeys(source, root, "",
             {"name", "description", "base", "base_scenario", "overrides", "seed", "trials", "axes",
              "configurations"});
-  try {
-    if (root["name"]) s.name = root["name"].as<std::string>();
-    if (root["description"]) s.description = root["description"].as<std::string>();
-    if (root["seed"]) s.seed = root["seed"].as<std::uint64_t>();
-    if (root["trials"]) s.trials = root["trials"].as<int>();
-  } catch (const YAML::Exception& e) {
-    Fail(source, root, std::string("wrong type: ") + e.what());
-  }
+  // Each key converted on its own, so that a wrong type names the key and its own line.
+  const auto scalar = [&](const char* key, const char* expected, auto* value) {
+    const YAML::Node node = root[key];
+    if (!node) return;
+    try {
+      if (!node.IsScalar()) throw YAML::Exception(node.Mark(), "not a scalar");
+      *value = node.as<std::remove_pointer_t<decltype(value)>>();
+    } catch (const YAML::Exception&) {
+      Fail(source, node, std::string("key '") + key + "': expects " + expected + ", got '" + Label(node) + "'");
+    }
+  };
+  scalar("name", "a string", &s.name);
+  scalar("description", "a string", &s.description);
+  // yaml-cpp reads "-1" as an unsigned 2^64 - 1: a sign is refused before the conversion.
+  if (root["seed"] && root["seed"].IsScalar() && root["seed"].Scalar().find('-') != std::string::npos)
+    Fail(source, root["seed"], "key 'seed': expects a whole number in [0, 2^64), got '" + Label(root["seed"]) + "'");
+  scalar("seed", "a whole number in [0, 2^64)", &s.seed);
+  scalar("trials", "a whole number in [1, 1000000]", &s.trials);
   if (s.trials < 1 || s.trials > 1000000)
     Fail(source, root["trials"], "key 'trials': must be in [1, 1000000]");
   // The base scenario: a file, inline, or the embedded default.
@@ -245,10 +258,23 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   // scenario).
   if (root["overrides"] && !root["overrides"].IsMap())
     Fail(source, root["overrides"], "key 'overrides': expects a map");
+  // Every scenario key the sweep sets (overrides, then axes), refused when given twice or when one is inside
+  // another (noise and noise.sigma_px): the later would silently replace the earlier.
+  std::vector<std::pair<std::string, YAML::Node>> set_keys;
+  const auto claim = [&](const std::string& key, const YAML::Node& at, const char* what) {
+    for (const auto& [other, other_at] : set_keys)
+      if (key == other || key.rfind(other + ".", 0) == 0 || other.rfind(key + ".", 0) == 0)
+        Fail(source, at,
+             std::string(what) + " '" + key + "': overlaps '" + other + "' (line " +
+                 std::to_string(Line(other_at)) + "); each scenario key is set once");
+    set_keys.emplace_back(key, at);
+  };
   if (root["overrides"])
-    for (const auto& kv : root["overrides"])
+    for (const auto& kv : root["overrides"]) {
       if (!IsKeyPath(kv.first.as<std::string>()))
         Fail(source, kv.first, "an override key must be a dotted scenario key such as noise.sigma_px");
+      claim(kv.first.as<std::string>(), kv.first, "override key");
+    }
   // Axes.
   if (root["axes"]) {
     if (!root["axes"].IsSequence()) Fail(source, root["axes"], "key 'axes': expects a list of {key, values}");
@@ -260,6 +286,7 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
       axis.key = a["key"].as<std::string>();
       if (!IsKeyPath(axis.key))
         Fail(source, a["key"], "an axis key must be a dotted scenario key such as noise.sigma_px");
+      claim(axis.key, a["key"], "axis key");
       for (const auto& v : a["values"]) {
         axis.values.push_back(YAML::Clone(v));
         axis.labels.push_back(Label(v));
@@ -326,8 +353,8 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     // overflow).
     long long n = 1;
     for (const auto& d : dims)
-      if ((n *= static_cast<long long>(d.second.size())) > 10000)
-        Fail(source, grid, "configurations.grid: more than 10000 configurations");
+      if ((n *= static_cast<long long>(d.second.size())) > static_cast<long long>(kMaxConfigurations))
+        Fail(source, grid, "configurations.grid: more than " + std::to_string(kMaxConfigurations) + " configurations");
     for (int c = 0; c < static_cast<int>(n); ++c) {
       SweepConfig config;
       int rest = c;
@@ -343,6 +370,8 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   }
   if (configs["list"]) {
     if (!configs["list"].IsSequence()) Fail(source, configs["list"], "configurations.list: expects a list");
+    if (configs["list"].size() + s.configs.size() > kMaxConfigurations)
+      Fail(source, configs["list"], "configurations: more than " + std::to_string(kMaxConfigurations) + " configurations");
     for (const auto& item : configs["list"]) {
       CheckKeys(source, item, "configurations.list[]", kConfigKeys);
       SweepConfig config;
@@ -355,6 +384,10 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     }
   }
   if (s.configs.empty()) Fail(source, configs, "no configuration to run");
+  // One limit however the configurations are written (a grid, a list, or both).
+  if (s.configs.size() > kMaxConfigurations)
+    Fail(source, configs, "configurations: " + std::to_string(s.configs.size()) + " configurations, more than " +
+                              std::to_string(kMaxConfigurations));
   // PROSAC ranks rows by their descriptor distance: every cell must simulate one.
   for (const auto& c : s.configs)
     if (c.flags.sampling == "prosac")

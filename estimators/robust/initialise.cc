@@ -1,8 +1,10 @@
 #include "estimators/robust/initialise.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <type_traits>
 
 #include "estimators/geometry/enum_names.h"
@@ -30,6 +32,32 @@ InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) 
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
   return r;
+}
+
+// A rigid motion is fixed by its rows' 3D points only when they span more than a line: one or two distinct
+// points, or points on one line, leave the rotation about that line free. Every minimal sample of such rows is
+// degenerate, so the hypothesise-and-test scorers already fail them; ERODE and LIBVISO2 fit from all rows and
+// must be stopped here. Relative to the spread, so that the scene's scale does not matter.
+bool SpansMoreThanALine(const PreparedMatches& m, const std::vector<int>& rows) {
+  if (rows.size() < 3) return false;
+  std::vector<int> prepared_of(rows.back() + 1, -1);  // rows ascending: the caller's index -> usable row
+  for (int i = 0; i < m.size(); ++i)
+    if (m.row[i] <= rows.back()) prepared_of[m.row[i]] = i;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int r : rows)
+    if (prepared_of[r] >= 0) mean += m.point_prev[prepared_of[r]], ++n;
+  if (n < 3) return false;
+  mean /= n;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (int r : rows)
+    if (prepared_of[r] >= 0) {
+      const Eigen::Vector3d d = m.point_prev[prepared_of[r]] - mean;
+      scatter.noalias() += d * d.transpose();
+    }
+  const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter, Eigen::EigenvaluesOnly)
+                                     .eigenvalues();  // ascending
+  return lambda(2) > 0 && lambda(1) > 1e-10 * lambda(2);
 }
 
 void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitReport* r) {
@@ -76,8 +104,19 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   }
   r.sample_hash = result.sample_hash;
   if (!result.found) {
-    r.failure = o.method == InitMethod::kAcRansac ? "no meaningful model: log10 NFA >= 0 for every hypothesis"
-                                                  : "no hypothesis: every minimal sample was degenerate";
+    if (o.method == InitMethod::kAcRansac)
+      r.failure = "no meaningful model: log10 NFA >= 0 for every hypothesis";
+    else if (result.sprt_rejections > 0)
+    {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "no hypothesis survived: SPRT rejected all %d hypotheses of %d samples (a row is consistent "
+                    "within the threshold, %g px)",
+                    result.sprt_rejections, result.iterations, o.threshold_px);
+      r.failure = buf;
+    }
+    else
+      r.failure = "no hypothesis: every minimal sample was degenerate";
     return r;
   }
   Residuals<Scorer>(m, result.best, &buffers);
@@ -163,7 +202,8 @@ bool ParseInitMethod(const std::string& text, InitMethod* m) { return ParseByNam
 
 std::string InitOptions::Check() const {
   if (Iterations() < 1 || Iterations() > 10000000) return "iterations must be in [1, 10000000]";
-  if (!(threshold_px > 0) || !std::isfinite(threshold_px)) return "threshold must be a positive number of px";
+  if (!(threshold_px > 0 && threshold_px <= kMaxThresholdPx))
+    return "threshold must be in (0, " + std::to_string(static_cast<int>(kMaxThresholdPx)) + "] px";
   if (!(confidence > 0 && confidence < 1)) return "confidence must be in (0, 1)";
   if (!(mlesac_sigma_px > 0) || !std::isfinite(mlesac_sigma_px))
     return "sigma must be a positive number of px";
@@ -178,8 +218,9 @@ std::string InitOptions::Check() const {
   if (!(acransac_max_threshold_px > 0)) return "the AC-RANSAC maximum threshold must be > 0";
   if (!(erode_b_px > 0) || !std::isfinite(erode_b_px)) return "the ERODE b must be a positive number of px";
   if (erode_max_iterations < 1) return "ERODE iterations must be >= 1";
-  if (!(magsac_sigma_max_px > 0) || !std::isfinite(magsac_sigma_max_px))
-    return "the MAGSAC++ sigma_max must be a positive number of px";
+  if (!(magsac_sigma_max_px > 0 && magsac_sigma_max_px <= kMaxMagsacSigmaPx))
+    return "the MAGSAC++ sigma_max must be in (0, " + std::to_string(static_cast<int>(kMaxMagsacSigmaPx)) +
+           "] px";
   if (magsac_irls_iterations < 0) return "MAGSAC++ IRLS iterations must be >= 0";
   if ((sprt || sampling != Sampling::kUniform) && (method == InitMethod::kErode || method == InitMethod::kViso2))
     return std::string("sprt and prosac apply to the hypothesise-and-test scorers, not ") + ToString(method);
@@ -200,7 +241,9 @@ InitReport Initialise(const std::vector<StereoMatch>& matches, const StereoRig& 
                     options);
 }
 
-InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOptions& o) {
+namespace {
+
+InitReport Dispatch(const PreparedMatches& m, int rows_total, const InitOptions& o) {
   InitReport r = Base(m, rows_total, o);
   const std::string why = o.Check();
   if (!why.empty()) {
@@ -245,6 +288,19 @@ InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOption
     case InitMethod::kErode:
     case InitMethod::kViso2:
       break;
+  }
+  return r;
+}
+
+}  // namespace
+
+InitReport Initialise(const PreparedMatches& m, int rows_total, const InitOptions& o) {
+  InitReport r = Dispatch(m, rows_total, o);
+  if (r.success && !SpansMoreThanALine(m, r.inliers)) {
+    r.success = false;
+    r.curr_from_prev = Rigid3::Identity();
+    r.failure = "degenerate consensus: the " + std::to_string(r.inliers.size()) +
+                " inliers' points lie on one line or fewer than 3 distinct points (the motion is not determined)";
   }
   return r;
 }

@@ -39,6 +39,11 @@ std::string InitMethodNames(const char* separator = ", ");
 // px (Hartley & Zisserman: sqrt(chi2_3(0.95)) = sqrt(7.81) = 2.79).
 constexpr double kThresholdPaperPx = 2.0;
 constexpr double kThresholdChiSquare95Px = 2.79;
+// The documented upper ends of the pixel scales (docs/noise-models.md#ranges). Past ~100 px a reprojection
+// error says nothing about a row: every row of a KITTI-sized image is an inlier and the fit is least squares on
+// the outliers too, a wrong answer reported as a success. MAGSAC++ cuts at kq sigma_max = 3.37 sigma_max.
+constexpr double kMaxThresholdPx = 100.0;
+constexpr double kMaxMagsacSigmaPx = 30.0;
 
 struct InitOptions {
   InitMethod method = InitMethod::kMsac;

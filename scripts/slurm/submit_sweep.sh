@@ -13,14 +13,24 @@ out=$(realpath -m "$2")
 shards=$3
 shift 3
 [[ "$shards" =~ ^[1-9][0-9]*$ ]] || { echo "submit_sweep: SHARDS must be a positive integer, got '$shards'" >&2; exit 2; }
+# --wait may stand anywhere among the options: it is this script's, never passed to the array's sbatch (where it
+# would block on the array, not on the merge).
 wait_flag=()
-if [ "${1:-}" = "--wait" ]; then wait_flag=(--wait); shift; fi
+array_options=()
+for arg in "$@"; do
+  if [ "$arg" = "--wait" ]; then wait_flag=(--wait); else array_options+=("$arg"); fi
+done
 here=$(cd "$(dirname "$0")" && pwd)
+# The sweep file is checked here, before anything is queued: a bad one is exit 2 with its line, as noisevo says.
+noisevo_bin=${NOISEVO:-$(command -v noisevo || echo "$PWD/build/release/tools/noisevo")}
+if [ -x "$noisevo_bin" ]; then
+  "$noisevo_bin" sweep "$sweep" --check >/dev/null || { echo "submit_sweep: $1 is not a valid sweep (above); nothing queued" >&2; exit 2; }
+fi
 mkdir -p "$out/logs"
 env_list="ALL,SWEEP=$sweep,OUT=$out"
 [ -n "${NOISEVO:-}" ] && env_list+=",NOISEVO=$(realpath "$NOISEVO")"
 array=$(sbatch --parsable --array="0-$((shards - 1))" --export="$env_list" \
-  --output="$out/logs/sweep_%A_%a.out" "$@" "$here/sweep_array.sbatch")
+  --output="$out/logs/sweep_%A_%a.out" ${array_options[@]+"${array_options[@]}"} "$here/sweep_array.sbatch")
 array=${array%%;*}
 echo "submit_sweep: array job $array ($shards tasks)"
 merge=$(sbatch --parsable --dependency="afterok:$array" --kill-on-invalid-dep=yes --export="$env_list" \
@@ -32,7 +42,12 @@ echo "submit_sweep: merge job $merge (after array $array succeeds) -> $out/all"
 # sbatch --wait also returns 0 for a merge cancelled because a shard gave up (its dependency can never be met).
 state=$(scontrol show job "$merge" -o 2>/dev/null | grep -o 'JobState=[A-Z_]*' | cut -d= -f2)
 if [ "${state:-COMPLETED}" != COMPLETED ] || [ ! -f "$out/all/results.csv" ]; then
+  if grep -qs 'bad input (exit 2)' "$out"/logs/sweep_*.out; then
+    echo "submit_sweep: the merge did not run (state ${state:-unknown}): a shard was refused for bad input:" >&2
+    grep -hs '^noisevo: ' "$out"/logs/sweep_*.out | sort -u | head -3 >&2
+    exit 2
+  fi
   echo "submit_sweep: the merge did not run (state ${state:-unknown}): a shard gave up; see $out/logs/." \
-    "Rerun the same command to resume." >&2
+    "Rerun the same command to resume the cells not written." >&2
   exit 1
 fi

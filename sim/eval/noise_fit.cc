@@ -95,6 +95,8 @@ NoiseFit Fit(sim::NoiseDistribution family, const DifferenceStatistics& m, doubl
                            nullptr, x.data());
   ceres::Solver::Options options;
   options.max_num_iterations = 100;
+  options.logging_type = ceres::SILENT;  // the command prints one line; Ceres' log never reaches the terminal
+  options.minimizer_progress_to_stdout = false;
   options.function_tolerance = 1e-12;
   options.parameter_tolerance = 1e-10;
   ceres::Solver::Summary summary;

@@ -29,6 +29,9 @@ std::string HiddenSibling(const fs::path& p, const char* tag) {
 }  // namespace
 
 void WriteFileAtomic(const fs::path& path, const std::string& content) {
+  std::error_code is_dir_ec;
+  if (fs::is_directory(path, is_dir_ec))
+    throw InputError(path.string() + ": is a folder; give the path of a file to write");
   const fs::path tmp = path.parent_path() / HiddenSibling(path, ".tmp-");
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -44,8 +47,9 @@ void WriteFileAtomic(const fs::path& path, const std::string& content) {
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
+    const std::string why = ec.message();  // before remove() reuses ec (it once said "Success")
     fs::remove(tmp, ec);
-    throw InputError(path.string() + ": cannot be replaced: " + ec.message());
+    throw InputError(path.string() + ": cannot be replaced: " + why);
   }
 }
 
@@ -86,8 +90,9 @@ void StagedDirectory::Commit() {
   }
   fs::rename(staging_, destination_, ec);
   if (ec) {
+    const std::string why = ec.message();
     if (!old.empty()) fs::rename(old, destination_, ec);
-    throw InputError(destination_.string() + ": cannot be written: " + ec.message());
+    throw InputError(destination_.string() + ": cannot be written: " + why);
   }
   committed_ = true;
   if (!old.empty()) fs::remove_all(old, ec);

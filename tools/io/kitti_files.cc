@@ -72,6 +72,9 @@ StereoRig ReadCalib(const std::string& path) {
       throw InputError(Where(path, n, key + " must be followed by 12 numbers"));
     for (double v : values)
       if (!std::isfinite(v)) throw InputError(Where(path, n, key + " has a value that is not finite"));
+    const int first_line = key == "P0" ? p0_line : p1_line;
+    if (first_line > 0)
+      throw InputError(Where(path, n, key + " is given twice (first on line " + std::to_string(first_line) + ")"));
     (key == "P0" ? p0 : p1) = values;
     (key == "P0" ? p0_line : p1_line) = n;
   }

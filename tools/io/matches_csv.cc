@@ -1,5 +1,6 @@
 #include "tools/io/matches_csv.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -50,8 +51,14 @@ MatchesTable ReadMatches(const std::string& path) {
     if (first == std::string::npos || line[first] == '#') continue;
     const auto fields = SplitCsv(line);
     if (!have_header) {
+      std::vector<std::string> seen;
       for (size_t i = 0; i < fields.size(); ++i) {
-        const std::string name = Trim(fields[i]);
+        std::string name = Trim(fields[i]);
+        if (i == 0 && name.rfind("\xEF\xBB\xBF", 0) == 0) name.erase(0, 3);  // a UTF-8 byte-order mark
+        // A repeated name is refused, whether or not the reader uses it: which copy is meant cannot be known.
+        if (!name.empty() && std::find(seen.begin(), seen.end(), name) != seen.end())
+          throw InputError(Where(path, n, "header names column '" + name + "' twice"));
+        seen.push_back(name);
         for (size_t r = 0; r < kRequired.size(); ++r)
           if (name == kRequired[r]) column[r] = static_cast<int>(i);
         if (name == "inlier") inlier_col = static_cast<int>(i);

@@ -2,11 +2,15 @@
 // simulate a pair, estimate one, run a sweep. It calls the same functions as the command line (the `estimate`
 // JSON is built by cli::EstimateJson, the sweep by cli::RunSweepCommand), so its numbers are the CLI's; a user
 // error raises ValueError with the CLI's exit-2 message. Long calls release the GIL. docs/python.md.
+#include <glog/logging.h>
+#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,11 +26,61 @@ namespace fs = std::filesystem;
 namespace noisevo::python {
 namespace {
 
+// Typed conversions that name the option: a wrong type is a TypeError naming it, a value out of range a
+// ValueError (the CLI's exit 2). Python's bool is an int, so it is refused where a number is meant; numpy
+// scalars are accepted where their kind fits (np.int64 as an int, np.float64 as a float).
+std::string TypeName(const py::handle& v) { return py::str(py::type::handle_of(v).attr("__name__")); }
+
+bool IsBool(const py::handle& v) {
+  if (PyBool_Check(v.ptr())) return true;
+  return py::hasattr(v, "dtype") && py::str(v.attr("dtype").attr("kind")).cast<std::string>() == "b";
+}
+
+[[noreturn]] void WrongType(const std::string& name, const char* expected, const py::handle& v) {
+  throw py::type_error(name + ": expects " + expected + ", got " + TypeName(v));
+}
+
+std::string AsString(const py::handle& v, const std::string& name) {
+  if (!py::isinstance<py::str>(v)) WrongType(name, "a str", v);
+  return v.cast<std::string>();
+}
+
+double AsNumber(const py::handle& v, const std::string& name) {
+  if (IsBool(v) || !(PyFloat_Check(v.ptr()) || PyIndex_Check(v.ptr()))) WrongType(name, "a number", v);
+  return py::float_(py::reinterpret_borrow<py::object>(v)).cast<double>();
+}
+
+long long AsWhole(const py::handle& v, const std::string& name, long long lo, long long hi) {
+  if (IsBool(v) || !PyIndex_Check(v.ptr())) WrongType(name, "an int", v);
+  const py::int_ i(py::reinterpret_borrow<py::object>(v));
+  if (i < py::int_(lo) || i > py::int_(hi))
+    throw io::InputError(name + ": " + py::repr(i).cast<std::string>() + " is outside [" + std::to_string(lo) +
+                         ", " + std::to_string(hi) + "]");
+  return i.cast<long long>();
+}
+
+bool AsBool(const py::handle& v, const std::string& name) {
+  if (!IsBool(v)) WrongType(name, "a bool", v);
+  return v.cast<bool>();
+}
+
+
 // A scenario from None (the embedded kitti_like), a path, or a dict (as JSON, which is YAML).
 sim::Scenario ScenarioOf(const py::object& scenario) {
   if (scenario.is_none()) return io::ParseScenario(io::EmbeddedDefaultScenarioYaml(), "(embedded kitti_like.yaml)", "/");
   if (py::isinstance<py::dict>(scenario)) {
-    const std::string text = py::module_::import("json").attr("dumps")(scenario).cast<std::string>();
+    // numpy scalars and arrays (np.int64, np.float64, np.array) become their Python values.
+    py::dict scope;
+    py::exec(R"(
+def to_python(o):
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    raise TypeError(f"scenario: a value of type {type(o).__name__} is not a scenario value")
+)",
+             py::globals(), scope);
+    const py::object to_python = scope["to_python"];
+    const std::string text =
+        py::module_::import("json").attr("dumps")(scenario, py::arg("default") = to_python).cast<std::string>();
     return io::ParseScenario(text, "(dict)", fs::current_path());
   }
   return io::LoadScenarioFile(py::str(scenario).cast<std::string>());
@@ -40,7 +94,7 @@ py::array_t<double> Matrix(const std::vector<double>& v, py::ssize_t rows, py::s
 
 py::dict Simulate(const py::object& scenario, int frame, int trial, py::object seed) {
   sim::Scenario s = ScenarioOf(scenario);
-  if (!seed.is_none()) s.seed = seed.cast<std::uint64_t>();
+  if (!seed.is_none()) s.seed = static_cast<std::uint64_t>(AsWhole(seed, "seed", 0, std::numeric_limits<long long>::max()));
   sim::SimulatedPair pair;
   Matrix6d crlb;
   int frames = 0;
@@ -101,16 +155,26 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
 
 StereoRig RigOf(const py::dict& d) {
   StereoRig rig;
+  bool f = false, cx = false, cy = false, baseline = false, width = false, height = false;
   for (auto item : d) {
+    if (!py::isinstance<py::str>(item.first)) WrongType("rig key", "a str", item.first);
     const std::string k = py::str(item.first);
-    if (k == "f") rig.f = item.second.cast<double>();
-    else if (k == "cx") rig.cx = item.second.cast<double>();
-    else if (k == "cy") rig.cy = item.second.cast<double>();
-    else if (k == "baseline") rig.baseline = item.second.cast<double>();
-    else if (k == "width") rig.width = item.second.cast<int>();
-    else if (k == "height") rig.height = item.second.cast<int>();
+    const std::string name = "rig['" + k + "']";
+    if (k == "f") rig.f = AsNumber(item.second, name), f = true;
+    else if (k == "cx") rig.cx = AsNumber(item.second, name), cx = true;
+    else if (k == "cy") rig.cy = AsNumber(item.second, name), cy = true;
+    else if (k == "baseline") rig.baseline = AsNumber(item.second, name), baseline = true;
+    else if (k == "width") rig.width = static_cast<int>(AsWhole(item.second, name, 1, cli::kMaxImageSidePx)), width = true;
+    else if (k == "height") rig.height = static_cast<int>(AsWhole(item.second, name, 1, cli::kMaxImageSidePx)), height = true;
     else throw io::InputError("rig: unknown key '" + k + "' (f, cx, cy, baseline, width, height)");
   }
+  // No silent KITTI values: a rig states its own geometry (the image size defaults to 2cx x 2cy, as calib.txt).
+  for (const auto& [given, key] : {std::pair{f, "f"}, {cx, "cx"}, {cy, "cy"}, {baseline, "baseline"}})
+    if (!given) throw io::InputError(std::string("rig: '") + key + "' is required (f, cx, cy, baseline; width, height optional)");
+  if (!(rig.cx > 0 && rig.cx < cli::kMaxImageSidePx && rig.cy > 0 && rig.cy < cli::kMaxImageSidePx))
+    throw io::InputError("rig: cx and cy must lie in (0, " + std::to_string(cli::kMaxImageSidePx) + ") px");
+  if (!width) rig.width = std::max(1, static_cast<int>(std::lround(2 * rig.cx)));
+  if (!height) rig.height = std::max(1, static_cast<int>(std::lround(2 * rig.cy)));
   std::string why;
   if (!rig.IsValid(&why)) throw io::InputError("rig: " + why);
   return rig;
@@ -122,29 +186,30 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
   for (auto item : kw) {
     const std::string k = py::str(item.first);
     const py::handle v = item.second;
-    if (k == "init") f.init = v.cast<std::string>();
-    else if (k == "refine") f.refine = v.cast<std::string>();
-    else if (k == "solver") f.solver = v.cast<std::string>();
-    else if (k == "weights") f.weights = v.cast<std::string>();
-    else if (k == "classification") f.classification = v.cast<std::string>();
-    else if (k == "refine_cost") f.refine_cost = v.cast<std::string>();
-    else if (k == "backend") f.backend = v.cast<std::string>();
-    else if (k == "noise_dof") f.noise_dof = v.cast<double>();
-    else if (k == "noise_em") f.noise_em = v.cast<std::string>();
-    else if (k == "threshold") f.threshold_px = v.cast<double>();
-    else if (k == "iterations") f.iterations = v.cast<int>();
-    else if (k == "seed") f.seed = v.cast<std::uint64_t>();
-    else if (k == "sigma") f.sigma_px = v.cast<double>();
-    else if (k == "min_depth") f.min_depth_m = v.cast<double>();
-    else if (k == "adaptive") f.adaptive = v.cast<bool>();
-    else if (k == "stopping") f.stopping = v.cast<std::string>();
-    else if (k == "confidence") f.confidence = v.cast<double>();
-    else if (k == "orsa") f.orsa = v.cast<bool>();
-    else if (k == "lo") f.local_optimisation = v.cast<bool>();
-    else if (k == "sigma_max") f.sigma_max_px = v.cast<double>();
-    else if (k == "sampling") f.sampling = v.cast<std::string>();
-    else if (k == "sprt") f.sprt = v.cast<bool>();
-    else if (k == "erode_b") f.erode_b_px = v.cast<double>();
+    if (k == "init") f.init = AsString(v, k);
+    else if (k == "refine") f.refine = AsString(v, k);
+    else if (k == "solver") f.solver = AsString(v, k);
+    else if (k == "weights") f.weights = AsString(v, k);
+    else if (k == "classification") f.classification = AsString(v, k);
+    else if (k == "refine_cost") f.refine_cost = AsString(v, k);
+    else if (k == "backend") f.backend = AsString(v, k);
+    else if (k == "noise_dof") f.noise_dof = AsNumber(v, k);
+    else if (k == "noise_em") f.noise_em = AsString(v, k);
+    else if (k == "threshold") f.threshold_px = AsNumber(v, k);
+    else if (k == "iterations") f.iterations = static_cast<int>(AsWhole(v, k, 1, 10000000));
+    else if (k == "seed") f.seed = static_cast<std::uint64_t>(AsWhole(v, k, 0, std::numeric_limits<long long>::max()));
+    else if (k == "sigma") f.sigma_px = AsNumber(v, k);
+    else if (k == "min_depth") f.min_depth_m = AsNumber(v, k);
+    else if (k == "adaptive") f.adaptive = AsBool(v, k);
+    else if (k == "stopping") f.stopping = AsString(v, k);
+    else if (k == "confidence") f.confidence = AsNumber(v, k);
+    else if (k == "orsa") f.orsa = AsBool(v, k);
+    else if (k == "lo") f.local_optimisation = AsBool(v, k);
+    else if (k == "sigma_max") f.sigma_max_px = AsNumber(v, k);
+    else if (k == "sampling") f.sampling = AsString(v, k);
+    else if (k == "sprt") f.sprt = AsBool(v, k);
+    else if (k == "erode_b") f.erode_b_px = AsNumber(v, k);
+    else if (k == "acransac_max_threshold") f.acransac_max_threshold_px = AsNumber(v, k);
     else throw io::InputError("unknown option '" + k + "' (the options of noisevo estimate, with underscores)");
   }
   return f;
@@ -167,7 +232,14 @@ py::dict Estimate(const py::array_t<double, py::array::c_style | py::array::forc
   if (!distance.is_none()) {
     const auto d = distance.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
     if (d.ndim() != 1 || d.shape(0) != n) throw io::InputError("distance: expected one value per row");
-    for (py::ssize_t i = 0; i < n; ++i) rows[i].distance = d.data()[i];
+    for (py::ssize_t i = 0; i < n; ++i) {
+      // NaN is an unknown distance, as an empty field of the matches file; anything else is >= 0 and finite.
+      const double di = d.data()[i];
+      if (!std::isnan(di) && !(di >= 0 && std::isfinite(di)))
+        throw io::InputError("distance: row " + std::to_string(i) + " is " + std::to_string(di) +
+                             " (a descriptor distance is >= 0 and finite; NaN: unknown)");
+      rows[i].distance = di;
+    }
   }
   nlohmann::json j;
   {
@@ -192,6 +264,7 @@ py::tuple Sweep(const std::string& path, const std::string& out, int threads) {
 
 PYBIND11_MODULE(_noisevo, m) {
   using namespace noisevo::python;
+  FLAGS_minloglevel = google::GLOG_FATAL;  // Ceres' glog messages never reach the user's terminal
   m.doc() = "noisevo: simulation and test bench for the noise models of stereo visual odometry (docs/python.md)";
   // User errors are ValueError with the message the command line prints for exit 2.
   py::register_exception_translator([](std::exception_ptr p) {

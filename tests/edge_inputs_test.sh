@@ -1,0 +1,155 @@
+#!/usr/bin/env bash
+# Edge inputs that once gave a silent wrong answer, a wrong exit code or an unclear message (issue 28): each must
+# now be a failed estimate, or exit 2 with one line naming the option, file or key.
+# usage: edge_inputs_test.sh NOISEVO SOURCE_DIR PYTHON
+noisevo=$1
+src=$2
+python=$3
+source "$src/tests/lib.sh"
+
+{ sed -e 's/frames: 50/frames: 4/' "$src/scenarios/kitti_like.yaml"; printf 'match_distance:\n  enabled: true\n'; } \
+  >"$work/short.yaml"
+"$noisevo" simulate "$work/short.yaml" --out "$work/seq" >/dev/null || { echo "FAIL simulate"; exit 1; }
+calib="$work/seq/calib.txt"
+m="$work/seq/matches/000001.csv"
+header=$(head -1 "$m")
+
+# 1. ERODE (and every initialiser) on one row repeated, or on two distinct rows: a failed estimate, never a motion.
+{ echo "$header"; for _ in $(seq 200); do sed -n 2p "$m"; done; } >"$work/one_point.csv"
+{ echo "$header"; for _ in $(seq 100); do sed -n 2p "$m"; sed -n 3p "$m"; done; } >"$work/two_points.csv"
+for f in one_point two_points; do
+  for method in erode viso2 ransac msac mlesac amlesac acransac magsacpp; do
+    check "degenerate_${f}_$method" 0 "$noisevo" estimate --calib "$calib" --matches "$work/$f.csv" --init "$method"
+    "$python" -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(1 if d["success"] else 0)' "$work/out" ||
+      fail "degenerate_${f}_$method: reported success on a motion the rows do not determine"
+  done
+done
+check degenerate_message 0 "$noisevo" estimate --calib "$calib" --matches "$work/one_point.csv" --init erode
+expect_stderr degenerate_message "degenerate consensus"
+
+# 2. MAGSAC++'s sigma_max and the threshold have documented upper ends.
+check sigma_max_huge 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init magsacpp --sigma-max 1000
+expect_stderr sigma_max_huge "sigma_max must be in (0, 30] px"
+check sigma_max_top 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init magsacpp --sigma-max 30
+"$python" - "$work/out" <<'PY' || fail "sigma_max 30: the motion must still be forward (t_z < 0)"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["success"] and d["t"][2] < -0.5, d["t"]
+PY
+check threshold_huge 2 "$noisevo" estimate --calib "$calib" --matches "$m" --threshold 1e6
+expect_stderr threshold_huge "threshold must be in (0, 100] px"
+
+# 3. --image-size: whole numbers in range, no wrap-around.
+for size in 4294967297x376 1241x4294967672 2147483648x376 0x376 -5x376 1241x 1241x376x2 12.5x376; do
+  check "image_size_$size" 2 "$noisevo" estimate --calib "$calib" --matches "$m" --image-size "$size"
+  expect_stderr "image_size_$size" "--image-size"
+done
+check image_size_ok 0 "$noisevo" estimate --calib "$calib" --matches "$m" --image-size 1241x376
+
+# 4. Repeated inputs are refused, never "the last one wins".
+{ echo "$header,ul"; tail -n +2 "$m" | sed 's/$/,1/'; } >"$work/repeated_column.csv"
+check repeated_column 2 "$noisevo" estimate --calib "$calib" --matches "$work/repeated_column.csv"
+expect_stderr repeated_column "repeated_column.csv:1: header names column 'ul' twice"
+{ cat "$calib"; grep '^P1' "$calib"; } >"$work/calib_twice.txt"
+check repeated_p1 2 "$noisevo" estimate --calib "$work/calib_twice.txt" --matches "$m"
+expect_stderr repeated_p1 "calib_twice.txt:3: P1 is given twice (first on line 2)"
+sweep() { printf '%s\n' "$@" >"$work/s.yaml"; }
+sweep "trials: 1" "overrides:" "  noise.sigma_px: 1" "  noise.sigma_px: 2" "configurations: {list: [{init: msac}]}"
+check repeated_override 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
+expect_stderr repeated_override "s.yaml:4: override key 'noise.sigma_px': overlaps 'noise.sigma_px' (line 3)"
+sweep "trials: 1" "axes:" "  - {key: noise.sigma_px, values: [1, 2]}" "  - {key: noise.sigma_px, values: [3]}" \
+  "configurations: {list: [{init: msac}]}"
+check repeated_axis 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
+expect_stderr repeated_axis "s.yaml:4: axis key 'noise.sigma_px': overlaps 'noise.sigma_px'"
+sweep "trials: 1" "overrides: {noise: {sigma_px: 1}}" "axes:" "  - {key: noise.sigma_px, values: [1, 2]}" \
+  "configurations: {list: [{init: msac}]}"
+check axis_inside_override 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
+expect_stderr axis_inside_override "axis key 'noise.sigma_px': overlaps 'noise'"
+[ -e "$work/s_out" ] && fail "a refused sweep left output"
+
+# 5. euroc-stats --cut, and fit-noise --cut: a positive, finite number of px, checked before any file is read.
+for cut in 0 -1 nan inf 1e9; do
+  check "euroc_cut_$cut" 2 "$noisevo" euroc-stats --euroc "$work" --cut "$cut"
+  expect_stderr "euroc_cut_$cut" "--cut: must be a number of px in (0, 1000]"
+done
+check euroc_vo_first 2 "$noisevo" euroc-stats --euroc "$work" --vo bogus/ba
+expect_stderr euroc_vo_first "--vo 'bogus/ba': --init: 'bogus' is not one of"
+
+# 7. and 11. and 14. and 15. fit-noise.
+"$python" - "$work/dv.csv" <<'PY'
+import random, sys
+random.seed(3)
+with open(sys.argv[1], "w") as f:
+    f.write("dv,ul\n")
+    for i in range(3000):
+        f.write("%.5f,%.1f\n" % (random.gauss(0, 0.4), random.uniform(0, 1240)))
+PY
+check fit_noise_ok 0 "$noisevo" fit-noise --stereo "$work/dv.csv" --out "$work/fit.yaml"
+for cut in inf nan 0 -2; do
+  check "fit_noise_cut_$cut" 2 "$noisevo" fit-noise --stereo "$work/dv.csv" --out "$work/fit_bad.yaml" --cut "$cut"
+  expect_stderr "fit_noise_cut_$cut" "--cut: must be a number of px in (0, 1000]"
+done
+[ -e "$work/fit_bad.yaml" ] && fail "a refused fit-noise wrote its scenario"
+check fit_noise_name_newline 2 "$noisevo" fit-noise --stereo "$work/dv.csv" --out "$work/fit_bad.yaml" --name $'two\nlines'
+expect_stderr fit_noise_name_newline "--name: must be one line of text"
+check fit_noise_note_newline 2 "$noisevo" fit-noise --stereo "$work/dv.csv" --out "$work/fit_bad.yaml" --note $'a\rb'
+expect_stderr fit_noise_note_newline "--note: must be one line of text"
+check fit_noise_name_ok 0 "$noisevo" fit-noise --stereo "$work/dv.csv" --out "$work/fit_named.yaml" --name "street 06"
+check fit_noise_named_simulates 0 "$noisevo" simulate "$work/fit_named.yaml" --out "$work/fit_named_seq"
+mkdir -p "$work/a_folder"
+check fit_noise_out_folder 2 "$noisevo" fit-noise --stereo "$work/dv.csv" --out "$work/a_folder"
+expect_stderr fit_noise_out_folder "a_folder: is a folder; give the path of a file to write"
+{ printf '\xef\xbb\xbf'; cat "$work/dv.csv"; } >"$work/bom.csv"
+check fit_noise_bom 0 "$noisevo" fit-noise --stereo "$work/bom.csv" --out "$work/fit_bom.yaml"
+diff <(grep -v -e '^#' -e '^description' "$work/fit.yaml") <(grep -v -e '^#' -e '^description' "$work/fit_bom.yaml") \
+  >/dev/null || fail "fit_noise_bom: a byte-order mark changed the fit"
+{ echo "dv,dv"; tail -n +2 "$work/dv.csv"; } >"$work/dv_twice.csv"
+check fit_noise_repeated_column 2 "$noisevo" fit-noise --stereo "$work/dv_twice.csv" --out "$work/fit_bad.yaml"
+expect_stderr fit_noise_repeated_column "dv_twice.csv:1: header names column 'dv' twice"
+# No Ceres log on the terminal, whatever the fit does.
+grep -q "InitGoogleLogging\|WARNING" "$work/err" && fail "Ceres' log reached stderr"
+
+# 8. evaluate: no segment is no score.
+"$noisevo" vo --sequence "$work/seq" --out "$work/est.txt" >/dev/null 2>&1
+check evaluate_no_segment 2 "$noisevo" evaluate --gt "$work/seq/poses.txt" --est "$work/est.txt"
+expect_stderr evaluate_no_segment "--lengths 'kitti': the 3.00 m path holds no segment of these lengths"
+check evaluate_short 0 "$noisevo" evaluate --gt "$work/seq/poses.txt" --est "$work/est.txt" --lengths 1,1000
+"$python" - "$work/out" <<'PY' || fail "evaluate: a length without a segment must report null"
+import json, sys
+d = json.load(open(sys.argv[1]))
+long = [p for p in d["per_length"] if p["length_m"] == 1000][0]
+assert long["segments"] == 0 and long["t_err_percent"] is None and long["r_err_deg_per_m"] is None, long
+assert d["segments"] > 0 and d["t_err_percent"] > 0
+PY
+
+# 12. PROSAC without a ranking can never succeed: exit 2.
+cut -d, -f1-18 "$m" >"$work/no_distance.csv"
+check prosac_no_distance 2 "$noisevo" estimate --calib "$calib" --matches "$work/no_distance.csv" --sampling prosac
+expect_stderr prosac_no_distance "--sampling prosac: 1000 of 1000 rows have no descriptor distance"
+check prosac_with_distance 0 "$noisevo" estimate --calib "$calib" --matches "$m" --sampling prosac
+
+# 13. One configuration limit however the configurations are written.
+"$python" -c '
+print("trials: 1\nconfigurations:\n  list:")
+for i in range(10001): print("    - {init: msac, name: c%d}" % i)' >"$work/many.yaml"
+check many_configurations_list 2 "$noisevo" sweep "$work/many.yaml" --check
+expect_stderr many_configurations_list "more than 10000 configurations"
+
+# 14. Messages that name the key, the option and the value.
+sweep "trials: 1.5" "configurations: {list: [{init: msac}]}"
+check sweep_trials_type 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
+expect_stderr sweep_trials_type "s.yaml:1: key 'trials': expects a whole number in [1, 1000000], got '1.5'"
+sweep "trials: 1" "seed: -1" "configurations: {list: [{init: msac}]}"
+check sweep_seed_negative 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
+expect_stderr sweep_seed_negative "s.yaml:2: key 'seed': expects a whole number in [0, 2^64), got '-1'"
+check sweep_check_ok 0 "$noisevo" sweep "$src/scenarios/sweeps/demo.yaml" --check
+grep -q "2 cells x 10 configurations x 50 trials; valid" "$work/out" || fail "sweep --check: its summary line"
+check iterations_exponent 2 "$noisevo" estimate --calib "$calib" --matches "$m" --iterations 1e3
+expect_stderr iterations_exponent "--iterations: '1e3' is not a whole number"
+check seed_negative 2 "$noisevo" estimate --calib "$calib" --matches "$m" --seed -1
+expect_stderr seed_negative "--seed"
+check simulate_seed_negative 2 "$noisevo" simulate "$work/short.yaml" --out "$work/neg" --seed -3
+check sprt_tiny_threshold 0 "$noisevo" estimate --calib "$calib" --matches "$m" --sprt --threshold 1e-9
+expect_stderr sprt_tiny_threshold "SPRT rejected all"
+
+finish
