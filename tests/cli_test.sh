@@ -135,7 +135,16 @@ check vo_viso2 0 "$noisevo" vo --sequence "$work/seq" --init viso2 --weights vis
 # 4 mm and 0.01 deg per pair; 15 mm and 0.05 deg.
 sed -e 's/frames: 50/frames: 6/' "$src/scenarios/kitti_like.yaml" >"$work/render.yaml"
 check render 0 "$noisevo" render "$work/render.yaml" --out "$work/rendered"
-check vo_kitti_rendered 0 "$noisevo" vo --kitti "$work/rendered" --seq 00 --init msac --refine ba --out "$work/rendered_est.txt"
+check vo_kitti_rendered 0 "$noisevo" vo --kitti "$work/rendered" --seq 00 --init msac --refine ba --out "$work/rendered_est.txt" \
+  --report "$work/rendered_report.json"
+# --report on the image path too: one entry per pair, each motion the one chained into the poses file.
+"$python" - "$work/rendered_report.json" "$work/rendered_est.txt" <<'PY' || fail "vo --kitti --report"
+import json, sys
+r = json.load(open(sys.argv[1]))
+poses = [l for l in open(sys.argv[2]) if l.strip()]
+assert r["init"] == "msac" and r["refine"] == "ba" and len(r["pairs"]) == len(poses) - 1, (len(r["pairs"]), len(poses))
+assert all(p["success"] and len(p["curr_from_prev"]) == 6 for p in r["pairs"])
+PY
 /usr/bin/python3 "$src/tests/check_poses.py" vo "$work/rendered/poses/00.txt" "$work/rendered_est.txt" 0.015 0.05 ||
   { echo "FAIL vo --kitti on rendered images: poses off the ground truth"; failures=$((failures + 1)); }
 check vo_bad_refine 2 "$noisevo" vo --sequence "$work/seq" --refine everything --out "$work/est3.txt"

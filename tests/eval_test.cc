@@ -65,6 +65,33 @@ TEST(KittiMetric, ConstantYawDriftGivesItsKnownRotationError) {
   EXPECT_NEAR(r.r_err_deg_per_m, 0.101 / 100.0 * 180.0 / M_PI, 1e-9);
 }
 
+TEST(KittiMetric, PerLengthFiguresOfAHandWorkedDrift) {
+  // The estimate steps 1.01 m where the truth steps 1 m, and rolls 0.002 rad a frame about its forward axis z
+  // (which keeps it on the z axis). A segment of nominal length L ends L + 1 frames on (the first frame past L
+  // m), so its error pose is a roll of (L + 1) 0.002 rad and a shift of (L + 1) 0.01 m along z: per length,
+  // t_err = (L + 1) / L %, r_err = (L + 1) / L x 0.002 rad/m = (L + 1) / L x 0.11459 deg/m.
+  const auto gt = Straight(41);
+  std::vector<Rigid3> est = {Rigid3::Identity()};
+  const Rigid3 step(ExpQuaternion(Eigen::Vector3d(0, 0, 0.002)), Eigen::Vector3d(0, 0, 1.01));
+  for (int k = 1; k < 41; ++k) est.push_back(est.back() * step);
+  const std::vector<double> lengths = {5.0, 10.0, 20.0};
+  const KittiResult r = KittiOdometryError(gt, est, lengths);
+  ASSERT_EQ(r.per_length.size(), 3u);
+  const double by_hand_t[] = {1.2, 1.1, 1.05};                      // %
+  const double by_hand_r[] = {0.137510, 0.126051, 0.120321};         // deg/m: 0.114592 x 1.2, 1.1, 1.05
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.per_length[i].length, lengths[i]);
+    EXPECT_GT(r.per_length[i].segments, 0);
+    EXPECT_NEAR(r.per_length[i].t_err_percent, by_hand_t[i], 1e-9) << lengths[i];
+    EXPECT_NEAR(r.per_length[i].r_err_deg_per_m, by_hand_r[i], 1e-5) << lengths[i];
+  }
+  // The overall figures are the means over every segment of every length.
+  double t = 0, rot = 0;
+  for (int i = 0; i < 3; ++i) t += by_hand_t[i] * r.per_length[i].segments, rot += by_hand_r[i] * r.per_length[i].segments;
+  EXPECT_NEAR(r.t_err_percent, t / r.segments, 1e-9);
+  EXPECT_NEAR(r.r_err_deg_per_m, rot / r.segments, 1e-5);
+}
+
 TEST(KittiMetric, SegmentRuleAtItsEdges) {
   // dist = 0, 1, 2, ...: the end of a 5 m segment from frame 0 is the first frame with dist > 5, frame 6 (not
   // 5).

@@ -99,8 +99,9 @@ TEST(NoiseFit, MeasuredStatisticsOfAKnownNormal) {
   EXPECT_NEAR(s.q95, 1.960, 0.03);
   EXPECT_NEAR(s.q99, 2.576, 0.05);
   EXPECT_EQ(s.gross_rate, 0.0);
-  const DifferenceStatistics se = BootstrapStandardErrors(d, 1e9, 50, 1);
-  EXPECT_NEAR(se.robust_sigma, 1.17 / std::sqrt(40000.0), 0.003);
+  // 200 replicates estimate an SE to a relative SE of 1 / sqrt(2 * 199) = 5%: bounded at 3 of them, 15%.
+  const DifferenceStatistics se = BootstrapStandardErrors(d, 1e9, 200, 1);
+  EXPECT_NEAR(se.robust_sigma, 1.17 / std::sqrt(40000.0), 0.15 * 1.17 / std::sqrt(40000.0));
 }
 
 TEST(NoiseFit, TooFewSamplesIsAnError) {

@@ -14,5 +14,11 @@ fi
 /usr/bin/python3 "$src/tools/plot.py" costs --out "$work/fig" >/dev/null 2>&1 || fail "plot.py costs"
 n=$(ls "$work/fig"/*.png 2>/dev/null | wc -l)
 [ "$n" -ge 9 ] || fail "expected at least 9 figures, got $n"
+# A measured column (iterations_mean, which differs between configurations) is never an axis: the demo's one axis
+# gives one figure per metric, never a file named after a measured value.
+"$noisevo" sweep "$src/scenarios/sweeps/demo.yaml" --out "$work/demo" --threads 2 >/dev/null 2>&1 || fail "demo sweep"
+/usr/bin/python3 "$src/tools/plot.py" sweep "$work/demo" --out "$work/demo_fig" >/dev/null 2>&1 || fail "plot.py demo"
+ls "$work/demo_fig" | grep -q "iterations\|=" && fail "plot.py split figures by a measured column: $(ls "$work/demo_fig" | head -3)"
+ls "$work/demo_fig" | grep -q "_vs_sigma_px.png" || fail "plot.py: no figure against the demo's axis noise.sigma_px"
 /usr/bin/python3 "$src/tools/plot.py" sweep "$work/nowhere" >/dev/null 2>&1; [ $? -eq 2 ] || fail "plot.py on a missing folder"
 finish

@@ -116,13 +116,27 @@ TEST(Sprt, AcceptsTheTrueMotionRejectsAWrongOneEarlyAndFillsTheSameResiduals) {
   // An accepted hypothesis has every squared residual, bit for bit those of the vectorised kernel.
   ComputeSquaredResiduals(m, p.curr_from_prev, reference.data());
   for (int i = 0; i < m.size(); ++i) ASSERT_EQ(sq[i], reference[i]) << i;
-  // A motion 0.5 m off explains nothing: rejected. A good model survives with probability 1 - 1/A.
+  // A motion 0.5 m off explains nothing: rejected, and early. Each inconsistent row multiplies lambda by
+  // (1 - delta) / (1 - eps) = 0.99 / 0.55, so log A / log 1.8 = 7.6 rows suffice: the first block of 16 rows
+  // rejects it, and only those 16 residuals are written.
   Rigid3 wrong = p.curr_from_prev;
   wrong.translation += Eigen::Vector3d(0.5, 0, 0);
+  std::fill(sq.begin(), sq.end(), std::nan(""));
   EXPECT_FALSE(sprt.Accept(wrong, sq.data()));
   EXPECT_EQ(sprt.rejections(), 1);
-  EXPECT_GT(sprt.GoodModelSurvival(), 0.9);
-  EXPECT_LT(sprt.GoodModelSurvival(), 1.0);
+  EXPECT_EQ(std::count_if(sq.begin(), sq.end(), [](double v) { return !std::isnan(v); }), Sprt::kBlock);
+  // A is the root of A = t_M C + 1 + log A (Chum & Matas eq. 9) for eps = 0.45, delta = 0.01, t_M = 150 rows:
+  // C = 0.99 log(0.99 / 0.55) + 0.01 log(0.01 / 0.45) = 0.543843, found here by bisection, A = 87.04; a good
+  // model survives with probability 1 - 1/A.
+  const double c = 0.99 * std::log(0.99 / 0.55) + 0.01 * std::log(0.01 / 0.45);
+  EXPECT_NEAR(c, 0.543843, 1e-6);
+  double lo = 2, hi = 1e4;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (mid - Sprt::kModelCostInRows * c - 1 - std::log(mid) < 0 ? lo : hi) = mid;
+  }
+  EXPECT_NEAR(lo, 87.04, 0.01);
+  EXPECT_NEAR(sprt.GoodModelSurvival(), 1.0 - 1.0 / lo, 1e-9);
 }
 
 }  // namespace

@@ -68,8 +68,9 @@ SH
 chmod +x "$work/noisevo_flaky.sh"
 
 cd "$work"
-NOISEVO="$work/noisevo_flaky.sh" bash "$src/scripts/slurm/submit_sweep.sh" "$work/sweep.yaml" "$work/slurm" 3 --wait \
-  --cpus-per-task=1 >"$work/submit.out" 2>&1
+# --wait last among the sbatch options, as a user may write it: it is still the script's, and blocks until the merge.
+NOISEVO="$work/noisevo_flaky.sh" bash "$src/scripts/slurm/submit_sweep.sh" "$work/sweep.yaml" "$work/slurm" 3 \
+  --cpus-per-task=1 --wait >"$work/submit.out" 2>&1
 rc=$?
 cat "$work/submit.out"
 if [ "$rc" -ne 0 ]; then
@@ -91,6 +92,18 @@ log0=$(ls "$logs"/sweep_*_0.out 2>/dev/null | head -1)
   fail "the merged Slurm run differs from the single-machine run"; }
 [ -f "$work/slurm/all/results.csv" ] && { same "$work/one/summary.csv" "$work/slurm/all/summary.csv" ||
   fail "summary.csv of the Slurm run differs from the single-machine run"; }
+
+# A bad sweep file is refused before anything is queued: exit 2 with noisevo's line, no job, no folder.
+printf 'trials: 1.5\nconfigurations: {list: [{init: msac}]}\n' >"$work/bad_sweep.yaml"
+jobs_before=$(squeue -h | wc -l)
+NOISEVO="$noisevo" bash "$src/scripts/slurm/submit_sweep.sh" "$work/bad_sweep.yaml" "$work/bad_out" 2 --wait \
+  >"$work/bad_submit.out" 2>&1
+rc=$?
+[ "$rc" -eq 2 ] || fail "submit_sweep on a bad sweep should exit 2, got $rc: $(cat "$work/bad_submit.out")"
+grep -q "key 'trials': expects a whole number" "$work/bad_submit.out" || fail "submit_sweep should show noisevo's line"
+grep -q "Rerun" "$work/bad_submit.out" && fail "submit_sweep on a bad sweep must not advise a rerun"
+[ "$(squeue -h | wc -l)" -eq "$jobs_before" ] || fail "submit_sweep queued jobs for a bad sweep"
+[ -e "$work/bad_out" ] && fail "submit_sweep made a folder for a bad sweep"
 
 # A merge with shard 1 missing: the merge job fails with exit 2 and its log names the cells (1 and 4 of 6).
 mkdir -p "$work/partial"

@@ -79,6 +79,44 @@ TEST(StoppingRule, TheExactRuleDeliversItsConfidenceWhereTheStandardOneDoesNot) 
   EXPECT_LT(static_cast<double>(missed_exact) / runs, 0.017);
 }
 
+TEST(StoppingRule, InTheLoopTheExactRuleSetsTheIterationCount) {
+  // N = 20 exact rows of which the last 10 are moved 40 px in frame k: I = 10 of N = 20, p = 0.99. Once a
+  // clean sample is drawn (index c) the best model is the true one with support exactly 10, so the loop runs
+  // max(c + 1, k) samples: k = 104 for the exact rule, 72 for the standard w^4 (the hand values above).
+  sim::Scenario s = testing::KittiLike(0.0, 0.0, 20);
+  const sim::SequenceSimulator simulator(s);
+  int checked = 0;
+  for (int k = 1; k <= 10; ++k) {
+    sim::SimulatedPair p = simulator.SimulatePair(k);
+    ASSERT_EQ(p.matches.size(), 20u);
+    for (int i = 10; i < 20; ++i) p.matches[i].curr += Eigen::Vector3d(40, 40, 0);
+    InitOptions o;
+    o.method = InitMethod::kMsac;
+    o.adaptive = true;
+    o.confidence = 0.99;
+    o.seed = 100 + k;
+    // The first sample of rows 0..9 only, on the sequence Initialise draws from.
+    const SampleSequence samples(o.seed, 20, 4, o.Iterations());
+    int clean = -1;
+    for (int it = 0; it < o.Iterations() && clean < 0; ++it) {
+      bool all = true;
+      for (int j = 0; j < 4; ++j) all &= samples.sample(it)[j] < 10;
+      if (all) clean = it;
+    }
+    if (clean < 0 || clean + 1 >= 72) continue;  // the rules would agree: not this test's case
+    const InitReport standard = Initialise(p.matches, s.rig, o);
+    o.stopping = StoppingRule::kExact;
+    const InitReport exact = Initialise(p.matches, s.rig, o);
+    ASSERT_TRUE(standard.success && exact.success);
+    EXPECT_EQ(exact.inliers.size(), 10u);
+    EXPECT_EQ(standard.iterations, 72) << "pair " << k << ", first clean sample " << clean;
+    EXPECT_EQ(exact.iterations, 104) << "pair " << k << ", first clean sample " << clean;
+    EXPECT_LT(TranslationDistance(exact.curr_from_prev, p.curr_from_prev), 1e-7);  // P3P round-off
+    ++checked;
+  }
+  EXPECT_GE(checked, 5);
+}
+
 TEST(StoppingRule, InTheLoopItDrawsAtLeastAsManyAndStaysExact) {
   const sim::Scenario s = testing::KittiLike(0.0, 0.5, 60);  // few rows: where the rules differ most
   const sim::SequenceSimulator simulator(s);

@@ -23,6 +23,27 @@ sim::Scenario Kitti(double sigma, double rate, int frames = 21) {
   return s;
 }
 
+TEST(TestingKit, TheBiasCiUsesTheTwoSidedStudentQuantileOfATable) {
+  // Ten cases of true motion identity and an estimator that is off by i mm along x in case i: mean 4.5 mm,
+  // sample sd sqrt(82.5 / 9) = 3.02765 mm, 95% half-width t(0.975, 9) sd / sqrt(10) with the table value
+  // t(0.975, 9) = 2.262 (a one-sided 1.833, or the normal 1.960, is another number).
+  std::vector<KnownAnswerCase> cases(10);
+  for (int i = 0; i < 10; ++i) cases[i].trial = i, cases[i].truth.resize(1);
+  const Statistics s = Evaluate(cases, [](const KnownAnswerCase& c) {
+    TrialResult r;
+    r.success = true;
+    r.curr_from_prev = Rigid3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1e-3 * c.trial, 0, 0));
+    return r;
+  });
+  ASSERT_EQ(s.successes, 10);
+  EXPECT_NEAR(s.bias(3), 4.5e-3, 1e-15);
+  const double sd = std::sqrt(82.5 / 9) * 1e-3;
+  EXPECT_NEAR(s.bias_ci95(3), 2.262 * sd / std::sqrt(10.0), 0.0005 * sd / std::sqrt(10.0));
+  EXPECT_EQ(s.bias_ci95(4), 0.0);
+  // 4.5 mm is 2.08 half-widths from 0, beyond the Bonferroni-widened 1.5 (t(1 - 0.05/12, 9) / 2.262): a bias.
+  EXPECT_FALSE(BiasCiContainsZero(s));
+}
+
 TEST(TestingKit, CasesAreTheSweepsTrialsWithTheirTruth) {
   const sim::Scenario s = Kitti(0.5, 0.3, 5);
   const std::vector<KnownAnswerCase> cases = Cases(s, 9);

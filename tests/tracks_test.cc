@@ -56,19 +56,22 @@ TEST(Tracks, LengthsFollowTheGeometricLawWhenNothingCutsThem) {
   std::map<std::int64_t, int> pairs_of;
   for (int k = 1; k < sim.num_frames(); ++k)
     for (const SequenceSimulator::Track& t : sim.TracksOfPair(k)) ++pairs_of[t.id];
-  double sum = 0;
+  double sum = 0, sum_sq = 0;
   int n = 0;
   const int cap = static_cast<int>(std::ceil(4 * m));
   for (const auto& [id, count] : pairs_of) {
     const int birth = static_cast<int>(id >> 20);
     if (birth < 1 || birth + cap >= sim.num_frames()) continue;
-    sum += count + 1, ++n;
+    sum += count + 1, sum_sq += (count + 1.0) * (count + 1.0), ++n;
   }
   ASSERT_GT(n, 500);
   // E[L] = m for L - 2 ~ Geometric(1 / (m - 1)) capped at 4m (a 1.7% truncation at m = 5: E = 4.93); sd of L is
   // sqrt((m - 2)(m - 1)) = 3.5, so the mean of n > 500 has SE < 0.16; leaving the view shortens a few.
-  std::printf("mean track length %.3f over %d tracks\n", sum / n, n);
-  EXPECT_NEAR(sum / n, 4.93, 0.5);
+  // Bounded at 4 standard errors of the sample (about 0.2 at n = 4365; measured 4.903, 0.5 SE off).
+  const double mean = sum / n, se = std::sqrt((sum_sq / n - mean * mean) / (n - 1));
+  std::printf("mean track length %.3f +- %.3f (SE) over %d tracks\n", mean, se, n);
+  EXPECT_LT(se, 0.08);
+  EXPECT_NEAR(mean, 4.93, 4 * se);
 }
 
 TEST(Tracks, RowsKeepTheScenariosCountOutlierShareAndNoise) {

@@ -3,6 +3,8 @@
 # (scripts/slurm/merge.sbatch) with --dependency=afterok on the whole array. Results: OUT/shard_I/ per task,
 # OUT/all/ merged; logs in OUT/logs/.
 #   submit_sweep.sh SWEEP OUT SHARDS [--wait] [extra sbatch options for the array, e.g. --cpus-per-task=8 --time=4:00:00]
+# (--wait may stand anywhere after SHARDS). The sweep file is checked first (noisevo sweep --check): a bad one is exit 2
+# and nothing is queued.
 # --wait blocks until the merge has finished and exits with its status (sbatch --wait).
 # To resume after a task gave up: rerun the same command; finished cells are skipped.
 set -euo pipefail

@@ -183,4 +183,8 @@ def test_vo_on_the_real_euroc_pairs_agrees_with_an_opencv_pnp_between_the_end_fr
     rvec, tvec = cv2.solvePnPRefineLM(obj[inliers.ravel()], img[inliers.ravel()], Kr, None, rvec, tvec)
     end_mm, end_deg = 1000 * np.linalg.norm(tvec), math.degrees(np.linalg.norm(rvec))
     print("first->last: noisevo %.2f mm %.3f deg, OpenCV PnP %.2f mm %.3f deg" % (vo["end_mm"], vo["end_deg"], end_mm, end_deg))
-    assert abs(vo["end_mm"] - end_mm) < 1.0 and abs(vo["end_deg"] - end_deg) < 0.02  # measured 0.44 | 0.25 mm, 0.062 | 0.061 deg
+    # Measured: 0.44 | 0.25 mm and 0.062 | 0.061 deg. The rotation is the signal here (6x its 0.01-deg jitter): it
+    # must agree to 0.005 deg and be there (a zero motion fails); the sub-mm translation is within the chained
+    # VO's random walk (0.2 mm a step over 20 steps, about 0.9 mm), bounded at 0.5 mm, and below 1.5 mm each.
+    assert abs(vo["end_deg"] - end_deg) < 0.005 and vo["end_deg"] > 0.03 and end_deg > 0.03
+    assert abs(vo["end_mm"] - end_mm) < 0.5 and vo["end_mm"] < 1.5 and end_mm < 1.5
