@@ -6,6 +6,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 
 add_library(noisevo_io
   io/atomic_file.cc
+  io/csv_columns.cc
   io/kitti_files.cc
   io/matches_csv.cc
   io/scenario_yaml.cc

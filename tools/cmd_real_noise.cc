@@ -19,6 +19,7 @@
 #include "tools/frontend/euroc_dataset.h"
 #include "tools/frontend/stereo_frontend.h"
 #include "tools/io/atomic_file.h"
+#include "tools/io/csv_columns.h"
 #include "tools/io/input_error.h"
 #include "tools/io/scenario_yaml.h"
 #include "tools/progress.h"
@@ -166,59 +167,6 @@ InjectionRow Measure(const std::string& name, const std::vector<EurocMatch>& bas
     r.disparity_change_median = ddisp[ddisp.size() / 2];
   }
   return r;
-}
-
-// A CSV with a header line: the named columns as numbers. A missing required column, a short line or a
-// field that is not a number is an io::InputError naming the file and line.
-std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& path,
-                                                          const std::vector<std::string>& required,
-                                                          const std::vector<std::string>& optional) {
-  std::ifstream in(path);
-  if (!in) throw io::InputError(path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) throw io::InputError(path + ": empty (expected a header line)");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark is not part of the name
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ',');) {
-    if (std::find(header.begin(), header.end(), cell) != header.end())
-      throw io::InputError(io::Where(path, 1, "header names column '" + cell + "' twice"));
-    header.push_back(cell);
-  }
-  std::map<std::string, int> index;
-  for (const auto& name : required) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw io::InputError(io::Where(path, 1, "no column '" + name + "' in the header"));
-    index[name] = static_cast<int>(it - header.begin());
-  }
-  for (const auto& name : optional) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it != header.end()) index[name] = static_cast<int>(it - header.begin());
-  }
-  std::map<std::string, std::vector<double>> columns;
-  for (const auto& [name, i] : index) columns[name];
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    for (std::string cell; std::getline(ls, cell, ',');) cells.push_back(cell);
-    if (cells.size() != header.size())
-      throw io::InputError(io::Where(path, n, "expected " + std::to_string(header.size()) + " fields, got " +
-                                                  std::to_string(cells.size())));
-    for (const auto& [name, i] : index) {
-      double v = 0;
-      if (!io::ParseDouble(cells[static_cast<size_t>(i)], &v) || !std::isfinite(v))
-        throw io::InputError(io::Where(path, n, "column '" + name + "': not a finite number: '" +
-                                                    cells[static_cast<size_t>(i)] + "'"));
-      columns[name].push_back(v);
-    }
-  }
-  if (columns[required.front()].empty()) throw io::InputError(path + ": no data lines");
-  return columns;
 }
 
 nlohmann::json StatsJson(const eval::DifferenceStatistics& s) {
@@ -492,7 +440,7 @@ int RunFitNoise(const FitNoiseFlags& flags) {
       if (c < 0x20 || c == 0x7f)
         throw io::InputError(std::string(option) + ": must be one line of text (it holds a control character)");
   sim::Scenario s = flags.base.empty() ? sim::Scenario{} : io::LoadScenarioFile(flags.base);
-  const auto stereo = ReadCsvColumns(flags.stereo_csv, {flags.column}, {"ul", "octave"});
+  const auto stereo = io::ReadCsvColumns(flags.stereo_csv, {flags.column}, {"ul", "octave"});
   const std::vector<double>& dv = stereo.at(flags.column);
   // Only vL - vR has a row offset that is a rectification roll and pitch; another column (a rendered
   // sequence's e_disparity, say) is fitted for its spread alone.
@@ -528,7 +476,7 @@ int RunFitNoise(const FitNoiseFlags& flags) {
   nlohmann::json temporal_json = nullptr;
   std::string temporal_line;
   if (!flags.temporal_csv.empty()) {
-    const auto temporal = ReadCsvColumns(flags.temporal_csv, {"du", "dv"}, {});
+    const auto temporal = io::ReadCsvColumns(flags.temporal_csv, {"du", "dv"}, {});
     const eval::DifferenceStatistics tu = eval::MeasureDifferences(temporal.at("du"), flags.cut_px);
     const eval::DifferenceStatistics tv = eval::MeasureDifferences(temporal.at("dv"), flags.cut_px);
     temporal_json = {{"du", StatsJson(tu)}, {"dv", StatsJson(tv)}};

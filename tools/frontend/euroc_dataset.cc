@@ -31,11 +31,23 @@ YAML::Node LoadSensorYaml(const fs::path& path) {
     first = false;
     text << line << '\n';
   }
+  YAML::Node root;
   try {
-    return YAML::Load(text.str());
+    root = YAML::Load(text.str());
   } catch (const YAML::Exception& e) {
     throw io::InputError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+  if (!root.IsMap()) throw io::InputError(path.string() + ": expected a map of keys (EuRoC sensor.yaml)");
+  // yaml-cpp keeps a repeated key and operator[] reads the first: refused, as everywhere in noisevo.
+  std::vector<std::string> seen;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      throw io::InputError(path.string() + ":" + std::to_string(kv.first.Mark().line + 1) + ": key '" + key +
+                           "' given twice");
+    seen.push_back(key);
+  }
+  return root;
 }
 
 std::vector<double> Numbers(const YAML::Node& node, size_t count, const fs::path& path, const char* key) {
@@ -53,7 +65,10 @@ std::vector<double> Numbers(const YAML::Node& node, size_t count, const fs::path
   return v;
 }
 
-EurocCamera ReadCamera(const fs::path& dir) {
+}  // namespace
+
+EurocCamera ReadEurocCamera(const std::string& dir_text) {
+  const fs::path dir = dir_text;
   const fs::path path = dir / "sensor.yaml";
   const YAML::Node y = LoadSensorYaml(path);
   if (y["camera_model"] && y["camera_model"].as<std::string>("") != "pinhole")
@@ -67,12 +82,17 @@ EurocCamera ReadCamera(const fs::path& dir) {
   const auto d = Numbers(y["distortion_coefficients"], 4, path, "distortion_coefficients");
   c.k1 = d[0], c.k2 = d[1], c.p1 = d[2], c.p2 = d[3];
   const auto res = Numbers(y["resolution"], 2, path, "resolution");
+  // Range-checked before the cast (a double beyond int's range is undefined behaviour there).
+  for (double r : res)
+    if (!(r >= 1 && r <= 100000 && r == std::floor(r)))
+      throw io::InputError(path.string() + ": key 'resolution': two whole numbers of px in [1, 100000]");
   c.width = static_cast<int>(res[0]), c.height = static_cast<int>(res[1]);
-  if (c.width <= 0 || c.height <= 0) throw io::InputError(path.string() + ": key 'resolution': must be > 0");
   const auto t = Numbers(y["T_BS"] ? y["T_BS"]["data"] : YAML::Node(), 16, path, "T_BS.data");
   for (int i = 0; i < 16; ++i) c.body_from_camera(i / 4, i % 4) = t[static_cast<size_t>(i)];
   return c;
 }
+
+namespace {
 
 // data.csv: "#timestamp [ns],filename" then one line a frame.
 std::map<std::int64_t, std::string> ReadFrames(const fs::path& dir) {
@@ -116,8 +136,8 @@ EurocSequence OpenEurocSequence(const std::string& root_text) {
     if (!fs::is_directory(mav0 / cam)) throw io::InputError((mav0 / cam).string() + ": missing (EuRoC ASL layout)");
   EurocSequence s;
   s.root = root.string();
-  s.cam0 = ReadCamera(mav0 / "cam0");
-  s.cam1 = ReadCamera(mav0 / "cam1");
+  s.cam0 = ReadEurocCamera((mav0 / "cam0").string());
+  s.cam1 = ReadEurocCamera((mav0 / "cam1").string());
   if (s.cam0.width != s.cam1.width || s.cam0.height != s.cam1.height)
     throw io::InputError((mav0 / "cam1" / "sensor.yaml").string() + ": resolution differs from cam0's");
   const auto f0 = ReadFrames(mav0 / "cam0"), f1 = ReadFrames(mav0 / "cam1");

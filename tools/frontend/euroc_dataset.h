@@ -28,6 +28,8 @@ struct EurocSequence {
   std::vector<std::int64_t> times_ns;
 };
 
+// One camera's DIR/sensor.yaml (pinhole, radial-tangential): io::InputError naming the file and key otherwise.
+EurocCamera ReadEurocCamera(const std::string& dir);
 // root: the folder holding mav0/, or mav0/ itself.
 EurocSequence OpenEurocSequence(const std::string& root);
 
