@@ -65,7 +65,7 @@ set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)
 # A real one-node Slurm cluster (run as root; slurm-wlm and munge from scripts/setup.sh): job array + merge.
 add_test(NAME slurm_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})
-set_tests_properties(slurm_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(slurm_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS long)
 add_test(NAME plot_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)
@@ -75,4 +75,4 @@ noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)
 add_test(NAME reproduce_quick_test
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/reproduce.py --noisevo $<TARGET_FILE:noisevo>
                  --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce_quick --quick)
-set_tests_properties(reproduce_quick_test PROPERTIES TIMEOUT 1200)
+set_tests_properties(reproduce_quick_test PROPERTIES TIMEOUT 1200 LABELS long)

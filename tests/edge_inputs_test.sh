@@ -37,7 +37,7 @@ d = json.load(open(sys.argv[1]))
 assert d["success"] and d["t"][2] < -0.5, d["t"]
 PY
 check threshold_huge 2 "$noisevo" estimate --calib "$calib" --matches "$m" --threshold 1e6
-expect_stderr threshold_huge "threshold must be in (0, 100] px"
+expect_stderr threshold_huge "--threshold: must be in (0, 100] px"
 
 # 3. --image-size: whole numbers in range, no wrap-around.
 for size in 4294967297x376 1241x4294967672 2147483648x376 0x376 -5x376 1241x 1241x376x2 12.5x376; do

@@ -38,6 +38,15 @@ void ApplyImageSize(const std::string& text, StereoRig* rig) {
 
 namespace {
 
+// A library message "key_name: what" as the command line says it: "--key-name: what".
+std::string FlagMessage(const std::string& why) {
+  const auto colon = why.find(':');
+  if (colon == std::string::npos) return why;
+  std::string flag = "--" + why.substr(0, colon);
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag + why.substr(colon);
+}
+
 void PutIfFinite(nlohmann::json& j, const char* key, double v) {
   if (std::isfinite(v)) j[key] = v;
 }
@@ -71,7 +80,7 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
   o.erode_b_px = f.erode_b_px;
   if (f.acransac_max_threshold_px) o.acransac_max_threshold_px = *f.acransac_max_threshold_px;
   const std::string why = o.Check();
-  if (!why.empty()) throw io::InputError("estimator options: " + why);
+  if (!why.empty()) throw io::InputError(FlagMessage(why));
   return o;
 }
 
@@ -92,7 +101,7 @@ RefineOptions ToRefineOptions(const EstimatorFlags& f) {
   o.accelerate_noise = f.noise_em == "squarem";
   o.viso2_weights = f.weights == "viso2";
   const std::string why = o.Check();
-  if (!why.empty()) throw io::InputError("--noise-dof: " + why);
+  if (!why.empty()) throw io::InputError(FlagMessage(why));
   return o;
 }
 

@@ -35,7 +35,7 @@ int RunSweepCommand(const std::string& path, const std::string& out, int threads
   o.out = out;
   o.threads = threads;
   ParseShard(shard, &o.shard_index, &o.shard_count);
-  if (threads < 0) throw io::InputError("--threads: must be >= 0 (0: all cores)");
+  if (threads < 0 || threads > 1024) throw io::InputError("--threads: must be in [0, 1024] (0: all cores)");
   const Sweep sweep = LoadSweep(path);
   const SweepRunSummary r = RunSweep(sweep, o);
   PrintSummaryTable(out, 60);

@@ -431,12 +431,11 @@ bool ParseSolverBackend(const std::string& text, SolverBackend* b) {
 std::string SolverBackendNames(const char* separator) { return JoinNames(kAllBackends, separator); }
 
 std::string RefineOptions::Check() const {
-  if (max_iterations < 1) return "refinement iterations must be >= 1";
-  if (!(tolerance > 0 && tolerance < 1)) return "refinement tolerance must be in (0, 1)";
-  if (!(noise_dof >= 0 && noise_dof <= 1000))
-    return "noise degrees of freedom must be 0 (fitted) or in (0, 1000]";
-  if (autodiff && backend != SolverBackend::kCeres)
-    return "automatic differentiation needs the ceres back end";
+  // "key: what is wrong", as InitOptions::Check.
+  if (max_iterations < 1 || max_iterations > 100000) return "refine_iterations: must be in [1, 100000]";
+  if (!(tolerance > 0 && tolerance < 1)) return "refine_tolerance: must be in (0, 1)";
+  if (!(noise_dof >= 0 && noise_dof <= 1000)) return "noise_dof: must be 0 (fitted) or in (0, 1000]";
+  if (autodiff && backend != SolverBackend::kCeres) return "backend: automatic differentiation needs the ceres back end";
   return "";
 }
 

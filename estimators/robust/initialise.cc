@@ -200,33 +200,43 @@ std::string InitMethodNames(const char* separator) { return JoinNames(kAllMethod
 
 bool ParseInitMethod(const std::string& text, InitMethod* m) { return ParseByName(text, kAllMethods, m); }
 
+// Each message starts with the option's key (its name in sweep files and Python, with '_'; the command line's
+// flag is the same with '-'), so that every front end can name the option.
 std::string InitOptions::Check() const {
-  if (Iterations() < 1 || Iterations() > 10000000) return "iterations must be in [1, 10000000]";
-  if (!(threshold_px > 0 && threshold_px <= kMaxThresholdPx))
-    return "threshold must be in (0, " + std::to_string(static_cast<int>(kMaxThresholdPx)) + "] px";
-  if (!(confidence > 0 && confidence < 1)) return "confidence must be in (0, 1)";
-  if (!(mlesac_sigma_px > 0) || !std::isfinite(mlesac_sigma_px))
-    return "sigma must be a positive number of px";
+  const auto positive_px = [](double v, double top) { return v > 0 && v <= top; };  // false for NaN
+  if (Iterations() < 1 || Iterations() > 10000000) return "iterations: must be in [1, 10000000]";
+  if (!positive_px(threshold_px, kMaxThresholdPx))
+    return "threshold: must be in (0, " + std::to_string(static_cast<int>(kMaxThresholdPx)) + "] px";
+  if (!(confidence > 0 && confidence < 1)) return "confidence: must be in (0, 1)";
+  if (!positive_px(mlesac_sigma_px, kMaxMlesacSigmaPx))
+    return "sigma: must be in (0, " + std::to_string(static_cast<int>(kMaxMlesacSigmaPx)) + "] px";
   if (mlesac_covariance) {
     Eigen::LLT<Eigen::Matrix3d> llt(*mlesac_covariance);
     if (llt.info() != Eigen::Success || !mlesac_covariance->allFinite())
-      return "covariance must be positive definite";
+      return "covariance: must be positive definite";
   }
-  if (mlesac_em_iterations < 1 || amlesac_em_iterations < 1) return "EM iterations must be >= 1";
-  if (!(amlesac_min_sigma_px > 0)) return "the AMLESAC sigma floor must be > 0";
-  if (!(min_depth_m > 0) || !std::isfinite(min_depth_m)) return "min depth must be a positive number of m";
-  if (!(acransac_max_threshold_px > 0)) return "the AC-RANSAC maximum threshold must be > 0";
-  if (!(erode_b_px > 0) || !std::isfinite(erode_b_px)) return "the ERODE b must be a positive number of px";
-  if (erode_max_iterations < 1) return "ERODE iterations must be >= 1";
-  if (!(magsac_sigma_max_px > 0 && magsac_sigma_max_px <= kMaxMagsacSigmaPx))
-    return "the MAGSAC++ sigma_max must be in (0, " + std::to_string(static_cast<int>(kMaxMagsacSigmaPx)) +
+  if (mlesac_em_iterations < 1 || mlesac_em_iterations > 10000) return "mlesac_em_iterations: must be in [1, 10000]";
+  if (amlesac_em_iterations < 1 || amlesac_em_iterations > 10000)
+    return "amlesac_em_iterations: must be in [1, 10000]";
+  if (!positive_px(amlesac_min_sigma_px, kMaxThresholdPx)) return "amlesac_min_sigma: must be in (0, 100] px";
+  // The disparity range D = f B / min_depth must stay a finite positive number of px (nu = W H D).
+  if (!(min_depth_m >= kMinDepthRangeM.first && min_depth_m <= kMinDepthRangeM.second))
+    return "min_depth: must be in [0.01, 1000] m";
+  if (!(acransac_max_threshold_px > 0)) return "acransac_max_threshold: must be > 0 px (inf: no limit)";
+  if (!(erode_b_px >= kErodeBRangePx.first && erode_b_px <= kErodeBRangePx.second))
+    return "erode_b: must be in [0.01, 5] px";
+  if (erode_max_iterations < 1 || erode_max_iterations > 100000) return "erode_max_iterations: must be in [1, 100000]";
+  if (!positive_px(magsac_sigma_max_px, kMaxMagsacSigmaPx))
+    return "sigma_max: the MAGSAC++ sigma_max must be in (0, " + std::to_string(static_cast<int>(kMaxMagsacSigmaPx)) +
            "] px";
-  if (magsac_irls_iterations < 0) return "MAGSAC++ IRLS iterations must be >= 0";
+  if (magsac_irls_iterations < 0 || magsac_irls_iterations > 10000)
+    return "magsac_irls_iterations: must be in [0, 10000]";
   if ((sprt || sampling != Sampling::kUniform) && (method == InitMethod::kErode || method == InitMethod::kViso2))
-    return std::string("sprt and prosac apply to the hypothesise-and-test scorers, not ") + ToString(method);
+    return std::string(sprt ? "sprt" : "sampling") + ": sprt and prosac apply to the hypothesise-and-test scorers, not " +
+           ToString(method);
   if (local_optimisation && method != InitMethod::kRansac && method != InitMethod::kMsac &&
       method != InitMethod::kAcRansac)
-    return std::string("local optimisation applies to the threshold scorers ransac, msac and acransac, not ") +
+    return std::string("lo: local optimisation applies to the threshold scorers ransac, msac and acransac, not ") +
            ToString(method);
   return "";
 }

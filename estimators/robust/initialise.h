@@ -18,6 +18,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "estimators/geometry/stereo_rig.h"
@@ -44,6 +45,14 @@ constexpr double kThresholdChiSquare95Px = 2.79;
 // the outliers too, a wrong answer reported as a success. MAGSAC++ cuts at kq sigma_max = 3.37 sigma_max.
 constexpr double kMaxThresholdPx = 100.0;
 constexpr double kMaxMagsacSigmaPx = 30.0;
+// MLESAC's sigma: past 10 px its Gaussian explains outliers too (measured on kitti_like at 30% outliers: the same
+// motion up to 20 px, 4 cm off at 30 px). ERODE's pseudo-Huber b: below 0.01 px b^2 underflows the IRLS weights, and
+// past 5 px the cost is least squares over the outliers' residuals (at 30% outliers: 2 cm off at b = 1, 5 cm at
+// 5 px, 8 cm at 10 px, a wrong motion reported as a success).
+constexpr double kMaxMlesacSigmaPx = 10.0;
+constexpr std::pair<double, double> kErodeBRangePx = {0.01, 5.0};
+// The nearest depth of the outlier volume (m): D = f B / min_depth px.
+constexpr std::pair<double, double> kMinDepthRangeM = {0.01, 1000.0};
 
 struct InitOptions {
   InitMethod method = InitMethod::kMsac;
@@ -85,7 +94,7 @@ struct InitOptions {
   bool viso2_weights = false;  // LIBVISO2 weights in scoring (eq. viso_weight)
   std::uint64_t seed = 1;      // the sample sequence's stream
 
-  // Empty when usable, else what is wrong, naming the option.
+  // Empty when usable, else "key: what is wrong", the key being the option's name (docs/command-line.md#ranges).
   std::string Check() const;
 };
 

@@ -12,11 +12,11 @@
 namespace noisevo::frontend {
 
 std::string RenderOptions::Check() const {
-  if (!(sensor_noise >= 0)) return "--sensor-noise must be >= 0";
-  if (!(blur_sigma_px >= 0)) return "--blur must be >= 0";
-  if (!(exposure_jitter >= 0 && exposure_jitter < 0.5)) return "--exposure-jitter must be in [0, 0.5)";
-  if (!(texture_px_per_m > 0)) return "--texture-scale must be > 0";
-  if (!(facade_spacing_m > 0)) return "facade spacing must be > 0";
+  if (!(sensor_noise >= 0 && sensor_noise <= 255)) return "--sensor-noise: must be in [0, 255] gray levels";
+  if (!(blur_sigma_px >= 0 && blur_sigma_px <= 100)) return "--blur: must be in [0, 100] px";
+  if (!(exposure_jitter >= 0 && exposure_jitter < 0.5)) return "--exposure-jitter: must be in [0, 0.5)";
+  if (!(texture_px_per_m > 0 && texture_px_per_m <= 100000)) return "--texture-scale: must be in (0, 100000] px per m";
+  if (!(facade_spacing_m > 0 && facade_spacing_m <= 10000)) return "facade spacing: must be in (0, 10000] m";
   return "";
 }
 

@@ -39,13 +39,15 @@ std::vector<cv::DMatch> MutualMatches(const cv::Mat& query, const cv::Mat& train
 
 }  // namespace
 
+// The documented ranges (docs/command-line.md#ranges); NaN fails every comparison, so it is refused too.
 std::string FrontendOptions::Check() const {
-  if (!(akaze_threshold > 0)) return "--akaze-threshold must be > 0";
-  if (max_features < 0) return "--max-features must be >= 0";
-  if (!(max_row_diff_px >= 0)) return "--max-row-diff must be >= 0";
-  if (!(min_disparity_px >= 0) || !(max_disparity_px > min_disparity_px))
-    return "--min/max-disparity: need 0 <= min < max";
-  if (bucket_size_px < 0 || bucket_max < 1) return "--bucket-size must be >= 0 and --bucket-max >= 1";
+  if (!(akaze_threshold > 0 && akaze_threshold <= 1)) return "--akaze-threshold: must be in (0, 1]";
+  if (max_features < 0 || max_features > 10000000) return "--max-features: must be in [0, 10000000] (0: all)";
+  if (!(max_row_diff_px >= 0 && max_row_diff_px <= 100)) return "--max-row-diff: must be in [0, 100] px";
+  if (!(min_disparity_px >= 0) || !(max_disparity_px > min_disparity_px) || !(max_disparity_px <= 100000))
+    return "--min-disparity, --max-disparity: need 0 <= min < max <= 100000 px";
+  if (bucket_size_px < 0 || bucket_size_px > 100000) return "--bucket-size: must be in [0, 100000] px (0: none)";
+  if (bucket_max < 1 || bucket_max > 1000000) return "--bucket-max: must be in [1, 1000000]";
   return "";
 }
 

@@ -1,0 +1,114 @@
+"""A property over every numeric option of `noisevo estimate` and the Python keywords (issue 28): for each value
+class (default, boundary, just outside, NaN, +-inf, huge, tiny, wrong type) the answer is either correct or an error
+naming the option: exit 2 with one stderr line holding the option's name, or ValueError/TypeError naming it. Never a
+success with a wrong motion, never exit 1 or a crash.
+
+The numeric options are read from `noisevo estimate --help` (CLI11 prints each option's type), so an option added
+later is covered without a change here; each runs with an initialiser it applies to."""
+import json
+import math
+import os
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+import noisevo
+
+BIN = os.environ.get("NOISEVO_BIN", "noisevo")
+# The initialiser (and refinement) under which an option is read; the others run with MSAC.
+APPLIES = {"--sigma": ["--init", "mlesac"], "--min-depth": ["--init", "acransac"], "--sigma-max": ["--init", "magsacpp"],
+           "--erode-b": ["--init", "erode"], "--acransac-max-threshold": ["--init", "acransac"],
+           "--noise-dof": ["--refine", "ba_noise"], "--confidence": ["--adaptive"]}
+VALUES = ["0", "-1", "1e-300", "0.5", "1", "2", "8", "30", "31", "100", "101", "1e6", "1e308", "nan", "inf", "-inf",
+          "abc", "1e3", "2147483648", "1.5"]
+# A correct answer on the test pair (sigma = 0.5 px, 30% outliers, 1000 rows): within 5 cm and 0.5 deg of the truth
+# for a raw initialiser (measured 1-20 mm), whatever value it was given.
+TRANS_M, ROT_DEG = 0.05, 0.5
+
+
+def numeric_options():
+    text = subprocess.run([BIN, "estimate", "--help"], capture_output=True, text=True, check=True).stdout
+    return sorted(set(re.findall(r"^\s+(--[a-z-]+) (?:FLOAT|INT|UINT)", text, re.M)))
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    d = tmp_path_factory.mktemp("pair")
+    scenario = d / "s.yaml"
+    scenario.write_text(json.dumps({"trajectory": {"frames": 3}, "seed": 4}))
+    subprocess.run([BIN, "simulate", str(scenario), "--out", str(d / "seq")], check=True, capture_output=True)
+    poses = [np.array([float(x) for x in l.split()]).reshape(3, 4) for l in open(d / "seq" / "poses.txt") if l.strip()]
+    T = [np.vstack([p, [0, 0, 0, 1]]) for p in poses]
+    truth = np.linalg.inv(T[1]) @ T[0]
+    return d / "seq" / "calib.txt", d / "seq" / "matches" / "000001.csv", truth
+
+
+def test_every_numeric_option_is_found():
+    names = numeric_options()
+    for expected in ("--threshold", "--iterations", "--seed", "--sigma-max", "--confidence", "--erode-b"):
+        assert expected in names, names
+
+
+def rotation_deg(R):
+    return math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(R) - 1) / 2))))
+
+
+@pytest.mark.parametrize("option", numeric_options())
+def test_a_cli_value_is_answered_correctly_or_refused_naming_the_option(pair, option):
+    calib, matches, truth = pair
+    for value in VALUES:
+        args = [BIN, "estimate", "--calib", str(calib), "--matches", str(matches), "--iterations", "300"]
+        args += APPLIES.get(option, []) + [option + "=" + value]
+        r = subprocess.run(args, capture_output=True, text=True, timeout=120)
+        where = "%s=%s: exit %d, stderr %r" % (option, value, r.returncode, r.stderr[:300])
+        assert r.returncode in (0, 2), where
+        if r.returncode == 2:
+            lines = r.stderr.strip().split("\n")
+            assert len(lines) == 1 and option.lstrip("-").split("-")[0] in lines[0].replace("_", "-"), where
+            continue
+        d = json.loads(r.stdout)
+        if not d["success"]:
+            assert d["failure"], where
+            continue
+        if option == "--iterations" and float(value) < 100:
+            continue  # a budget of a few samples is the user's choice: its estimate may be poor, not wrong
+        R, t = np.array(d["R"]), np.array(d["t"])
+        err_t = np.linalg.norm(t - truth[:3, 3])
+        err_r = rotation_deg(R @ truth[:3, :3].T)
+        assert err_t < TRANS_M and err_r < ROT_DEG, "%s: a success %.3f m, %.3f deg off the truth" % (where, err_t, err_r)
+
+
+KEYWORDS = {"threshold": "threshold", "iterations": "iterations", "seed": "seed", "sigma": "sigma",
+            "min_depth": "min_depth", "confidence": "confidence", "sigma_max": "sigma_max", "erode_b": "erode_b",
+            "noise_dof": "noise_dof", "acransac_max_threshold": "acransac_max_threshold"}
+PY_INIT = {"sigma": "mlesac", "min_depth": "acransac", "sigma_max": "magsacpp", "erode_b": "erode",
+           "acransac_max_threshold": "acransac"}
+PY_VALUES = [0, -1, 1e-300, 0.5, 2, 31, 101, 1e6, 1e308, float("nan"), float("inf"), -float("inf"), "abc", True,
+             None, [1], 2**31, 2**64, 1.5, np.float64(2.0), np.int64(300)]
+
+
+@pytest.mark.parametrize("keyword", sorted(KEYWORDS))
+def test_a_python_value_is_answered_correctly_or_refused_naming_the_keyword(keyword):
+    p = noisevo.simulate({"trajectory": {"frames": 3}, "seed": 4}, frame=1)
+    for value in PY_VALUES:
+        kw = {"init": PY_INIT.get(keyword, "msac"), "iterations": 300, keyword: value}
+        if keyword == "noise_dof":
+            kw["refine"] = "ba_noise"
+        if keyword == "confidence":
+            kw["adaptive"] = True
+        where = "%s=%r" % (keyword, value)
+        try:
+            d = noisevo.estimate(p["matches"], p["rig"], **kw)
+        except (ValueError, TypeError) as e:
+            assert keyword.split("_")[0] in str(e).replace("-", "_"), "%s: %s" % (where, e)
+            continue
+        if not d["success"]:
+            assert d["failure"], where
+            continue
+        if keyword == "iterations" and isinstance(value, (int, np.integer)) and value < 100:
+            continue  # a budget of a few samples is the user's choice: its estimate may be poor, not wrong
+        err_t = np.linalg.norm(np.array(d["t"]) - p["t"])
+        err_r = rotation_deg(np.array(d["R"]) @ p["R"].T)
+        assert err_t < TRANS_M and err_r < ROT_DEG, "%s: a success %.3f m, %.3f deg off" % (where, err_t, err_r)
