@@ -72,6 +72,10 @@ for cut in 0 -1 nan inf 1e9; do
   check "euroc_cut_$cut" 2 "$noisevo" euroc-stats --euroc "$work" --cut "$cut"
   expect_stderr "euroc_cut_$cut" "--cut: must be a number of px in (0, 1000]"
 done
+check euroc_inject_twice 2 "$noisevo" euroc-stats --euroc "$work" --inject k1=0.01,k1=0.02
+expect_stderr euroc_inject_twice "--inject: key 'k1' given twice"
+check euroc_inject_huge 2 "$noisevo" euroc-stats --euroc "$work" --inject roll_deg=90
+expect_stderr euroc_inject_huge "must be in [-10, 10] deg"
 check euroc_vo_first 2 "$noisevo" euroc-stats --euroc "$work" --vo bogus/ba
 expect_stderr euroc_vo_first "--vo 'bogus/ba': --init: 'bogus' is not one of"
 

@@ -9,6 +9,8 @@
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
+#include <boost/math/distributions/chi_squared.hpp>
+
 #include <Eigen/SVD>
 
 #include <cmath>
@@ -206,6 +208,36 @@ TEST(RefineCost, SquaredRefinesEveryKindAsLeastSquaresOnItsInliers) {
   EXPECT_TRUE(ParseRefineCostChoice("squared", &c) && c == RefineCostChoice::kSquared);
   EXPECT_FALSE(ParseRefineCostChoice("huber", &c));
   EXPECT_EQ(RefineCostChoiceNames(), "fitted, squared");
+}
+
+TEST(Classification, TwoViewRecallIsTheChiSquareProbabilityOfTheThreshold) {
+  // A true inlier's two-view residual (6 measurements, its point refitted: 3 dof left) has |r|^2 ~ sigma^2 chi2_3
+  // under Gaussian noise of sigma per coordinate, so the two-view classification at T keeps a fraction
+  // P(chi2_3 < T^2 / sigma^2) of the true inliers: at sigma = 1 px and T = 2.79 px, 0.9494 (at T^2 = 2.79, as a
+  // threshold on |r| instead of |r|^2 would give, 0.575). 10 pairs of ~900 true inliers: binomial SE 0.0023;
+  // bounded at 0.012 (5 SE, and the refined motion absorbs 6 of ~5400 residual dof).
+  const sim::Scenario s = KittiLike(1.0, 0.1);
+  const sim::SequenceSimulator simulator(s);
+  const double expected = boost::math::cdf(boost::math::chi_squared(3.0), 2.79 * 2.79);
+  EXPECT_NEAR(expected, 0.9494, 1e-4);
+  int kept = 0, total = 0;
+  for (int k = 1; k <= 10; ++k) {
+    const sim::SimulatedPair p = simulator.SimulatePair(k);
+    InitOptions io;
+    io.method = InitMethod::kRansac;
+    io.threshold_px = 2.79;
+    io.seed = k;
+    const InitReport init = Initialise(p.matches, s.rig, io);
+    ASSERT_TRUE(init.success);
+    RefineOptions ro;
+    ro.strategy = RefineStrategy::kBundle;
+    ro.classification = Classification::kTwoView;
+    const RefineReport r = Refine(p.matches, s.rig, init, ro);
+    ASSERT_TRUE(r.success) << r.failure;
+    for (int i : r.inliers) kept += p.truth[i].inlier;
+    total += static_cast<int>(TrueInliers(p).size());
+  }
+  EXPECT_NEAR(static_cast<double>(kept) / total, expected, 0.012) << kept << " of " << total;
 }
 
 TEST(Classification, TwoViewReclassificationRecoversTheInliersThePaperProtocolDrops) {

@@ -180,9 +180,13 @@ CalibrationError ParseCalibrationError(const std::string& text) {
       {"cy_px", &CalibrationError::cy_px}};
   std::stringstream in(text);
   std::string item;
+  std::vector<std::string> seen;
   while (std::getline(in, item, ',')) {
     const size_t eq = item.find('=');
     const std::string key = item.substr(0, eq);
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      throw io::InputError("--inject: key '" + key + "' given twice in '" + text + "'");
+    seen.push_back(key);
     double v = 0;
     const auto it = keys.find(key);
     if (it == keys.end())
@@ -192,7 +196,13 @@ CalibrationError ParseCalibrationError(const std::string& text) {
       throw io::InputError("--inject: key '" + key + "': expected a finite number, got '" + item + "'");
     e.*(it->second) = v;
   }
-  if (e.baseline_rel <= -0.5) throw io::InputError("--inject: key 'baseline_rel' must be > -0.5");
+  // Ranges of a calibration error that a rectification can still use (docs/real-data.md).
+  if (!(e.baseline_rel > -0.5 && e.baseline_rel <= 1)) throw io::InputError("--inject: key 'baseline_rel' must be in (-0.5, 1]");
+  if (!(std::abs(e.k1) <= 1)) throw io::InputError("--inject: key 'k1' must be in [-1, 1]");
+  for (const double* deg : {&e.pitch_deg, &e.yaw_deg, &e.roll_deg})
+    if (!(std::abs(*deg) <= 10)) throw io::InputError("--inject: the rotation keys (pitch_deg, yaw_deg, roll_deg) must be in [-10, 10] deg");
+  if (!(std::abs(e.cx_px) <= 100 && std::abs(e.cy_px) <= 100))
+    throw io::InputError("--inject: keys 'cx_px', 'cy_px' must be in [-100, 100] px");
   return e;
 }
 
