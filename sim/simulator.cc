@@ -62,8 +62,10 @@ bool InDepthRange(const SceneOptions& o, double z) { return z >= o.min_depth_m &
 // A static scene point in frame k-1 that both frames see, in both images, inside the depth range.
 bool SampleStaticPoint(const PairContext& c, Rng& rng, Eigen::Vector3d* Y) {
   const StereoRig& rig = c.s.rig;
-  const Eigen::Vector3d ray((rng.Uniform(0, rig.width) - rig.cx) / rig.f,
-                            (rng.Uniform(0, rig.height) - rig.cy) / rig.f, 1.0);
+  // One draw a statement (the order of a call's arguments is unspecified): the row first, as GCC drew it.
+  const double v = rng.Uniform(0, rig.height);
+  const double u = rng.Uniform(0, rig.width);
+  const Eigen::Vector3d ray((u - rig.cx) / rig.f, (v - rig.cy) / rig.f, 1.0);
   const double depth =
       c.s.scene.type == SceneType::kStreet ? StreetDepth(c.s.scene, ray) : SampleDepth(c.s.scene, rng);
   if (!InDepthRange(c.s.scene, depth)) return false;

@@ -50,8 +50,17 @@ std::vector<Rigid3> HandheldTrajectory(const TrajectoryOptions& o, std::uint64_t
   for (int k = 1; k < o.frames; ++k) {
     Rng rng = Rng::For(seed, k, 0, RngPurpose::kTrajectory);
     // Directions wander slowly: a smooth hand-held motion, not white noise.
-    direction = (direction + 0.25 * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal())).normalized();
-    spin = (spin + 0.25 * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal())).normalized();
+    // One draw a statement: the order of a call's arguments is unspecified (GCC draws the last first, clang the
+    // first), so draws inside one call gave each compiler other numbers. This is GCC's order, the one every
+    // result shipped so far was made with.
+    const auto wander = [&rng] {
+      const double z = rng.Normal();
+      const double y = rng.Normal();
+      const double x = rng.Normal();
+      return Eigen::Vector3d(x, y, z);
+    };
+    direction = (direction + 0.25 * wander()).normalized();
+    spin = (spin + 0.25 * wander()).normalized();
     const Rigid3 prev_from_curr(ExpSO3(o.rot_step_deg * kDeg * spin), o.step_m * direction);
     poses.push_back(poses.back() * prev_from_curr);
   }

@@ -45,5 +45,17 @@ PY
   check matches_bad_range 2 "$noisevo" matches --kitti "$fx" --seq 00 --first 1 --last 7 --out "$work/real9"
 }
 
+# BA + inlier noise on the real highway pairs of KITTI 01 whose EM converges at rate 0.974 (frames 27..29): no
+# failed pair (it stopped at 200 EM iterations before), and --report names every pair.
+seq01="$shared/kitti/odometry_51"
+if [ -d "$seq01/sequences/01" ]; then
+  check ba_noise_real_01 0 "$noisevo" vo --kitti "$seq01" --seq 01 --first 27 --last 29 --init msac --refine ba_noise \
+    --out "$work/ba_noise_01.txt" --report "$work/ba_noise_01.json"
+  grep -q "2 pairs, 0 failed" "$work/out" || fail "ba_noise on KITTI 01 frames 27..29: $(grep failed "$work/out")"
+  "$python" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert len(r["pairs"]) == 2 and all(p["success"] for p in r["pairs"])' \
+    "$work/ba_noise_01.json" || fail "ba_noise on KITTI 01: the report"
+else
+  fail "../shared/data is present but kitti/odometry_51/sequences/01 is missing"
+fi
 
 finish

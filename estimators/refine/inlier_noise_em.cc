@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "estimators/geometry/two_view_point.h"
 #include "estimators/refine/noise_kernel.h"
@@ -153,6 +154,7 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
   const double floor2 = kNoiseFloorPx * kNoiseFloorPx;
   bool converged = false;
   int iterations = 0;
+  double last_change = 0;
   // One EM iteration from (sigma, nu): a BA step at sigma, then the M step, into (sigma, nu). False on a
   // failure (fit.failure says why); *done when this step's change is within the tolerance, or the data are
   // exact (the noise floor).
@@ -186,6 +188,7 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     // The change in Sigma's own metric, so that a direction collapsing towards 0 never looks converged.
     const Eigen::Matrix3d W = WhiteningOf(next);
     const double change = (W * (next - sigma) * W.transpose()).norm();
+    last_change = change;
     // nu in its natural tail parameter 1/nu: near the Gaussian end the likelihood is flat in nu itself.
     const double nu_change = std::abs(1.0 / nu_next - 1.0 / nu);
     sigma = next;
@@ -221,12 +224,14 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
   }
   fit.em_iterations = iterations;
   if (!converged) {
-    // In practice a direction without noise, along which Sigma keeps shrinking (measured: 33 iterations on
-    // the shipped scenarios).
-    fit.failure = "the inlier covariance did not converge in " + std::to_string(settings.max_em_iterations) +
-                  " EM iterations (smallest eigenvalue " +
-                  std::to_string(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma).eigenvalues()(0)) +
-                  " px^2: a direction without noise?)";
+    // Either a direction without noise, along which Sigma keeps shrinking, or an EM slower than rate 0.986.
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "the inlier covariance did not converge in %d EM iterations (last change %.3g, tolerance %.3g; "
+                  "smallest eigenvalue %.6f px^2)",
+                  settings.max_em_iterations, last_change, settings.sigma_tolerance,
+                  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma).eigenvalues()(0));
+    fit.failure = buf;
     fit.sigma = sigma;
     return fit;
   }

@@ -55,7 +55,10 @@ constexpr int kMinNoiseRows = 8;         // 3 residual dof per row against Sigma
 constexpr double kNoiseFloorPx = 1e-6;  // below it in every direction the data are exact
 
 struct InlierNoiseSettings {
-  int max_em_iterations = 200;
+  // EM converges linearly at the rate of the fraction of missing information. On synthetic pairs of 1000 rows
+  // that is about 0.85 (22-57 iterations); on the real highway pairs of KITTI 01 (about 70 rows with heavy
+  // tails) it is 0.974, and the fit needs about 330 iterations to the tolerance below: 1000 covers rates to 0.986.
+  int max_em_iterations = 1000;
   double sigma_tolerance = 1e-6;  // change of Sigma between EM iterations, |W (Sigma' - Sigma) W^T|_F
   // false: the joint (unrestricted) fixed point, points not integrated out, E[tau] = (nu + 6)/(nu + m) and no
   // B V B^T terms. Only a test turns it off, to show the Neyman-Scott bias it has.
