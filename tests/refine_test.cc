@@ -624,7 +624,7 @@ TEST(BundleNoise, AFittedDegreesOfFreedomGoesToTheGaussianEndOnGaussianNoise) {
   EXPECT_GT(r.noise_dof, 999.0);
   RefineOptions bad;
   bad.noise_dof = -1;
-  EXPECT_NE(bad.Check().find("degrees of freedom"), std::string::npos);
+  EXPECT_NE(bad.Check().find("noise_dof"), std::string::npos);
 }
 
 TEST(BundleNoise, TheRestrictedLikelihoodRemovesTheNeymanScottBias) {
@@ -691,7 +691,7 @@ TEST(BundleNoise, ASigmaThatCannotBeEstimatedIsAFailedReportNeverANaNPose) {
   const InlierNoiseFit singular =
       FitInlierNoise(rows, s.rig, exact_bundle, InlierNoiseSettings{}, &motion, &points);
   EXPECT_FALSE(singular.ok);
-  EXPECT_NE(singular.failure.find("did not converge in 200 EM iterations"), std::string::npos) << singular.failure;
+  EXPECT_NE(singular.failure.find("did not converge in 1000 EM iterations"), std::string::npos) << singular.failure;
   EXPECT_LT(singular.sigma(2, 2), 1e-5 * singular.sigma(0, 0));  // collapsing along v
 }
 
