@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <cmath>
 
+#include "estimators/geometry/so3.h"
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/robust/sampler.h"
@@ -190,6 +191,40 @@ TEST(AcRansac, PrunedSearchFindsExactlyTheBestOfTheFullComputation) {
   }
   EXPECT_NEAR(r.log10_nfa, best, 1e-9);
   EXPECT_NEAR(r.threshold_px, best_threshold, 1e-12);
+}
+
+TEST(Erode, ItsMotionIsALocalMinimumOfThePseudoHuberCost) {
+  // eq. pseudo_huber, written out here: rho(e) = 2 b^2 (sqrt(1 + |e|^2 / b^2) - 1) summed over every usable row
+  // (behind the camera: the row's value at 1e6 px^2, the estimator's own convention does not matter for a
+  // minimum no row changes side of). ERODE's motion on a noisy pair with 30% outliers must be a minimum: every
+  // step of 1e-5 rad or 1e-5 m along each tangent direction raises the cost. An IRLS weight of another loss
+  // (Cauchy's 1 / (1 + s / b^2), say) converges to that loss's minimum, where these steps lower it.
+  const sim::Scenario s = KittiLike(0.5, 0.3);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(3);
+  InitOptions o;
+  o.method = InitMethod::kErode;
+  const InitReport r = Initialise(p.matches, s.rig, o);
+  ASSERT_TRUE(r.success) << r.failure;
+  const double b = o.erode_b_px;
+  const auto cost = [&](const Rigid3& X) {
+    double c = 0;
+    for (const StereoMatch& m : p.matches) {
+      Eigen::Vector3d Y;
+      if (!s.rig.Triangulate(m.prev, &Y)) continue;
+      const Eigen::Vector3d Yc = X * Y;
+      const double e2 = Yc.z() > 0 ? (m.curr - s.rig.Project(Yc)).squaredNorm() : 1e6;
+      c += 2 * b * b * (std::sqrt(1 + e2 / (b * b)) - 1);
+    }
+    return c;
+  };
+  const double at = cost(r.curr_from_prev);
+  for (int axis = 0; axis < 6; ++axis)
+    for (double sign : {-1.0, 1.0}) {
+      Vector6d xi = Vector6d::Zero();
+      xi(axis) = sign * 1e-5;
+      const Rigid3 step(ExpQuaternion(xi.head<3>()), xi.tail<3>());
+      EXPECT_GT(cost(step * r.curr_from_prev), at) << "axis " << axis << " sign " << sign;
+    }
 }
 
 TEST(Erode, ExactForSmallMotionWithoutOutliers) {
