@@ -58,4 +58,36 @@ else
   fail "../shared/data is present but kitti/odometry_51/sequences/01 is missing"
 fi
 
+# The real per-pair errors of KITTI 06 (frames 0..6) against an independent recomputation from the pose files: the
+# report's against_truth (mean and 95% CI) is what numpy and scipy get from poses.txt and the estimated poses.
+if [ -d "$seq01/sequences/06" ]; then
+  check matches_real_06 0 "$noisevo" matches --kitti "$seq01" --seq 06 --last 6 --out "$work/real06"
+  check vo_real_06 0 "$noisevo" vo --sequence "$work/real06" --init msac --refine ba --out "$work/real06_est.txt" \
+    --report "$work/real06.json"
+  grep -q "against the ground truth, per pair (6)" "$work/out" || fail "vo --sequence: no per-pair errors printed"
+  /usr/bin/python3 - "$work/real06/poses.txt" "$work/real06_est.txt" "$work/real06.json" <<'PY' || fail "vo: per-pair errors differ from the recomputation"
+import json, sys
+import numpy as np
+from scipy import stats
+load = lambda p: [np.vstack([np.array(l.split(), float).reshape(3, 4), [0, 0, 0, 1]]) for l in open(p) if l.strip()]
+gt, est = load(sys.argv[1]), load(sys.argv[2])
+a = json.load(open(sys.argv[3]))["against_truth"]
+t, r = [], []
+for k in range(1, len(gt)):
+    G = np.linalg.inv(gt[k]) @ gt[k - 1]   # true curr_from_prev
+    E = np.linalg.inv(est[k]) @ est[k - 1]  # estimated, from the chained poses
+    t.append(1000 * np.linalg.norm(E[:3, 3] - G[:3, 3]))
+    c = (np.trace(E[:3, :3] @ G[:3, :3].T) - 1) / 2
+    r.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
+t, r = np.array(t), np.array(r)
+ci = lambda x: stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+assert a["pairs"] == len(t) == 6, a
+assert abs(a["trans_err_mm_mean"] - t.mean()) < 1e-4 and abs(a["trans_err_mm_ci95"] - ci(t)) < 1e-4, (a, t.mean(), ci(t))
+assert abs(a["rot_err_deg_mean"] - r.mean()) < 1e-5 and abs(a["rot_err_deg_ci95"] - ci(r)) < 1e-5, (a, r.mean(), ci(r))
+print("per pair: %.2f +- %.2f mm, %.4f +- %.4f deg (recomputed)" % (t.mean(), ci(t), r.mean(), ci(r)))
+PY
+else
+  fail "../shared/data is present but kitti/odometry_51/sequences/06 is missing"
+fi
+
 finish

@@ -155,27 +155,17 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   const std::vector<Rigid3>& poses = result.world_from_cam;
   const int failed = result.failed_pairs;
   io::WriteFileAtomic(flags.out, io::FormatPoses(poses));
-  if (!flags.report.empty()) io::WriteFileAtomic(flags.report, VoReportJson(s.directory, flags.estimator, result).dump(1) + "\n");
+  nlohmann::json against;
+  if (!s.ground_truth.empty()) against = AgainstTruth(RebasedTruth(s, a, b), result);
+  if (!flags.report.empty()) {
+    nlohmann::json j = VoReportJson(s.directory, flags.estimator, result);
+    if (!s.ground_truth.empty()) j["against_truth"] = against;
+    io::WriteFileAtomic(flags.report, j.dump(1) + "\n");
+  }
   std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s%s%s\n",
               s.directory.c_str(), a, b, b - a, failed, flags.out.c_str(), flags.report.empty() ? "" : " and ",
               flags.report.c_str());
-  if (!s.ground_truth.empty()) {
-    const std::vector<Rigid3> gt = RebasedTruth(s, a, b);
-    // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path.
-    const double path = eval::TrajectoryDistances(gt).back();
-    std::vector<double> lengths = eval::KittiLengths();
-    std::string which = "100..800 m";
-    if (path < 200) {
-      lengths = {path / 8, path / 4, path / 2};
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "%.3g, %.3g, %.3g m (the path is %.1f m)", lengths[0], lengths[1],
-                    lengths[2], path);
-      which = buf;
-    }
-    const eval::KittiResult r = eval::KittiOdometryError(gt, poses, lengths);
-    std::printf("  KITTI metric (%s): %.3f %%, %.5f deg/m over %d segments\n", which.c_str(), r.t_err_percent,
-                r.r_err_deg_per_m, r.segments);
-  }
+  if (!s.ground_truth.empty()) PrintAgainstTruth(against);
   return 0;
 }
 

@@ -1,11 +1,13 @@
 #include <yaml-cpp/yaml.h>
 
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "estimators/vo/stereo_vo.h"
+#include "sim/eval/kitti_metric.h"
 #include "tools/commands.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
@@ -62,7 +64,61 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
   return j;
 }
 
+// Mean and 95% Student-t half-width of a sample.
+std::pair<double, double> MeanCi95(const std::vector<double>& v) {
+  const double n = static_cast<double>(v.size());
+  double mean = 0, ss = 0;
+  for (double x : v) mean += x / n;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  if (v.size() < 2) return {mean, NAN};
+  const double q = boost::math::quantile(boost::math::students_t_distribution<double>(n - 1), 0.975);
+  return {mean, q * std::sqrt(ss / (n - 1) / n)};
+}
+
 }  // namespace
+
+nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, const VoResult& result) {
+  std::vector<double> trans_mm, rot_deg;
+  for (size_t k = 1; k < world_from_cam_truth.size() && k <= result.pairs.size(); ++k) {
+    const Rigid3 true_motion = world_from_cam_truth[k].Inverse() * world_from_cam_truth[k - 1];
+    trans_mm.push_back(1000 * TranslationDistance(result.pairs[k - 1].curr_from_prev, true_motion));
+    rot_deg.push_back(RotationDistance(result.pairs[k - 1].curr_from_prev, true_motion) * 180.0 / M_PI);
+  }
+  const auto [t_mean, t_ci] = MeanCi95(trans_mm);
+  const auto [r_mean, r_ci] = MeanCi95(rot_deg);
+  nlohmann::json j;
+  j["pairs"] = trans_mm.size();
+  j["trans_err_mm_mean"] = t_mean;
+  j["trans_err_mm_ci95"] = std::isfinite(t_ci) ? nlohmann::json(t_ci) : nlohmann::json(nullptr);
+  j["rot_err_deg_mean"] = r_mean;
+  j["rot_err_deg_ci95"] = std::isfinite(r_ci) ? nlohmann::json(r_ci) : nlohmann::json(nullptr);
+  // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path.
+  const double path = eval::TrajectoryDistances(world_from_cam_truth).back();
+  std::vector<double> lengths = path >= 200 ? eval::KittiLengths() : std::vector<double>{path / 8, path / 4, path / 2};
+  if (path > 0 && world_from_cam_truth.size() == result.world_from_cam.size()) {
+    const eval::KittiResult k = eval::KittiOdometryError(world_from_cam_truth, result.world_from_cam, lengths);
+    j["path_m"] = path;
+    j["kitti_lengths_m"] = lengths;
+    j["kitti_segments"] = k.segments;
+    if (k.segments > 0) j["kitti_t_err_percent"] = k.t_err_percent, j["kitti_r_err_deg_per_m"] = k.r_err_deg_per_m;
+  }
+  return j;
+}
+
+void PrintAgainstTruth(const nlohmann::json& j) {
+  const auto ci = [&](const char* key) { return j[key].is_null() ? NAN : j[key].get<double>(); };
+  std::printf("  against the ground truth, per pair (%d): translation %.2f +- %.2f mm, rotation %.4f +- %.4f deg "
+              "(mean, 95%% CI)\n",
+              j["pairs"].get<int>(), j["trans_err_mm_mean"].get<double>(), ci("trans_err_mm_ci95"),
+              j["rot_err_deg_mean"].get<double>(), ci("rot_err_deg_ci95"));
+  if (j.contains("kitti_t_err_percent")) {
+    const auto& L = j["kitti_lengths_m"];
+    std::printf("  KITTI metric (lengths %.3g..%.3g m, path %.1f m): %.3f %%, %.5f deg/m over %d segments\n",
+                L.front().get<double>(), L.back().get<double>(), j["path_m"].get<double>(),
+                j["kitti_t_err_percent"].get<double>(), j["kitti_r_err_deg_per_m"].get<double>(),
+                j["kitti_segments"].get<int>());
+  }
+}
 
 nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator, const VoResult& result) {
   nlohmann::json j;
@@ -109,20 +165,18 @@ int RunVoCommand(const VoFlags& flags) {
       rig, config, [&](int k) { progress.Update(k); });
   progress.Finish();
   io::WriteFileAtomic(flags.out, io::FormatPoses(result.world_from_cam));
-  if (!flags.report.empty())
-    io::WriteFileAtomic(flags.report, VoReportJson(fs::absolute(dir).string(), flags.estimator, result).dump(1) + "\n");
-  double ms = 0, rot = 0, trans = 0;
+  nlohmann::json against;
+  if (!truth.empty()) against = AgainstTruth(truth, result);
+  if (!flags.report.empty()) {
+    nlohmann::json j = VoReportJson(fs::absolute(dir).string(), flags.estimator, result);
+    if (!truth.empty()) j["against_truth"] = against;
+    io::WriteFileAtomic(flags.report, j.dump(1) + "\n");
+  }
+  double ms = 0;
   for (const PairEstimate& p : result.pairs) ms += p.init_ms + p.refine_ms;
   std::printf("vo: %d pairs, %d failed (constant velocity used), %.2f ms per pair (%s + %s)\n", pairs,
               result.failed_pairs, ms / pairs, flags.estimator.init.c_str(), flags.estimator.refine.c_str());
-  if (!truth.empty()) {
-    for (int k = 1; k <= pairs; ++k) {
-      const Rigid3 true_motion = truth[k].Inverse() * truth[k - 1];
-      rot += RotationDistance(result.pairs[k - 1].curr_from_prev, true_motion) * 180.0 / M_PI;
-      trans += TranslationDistance(result.pairs[k - 1].curr_from_prev, true_motion);
-    }
-    std::printf("  against poses.txt: mean per-pair error %.4f deg, %.4f m\n", rot / pairs, trans / pairs);
-  }
+  if (!truth.empty()) PrintAgainstTruth(against);
   std::printf("  wrote %s%s%s\n", flags.out.c_str(), flags.report.empty() ? "" : " and ",
               flags.report.c_str());
   return 0;
