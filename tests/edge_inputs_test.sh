@@ -76,6 +76,19 @@ check euroc_inject_twice 2 "$noisevo" euroc-stats --euroc "$work" --inject k1=0.
 expect_stderr euroc_inject_twice "--inject: key 'k1' given twice"
 check euroc_inject_huge 2 "$noisevo" euroc-stats --euroc "$work" --inject roll_deg=90
 expect_stderr euroc_inject_huge "must be in [-10, 10] deg"
+# EuRoC sensor.yaml (found by fuzzing): a T_BS that is a scalar, a repeated key, a resolution beyond int.
+mkdir -p "$work/eu/mav0/cam0/data" "$work/eu/mav0/cam1/data"
+sensor() { printf '%%YAML:1.0\nintrinsics: [458.6, 457.3, 367.2, 248.4]\ndistortion_coefficients: [0, 0, 0, 0]\n%s\n' "$1" \
+  >"$work/eu/mav0/cam0/sensor.yaml"; cp "$work/eu/mav0/cam0/sensor.yaml" "$work/eu/mav0/cam1/sensor.yaml"; }
+sensor $'resolution: [752, 480]\nT_BS: 4'
+check euroc_t_bs_scalar 2 "$noisevo" euroc-stats --euroc "$work/eu"
+expect_stderr euroc_t_bs_scalar "cam0/sensor.yaml: key 'T_BS': expected a map with 'data'"
+sensor $'resolution: [752, 480]\nresolution: [10, 10]'
+check euroc_repeated_key 2 "$noisevo" euroc-stats --euroc "$work/eu"
+expect_stderr euroc_repeated_key "cam0/sensor.yaml:5: key 'resolution' given twice"
+sensor $'resolution: [1e300, 480]'
+check euroc_resolution_huge 2 "$noisevo" euroc-stats --euroc "$work/eu"
+expect_stderr euroc_resolution_huge "key 'resolution': two whole numbers of px in [1, 100000]"
 check euroc_vo_first 2 "$noisevo" euroc-stats --euroc "$work" --vo bogus/ba
 expect_stderr euroc_vo_first "--vo 'bogus/ba': --init: 'bogus' is not one of"
 

@@ -67,10 +67,9 @@ std::vector<double> Numbers(const YAML::Node& node, size_t count, const fs::path
 
 }  // namespace
 
-EurocCamera ReadEurocCamera(const std::string& dir_text) {
-  const fs::path dir = dir_text;
-  const fs::path path = dir / "sensor.yaml";
-  const YAML::Node y = LoadSensorYaml(path);
+namespace {
+
+EurocCamera CameraFromYaml(const YAML::Node& y, const fs::path& path) {
   if (y["camera_model"] && y["camera_model"].as<std::string>("") != "pinhole")
     throw io::InputError(path.string() + ": key 'camera_model': only pinhole is supported");
   if (y["distortion_model"] && y["distortion_model"].as<std::string>("") != "radial-tangential")
@@ -87,9 +86,25 @@ EurocCamera ReadEurocCamera(const std::string& dir_text) {
     if (!(r >= 1 && r <= 100000 && r == std::floor(r)))
       throw io::InputError(path.string() + ": key 'resolution': two whole numbers of px in [1, 100000]");
   c.width = static_cast<int>(res[0]), c.height = static_cast<int>(res[1]);
-  const auto t = Numbers(y["T_BS"] ? y["T_BS"]["data"] : YAML::Node(), 16, path, "T_BS.data");
+  // Found by fuzzing: a T_BS that is a scalar or a list made operator[] throw yaml-cpp's BadSubscript.
+  const YAML::Node t_bs = y["T_BS"];
+  if (t_bs && !t_bs.IsMap()) throw io::InputError(path.string() + ": key 'T_BS': expected a map with 'data'");
+  const auto t = Numbers(t_bs ? t_bs["data"] : YAML::Node(), 16, path, "T_BS.data");
   for (int i = 0; i < 16; ++i) c.body_from_camera(i / 4, i % 4) = t[static_cast<size_t>(i)];
   return c;
+}
+
+}  // namespace
+
+EurocCamera ReadEurocCamera(const std::string& dir_text) {
+  const fs::path path = fs::path(dir_text) / "sensor.yaml";
+  const YAML::Node y = LoadSensorYaml(path);
+  try {
+    return CameraFromYaml(y, path);
+  } catch (const YAML::Exception& e) {
+    // Any conversion not caught where it is made is still the file's fault: exit 2 naming it.
+    throw io::InputError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": not a EuRoC sensor.yaml: " + e.msg);
+  }
 }
 
 namespace {
