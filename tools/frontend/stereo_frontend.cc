@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "tools/io/input_error.h"
 
@@ -56,8 +58,24 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
   StereoFrame frame;
   std::vector<cv::KeyPoint> kl, kr;
   cv::Mat dl, dr;
-  Detect(left, o, &kl, &dl);
-  Detect(right, o, &kr, &dr);
+  // The two images are detected at once, on two threads: each detection depends on its image alone (its own
+  // A-KAZE object), so the features are the same as one after the other, in about half the time on 2 cores.
+  std::exception_ptr left_error, right_error;  // an OpenCV error is rethrown here, on the caller's thread
+  std::thread right_detection([&] {
+    try {
+      Detect(right, o, &kr, &dr);
+    } catch (...) {
+      right_error = std::current_exception();
+    }
+  });
+  try {
+    Detect(left, o, &kl, &dl);
+  } catch (...) {
+    left_error = std::current_exception();
+  }
+  right_detection.join();
+  if (left_error) std::rethrow_exception(left_error);
+  if (right_error) std::rethrow_exception(right_error);
   frame.left_keypoints = static_cast<int>(kl.size());
   frame.right_keypoints = static_cast<int>(kr.size());
   const std::vector<cv::DMatch> matches = MutualMatches(dl, dr);
