@@ -69,7 +69,7 @@ MUTATIONS = [
      "if (dist[i] > dist[first_frame] + length)", "if (dist[i] >= dist[first_frame] + length)", r"^KittiMetric\."),
     ("noise-em-cauchy-weight", "estimators/refine/noise_kernel.cc",
      "V4 tau = (nu + dim) / (nu + m);", "V4 tau = (nu + 1.0) / (nu + m);", r"^(Refine|Kernels|InlierNoise|BaNoise)"),
-    ("sweep-ci-quantile-normal", "tools/sweep_tables.cc",
+    ("sweep-ci-quantile-normal", "tools/sample_stats.cc",
      "students_t_distribution<double>(dof), 0.975);", "students_t_distribution<double>(dof), 0.95);",
      r"^sweep_test$"),
     ("reader-poses-column-major", "tools/io/kitti_files.cc",

@@ -1,6 +1,5 @@
 #include <yaml-cpp/yaml.h>
 
-#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include "tools/io/kitti_files.h"
 #include "tools/io/matches_csv.h"
 #include "tools/progress.h"
+#include "tools/sample_stats.h"
 
 namespace noisevo::cli {
 namespace fs = std::filesystem;
@@ -64,17 +64,6 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
   return j;
 }
 
-// Mean and 95% Student-t half-width of a sample.
-std::pair<double, double> MeanCi95(const std::vector<double>& v) {
-  const double n = static_cast<double>(v.size());
-  double mean = 0, ss = 0;
-  for (double x : v) mean += x / n;
-  for (double x : v) ss += (x - mean) * (x - mean);
-  if (v.size() < 2) return {mean, NAN};
-  const double q = boost::math::quantile(boost::math::students_t_distribution<double>(n - 1), 0.975);
-  return {mean, q * std::sqrt(ss / (n - 1) / n)};
-}
-
 }  // namespace
 
 nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, const VoResult& result) {
@@ -84,14 +73,14 @@ nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, con
     trans_mm.push_back(1000 * TranslationDistance(result.pairs[k - 1].curr_from_prev, true_motion));
     rot_deg.push_back(RotationDistance(result.pairs[k - 1].curr_from_prev, true_motion) * 180.0 / M_PI);
   }
-  const auto [t_mean, t_ci] = MeanCi95(trans_mm);
-  const auto [r_mean, r_ci] = MeanCi95(rot_deg);
+  const SampleStats t = Describe(trans_mm), r = Describe(rot_deg);
+  const auto ci = [](const SampleStats& s) { return s.n > 1 ? nlohmann::json(s.ci) : nlohmann::json(nullptr); };
   nlohmann::json j;
-  j["pairs"] = trans_mm.size();
-  j["trans_err_mm_mean"] = t_mean;
-  j["trans_err_mm_ci95"] = std::isfinite(t_ci) ? nlohmann::json(t_ci) : nlohmann::json(nullptr);
-  j["rot_err_deg_mean"] = r_mean;
-  j["rot_err_deg_ci95"] = std::isfinite(r_ci) ? nlohmann::json(r_ci) : nlohmann::json(nullptr);
+  j["pairs"] = t.n;
+  j["trans_err_mm_mean"] = t.mean;
+  j["trans_err_mm_ci95"] = ci(t);
+  j["rot_err_deg_mean"] = r.mean;
+  j["rot_err_deg_ci95"] = ci(r);
   // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path.
   const double path = eval::TrajectoryDistances(world_from_cam_truth).back();
   std::vector<double> lengths = path >= 200 ? eval::KittiLengths() : std::vector<double>{path / 8, path / 4, path / 2};

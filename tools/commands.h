@@ -70,11 +70,11 @@ struct VoFlags {
   EstimatorFlags estimator;
 };
 int RunVoCommand(const VoFlags& flags);
-// The per-pair JSON report of `vo --report` (every input: sequence folder, KITTI or Tsukuba).
 // The per-pair errors against a ground truth (mean and 95% CI) and the KITTI metric (its lengths, or 1/8, 1/4, 1/2
 // of a path shorter than 200 m), as JSON; and printed as two lines.
 nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, const VoResult& result);
 void PrintAgainstTruth(const nlohmann::json& against);
+// The per-pair JSON report of `vo --report` (every input: sequence folder, KITTI or Tsukuba).
 nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator, const VoResult& result);
 
 // The image front end (tools/frontend): its options, the real-image commands.

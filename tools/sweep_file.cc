@@ -370,6 +370,7 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   }
   if (configs["list"]) {
     if (!configs["list"].IsSequence()) Fail(source, configs["list"], "configurations.list: expects a list");
+    // One limit however the configurations are written: the grid's and the list's together.
     if (configs["list"].size() + s.configs.size() > kMaxConfigurations)
       Fail(source, configs["list"], "configurations: more than " + std::to_string(kMaxConfigurations) + " configurations");
     for (const auto& item : configs["list"]) {
@@ -384,10 +385,6 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     }
   }
   if (s.configs.empty()) Fail(source, configs, "no configuration to run");
-  // One limit however the configurations are written (a grid, a list, or both).
-  if (s.configs.size() > kMaxConfigurations)
-    Fail(source, configs, "configurations: " + std::to_string(s.configs.size()) + " configurations, more than " +
-                              std::to_string(kMaxConfigurations));
   // PROSAC ranks rows by their descriptor distance: every cell must simulate one.
   for (const auto& c : s.configs)
     if (c.flags.sampling == "prosac")

@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +15,7 @@
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
 #include "tools/io/scenario_yaml.h"
+#include "tools/sample_stats.h"
 #include "tools/sweep.h"
 #include "tools/sweep_internal.h"
 
@@ -67,29 +67,6 @@ std::vector<std::vector<std::string>> ReadCsv(const fs::path& p, std::vector<std
     }
   }
   return rows;
-}
-
-// Two-sided 95% Student-t quantile t_{0.975, dof}, from Boost.Math (no approximation).
-double T975(int dof) {
-  if (dof <= 0) return NAN;
-  return boost::math::quantile(boost::math::students_t_distribution<double>(dof), 0.975);
-}
-
-struct Stats {
-  double mean = 0, median = 0, rmse = 0, sd = 0, ci = 0;
-};
-Stats Describe(std::vector<double> v) {
-  Stats s;
-  const int n = static_cast<int>(v.size());
-  if (n == 0) return s;
-  for (double x : v) s.mean += x / n, s.rmse += x * x / n;
-  s.rmse = std::sqrt(s.rmse);
-  for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
-  s.sd = n > 1 ? std::sqrt(s.sd / (n - 1)) : 0.0;
-  s.ci = n > 1 ? T975(n - 1) * s.sd / std::sqrt(n) : 0.0;
-  std::sort(v.begin(), v.end());
-  s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  return s;
 }
 
 }  // namespace
@@ -172,12 +149,12 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
       line += "," + config.name + "," + std::to_string(n);
       line += num(Describe(g["success"]).mean);
       for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"}) {
-        const Stats st = Describe(g[m]);
+        const SampleStats st = Describe(g[m]);
         line += num(st.mean) + num(st.median) + num(st.rmse) + num(st.sd) + num(st.mean - st.ci) +
                 num(st.mean + st.ci);
       }
       for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"}) {
-        const Stats st = Describe(g[c]);
+        const SampleStats st = Describe(g[c]);
         line += num(st.mean) + num(st.ci);
       }
       double cov_rot = 0, cov_trans = 0;
@@ -189,7 +166,7 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
       line += num(cov_rot > 0 ? crlb_rot / cov_rot : NAN) + num(cov_trans > 0 ? crlb_trans / cov_trans : NAN);
       line +=
           num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) + num(Describe(g["recall"]).mean);
-      const Stats th = Describe(g["threshold_px"]);
+      const SampleStats th = Describe(g["threshold_px"]);
       line += num(th.mean) + num(th.sd) + num(Describe(g["iterations"]).mean) + num(Describe(g["init_ms"]).mean) +
               num(Describe(g["refine_ms"]).mean);
       line +=

@@ -39,22 +39,21 @@ InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) 
 // degenerate, so the hypothesise-and-test scorers already fail them; ERODE and LIBVISO2 fit from all rows and
 // must be stopped here. Relative to the spread, so that the scene's scale does not matter.
 bool SpansMoreThanALine(const PreparedMatches& m, const std::vector<int>& rows) {
-  if (rows.size() < 3) return false;
-  std::vector<int> prepared_of(rows.back() + 1, -1);  // rows ascending: the caller's index -> usable row
-  for (int i = 0; i < m.size(); ++i)
-    if (m.row[i] <= rows.back()) prepared_of[m.row[i]] = i;
+  // Both m.row and `rows` ascend (the caller's indices): one merge walk finds each inlier's usable row.
+  const auto for_each_point = [&](auto&& f) {
+    size_t j = 0;
+    for (int i = 0; i < m.size() && j < rows.size(); ++i) {
+      while (j < rows.size() && rows[j] < m.row[i]) ++j;
+      if (j < rows.size() && rows[j] == m.row[i]) f(m.point_prev[i]);
+    }
+  };
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   int n = 0;
-  for (int r : rows)
-    if (prepared_of[r] >= 0) mean += m.point_prev[prepared_of[r]], ++n;
+  for_each_point([&](const Eigen::Vector3d& p) { mean += p, ++n; });
   if (n < 3) return false;
   mean /= n;
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (int r : rows)
-    if (prepared_of[r] >= 0) {
-      const Eigen::Vector3d d = m.point_prev[prepared_of[r]] - mean;
-      scatter.noalias() += d * d.transpose();
-    }
+  for_each_point([&](const Eigen::Vector3d& p) { scatter.noalias() += (p - mean) * (p - mean).transpose(); });
   const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter, Eigen::EigenvaluesOnly)
                                      .eigenvalues();  // ascending
   return lambda(2) > 0 && lambda(1) > 1e-10 * lambda(2);
@@ -104,19 +103,14 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   }
   r.sample_hash = result.sample_hash;
   if (!result.found) {
-    if (o.method == InitMethod::kAcRansac)
-      r.failure = "no meaningful model: log10 NFA >= 0 for every hypothesis";
-    else if (result.sprt_rejections > 0)
-    {
-      char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "no hypothesis survived: SPRT rejected all %d hypotheses of %d samples (a row is consistent "
-                    "within the threshold, %g px)",
-                    result.sprt_rejections, result.iterations, o.threshold_px);
-      r.failure = buf;
-    }
-    else
-      r.failure = "no hypothesis: every minimal sample was degenerate";
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "no hypothesis survived: SPRT rejected all %d hypotheses of %d samples (a row is consistent within "
+                  "the threshold, %g px)",
+                  result.sprt_rejections, result.iterations, o.threshold_px);
+    r.failure = o.method == InitMethod::kAcRansac ? "no meaningful model: log10 NFA >= 0 for every hypothesis"
+                : result.sprt_rejections > 0      ? buf
+                                                  : "no hypothesis: every minimal sample was degenerate";
     return r;
   }
   Residuals<Scorer>(m, result.best, &buffers);
@@ -204,12 +198,16 @@ bool ParseInitMethod(const std::string& text, InitMethod* m) { return ParseByNam
 // flag is the same with '-'), so that every front end can name the option.
 std::string InitOptions::Check() const {
   const auto positive_px = [](double v, double top) { return v > 0 && v <= top; };  // false for NaN
+  // "key: must be in (lo, hi] unit", the bounds printed from the constants that the checks use.
+  const auto range = [](const char* key, char open, double lo, double hi, const char* unit, const char* what = "") {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "%s: %smust be in %c%g, %g] %s", key, what, open, lo, hi, unit);
+    return std::string(buf);
+  };
   if (Iterations() < 1 || Iterations() > 10000000) return "iterations: must be in [1, 10000000]";
-  if (!positive_px(threshold_px, kMaxThresholdPx))
-    return "threshold: must be in (0, " + std::to_string(static_cast<int>(kMaxThresholdPx)) + "] px";
+  if (!positive_px(threshold_px, kMaxThresholdPx)) return range("threshold", '(', 0, kMaxThresholdPx, "px");
   if (!(confidence > 0 && confidence < 1)) return "confidence: must be in (0, 1)";
-  if (!positive_px(mlesac_sigma_px, kMaxMlesacSigmaPx))
-    return "sigma: must be in (0, " + std::to_string(static_cast<int>(kMaxMlesacSigmaPx)) + "] px";
+  if (!positive_px(mlesac_sigma_px, kMaxMlesacSigmaPx)) return range("sigma", '(', 0, kMaxMlesacSigmaPx, "px");
   if (mlesac_covariance) {
     Eigen::LLT<Eigen::Matrix3d> llt(*mlesac_covariance);
     if (llt.info() != Eigen::Success || !mlesac_covariance->allFinite())
@@ -218,17 +216,17 @@ std::string InitOptions::Check() const {
   if (mlesac_em_iterations < 1 || mlesac_em_iterations > 10000) return "mlesac_em_iterations: must be in [1, 10000]";
   if (amlesac_em_iterations < 1 || amlesac_em_iterations > 10000)
     return "amlesac_em_iterations: must be in [1, 10000]";
-  if (!positive_px(amlesac_min_sigma_px, kMaxThresholdPx)) return "amlesac_min_sigma: must be in (0, 100] px";
+  if (!positive_px(amlesac_min_sigma_px, kMaxThresholdPx))
+    return range("amlesac_min_sigma", '(', 0, kMaxThresholdPx, "px");
   // The disparity range D = f B / min_depth must stay a finite positive number of px (nu = W H D).
   if (!(min_depth_m >= kMinDepthRangeM.first && min_depth_m <= kMinDepthRangeM.second))
-    return "min_depth: must be in [0.01, 1000] m";
+    return range("min_depth", '[', kMinDepthRangeM.first, kMinDepthRangeM.second, "m");
   if (!(acransac_max_threshold_px > 0)) return "acransac_max_threshold: must be > 0 px (inf: no limit)";
   if (!(erode_b_px >= kErodeBRangePx.first && erode_b_px <= kErodeBRangePx.second))
-    return "erode_b: must be in [0.01, 5] px";
+    return range("erode_b", '[', kErodeBRangePx.first, kErodeBRangePx.second, "px");
   if (erode_max_iterations < 1 || erode_max_iterations > 100000) return "erode_max_iterations: must be in [1, 100000]";
   if (!positive_px(magsac_sigma_max_px, kMaxMagsacSigmaPx))
-    return "sigma_max: the MAGSAC++ sigma_max must be in (0, " + std::to_string(static_cast<int>(kMaxMagsacSigmaPx)) +
-           "] px";
+    return range("sigma_max", '(', 0, kMaxMagsacSigmaPx, "px", "the MAGSAC++ sigma_max ");
   if (magsac_irls_iterations < 0 || magsac_irls_iterations > 10000)
     return "magsac_irls_iterations: must be in [0, 10000]";
   if ((sprt || sampling != Sampling::kUniform) && (method == InitMethod::kErode || method == InitMethod::kViso2))

@@ -65,10 +65,6 @@ std::vector<double> Numbers(const YAML::Node& node, size_t count, const fs::path
   return v;
 }
 
-}  // namespace
-
-namespace {
-
 EurocCamera CameraFromYaml(const YAML::Node& y, const fs::path& path) {
   if (y["camera_model"] && y["camera_model"].as<std::string>("") != "pinhole")
     throw io::InputError(path.string() + ": key 'camera_model': only pinhole is supported");

@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
+#include <future>
 #include <map>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <thread>
 
 #include "tools/io/input_error.h"
 
@@ -60,22 +59,10 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
   cv::Mat dl, dr;
   // The two images are detected at once, on two threads: each detection depends on its image alone (its own
   // A-KAZE object), so the features are the same as one after the other, in about half the time on 2 cores.
-  std::exception_ptr left_error, right_error;  // an OpenCV error is rethrown here, on the caller's thread
-  std::thread right_detection([&] {
-    try {
-      Detect(right, o, &kr, &dr);
-    } catch (...) {
-      right_error = std::current_exception();
-    }
-  });
-  try {
-    Detect(left, o, &kl, &dl);
-  } catch (...) {
-    left_error = std::current_exception();
-  }
-  right_detection.join();
-  if (left_error) std::rethrow_exception(left_error);
-  if (right_error) std::rethrow_exception(right_error);
+  // get() rethrows the right image's error here; if the left one throws, the future's destructor waits first.
+  std::future<void> right_detection = std::async(std::launch::async, [&] { Detect(right, o, &kr, &dr); });
+  Detect(left, o, &kl, &dl);
+  right_detection.get();
   frame.left_keypoints = static_cast<int>(kl.size());
   frame.right_keypoints = static_cast<int>(kr.size());
   const std::vector<cv::DMatch> matches = MutualMatches(dl, dr);

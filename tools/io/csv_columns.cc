@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "tools/io/input_error.h"
-#include "tools/io/kitti_files.h"
 
 namespace noisevo::io {
 
@@ -17,7 +16,7 @@ std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& pat
   std::string line;
   if (!std::getline(in, line)) throw InputError(path + ": empty (expected a header line)");
   if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark is not part of the name
+  StripUtf8Bom(&line);
   std::vector<std::string> header;
   std::stringstream hs(line);
   for (std::string cell; std::getline(hs, cell, ',');) {

@@ -18,4 +18,7 @@ std::string Where(const std::string& file, int line, const std::string& what);
 // Parses a whole field as a double (locale-independent; "nan" and "inf" are accepted and left to the caller).
 bool ParseDouble(std::string_view text, double* value);
 
+// Drops a UTF-8 byte-order mark from the start of a CSV header: it is not part of the first column's name.
+void StripUtf8Bom(std::string* header);
+
 }  // namespace noisevo::io

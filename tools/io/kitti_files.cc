@@ -24,6 +24,10 @@ bool ParseDouble(std::string_view text, double* value) {
   return ec == std::errc() && end == text.data() + text.size();
 }
 
+void StripUtf8Bom(std::string* header) {
+  if (header->rfind("\xEF\xBB\xBF", 0) == 0) header->erase(0, 3);
+}
+
 namespace {
 
 std::ifstream OpenOrThrow(const std::string& path) {

@@ -54,7 +54,7 @@ MatchesTable ReadMatches(const std::string& path) {
       std::vector<std::string> seen;
       for (size_t i = 0; i < fields.size(); ++i) {
         std::string name = Trim(fields[i]);
-        if (i == 0 && name.rfind("\xEF\xBB\xBF", 0) == 0) name.erase(0, 3);  // a UTF-8 byte-order mark
+        if (i == 0) StripUtf8Bom(&name);
         // A repeated name is refused, whether or not the reader uses it: which copy is meant cannot be known.
         if (!name.empty() && std::find(seen.begin(), seen.end(), name) != seen.end())
           throw InputError(Where(path, n, "header names column '" + name + "' twice"));

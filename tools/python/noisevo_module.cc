@@ -3,7 +3,6 @@
 // JSON is built by cli::EstimateJson, the sweep by cli::RunSweepCommand), so its numbers are the CLI's; a user
 // error raises ValueError with the CLI's exit-2 message. Long calls release the GIL. docs/python.md.
 #include <glog/logging.h>
-#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -64,21 +63,15 @@ bool AsBool(const py::handle& v, const std::string& name) {
   return v.cast<bool>();
 }
 
-
 // A scenario from None (the embedded kitti_like), a path, or a dict (as JSON, which is YAML).
 sim::Scenario ScenarioOf(const py::object& scenario) {
   if (scenario.is_none()) return io::ParseScenario(io::EmbeddedDefaultScenarioYaml(), "(embedded kitti_like.yaml)", "/");
   if (py::isinstance<py::dict>(scenario)) {
     // numpy scalars and arrays (np.int64, np.float64, np.array) become their Python values.
-    py::dict scope;
-    py::exec(R"(
-def to_python(o):
-    if hasattr(o, "tolist"):
-        return o.tolist()
-    raise TypeError(f"scenario: a value of type {type(o).__name__} is not a scenario value")
-)",
-             py::globals(), scope);
-    const py::object to_python = scope["to_python"];
+    const py::cpp_function to_python([](const py::object& o) -> py::object {
+      if (py::hasattr(o, "tolist")) return o.attr("tolist")();
+      throw py::type_error("scenario: a value of type " + TypeName(o) + " is not a scenario value");
+    });
     const std::string text =
         py::module_::import("json").attr("dumps")(scenario, py::arg("default") = to_python).cast<std::string>();
     return io::ParseScenario(text, "(dict)", fs::current_path());
