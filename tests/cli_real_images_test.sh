@@ -54,6 +54,11 @@ if [ -d "$seq01/sequences/01" ]; then
   grep -q "2 pairs, 0 failed" "$work/out" || fail "ba_noise on KITTI 01 frames 27..29: $(grep failed "$work/out")"
   "$python" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert len(r["pairs"]) == 2 and all(p["success"] for p in r["pairs"])' \
     "$work/ba_noise_01.json" || fail "ba_noise on KITTI 01: the report"
+  # With the LIBVISO2 weights the ML scatter had no maximum on pair 2 of 01 (its EM drove an eigenvalue to 0 and
+  # did not converge in 1000 iterations); the inverse-Wishart prior (docs/refinement.md) makes it converge.
+  check ba_noise_weights_real_01 0 "$noisevo" vo --kitti "$seq01" --seq 01 --first 1 --last 3 --init msac \
+    --refine ba_noise --weights viso2 --out "$work/ba_noise_w01.txt"
+  grep -q "2 pairs, 0 failed" "$work/out" || fail "ba_noise + weights on KITTI 01 frames 1..3: $(grep failed "$work/out")"
 else
   fail "../shared/data is present but kitti/odometry_51/sequences/01 is missing"
 fi

@@ -688,11 +688,22 @@ TEST(BundleNoise, ASigmaThatCannotBeEstimatedIsAFailedReportNeverANaNPose) {
   };
   Rigid3 motion = p.curr_from_prev;
   std::vector<Eigen::Vector3d> points;
-  const InlierNoiseFit singular =
-      FitInlierNoise(rows, s.rig, exact_bundle, InlierNoiseSettings{}, &motion, &points);
+  InlierNoiseSettings ml;
+  ml.prior_rows = 0;  // the plain ML fit: no maximum exists
+  const InlierNoiseFit singular = FitInlierNoise(rows, s.rig, exact_bundle, ml, &motion, &points);
   EXPECT_FALSE(singular.ok);
   EXPECT_NE(singular.failure.find("did not converge in 1000 EM iterations"), std::string::npos) << singular.failure;
   EXPECT_LT(singular.sigma(2, 2), 1e-5 * singular.sigma(0, 0));  // collapsing along v
+  // With the default inverse-Wishart prior (one pseudo-row at 0.1 px) the fixed point exists: the fit
+  // converges, the noiseless v ends near the prior's share, about 0.1^2 / N with N rows (at most a few times
+  // that: the restricted term puts part of it back), and u keeps its noise.
+  motion = p.curr_from_prev;
+  const InlierNoiseFit map = FitInlierNoise(rows, s.rig, exact_bundle, InlierNoiseSettings{}, &motion, &points);
+  ASSERT_TRUE(map.ok) << map.failure;
+  const double n = static_cast<double>(rows.size());
+  EXPECT_GT(map.sigma(2, 2), 0.5 * 0.01 / n);
+  EXPECT_LT(map.sigma(2, 2), 8.0 * 0.01 / n);
+  EXPECT_GT(map.sigma(0, 0), 0.05);  // sigma 0.5 px of Gaussian noise: kappa 0.58 x 0.25 px^2 = 0.145
 }
 
 TEST(BundleNoise, NoiseFloorNeverBindsOnTheShippedScenarios) {
@@ -1003,7 +1014,7 @@ TEST(Kernels, TheNoiseStepEqualsThePlainFormula) {
       const Eigen::Matrix3d expected = S / (2.0 * (px ? tau_sum : n));
       NuUpdate nu_update;
       const Eigen::Matrix3d got =
-          InlierNoiseMStep(rows, rig, motion, points, sigma, nu, restricted, px, &nu_update);
+          InlierNoiseMStep(rows, rig, motion, points, sigma, nu, restricted, px, 0.0, 0.1, &nu_update);
       SCOPED_TRACE(std::string(restricted ? "restricted" : "joint") + (px ? " px" : ""));
       EXPECT_LT((got - expected).norm(), 1e-10 * expected.norm());
       ASSERT_EQ(nu_update.m.size(), m_plain.size());  // the row behind the camera left out

@@ -93,7 +93,7 @@ Eigen::Matrix3d RestrictedTermPseudoInverse(const StereoRig& rig, const Eigen::M
 Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                  const Rigid3& motion, const std::vector<Eigen::Vector3d>& points,
                                  const Eigen::Matrix3d& sigma, double nu, bool restricted, bool px,
-                                 NuUpdate* nu_update) {
+                                 double prior_rows, double prior_sigma_px, NuUpdate* nu_update) {
   const Eigen::Matrix3d P = sigma.inverse();
   const Eigen::Matrix3d R = motion.R();
   const double p = restricted ? 3.0 : 6.0;  // the residual's dimension the tau weights see
@@ -112,8 +112,10 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
   std::vector<double>* ms = nu_update ? &nu_update->m : nullptr;
   std::vector<double>* ws = nu_update ? &nu_update->w2 : nullptr;
   if (ms) ms->clear(), ws->clear();
+  int used = 0;
   for (int i = 0; i < soa.n; ++i) {
     if (!in_front[i]) continue;
+    ++used;
     const double w2 = soa.w2[i];
     if (pinv[i])
       S.noalias() +=
@@ -124,7 +126,10 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
   // Parameter-expanded EM (Liu, Rubin & Wu 1998): the scale of tau is a free parameter, fitted as the mean
   // E[tau] and divided out. The fixed point is the same (the mean weight is 1 there), reached in far fewer
   // iterations.
-  return S / (2.0 * (px ? sums.tau_sum : sums.n));
+  // The inverse-Wishart prior (inlier_noise_em.h): a pseudo-rows of the rows' mean weight, tau = 1.
+  const double a = used > 0 ? prior_rows * sums.n / used : 0.0;
+  S.diagonal().array() += 2.0 * a * prior_sigma_px * prior_sigma_px;
+  return S / (2.0 * ((px ? sums.tau_sum : sums.n) + a));
 }
 
 InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRig& rig,
@@ -167,7 +172,8 @@ InlierNoiseFit FitInlierNoise(const std::vector<RefineRow>& rows, const StereoRi
     }
     nu_update.nu = nu;
     const Eigen::Matrix3d next = InlierNoiseMStep(rows, rig, *motion, *points, sigma, nu, settings.restricted,
-                                                  settings.parameter_expanded, fit_nu ? &nu_update : nullptr);
+                                                  settings.parameter_expanded, settings.prior_rows,
+                                                  settings.prior_sigma_px, fit_nu ? &nu_update : nullptr);
     const double nu_next = nu_update.nu;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(next);
     if (!next.allFinite() || eig.info() != Eigen::Success) {

@@ -33,6 +33,16 @@
 // Under Gaussian noise of covariance C the fit converges to kappa C with kappa the multivariate t scale of a
 // Gaussian in dimension 3: E[4x / (3 (kappa + x))] = 1, x ~ chi2(3), kappa = 0.5808.
 //
+// The prior (a MAP, not ML, Sigma). An inverse-Wishart prior of `prior_rows` pseudo-rows, each both frames
+// at covariance prior_sigma_px^2 I (weighted by the rows' mean w^2), enters the M step as
+//   Sigma = (S + 2 a prior_sigma_px^2 I) / (2 (N or tau_sum) + 2 a),  a = prior_rows * mean w^2.
+// Why: the t likelihood of a free 3x3 scatter has no maximum when too much of the rows' weight lies near a
+// subspace (Kent & Tyler 1991): with few rows (real KITTI 01 pairs keep 60-90 inliers) and the LIBVISO2
+// weights (w^2 from 1 to 400, so a handful of central rows carry most of the weight) the EM drove an
+// eigenvalue to 0 and never converged on 4 of 01's 50 pairs. The prior makes the fixed point exist for any
+// data, and a direction without noise ends at about prior_sigma_px^2 * prior_rows / N instead of 0. Its
+// pull on a real estimate is a relative prior_rows / (N + prior_rows): 1.4% at 70 rows, 0.1% at 1000.
+//
 // Guards. Fewer than kMinNoiseRows rows, an estimate that is not a finite positive-definite matrix, or one
 // that does not converge in max_em_iterations (Sigma shrinking along a direction without noise) is a failure
 // with its reason. A Sigma below (kNoiseFloorPx)^2 in every direction is exact data: the fit stops
@@ -75,6 +85,10 @@ struct InlierNoiseSettings {
   // rest (Liu & Rubin 1995: nu maximises the observed likelihood at each Sigma), in [0.2, 1000] (1000:
   // Gaussian in all but name).
   double dof = 1.0;
+  // The inverse-Wishart prior above: one pseudo-row at a tenth of a pixel, below every localisation error
+  // measured here (0.28 px at the least, docs/real-data.md). prior_rows = 0 is the plain ML fit.
+  double prior_rows = 1.0;
+  double prior_sigma_px = 0.1;
 };
 
 struct InlierNoiseFit {
@@ -106,10 +120,11 @@ struct NuUpdate {
   double nu = 1.0;
   std::vector<double> m, w2;
 };
+// `prior_rows` and `prior_sigma_px` are InlierNoiseSettings' prior (0 rows: none).
 Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const StereoRig& rig, const Rigid3& motion,
                                  const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix3d& sigma,
-                                 double nu, bool restricted, bool parameter_expanded,
-                                 NuUpdate* nu_update = nullptr);
+                                 double nu, bool restricted, bool parameter_expanded, double prior_rows,
+                                 double prior_sigma_px, NuUpdate* nu_update = nullptr);
 
 // W with W^T W = Sigma^-1 (so |W e|^2 = e^T Sigma^-1 e): L^T for Sigma^-1 = L L^T.
 Eigen::Matrix3d WhiteningOf(const Eigen::Matrix3d& sigma);
