@@ -68,6 +68,11 @@ add_test(NAME slurm_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh 
 set_tests_properties(slurm_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS long)
 add_test(NAME plot_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+# The study on the real KITTI sequences (tools/real_study.py), quick run on frames 0..10 of 06, and the two-view
+# residual it uses against exact data.
+add_test(NAME real_study_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_study_test.sh $<TARGET_FILE:noisevo>
+                                      ${PROJECT_SOURCE_DIR})
+set_tests_properties(real_study_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)
 
 # The paper's study, quick variant: the claims that must hold on synthetic data with exact truth (tools/reproduce.py

@@ -191,20 +191,32 @@ def project(f, cx, cy, B, Y):
     return np.stack([f * Y[:, 0] / Y[:, 2] + cx, f * (Y[:, 0] - B) / Y[:, 2] + cx, f * Y[:, 1] / Y[:, 2] + cy], 1)
 
 
-def plot_border(seq, out):
-    """The two-view residual under the true motion (docs/geometry.md), inliers, against the current uL."""
-    f, cx, cy, B = read_calib(os.path.join(seq, "calib.txt"))
+def read_poses(path):
     poses = []
-    for line in open(os.path.join(seq, "poses.txt")):
+    for line in open(path):
         if line.strip() and not line.startswith("#"):
-            v = np.array([float(x) for x in line.split()]).reshape(3, 4)
             T = np.eye(4)
-            T[:3] = v
+            T[:3] = np.array([float(x) for x in line.split()]).reshape(3, 4)
             poses.append(T)
-    cols, errs = [], []
+    return poses
+
+
+def two_view_residuals(seq, poses=None, inliers_only=True):
+    """The two-view residual (docs/geometry.md) of every row of SEQ/matches under the motion of `poses` (default
+    SEQ/poses.txt, the truth): each row's point is fitted to both views by Gauss-Newton with the motion fixed.
+    Returns a dict of per-row arrays: pair, ul and v (current), ul_prev and v_prev, disparity (previous), residual
+    (n x 6: prev uL, uR, v,
+    then curr uL, uR, v; measured minus projected). Rows with a non-positive disparity have no point and are left out;
+    inliers_only keeps the rows whose `inlier` column is 1 (real matches have none: every row)."""
+    f, cx, cy, B = read_calib(os.path.join(seq, "calib.txt"))
+    if poses is None:
+        poses = read_poses(os.path.join(seq, "poses.txt"))
+    out = {"pair": [], "ul": [], "v": [], "ul_prev": [], "v_prev": [], "disparity": [], "residual": []}
     for k in range(1, len(poses)):
         path = os.path.join(seq, "matches", "%06d.csv" % k)
-        rows = [r for r in read_csv(path) if r.get("inlier", "1") == "1"]
+        if not os.path.exists(path):
+            continue
+        rows = [r for r in read_csv(path) if not inliers_only or r.get("inlier", "1") == "1"]
         if not rows:
             continue
         z0 = np.array([[float(r[c]) for c in ("ul_prev", "ur_prev", "v_prev")] for r in rows])
@@ -212,9 +224,10 @@ def plot_border(seq, out):
         X = np.linalg.inv(poses[k]) @ poses[k - 1]
         R, t = X[:3, :3], X[:3, 3]
         d = z0[:, 0] - z0[:, 1]
-        Z = f * B / d
+        with np.errstate(divide="ignore", invalid="ignore"):
+            Z = f * B / d
         Y = np.stack([(z0[:, 0] - cx) * Z / f, (z0[:, 2] - cy) * Z / f, Z], 1)
-        for _ in range(5):  # Gauss-Newton on each point, both views, motion fixed at the truth
+        for _ in range(5):  # Gauss-Newton on each point, both views, motion fixed
             Yc = Y @ R.T + t
             r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
             def jac(P):
@@ -232,14 +245,30 @@ def plot_border(seq, out):
             # A far point's depth column can vanish (a singular H): a relative damping of 1e-12 keeps the
             # solve defined without moving any well-posed point.
             H += 1e-12 * np.trace(H, axis1=1, axis2=2)[:, None, None] * np.eye(3)
-            step = np.linalg.solve(H, np.einsum("nki,nk->ni", J, r)[..., None])[..., 0]
+            ok = (d > 0) & np.isfinite(H).all(axis=(1, 2))
+            step = np.zeros_like(Y)
+            step[ok] = np.linalg.solve(H[ok], np.einsum("nki,nk->ni", J, r)[ok][..., None])[..., 0]
             Y = Y + step
         Yc = Y @ R.T + t
         r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
         ok = np.isfinite(r).all(axis=1) & (d > 0)  # a row without a point (non-positive disparity) has no error
-        cols.append(z1[ok, 0])
-        errs.append(np.linalg.norm(r[ok], axis=1))
-    u, e = np.concatenate(cols), np.concatenate(errs)
+        out["pair"].append(np.full(ok.sum(), k))
+        out["ul"].append(z1[ok, 0])
+        out["v"].append(z1[ok, 2])
+        out["ul_prev"].append(z0[ok, 0])
+        out["v_prev"].append(z0[ok, 2])
+        out["disparity"].append(d[ok])
+        out["residual"].append(r[ok])
+    if not out["pair"]:
+        return {k: np.zeros((0, 6) if k == "residual" else 0) for k in out}
+    return {k: np.concatenate(v) for k, v in out.items()}
+
+
+def plot_border(seq, out):
+    """The two-view residual under the true motion (docs/geometry.md), inliers, against the current uL."""
+    f, cx, cy, B = read_calib(os.path.join(seq, "calib.txt"))
+    res = two_view_residuals(seq)
+    u, e = res["ul"], np.linalg.norm(res["residual"], axis=1)
     width = 2 * cx
     bins = np.linspace(0, width, 21)
     idx = np.digitize(u, bins) - 1

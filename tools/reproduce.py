@@ -7,7 +7,8 @@ Runs, through the noisevo binary, the experiments of docs/reproduction.md: (1) t
 weighting, (2) the initialisers with the KITTI metric and the AC-RANSAC threshold per frame, (3) the refinement
 strategies and the paper's improvement figure, (4) the LIBVISO2 baseline, (5) timing, (6) beyond the paper: noise-level
 and outlier sweeps against the Cramer-Rao bound, (7) MAGSAC++, LO-RANSAC, PROSAC + SPRT, (8) the sensitivity study of
-each claim that does not reproduce (tools/sensitivity.py). The KITTI-like scene is the calibrated one
+each claim that does not reproduce (tools/sensitivity.py), (9) the same study on the real KITTI sequences 06 and 01
+with ground truth, when ../shared/data has them (tools/real_study.py). The KITTI-like scene is the calibrated one
 (scenarios/kitti_calibrated.yaml: measured noise, realistic calibration bias, feature tracks); the earlier KITTI-like
 scene (Laplace 0.5 px, the kitti_border_bias stress bias) is run beside it as a stress test. Writes DIR/results.json (every number), DIR/figures/*.png, and the
 report (default DIR/reproduction.md). --quick: short sequences and few trials, a few minutes on 2 cores.
@@ -26,6 +27,7 @@ import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sensitivity  # noqa: E402  (tools/sensitivity.py, beside this file)
+import real_study  # noqa: E402  (tools/real_study.py: the study on the real KITTI sequences)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INITS = [("ransac", {}), ("ransac(T=2.79)", {"threshold": "2.79"}), ("msac", {}), ("mlesac", {}), ("amlesac", {}),
@@ -67,6 +69,9 @@ def main():
     ap.add_argument("--report", default=None)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--report-only", action="store_true", help="recompute the claims and the report from results.json")
+    ap.add_argument("--kitti-real", default=os.path.join(HERE, "..", "..", "shared", "data", "kitti", "odometry_51"),
+                    help="KITTI root with the real sequences 06 and 01 for section 9 (skipped when it does not exist; "
+                         "default ../shared/data/kitti/odometry_51)")
     ap.add_argument("--no-tracks", action="store_true",
                     help="every pair an independent draw (the earlier reproduction), instead of feature tracks shared by "
                          "consecutive pairs (mean length 5.2 frames, measured on real KITTI 07 by tools/measure_tracks.py)")
@@ -231,6 +236,11 @@ def main():
     # (8) The sensitivity study of each claim that does not reproduce (tools/sensitivity.py).
     R["sensitivity"] = sensitivity.study(nv, os.path.join(out, "sensitivity"), q, a.seed, a.jobs,
                                          fig_dir=os.path.join(out, "figures"))
+
+    # (9) The same study on the real KITTI sequences 06 and 01 (tools/real_study.py; --quick: 06, frames 0-10).
+    if os.path.isdir(os.path.join(a.kitti_real, "sequences")):
+        R["real"] = real_study.strip(real_study.run_study(nv, a.kitti_real, os.path.join(out, "real"),
+                                                          ["06"] if q else ["06", "01"], a.seed, a.jobs, q))
 
     # Figures of the sequences.
     fig = os.path.join(out, "figures")
@@ -503,7 +513,31 @@ def write_report(R, path, out):
         L.extend(beyond_report(R["beyond"]))
     if "sensitivity" in R:
         L.extend(sensitivity.report(R["sensitivity"], rel, fig))
+    if "real" in R:
+        L.append("\n## 9. The study on real KITTI sequences with ground truth (tools/real_study.py)\n")
+        L.append("The front end's matches of the real KITTI Odometry sequences %s, every initialiser × "
+                 "refinement without and with the LIBVISO2 weights, per-pair errors against the ground truth with "
+                 "percentile-bootstrap 95%% CIs over pairs; the synthetic verdict beside each claim is this run's "
+                 "(above). docs/real-sequences.md discusses them. Figures: `%s`, `%s`.\n" % (
+                     ", ".join("%s (%d pairs)" % (k, v["pairs"]) for k, v in R["real"].items() if isinstance(v, dict)),
+                     rel(os.path.join(out, "real", "figures", "real_border.png")),
+                     rel(os.path.join(out, "real", "figures", "real_configs.png"))))
+        L.append(real_study.markdown(R["real"], synthetic_verdicts(R)))
     open(path, "w").write("\n".join(L) + "\n")
+
+
+def synthetic_verdicts(R):
+    """This run's synthetic claims, keyed as tools/real_study.py's rows."""
+    keys = {"BA considerably improves on motion-only": "ba_vs_motion", "BA + inlier noise improves on BA": "ba_noise_vs_ba",
+            "the LIBVISO2 weighting helps on KITTI (calibrated scene)": "weights",
+            "MSAC and AC-RANSAC are the best initialisers": "initialisers", "ERODE fails at large motion": "erode",
+            "border errors grow with a calibration bias of realistic size": "border"}
+    out = {}
+    for c in R.get("claims", []):
+        for prefix, key in keys.items():
+            if c["claim"].startswith(prefix):
+                out[key] = "%s: %s" % ("reproduced" if c["holds"] else "not reproduced", c["detail"])
+    return out
 
 
 def beyond_verdicts(B):
