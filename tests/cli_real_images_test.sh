@@ -95,4 +95,29 @@ else
   fail "../shared/data is present but kitti/odometry_51/sequences/06 is missing"
 fi
 
+# New Tsukuba frames 201..205 (daylight) through the reader's convention: every estimated step points where the ground
+# truth's does (within 5 deg; measured 0.6-2.8), and its length is 0.85-1.0 of it (measured 0.90-0.93: the
+# unexplained scale of docs/real-data.md; a wrong axis or unit in the reader gives tens of degrees or 100x).
+tsukuba="$shared/tsukuba/stereo_00201-00205/NewTsukubaStereoDataset"
+if [ -d "$tsukuba" ]; then
+  check matches_tsukuba 0 "$noisevo" matches --tsukuba "$tsukuba" --illumination daylight --out "$work/ts"
+  check vo_tsukuba 0 "$noisevo" vo --sequence "$work/ts" --init msac --refine ba --out "$work/ts_est.txt"
+  "$python" - "$work/ts/poses.txt" "$work/ts_est.txt" <<'PY' || fail "vo on New Tsukuba 201..205: steps against the ground truth"
+import sys
+import numpy as np
+load = lambda p: [np.vstack([np.array(l.split(), float).reshape(3, 4), [0, 0, 0, 1]]) for l in open(p) if l.strip()]
+gt, est = load(sys.argv[1]), load(sys.argv[2])
+assert len(gt) == len(est) == 5
+for k in range(1, 5):
+    g = (np.linalg.inv(gt[k]) @ gt[k - 1])[:3, 3]
+    e = (np.linalg.inv(est[k]) @ est[k - 1])[:3, 3]
+    angle = np.degrees(np.arccos(np.clip(g @ e / np.linalg.norm(g) / np.linalg.norm(e), -1, 1)))
+    ratio = np.linalg.norm(e) / np.linalg.norm(g)
+    print("pair %d: direction %.2f deg, length ratio %.3f" % (k, angle, ratio))
+    assert angle < 5 and 0.85 < ratio < 1.0, (k, angle, ratio)
+PY
+else
+  fail "../shared/data is present but tsukuba/stereo_00201-00205 is missing"
+fi
+
 finish
