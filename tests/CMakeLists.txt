@@ -48,6 +48,7 @@ noisevo_test(local_optimisation_test SOURCES local_optimisation_test.cc LIBS noi
 noisevo_test(stopping_rule_test SOURCES stopping_rule_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(prosac_sprt_test SOURCES prosac_sprt_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(early_exit_test SOURCES early_exit_test.cc LIBS noisevo::estimators noisevo::sim)
+noisevo_test(residual_noise_test SOURCES residual_noise_test.cc LIBS noisevo::eval)
 noisevo_test(scorer_formulas_test SOURCES scorer_formulas_test.cc LIBS noisevo::estimators)
 noisevo_test(testing_kit_test SOURCES testing_kit_test.cc LIBS noisevo::testing)
 # The Python module (tools/python), when built: pytest on known answers, the CLI's numbers and the errors.

@@ -168,5 +168,12 @@ expect_stderr seed_negative "--seed"
 check simulate_seed_negative 2 "$noisevo" simulate "$work/short.yaml" --out "$work/neg" --seed -3
 check sprt_tiny_threshold 0 "$noisevo" estimate --calib "$calib" --matches "$m" --sprt --threshold 1e-9
 expect_stderr sprt_tiny_threshold "SPRT rejected all"
+# The residual's noise model (issue 25): a value out of its names, and propagated where it has no meaning.
+check residual_noise_bogus 2 "$noisevo" estimate --calib "$calib" --matches "$m" --residual-noise bogus
+expect_stderr residual_noise_bogus "--residual-noise: 'bogus' is not one of isotropic, propagated"
+check residual_noise_erode 2 "$noisevo" estimate --calib "$calib" --matches "$m" --residual-noise propagated --init erode
+expect_stderr residual_noise_erode "--residual-noise: propagated applies to the hypothesise-and-test scorers, not erode"
+check residual_noise_echo 0 "$noisevo" estimate --calib "$calib" --matches "$m" --residual-noise propagated --refine motion
+grep -q '"residual_noise": "propagated"' "$work/out" || fail "estimate --residual-noise propagated: not echoed in the JSON"
 
 finish

@@ -76,6 +76,8 @@ InitOptions ToInitOptions(const EstimatorFlags& f) {
   if (!ParseSampling(f.sampling, &o.sampling))
     throw io::InputError("--sampling: '" + f.sampling + "' is not one of " + SamplingNames());
   o.sprt = f.sprt;
+  if (!ParseResidualNoise(f.residual_noise, &o.residual_noise))
+    throw io::InputError("--residual-noise: '" + f.residual_noise + "' is not one of " + ResidualNoiseNames());
   o.magsac_sigma_max_px = f.sigma_max_px;
   o.erode_b_px = f.erode_b_px;
   if (f.acransac_max_threshold_px) o.acransac_max_threshold_px = *f.acransac_max_threshold_px;
@@ -100,6 +102,8 @@ RefineOptions ToRefineOptions(const EstimatorFlags& f) {
     throw io::InputError("--noise-em: '" + f.noise_em + "' is not one of squarem, plain");
   o.accelerate_noise = f.noise_em == "squarem";
   o.viso2_weights = f.weights == "viso2";
+  if (!ParseResidualNoise(f.residual_noise, &o.residual_noise))
+    throw io::InputError("--residual-noise: '" + f.residual_noise + "' is not one of " + ResidualNoiseNames());
   const std::string why = o.Check();
   if (!why.empty()) throw io::InputError(FlagMessage(why));
   return o;
@@ -157,6 +161,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["rows_used"] = r.rows_used;
   j["rows_rejected"] = r.rows_rejected;
   j["weights"] = flags.weights;
+  j["residual_noise"] = flags.residual_noise;
   j["seed"] = flags.seed;
   if (f.success && f.strategy != "none") {
     nlohmann::json g;

@@ -55,6 +55,7 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
   if (std::isfinite(p.init.log10_nfa)) j["log10_nfa"] = p.init.log10_nfa;
   if (std::isfinite(p.init.gamma)) j["gamma"] = p.init.gamma;
   j["rows_rejected"] = p.init.rows_rejected;
+  j["iterations"] = p.init.iterations;  // minimal samples drawn
   j["refine_iterations"] = p.refine.iterations;
   j["refine_cost"] = p.refine.cost;
   j["init_ms"] = p.init_ms;
@@ -115,6 +116,7 @@ nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& est
   j["init"] = estimator.init;
   j["refine"] = estimator.refine;
   j["seed"] = estimator.seed;
+  j["residual_noise"] = estimator.residual_noise;
   j["failed_pairs"] = result.failed_pairs;
   j["pairs"] = nlohmann::json::array();
   for (size_t k = 0; k < result.pairs.size(); ++k)

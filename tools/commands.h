@@ -42,6 +42,7 @@ struct EstimatorFlags {
   bool local_optimisation = false;  // LO-RANSAC for ransac, msac, acransac
   std::string sampling = "uniform";   // or prosac (by the rows' descriptor distance)
   bool sprt = false;                  // SPRT early rejection
+  std::string residual_noise = "isotropic";  // or propagated (robust/residual_noise.h)
   double sigma_max_px = 8.0;        // MAGSAC++
   double erode_b_px = 1.0;
   std::optional<double> acransac_max_threshold_px;

@@ -93,6 +93,11 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
                       " (prosac: progressive, by the matches file's distance column)")
       ->capture_default_str();
   cmd->add_flag("--sprt", f->sprt, "SPRT: reject bad hypotheses early (rows consistent within --threshold)");
+  cmd->add_option("--residual-noise", f->residual_noise,
+                  "the residual's noise model: " + ResidualNoiseNames(" ") +
+                      " (propagated: each row whitened by its covariance propagated from both frames, at the "
+                      "prior for sampling and at the estimate after; docs/noise-models.md)")
+      ->capture_default_str();
   cmd->add_flag("--lo", f->local_optimisation,
                 "ransac, msac, acransac: local optimisation of each new best model (LO-RANSAC)");
   cmd->add_option("--sigma-max", f->sigma_max_px, "magsacpp: largest inlier sigma marginalised over (px)")

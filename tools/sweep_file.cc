@@ -128,6 +128,8 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
       f->sampling = value.as<std::string>();
     else if (key == "sprt")
       f->sprt = value.as<bool>();
+    else if (key == "residual_noise")
+      f->residual_noise = value.as<std::string>();
     else if (key == "lo")
       f->local_optimisation = value.as<bool>();
     else if (key == "sigma_max")
@@ -153,6 +155,7 @@ std::string DefaultName(const EstimatorFlags& f) {
   }
   if (f.sampling != "uniform") name += "+" + f.sampling;
   if (f.sprt) name += "+sprt";
+  if (f.residual_noise != "isotropic") name += "+" + f.residual_noise;
   if (f.adaptive) name += f.stopping == "exact" ? "~exact" : "~adaptive";
   if (f.solver != "gao") name += "[" + f.solver + "]";
   name += "/" + f.refine;
@@ -186,7 +189,7 @@ constexpr size_t kMaxConfigurations = 10000;
 const std::initializer_list<std::string_view> kConfigKeys = {
     "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
     "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof", "noise_em", "refine_cost",
-    "stopping", "lo", "sigma_max", "sampling", "sprt"};
+    "stopping", "lo", "sigma_max", "sampling", "sprt", "residual_noise"};
 
 }  // namespace
 

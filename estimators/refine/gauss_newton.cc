@@ -67,16 +67,24 @@ struct MotionSystem {
 };
 
 // The rows once per solve, in the kernels' form (refine/motion_kernel.h).
-MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows) {
+// Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row form).
+MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows, const Eigen::Matrix3d& W) {
   MotionRowsSoA m;
   m.n = static_cast<int>(rows.size());
   m.padded = (m.n + 3) / 4 * 4;
   for (std::vector<double>* v : {&m.X, &m.Y, &m.Z, &m.ul, &m.ur, &m.v, &m.w2}) v->resize(m.padded);
+  m.whitened = std::any_of(rows.begin(), rows.end(), [](const RefineRow& r) { return r.whitened; });
+  if (m.whitened)
+    for (std::vector<double>& v : m.row_w) v.resize(m.padded);
   for (int i = 0; i < m.padded; ++i) {
     const RefineRow& row = rows[i < m.n ? i : 0];  // padding: copies of row 0 with weight 0
     m.X[i] = row.point.x(), m.Y[i] = row.point.y(), m.Z[i] = row.point.z();
     m.ul[i] = row.z_curr.x(), m.ur[i] = row.z_curr.y(), m.v[i] = row.z_curr.z();
     m.w2[i] = i < m.n ? row.weight * row.weight : 0.0;
+    if (m.whitened) {
+      const Eigen::Matrix3d Wi = row.whitened ? Eigen::Matrix3d(row.row_whitening * W) : W;
+      for (int k = 0; k < 9; ++k) m.row_w[k][i] = Wi(k / 3, k % 3);
+    }
   }
   return m;
 }
@@ -139,7 +147,7 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   SolverSummary summary;
   Eigen::Quaterniond q = motion->rotation;
   Eigen::Vector3d t = motion->translation;
-  const MotionRowsSoA m = MotionRowsOf(rows);  // the solve's only allocations: these and its buffers
+  const MotionRowsSoA m = MotionRowsOf(rows, W);  // the solve's only allocations: these and its buffers
   MotionBuffers buffers(m.padded);
   MotionSystem current, trial;
   const MotionKernelParams start = MakeMotionKernelParams(q.toRotationMatrix(), t, W, rig);
@@ -205,7 +213,7 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
 bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
                        const RobustLoss& loss, const Rigid3& motion, Matrix6d* H, double* weighted_r2,
                        int* residuals) {
-  const MotionRowsSoA m = MotionRowsOf(rows);
+  const MotionRowsSoA m = MotionRowsOf(rows, W);
   for (int i = 0; i < m.n; ++i)
     if (!(m.Z[i] > kMinDepth)) return false;
   MotionBuffers b(m.padded);

@@ -43,6 +43,10 @@ struct RefineRow {
   int input_row = -1;
   Eigen::Vector3d z_prev, z_curr, point;
   double weight = 1.0;
+  // Motion only, the residual's propagated noise model (robust/residual_noise.h): r = row_whitening W e,
+  // W the solve's whitening. BA ignores it (it models the frame k-1 point itself).
+  bool whitened = false;
+  Eigen::Matrix3d row_whitening = Eigen::Matrix3d::Identity();
 };
 
 struct SolverSettings {

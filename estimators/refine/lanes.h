@@ -63,6 +63,28 @@ inline void StereoView(const MotionKernelParams& p, const V4& x, const V4& y, co
   }
 }
 
+// StereoView with a whitening per lane (w[k]: entry k of each row's row-major W).
+inline void StereoViewRowW(const MotionKernelParams& p, const V4& x, const V4& y, const V4& z, const V4& ul,
+                           const V4& ur, const V4& v, const V4 (&w)[9], View* out) {
+  const V4 iz = 1.0 / z;
+  const V4 fx = p.f * iz;
+  const double fb = p.fb;
+  const V4 pul = fx * x + p.cx;
+  const V4 e0 = ul - pul;
+  const V4 e1 = ur - (pul - fb * iz);
+  const V4 e2 = v - (fx * y + p.cy);
+  const V4 j0 = -fx * x * iz, j1 = -(fx * x - fb * iz) * iz, j2 = -fx * y * iz;
+  for (int k = 0; k < 3; ++k) {
+    const V4& w0 = w[3 * k];
+    const V4& w1 = w[3 * k + 1];
+    const V4& w2 = w[3 * k + 2];
+    out->r[k] = w0 * e0 + w1 * e1 + w2 * e2;
+    out->a[k][0] = fx * (w0 + w1);
+    out->a[k][1] = fx * w2;
+    out->a[k][2] = w0 * j0 + w1 * j1 + w2 * j2;
+  }
+}
+
 // dr/d(w, t) under the left perturbation at Y_c = (xc, yc, zc): row k is A_k = [(a_k x Y_c)^T, -a_k^T].
 inline void MotionJacobian(const View& g, const V4& xc, const V4& yc, const V4& zc, V4 A[3][6]) {
   for (int k = 0; k < 3; ++k) {

@@ -31,7 +31,13 @@ inline void RowsView(const MotionRowsSoA& m, const MotionKernelParams& p, int i0
   lanes::Load3(m.X, m.Y, m.Z, i0, &X, &Y, &Z);
   lanes::Load3(m.ul, m.ur, m.v, i0, &ul, &ur, &v);
   lanes::Transform(p, X, Y, Z, xc, yc, zc);
-  lanes::StereoView(p, *xc, *yc, *zc, ul, ur, v, g);
+  if (m.whitened) {
+    V4 w[9];
+    for (int k = 0; k < 9; ++k) lanes::Get(m.row_w[k], i0, &w[k]);
+    lanes::StereoViewRowW(p, *xc, *yc, *zc, ul, ur, v, w, g);
+  } else {
+    lanes::StereoView(p, *xc, *yc, *zc, ul, ur, v, g);
+  }
 }
 
 }  // namespace
@@ -58,17 +64,23 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void MotionNormalEqu
   V4 acc[27];
   for (V4& a : acc) a = V4{};
   for (int j0 = 0; j0 < num_active; j0 += 4) {
-    V4 X, Y, Z, ul, ur, v, ci;
+    V4 X, Y, Z, ul, ur, v, ci, row_w[9] = {};
     for (int l = 0; l < 4; ++l) {
       const bool real = j0 + l < num_active;
       const int i = active[real ? j0 + l : 0];
       X[l] = m.X[i], Y[l] = m.Y[i], Z[l] = m.Z[i], ul[l] = m.ul[i], ur[l] = m.ur[i], v[l] = m.v[i];
       ci[l] = real ? c[i] : 0.0;
+      if (m.whitened)
+        for (int k = 0; k < 9; ++k) row_w[k][l] = m.row_w[k][i];
     }
     V4 xc, yc, zc;
     lanes::Transform(p, X, Y, Z, &xc, &yc, &zc);
     lanes::View g;
-    lanes::StereoView(p, xc, yc, zc, ul, ur, v, &g);
+    if (m.whitened) {
+      lanes::StereoViewRowW(p, xc, yc, zc, ul, ur, v, row_w, &g);
+    } else {
+      lanes::StereoView(p, xc, yc, zc, ul, ur, v, &g);
+    }
     const V4* r = g.r;
     V4 A[3][6];
     lanes::MotionJacobian(g, xc, yc, zc, A);

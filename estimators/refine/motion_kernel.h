@@ -20,6 +20,10 @@ namespace noisevo {
 // multiple of 4 rows.
 struct MotionRowsSoA {
   std::vector<double> X, Y, Z, ul, ur, v, w2;
+  // Per-row whitening (the residual's propagated noise model, robust/residual_noise.h): when `whitened`,
+  // row i's residual is r = W_i e with W_i row-major in row_w[0..9)[i], and the kernels' global W is unused.
+  bool whitened = false;
+  std::vector<double> row_w[9];
   int n = 0;       // real rows
   int padded = 0;  // n rounded up to a multiple of 4
 };

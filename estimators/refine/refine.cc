@@ -271,8 +271,13 @@ SolverSummary SolveMotionCeres(const std::vector<Row>& rows, const StereoRig& ri
     ceres::CostFunction* cost =
         o.autodiff ? static_cast<ceres::CostFunction*>(
                          new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(
-                             new MotionResidualAutoDiff{rig, row.point, row.z_curr, model.whitening}))
-                   : new MotionCost(rig, row.point, row.z_curr, model.whitening);
+                             new MotionResidualAutoDiff{
+                                 rig, row.point, row.z_curr,
+                                 row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening)
+                                              : model.whitening}))
+                   : new MotionCost(rig, row.point, row.z_curr,
+                                    row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening)
+                                                 : model.whitening);
     problem.AddResidualBlock(cost, BlockLoss(loss.get(), row.weight, o.viso2_weights, &owned), x.q, x.t);
   }
   problem.SetManifold(x.q, new ceres::EigenQuaternionManifold);
@@ -329,15 +334,43 @@ SolverSummary SolveBundleCeres(const std::vector<Row>& rows, const StereoRig& ri
   return s;
 }
 
+// The rows' propagated whitening (robust/residual_noise.h) at `motion`, on top of the model's.
+void WhitenRows(const StereoRig& rig, const Eigen::Matrix3d& model_whitening, const Rigid3& motion,
+                std::vector<Row>* rows) {
+  for (Row& row : *rows) {
+    row.whitened = true;
+    row.row_whitening = PropagatedWhitening(rig, row.point, motion, model_whitening);
+  }
+}
+
 // One solve of the strategy's problem on `rows` with the chosen back end, from and into (motion, points).
-SolverSummary Solve(const std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
+// Motion only with the propagated residual noise: solved again with the rows' whitening re-evaluated at each
+// result until the motion moves less than 1e-7 (rad + m: the whitening changes by ~1e-7 relative there), at
+// most kPropagationRounds solves; the rows keep
+// the whitening of the final motion (for its covariance).
+SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
                     const RefineOptions& o, Rigid3* motion, std::vector<Eigen::Vector3d>* points,
                     BundleWorkspace* workspace) {
   const bool ceres_backend = o.backend == SolverBackend::kCeres;
-  if (o.strategy == RefineStrategy::kMotion)
-    return ceres_backend
-               ? SolveMotionCeres(rows, rig, model, o, motion)
-               : SolveMotionGaussNewton(rows, rig, model.whitening, model.loss, SettingsOf(o), motion);
+  const auto motion_solve = [&](Rigid3* m) {
+    return ceres_backend ? SolveMotionCeres(rows, rig, model, o, m)
+                         : SolveMotionGaussNewton(rows, rig, model.whitening, model.loss, SettingsOf(o), m);
+  };
+  if (o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated) {
+    SolverSummary s;
+    for (int round = 0; round < kPropagationRounds; ++round) {
+      WhitenRows(rig, model.whitening, *motion, &rows);
+      const Rigid3 before = *motion;
+      s = motion_solve(motion);
+      if (!s.usable) return s;
+      const double moved = (motion->translation - before.translation).norm() +
+                           motion->rotation.angularDistance(before.rotation);
+      if (moved < 1e-7) break;
+    }
+    WhitenRows(rig, model.whitening, *motion, &rows);
+    return s;
+  }
+  if (o.strategy == RefineStrategy::kMotion) return motion_solve(motion);
   return ceres_backend ? SolveBundleCeres(rows, rig, model.whitening, model.loss, false, o, motion, points)
                        : SolveBundleGaussNewton(rows, rig, model.whitening, model.loss, false, SettingsOf(o),
                                                 motion, points, workspace);

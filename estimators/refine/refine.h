@@ -53,6 +53,7 @@ const char* ToString(Classification c);  // paper, two_view
 bool ParseClassification(const std::string& text, Classification* c);
 std::string ClassificationNames(const char* separator = ", ");
 constexpr int kMaxReclassifications = 4;
+constexpr int kPropagationRounds = 4;
 
 // Which cost refines an initialiser's result:
 //   kFitted   the cost of the noise model the initialiser fitted (CostFor; the paper's section "Handling
@@ -92,6 +93,11 @@ struct RefineOptions {
   // kBundleNoise: SQUAREM-accelerated EM (refine/inlier_noise_em.h; the same fixed point in about 2.5x fewer
   // iterations). false: the plain EM, the reference a test compares it with.
   bool accelerate_noise = true;
+  // Motion only, beyond the paper: the residual's propagated noise model (robust/residual_noise.h). Each row's
+  // residual is whitened by its covariance propagated from both frames, evaluated at the current motion: the
+  // solve is repeated with the whitening re-evaluated at its result until the motion stops moving (at most
+  // kPropagationRounds solves). BA and BA + noise model the frame k-1 point themselves: there it changes nothing.
+  ResidualNoise residual_noise = ResidualNoise::kIsotropic;
 
   std::string Check() const;
 };

@@ -29,6 +29,7 @@ InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) 
   r.solver = o.method == InitMethod::kErode   ? "none"
              : o.method == InitMethod::kViso2 ? "gauss_newton_3"
                                               : ToString(o.solver);
+  r.residual_noise = ToString(o.residual_noise);
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
   return r;
@@ -67,7 +68,15 @@ void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitRe
 }
 
 template <typename Solver, typename Scorer>
-InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o, Scorer& scorer) {
+InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOptions& o, Scorer& scorer) {
+  // The propagated residual noise: the rows whitened at the prior (robust/residual_noise.h). One copy of the
+  // rows per pair, outside the hypothesis loop.
+  std::optional<PreparedMatches> whitened;
+  if (o.residual_noise == ResidualNoise::kPropagated) {
+    whitened.emplace(prepared);
+    SetPropagatedWhitening(&*whitened, o.motion_prior ? *o.motion_prior : Rigid3::Identity());
+  }
+  const PreparedMatches& m = whitened ? *whitened : prepared;
   std::vector<int> order;  // PROSAC's ranking
   if (o.sampling == Sampling::kProsac) {
     order = ProsacOrder(m);
@@ -93,6 +102,17 @@ InitReport RunWith(const PreparedMatches& m, InitReport r, const InitOptions& o,
   loop.lo.enabled = o.local_optimisation;
   loop.seed = o.seed;
   LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
+  if (whitened && result.found) {
+    // Re-evaluated at the best hypothesis, which is far closer to the motion than the prior: its score, the
+    // classification and the fitted noise model under the rows' whitening there. (A second local optimisation
+    // here was measured to change nothing after motion-only refinement, which re-evaluates the whitening
+    // itself, at 40% more time.)
+    SetPropagatedWhitening(&*whitened, result.best);
+    Residuals<Scorer>(m, result.best, &buffers);
+    scorer.OnNewBest(typename Scorer::Support{});  // no best yet: the scorers' pruning bounds reset
+    result.support = scorer.Score(buffers.View(m));
+    scorer.OnNewBest(result.support);
+  }
   r.iterations = result.iterations;
   r.hypotheses = result.hypotheses;
   r.lo_runs = result.lo_runs;
@@ -232,6 +252,11 @@ std::string InitOptions::Check() const {
   if ((sprt || sampling != Sampling::kUniform) && (method == InitMethod::kErode || method == InitMethod::kViso2))
     return std::string(sprt ? "sprt" : "sampling") + ": sprt and prosac apply to the hypothesise-and-test scorers, not " +
            ToString(method);
+  if (residual_noise == ResidualNoise::kPropagated && (method == InitMethod::kErode || method == InitMethod::kViso2))
+    return std::string("residual_noise: propagated applies to the hypothesise-and-test scorers, not ") +
+           ToString(method);
+  if (motion_prior && !(motion_prior->translation.allFinite() && motion_prior->rotation.coeffs().allFinite()))
+    return "motion_prior: must be finite";
   if (local_optimisation && method != InitMethod::kRansac && method != InitMethod::kMsac &&
       method != InitMethod::kAcRansac)
     return std::string("lo: local optimisation applies to the threshold scorers ransac, msac and acransac, not ") +

@@ -24,6 +24,7 @@
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/robust/prepared_matches.h"
 #include "estimators/robust/report.h"
+#include "estimators/robust/residual_noise.h"
 #include "estimators/robust/sampler.h"
 #include "estimators/solvers/minimal_solvers.h"
 
@@ -93,6 +94,12 @@ struct InitOptions {
   int erode_max_iterations = 100;
   bool viso2_weights = false;  // LIBVISO2 weights in scoring (eq. viso_weight)
   std::uint64_t seed = 1;      // the sample sequence's stream
+  // Beyond the paper: the residual's noise model (robust/residual_noise.h). kPropagated whitens each row by
+  // its covariance propagated from both frames, evaluated at motion_prior (the identity when unset, where it
+  // is the isotropic model) for the hypothesis loop and re-evaluated at the best hypothesis for the final
+  // score, the classification and the fitted noise model. The hypothesise-and-test scorers only.
+  ResidualNoise residual_noise = ResidualNoise::kIsotropic;
+  std::optional<Rigid3> motion_prior;
 
   // Empty when usable, else "key: what is wrong", the key being the option's name (docs/command-line.md#ranges).
   std::string Check() const;

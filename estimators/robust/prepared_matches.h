@@ -31,8 +31,20 @@ struct PreparedMatches {
   std::vector<double> weight;
   bool weighted = false;
   std::vector<double> distance;  // StereoMatch::distance of each usable row (NaN when unknown): PROSAC's ranking
+  // The residual's propagated noise model (robust/residual_noise.h), when whitened: the upper-triangular W_i
+  // of each row (r = W e: r0 = w00 e0 + w01 e1 + w02 e2, r1 = w11 e1 + w12 e2, r2 = w22 e2), which the
+  // residual kernels apply before squaring. Empty and false by default (r = e).
+  bool whitened = false;
+  std::vector<double> w00, w01, w02, w11, w12, w22;
 
   int size() const { return static_cast<int>(row.size()); }
+  // Row i's whitening W (the identity when not whitened).
+  Eigen::Matrix3d Whitening(int i) const {
+    if (!whitened) return Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d W;
+    W << w00[i], w01[i], w02[i], 0, w11[i], w12[i], 0, 0, w22[i];
+    return W;
+  }
 };
 
 // Rows with a coordinate beyond this many px (or not finite, or a non-positive disparity) are rejected and

@@ -16,6 +16,7 @@ struct InitReport {
   bool success = false;
   std::string failure;       // why not, when !success ("too few points: ...", "no meaningful model", ...)
   std::string method;        // ransac, msac, mlesac, amlesac, acransac, erode, viso2, magsacpp
+  std::string residual_noise = "isotropic";  // the residual noise model scored: isotropic, propagated
   std::string solver;        // gao, lambdatwist, stereo3d (none for erode)
   Rigid3 curr_from_prev;     // identity when !success
   std::vector<int> inliers;  // indices into the caller's rows, ascending

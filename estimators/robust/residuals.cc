@@ -11,7 +11,7 @@ namespace {
 // Rows [i0, i1): squared residuals into sq and, with kComponents, the components into eu, er, ev. Branch-free
 // so that the compiler vectorises it (RowResidual: a select, no guarded division); always inlined, so that
 // it is compiled for each target of its callers.
-template <bool kComponents>
+template <bool kComponents, bool kWhitened = false>
 __attribute__((always_inline)) inline void ResidualRows(const PreparedMatches& m, const RowResidual& row,
                                                         int i0, int i1, double* __restrict sq,
                                                         double* __restrict eu, double* __restrict er,
@@ -22,9 +22,20 @@ __attribute__((always_inline)) inline void ResidualRows(const PreparedMatches& m
   const double* __restrict ul = m.ul.data();
   const double* __restrict ur = m.ur.data();
   const double* __restrict v = m.v.data();
+  const double* __restrict w00 = m.w00.data();
+  const double* __restrict w01 = m.w01.data();
+  const double* __restrict w02 = m.w02.data();
+  const double* __restrict w11 = m.w11.data();
+  const double* __restrict w12 = m.w12.data();
+  const double* __restrict w22 = m.w22.data();
   for (int i = i0; i < i1; ++i) {
     double e0, e1, e2;
-    sq[i] = row.Squared(X[i], Y[i], Z[i], ul[i], ur[i], v[i], &e0, &e1, &e2);
+    if constexpr (kWhitened) {
+      sq[i] = row.WhitenedSquared(X[i], Y[i], Z[i], ul[i], ur[i], v[i], w00[i], w01[i], w02[i], w11[i], w12[i],
+                                  w22[i], &e0, &e1, &e2);
+    } else {
+      sq[i] = row.Squared(X[i], Y[i], Z[i], ul[i], ur[i], v[i], &e0, &e1, &e2);
+    }
     if constexpr (kComponents) {
       eu[i] = e0;
       er[i] = e1;
@@ -36,11 +47,15 @@ __attribute__((always_inline)) inline void ResidualRows(const PreparedMatches& m
 template <bool kComponents>
 inline void ResidualKernel(const PreparedMatches& m, const Rigid3& curr_from_prev, double* __restrict sq,
                            double* __restrict eu, double* __restrict er, double* __restrict ev) {
-  ResidualRows<kComponents>(m, RowResidual(curr_from_prev, m.rig), 0, m.size(), sq, eu, er, ev);
+  if (m.whitened) {
+    ResidualRows<kComponents, true>(m, RowResidual(curr_from_prev, m.rig), 0, m.size(), sq, eu, er, ev);
+  } else {
+    ResidualRows<kComponents>(m, RowResidual(curr_from_prev, m.rig), 0, m.size(), sq, eu, er, ev);
+  }
 }
 
 // The fused pass: `Sums` is TruncatedLanes or OutlierCount.
-template <typename Sums>
+template <typename Sums, bool kWhitened>
 __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m, const Rigid3& curr_from_prev,
                                                        double t2, double bound, double* sq, double* cost,
                                                        int* inliers) {
@@ -50,7 +65,7 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
   Sums sums(n);
   for (int i0 = 0; i0 < n; i0 += kScoreBlock) {
     const int i1 = std::min(i0 + kScoreBlock, n);
-    ResidualRows<false>(m, row, i0, i1, sq, nullptr, nullptr, nullptr);
+    ResidualRows<false, kWhitened>(m, row, i0, i1, sq, nullptr, nullptr, nullptr);
     sums.Add(sq, w, i0, i1, t2);
     if (i1 < n && !(sums.Cost() < bound)) return false;
   }
@@ -133,14 +148,16 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
 __attribute__((target_clones("arch=x86-64-v3", "default"))) bool TruncatedCostOfMotion(
     const PreparedMatches& m, const Rigid3& curr_from_prev, double t2, double bound, double* sq, double* cost,
     int* inliers) {
+  if (m.whitened) return ScoreKernel<TruncatedLanes, true>(m, curr_from_prev, t2, bound, sq, cost, inliers);
   if (!m.weighted) return TruncatedVectorKernel(m, curr_from_prev, t2, bound, sq, cost, inliers);
-  return ScoreKernel<TruncatedLanes>(m, curr_from_prev, t2, bound, sq, cost, inliers);
+  return ScoreKernel<TruncatedLanes, false>(m, curr_from_prev, t2, bound, sq, cost, inliers);
 }
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) bool OutlierCostOfMotion(
     const PreparedMatches& m, const Rigid3& curr_from_prev, double t2, double bound, double* sq, double* cost,
     int* inliers) {
-  return ScoreKernel<OutlierCount>(m, curr_from_prev, t2, bound, sq, cost, inliers);
+  if (m.whitened) return ScoreKernel<OutlierCount, true>(m, curr_from_prev, t2, bound, sq, cost, inliers);
+  return ScoreKernel<OutlierCount, false>(m, curr_from_prev, t2, bound, sq, cost, inliers);
 }
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void ComputeSquaredResiduals(

@@ -30,6 +30,26 @@ struct RowResidual {
   // every scorer's `<` treats as an outlier. e0, e1, e2: the components (uL, uR, v).
   double Squared(double X, double Y, double Z, double ul, double ur, double v, double* e0, double* e1,
                  double* e2) const {
+    const double zc = Errors(X, Y, Z, ul, ur, v, e0, e1, e2);
+    return *e0 * *e0 + *e1 * *e1 + *e2 * *e2 + (zc > 1e-9 ? 0.0 : kBehindCamera);
+  }
+  // The same for the whitened residual r = W e, W upper triangular (w00 w01 w02 / w11 w12 / w22): the row's
+  // propagated noise model (robust/residual_noise.h). r0, r1, r2: the whitened components.
+  double WhitenedSquared(double X, double Y, double Z, double ul, double ur, double v, double w00, double w01,
+                         double w02, double w11, double w12, double w22, double* r0, double* r1,
+                         double* r2) const {
+    double e0, e1, e2;
+    const double zc = Errors(X, Y, Z, ul, ur, v, &e0, &e1, &e2);
+    *r0 = w00 * e0 + w01 * e1 + w02 * e2;
+    *r1 = w11 * e1 + w12 * e2;
+    *r2 = w22 * e2;
+    return *r0 * *r0 + *r1 * *r1 + *r2 * *r2 + (zc > 1e-9 ? 0.0 : kBehindCamera);
+  }
+
+ private:
+  // e = z - pi(R Y + t); returns the moved point's depth.
+  double Errors(double X, double Y, double Z, double ul, double ur, double v, double* e0, double* e1,
+                double* e2) const {
     const double xc = r00 * X + r01 * Y + r02 * Z + tx;
     const double yc = r10 * X + r11 * Y + r12 * Z + ty;
     const double zc = r20 * X + r21 * Y + r22 * Z + tz;
@@ -38,14 +58,15 @@ struct RowResidual {
     *e0 = ul - pul;
     *e1 = ur - (pul - fb * iz);
     *e2 = v - (f * yc * iz + cy);
-    return *e0 * *e0 + *e1 * *e1 + *e2 * *e2 + (zc > 1e-9 ? 0.0 : kBehindCamera);
+    return zc;
   }
 };
 
 // True for a usable squared residual: finite and not flagged behind the camera (false for NaN).
 inline bool InFront(double sq) { return sq < kBehindCamera; }
 
-// Squared residual norms into sq[0..n), and optionally the components e_uL, e_uR, e_v. Compiled twice
+// Squared residual norms into sq[0..n), and optionally the components e_uL, e_uR, e_v (of r = W e when m is
+// whitened: robust/residual_noise.h). Compiled twice
 // (x86-64-v3 with AVX2, and the baseline) and chosen at load time; both give the same numbers (no
 // floating-point contraction).
 void ComputeSquaredResiduals(const PreparedMatches& m, const Rigid3& curr_from_prev, double* sq);

@@ -46,6 +46,15 @@ class Sprt {
       const int i = order_[j];
       X_[j] = m.X[i], Y_[j] = m.Y[i], Z_[j] = m.Z[i], ul_[j] = m.ul[i], ur_[j] = m.ur[i], v_[j] = m.v[i];
     }
+    whitened_ = m.whitened;
+    if (whitened_) {  // the rows' whitening (robust/residual_noise.h) in the same order
+      for (auto* v : {&w00_, &w01_, &w02_, &w11_, &w12_, &w22_}) v->resize(n_);
+      for (int j = 0; j < n_; ++j) {
+        const int i = order_[j];
+        w00_[j] = m.w00[i], w01_[j] = m.w01[i], w02_[j] = m.w02[i];
+        w11_[j] = m.w11[i], w12_[j] = m.w12[i], w22_[j] = m.w22[i];
+      }
+    }
     Update();
   }
 
@@ -59,10 +68,19 @@ class Sprt {
     double block[kBlock];
     for (int j0 = 0; j0 < n_; j0 += kBlock) {
       const int len = std::min(kBlock, n_ - j0);
-      for (int k = 0; k < len; ++k) {
-        const int j = j0 + k;
-        double e0, e1, e2;
-        block[k] = row.Squared(X_[j], Y_[j], Z_[j], ul_[j], ur_[j], v_[j], &e0, &e1, &e2);
+      if (whitened_) {
+        for (int k = 0; k < len; ++k) {
+          const int j = j0 + k;
+          double e0, e1, e2;
+          block[k] = row.WhitenedSquared(X_[j], Y_[j], Z_[j], ul_[j], ur_[j], v_[j], w00_[j], w01_[j], w02_[j],
+                                         w11_[j], w12_[j], w22_[j], &e0, &e1, &e2);
+        }
+      } else {
+        for (int k = 0; k < len; ++k) {
+          const int j = j0 + k;
+          double e0, e1, e2;
+          block[k] = row.Squared(X_[j], Y_[j], Z_[j], ul_[j], ur_[j], v_[j], &e0, &e1, &e2);
+        }
       }
       int c = 0;
       for (int k = 0; k < len; ++k) {
@@ -112,6 +130,8 @@ class Sprt {
   int n_;
   std::vector<int> order_;
   std::vector<double> X_, Y_, Z_, ul_, ur_, v_;  // the rows in checking order
+  bool whitened_ = false;
+  std::vector<double> w00_, w01_, w02_, w11_, w12_, w22_;
   double epsilon_ = 0.1, delta_ = 0.01;
   double a_ = 1, log_a_ = 0, log_consistent_ = 0, log_inconsistent_ = 0;
   int rejections_ = 0;

@@ -17,7 +17,7 @@ double Cost(const PreparedMatches& m, const Rigid3& X, const std::vector<int>& r
   for (int i : rows) {
     const Eigen::Vector3d Yc = R * m.point_prev[i] + X.translation;
     if (!(Yc.z() > 0)) return std::numeric_limits<double>::infinity();
-    cost += w[i] * (Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]) - m.rig.Project(Yc)).squaredNorm();
+    cost += w[i] * (m.Whitening(i) * (Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]) - m.rig.Project(Yc))).squaredNorm();
   }
   return cost;
 }
@@ -48,6 +48,13 @@ WeightedFit FitMotionWeighted(const PreparedMatches& m, const Rigid3& start, con
       A.leftCols<3>() = -Hat(Yc);
       A.rightCols<3>().setIdentity();
       A = m.rig.ProjectJacobian(Yc) * A;  // e(delta) ~ e - A delta
+      if (m.whitened) {  // the row's propagated noise model: r = W e (robust/residual_noise.h)
+        const Eigen::Matrix3d W = m.Whitening(i);
+        A = W * A;
+        H.noalias() += weights[i] * A.transpose() * A;
+        g.noalias() += weights[i] * A.transpose() * (W * e);
+        continue;
+      }
       H.noalias() += weights[i] * A.transpose() * A;
       g.noalias() += weights[i] * A.transpose() * e;
     }

@@ -14,9 +14,10 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoRig& rig,
-                          const VoConfig& config, int frame, std::uint64_t trial) {
+                          const VoConfig& config, int frame, std::uint64_t trial, const Rigid3* motion_prior) {
   PairEstimate p;
   InitOptions init = config.init;
+  if (motion_prior && init.residual_noise == ResidualNoise::kPropagated) init.motion_prior = *motion_prior;
   init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial,
                       static_cast<std::uint64_t>(RngPurpose::kSampler));
   auto start = std::chrono::steady_clock::now();
@@ -46,7 +47,7 @@ VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)
   result.world_from_cam.push_back(Rigid3::Identity());
   Rigid3 previous_motion = Rigid3::Identity();
   for (int k = 1; k < num_frames; ++k) {
-    PairEstimate p = EstimatePair(load(k), rig, config, k);
+    PairEstimate p = EstimatePair(load(k), rig, config, k, 0, k > 1 ? &previous_motion : nullptr);
     if (!p.success) {
       ++result.failed_pairs;
       p.curr_from_prev = previous_motion;  // constant velocity

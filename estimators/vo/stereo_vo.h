@@ -33,8 +33,11 @@ struct PairEstimate {
   double init_ms = 0, refine_ms = 0;
 };
 
+// `motion_prior`: the motion the residual's propagated noise model is first evaluated at (InitOptions::
+// motion_prior); RunVo passes the previous pair's (constant velocity). Unused with the isotropic model.
 PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoRig& rig,
-                          const VoConfig& config, int frame, std::uint64_t trial = 0);
+                          const VoConfig& config, int frame, std::uint64_t trial = 0,
+                          const Rigid3* motion_prior = nullptr);
 
 struct VoResult {
   std::vector<Rigid3> world_from_cam;  // T_0 = I, T_k = T_{k-1} X_k^-1

@@ -30,6 +30,7 @@ struct Data {
   sim::Scenario scenario;
   sim::SimulatedPair pair;
   PreparedMatches prepared;
+  PreparedMatches whitened;  // the same rows with the propagated residual noise at the true motion
   SampleSequence samples{1, 4, 4, 1};  // the 1000 samples every per-hypothesis benchmark cycles through
 };
 
@@ -41,6 +42,8 @@ const Data& TheData() {
     d.scenario.outliers.rate = 0.3;
     d.pair = sim::SequenceSimulator(d.scenario).SimulatePair(1);
     d.prepared = PrepareMatches(d.pair.matches, d.scenario.rig, false);
+    d.whitened = d.prepared;
+    SetPropagatedWhitening(&d.whitened, d.pair.curr_from_prev);
     d.samples = SampleSequence(7, d.prepared.size(), 4, 1000);
     return d;
   }();
@@ -88,16 +91,17 @@ BENCHMARK(BM_ResidualsAndMsacScore)->Name("score_loop/msac_1000");
 // One hypothesis as the loop runs it: solve (Gao + 4th point) + residuals + score, keeping the best (so
 // AC-RANSAC's bounds are those of a run in progress). Cycles through the 1000 samples of the sequence.
 template <typename Scorer>
-void BM_Hypothesis(benchmark::State& state, Scorer scorer) {
+void BM_Hypothesis(benchmark::State& state, Scorer scorer, bool propagated = false) {
   const Data& d = TheData();
-  ResidualBuffers b(d.prepared.size());
-  const ResidualView view = b.View(d.prepared);
+  const PreparedMatches& m = propagated ? d.whitened : d.prepared;
+  ResidualBuffers b(m.size());
+  const ResidualView view = b.View(m);
   typename Scorer::Support best;
   int it = 0;
   for (auto _ : state) {
     Rigid3 h;
-    if (GaoP3PSolver::Solve(d.prepared, d.samples.sample(it++ % 1000), &h)) {
-      Residuals<Scorer>(d.prepared, h, &b);
+    if (GaoP3PSolver::Solve(m, d.samples.sample(it++ % 1000), &h)) {
+      Residuals<Scorer>(m, h, &b);
       const auto support = scorer.Score(view);
       if (Scorer::IsLeftBetter(support, best)) {
         best = support;
@@ -124,6 +128,19 @@ void BM_HypothesisMagsac(benchmark::State& s) { BM_Hypothesis(s, MagsacPlusPlusS
 BENCHMARK(BM_HypothesisRansac)->Name("hypothesis/ransac");
 BENCHMARK(BM_HypothesisMagsac)->Name("hypothesis/magsacpp");
 BENCHMARK(BM_HypothesisMsac)->Name("hypothesis/msac");
+// The residual's propagated noise model (robust/residual_noise.h): each row whitened, W e before squaring.
+void BM_HypothesisMsacPropagated(benchmark::State& s) { BM_Hypothesis(s, MsacScorer(2.0), true); }
+BENCHMARK(BM_HypothesisMsacPropagated)->Name("hypothesis/msac_propagated");
+// Whitening every row at a motion (once per pair, and once more at the best hypothesis).
+void BM_SetPropagatedWhitening(benchmark::State& state) {
+  PreparedMatches m = TheData().prepared;
+  for (auto _ : state) {
+    SetPropagatedWhitening(&m, TheData().pair.curr_from_prev);
+    benchmark::DoNotOptimize(m.w00.data());
+  }
+  state.SetItemsProcessed(state.iterations() * m.size());
+}
+BENCHMARK(BM_SetPropagatedWhitening)->Name("whitening/propagated_1000");
 BENCHMARK(BM_HypothesisMlesac)->Name("hypothesis/mlesac");
 BENCHMARK(BM_HypothesisAmlesac)->Name("hypothesis/amlesac");
 BENCHMARK(BM_HypothesisAcRansac)->Name("hypothesis/acransac");

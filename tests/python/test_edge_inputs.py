@@ -18,6 +18,7 @@ def pair():
     ({"threshold": "abc"}, "threshold"), ({"iterations": 1.5}, "iterations"), ({"init": 5}, "init"),
     ({"adaptive": "yes"}, "adaptive"), ({"adaptive": 1}, "adaptive"), ({"threshold": True}, "threshold"),
     ({"seed": 2.0}, "seed"), ({"sprt": None}, "sprt"), ({"refine": ["ba"]}, "refine"),
+    ({"residual_noise": 1}, "residual_noise"),
 ])
 def test_a_wrong_type_is_a_type_error_naming_the_option(pair, kw, name):
     with pytest.raises(TypeError, match=r"^%s: expects" % name):
@@ -92,3 +93,15 @@ def test_numpy_values_in_a_scenario_dict():
     assert p["frames"] == 4
     with pytest.raises(TypeError, match="scenario: a value of type object"):
         noisevo.simulate({"trajectory": {"frames": object()}})
+
+
+def test_the_propagated_residual_noise_keeps_exact_data_exact(pair):
+    # Issue 25: each row whitened by its covariance propagated from both frames; exact data stay exact, and the
+    # JSON says which model scored the rows.
+    for refine in ("none", "motion"):
+        r = noisevo.estimate(pair["matches"], pair["rig"], residual_noise="propagated", refine=refine)
+        assert r["success"] and r["residual_noise"] == "propagated"
+        assert np.abs(np.array(r["R"]) - pair["R"]).max() < 1e-9
+        assert np.abs(np.array(r["t"]) - pair["t"]).max() < 1e-9
+    with pytest.raises(ValueError, match="residual-noise|residual_noise"):
+        noisevo.estimate(pair["matches"], pair["rig"], residual_noise="anisotropic")

@@ -195,6 +195,7 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
     else if (k == "min_depth") f.min_depth_m = AsNumber(v, k);
     else if (k == "adaptive") f.adaptive = AsBool(v, k);
     else if (k == "stopping") f.stopping = AsString(v, k);
+    else if (k == "residual_noise") f.residual_noise = AsString(v, k);
     else if (k == "confidence") f.confidence = AsNumber(v, k);
     else if (k == "orsa") f.orsa = AsBool(v, k);
     else if (k == "lo") f.local_optimisation = AsBool(v, k);

@@ -1,0 +1,185 @@
+// The residual's propagated noise model (robust/residual_noise.h): its covariance against a Monte-Carlo one,
+// exact data, and what it buys in scoring and motion-only refinement.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "estimators/geometry/random.h"
+#include "estimators/refine/refine.h"
+#include "estimators/robust/initialise.h"
+#include "estimators/robust/residual_noise.h"
+#include "sim/eval/pair_metrics.h"
+#include "sim/simulator.h"
+#include "test_scenarios.h"
+
+namespace noisevo {
+namespace {
+
+using testing::KittiLike;
+using testing::TrueInliers;
+
+Rigid3 Motion(double yaw_deg, const Eigen::Vector3d& t) {
+  return Rigid3(Eigen::Matrix3d(Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY())), t);
+}
+
+TEST(ResidualNoise, CovarianceMatchesMonteCarloPerRowType) {
+  // e = z_k - pi(R tri(z_{k-1}) + t) with both measurements N(0, sigma^2 I): its sample covariance over K draws
+  // against sigma^2 (I + M M^T). Each entry's sampling sd is sqrt((S_ii S_jj + S_ij^2) / K); the bound is 5 of
+  // them (the linearisation's own error at sigma = 0.05 px is far below).
+  const StereoRig rig = KittiRig();
+  const double sigma = 0.05;
+  const int K = 40000;
+  struct Case {
+    const char* name;
+    Eigen::Vector3d point;
+    Rigid3 motion;
+  };
+  const Case cases[] = {
+      {"near, toward the camera", {1.5, 0.8, 4.0}, Motion(0, {0, 0, -1.5})},
+      {"far", {-6.0, 1.0, 45.0}, Motion(2, {0.1, 0, -1.0})},
+      {"near, turning", {-2.0, 1.2, 6.0}, Motion(8, {0.3, 0.02, -1.0})},
+      {"small motion", {0.5, 0.2, 10.0}, Motion(0.1, {0.01, 0, -0.01})},
+  };
+  int case_index = 0;
+  for (const Case& c : cases) {
+    const Eigen::Vector3d z0 = rig.Project(c.point);
+    const Eigen::Vector3d z1 = rig.Project(c.motion * c.point);
+    Rng rng = Rng::For(7, 1, case_index++, RngPurpose::kTest);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d n0(rng.Normal(), rng.Normal(), rng.Normal()), n1(rng.Normal(), rng.Normal(), rng.Normal());
+      Eigen::Vector3d Y;
+      ASSERT_TRUE(rig.Triangulate(z0 + sigma * n0, &Y));
+      const Eigen::Vector3d e = z1 + sigma * n1 - rig.Project(c.motion * Y);
+      mean += e;
+      S += e * e.transpose();
+    }
+    mean /= K;
+    S = S / K - mean * mean.transpose();
+    const Eigen::Matrix3d expected = sigma * sigma * PropagatedResidualCovariance(rig, c.point, c.motion);
+    SCOPED_TRACE(c.name);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const double sd = std::sqrt((expected(i, i) * expected(j, j) + expected(i, j) * expected(i, j)) / K);
+        EXPECT_NEAR(S(i, j), expected(i, j), 5 * sd) << "entry " << i << j;
+      }
+    std::printf("%s: Sigma_e / sigma^2 diagonal %.3f %.3f %.3f, uL-uR correlation %.3f\n", c.name,
+                expected(0, 0) / (sigma * sigma), expected(1, 1) / (sigma * sigma), expected(2, 2) / (sigma * sigma),
+                expected(0, 1) / std::sqrt(expected(0, 0) * expected(1, 1)));
+  }
+  // At the identity M = I exactly: the whitening is the identity (the isotropic model).
+  EXPECT_LT((PropagatedWhitening(rig, cases[0].point, Rigid3::Identity()) - Eigen::Matrix3d::Identity()).norm(),
+            1e-12);
+  // W^T W (I + M M^T) = 2 I.
+  const Eigen::Matrix3d W = PropagatedWhitening(rig, cases[0].point, cases[0].motion);
+  EXPECT_LT((W.transpose() * W * PropagatedResidualCovariance(rig, cases[0].point, cases[0].motion) -
+             2.0 * Eigen::Matrix3d::Identity())
+                .norm(),
+            1e-12);
+}
+
+TEST(ResidualNoise, WhiteningLeavesExactDataExact) {
+  sim::Scenario s = KittiLike(0.0, 0.3, 300);
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(3);
+  for (InitMethod method : {InitMethod::kMsac, InitMethod::kRansac, InitMethod::kMlesac, InitMethod::kAcRansac,
+                            InitMethod::kMagsacPlusPlus}) {
+    InitOptions io;
+    io.method = method;
+    io.residual_noise = ResidualNoise::kPropagated;
+    io.local_optimisation = method == InitMethod::kMsac;
+    const InitReport init = Initialise(p.matches, s.rig, io);
+    ASSERT_TRUE(init.success) << ToString(method) << ": " << init.failure;
+    EXPECT_LT((init.curr_from_prev.translation - p.curr_from_prev.translation).norm(), 1e-9) << ToString(method);
+    EXPECT_EQ(init.residual_noise, "propagated");
+    RefineOptions ro;
+    ro.residual_noise = ResidualNoise::kPropagated;
+    for (SolverBackend backend : {SolverBackend::kGaussNewton, SolverBackend::kCeres}) {
+      ro.backend = backend;
+      const RefineReport r = Refine(p.matches, s.rig, init, ro);
+      ASSERT_TRUE(r.success) << r.failure;
+      EXPECT_LT((r.curr_from_prev.translation - p.curr_from_prev.translation).norm(), 1e-7) << ToString(method);
+      EXPECT_LT(r.curr_from_prev.rotation.angularDistance(p.curr_from_prev.rotation), 1e-9) << ToString(method);
+    }
+  }
+  InitOptions erode;
+  erode.method = InitMethod::kErode;
+  erode.residual_noise = ResidualNoise::kPropagated;
+  EXPECT_NE(erode.Check().find("residual_noise: propagated applies to the hypothesise-and-test scorers"),
+            std::string::npos);
+}
+
+// Mean squared translation error of MSAC + motion-only refinement over `trials` pairs, isotropic and
+// propagated, and the CRLB's translation trace; the propagated model seen from a constant-velocity prior (the
+// true motion of the previous pair, as the VO gives it).
+struct Efficiency {
+  double isotropic = 0, propagated = 0, bundle = 0, bound = 0;
+  double inlier_recall_iso = 0, inlier_recall_prop = 0, precision_iso = 0, precision_prop = 0;
+};
+
+Efficiency MeasureEfficiency(int trials) {
+  Efficiency e;
+  for (int trial = 0; trial < trials; ++trial) {
+    sim::Scenario s = KittiLike(0.5, 0.3, 1000, 3);
+    s.seed = 100 + trial;
+    sim::SequenceSimulator simulator(s);
+    const sim::SimulatedPair prev = simulator.SimulatePair(1);
+    const sim::SimulatedPair p = simulator.SimulatePair(2);
+    const std::vector<int> truth = TrueInliers(p);
+    for (bool propagated : {false, true}) {
+      InitOptions io;
+      io.seed = 1 + trial;
+      if (propagated) {
+        io.residual_noise = ResidualNoise::kPropagated;
+        io.motion_prior = prev.curr_from_prev;
+      }
+      const InitReport init = Initialise(p.matches, s.rig, io);
+      RefineOptions ro;
+      ro.residual_noise = io.residual_noise;
+      const RefineReport r = Refine(p.matches, s.rig, init, ro);
+      EXPECT_TRUE(r.success) << r.failure;
+      const double err2 = (r.curr_from_prev.translation - p.curr_from_prev.translation).squaredNorm();
+      int hit = 0;
+      for (int i : r.inliers) hit += std::binary_search(truth.begin(), truth.end(), i);
+      const double recall = static_cast<double>(hit) / truth.size();
+      const double precision = r.inliers.empty() ? 0.0 : static_cast<double>(hit) / r.inliers.size();
+      (propagated ? e.propagated : e.isotropic) += err2 / trials;
+      (propagated ? e.inlier_recall_prop : e.inlier_recall_iso) += recall / trials;
+      (propagated ? e.precision_prop : e.precision_iso) += precision / trials;
+    }
+    {  // two-view BA on the isotropic initialisation: the reference the propagated model approximates
+      InitOptions io;
+      io.seed = 1 + trial;
+      RefineOptions ro;
+      ro.strategy = RefineStrategy::kBundle;
+      const RefineReport r = Refine(p.matches, s.rig, Initialise(p.matches, s.rig, io), ro);
+      e.bundle += (r.curr_from_prev.translation - p.curr_from_prev.translation).squaredNorm() / trials;
+    }
+    e.bound += eval::PairCramerRaoBound(s, p).bottomRightCorner<3, 3>().trace() / trials;
+  }
+  return e;
+}
+
+TEST(ResidualNoise, MotionOnlyRefinementGainsEfficiency) {
+  // kitti_like at sigma = 0.5 px and 30% outliers, 1000 rows: motion-only refinement's translation efficiency
+  // tr(CRLB_t) / E|t - t*|^2. Isotropic, the frame k-1 point's error is not modelled; propagated, the cost is
+  // the first-order profile likelihood of two-view BA, so it should be as efficient as BA on the same pairs.
+  // Measured over 100 pairs: isotropic 0.62, propagated 0.86, BA 0.86. The ratios are paired (the same pairs),
+  // so over 40 pairs (0.53, 0.68, 0.68) they are far tighter than the efficiencies themselves.
+  const char* env = std::getenv("NOISEVO_TRIALS");
+  const Efficiency e = MeasureEfficiency(env ? std::atoi(env) : 40);
+  const double eff_iso = e.bound / e.isotropic, eff_prop = e.bound / e.propagated, eff_ba = e.bound / e.bundle;
+  std::printf("translation efficiency: isotropic %.3f, propagated %.3f, BA %.3f; inliers recall %.3f / %.3f, "
+              "precision %.3f / %.3f\n",
+              eff_iso, eff_prop, eff_ba, e.inlier_recall_iso, e.inlier_recall_prop, e.precision_iso,
+              e.precision_prop);
+  EXPECT_GT(eff_prop, 1.15 * eff_iso);
+  EXPECT_GT(eff_prop, 0.9 * eff_ba);
+  EXPECT_GT(e.inlier_recall_prop, 0.97);
+  EXPECT_GT(e.precision_prop, 0.97);
+}
+
+}  // namespace
+}  // namespace noisevo
