@@ -11,6 +11,7 @@
 
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/initialise.h"
+#include "estimators/robust/residual_noise.h"
 #include "estimators/robust/residuals.h"
 #include "estimators/robust/scorers.h"
 #include "estimators/solvers/minimal_solvers.h"
@@ -70,11 +71,13 @@ std::vector<Rigid3> Hypotheses(const PreparedMatches& m, const Rigid3& truth) {
   return out;
 }
 
+// `whitened`: the rows carry the residual's propagated noise model (robust/residual_noise.h), at the truth.
 template <typename Scorer>
-void ExpectFusedMatchesFullPass(bool weighted) {
+void ExpectFusedMatchesFullPass(bool weighted, bool whitened = false) {
   const sim::Scenario s = KittiLike(0.5, 0.3, 997);  // 997: a tail of rows past the last multiple of four
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
-  const PreparedMatches m = PrepareMatches(p.matches, s.rig, weighted);
+  PreparedMatches m = PrepareMatches(p.matches, s.rig, weighted);
+  if (whitened) SetPropagatedWhitening(&m, p.curr_from_prev);
   ASSERT_EQ(m.weighted, weighted);
   ResidualBuffers full(m.size());
   std::vector<double> fused(m.size());
@@ -143,6 +146,11 @@ TEST(FusedScore, MsacMatchesTheFullPass) { ExpectFusedMatchesFullPass<MsacScorer
 TEST(FusedScore, MsacWeightedMatchesTheFullPass) { ExpectFusedMatchesFullPass<MsacScorer>(true); }
 TEST(FusedScore, RansacMatchesTheFullPass) { ExpectFusedMatchesFullPass<RansacScorer>(false); }
 TEST(FusedScore, RansacWeightedMatchesTheFullPass) { ExpectFusedMatchesFullPass<RansacScorer>(true); }
+TEST(FusedScore, MsacWhitenedMatchesTheFullPass) {
+  ExpectFusedMatchesFullPass<MsacScorer>(false, true);  // the four-lane whitened kernel
+  ExpectFusedMatchesFullPass<MsacScorer>(true, true);   // the blocked one, weighted
+  ExpectFusedMatchesFullPass<RansacScorer>(false, true);
+}
 
 template <typename Scorer>
 void ExpectSameLoopResult(bool weighted, bool adaptive) {

@@ -82,6 +82,8 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
 typedef double V4 __attribute__((vector_size(32)));
 typedef long long V4i __attribute__((vector_size(32)));
 
+// kWhitened: the rows' propagated whitening applied as RowResidual::WhitenedSquared does, in its order.
+template <bool kWhitened>
 __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedMatches& m,
                                                                  const Rigid3& curr_from_prev, double t2,
                                                                  double bound, double* sq, double* cost,
@@ -112,9 +114,22 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
       const V4 zc = row.r20 * X + row.r21 * Y + row.r22 * Z + row.tz;
       const V4 iz = 1.0 / zc;
       const V4 pul = row.f * xc * iz + row.cx;
-      const V4 e0 = ul - pul;
-      const V4 e1 = ur - (pul - row.fb * iz);
-      const V4 e2 = v - (row.f * yc * iz + row.cy);
+      V4 e0 = ul - pul;
+      V4 e1 = ur - (pul - row.fb * iz);
+      V4 e2 = v - (row.f * yc * iz + row.cy);
+      if constexpr (kWhitened) {
+        V4 w00, w01, w02, w11, w12, w22;
+        std::memcpy(&w00, m.w00.data() + i, sizeof w00);
+        std::memcpy(&w01, m.w01.data() + i, sizeof w01);
+        std::memcpy(&w02, m.w02.data() + i, sizeof w02);
+        std::memcpy(&w11, m.w11.data() + i, sizeof w11);
+        std::memcpy(&w12, m.w12.data() + i, sizeof w12);
+        std::memcpy(&w22, m.w22.data() + i, sizeof w22);
+        const V4 r0 = w00 * e0 + w01 * e1 + w02 * e2;
+        const V4 r1 = w11 * e1 + w12 * e2;
+        const V4 r2 = w22 * e2;
+        e0 = r0, e1 = r1, e2 = r2;
+      }
       const V4i in_front = zc > min_depth;  // -1 or 0 per lane; false for NaN
       V4 penalty;
       const V4i penalty_bits = behind_bits & ~in_front;  // +0.0 in front, kBehindCamera behind
@@ -135,7 +150,7 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
   TruncatedLanes lanes(n);
   for (int l = 0; l < 4; ++l) lanes.c[l] = acc[l], lanes.count[l] = static_cast<int>(count[l]);
   if (n4 < n) {  // the rows past the last multiple of four, as TruncatedLanes adds them
-    ResidualRows<false>(m, row, n4, n, sq, nullptr, nullptr, nullptr);
+    ResidualRows<false, kWhitened>(m, row, n4, n, sq, nullptr, nullptr, nullptr);
     lanes.Add(sq, nullptr, n4, n, t2);
   }
   *cost = lanes.Cost();
@@ -148,8 +163,9 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
 __attribute__((target_clones("arch=x86-64-v3", "default"))) bool TruncatedCostOfMotion(
     const PreparedMatches& m, const Rigid3& curr_from_prev, double t2, double bound, double* sq, double* cost,
     int* inliers) {
+  if (!m.weighted && m.whitened) return TruncatedVectorKernel<true>(m, curr_from_prev, t2, bound, sq, cost, inliers);
   if (m.whitened) return ScoreKernel<TruncatedLanes, true>(m, curr_from_prev, t2, bound, sq, cost, inliers);
-  if (!m.weighted) return TruncatedVectorKernel(m, curr_from_prev, t2, bound, sq, cost, inliers);
+  if (!m.weighted) return TruncatedVectorKernel<false>(m, curr_from_prev, t2, bound, sq, cost, inliers);
   return ScoreKernel<TruncatedLanes, false>(m, curr_from_prev, t2, bound, sq, cost, inliers);
 }
 

@@ -176,6 +176,19 @@ BENCHMARK_CAPTURE(BM_InitialiseAdaptive, ransac, InitMethod::kRansac)
 BENCHMARK_CAPTURE(BM_InitialiseAdaptive, msac, InitMethod::kMsac)
     ->Name("initialise_adaptive/msac")
     ->Unit(benchmark::kMillisecond);
+// MSAC's whole 1000-hypothesis loop with the rows whitened (the fused, early-exiting scoring of the real loop),
+// against initialise/msac: the prior is the truth, so the rows carry their real propagated covariance.
+void BM_InitialisePropagated(benchmark::State& state) {
+  const Data& d = TheData();
+  InitOptions o;
+  o.residual_noise = ResidualNoise::kPropagated;
+  o.motion_prior = d.pair.curr_from_prev;
+  InitReport r;
+  for (auto _ : state) r = Initialise(d.prepared, d.prepared.size(), o);
+  ReportAccuracy(state, r.curr_from_prev);
+  state.counters["inliers"] = static_cast<double>(r.inliers.size());
+}
+BENCHMARK(BM_InitialisePropagated)->Name("initialise/msac_propagated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Initialise, ransac, InitMethod::kRansac)
     ->Name("initialise/ransac")
     ->Unit(benchmark::kMillisecond);
