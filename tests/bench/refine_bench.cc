@@ -207,5 +207,45 @@ BENCHMARK_CAPTURE(BM_PipelineAdaptive, paper_sprt, true, true)
     ->Name("pipeline/adaptive_msac+motion/paper+sprt")
     ->Unit(benchmark::kMillisecond);
 
+// The same pipeline with local optimisation and the residual's propagated noise model, as `vo` runs it: the
+// pair is frame 1 -> 2 and the prior the previous pair's true motion (the VO's constant velocity would be its
+// estimate). Beside it the isotropic LO pipeline on the same pair.
+void BM_PipelineAdaptiveLo(benchmark::State& state, bool propagated, bool lo = true) {
+  static const auto data = [] {
+    sim::Scenario s;
+    s.trajectory.frames = 3;
+    const sim::SequenceSimulator simulator(s);
+    return std::make_tuple(s, simulator.SimulatePair(1).curr_from_prev, simulator.SimulatePair(2));
+  }();
+  const auto& [scenario, prior, pair] = data;
+  VoConfig config;
+  config.init.method = InitMethod::kMsac;
+  config.init.adaptive = true;
+  config.init.confidence = 0.99999;
+  config.init.local_optimisation = lo;
+  config.refine.strategy = RefineStrategy::kMotion;
+  if (propagated) config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kPropagated;
+  PairEstimate e;
+  for (auto _ : state) e = EstimatePair(pair.matches, scenario.rig, config, 2, 0, &prior);
+  state.counters["iterations"] = e.init.iterations;
+  state.counters["inliers"] = static_cast<double>(e.refine.inliers.size());
+  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(e.curr_from_prev, pair.curr_from_prev);
+  state.counters["rot_err_deg"] = RotationDistance(e.curr_from_prev, pair.curr_from_prev) * 180.0 / M_PI;
+  if (!e.success || !(state.counters["trans_err_mm"] < 20.0))
+    state.SkipWithError("the pipeline failed or is > 20 mm off");
+}
+BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic, false)
+    ->Name("pipeline/adaptive_lo_msac+motion")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, propagated, true)
+    ->Name("pipeline/adaptive_lo_msac+motion/propagated")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, propagated_no_lo, true, false)
+    ->Name("pipeline/adaptive_msac+motion/propagated_prior")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic_no_lo, false, false)
+    ->Name("pipeline/adaptive_msac+motion/pair2")
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace noisevo
