@@ -204,14 +204,15 @@ def read_poses(path):
 def two_view_residuals(seq, poses=None, inliers_only=True):
     """The two-view residual (docs/geometry.md) of every row of SEQ/matches under the motion of `poses` (default
     SEQ/poses.txt, the truth): each row's point is fitted to both views by Gauss-Newton with the motion fixed.
-    Returns a dict of per-row arrays: pair, ul and v (current), ul_prev and v_prev, disparity (previous), residual
-    (n x 6: prev uL, uR, v,
+    Returns a dict of per-row arrays: pair, row (its index among the pair's rows read), ul and v (current), ul_prev
+    and v_prev, disparity (previous), point (n x 3: the fitted point in frame k-1), residual (n x 6: prev uL, uR, v,
     then curr uL, uR, v; measured minus projected). Rows with a non-positive disparity have no point and are left out;
     inliers_only keeps the rows whose `inlier` column is 1 (real matches have none: every row)."""
     f, cx, cy, B = read_calib(os.path.join(seq, "calib.txt"))
     if poses is None:
         poses = read_poses(os.path.join(seq, "poses.txt"))
-    out = {"pair": [], "ul": [], "v": [], "ul_prev": [], "v_prev": [], "disparity": [], "residual": []}
+    out = {"pair": [], "row": [], "ul": [], "v": [], "ul_prev": [], "v_prev": [], "disparity": [], "residual": [],
+           "point": []}
     for k in range(1, len(poses)):
         path = os.path.join(seq, "matches", "%06d.csv" % k)
         if not os.path.exists(path):
@@ -253,6 +254,8 @@ def two_view_residuals(seq, poses=None, inliers_only=True):
         r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
         ok = np.isfinite(r).all(axis=1) & (d > 0)  # a row without a point (non-positive disparity) has no error
         out["pair"].append(np.full(ok.sum(), k))
+        out["row"].append(np.flatnonzero(ok))
+        out["point"].append(Y[ok])
         out["ul"].append(z1[ok, 0])
         out["v"].append(z1[ok, 2])
         out["ul_prev"].append(z0[ok, 0])
@@ -260,7 +263,7 @@ def two_view_residuals(seq, poses=None, inliers_only=True):
         out["disparity"].append(d[ok])
         out["residual"].append(r[ok])
     if not out["pair"]:
-        return {k: np.zeros((0, 6) if k == "residual" else 0) for k in out}
+        return {k: np.zeros((0, 6) if k == "residual" else (0, 3) if k == "point" else 0) for k in out}
     return {k: np.concatenate(v) for k, v in out.items()}
 
 
