@@ -25,6 +25,10 @@ std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
   if (!s.rig.IsValid(&why)) return ScenarioIssue{"rig", why};
   if (!(s.rig.f + s.bias.focal_px > 0))
     return ScenarioIssue{"calibration_bias.focal_px", "leaves a non-positive true focal length"};
+  if (!(s.rig.f + s.bias.focal_px + s.bias.left.focal_px > 0))
+    return ScenarioIssue{"calibration_bias.left.focal_px", "leaves a non-positive true left focal length"};
+  if (!(s.rig.f + s.bias.focal_px + s.bias.right.focal_px > 0))
+    return ScenarioIssue{"calibration_bias.right.focal_px", "leaves a non-positive true right focal length"};
   if (!(s.rig.baseline + s.bias.baseline_m > 0))
     return ScenarioIssue{"calibration_bias.baseline_m", "leaves a non-positive true baseline"};
   const auto& t = s.trajectory;

@@ -17,8 +17,16 @@
 
 namespace noisevo::sim {
 
+// One camera's own calibration error, on top of the errors both cameras share (each camera of a real rig is
+// calibrated on its own: an error in one camera's distortion is what breaks the epipolar rows at the borders).
+struct CameraBias {
+  double focal_px = 0.0, cx_px = 0.0, cy_px = 0.0, k1 = 0.0, k2 = 0.0;
+  bool IsZero() const { return focal_px == 0 && cx_px == 0 && cy_px == 0 && k1 == 0 && k2 == 0; }
+};
+
 // The true rig differs from the nominal (published) one by these amounts: the measurements are made with the
-// true rig, the estimators are given the nominal one. All zero = no bias.
+// true rig, the estimators are given the nominal one. All zero = no bias. Camera c's error is the shared one
+// plus its own (left, right).
 struct CalibrationBias {
   double focal_px = 0.0;    // true f - nominal f
   double cx_px = 0.0;       // true cx - nominal cx
@@ -28,10 +36,11 @@ struct CalibrationBias {
   double k2 = 0.0;
   Eigen::Vector3d right_rotation_deg =
       Eigen::Vector3d::Zero();  // rectification error: rotation vector of the right camera
+  CameraBias left, right;       // each camera's own errors, added to the shared ones
 
   bool IsZero() const {
     return focal_px == 0 && cx_px == 0 && cy_px == 0 && baseline_m == 0 && k1 == 0 && k2 == 0 &&
-           right_rotation_deg.isZero();
+           right_rotation_deg.isZero() && left.IsZero() && right.IsZero();
   }
 };
 

@@ -5,17 +5,18 @@
 namespace noisevo::sim {
 
 TrueStereoCamera::TrueStereoCamera(const StereoRig& nominal, const CalibrationBias& bias)
-    : nominal_(nominal), true_rig_(nominal), k1_(bias.k1), k2_(bias.k2), exact_(bias.IsZero()) {
+    : nominal_(nominal), true_rig_(nominal), exact_(bias.IsZero()) {
   true_rig_.f += bias.focal_px;
   true_rig_.cx += bias.cx_px;
   true_rig_.cy += bias.cy_px;
   true_rig_.baseline += bias.baseline_m;
   right_from_left_rotation_ = ExpSO3(bias.right_rotation_deg * (M_PI / 180.0));
-}
-
-double TrueStereoCamera::Distortion(double x, double y) const {
-  const double r2 = x * x + y * y;
-  return 1.0 + r2 * (k1_ + k2_ * r2);
+  const auto camera = [&](const CameraBias& own) {
+    return Camera{true_rig_.f + own.focal_px, true_rig_.cx + own.cx_px, true_rig_.cy + own.cy_px, bias.k1 + own.k1,
+                  bias.k2 + own.k2};
+  };
+  left_ = camera(bias.left);
+  right_ = camera(bias.right);
 }
 
 Eigen::Vector3d TrueStereoCamera::Project(const Eigen::Vector3d& Y) const {
@@ -25,13 +26,13 @@ Eigen::Vector3d TrueStereoCamera::Project(const Eigen::Vector3d& Y) const {
 }
 
 Eigen::Vector4d TrueStereoCamera::ProjectBoth(const Eigen::Vector3d& Y) const {
-  const StereoRig& r = true_rig_;
   const double xl = Y.x() / Y.z(), yl = Y.y() / Y.z();
-  const double gl = Distortion(xl, yl);
-  const Eigen::Vector3d Yr = right_from_left_rotation_ * (Y - Eigen::Vector3d(r.baseline, 0, 0));
+  const double gl = left_.Distortion(xl, yl);
+  const Eigen::Vector3d Yr = right_from_left_rotation_ * (Y - Eigen::Vector3d(true_rig_.baseline, 0, 0));
   const double xr = Yr.x() / Yr.z(), yr = Yr.y() / Yr.z();
-  const double gr = Distortion(xr, yr);
-  return {r.f * xl * gl + r.cx, r.f * xr * gr + r.cx, r.f * yl * gl + r.cy, r.f * yr * gr + r.cy};
+  const double gr = right_.Distortion(xr, yr);
+  return {left_.f * xl * gl + left_.cx, right_.f * xr * gr + right_.cx, left_.f * yl * gl + left_.cy,
+          right_.f * yr * gr + right_.cy};
 }
 
 bool TrueStereoCamera::Sees(const Eigen::Vector3d& Y, Eigen::Vector3d* z) const {

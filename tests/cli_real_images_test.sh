@@ -95,6 +95,28 @@ else
   fail "../shared/data is present but kitti/odometry_51/sequences/06 is missing"
 fi
 
+# A right-camera-only k1 error (issue 24): rectifying the real EuRoC pairs with k1_right + 0.01 moves the median
+# vL - vR of the left 20% of the columns to about 0.69 px (centre 0.12, right 0.04), and the simulator's per-camera
+# model (calibration_bias.right.k1, with the residual distortion that error leaves) predicts each band within 0.1 px
+# (measured 0.641, 0.124, 0.041).
+euroc="$shared/euroc/V1_01_micro"
+if [ -d "$euroc/mav0" ]; then
+  check euroc_k1_right 0 "$noisevo" euroc-stats --euroc "$euroc" --inject k1_right=0.01 --injection-csv "$work/inj.csv"
+  "$python" - "$work/inj.csv" <<'PY' || fail "euroc-stats --inject k1_right=0.01: real against the simulator's prediction"
+import csv, sys
+rows = {r["injection"]: r for r in csv.DictReader(open(sys.argv[1]))}
+r = rows["k1_right=0.01"]
+bands = ("left20", "centre60", "right20")
+real = [float(r["dv_median_" + b]) for b in bands]
+predicted = [float(r["predicted_dv_median_" + b]) for b in bands]
+print("median vL - vR by band, real", real, "predicted", predicted)
+assert 0.5 < real[0] < 0.9 and abs(real[1]) < 0.2 and abs(real[2]) < 0.1, real
+assert all(abs(a - b) < 0.1 for a, b in zip(real, predicted)), (real, predicted)
+PY
+else
+  fail "../shared/data is present but euroc/V1_01_micro is missing"
+fi
+
 # New Tsukuba frames 201..205 (daylight) through the reader's convention: every estimated step points where the ground
 # truth's does (within 5 deg; measured 0.6-2.8), and its length is 0.85-1.0 of it (measured 0.90-0.93: the
 # unexplained scale of docs/real-data.md; a wrong axis or unit in the reader gives tens of degrees or 100x).

@@ -163,6 +163,30 @@ TEST(MatchesCsv, MalformedFilesNameFileAndLine) {
   EXPECT_NE(ErrorOf([&] { ReadMatches(d.string()); }).find("no header"), std::string::npos);
 }
 
+TEST(Scenario, PerCameraCalibrationErrorsReadAndRoundTrip) {
+  // Issue 24: calibration_bias.left and .right, each camera's own f, cx, cy, k1, k2.
+  const std::string yaml =
+      "name: per_camera\ncalibration_bias:\n  k1: -0.001\n  right: {k1: 0.01, cx_px: 0.5}\n"
+      "  left: {focal_px: -1.5}\n";
+  const sim::Scenario s = ParseScenario(yaml, "per_camera.yaml", "/");
+  EXPECT_EQ(s.bias.k1, -0.001);
+  EXPECT_EQ(s.bias.right.k1, 0.01);
+  EXPECT_EQ(s.bias.right.cx_px, 0.5);
+  EXPECT_EQ(s.bias.left.focal_px, -1.5);
+  EXPECT_EQ(s.bias.left.k1, 0.0);
+  const std::string text = ScenarioToYaml(s);
+  const sim::Scenario back = ParseScenario(text, "resolved", "/");
+  EXPECT_EQ(back.bias.right.k1, 0.01);
+  EXPECT_EQ(back.bias.left.focal_px, -1.5);
+  EXPECT_EQ(ScenarioToYaml(back), text);
+  EXPECT_NE(ErrorOf([&] { ParseScenario("calibration_bias: {right: {k3: 1}}\n", "bad.yaml", "/"); })
+                .find("calibration_bias.right.k3"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ParseScenario("calibration_bias: {left: {focal_px: -800}}\n", "bad.yaml", "/"); })
+                .find("calibration_bias.left.focal_px"),
+            std::string::npos);
+}
+
 TEST(Scenario, EveryShippedScenarioLoadsAndRoundTrips) {
   int loaded = 0;
   for (const auto& entry : fs::directory_iterator(kSource / "scenarios")) {

@@ -538,5 +538,41 @@ TEST(TrueStereoCamera, KnownAnswersForEachBiasTerm) {
   EXPECT_FALSE(TrueStereoCamera(rig, b).Sees(Eigen::Vector3d(100, 0, 5), &seen));
 }
 
+TEST(TrueStereoCamera, EachCameraHasItsOwnErrors) {
+  // Issue 24: per-camera f, cx, cy, k1, k2 on top of the shared errors. The same hand-computed point.
+  const StereoRig rig;
+  const Eigen::Vector3d Y(2, -1, 10);
+  const double x = 0.2, y = -0.1, r2 = 0.05;
+  const double xr = (2.0 - rig.baseline) / 10.0, r2r = xr * xr + y * y;
+  // Right-only k1: the left view and the row are untouched, uR is distorted by the right camera's own g.
+  CalibrationBias right_k1;
+  right_k1.right.k1 = 0.01;
+  const Eigen::Vector4d both = TrueStereoCamera(rig, right_k1).ProjectBoth(Y);
+  EXPECT_NEAR(both[0], rig.f * x + rig.cx, 1e-9);
+  EXPECT_NEAR(both[1], rig.f * xr * (1 + 0.01 * r2r) + rig.cx, 1e-9);
+  EXPECT_NEAR(both[2], rig.f * y + rig.cy, 1e-9);
+  EXPECT_NEAR(both[3], rig.f * y * (1 + 0.01 * r2r) + rig.cy, 1e-9);  // vR moves: vL - vR breaks
+  // The same k1 on both cameras, given per camera, is the shared k1 exactly.
+  CalibrationBias shared, per_camera;
+  shared.k1 = -0.02;
+  per_camera.left.k1 = per_camera.right.k1 = -0.02;
+  EXPECT_EQ(TrueStereoCamera(rig, shared).ProjectBoth(Y), TrueStereoCamera(rig, per_camera).ProjectBoth(Y));
+  // Own intrinsics add to the shared ones: left f and cx, right cy.
+  CalibrationBias own;
+  own.focal_px = 1.0;
+  own.left.focal_px = 2.0;
+  own.left.cx_px = -0.5;
+  own.right.cy_px = 0.25;
+  own.left.k2 = 0.003;
+  const Eigen::Vector4d z = TrueStereoCamera(rig, own).ProjectBoth(Y);
+  const double gl = 1 + 0.003 * r2 * r2;
+  EXPECT_NEAR(z[0], (rig.f + 3.0) * x * gl + rig.cx - 0.5, 1e-9);
+  EXPECT_NEAR(z[1], (rig.f + 1.0) * xr + rig.cx, 1e-9);
+  EXPECT_NEAR(z[2], (rig.f + 3.0) * y * gl + rig.cy, 1e-9);
+  EXPECT_NEAR(z[3], (rig.f + 1.0) * y + rig.cy + 0.25, 1e-9);
+  EXPECT_FALSE(own.IsZero());
+  EXPECT_TRUE(CalibrationBias{}.IsZero());
+}
+
 }  // namespace
 }  // namespace noisevo::sim

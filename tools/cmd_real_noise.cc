@@ -69,7 +69,19 @@ struct InjectionRow {
   // What the simulator's calibration-bias model predicts for the same detections (same bands).
   double predicted_disparity_change_border = 0, predicted_disparity_change_centre = 0;
   double predicted_dv_change_border = 0, predicted_dv_change_centre = 0;
+  // The median vL - vR in the left 20%, the central 60% and the right 20% of the columns (a side's own sign,
+  // which the two-sided means above average away), measured and as the simulator predicts it: each detection's
+  // vL - vR as given plus the model's change.
+  double dv_median_band[3] = {0, 0, 0}, predicted_dv_median_band[3] = {0, 0, 0};
 };
+
+int ThirdBand(double u, int width) { return u < 0.2 * width ? 0 : u > 0.8 * width ? 2 : 1; }
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 
 // The radial error that rectifying with k1 + d leaves when the lens has (k1, k2): the undistorted radius r'
 // solves r' (1 + (k1 + d) r'^2 + k2 r'^4) = r (1 + k1 r^2 + k2 r^4), and the simulator's model of what is left,
@@ -113,6 +125,18 @@ sim::CalibrationBias SimulatorEquivalent(const frontend::CalibrationError& e, co
     b.k1 = ab[0];
     b.k2 = ab[1];
   }
+  // One camera's own k1: the residual distortion of its own lens, in that camera alone (sim::CameraBias).
+  const double r_max = std::hypot(0.5 * rig.width, 0.5 * rig.height) / rig.f;
+  if (e.k1_left != 0) {
+    const Eigen::Vector2d ab = ResidualDistortion(seq.cam0.k1, seq.cam0.k2, e.k1_left, r_max);
+    b.left.k1 = ab[0];
+    b.left.k2 = ab[1];
+  }
+  if (e.k1_right != 0) {
+    const Eigen::Vector2d ab = ResidualDistortion(seq.cam1.k1, seq.cam1.k2, e.k1_right, r_max);
+    b.right.k1 = ab[0];
+    b.right.k2 = ab[1];
+  }
   b.right_rotation_deg = -Eigen::Vector3d(e.pitch_deg, e.yaw_deg, e.roll_deg) +
                          Eigen::Vector3d(e.cy_px / seq.cam1.fv, -e.cx_px / seq.cam1.fu, 0.0) * (180.0 / M_PI);
   return b;
@@ -123,6 +147,7 @@ void Predict(const std::vector<EurocMatch>& base, const StereoRig& rig, const si
   const sim::TrueStereoCamera camera(rig, bias);
   double bd = 0, cd = 0, bdv = 0, cdv = 0;
   int bn = 0, cn = 0;
+  std::vector<double> band[3];
   for (const auto& m : base) {
     const double disparity = m.ul - m.ur;
     if (!(disparity > 0.5) || std::abs(m.vl - m.vr) >= cut) continue;
@@ -135,7 +160,9 @@ void Predict(const std::vector<EurocMatch>& base, const StereoRig& rig, const si
     const double dv_change = biased[2] - biased[3];  // exact: vL = vR
     if (IsBorder(m.ul, rig.width)) bd += change, bdv += dv_change, ++bn;
     if (IsCentre(m.ul, rig.width)) cd += change, cdv += dv_change, ++cn;
+    band[ThirdBand(m.ul, rig.width)].push_back(m.vl - m.vr + dv_change);
   }
+  for (int k = 0; k < 3; ++k) r->predicted_dv_median_band[k] = MedianOf(band[k]);
   if (bn) r->predicted_disparity_change_border = bd / bn, r->predicted_dv_change_border = bdv / bn;
   if (cn) r->predicted_disparity_change_centre = cd / cn, r->predicted_dv_change_centre = cdv / cn;
 }
@@ -150,15 +177,19 @@ InjectionRow Measure(const std::string& name, const std::vector<EurocMatch>& bas
   r.dv = eval::MeasureDifferences(dv, cut);
   double bs = 0, cs = 0, bd = 0, cd = 0, bdv = 0, cdv = 0;
   int bn = 0, cn = 0;
+  std::vector<double> band[3];
   for (size_t i = 0; i < now.size(); ++i) {
     const double d = dv[i] - r.dv.median;
     const double change = (now[i].ul - now[i].ur) - (base[i].ul - base[i].ur);
     const double dv_change = dv[i] - (base[i].vl - base[i].vr);
     if (std::abs(d) < cut) ddisp.push_back(change);
     if (std::abs(d) >= cut) continue;
+    // Banded by the detection's column as given, as Predict does (the injection moves uL a little).
+    if (std::abs(base[i].vl - base[i].vr) < cut) band[ThirdBand(base[i].ul, width)].push_back(dv[i]);
     if (IsBorder(now[i].ul, width)) bs += std::abs(d), bd += change, bdv += dv_change, ++bn;
     if (IsCentre(now[i].ul, width)) cs += std::abs(d), cd += change, cdv += dv_change, ++cn;
   }
+  for (int k = 0; k < 3; ++k) r.dv_median_band[k] = MedianOf(band[k]);
   if (bn && cn && cs > 0) r.border_over_centre = (bs / bn) / (cs / cn);
   if (bn) r.disparity_change_border = bd / bn, r.dv_change_border = bdv / bn;
   if (cn) r.disparity_change_centre = cd / cn, r.dv_change_centre = cdv / cn;
@@ -367,6 +398,11 @@ int RunEurocStats(const EurocStatsFlags& flags) {
                 r.disparity_change_border, r.predicted_disparity_change_border, r.disparity_change_centre,
                 r.predicted_disparity_change_centre, r.dv_change_border, r.predicted_dv_change_border,
                 r.dv_change_centre, r.predicted_dv_change_centre);
+  std::printf("median vL - vR by column band (left 20%%, centre 60%%, right 20%%): real | simulator's prediction (px)\n");
+  for (const auto& r : rows)
+    std::printf("%-22s %7.3f|%-7.3f %7.3f|%-7.3f %7.3f|%-7.3f\n", r.injection.c_str(), r.dv_median_band[0],
+                r.predicted_dv_median_band[0], r.dv_median_band[1], r.predicted_dv_median_band[1], r.dv_median_band[2],
+                r.predicted_dv_median_band[2]);
   if (!vo_rows.empty()) {
     std::printf("VO on the real pairs (the rig barely moves: the per-frame motion is mostly jitter):\n");
     std::printf("%-22s %-18s %6s %6s %12s %13s %10s %12s %11s\n", "injected error", "configuration", "pairs", "failed",
@@ -414,16 +450,20 @@ int RunEurocStats(const EurocStatsFlags& flags) {
         "injection,matches,dv_median,dv_robust_sigma,dv_q95,dv_q99,dv_gross_rate,border_over_centre,"
         "disparity_change_median,disparity_change_border,disparity_change_centre,dv_change_border,"
         "dv_change_centre,predicted_disparity_change_border,predicted_disparity_change_centre,"
-        "predicted_dv_change_border,predicted_dv_change_centre\n";
-    char buf[480];
+        "predicted_dv_change_border,predicted_dv_change_centre,dv_median_left20,dv_median_centre60,"
+        "dv_median_right20,predicted_dv_median_left20,predicted_dv_median_centre60,predicted_dv_median_right20\n";
+    char buf[640];
     for (const auto& r : rows) {
       std::snprintf(buf, sizeof buf,
-                    "\"%s\",%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+                    "\"%s\",%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,"
+                    "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
                     r.injection.c_str(), r.matches, r.dv.median, r.dv.robust_sigma, r.dv.q95, r.dv.q99,
                     r.dv.gross_rate, r.border_over_centre, r.disparity_change_median, r.disparity_change_border,
                     r.disparity_change_centre, r.dv_change_border, r.dv_change_centre,
                     r.predicted_disparity_change_border, r.predicted_disparity_change_centre,
-                    r.predicted_dv_change_border, r.predicted_dv_change_centre);
+                    r.predicted_dv_change_border, r.predicted_dv_change_centre, r.dv_median_band[0],
+                    r.dv_median_band[1], r.dv_median_band[2], r.predicted_dv_median_band[0],
+                    r.predicted_dv_median_band[1], r.predicted_dv_median_band[2]);
       csv += buf;
     }
     io::WriteFileAtomic(flags.injection_csv, csv);

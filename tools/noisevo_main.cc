@@ -249,7 +249,7 @@ int main(int argc, char** argv) {
   euroc_stats->add_option("--last", es.last, "last pair (-1: the last)")->capture_default_str();
   euroc_stats->add_option("--inject", es.inject,
                           "a calibration error to rectify with, e.g. k1=0.01 or roll_deg=0.05,cx_px=0.5 "
-                          "(keys k1, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px); repeatable");
+                          "(keys k1, k1_left, k1_right, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px); repeatable");
   euroc_stats->add_option("--csv", es.csv, "write every mutual stereo match (calibration as given) here");
   euroc_stats->add_option("--temporal-csv", es.temporal_csv, "write the temporal repeated measurements here");
   euroc_stats->add_option("--injection-csv", es.injection_csv, "write the table of injected errors here");

@@ -165,7 +165,7 @@ EurocSequence OpenEurocSequence(const std::string& root_text) {
 
 bool CalibrationError::IsZero() const {
   return k1 == 0 && pitch_deg == 0 && yaw_deg == 0 && roll_deg == 0 && baseline_rel == 0 && cx_px == 0 &&
-         cy_px == 0;
+         cy_px == 0 && k1_left == 0 && k1_right == 0;
 }
 
 std::string CalibrationError::Describe() const {
@@ -178,6 +178,7 @@ std::string CalibrationError::Describe() const {
   };
   add("k1", k1), add("pitch_deg", pitch_deg), add("yaw_deg", yaw_deg), add("roll_deg", roll_deg);
   add("baseline_rel", baseline_rel), add("cx_px", cx_px), add("cy_px", cy_px);
+  add("k1_left", k1_left), add("k1_right", k1_right);
   return out.empty() ? "none" : out;
 }
 
@@ -188,7 +189,8 @@ CalibrationError ParseCalibrationError(const std::string& text) {
       {"k1", &CalibrationError::k1},           {"pitch_deg", &CalibrationError::pitch_deg},
       {"yaw_deg", &CalibrationError::yaw_deg}, {"roll_deg", &CalibrationError::roll_deg},
       {"baseline_rel", &CalibrationError::baseline_rel}, {"cx_px", &CalibrationError::cx_px},
-      {"cy_px", &CalibrationError::cy_px}};
+      {"cy_px", &CalibrationError::cy_px},   {"k1_left", &CalibrationError::k1_left},
+      {"k1_right", &CalibrationError::k1_right}};
   std::stringstream in(text);
   std::string item;
   std::vector<std::string> seen;
@@ -202,7 +204,7 @@ CalibrationError ParseCalibrationError(const std::string& text) {
     const auto it = keys.find(key);
     if (it == keys.end())
       throw io::InputError("--inject: unknown key '" + key +
-                           "' (expected k1, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px)");
+                           "' (expected k1, k1_left, k1_right, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px)");
     if (eq == std::string::npos || !io::ParseDouble(item.substr(eq + 1), &v) || !std::isfinite(v))
       throw io::InputError("--inject: key '" + key + "': expected a finite number, got '" + item + "'");
     e.*(it->second) = v;
@@ -210,6 +212,8 @@ CalibrationError ParseCalibrationError(const std::string& text) {
   // Ranges of a calibration error that a rectification can still use (docs/real-data.md).
   if (!(e.baseline_rel > -0.5 && e.baseline_rel <= 1)) throw io::InputError("--inject: key 'baseline_rel' must be in (-0.5, 1]");
   if (!(std::abs(e.k1) <= 1)) throw io::InputError("--inject: key 'k1' must be in [-1, 1]");
+  if (!(std::abs(e.k1_left) <= 1)) throw io::InputError("--inject: key 'k1_left' must be in [-1, 1]");
+  if (!(std::abs(e.k1_right) <= 1)) throw io::InputError("--inject: key 'k1_right' must be in [-1, 1]");
   for (const double* deg : {&e.pitch_deg, &e.yaw_deg, &e.roll_deg})
     if (!(std::abs(*deg) <= 10)) throw io::InputError("--inject: the rotation keys (pitch_deg, yaw_deg, roll_deg) must be in [-10, 10] deg");
   if (!(std::abs(e.cx_px) <= 100 && std::abs(e.cy_px) <= 100))
@@ -221,6 +225,8 @@ EurocRectifier::EurocRectifier(const EurocSequence& s, const CalibrationError& e
                                const EurocRectifier* intrinsics_of) {
   EurocCamera cams[2] = {s.cam0, s.cam1};
   for (auto& c : cams) c.k1 += error.k1;
+  cams[0].k1 += error.k1_left;
+  cams[1].k1 += error.k1_right;
   cams[1].cu += error.cx_px;
   cams[1].cv += error.cy_px;
   // cam1_from_cam0 = inv(T_B_S1) T_B_S0, then the injected turn of cam1 about its own axes.

@@ -39,6 +39,8 @@ EurocSequence OpenEurocSequence(const std::string& root);
 // (cx_px, cy_px).
 struct CalibrationError {
   double k1 = 0, pitch_deg = 0, yaw_deg = 0, roll_deg = 0, baseline_rel = 0, cx_px = 0, cy_px = 0;
+  // One camera's own k1 error (cam0 = left, cam1 = right), added to the shared k1.
+  double k1_left = 0, k1_right = 0;
   bool IsZero() const;
   std::string Describe() const;  // "none", "k1=0.01", "roll_deg=0.05,cx_px=0.5", ...
 };

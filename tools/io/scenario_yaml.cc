@@ -144,7 +144,7 @@ void ReadRig(Reader& r, const YAML::Node& n, StereoRig* rig) {
 
 void ReadBias(Reader& r, const YAML::Node& n, sim::CalibrationBias* b) {
   const std::string p = "calibration_bias";
-  r.CheckKeys(n, p, {"focal_px", "cx_px", "cy_px", "baseline_m", "k1", "k2", "right_rotation_deg"});
+  r.CheckKeys(n, p, {"focal_px", "cx_px", "cy_px", "baseline_m", "k1", "k2", "right_rotation_deg", "left", "right"});
   r.Number(n, p, "focal_px", &b->focal_px);
   r.Number(n, p, "cx_px", &b->cx_px);
   r.Number(n, p, "cy_px", &b->cy_px);
@@ -152,6 +152,16 @@ void ReadBias(Reader& r, const YAML::Node& n, sim::CalibrationBias* b) {
   r.Number(n, p, "k1", &b->k1);
   r.Number(n, p, "k2", &b->k2);
   r.Vector3(n, p, "right_rotation_deg", &b->right_rotation_deg);
+  for (const auto& [key, camera] : {std::pair<const char*, sim::CameraBias*>{"left", &b->left}, {"right", &b->right}}) {
+    if (!n[key]) continue;
+    const std::string q = p + "." + key;
+    r.CheckKeys(n[key], q, {"focal_px", "cx_px", "cy_px", "k1", "k2"});
+    r.Number(n[key], q, "focal_px", &camera->focal_px);
+    r.Number(n[key], q, "cx_px", &camera->cx_px);
+    r.Number(n[key], q, "cy_px", &camera->cy_px);
+    r.Number(n[key], q, "k1", &camera->k1);
+    r.Number(n[key], q, "k2", &camera->k2);
+  }
 }
 
 void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, sim::TrajectoryOptions* t) {
@@ -396,6 +406,13 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
     << YAML::Value << Num(b.baseline_m) << YAML::Key << "k1" << YAML::Value << Num(b.k1) << YAML::Key << "k2"
     << YAML::Value << Num(b.k2) << YAML::Key << "right_rotation_deg" << YAML::Value;
   EmitVector(e, b.right_rotation_deg.data(), 3);
+  for (const auto& [key, camera] : {std::pair<const char*, const sim::CameraBias*>{"left", &b.left}, {"right", &b.right}}) {
+    if (camera->IsZero()) continue;  // absent is zero: files without per-camera errors stay as they were
+    e << YAML::Key << key << YAML::Value << YAML::BeginMap << YAML::Key << "focal_px" << YAML::Value
+      << Num(camera->focal_px) << YAML::Key << "cx_px" << YAML::Value << Num(camera->cx_px) << YAML::Key << "cy_px"
+      << YAML::Value << Num(camera->cy_px) << YAML::Key << "k1" << YAML::Value << Num(camera->k1) << YAML::Key
+      << "k2" << YAML::Value << Num(camera->k2) << YAML::EndMap;
+  }
   e << YAML::EndMap;
   const auto& t = s.trajectory;
   static const char* kTrajectory[] = {"car", "handheld", "replay"};
