@@ -61,13 +61,14 @@ def noise_model(res, width, flat, noise_scale=1.0):
     return sigma, std, inl, band
 
 
-def write_twin(folder, dst, res, gt, model, rng, disparity_offset=0.0, border_offset=0.0, scale=1.0):
+def write_twin(folder, dst, res, gt, model, rng, disparity_offset=0.0, border_offset=0.0, scale=1.0, right_k1=0.0):
     """One twin draw of the real matches folder FOLDER into DST. disparity_offset (px) is added to every twin
     row's uR in both frames: a right-camera principal point that the nominal calibration misses (the disparity
     measured that much too small). border_offset (px) adds border_offset ((u - cx)/cx)^2 to uR instead: a disparity
     error that grows toward the borders, as a right-camera radial distortion the rectification misses does. scale
     multiplies the motion's translation the twin is drawn from (the ground truth's own scale error: the twin is
-    still judged against the unscaled ground truth)."""
+    still judged against the unscaled ground truth). right_k1 distorts the twin's right image alone, radially
+    about the principal point: uR = cx + f x_r (1 + k1 r_r^2), the simulator's calibration_bias.right.k1."""
     f, cx, cy, B = plot.read_calib(os.path.join(folder, "calib.txt"))
     sigma, std, inl, band = model
     os.makedirs(os.path.join(dst, "matches"), exist_ok=True)
@@ -87,6 +88,10 @@ def write_twin(folder, dst, res, gt, model, rng, disparity_offset=0.0, border_of
         z1 = plot.project(f, cx, cy, B, Y @ X[:3, :3].T + X[:3, 3])
         draw = std[rng.integers(0, len(std), size=len(idx))] * sigma[band[idx]]
         sim = np.concatenate([z0, z1], 1) + draw
+        if right_k1:
+            for col in (1, 4):
+                xr, yr = (sim[:, col] - cx) / f, (sim[:, col + 1] - cy) / f  # the row of the same frame
+                sim[:, col] = cx + f * xr * (1 + right_k1 * (xr * xr + yr * yr))
         sim[:, 1] += disparity_offset + border_offset * ((sim[:, 0] - cx) / cx) ** 2
         sim[:, 4] += disparity_offset + border_offset * ((sim[:, 3] - cx) / cx) ** 2
         by_row = {int(res["row"][i]): j for j, i in enumerate(idx)}
@@ -131,23 +136,28 @@ def study(noisevo, root, out, seqs, trials, configs, seed, jobs, quick, noise_fr
              "sigma_by_tenth_px": models["twin"][0].tolist(), "sigma_flat_px": models["twin_flat"][0][0].tolist()}
         if fit:
             S["calibration_fit"] = fit_calibration(runner, folder, res, gt, models["twin"], seq, seed, out)
+            S["calibration_fit_right_k1"] = fit_calibration(runner, folder, res, gt, models["twin"], seq, seed, out,
+                                                            term="k")
             c = S["calibration_fit"]["chosen"]
-            combined = list(combined) + [{"b": c["b"], "s": c["s"], "fit": 1.0}]
+            k = S["calibration_fit_right_k1"]["chosen"]
+            combined = list(combined) + [{"b": c["b"], "s": c["s"], "fit": 1.0}, {"k": k["k"], "s": k["s"], "fit": 2.0}]
         folders = {"real": [folder]}
         variants = [(name, model, 0.0) for name, model in models.items()]
         variants = [(n, m, d, 0.0) for n, m, d in variants]
         variants += [("twin_d%g" % d, models["twin"], d, 0.0) for d in offsets]
         variants += [("twin_db%g" % d, models["twin"], 0.0, d) for d in border_offsets]
         variants = [v + (1.0,) for v in variants]
-        variants += [("twin_cal" if c.get("fit") else "twin_c%s" % "_".join("%s%g" % kv for kv in sorted(c.items())),
+        variants += [({1.0: "twin_cal", 2.0: "twin_calk"}[c["fit"]] if c.get("fit")
+                      else "twin_c%s" % "_".join("%s%g" % kv for kv in sorted(c.items())),
                       models["twin"], c.get("d", 0.0),
-                      c.get("b", 0.0), c.get("s", 1.0)) for c in combined]
-        for name, model, offset, border, scale in variants:
+                      c.get("b", 0.0), c.get("s", 1.0), c.get("k", 0.0)) for c in combined]
+        variants = [v if len(v) == 6 else v + (0.0,) for v in variants]
+        for name, model, offset, border, scale, right_k1 in variants:
             folders[name] = []
             for t in range(trials):
                 dst = os.path.join(out, "%s_%s_%02d" % (name, seq, t))
                 write_twin(folder, dst, res, gt, model, np.random.default_rng([seed, int(seq), t, len(name)]), offset,
-                           border, scale)
+                           border, scale, right_k1)
                 folders[name].append(dst)
         jobs_list = [(fo, *parse_config(c), "%s_%s" % (os.path.basename(fo), c.replace("/", "-").replace("+", "_")))
                      for c in configs for fos in folders.values() for fo in fos]
@@ -191,24 +201,27 @@ def study(noisevo, root, out, seqs, trials, configs, seed, jobs, quick, noise_fr
 
 
 FIT_BORDER_PX = (0.0, 0.35, 0.7, 1.0, 1.5, 2.0, 3.0)
+FIT_RIGHT_K1 = (0.0, 0.0025, 0.005, 0.0075, 0.01, 0.015, 0.02)
 FIT_SCALE = (1.0, 1.02, 1.04, 1.06)
 
 
-def fit_calibration(runner, folder, res, gt, model, seq, seed, out, trials=2):
-    """The twin's calibration fitted on the real frames: the border disparity term b and the scale s whose twin
-    gives MSAC + BA's mean step ratio |t_est|/|t_gt|, without and with the LIBVISO2 weights, closest to the real
-    ones (least squares on their logs over a grid). Only the step ratios are fitted; the errors the twin then
-    predicts are not."""
+def fit_calibration(runner, folder, res, gt, model, seq, seed, out, trials=2, term="b"):
+    """The twin's calibration fitted on the real frames: a border disparity term (term "b": b ((u - cx)/cx)^2 px,
+    the same sign at both borders) or the right camera's own radial k1 (term "k": odd about the principal point),
+    and the scale s, whose twin gives MSAC + BA's mean step ratio |t_est|/|t_gt|, without and with the LIBVISO2
+    weights, closest to the real ones (least squares on their logs over a grid). Only the step ratios are fitted;
+    the errors the twin then predicts are not."""
     real = {}
     for w in ("none", "viso2"):
         est, _ = runner.vo(folder, "msac", "ba", w, "fitreal_%s" % seq)
         real[w] = float(real_study.pair_errors(gt, plot.read_poses(est))[2].mean())
     jobs, keys = [], []
-    for b in FIT_BORDER_PX:
+    for b in (FIT_BORDER_PX if term == "b" else FIT_RIGHT_K1):
         for s in FIT_SCALE:
             for t in range(trials):
-                dst = os.path.join(out, "fit_%s_b%g_s%g_%d" % (seq, b, s, t))
-                write_twin(folder, dst, res, gt, model, np.random.default_rng([seed, int(seq), t, 99]), 0.0, b, s)
+                dst = os.path.join(out, "fit_%s_%s%g_s%g_%d" % (seq, term, b, s, t))
+                write_twin(folder, dst, res, gt, model, np.random.default_rng([seed, int(seq), t, 99]), 0.0,
+                           b if term == "b" else 0.0, s, b if term == "k" else 0.0)
                 for w in ("none", "viso2"):
                     jobs.append((dst, "msac", "ba", w, os.path.basename(dst)))
                     keys.append((b, s, w))
@@ -219,11 +232,11 @@ def fit_calibration(runner, folder, res, gt, model, seq, seed, out, trials=2):
     grid = []
     for (b, s), r in ratios.items():
         loss = sum((np.log(np.mean(r[w])) - np.log(real[w])) ** 2 for w in ("none", "viso2"))
-        grid.append({"b": b, "s": s, "step_none": float(np.mean(r["none"])), "step_viso2": float(np.mean(r["viso2"])),
+        grid.append({term: b, "s": s, "step_none": float(np.mean(r["none"])), "step_viso2": float(np.mean(r["viso2"])),
                      "loss": float(loss)})
     best = min(grid, key=lambda g: g["loss"])
     return {"real_step_none": real["none"], "real_step_viso2": real["viso2"], "grid": grid,
-            "chosen": {"b": best["b"], "s": best["s"]}}
+            "chosen": {term: best[term], "s": best["s"]}}
 
 
 def figure(R, seqs, out):
@@ -236,6 +249,8 @@ def figure(R, seqs, out):
         kinds = [("real", "real"), ("twin", "twin: measured noise by column"), ("twin_flat", "twin: one sigma")]
         if "twin_cal_trans_err_mm" in C[names[0]]:
             kinds.append(("twin_cal", "twin + fitted border disparity error and scale"))
+        if "twin_calk_trans_err_mm" in C[names[0]]:
+            kinds.append(("twin_calk", "twin + fitted right-camera k1 and scale"))
         width = 0.8 / len(kinds)
         for j, (kind, label) in enumerate(kinds):
             key = "real_trans_err_mm" if kind == "real" else kind + "_trans_err_mm"
@@ -259,14 +274,15 @@ def parse_variants(text, ap):
         for kv in spec.split(","):
             k, _, v = kv.partition("=")
             k = k.strip()
-            if k not in ("d", "b", "s") or k in c:
-                ap.error("--variants: '%s': each term is d=, b= or s=, once" % spec)
+            if k not in ("d", "b", "s", "k") or k in c:
+                ap.error("--variants: '%s': each term is d=, b=, s= or k=, once" % spec)
             try:
                 c[k] = float(v)
             except ValueError:
                 ap.error("--variants: '%s': '%s' is not a number" % (spec, v))
-            if not np.isfinite(c[k]) or (k == "s" and not 0.5 < c[k] < 2) or (k != "s" and abs(c[k]) > 20):
-                ap.error("--variants: '%s': %s out of range (d, b within 20 px; s in (0.5, 2))" % (spec, k))
+            if not np.isfinite(c[k]) or (k == "s" and not 0.5 < c[k] < 2) or (k in "db" and abs(c[k]) > 20) or (
+                    k == "k" and abs(c[k]) > 0.5):
+                ap.error("--variants: '%s': %s out of range (d, b within 20 px; s in (0.5, 2); k within 0.5)" % (spec, k))
         out.append(c)
     return out
 
@@ -296,7 +312,7 @@ def main():
                          "twin_cal variant predicts every configuration)")
     ap.add_argument("--variants", default="", help="twins with several terms at once, ';'-separated, each "
                     "comma-separated key=value with d (disparity offset, px), b (border offset, px), s (scale of "
-                    "the true translation), e.g. 'b=0.7;b=0.7,s=1.04'")
+                    "the true translation), k (the right camera's own radial k1), e.g. 'b=0.7;b=0.7,s=1.04;k=0.01'")
     a = ap.parse_args()
     if a.trials < 2:
         ap.error("--trials must be at least 2 (the twin's CI)")
@@ -318,8 +334,10 @@ def main():
         print("KITTI %s: %d rows, %.1f%% beyond %g px" % (seq, R[seq]["rows"], 100 * R[seq]["outlier_rate"], CUT_PX))
         if "calibration_fit" in R[seq]:
             f = R[seq]["calibration_fit"]
-            print("  calibration fitted on the step ratios (real %.4f, %.4f with the weights): b = %g px, s = %g" % (
-                f["real_step_none"], f["real_step_viso2"], f["chosen"]["b"], f["chosen"]["s"]))
+            g = R[seq]["calibration_fit_right_k1"]
+            print("  calibration fitted on the step ratios (real %.4f, %.4f with the weights): b = %g px, s = %g; "
+                  "or right k1 = %g, s = %g" % (f["real_step_none"], f["real_step_viso2"], f["chosen"]["b"],
+                                                f["chosen"]["s"], g["chosen"]["k"], g["chosen"]["s"]))
         for c, row in R[seq]["configs"].items():
             print("  %-20s real %7.2f mm (step %.4f)  twin %7.2f +- %5.2f mm (%.2fx)  one-sigma twin %7.2f mm%s" % (
                 c, row["real_trans_err_mm"], row["real_step_ratio"], row["twin_trans_err_mm"],
@@ -328,8 +346,9 @@ def main():
                                                      row[k[:-len("_trans_err_mm")] + "_step_ratio"])
                         for k in row if k.startswith(("twin_d", "twin_c")) and k.endswith("_trans_err_mm"))))
             if "twin_cal_trans_err_mm" in row:
-                print("  %-20s calibrated twin %.2f mm = %.2fx the real error" % (
-                    c, row["twin_cal_trans_err_mm"], row["twin_cal_trans_err_mm"] / row["real_trans_err_mm"]))
+                print("  %-20s calibrated twin %.2f mm = %.2fx the real error (right-k1 twin %.2f mm = %.2fx)" % (
+                    c, row["twin_cal_trans_err_mm"], row["twin_cal_trans_err_mm"] / row["real_trans_err_mm"],
+                    row["twin_calk_trans_err_mm"], row["twin_calk_trans_err_mm"] / row["real_trans_err_mm"]))
 
 
 if __name__ == "__main__":
