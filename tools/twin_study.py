@@ -141,6 +141,7 @@ def study(noisevo, root, out, seqs, trials, configs, seed, jobs, quick, noise_fr
             c = S["calibration_fit"]["chosen"]
             k = S["calibration_fit_right_k1"]["chosen"]
             combined = list(combined) + [{"b": c["b"], "s": c["s"], "fit": 1.0}, {"k": k["k"], "s": k["s"], "fit": 2.0}]
+            S["rows_test_of_right_k1"] = rows_test_of_right_k1(noisevo, root, seq, out)
         folders = {"real": [folder]}
         variants = [(name, model, 0.0) for name, model in models.items()]
         variants = [(n, m, d, 0.0) for n, m, d in variants]
@@ -237,6 +238,34 @@ def fit_calibration(runner, folder, res, gt, model, seq, seed, out, trials=2, te
     best = min(grid, key=lambda g: g["loss"])
     return {"real_step_none": real["none"], "real_step_viso2": real["viso2"], "grid": grid,
             "chosen": {term: best[term], "s": best["s"]}}
+
+
+def rows_test_of_right_k1(noisevo, root, seq, out, frames=(0, 10, 20, 30, 40, 50)):
+    """The stereo rows' own test of a right-camera radial k1: a right-only k1 moves vR by f y k1 r_r^2 (odd in y),
+    which vL - vR shows and the disparity-only border term does not. vL - vR of the A-KAZE stereo matches of a few
+    frames (noisevo stereo-stats), fitted by least squares to an offset, a roll-like x term, a y-scale term and the
+    right-k1 term; returns k1 and its standard error."""
+    cal = plot.read_calib(os.path.join(out, "matches_%s" % seq, "calib.txt"))
+    f, cx, cy = cal[0], cal[1], cal[2]
+    u_r, v, dv = [], [], []
+    images = os.path.join(root, "sequences", seq)
+    for k in frames:
+        left = os.path.join(images, "image_0", "%06d.png" % k)
+        if not os.path.exists(left):
+            continue
+        csv_path = os.path.join(out, "stereo_%s_%06d.csv" % (seq, k))
+        real_study.run([noisevo, "stereo-stats", "--left", left, "--right",
+                        os.path.join(images, "image_1", "%06d.png" % k), "--csv", csv_path])
+        for r in plot.read_csv(csv_path):
+            u_r.append(float(r["ur"])), v.append(float(r["vl"])), dv.append(float(r["dv"]))
+    u_r, v, dv = np.array(u_r), np.array(v), np.array(dv)
+    ok = np.abs(dv - np.median(dv)) < 1.5
+    xr, y = (u_r - cx) / f, (v - cy) / f
+    A = np.stack([np.ones_like(xr), xr, y, -f * y * (xr * xr + y * y)], 1)[ok]
+    c = np.linalg.lstsq(A, dv[ok], rcond=None)[0]
+    r = dv[ok] - A @ c
+    se = np.sqrt(np.linalg.inv(A.T @ A)[3, 3] * np.var(r))
+    return {"right_k1": float(c[3]), "right_k1_se": float(se), "matches": int(ok.sum()), "frames": len(frames)}
 
 
 def figure(R, seqs, out):
@@ -338,6 +367,9 @@ def main():
             print("  calibration fitted on the step ratios (real %.4f, %.4f with the weights): b = %g px, s = %g; "
                   "or right k1 = %g, s = %g" % (f["real_step_none"], f["real_step_viso2"], f["chosen"]["b"],
                                                 f["chosen"]["s"], g["chosen"]["k"], g["chosen"]["s"]))
+            t = R[seq]["rows_test_of_right_k1"]
+            print("  the stereo rows (vL - vR, %d matches) measure a right-camera k1 of %.4f +- %.4f" % (
+                t["matches"], t["right_k1"], t["right_k1_se"]))
         for c, row in R[seq]["configs"].items():
             print("  %-20s real %7.2f mm (step %.4f)  twin %7.2f +- %5.2f mm (%.2fx)  one-sigma twin %7.2f mm%s" % (
                 c, row["real_trans_err_mm"], row["real_step_ratio"], row["twin_trans_err_mm"],
