@@ -20,6 +20,7 @@ import json
 import os
 import platform
 import re
+import shutil
 import subprocess
 import sys
 
@@ -205,7 +206,6 @@ def main():
         open(path, "w").write(text)
         sdir = os.path.join(out, "sweeps", name)
         if os.path.exists(os.path.join(sdir, "sweep.yaml")) and open(os.path.join(sdir, "sweep.yaml")).read() != text:
-            import shutil
             shutil.rmtree(sdir)
         run([nv, "sweep", path, "--out", sdir, "--threads", str(a.jobs)])
         import csv
@@ -227,7 +227,6 @@ def main():
         open(path, "w").write(text)
         sdir = os.path.join(out, "sweeps", name)
         if os.path.exists(os.path.join(sdir, "sweep.yaml")) and open(os.path.join(sdir, "sweep.yaml")).read() != text:
-            import shutil
             shutil.rmtree(sdir)
         run([nv, "sweep", path, "--out", sdir, "--threads", "1" if name == "beyond_outliers" else str(a.jobs)])
         import csv
@@ -241,6 +240,9 @@ def main():
     if os.path.isdir(os.path.join(a.kitti_real, "sequences")):
         R["real"] = real_study.strip(real_study.run_study(nv, a.kitti_real, os.path.join(out, "real"),
                                                           ["06"] if q else ["06", "01"], a.seed, a.jobs, q))
+        os.makedirs(os.path.join(out, "figures"), exist_ok=True)
+        for name in ("real_border.png", "real_configs.png"):  # beside the other figures (scripts/reproduce.sh copies them)
+            shutil.copy(os.path.join(out, "real", "figures", name), os.path.join(out, "figures", name))
 
     # Figures of the sequences.
     fig = os.path.join(out, "figures")
@@ -520,8 +522,7 @@ def write_report(R, path, out):
                  "percentile-bootstrap 95%% CIs over pairs; the synthetic verdict beside each claim is this run's "
                  "(above). docs/real-sequences.md discusses them. Figures: `%s`, `%s`.\n" % (
                      ", ".join("%s (%d pairs)" % (k, v["pairs"]) for k, v in R["real"].items() if isinstance(v, dict)),
-                     rel(os.path.join(out, "real", "figures", "real_border.png")),
-                     rel(os.path.join(out, "real", "figures", "real_configs.png"))))
+                     rel(os.path.join(fig, "real_border.png")), rel(os.path.join(fig, "real_configs.png"))))
         L.append(real_study.markdown(R["real"], synthetic_verdicts(R)))
     open(path, "w").write("\n".join(L) + "\n")
 
