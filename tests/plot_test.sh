@@ -21,4 +21,12 @@ n=$(ls "$work/fig"/*.png 2>/dev/null | wc -l)
 ls "$work/demo_fig" | grep -q "iterations\|=" && fail "plot.py split figures by a measured column: $(ls "$work/demo_fig" | head -3)"
 ls "$work/demo_fig" | grep -q "_vs_sigma_px.png" || fail "plot.py: no figure against the demo's axis noise.sigma_px"
 /usr/bin/python3 "$src/tools/plot.py" sweep "$work/nowhere" >/dev/null 2>&1; [ $? -eq 2 ] || fail "plot.py on a missing folder"
+# The trajectory and border figures of a simulated sequence and its VO run.
+"$noisevo" simulate "$src/scenarios/kitti_like.yaml" --out "$work/seq" >/dev/null 2>&1 || fail "simulate"
+"$noisevo" vo --sequence "$work/seq" --init msac --refine motion --out "$work/est.txt" >/dev/null 2>&1 || fail "vo"
+/usr/bin/python3 "$src/tools/plot.py" trajectories "$work/seq/poses.txt" "$work/est.txt" --out "$work/traj" >/dev/null 2>&1 \
+  || fail "plot.py trajectories"
+[ -s "$work/traj/trajectories.png" ] || fail "plot.py trajectories wrote no figure"
+/usr/bin/python3 "$src/tools/plot.py" border "$work/seq" --out "$work/border" >/dev/null 2>&1 || fail "plot.py border"
+[ -s "$work/border/border_seq.png" ] || fail "plot.py border wrote no figure"
 finish

@@ -154,7 +154,8 @@ def plot_thresholds(report, out):
     save(fig, out, "thresholds_%s.png" % os.path.splitext(os.path.basename(report))[0])
 
 
-def read_poses(path):
+def read_positions_xz(path):
+    """The (x, z) of each pose of a KITTI poses file: a trajectory seen from above."""
     xs = []
     for line in open(path):
         if line.strip() and not line.lstrip().startswith("#"):
@@ -166,7 +167,7 @@ def read_poses(path):
 def plot_trajectories(files, out):
     fig, ax = plt.subplots(figsize=(6.5, 6.5))
     for i, f in enumerate(files):
-        p = read_poses(f)
+        p = read_positions_xz(f)
         ax.plot(p[:, 0], p[:, 1], "k-" if i == 0 else "-", lw=1.5 if i == 0 else 1,
                 label=("ground truth: " if i == 0 else "") + os.path.basename(f))
     ax.set_xlabel("x (m)")
@@ -192,9 +193,10 @@ def project(f, cx, cy, B, Y):
 
 
 def read_poses(path):
+    """Every pose of a KITTI poses file as a 4x4 world_from_cam."""
     poses = []
     for line in open(path):
-        if line.strip() and not line.startswith("#"):
+        if line.strip() and not line.lstrip().startswith("#"):
             T = np.eye(4)
             T[:3] = np.array([float(x) for x in line.split()]).reshape(3, 4)
             poses.append(T)
