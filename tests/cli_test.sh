@@ -242,5 +242,9 @@ check euroc_bad_sensor 2 "$noisevo" euroc-stats --euroc "$work/eu"
 expect_stderr euroc_bad_sensor "cam0/sensor.yaml: key 'intrinsics': expected 4 numbers"
 check euroc_bad_inject 2 "$noisevo" euroc-stats --euroc "$work/eu" --inject twist=1
 expect_stderr euroc_bad_inject "--inject: unknown key 'twist'"
+check euroc_bad_k1_right 2 "$noisevo" euroc-stats --euroc "$work/eu" --inject k1_right=2
+expect_stderr euroc_bad_k1_right "--inject: key 'k1_right' must be in [-1, 1]"
+check euroc_k1_left_twice 2 "$noisevo" euroc-stats --euroc "$work/eu" --inject k1_left=0.1,k1_left=0.2
+expect_stderr euroc_k1_left_twice "--inject: key 'k1_left' given twice"
 
 finish
