@@ -67,6 +67,30 @@ fi
 # report's against_truth (mean and 95% CI) is what numpy and scipy get from poses.txt and the estimated poses.
 if [ -d "$seq01/sequences/06" ]; then
   check matches_real_06 0 "$noisevo" matches --kitti "$seq01" --seq 06 --last 6 --out "$work/real06"
+  # Feature tracks (issue 27): a row whose track continues from the pair before starts where that pair's row ended
+  # (its frame k-1 measurement is that row's frame k one, to the file's 1e-4 px), no track is in a pair twice, and
+  # a track that does not continue is new.
+  "$python" - "$work/real06/matches" <<'PY' || fail "matches: the track column on KITTI 06 frames 0..6"
+import csv, os, sys
+d = sys.argv[1]
+pairs = [list(csv.DictReader(open(os.path.join(d, "%06d.csv" % k)))) for k in range(1, 7)]
+seen, continued = set(), 0
+for k, rows in enumerate(pairs):
+    ids = [int(r["track"]) for r in rows]
+    assert len(ids) == len(set(ids)) and min(ids) >= 0, k
+    before = {int(r["track"]): r for r in pairs[k - 1]} if k else {}
+    for r in rows:
+        t = int(r["track"])
+        if t in before:
+            continued += 1
+            for a, b in (("ul_prev", "ul"), ("ur_prev", "ur"), ("v_prev", "v")):
+                assert abs(float(r[a]) - float(before[t][b])) < 1e-3, (k, t, a)
+        else:
+            assert t not in seen, (k, t)  # a new track never reuses an id
+        seen.add(t)
+assert continued > 200, continued  # KITTI 06 at bucketing 50 px x 2: most features continue
+print("tracks: %d ids, %d continued rows over 6 pairs" % (len(seen), continued))
+PY
   check vo_real_06 0 "$noisevo" vo --sequence "$work/real06" --init msac --refine ba --out "$work/real06_est.txt" \
     --report "$work/real06.json"
   grep -q "against the ground truth, per pair (6)" "$work/out" || fail "vo --sequence: no per-pair errors printed"

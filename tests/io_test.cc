@@ -151,6 +151,37 @@ TEST(MatchesCsv, TheDistanceColumnIsReadWrittenAndChecked) {
             std::string::npos);
 }
 
+TEST(MatchesCsv, TheTrackColumnIsTheSimulatorsTrackAndOptional) {
+  // Issue 27: the simulator writes each row's exact feature track (-1: a row of this pair alone); the column is
+  // optional, and a value that is no track id is an error naming the file and line.
+  sim::Scenario s;
+  s.trajectory.frames = 4;
+  s.tracks.enabled = true;
+  const sim::SequenceSimulator simulator(s);
+  int shared = 0;
+  for (int k = 1; k <= 2; ++k) {
+    const sim::SimulatedPair pair = simulator.SimulatePair(k);
+    const MatchesTable t = ReadMatches(WriteText("track.csv", FormatSimulatedMatches(pair)).string());
+    ASSERT_EQ(t.track.size(), pair.matches.size());
+    for (size_t i = 0; i < t.track.size(); ++i) {
+      EXPECT_EQ(t.track[i], pair.truth[i].track);
+      shared += t.track[i] >= 0;
+    }
+  }
+  EXPECT_GT(shared, 100);
+  EXPECT_TRUE(ReadMatches(WriteText("t0.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5,6\n").string()).track.empty());
+  EXPECT_EQ(ReadMatches(WriteText("t1.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,track\n1,2,3,4,5,6,-1\n1,2,3,4,5,6,7\n")
+                            .string())
+                .track,
+            (std::vector<std::int64_t>{-1, 7}));
+  for (const char* bad : {"-2", "1.5", "x", ""}) {
+    const fs::path p = WriteText("t2.csv", std::string("ul_prev,ur_prev,v_prev,ul,ur,v,track\n1,2,3,4,5,6,") + bad + "\n");
+    EXPECT_NE(ErrorOf([&] { ReadMatches(p.string()); }).find("t2.csv:2: column 'track' must be an integer"),
+              std::string::npos)
+        << bad;
+  }
+}
+
 TEST(MatchesCsv, MalformedFilesNameFileAndLine) {
   const fs::path a = WriteText("a.csv", "ul_prev,ur_prev,v_prev,ul,ur\n1,2,3,4,5\n");
   EXPECT_NE(ErrorOf([&] { ReadMatches(a.string()); }).find("a.csv:1: header has no 'v' column"),

@@ -25,13 +25,13 @@ void CheckFrontend(const frontend::FrontendOptions& o) {
   if (!why.empty()) throw io::InputError(why);
 }
 
-std::string MatchesCsv(const std::vector<StereoMatch>& matches) {
-  std::string s = "id,ul_prev,ur_prev,v_prev,ul,ur,v,distance\n";
+std::string MatchesCsv(const std::vector<StereoMatch>& matches, const std::vector<std::int64_t>& tracks) {
+  std::string s = "id,ul_prev,ur_prev,v_prev,ul,ur,v,distance,track\n";
   char buf[256];
   for (size_t i = 0; i < matches.size(); ++i) {
     const auto& m = matches[i];
-    std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f\n", i, m.prev.x(), m.prev.y(),
-                  m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), m.distance);
+    std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%lld\n", i, m.prev.x(), m.prev.y(),
+                  m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), m.distance, static_cast<long long>(tracks[i]));
     s += buf;
   }
   return s;
@@ -47,21 +47,32 @@ void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b
                          "] is outside the " + std::to_string(n) + " frames of " + s.directory);
 }
 
-// Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair(k, matches, octaves)` (the
-// A-KAZE octave of each match's frame-k left feature).
+// Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair(k, matches, octaves, tracks)`
+// (the A-KAZE octave of each match's frame-k left feature, and its feature track). A track links a feature's
+// temporal matches over frames: a match whose frame k-1 feature was the frame-k feature of a match of the pair
+// before continues that match's track; any other match starts a new one (ids 0, 1, ... in order of birth).
 template <typename F>
 void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend::FrontendOptions& o,
                  F on_pair) {
   frontend::StereoFrame prev = frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), o);
+  std::vector<std::int64_t> prev_track(prev.features.size(), -1);  // the track of each frame k-1 feature
+  std::int64_t next_track = 0;
   Progress progress("front end", b - a);
   for (int k = a + 1; k <= b; ++k) {
     frontend::StereoFrame curr = frontend::DetectStereo(ReadGrayImage(s.left[k]), ReadGrayImage(s.right[k]), o);
-    std::vector<int> index;
-    const std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, o, &index);
+    std::vector<int> index, prev_index;
+    const std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, o, &index, &prev_index);
     std::vector<int> octaves;
     for (int i : index) octaves.push_back(curr.features[i].octave);
-    on_pair(k - a, matches, octaves);
+    std::vector<std::int64_t> tracks(matches.size()), curr_track(curr.features.size(), -1);
+    for (size_t j = 0; j < matches.size(); ++j) {
+      const std::int64_t t = prev_track[prev_index[j]];
+      tracks[j] = t >= 0 ? t : next_track++;
+      curr_track[index[j]] = tracks[j];
+    }
+    on_pair(k - a, matches, octaves, tracks);
     prev = std::move(curr);
+    prev_track = std::move(curr_track);
     progress.Update(k - a);
   }
   progress.Finish();
@@ -99,10 +110,12 @@ int RunMatches(const FrontendFlags& f) {
   const fs::path dir = staged.path();
   fs::create_directory(dir / "matches");
   long rows = 0;
-  ForEachPair(s, a, b, f.options, [&](int k, const std::vector<StereoMatch>& m, const std::vector<int>&) {
+  ForEachPair(s, a, b, f.options,
+              [&](int k, const std::vector<StereoMatch>& m, const std::vector<int>&,
+                  const std::vector<std::int64_t>& tracks) {
     char name[32];
     std::snprintf(name, sizeof name, "%06d.csv", k);
-    io::WriteFileAtomic(dir / "matches" / name, MatchesCsv(m));
+    io::WriteFileAtomic(dir / "matches" / name, MatchesCsv(m, tracks));
     rows += static_cast<long>(m.size());
   });
   io::WriteFileAtomic(dir / "calib.txt", io::FormatCalib(s.rig));
@@ -318,7 +331,8 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
   long total = 0, known = 0;
   char buf[256];
   ForEachPair(s, a, b, f.options,
-              [&](int k, const std::vector<StereoMatch>& matches, const std::vector<int>& octaves) {
+              [&](int k, const std::vector<StereoMatch>& matches, const std::vector<int>& octaves,
+                  const std::vector<std::int64_t>&) {
                 const int frame = a + k;
                 char name[32];
                 std::snprintf(name, sizeof name, "%06d.png", frame);

@@ -86,7 +86,8 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
 }
 
 std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr,
-                                       const FrontendOptions& o, std::vector<int>* curr_index) {
+                                       const FrontendOptions& o, std::vector<int>* curr_index,
+                                       std::vector<int>* prev_index) {
   std::vector<cv::DMatch> matches = MutualMatches(prev.descriptors, curr.descriptors);
   if (o.bucket_size_px > 0) {
     // Keep the best (lowest distance; ties by index, so the result is deterministic) bucket_max per cell of
@@ -116,6 +117,7 @@ std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFram
     match.distance = m.distance;  // Hamming distance of the two MLDB descriptors, bits
     out.push_back(match);
     if (curr_index) curr_index->push_back(m.trainIdx);
+    if (prev_index) prev_index->push_back(m.queryIdx);
   }
   return out;
 }

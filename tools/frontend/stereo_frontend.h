@@ -48,11 +48,12 @@ cv::Mat ReadGrayImage(const std::string& path);
 StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const FrontendOptions& options,
                          std::vector<StereoFeature>* all_mutual = nullptr);
 
-// Temporal matches between two stereo frames; `curr_index`, if given, receives each match's feature index in
-// `curr`.
+// Temporal matches between two stereo frames; `curr_index` and `prev_index`, if given, receive each match's
+// feature index in `curr` and in `prev`.
 std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr,
                                        const FrontendOptions& options,
-                                       std::vector<int>* curr_index = nullptr);
+                                       std::vector<int>* curr_index = nullptr,
+                                       std::vector<int>* prev_index = nullptr);
 
 // Left-image-only temporal matching (A-KAZE + mutual brute force) for monocular statistics: the displacement
 // of each match, (du, dv) = (u_k - u_{k-1}, v_k - v_{k-1}).

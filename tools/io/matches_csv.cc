@@ -42,7 +42,7 @@ MatchesTable ReadMatches(const std::string& path) {
   MatchesTable table;
   std::array<int, 6> column{};
   column.fill(-1);
-  int inlier_col = -1, id_col = -1, distance_col = -1;
+  int inlier_col = -1, id_col = -1, distance_col = -1, track_col = -1;
   size_t num_fields = 0;
   bool have_header = false;
   std::string line;
@@ -64,6 +64,7 @@ MatchesTable ReadMatches(const std::string& path) {
         if (name == "inlier") inlier_col = static_cast<int>(i);
         if (name == "id") id_col = static_cast<int>(i);
         if (name == "distance") distance_col = static_cast<int>(i);
+        if (name == "track") track_col = static_cast<int>(i);
       }
       for (size_t r = 0; r < kRequired.size(); ++r)
         if (column[r] < 0)
@@ -106,6 +107,13 @@ MatchesTable ReadMatches(const std::string& path) {
         throw InputError(Where(path, n, "column 'id' must be an integer in [-2^53, 2^53]"));
       table.id.push_back(static_cast<long>(id));
     }
+    if (track_col >= 0) {
+      double track;
+      if (!ParseDouble(fields[track_col], &track) || !(track >= -1 && track <= 9007199254740992.0) ||
+          track != std::floor(track))
+        throw InputError(Where(path, n, "column 'track' must be an integer in [-1, 2^53] (-1: no track)"));
+      table.track.push_back(static_cast<std::int64_t>(track));
+    }
   }
   if (!have_header)
     throw InputError(Where(path, 0, "no header row (required: ul_prev,ur_prev,v_prev,ul,ur,v)"));
@@ -116,7 +124,7 @@ std::string FormatSimulatedMatches(const sim::SimulatedPair& pair) {
   std::string s =
       "id,ul_prev,ur_prev,v_prev,ul,ur,v,inlier,kind,ul_prev_clean,ur_prev_clean,v_prev_clean,ul_clean,ur_"
       "clean,"
-      "v_clean,x_prev,y_prev,z_prev,distance\n";
+      "v_clean,x_prev,y_prev,z_prev,distance,track\n";
   s.reserve(s.size() + pair.matches.size() * 240);
   char buf[512];
   for (size_t i = 0; i < pair.matches.size(); ++i) {
@@ -124,11 +132,12 @@ std::string FormatSimulatedMatches(const sim::SimulatedPair& pair) {
     const sim::MatchTruth& t = pair.truth[i];
     std::snprintf(buf, sizeof buf,
                   "%zu,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%d,%s,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%.10f,%."
-                  "10f,%.10f,%s\n",
+                  "10f,%.10f,%s,%lld\n",
                   i, m.prev.x(), m.prev.y(), m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), t.inlier ? 1 : 0,
                   sim::ToString(t.kind), t.clean_prev.x(), t.clean_prev.y(), t.clean_prev.z(),
                   t.clean_curr.x(), t.clean_curr.y(), t.clean_curr.z(), t.point_prev.x(), t.point_prev.y(),
-                  t.point_prev.z(), std::isfinite(m.distance) ? std::to_string(static_cast<int>(m.distance)).c_str() : "");
+                  t.point_prev.z(), std::isfinite(m.distance) ? std::to_string(static_cast<int>(m.distance)).c_str() : "",
+                  static_cast<long long>(t.track));
     s += buf;
   }
   return s;

@@ -18,6 +18,9 @@ struct MatchesTable {
   std::vector<StereoMatch> matches;
   std::vector<int> inlier;  // empty when the file has no inlier column; else 0/1 per row
   std::vector<long> id;     // empty when the file has no id column
+  // Empty when the file has no track column; else each row's feature track (the same id in every pair the
+  // feature is matched in), -1 for a row of no track (docs/file-formats.md).
+  std::vector<std::int64_t> track;
 };
 
 // Throws InputError naming the file and line: missing required column, a row with a different number of
