@@ -6,6 +6,7 @@
 // noise-free measurements *_clean and the row's 3D point x_prev,y_prev,z_prev in frame k-1.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
