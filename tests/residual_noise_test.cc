@@ -111,6 +111,38 @@ TEST(ResidualNoise, WhiteningLeavesExactDataExact) {
             std::string::npos);
 }
 
+TEST(ResidualNoise, TheDedicatedCoreAndCeresReachTheSameWhitenedMinimum) {
+  // The per-row whitening in both back ends (the dedicated core's four-lane kernel, and Ceres' cost per block)
+  // on noisy pairs with outliers, for MSAC (least squares on its two-view inliers) and MLESAC (its own
+  // Gaussian-uniform cost, a model whitening composed with each row's): the same minimum.
+  for (int k = 1; k <= 3; ++k) {
+    sim::Scenario s = KittiLike(0.5, 0.3, 600, 5);
+    const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(k);
+    for (InitMethod method : {InitMethod::kMsac, InitMethod::kMlesac}) {
+      InitOptions io;
+      io.method = method;
+      io.residual_noise = ResidualNoise::kPropagated;
+      const InitReport init = Initialise(p.matches, s.rig, io);
+      ASSERT_TRUE(init.success) << init.failure;
+      RefineOptions ro;
+      ro.residual_noise = ResidualNoise::kPropagated;
+      const RefineReport core = Refine(p.matches, s.rig, init, ro);
+      ro.backend = SolverBackend::kCeres;
+      const RefineReport ceres = Refine(p.matches, s.rig, init, ro);
+      ASSERT_TRUE(core.success && ceres.success) << core.failure << ceres.failure;
+      SCOPED_TRACE(std::string(ToString(method)) + " pair " + std::to_string(k));
+      EXPECT_EQ(core.inliers, ceres.inliers);
+      EXPECT_LT((core.curr_from_prev.translation - ceres.curr_from_prev.translation).norm(), 1e-7);
+      EXPECT_LT(core.curr_from_prev.rotation.angularDistance(ceres.curr_from_prev.rotation), 1e-8);
+      // And the propagated minimum is not the isotropic one: the whitening changed the answer.
+      ro.backend = SolverBackend::kGaussNewton;
+      ro.residual_noise = ResidualNoise::kIsotropic;
+      const RefineReport isotropic = Refine(p.matches, s.rig, init, ro);
+      EXPECT_GT((core.curr_from_prev.translation - isotropic.curr_from_prev.translation).norm(), 1e-5);
+    }
+  }
+}
+
 // Mean squared translation error of MSAC + motion-only refinement over `trials` pairs, isotropic and
 // propagated, and the CRLB's translation trace; the propagated model seen from a constant-velocity prior (the
 // true motion of the previous pair, as the VO gives it).

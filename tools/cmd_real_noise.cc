@@ -118,25 +118,17 @@ Eigen::Vector2d ResidualDistortion(double k1, double k2, double d, double r_max)
 sim::CalibrationBias SimulatorEquivalent(const frontend::CalibrationError& e, const frontend::EurocSequence& seq,
                                          const StereoRig& rig) {
   sim::CalibrationBias b;
-  if (e.k1 != 0) {
-    const double r_max = std::hypot(0.5 * rig.width, 0.5 * rig.height) / rig.f;
-    const Eigen::Vector2d ab = ResidualDistortion(0.5 * (seq.cam0.k1 + seq.cam1.k1),
-                                                  0.5 * (seq.cam0.k2 + seq.cam1.k2), e.k1, r_max);
-    b.k1 = ab[0];
-    b.k2 = ab[1];
-  }
-  // One camera's own k1: the residual distortion of its own lens, in that camera alone (sim::CameraBias).
   const double r_max = std::hypot(0.5 * rig.width, 0.5 * rig.height) / rig.f;
-  if (e.k1_left != 0) {
-    const Eigen::Vector2d ab = ResidualDistortion(seq.cam0.k1, seq.cam0.k2, e.k1_left, r_max);
-    b.left.k1 = ab[0];
-    b.left.k2 = ab[1];
-  }
-  if (e.k1_right != 0) {
-    const Eigen::Vector2d ab = ResidualDistortion(seq.cam1.k1, seq.cam1.k2, e.k1_right, r_max);
-    b.right.k1 = ab[0];
-    b.right.k2 = ab[1];
-  }
+  // k1 + d on a lens (k1, k2): the residual (k1, k2) the simulator leaves in the images; nothing for d = 0.
+  const auto residual = [&](double k1, double k2, double d, double* out_k1, double* out_k2) {
+    if (d == 0) return;
+    const Eigen::Vector2d ab = ResidualDistortion(k1, k2, d, r_max);
+    *out_k1 = ab[0], *out_k2 = ab[1];
+  };
+  // Both cameras (the mean lens), and each camera's own k1 on its own lens (sim::CameraBias).
+  residual(0.5 * (seq.cam0.k1 + seq.cam1.k1), 0.5 * (seq.cam0.k2 + seq.cam1.k2), e.k1, &b.k1, &b.k2);
+  residual(seq.cam0.k1, seq.cam0.k2, e.k1_left, &b.left.k1, &b.left.k2);
+  residual(seq.cam1.k1, seq.cam1.k2, e.k1_right, &b.right.k1, &b.right.k2);
   b.right_rotation_deg = -Eigen::Vector3d(e.pitch_deg, e.yaw_deg, e.roll_deg) +
                          Eigen::Vector3d(e.cy_px / seq.cam1.fv, -e.cx_px / seq.cam1.fu, 0.0) * (180.0 / M_PI);
   return b;

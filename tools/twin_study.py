@@ -61,14 +61,18 @@ def noise_model(res, width, flat, noise_scale=1.0):
     return sigma, std, inl, band
 
 
-def write_twin(folder, dst, res, gt, model, rng, disparity_offset=0.0, border_offset=0.0, scale=1.0, right_k1=0.0):
-    """One twin draw of the real matches folder FOLDER into DST. disparity_offset (px) is added to every twin
+def write_twin(folder, dst, res, gt, model, rng, terms=None):
+    """One twin draw of the real matches folder FOLDER into DST, with the calibration terms of TERMS (a dict; each
+    absent term is zero, the scale one): d, the disparity offset (px), is added to every twin
     row's uR in both frames: a right-camera principal point that the nominal calibration misses (the disparity
-    measured that much too small). border_offset (px) adds border_offset ((u - cx)/cx)^2 to uR instead: a disparity
-    error that grows toward the borders, as a right-camera radial distortion the rectification misses does. scale
+    measured that much too small). b (px) adds b ((u - cx)/cx)^2 to uR instead: a disparity
+    error that grows toward the borders, as a right-camera radial distortion the rectification misses does. s
     multiplies the motion's translation the twin is drawn from (the ground truth's own scale error: the twin is
-    still judged against the unscaled ground truth). right_k1 distorts the twin's right image alone, radially
-    about the principal point: uR = cx + f x_r (1 + k1 r_r^2), the simulator's calibration_bias.right.k1."""
+    still judged against the unscaled ground truth). k distorts the twin's right image alone, radially about the
+    principal point: uR = cx + f x_r (1 + k r_r^2), the simulator's calibration_bias.right.k1."""
+    terms = terms or {}
+    disparity_offset, border_offset = terms.get("d", 0.0), terms.get("b", 0.0)
+    scale, right_k1 = terms.get("s", 1.0), terms.get("k", 0.0)
     f, cx, cy, B = plot.read_calib(os.path.join(folder, "calib.txt"))
     sigma, std, inl, band = model
     os.makedirs(os.path.join(dst, "matches"), exist_ok=True)
@@ -143,26 +147,24 @@ def study(noisevo, root, out, seqs, trials, configs, seed, jobs, quick, noise_fr
             combined = list(combined) + [{"b": c["b"], "s": c["s"], "fit": 1.0}, {"k": k["k"], "s": k["s"], "fit": 2.0}]
             S["rows_test_of_right_k1"] = rows_test_of_right_k1(noisevo, root, seq, out)
         folders = {"real": [folder]}
-        variants = [(name, model, 0.0) for name, model in models.items()]
-        variants = [(n, m, d, 0.0) for n, m, d in variants]
-        variants += [("twin_d%g" % d, models["twin"], d, 0.0) for d in offsets]
-        variants += [("twin_db%g" % d, models["twin"], 0.0, d) for d in border_offsets]
-        variants = [v + (1.0,) for v in variants]
-        variants += [({1.0: "twin_cal", 2.0: "twin_calk"}[c["fit"]] if c.get("fit")
-                      else "twin_c%s" % "_".join("%s%g" % kv for kv in sorted(c.items())),
-                      models["twin"], c.get("d", 0.0),
-                      c.get("b", 0.0), c.get("s", 1.0), c.get("k", 0.0)) for c in combined]
-        variants = [v if len(v) == 6 else v + (0.0,) for v in variants]
-        for name, model, offset, border, scale, right_k1 in variants:
+        # (name, noise model, calibration terms) of every twin drawn.
+        variants = [(name, model, {}) for name, model in models.items()]
+        variants += [("twin_d%g" % d, models["twin"], {"d": d}) for d in offsets]
+        variants += [("twin_db%g" % b, models["twin"], {"b": b}) for b in border_offsets]
+        for c in combined:
+            terms = {k: v for k, v in c.items() if k != "fit"}
+            name = ({1.0: "twin_cal", 2.0: "twin_calk"}[c["fit"]] if c.get("fit")
+                    else "twin_c%s" % "_".join("%s%g" % kv for kv in sorted(terms.items())))
+            variants.append((name, models["twin"], terms))
+        for name, model, terms in variants:
             folders[name] = []
             for t in range(trials):
                 dst = os.path.join(out, "%s_%s_%02d" % (name, seq, t))
-                write_twin(folder, dst, res, gt, model, np.random.default_rng([seed, int(seq), t, len(name)]), offset,
-                           border, scale, right_k1)
+                write_twin(folder, dst, res, gt, model, np.random.default_rng([seed, int(seq), t, len(name)]), terms)
                 folders[name].append(dst)
         jobs_list = [(fo, *parse_config(c), "%s_%s" % (os.path.basename(fo), c.replace("/", "-").replace("+", "_")))
                      for c in configs for fos in folders.values() for fo in fos]
-        results = runner.many([(fo, i, r, w, tag) for fo, i, r, w, tag in jobs_list])
+        results = runner.many(jobs_list)
         per = {}
         for (fo, i, r, w, tag), (est, rep) in zip(jobs_list, results):
             t, rot, step = real_study.pair_errors(gt, plot.read_poses(est))
@@ -217,23 +219,23 @@ def fit_calibration(runner, folder, res, gt, model, seq, seed, out, trials=2, te
         est, _ = runner.vo(folder, "msac", "ba", w, "fitreal_%s" % seq)
         real[w] = float(real_study.pair_errors(gt, plot.read_poses(est))[2].mean())
     jobs, keys = [], []
-    for b in (FIT_BORDER_PX if term == "b" else FIT_RIGHT_K1):
+    for value in (FIT_BORDER_PX if term == "b" else FIT_RIGHT_K1):
         for s in FIT_SCALE:
             for t in range(trials):
-                dst = os.path.join(out, "fit_%s_%s%g_s%g_%d" % (seq, term, b, s, t))
-                write_twin(folder, dst, res, gt, model, np.random.default_rng([seed, int(seq), t, 99]), 0.0,
-                           b if term == "b" else 0.0, s, b if term == "k" else 0.0)
+                dst = os.path.join(out, "fit_%s_%s%g_s%g_%d" % (seq, term, value, s, t))
+                write_twin(folder, dst, res, gt, model, np.random.default_rng([seed, int(seq), t, 99]),
+                           {term: value, "s": s})
                 for w in ("none", "viso2"):
                     jobs.append((dst, "msac", "ba", w, os.path.basename(dst)))
-                    keys.append((b, s, w))
+                    keys.append((value, s, w))
     ratios = {}
-    for (b, s, w), (est, _) in zip(keys, runner.many(jobs)):
-        ratios.setdefault((b, s), {}).setdefault(w, []).append(
+    for (value, s, w), (est, _) in zip(keys, runner.many(jobs)):
+        ratios.setdefault((value, s), {}).setdefault(w, []).append(
             float(real_study.pair_errors(gt, plot.read_poses(est))[2].mean()))
     grid = []
-    for (b, s), r in ratios.items():
+    for (value, s), r in ratios.items():
         loss = sum((np.log(np.mean(r[w])) - np.log(real[w])) ** 2 for w in ("none", "viso2"))
-        grid.append({term: b, "s": s, "step_none": float(np.mean(r["none"])), "step_viso2": float(np.mean(r["viso2"])),
+        grid.append({term: value, "s": s, "step_none": float(np.mean(r["none"])), "step_viso2": float(np.mean(r["viso2"])),
                      "loss": float(loss)})
     best = min(grid, key=lambda g: g["loss"])
     return {"real_step_none": real["none"], "real_step_viso2": real["viso2"], "grid": grid,

@@ -43,8 +43,11 @@ struct View {
   V4 a[3][3];
 };
 
-inline void StereoView(const MotionKernelParams& p, const V4& x, const V4& y, const V4& z, const V4& ul,
-                       const V4& ur, const V4& v, View* out) {
+// W's entry k (row-major) comes from w(k): a scalar for the solve's one W, a V4 for a whitening per row. Both
+// give the same bits for the same W (a scalar times a V4 is the element-wise product).
+template <typename WEntry>
+inline void StereoViewWith(const MotionKernelParams& p, const V4& x, const V4& y, const V4& z, const V4& ul,
+                           const V4& ur, const V4& v, const WEntry& w, View* out) {
   const V4 iz = 1.0 / z;
   const V4 fx = p.f * iz;
   const double fb = p.fb;
@@ -55,7 +58,9 @@ inline void StereoView(const MotionKernelParams& p, const V4& x, const V4& y, co
   // dpi/dY: rows (fx, 0, j0), (fx, 0, j1), (0, fx, j2).
   const V4 j0 = -fx * x * iz, j1 = -(fx * x - fb * iz) * iz, j2 = -fx * y * iz;
   for (int k = 0; k < 3; ++k) {
-    const double w0 = p.W[3 * k], w1 = p.W[3 * k + 1], w2 = p.W[3 * k + 2];
+    const auto& w0 = w(3 * k);
+    const auto& w1 = w(3 * k + 1);
+    const auto& w2 = w(3 * k + 2);
     out->r[k] = w0 * e0 + w1 * e1 + w2 * e2;
     out->a[k][0] = fx * (w0 + w1);
     out->a[k][1] = fx * w2;
@@ -63,26 +68,15 @@ inline void StereoView(const MotionKernelParams& p, const V4& x, const V4& y, co
   }
 }
 
+inline void StereoView(const MotionKernelParams& p, const V4& x, const V4& y, const V4& z, const V4& ul,
+                       const V4& ur, const V4& v, View* out) {
+  StereoViewWith(p, x, y, z, ul, ur, v, [&](int k) -> const double& { return p.W[k]; }, out);
+}
+
 // StereoView with a whitening per lane (w[k]: entry k of each row's row-major W).
 inline void StereoViewRowW(const MotionKernelParams& p, const V4& x, const V4& y, const V4& z, const V4& ul,
                            const V4& ur, const V4& v, const V4 (&w)[9], View* out) {
-  const V4 iz = 1.0 / z;
-  const V4 fx = p.f * iz;
-  const double fb = p.fb;
-  const V4 pul = fx * x + p.cx;
-  const V4 e0 = ul - pul;
-  const V4 e1 = ur - (pul - fb * iz);
-  const V4 e2 = v - (fx * y + p.cy);
-  const V4 j0 = -fx * x * iz, j1 = -(fx * x - fb * iz) * iz, j2 = -fx * y * iz;
-  for (int k = 0; k < 3; ++k) {
-    const V4& w0 = w[3 * k];
-    const V4& w1 = w[3 * k + 1];
-    const V4& w2 = w[3 * k + 2];
-    out->r[k] = w0 * e0 + w1 * e1 + w2 * e2;
-    out->a[k][0] = fx * (w0 + w1);
-    out->a[k][1] = fx * w2;
-    out->a[k][2] = w0 * j0 + w1 * j1 + w2 * j2;
-  }
+  StereoViewWith(p, x, y, z, ul, ur, v, [&](int k) -> const V4& { return w[k]; }, out);
 }
 
 // dr/d(w, t) under the left perturbation at Y_c = (xc, yc, zc): row k is A_k = [(a_k x Y_c)^T, -a_k^T].

@@ -337,17 +337,18 @@ SolverSummary SolveBundleCeres(const std::vector<Row>& rows, const StereoRig& ri
 // The rows' propagated whitening (robust/residual_noise.h) at `motion`, on top of the model's.
 void WhitenRows(const StereoRig& rig, const Eigen::Matrix3d& model_whitening, const Rigid3& motion,
                 std::vector<Row>* rows) {
+  const Eigen::Matrix3d inverse = model_whitening.inverse();
   for (Row& row : *rows) {
     row.whitened = true;
-    row.row_whitening = PropagatedWhitening(rig, row.point, motion, model_whitening);
+    row.row_whitening = PropagatedWhitening(rig, row.point, motion, model_whitening, inverse);
   }
 }
 
 // One solve of the strategy's problem on `rows` with the chosen back end, from and into (motion, points).
 // Motion only with the propagated residual noise: solved again with the rows' whitening re-evaluated at each
 // result until the motion moves less than 1e-7 (rad + m: the whitening changes by ~1e-7 relative there), at
-// most kPropagationRounds solves; the rows keep
-// the whitening of the final motion (for its covariance).
+// most kPropagationRounds solves. The rows keep the whitening of the final motion, or of one within 1e-7 of it
+// (for its covariance).
 SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
                     const RefineOptions& o, Rigid3* motion, std::vector<Eigen::Vector3d>* points,
                     BundleWorkspace* workspace) {
@@ -365,7 +366,7 @@ SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const Refineme
       if (!s.usable) return s;
       const double moved = (motion->translation - before.translation).norm() +
                            motion->rotation.angularDistance(before.rotation);
-      if (moved < 1e-7) break;
+      if (moved < 1e-7) return s;  // the rows' whitening is already that of the motion, to 1e-7
     }
     WhitenRows(rig, model.whitening, *motion, &rows);
     return s;

@@ -54,10 +54,11 @@ Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d&
 }
 
 Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d& point_prev,
-                                    const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening) {
+                                    const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening,
+                                    const Eigen::Matrix3d& model_whitening_inverse) {
   Eigen::Matrix3d M;
   if (!PropagationJacobian(rig, point_prev, curr_from_prev, &M)) return Eigen::Matrix3d::Identity();
-  return WhiteningOfSpread(model_whitening * M * model_whitening.inverse());
+  return WhiteningOfSpread(model_whitening * M * model_whitening_inverse);
 }
 
 void SetPropagatedWhitening(PreparedMatches* m, const Rigid3& curr_from_prev) {

@@ -45,9 +45,11 @@ Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d&
                                     const Rigid3& curr_from_prev);
 // The same on top of a noise model's whitening V (V C V^T = I for the measurement covariance C of both frames):
 // V Sigma_e V^T = I + N N^T with N = V M V^-1, and the row's whitening is U V with U^T U = 2 (I + N N^T)^-1.
-// Returns U (the identity where no propagation is defined).
+// Returns U (the identity where no propagation is defined). The caller gives V^-1 too: it is the same for every
+// row.
 Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d& point_prev,
-                                    const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening);
+                                    const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening,
+                                    const Eigen::Matrix3d& model_whitening_inverse);
 
 // Fills m's per-row whitening at `curr_from_prev` and sets m->whitened (the residual kernels then return
 // |W e|^2 and W e). No allocation once m's whitening arrays have their size.

@@ -82,6 +82,11 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
 typedef double V4 __attribute__((vector_size(32)));
 typedef long long V4i __attribute__((vector_size(32)));
 
+// Rows i..i+3 of a column (memcpy: the rows are only 8-byte aligned; one unaligned load).
+__attribute__((always_inline)) inline void Load(const std::vector<double>& column, int i, V4* out) {
+  std::memcpy(out, column.data() + i, sizeof(V4));
+}
+
 // kWhitened: the rows' propagated whitening applied as RowResidual::WhitenedSquared does, in its order.
 template <bool kWhitened>
 __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedMatches& m,
@@ -103,12 +108,8 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
     const int i1 = std::min(i0 + kScoreBlock, n4);
     for (int i = i0; i < i1; i += 4) {
       V4 X, Y, Z, ul, ur, v;
-      std::memcpy(&X, m.X.data() + i, sizeof X);
-      std::memcpy(&Y, m.Y.data() + i, sizeof Y);
-      std::memcpy(&Z, m.Z.data() + i, sizeof Z);
-      std::memcpy(&ul, m.ul.data() + i, sizeof ul);
-      std::memcpy(&ur, m.ur.data() + i, sizeof ur);
-      std::memcpy(&v, m.v.data() + i, sizeof v);
+      Load(m.X, i, &X), Load(m.Y, i, &Y), Load(m.Z, i, &Z);
+      Load(m.ul, i, &ul), Load(m.ur, i, &ur), Load(m.v, i, &v);
       const V4 xc = row.r00 * X + row.r01 * Y + row.r02 * Z + row.tx;
       const V4 yc = row.r10 * X + row.r11 * Y + row.r12 * Z + row.ty;
       const V4 zc = row.r20 * X + row.r21 * Y + row.r22 * Z + row.tz;
@@ -119,12 +120,8 @@ __attribute__((always_inline)) inline bool TruncatedVectorKernel(const PreparedM
       V4 e2 = v - (row.f * yc * iz + row.cy);
       if constexpr (kWhitened) {
         V4 w00, w01, w02, w11, w12, w22;
-        std::memcpy(&w00, m.w00.data() + i, sizeof w00);
-        std::memcpy(&w01, m.w01.data() + i, sizeof w01);
-        std::memcpy(&w02, m.w02.data() + i, sizeof w02);
-        std::memcpy(&w11, m.w11.data() + i, sizeof w11);
-        std::memcpy(&w12, m.w12.data() + i, sizeof w12);
-        std::memcpy(&w22, m.w22.data() + i, sizeof w22);
+        Load(m.w00, i, &w00), Load(m.w01, i, &w01), Load(m.w02, i, &w02);
+        Load(m.w11, i, &w11), Load(m.w12, i, &w12), Load(m.w22, i, &w22);
         const V4 r0 = w00 * e0 + w01 * e1 + w02 * e2;
         const V4 r1 = w11 * e1 + w12 * e2;
         const V4 r2 = w22 * e2;

@@ -43,7 +43,7 @@ WeightedFit FitMotionWeighted(const PreparedMatches& m, const Rigid3& start, con
     Vector6d g = Vector6d::Zero();
     for (int i : rows) {
       const Eigen::Vector3d Yc = R * m.point_prev[i] + X.translation;
-      const Eigen::Vector3d e = Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]) - m.rig.Project(Yc);
+      Eigen::Vector3d e = Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]) - m.rig.Project(Yc);
       Eigen::Matrix<double, 3, 6> A;
       A.leftCols<3>() = -Hat(Yc);
       A.rightCols<3>().setIdentity();
@@ -51,9 +51,7 @@ WeightedFit FitMotionWeighted(const PreparedMatches& m, const Rigid3& start, con
       if (m.whitened) {  // the row's propagated noise model: r = W e (robust/residual_noise.h)
         const Eigen::Matrix3d W = m.Whitening(i);
         A = W * A;
-        H.noalias() += weights[i] * A.transpose() * A;
-        g.noalias() += weights[i] * A.transpose() * (W * e);
-        continue;
+        e = W * e;
       }
       H.noalias() += weights[i] * A.transpose() * A;
       g.noalias() += weights[i] * A.transpose() * e;

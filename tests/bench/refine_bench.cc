@@ -174,25 +174,33 @@ BENCHMARK_CAPTURE(BM_Pipeline, ba_noise, RefineStrategy::kBundleNoise)
     ->Name("pipeline/msac+ba_noise")
     ->Unit(benchmark::kMillisecond);
 
-// The pipeline issue 12 sets against OpenCV's solvePnPRansac P3P (robust_bench.cc: the same pair, T = 2 px,
-// confidence 0.99999): adaptive MSAC + motion-only, one timed call per pair, under the default two-view
-// classification and the paper's (the initialiser's inliers kept).
-void BM_PipelineAdaptive(benchmark::State& state, bool paper, bool sprt = false) {
-  const RefineData& d = TheRefineData();
-  VoConfig config;
-  config.init.sprt = sprt;
+// Adaptive MSAC (confidence 0.99999) + motion-only refinement, one timed EstimatePair per iteration, and the
+// estimate's counters; the config's other options are the caller's.
+void TimePipeline(benchmark::State& state, VoConfig config, const sim::SimulatedPair& pair, const StereoRig& rig,
+                  int frame, const Rigid3* prior) {
   config.init.method = InitMethod::kMsac;
   config.init.adaptive = true;
   config.init.confidence = 0.99999;
   config.refine.strategy = RefineStrategy::kMotion;
-  if (paper) config.refine.classification = Classification::kPaper;
   PairEstimate e;
-  for (auto _ : state) e = EstimatePair(d.pair.matches, d.scenario.rig, config, 1);
+  for (auto _ : state) e = EstimatePair(pair.matches, rig, config, frame, 0, prior);
   state.counters["iterations"] = e.init.iterations;
-  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(e.curr_from_prev, d.pair.curr_from_prev);
-  state.counters["rot_err_deg"] = RotationDistance(e.curr_from_prev, d.pair.curr_from_prev) * 180.0 / M_PI;
+  state.counters["inliers"] = static_cast<double>(e.refine.inliers.size());
+  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(e.curr_from_prev, pair.curr_from_prev);
+  state.counters["rot_err_deg"] = RotationDistance(e.curr_from_prev, pair.curr_from_prev) * 180.0 / M_PI;
   if (!e.success || !(state.counters["trans_err_mm"] < 20.0))
     state.SkipWithError("the pipeline failed or is > 20 mm off");
+}
+
+// The pipeline issue 12 sets against OpenCV's solvePnPRansac P3P (robust_bench.cc: the same pair, T = 2 px,
+// confidence 0.99999), under the default two-view classification and the paper's (the initialiser's inliers
+// kept).
+void BM_PipelineAdaptive(benchmark::State& state, bool paper, bool sprt = false) {
+  const RefineData& d = TheRefineData();
+  VoConfig config;
+  config.init.sprt = sprt;
+  if (paper) config.refine.classification = Classification::kPaper;
+  TimePipeline(state, config, d.pair, d.scenario.rig, 1, nullptr);
 }
 BENCHMARK_CAPTURE(BM_PipelineAdaptive, two_view, false)
     ->Name("pipeline/adaptive_msac+motion")
@@ -219,20 +227,9 @@ void BM_PipelineAdaptiveLo(benchmark::State& state, bool propagated, bool lo = t
   }();
   const auto& [scenario, prior, pair] = data;
   VoConfig config;
-  config.init.method = InitMethod::kMsac;
-  config.init.adaptive = true;
-  config.init.confidence = 0.99999;
   config.init.local_optimisation = lo;
-  config.refine.strategy = RefineStrategy::kMotion;
   if (propagated) config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kPropagated;
-  PairEstimate e;
-  for (auto _ : state) e = EstimatePair(pair.matches, scenario.rig, config, 2, 0, &prior);
-  state.counters["iterations"] = e.init.iterations;
-  state.counters["inliers"] = static_cast<double>(e.refine.inliers.size());
-  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(e.curr_from_prev, pair.curr_from_prev);
-  state.counters["rot_err_deg"] = RotationDistance(e.curr_from_prev, pair.curr_from_prev) * 180.0 / M_PI;
-  if (!e.success || !(state.counters["trans_err_mm"] < 20.0))
-    state.SkipWithError("the pipeline failed or is > 20 mm off");
+  TimePipeline(state, config, pair, scenario.rig, 2, &prior);
 }
 BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic, false)
     ->Name("pipeline/adaptive_lo_msac+motion")
