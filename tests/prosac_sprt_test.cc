@@ -101,8 +101,8 @@ TEST(Prosac, WithoutDistancesItIsAFailedReportAndBadCombinationsAreRefused) {
   o.method = InitMethod::kErode;
   EXPECT_NE(Initialise(p.matches, s.rig, o).failure.find("sprt and prosac apply"), std::string::npos);
   Sampling sampling;
-  EXPECT_TRUE(ParseSampling("prosac", &sampling));
-  EXPECT_FALSE(ParseSampling("guided", &sampling));
+  EXPECT_TRUE(ParseEnum("prosac", &sampling));
+  EXPECT_FALSE(ParseEnum("guided", &sampling));
 }
 
 TEST(Sprt, AcceptsTheTrueMotionRejectsAWrongOneEarlyAndFillsTheSameResiduals) {

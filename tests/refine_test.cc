@@ -205,9 +205,9 @@ TEST(RefineCost, SquaredRefinesEveryKindAsLeastSquaresOnItsInliers) {
     EXPECT_GT(TranslationDistance(squared.curr_from_prev, fitted.curr_from_prev), 1e-9);
   }
   RefineCostChoice c;
-  EXPECT_TRUE(ParseRefineCostChoice("squared", &c) && c == RefineCostChoice::kSquared);
-  EXPECT_FALSE(ParseRefineCostChoice("huber", &c));
-  EXPECT_EQ(RefineCostChoiceNames(), "fitted, squared");
+  EXPECT_TRUE(ParseEnum("squared", &c) && c == RefineCostChoice::kSquared);
+  EXPECT_FALSE(ParseEnum("huber", &c));
+  EXPECT_EQ(EnumNames<RefineCostChoice>(), "fitted, squared");
 }
 
 TEST(Classification, TwoViewRecallIsTheChiSquareProbabilityOfTheThreshold) {
@@ -800,10 +800,10 @@ TEST(Backends, AutomaticDifferentiationNeedsCeres) {
   ro.backend = SolverBackend::kCeres;
   EXPECT_EQ(ro.Check(), "");
   SolverBackend b;
-  EXPECT_TRUE(ParseSolverBackend("ceres", &b));
+  EXPECT_TRUE(ParseEnum("ceres", &b));
   EXPECT_EQ(b, SolverBackend::kCeres);
-  EXPECT_FALSE(ParseSolverBackend("Ceres", &b));
-  EXPECT_EQ(SolverBackendNames(), "gauss_newton, ceres");
+  EXPECT_FALSE(ParseEnum("Ceres", &b));
+  EXPECT_EQ(EnumNames<SolverBackend>(), "gauss_newton, ceres");
 }
 
 // The four-lane kernels (refine/motion_kernel.h, refine/bundle_kernel.h: the blocks, the damped reduction,

@@ -135,10 +135,10 @@ TEST(StoppingRule, InTheLoopItDrawsAtLeastAsManyAndStaysExact) {
     EXPECT_LT(TranslationDistance(exact.curr_from_prev, p.curr_from_prev), 1e-6);
   }
   StoppingRule rule;
-  EXPECT_TRUE(ParseStoppingRule("exact", &rule));
+  EXPECT_TRUE(ParseEnum("exact", &rule));
   EXPECT_EQ(rule, StoppingRule::kExact);
-  EXPECT_FALSE(ParseStoppingRule("soon", &rule));
-  EXPECT_EQ(StoppingRuleNames(), "standard, exact");
+  EXPECT_FALSE(ParseEnum("soon", &rule));
+  EXPECT_EQ(EnumNames<StoppingRule>(), "standard, exact");
 }
 
 }  // namespace

@@ -158,4 +158,21 @@ printf 'name: x\noverrides: {"noise..sigma_px": 1}\nconfigurations:\n  grid: {in
 "$noisevo" sweep "$work/dots.yaml" --out "$work/t2" 2>"$work/err" >/dev/null; rc=$?
 [ "$rc" -eq 2 ] && grep -q "dots.yaml:2: an override key" "$work/err" || { fail "empty override key part (exit $rc)"; cat "$work/err"; }
 
+# Found by scripts/check_sweeps_unchanged.py: axis values written as block maps kept their line breaks in the CSV
+# labels, so every row split into extra lines and the summary read past a row's end (std::bad_alloc, exit 1).
+printf 'name: block\ntrials: 2\noverrides: {trajectory.frames: 3, scene.points_per_pair: 200}\naxes:\n  - key: noise\n    values:\n      - distribution: gaussian\n        sigma_px: 0.5\n      - distribution: laplace\n        sigma_px: 0.5\nconfigurations:\n  grid: {init: [msac, ransac], refine: [none], iterations: [50]}\n' >"$work/block.yaml"
+"$noisevo" sweep "$work/block.yaml" --out "$work/block" >/dev/null 2>"$work/err" || { fail "block-style axis values"; cat "$work/err"; }
+"$python" - "$work/block" <<'PY' || fail "block-style labels or option columns"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/results.csv")))
+assert len(rows) == 2 * 2 * 2, len(rows)
+assert {r["noise"] for r in rows} == {"{distribution: gaussian; sigma_px: 0.5}", "{distribution: laplace; sigma_px: 0.5}"}, rows[0]["noise"]
+# The option columns: every configuration's effective options, so tables group by columns, not by names.
+assert {(r["config"], r["option.init"], r["option.refine"], r["option.iterations"], r["option.threshold"]) for r in rows} == {
+    ("msac/none", "msac", "none", "50", "2"), ("ransac/none", "ransac", "none", "50", "2")}
+assert list(rows[0])[-2:] == ["init_ms", "refine_ms"]  # the timings stay the last columns
+summary = list(csv.DictReader(open(sys.argv[1] + "/summary.csv")))
+assert len(summary) == 4 and all(r["option.init"] in r["config"] for r in summary)
+PY
+
 finish

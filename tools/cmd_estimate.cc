@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <type_traits>
+#include <variant>
 
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
@@ -36,16 +38,15 @@ void ApplyImageSize(const std::string& text, StereoRig* rig) {
   rig->height = h;
 }
 
-namespace {
-
-// A library message "key_name: what" as the command line says it: "--key-name: what".
 std::string FlagMessage(const std::string& why) {
   const auto colon = why.find(':');
-  if (colon == std::string::npos) return why;
+  if (colon == std::string::npos || why.rfind("--", 0) == 0) return why;
   std::string flag = "--" + why.substr(0, colon);
   std::replace(flag.begin(), flag.end(), '_', '-');
   return flag + why.substr(colon);
 }
+
+namespace {
 
 void PutIfFinite(nlohmann::json& j, const char* key, double v) {
   if (std::isfinite(v)) j[key] = v;
@@ -53,60 +54,43 @@ void PutIfFinite(nlohmann::json& j, const char* key, double v) {
 
 }  // namespace
 
+void EstimatorFlags::Set(const std::string& name, const std::string& text) {
+  if (std::find(given.begin(), given.end(), name) != given.end())
+    throw io::InputError(name + ": given twice (each option is set once)");
+  const std::string why = SetOption(name, text, &options);
+  if (!why.empty()) throw io::InputError(why);
+  given.push_back(name);
+}
+
+// The one validator, once per command: the library's Check, its key said as the flag.
 InitOptions ToInitOptions(const EstimatorFlags& f) {
-  InitOptions o;
-  if (!ParseInitMethod(f.init, &o.method))
-    throw io::InputError("--init: '" + f.init + "' is not one of " + InitMethodNames());
-  if (!ParseMinimalSolver(f.solver, &o.solver))
-    throw io::InputError("--solver: '" + f.solver + "' is not one of " + MinimalSolverNames());
-  if (f.weights != "none" && f.weights != "viso2")
-    throw io::InputError("--weights: '" + f.weights + "' is not one of none, viso2");
-  o.viso2_weights = f.weights == "viso2";
-  if (f.threshold_px) o.threshold_px = *f.threshold_px;
-  o.iterations = f.iterations;  // unset: the library's default for the method
-  o.seed = f.seed;
-  o.mlesac_sigma_px = f.sigma_px;
-  o.min_depth_m = f.min_depth_m;
-  o.adaptive = f.adaptive;
-  if (!ParseStoppingRule(f.stopping, &o.stopping))
-    throw io::InputError("--stopping: '" + f.stopping + "' is not one of " + StoppingRuleNames());
-  o.confidence = f.confidence;
-  o.orsa = f.orsa;
-  o.local_optimisation = f.local_optimisation;
-  if (!ParseSampling(f.sampling, &o.sampling))
-    throw io::InputError("--sampling: '" + f.sampling + "' is not one of " + SamplingNames());
-  o.sprt = f.sprt;
-  if (!ParseResidualNoise(f.residual_noise, &o.residual_noise))
-    throw io::InputError("--residual-noise: '" + f.residual_noise + "' is not one of " + ResidualNoiseNames());
-  o.magsac_sigma_max_px = f.sigma_max_px;
-  o.erode_b_px = f.erode_b_px;
-  if (f.acransac_max_threshold_px) o.acransac_max_threshold_px = *f.acransac_max_threshold_px;
-  const std::string why = o.Check();
+  const std::string why = f.options.Check();
   if (!why.empty()) throw io::InputError(FlagMessage(why));
+  InitOptions o = f.options.init;
+  o.seed = f.seed;
   return o;
 }
 
 RefineOptions ToRefineOptions(const EstimatorFlags& f) {
-  RefineOptions o;
-  if (!ParseRefineStrategy(f.refine, &o.strategy))
-    throw io::InputError("--refine: '" + f.refine + "' is not one of " + RefineStrategyNames());
-  if (!ParseClassification(f.classification, &o.classification))
-    throw io::InputError("--classification: '" + f.classification + "' is not one of " +
-                         ClassificationNames());
-  if (!ParseSolverBackend(f.backend, &o.backend))
-    throw io::InputError("--backend: '" + f.backend + "' is not one of " + SolverBackendNames());
-  if (!ParseRefineCostChoice(f.refine_cost, &o.cost))
-    throw io::InputError("--refine-cost: '" + f.refine_cost + "' is not one of " + RefineCostChoiceNames());
-  o.noise_dof = f.noise_dof;
-  if (f.noise_em != "squarem" && f.noise_em != "plain")
-    throw io::InputError("--noise-em: '" + f.noise_em + "' is not one of squarem, plain");
-  o.accelerate_noise = f.noise_em == "squarem";
-  o.viso2_weights = f.weights == "viso2";
-  if (!ParseResidualNoise(f.residual_noise, &o.residual_noise))
-    throw io::InputError("--residual-noise: '" + f.residual_noise + "' is not one of " + ResidualNoiseNames());
-  const std::string why = o.Check();
+  const std::string why = f.options.Check();
   if (!why.empty()) throw io::InputError(FlagMessage(why));
-  return o;
+  return f.options.refine;
+}
+
+nlohmann::json OptionsJson(const EstimatorOptions& options) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    const OptionValue v = d.get(options);
+    std::visit(
+        [&](const auto& x) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(x)>, double>)
+            j[d.name] = std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+          else
+            j[d.name] = x;
+        },
+        v);
+  }
+  return j;
 }
 
 nlohmann::json Matrix3Json(const Eigen::Matrix3d& M) {
@@ -160,9 +144,10 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["rows"] = matches.size();
   j["rows_used"] = r.rows_used;
   j["rows_rejected"] = r.rows_rejected;
-  j["weights"] = flags.weights;
-  j["residual_noise"] = flags.residual_noise;
+  j["weights"] = options.viso2_weights ? "viso2" : "none";
+  j["residual_noise"] = ToString(options.residual_noise);
   j["seed"] = flags.seed;
+  j["options"] = OptionsJson(flags.options);
   if (f.success && f.strategy != "none") {
     nlohmann::json g;
     g["cost"] = f.cost;
@@ -178,7 +163,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
     if (f.strategy == "ba_noise") {
       g["em_iterations"] = f.em_iterations;
       g["noise_dof"] = f.noise_dof;
-      g["noise_em"] = flags.noise_em;
+      g["noise_em"] = refine_options.accelerate_noise ? "squarem" : "plain";
     }
     if (f.sigma.allFinite()) g["sigma_px2"] = Matrix3Json(f.sigma);
     if (f.motion_covariance.allFinite()) {

@@ -221,14 +221,14 @@ double MedianValue(std::vector<double> v) {
 VoConfig ParseVoConfig(const std::string& text) {
   const size_t slash = text.find('/');
   EstimatorFlags f;
-  f.init = text.substr(0, slash);
-  f.refine = slash == std::string::npos ? "none" : text.substr(slash + 1);
   VoConfig config;
   try {
+    f.Set("init", text.substr(0, slash));
+    f.Set("refine", slash == std::string::npos ? "none" : text.substr(slash + 1));
     config.init = ToInitOptions(f);
     config.refine = ToRefineOptions(f);
   } catch (const io::InputError& e) {
-    throw io::InputError("--vo '" + text + "': " + e.what());
+    throw io::InputError("--vo '" + text + "': " + FlagMessage(e.what()));
   }
   return config;
 }

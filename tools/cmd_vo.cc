@@ -113,10 +113,11 @@ void PrintAgainstTruth(const nlohmann::json& j) {
 nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator, const VoResult& result) {
   nlohmann::json j;
   j["sequence"] = source;
-  j["init"] = estimator.init;
-  j["refine"] = estimator.refine;
+  j["init"] = ToString(estimator.options.init.method);
+  j["refine"] = ToString(estimator.options.refine.strategy);
   j["seed"] = estimator.seed;
-  j["residual_noise"] = estimator.residual_noise;
+  j["residual_noise"] = ToString(estimator.options.init.residual_noise);
+  j["options"] = OptionsJson(estimator.options);
   j["failed_pairs"] = result.failed_pairs;
   j["pairs"] = nlohmann::json::array();
   for (size_t k = 0; k < result.pairs.size(); ++k)
@@ -166,7 +167,7 @@ int RunVoCommand(const VoFlags& flags) {
   double ms = 0;
   for (const PairEstimate& p : result.pairs) ms += p.init_ms + p.refine_ms;
   std::printf("vo: %d pairs, %d failed (constant velocity used), %.2f ms per pair (%s + %s)\n", pairs,
-              result.failed_pairs, ms / pairs, flags.estimator.init.c_str(), flags.estimator.refine.c_str());
+              result.failed_pairs, ms / pairs, ToString(config.init.method), ToString(config.refine.strategy));
   if (!truth.empty()) PrintAgainstTruth(against);
   std::printf("  wrote %s%s%s\n", flags.out.c_str(), flags.report.empty() ? "" : " and ",
               flags.report.c_str());

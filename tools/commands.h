@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "estimators/options/estimator_options.h"
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/vo/stereo_vo.h"
@@ -19,35 +20,24 @@ namespace noisevo::cli {
 int RunSimulate(const std::string& scenario_path, const std::string& out, std::optional<std::uint64_t> seed);
 int RunDemo(const std::string& out);
 
-// The estimator options every estimating command shares (estimate, vo, sweep).
+// The estimator options every estimating command shares (estimate, vo, sweep, Python): the library's option
+// table (estimators/options/estimator_options.h) and the run's inputs beside it.
 struct EstimatorFlags {
-  std::string init = "msac";
-  std::string refine = "none";
-  std::string solver = "gao";
-  std::string weights = "none";
-  std::string classification = "two_view";  // paper: the initialiser's inliers are kept through refinement
-  std::string backend = "gauss_newton";     // refinement solver: gauss_newton (dedicated) or ceres
-  std::string refine_cost = "fitted";       // fitted (the initialiser's noise model) or squared (LS on its inliers)
-  double noise_dof = 1.0;                   // ba_noise: the t's nu (1: Cauchy, the paper; 0: fitted)
-  std::string noise_em = "squarem";         // ba_noise: the EM, SQUAREM-accelerated or plain (the same fixed point)
-  std::optional<double> threshold_px;
-  std::optional<int> iterations;  // default 1000 (the paper), 200 for viso2 (LIBVISO2)
-  std::uint64_t seed = 1;
-  double sigma_px = 1.0;
-  double min_depth_m = 1.0;
-  bool adaptive = false;
-  std::string stopping = "standard";  // the adaptive rule: standard or exact
-  double confidence = 0.999;
-  bool orsa = false;
-  bool local_optimisation = false;  // LO-RANSAC for ransac, msac, acransac
-  std::string sampling = "uniform";   // or prosac (by the rows' descriptor distance)
-  bool sprt = false;                  // SPRT early rejection
-  std::string residual_noise = "isotropic";  // or propagated (robust/residual_noise.h)
-  double sigma_max_px = 8.0;        // MAGSAC++
-  double erode_b_px = 1.0;
-  std::optional<double> acransac_max_threshold_px;
-  std::string image_size;  // "WxH"; calib.txt has none
+  EstimatorOptions options;        // InitOptions{} and RefineOptions{} until set
+  std::vector<std::string> given;  // the option names the user set (configuration names use them)
+  std::uint64_t seed = 1;          // the minimal-sample sequence's seed (a run's input, not an option)
+  std::string image_size;          // "WxH"; calib.txt has none
+  // One option by name from text (a flag, a sweep key, a Python keyword); InputError naming it when the
+  // name is unknown, the text is not of its type, or it was given before.
+  void Set(const std::string& name, const std::string& text);
 };
+
+// A message "option_name: what" as the command line says it: "--option-name: what".
+std::string FlagMessage(const std::string& why);
+
+// The JSON "options" echo: every option of the table with its effective value (a number that is infinite is
+// null: no limit).
+nlohmann::json OptionsJson(const EstimatorOptions& options);
 
 // Check the flags and turn them into library options; throw InputError naming the option.
 InitOptions ToInitOptions(const EstimatorFlags& flags);
@@ -55,6 +45,11 @@ RefineOptions ToRefineOptions(const EstimatorFlags& flags);
 // "WxH" into the rig's image size (nothing when empty); each side a whole number in [1, kMaxImageSidePx].
 constexpr int kMaxImageSidePx = 100000;
 void ApplyImageSize(const std::string& text, StereoRig* rig);
+
+// `noisevo options`: the option table, as text, json or markdown (docs/command-line.md holds the markdown).
+int RunOptions(const std::string& format);
+std::string OptionsMarkdown();
+nlohmann::json OptionsTableJson();
 
 int RunEstimate(const std::string& calib, const std::string& matches, const EstimatorFlags& flags);
 // The JSON `estimate` prints, for rows already read (the Python module calls it too: the same numbers).

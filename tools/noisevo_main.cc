@@ -3,6 +3,7 @@
 // failure.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -38,76 +39,61 @@ void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
   cmd->add_option("--bucket-max", o->bucket_max, "matches kept per cell")->capture_default_str();
 }
 
-// The estimator options shared by every estimating subcommand.
-void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f) {
-  // The names come from the libraries' own tables, as do the error messages (tools/cmd_estimate.cc).
-  cmd->add_option("--init", f->init, "robust initialiser: " + InitMethodNames(" "))->capture_default_str();
-  cmd->add_option("--refine", f->refine, "refinement: " + RefineStrategyNames(" "))->capture_default_str();
-  cmd->add_option(
-         "--classification", f->classification,
-         "inliers during refinement: " + ClassificationNames(" ") +
-             " (paper: the initialiser's; two_view: re-classified by the two-view residual under the "
-             "refined motion, docs/refinement.md)")
-      ->capture_default_str();
-  cmd->add_option("--backend", f->backend,
-                  "refinement solver: " + SolverBackendNames(" ") +
-                      " (gauss_newton: the dedicated core, the default; ceres: Ceres Solver, the reference; the same "
-                      "minimum)")
-      ->capture_default_str();
-  cmd->add_option("--refine-cost", f->refine_cost,
-                  "refinement cost: " + RefineCostChoiceNames(" ") +
-                      " (fitted: the initialiser's own noise model, the paper's; squared: least squares on the "
-                      "initialiser's inliers for every initialiser, the same refinement for all)")
-      ->capture_default_str();
-  cmd->add_option("--noise-dof", f->noise_dof,
-                  "ba_noise: degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)")
-      ->capture_default_str();
-  cmd->add_option("--noise-em", f->noise_em,
-                  "ba_noise: the EM for the inlier covariance, squarem (accelerated, the default) or plain (the "
-                  "reference); the same fixed point")
-      ->capture_default_str();
-  cmd->add_option("--solver", f->solver,
-                  "minimal solver: " + MinimalSolverNames(" ") +
-                      " (gao: Gao P3P + 4th point, the paper's; lambdatwist: P3P; stereo3d: 3D-3D)")
-      ->capture_default_str();
-  cmd->add_option("--threshold", f->threshold_px,
-                  "inlier threshold T, px, on |e| with d = 3 (default 2; 2.79 is the "
-                  "chi-square 95% value for sigma = 1 px)");
-  cmd->add_option("--iterations", f->iterations, "minimal samples drawn (default 1000; viso2: 200)");
+// The estimator options shared by every estimating subcommand: one flag per row of the library's option table
+// (estimators/options/estimator_options.h), read as text and set through the table after parsing, so that the
+// parsing and the messages are the table's (and a sweep's and Python's).
+struct EstimatorFlagBinding {
+  EstimatorFlags* flags = nullptr;
+  std::vector<std::pair<const OptionDescriptor*, CLI::Option*>> bound;
+  std::deque<std::string> texts;  // stable addresses for CLI11
+
+  // After parsing: every flag given, through the table (InputError naming the flag).
+  void Apply() const {
+    for (size_t i = 0; i < bound.size(); ++i) {
+      const auto& [d, opt] = bound[i];
+      if (opt->count() == 0) continue;
+      if (opt->count() > 1) throw io::InputError(d->Flag() + ": given twice (each option is set once)");
+      try {
+        flags->Set(d->name, texts[i]);
+      } catch (const io::InputError& e) {
+        throw io::InputError(FlagMessage(e.what()));
+      }
+    }
+  }
+};
+
+std::string FlagHelp(const OptionDescriptor& d) {
+  std::string help = d.help;
+  if (!d.units.empty()) help += " (" + d.units + ")";
+  if (d.type == OptionType::kChoice) {
+    std::string values;
+    for (const auto& v : d.values) values += (values.empty() ? "" : " ") + v;
+    help += "; one of: " + values;
+  }
+  if (d.applies_to != "all") help += "; applies to: " + d.applies_to;
+  return help;
+}
+
+void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f, EstimatorFlagBinding* binding) {
+  binding->flags = f;
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    std::string& text = binding->texts.emplace_back();
+    std::string flag = d.Flag();
+    std::string default_text = d.DefaultText() + (d.default_note.empty() ? "" : "; " + d.default_note);
+    CLI::Option* opt = nullptr;
+    if (d.type == OptionType::kBool) {
+      // --lo sets true; --lo=false states the default explicitly.
+      opt = cmd->add_flag(flag, text, FlagHelp(d) + " [default: " + default_text + "; --" + d.name + "=true|false]");
+      opt->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    } else {
+      // CLI11's own type names, as every other option of the program prints.
+      const char* type = d.type == OptionType::kNumber ? "FLOAT" : d.type == OptionType::kInt ? "INT" : "TEXT";
+      opt = cmd->add_option(flag, text, FlagHelp(d))->default_str(default_text)->type_name(type);
+    }
+    binding->bound.emplace_back(&d, opt);
+  }
   cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str()->check(kNoSign);
-  cmd->add_option("--weights", f->weights, "feature weights: none, viso2 (LIBVISO2's, eq. viso_weight)")
-      ->capture_default_str();
-  cmd->add_option("--sigma", f->sigma_px, "MLESAC inlier sigma (px), and AMLESAC's starting value")
-      ->capture_default_str();
-  cmd->add_option("--min-depth", f->min_depth_m, "nearest depth (m): disparity range D = f B / min depth")
-      ->capture_default_str();
-  cmd->add_flag("--adaptive", f->adaptive, "stop sampling once --confidence is reached");
-  cmd->add_option("--stopping", f->stopping,
-                  "adaptive rule: " + StoppingRuleNames(" ") +
-                      " (standard: log(1-p)/log(1-w^4); exact: the all-inlier probability without replacement)")
-      ->capture_default_str();
-  cmd->add_option("--confidence", f->confidence, "confidence of the adaptive termination")
-      ->capture_default_str();
-  cmd->add_option("--sampling", f->sampling,
-                  "minimal samples: " + SamplingNames(" ") +
-                      " (prosac: progressive, by the matches file's distance column)")
-      ->capture_default_str();
-  cmd->add_flag("--sprt", f->sprt, "SPRT: reject bad hypotheses early (rows consistent within --threshold)");
-  cmd->add_option("--residual-noise", f->residual_noise,
-                  "the residual's noise model: " + ResidualNoiseNames(" ") +
-                      " (propagated: each row whitened by its covariance propagated from both frames, at the "
-                      "prior for sampling and at the estimate after; docs/noise-models.md)")
-      ->capture_default_str();
-  cmd->add_flag("--lo", f->local_optimisation,
-                "ransac, msac, acransac: local optimisation of each new best model (LO-RANSAC)");
-  cmd->add_option("--sigma-max", f->sigma_max_px, "magsacpp: largest inlier sigma marginalised over (px)")
-      ->capture_default_str();
-  cmd->add_flag("--orsa", f->orsa, "AC-RANSAC: ORSA, the last 10% of samples from the best inliers");
-  cmd->add_option("--erode-b", f->erode_b_px, "ERODE pseudo-Huber b (px)")->capture_default_str();
-  cmd->add_option("--acransac-max-threshold", f->acransac_max_threshold_px,
-                  "AC-RANSAC: ignore residuals above this (px)");
-  cmd->add_option("--image-size", f->image_size,
-                  "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
+  cmd->add_option("--image-size", f->image_size, "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
 }
 
 // CLI11 says "Could not convert: --iterations = 1e3"; the user is told the option, the value and the type expected.
@@ -160,11 +146,19 @@ int main(int argc, char** argv) {
 
   std::string calib, matches;
   EstimatorFlags flags;
+  EstimatorFlagBinding estimate_binding, vo_binding;
   auto* estimate =
       app.add_subcommand("estimate", "estimate one pair's motion from a matches file; prints JSON");
   estimate->add_option("--calib", calib, "KITTI calib.txt (P0, P1)")->required()->check(CLI::ExistingFile);
   estimate->add_option("--matches", matches, "matches CSV")->required()->check(CLI::ExistingFile);
-  AddEstimatorFlags(estimate, &flags);
+  AddEstimatorFlags(estimate, &flags, &estimate_binding);
+
+  std::string options_format = "text";
+  auto* options_cmd = app.add_subcommand(
+      "options", "the estimator options (of estimate, vo, sweep configurations and Python): name, type, default, "
+                 "values, applies_to, help");
+  options_cmd->add_flag("--json{json},--markdown{markdown}", options_format, "print as JSON, or as the Markdown table of "
+                        "docs/command-line.md");
 
   VoFlags vo_flags;
   auto* vo =
@@ -174,7 +168,7 @@ int main(int argc, char** argv) {
   vo->add_option("--seq", vo_flags.seq, "KITTI sequence number, e.g. 00");
   vo->add_option("--out", vo_flags.out, "estimated poses file (KITTI format)")->required();
   vo->add_option("--report", vo_flags.report, "also write a per-pair JSON report here");
-  AddEstimatorFlags(vo, &vo_flags.estimator);
+  AddEstimatorFlags(vo, &vo_flags.estimator, &vo_binding);
   FrontendFlags vo_frontend;
   vo->add_option("--tsukuba", vo_frontend.tsukuba_root,
                  "New Tsukuba root (illumination/..., groundtruth/camera_track.txt)");
@@ -336,11 +330,17 @@ int main(int argc, char** argv) {
   try {
     if (*simulate) return RunSimulate(scenario_path, out, seed);
     if (*demo) return RunDemo(demo_out);
-    if (*estimate) return RunEstimate(calib, matches, flags);
-    if (*vo)
+    if (*estimate) {
+      estimate_binding.Apply();
+      return RunEstimate(calib, matches, flags);
+    }
+    if (*options_cmd) return RunOptions(options_format);
+    if (*vo) {
+      vo_binding.Apply();
       return vo_flags.kitti_root.empty() && vo_frontend.tsukuba_root.empty()
                  ? RunVoCommand(vo_flags)
                  : RunVoKitti(vo_flags, vo_frontend);
+    }
     if (*matches_cmd) return RunMatches(mf);
     if (*stereo_stats) return RunStereoStats(ss_left, ss_right, ss_csv, ss_options);
     if (*temporal_stats) return RunTemporalStats(ts_images, ts_options);

@@ -40,7 +40,7 @@ int Line(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.M
 }
 
 void CheckKeys(const std::string& source, const YAML::Node& map, const std::string& where,
-               std::initializer_list<std::string_view> allowed) {
+               const std::vector<std::string>& allowed) {
   if (!map.IsMap()) Fail(source, map, where + ": expects a map");
   std::vector<std::string> seen;
   for (const auto& kv : map) {
@@ -79,100 +79,48 @@ void SetByPath(YAML::Node root, const std::string& dotted, const YAML::Node& val
   node[parts.back()] = YAML::Clone(value);
 }
 
+// Flow style all the way down: a node read in block style keeps it through YAML::Flow (found by a sweep whose
+// axis values were written as block maps: its labels held newlines, which broke the CSV rows).
+void SetFlowStyle(YAML::Node node) {
+  if (node.IsMap() || node.IsSequence()) node.SetStyle(YAML::EmitterStyle::Flow);
+  if (node.IsMap())
+    for (auto kv : node) SetFlowStyle(kv.second);
+  else if (node.IsSequence())
+    for (auto item : node) SetFlowStyle(item);
+}
+
 std::string Label(const YAML::Node& v) {
+  YAML::Node flow = YAML::Clone(v);
+  SetFlowStyle(flow);
   YAML::Emitter e;
-  e << YAML::Flow << v;
+  e << YAML::Flow << flow;
   std::string s = e.c_str();
-  std::replace(s.begin(), s.end(), ',', ';');  // labels are CSV fields
+  std::replace(s.begin(), s.end(), ',', ';');  // labels are CSV fields: no comma, no line break
+  std::replace(s.begin(), s.end(), '\n', ' ');
   return s;
 }
 
-// The estimator keys of a configuration, into the CLI flags (and through them the same checks as the command
-// line).
+// A configuration key: an option of the library's table (estimators/options/estimator_options.h), set from
+// the YAML scalar's text through the table (the same parsing and messages as the command line and Python).
 void ApplyConfigKey(const std::string& source, const YAML::Node& value, const std::string& key,
                     EstimatorFlags* f) {
+  if (!value.IsScalar()) Fail(source, value, "configuration key '" + key + "': expects a single value, got '" + Label(value) + "'");
+  std::string text = value.Scalar();
+  // YAML's own spellings of a bool (yes, on, True, ...) and of infinity (.inf) are those values here too.
+  if (const OptionDescriptor* d = FindOption(key); d && d->type == OptionType::kBool) {
+    bool b = false;
+    if (YAML::convert<bool>::decode(value, b)) text = b ? "true" : "false";
+  } else if (d && d->type == OptionType::kNumber && (text == ".inf" || text == ".Inf" || text == ".INF")) {
+    text = "inf";
+  }
   try {
-    if (key == "init")
-      f->init = value.as<std::string>();
-    else if (key == "refine")
-      f->refine = value.as<std::string>();
-    else if (key == "solver")
-      f->solver = value.as<std::string>();
-    else if (key == "weights")
-      f->weights = value.as<std::string>();
-    else if (key == "classification")
-      f->classification = value.as<std::string>();
-    else if (key == "backend")
-      f->backend = value.as<std::string>();
-    else if (key == "refine_cost")
-      f->refine_cost = value.as<std::string>();
-    else if (key == "noise_dof")
-      f->noise_dof = value.as<double>();
-    else if (key == "noise_em")
-      f->noise_em = value.as<std::string>();
-    else if (key == "threshold")
-      f->threshold_px = value.as<double>();
-    else if (key == "iterations")
-      f->iterations = value.as<int>();
-    else if (key == "sigma")
-      f->sigma_px = value.as<double>();
-    else if (key == "min_depth")
-      f->min_depth_m = value.as<double>();
-    else if (key == "adaptive")
-      f->adaptive = value.as<bool>();
-    else if (key == "orsa")
-      f->orsa = value.as<bool>();
-    else if (key == "stopping")
-      f->stopping = value.as<std::string>();
-    else if (key == "sampling")
-      f->sampling = value.as<std::string>();
-    else if (key == "sprt")
-      f->sprt = value.as<bool>();
-    else if (key == "residual_noise")
-      f->residual_noise = value.as<std::string>();
-    else if (key == "lo")
-      f->local_optimisation = value.as<bool>();
-    else if (key == "sigma_max")
-      f->sigma_max_px = value.as<double>();
-    else if (key == "erode_b")
-      f->erode_b_px = value.as<double>();
-  } catch (const YAML::Exception&) {
-    Fail(source, value, "configuration key '" + key + "': wrong type");
+    f->Set(key, text);
+  } catch (const io::InputError& e) {
+    // "key: what" said as the configuration's key.
+    const std::string why = e.what();
+    const std::string what = why.rfind(key + ": ", 0) == 0 ? why.substr(key.size() + 2) : why;
+    Fail(source, value, "configuration key '" + key + "': " + what);
   }
-}
-
-std::string DefaultName(const EstimatorFlags& f) {
-  std::string name = (f.local_optimisation ? "lo-" : "") + f.init;
-  if (f.threshold_px) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "(T=%g)", *f.threshold_px);
-    name += buf;
-  }
-  if (f.init == "magsacpp" && f.sigma_max_px != 8.0) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "(sigma_max=%g)", f.sigma_max_px);
-    name += buf;
-  }
-  if (f.sampling != "uniform") name += "+" + f.sampling;
-  if (f.sprt) name += "+sprt";
-  if (f.residual_noise != "isotropic") name += "+" + f.residual_noise;
-  if (f.adaptive) name += f.stopping == "exact" ? "~exact" : "~adaptive";
-  if (f.solver != "gao") name += "[" + f.solver + "]";
-  name += "/" + f.refine;
-  if (f.refine_cost != "fitted") name += "(" + f.refine_cost + ")";
-  if (f.weights != "none") name += "+" + f.weights;
-  if (f.classification != "two_view") name += ":" + f.classification;
-  if (f.backend != "gauss_newton") name += "@" + f.backend;
-  if (f.noise_dof != 1.0) {
-    char buf[32];
-    if (f.noise_dof == 0)
-      std::snprintf(buf, sizeof buf, "(nu=fit)");
-    else
-      std::snprintf(buf, sizeof buf, "(nu=%g)", f.noise_dof);
-    name += buf;
-  }
-  if (f.noise_em != "squarem") name += "(em=" + f.noise_em + ")";
-  return name;
 }
 
 void CheckConfig(const std::string& source, const YAML::Node& at, const SweepConfig& c) {
@@ -186,10 +134,15 @@ void CheckConfig(const std::string& source, const YAML::Node& at, const SweepCon
 
 constexpr size_t kMaxConfigurations = 10000;
 
-const std::initializer_list<std::string_view> kConfigKeys = {
-    "name",  "init",      "refine",   "solver", "weights", "threshold",     "iterations",
-    "sigma", "min_depth", "adaptive", "orsa",   "erode_b", "classification", "backend", "noise_dof", "noise_em", "refine_cost",
-    "stopping", "lo", "sigma_max", "sampling", "sprt", "residual_noise"};
+// A configuration's keys: its name, and every option of the table.
+const std::vector<std::string>& ConfigKeys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k = {"name"};
+    for (const OptionDescriptor& d : EstimatorOptionTable()) k.push_back(d.name);
+    return k;
+  }();
+  return keys;
+}
 
 }  // namespace
 
@@ -340,7 +293,7 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   CheckKeys(source, configs, "configurations", {"grid", "list"});
   if (configs["grid"]) {
     const YAML::Node grid = configs["grid"];
-    CheckKeys(source, grid, "configurations.grid", kConfigKeys);
+    CheckKeys(source, grid, "configurations.grid", ConfigKeys());
     std::vector<std::pair<std::string, std::vector<YAML::Node>>> dims;
     for (const auto& kv : grid) {
       std::vector<YAML::Node> values;
@@ -366,7 +319,7 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
         rest /= static_cast<int>(dims[d].second.size());
         ApplyConfigKey(source, dims[d].second[k], dims[d].first, &config.flags);
       }
-      config.name = DefaultName(config.flags);
+      config.name = ConfigurationName(config.flags.options, config.flags.given);
       CheckConfig(source, grid, config);
       s.configs.push_back(config);
     }
@@ -377,12 +330,12 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     if (configs["list"].size() + s.configs.size() > kMaxConfigurations)
       Fail(source, configs["list"], "configurations: more than " + std::to_string(kMaxConfigurations) + " configurations");
     for (const auto& item : configs["list"]) {
-      CheckKeys(source, item, "configurations.list[]", kConfigKeys);
+      CheckKeys(source, item, "configurations.list[]", ConfigKeys());
       SweepConfig config;
       for (const auto& kv : item)
         if (kv.first.as<std::string>() != "name")
           ApplyConfigKey(source, kv.second, kv.first.as<std::string>(), &config.flags);
-      config.name = item["name"] ? item["name"].as<std::string>() : DefaultName(config.flags);
+      config.name = item["name"] ? item["name"].as<std::string>() : ConfigurationName(config.flags.options, config.flags.given);
       CheckConfig(source, item, config);
       s.configs.push_back(config);
     }
@@ -390,7 +343,7 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   if (s.configs.empty()) Fail(source, configs, "no configuration to run");
   // PROSAC ranks rows by their descriptor distance: every cell must simulate one.
   for (const auto& c : s.configs)
-    if (c.flags.sampling == "prosac")
+    if (c.flags.options.init.sampling == Sampling::kProsac)
       for (const auto& cell : s.cells)
         if (!cell.scenario.match_distance.enabled)
           Fail(source, configs,

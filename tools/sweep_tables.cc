@@ -24,12 +24,26 @@ namespace fs = std::filesystem;
 namespace detail {
 namespace {
 
+// The option columns: every option of the table with the configuration's effective value, so that a table is
+// grouped by columns (pandas: df[df["option.init"] == "msac"]), not by parsing configuration names.
+std::string OptionHeader() {
+  std::string h;
+  for (const OptionDescriptor& d : EstimatorOptionTable()) h += ",option." + d.name;
+  return h;
+}
+
+std::string OptionFields(const EstimatorOptions& o) {
+  std::string f;
+  for (const OptionDescriptor& d : EstimatorOptionTable()) f += "," + FormatOptionValue(d.get(o));
+  return f;
+}
+
 std::string Header(const Sweep& s) {
   std::string h = "cell";
   for (const auto& a : s.axes) h += "," + a.key;
   h += ",config,trial,frame,success,rot_err_deg,trans_err_m,trans_err_percent,e_wx,e_wy,e_wz,e_tx,e_ty,e_tz,"
-       "inliers_found,precision,recall,f1,threshold_px,crlb_rot_trace,crlb_trans_trace,iterations,init_ms,"
-       "refine_ms\n";
+       "inliers_found,precision,recall,f1,threshold_px,crlb_rot_trace,crlb_trans_trace,iterations" +
+       OptionHeader() + ",init_ms,refine_ms\n";  // the timings last: the only columns that differ between runs
   return h;
 }
 
@@ -73,6 +87,8 @@ std::vector<std::vector<std::string>> ReadCsv(const fs::path& p, std::vector<std
 
 std::string CellCsv(const Sweep& s, const SweepCell& cell, const std::vector<TrialRow>& rows) {
   std::string out = Header(s);
+  std::vector<std::string> option_fields;
+  for (const SweepConfig& c : s.configs) option_fields.push_back(OptionFields(c.flags.options));
   char buf[1024];
   for (const TrialRow& r : rows) {
     std::string prefix = std::to_string(cell.index);
@@ -80,13 +96,15 @@ std::string CellCsv(const Sweep& s, const SweepCell& cell, const std::vector<Tri
     const auto& m = r.m;
     std::snprintf(buf, sizeof buf,
                   ",%s,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%."
-                  "9g,%d,%.4f,%.4f\n",
+                  "9g,%d",
                   s.configs[r.config].name.c_str(), r.trial, r.frame, m.success ? 1 : 0, m.rot_err_deg,
                   m.trans_err_m, m.trans_err_percent, m.signed_error(0), m.signed_error(1), m.signed_error(2),
                   m.signed_error(3), m.signed_error(4), m.signed_error(5), m.inliers_found, m.precision,
                   m.recall, m.f1, std::isfinite(m.threshold_px) ? m.threshold_px : 0.0, r.crlb_rot,
-                  r.crlb_trans, m.iterations, m.init_ms, m.refine_ms);
-    out += prefix + buf;
+                  r.crlb_trans, m.iterations);
+    char timings[64];
+    std::snprintf(timings, sizeof timings, ",%.4f,%.4f\n", m.init_ms, m.refine_ms);
+    out += prefix + buf + option_fields[r.config] + timings;
   }
   return out;
 }
@@ -112,6 +130,7 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
     const std::string text = ReadText(p);
     results += text.substr(text.find('\n') + 1);
     for (const auto& row : ReadCsv(p, &header)) {
+      if (row.size() != header.size()) throw io::InputError(p.string() + ": a row of " + std::to_string(row.size()) + " fields under a header of " + std::to_string(header.size()) + " (a damaged cell file: delete it and rerun to redo the cell)");
       const std::string config = row[1 + s.axes.size()];
       auto& g = groups[{cell.index, config}];
       for (size_t c = 2 + s.axes.size(); c < row.size(); ++c)
@@ -132,7 +151,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
       ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_"
       "mean,"
       "precision_mean,recall_mean,threshold_mean,threshold_std,iterations_mean,init_ms_mean,refine_ms_mean,"
-      "crlb_bound\n";
+      "crlb_bound" +
+      OptionHeader() + "\n";
   char buf[64];
   auto num = [&](double x) {
     std::snprintf(buf, sizeof buf, ",%.9g", x);
@@ -171,7 +191,7 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
               num(Describe(g["refine_ms"]).mean);
       line +=
           "," + eval::CramerRaoBoundName(cell.scenario);  // the Fisher information the bound was built from
-      summary += line + "\n";
+      summary += line + OptionFields(config.flags.options) + "\n";
     }
   }
   io::WriteFileAtomic(out / "summary.csv", summary);
@@ -184,7 +204,11 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
   manifest["cells_total"] = s.cells.size();
   manifest["cells_present"] = present;
   manifest["configurations"] = nlohmann::json::array();
-  for (const auto& c : s.configs) manifest["configurations"].push_back(c.name);
+  manifest["configuration_options"] = nlohmann::json::object();
+  for (const auto& c : s.configs) {
+    manifest["configurations"].push_back(c.name);
+    manifest["configuration_options"][c.name] = OptionsJson(c.flags.options);
+  }
   manifest["machine"] = nlohmann::json::parse(MachineJson());
   manifest["scenarios_resolved"] = nlohmann::json::array();
   for (const auto& cell : s.cells)

@@ -34,10 +34,13 @@ namespace noisevo {
 
 enum class RefineStrategy { kNone, kMotion, kBundle, kBundleNoise };
 
-const char* ToString(RefineStrategy s);  // none, motion, ba, ba_noise
-bool ParseRefineStrategy(const std::string& text, RefineStrategy* s);
-// Every name, in declaration order, joined by `separator`: help texts and error messages derive from it.
-std::string RefineStrategyNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<RefineStrategy> {
+  static constexpr std::pair<RefineStrategy, const char*> kNames[] = {{RefineStrategy::kNone, "none"},
+                                                                      {RefineStrategy::kMotion, "motion"},
+                                                                      {RefineStrategy::kBundle, "ba"},
+                                                                      {RefineStrategy::kBundleNoise, "ba_noise"}};
+};
 
 // Which rows count as inliers once the motion is being refined, for the threshold kinds (TopHat, AContrario,
 // TruncatedQuadratic):
@@ -49,9 +52,11 @@ std::string RefineStrategyNames(const char* separator = ", ");
 //            one view's noise, so T keeps its meaning); the inliers-only costs are refined again on the new
 //            set until it stops changing (at most kMaxReclassifications rounds, LO-style).
 enum class Classification { kPaper, kTwoView };
-const char* ToString(Classification c);  // paper, two_view
-bool ParseClassification(const std::string& text, Classification* c);
-std::string ClassificationNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<Classification> {
+  static constexpr std::pair<Classification, const char*> kNames[] = {{Classification::kPaper, "paper"},
+                                                                      {Classification::kTwoView, "two_view"}};
+};
 constexpr int kMaxReclassifications = 4;
 constexpr int kPropagationRounds = 4;
 
@@ -64,15 +69,19 @@ constexpr int kPropagationRounds = 4;
 //             motions, not the costs (the sensitivity study, docs/reproduction.md). ba_noise keeps its own
 //             Cauchy cost either way.
 enum class RefineCostChoice { kFitted, kSquared };
-const char* ToString(RefineCostChoice c);  // fitted, squared
-bool ParseRefineCostChoice(const std::string& text, RefineCostChoice* c);
-std::string RefineCostChoiceNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<RefineCostChoice> {
+  static constexpr std::pair<RefineCostChoice, const char*> kNames[] = {{RefineCostChoice::kFitted, "fitted"},
+                                                                        {RefineCostChoice::kSquared, "squared"}};
+};
 
 // Which solver minimises the refinement cost: gauss_newton (dedicated, default) or ceres (reference).
 enum class SolverBackend { kGaussNewton, kCeres };
-const char* ToString(SolverBackend b);  // gauss_newton, ceres
-bool ParseSolverBackend(const std::string& text, SolverBackend* b);
-std::string SolverBackendNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<SolverBackend> {
+  static constexpr std::pair<SolverBackend, const char*> kNames[] = {{SolverBackend::kGaussNewton, "gauss_newton"},
+                                                                     {SolverBackend::kCeres, "ceres"}};
+};
 
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;

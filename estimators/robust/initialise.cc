@@ -19,10 +19,6 @@ namespace {
 
 constexpr int kSampleSize = 4;
 
-const InitMethod kAllMethods[] = {InitMethod::kRansac,  InitMethod::kMsac,     InitMethod::kMlesac,
-                                  InitMethod::kAmlesac, InitMethod::kAcRansac, InitMethod::kErode,
-                                  InitMethod::kViso2,   InitMethod::kMagsacPlusPlus};
-
 InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) {
   InitReport r;
   r.method = ToString(o.method);
@@ -188,31 +184,6 @@ InitReport RunErode(const PreparedMatches& m, InitReport r, const InitOptions& o
 
 }  // namespace
 
-const char* ToString(InitMethod m) {
-  switch (m) {
-    case InitMethod::kRansac:
-      return "ransac";
-    case InitMethod::kMsac:
-      return "msac";
-    case InitMethod::kMlesac:
-      return "mlesac";
-    case InitMethod::kAmlesac:
-      return "amlesac";
-    case InitMethod::kAcRansac:
-      return "acransac";
-    case InitMethod::kErode:
-      return "erode";
-    case InitMethod::kViso2:
-      return "viso2";
-    case InitMethod::kMagsacPlusPlus:
-      return "magsacpp";
-  }
-  return "?";
-}
-
-std::string InitMethodNames(const char* separator) { return JoinNames(kAllMethods, separator); }
-
-bool ParseInitMethod(const std::string& text, InitMethod* m) { return ParseByName(text, kAllMethods, m); }
 
 // Each message starts with the option's key (its name in sweep files and Python, with '_'; the command line's
 // flag is the same with '-'), so that every front end can name the option.

@@ -32,10 +32,13 @@ namespace noisevo {
 
 enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode, kViso2, kMagsacPlusPlus };
 
-const char* ToString(InitMethod m);
-bool ParseInitMethod(const std::string& text, InitMethod* m);
-// Every name, in declaration order, joined by `separator`: help texts and error messages derive from it.
-std::string InitMethodNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<InitMethod> {
+  static constexpr std::pair<InitMethod, const char*> kNames[] = {
+      {InitMethod::kRansac, "ransac"},     {InitMethod::kMsac, "msac"},   {InitMethod::kMlesac, "mlesac"},
+      {InitMethod::kAmlesac, "amlesac"},   {InitMethod::kAcRansac, "acransac"}, {InitMethod::kErode, "erode"},
+      {InitMethod::kViso2, "viso2"},       {InitMethod::kMagsacPlusPlus, "magsacpp"}};
+};
 
 // The paper's two RANSAC/MSAC thresholds: T = 2 px, and T = 2.79 px, the chi-square 95% value for sigma = 1
 // px (Hartley & Zisserman: sqrt(chi2_3(0.95)) = sqrt(7.81) = 2.79).

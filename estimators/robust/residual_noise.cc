@@ -3,19 +3,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
-#include "estimators/geometry/enum_names.h"
 
 namespace noisevo {
-namespace {
-
-const ResidualNoise kAllResidualNoise[] = {ResidualNoise::kIsotropic, ResidualNoise::kPropagated};
-
-}  // namespace
-
-const char* ToString(ResidualNoise r) { return r == ResidualNoise::kPropagated ? "propagated" : "isotropic"; }
-bool ParseResidualNoise(const std::string& text, ResidualNoise* r) { return ParseByName(text, kAllResidualNoise, r); }
-std::string ResidualNoiseNames(const char* separator) { return JoinNames(kAllResidualNoise, separator); }
-
 namespace {
 
 // M = d pi(R tri(z) + t) / dz at the row; false where it is not defined (a point at or behind a camera).

@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/robust/prepared_matches.h"
@@ -31,9 +32,11 @@
 namespace noisevo {
 
 enum class ResidualNoise { kIsotropic, kPropagated };
-const char* ToString(ResidualNoise r);  // isotropic, propagated
-bool ParseResidualNoise(const std::string& text, ResidualNoise* r);
-std::string ResidualNoiseNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<ResidualNoise> {
+  static constexpr std::pair<ResidualNoise, const char*> kNames[] = {{ResidualNoise::kIsotropic, "isotropic"},
+                                                                     {ResidualNoise::kPropagated, "propagated"}};
+};
 
 // I + M M^T for the row whose frame k-1 point is `point_prev` (Sigma_e / sigma^2 at unit measurement noise).
 // The identity's 2 I when the moved point is at or behind the camera (no propagation is defined there).

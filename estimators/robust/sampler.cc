@@ -2,23 +2,9 @@
 
 #include <algorithm>
 
-#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/random.h"
 
 namespace noisevo {
-
-namespace {
-const StoppingRule kAllStoppingRules[] = {StoppingRule::kStandard, StoppingRule::kExact};
-const Sampling kAllSamplings[] = {Sampling::kUniform, Sampling::kProsac};
-}  // namespace
-
-const char* ToString(Sampling s) { return s == Sampling::kProsac ? "prosac" : "uniform"; }
-bool ParseSampling(const std::string& text, Sampling* s) { return ParseByName(text, kAllSamplings, s); }
-std::string SamplingNames(const char* separator) { return JoinNames(kAllSamplings, separator); }
-
-const char* ToString(StoppingRule s) { return s == StoppingRule::kExact ? "exact" : "standard"; }
-bool ParseStoppingRule(const std::string& text, StoppingRule* s) { return ParseByName(text, kAllStoppingRules, s); }
-std::string StoppingRuleNames(const char* separator) { return JoinNames(kAllStoppingRules, separator); }
 
 SampleSequence::SampleSequence(std::uint64_t seed, int n, int sample_size, int iterations)
     : sample_size_(sample_size),

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/random.h"
 
 namespace noisevo {
@@ -18,16 +19,20 @@ enum class StoppingRule {
   kStandard,  // k = log(1 - p) / log(1 - w^Ns): samples as if drawn with replacement (Fischler & Bolles)
   kExact,     // w^Ns replaced by C(I, Ns) / C(N, Ns), without replacement (Schoenberger, Larsson & Pollefeys 2025)
 };
-const char* ToString(StoppingRule s);  // standard, exact
-bool ParseStoppingRule(const std::string& text, StoppingRule* s);
-std::string StoppingRuleNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<StoppingRule> {
+  static constexpr std::pair<StoppingRule, const char*> kNames[] = {{StoppingRule::kStandard, "standard"},
+                                                                    {StoppingRule::kExact, "exact"}};
+};
 
 // How minimal samples are drawn: uniformly (the paper), or PROSAC's progressive sets of the rows with the
 // lowest descriptor distance (robust/prosac.h).
 enum class Sampling { kUniform, kProsac };
-const char* ToString(Sampling s);  // uniform, prosac
-bool ParseSampling(const std::string& text, Sampling* s);
-std::string SamplingNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<Sampling> {
+  static constexpr std::pair<Sampling, const char*> kNames[] = {{Sampling::kUniform, "uniform"},
+                                                                {Sampling::kProsac, "prosac"}};
+};
 
 // The samples are drawn in order from one stream, a chunk at a time as the loop first asks for them: an
 // adaptive run that stops after 200 of 1000 samples draws about 200 (the same numbers as drawing all 1000

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/rigid3.h"
 #include "estimators/robust/prepared_matches.h"
 #include "estimators/solvers/absolute_orientation.h"
@@ -17,10 +18,11 @@ namespace noisevo {
 
 enum class MinimalSolver { kGaoP3P, kLambdaTwist, kStereo3D };
 
-const char* ToString(MinimalSolver s);
-bool ParseMinimalSolver(const std::string& text, MinimalSolver* s);
-// Every name, in declaration order, joined by `separator`: help texts and error messages derive from it.
-std::string MinimalSolverNames(const char* separator = ", ");
+template <>
+struct EnumNameTable<MinimalSolver> {
+  static constexpr std::pair<MinimalSolver, const char*> kNames[] = {
+      {MinimalSolver::kGaoP3P, "gao"}, {MinimalSolver::kLambdaTwist, "lambdatwist"}, {MinimalSolver::kStereo3D, "stereo3d"}};
+};
 
 template <int (*kP3P)(const Eigen::Vector3d*, const Eigen::Vector3d*, Rigid3*)>
 struct P3PWithFourthPoint {

@@ -82,7 +82,7 @@ def test_a_sweep_returns_its_tables_as_dataframes(tmp_path):
     assert len(results) == 2 * 2 * 4 and len(summary) == 2 * 2
     assert {"config", "trans_err_m", "iterations", "init_ms"} <= set(results.columns)
     by = results.groupby("config")["trans_err_m"].mean()
-    assert by["msac/motion"] < 0.02 and by["magsacpp/none"] < 0.02
+    assert by["msac/motion"] < 0.02 and by["magsacpp/motion"] < 0.02  # refine unset: the library's default, motion
     # One thread or two: the same numbers (timings aside).
     r1, _ = noisevo.sweep(str(sweep), str(tmp_path / "out1"), threads=1)
     assert np.array_equal(r1.sort_values(["cell", "config", "trial"])["trans_err_m"].to_numpy(),

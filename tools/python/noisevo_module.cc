@@ -173,38 +173,39 @@ StereoRig RigOf(const py::dict& d) {
   return rig;
 }
 
-// Keyword options into the CLI's flags: the option names of `noisevo estimate`, with underscores.
+// Keyword options into the CLI's flags: the library's option table (estimators/options), checked by its type
+// here (a TypeError naming the keyword) and then parsed by the table (a ValueError, as the CLI's exit 2).
 cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
   cli::EstimatorFlags f;
   for (auto item : kw) {
     const std::string k = py::str(item.first);
     const py::handle v = item.second;
-    if (k == "init") f.init = AsString(v, k);
-    else if (k == "refine") f.refine = AsString(v, k);
-    else if (k == "solver") f.solver = AsString(v, k);
-    else if (k == "weights") f.weights = AsString(v, k);
-    else if (k == "classification") f.classification = AsString(v, k);
-    else if (k == "refine_cost") f.refine_cost = AsString(v, k);
-    else if (k == "backend") f.backend = AsString(v, k);
-    else if (k == "noise_dof") f.noise_dof = AsNumber(v, k);
-    else if (k == "noise_em") f.noise_em = AsString(v, k);
-    else if (k == "threshold") f.threshold_px = AsNumber(v, k);
-    else if (k == "iterations") f.iterations = static_cast<int>(AsWhole(v, k, 1, 10000000));
-    else if (k == "seed") f.seed = static_cast<std::uint64_t>(AsWhole(v, k, 0, std::numeric_limits<long long>::max()));
-    else if (k == "sigma") f.sigma_px = AsNumber(v, k);
-    else if (k == "min_depth") f.min_depth_m = AsNumber(v, k);
-    else if (k == "adaptive") f.adaptive = AsBool(v, k);
-    else if (k == "stopping") f.stopping = AsString(v, k);
-    else if (k == "residual_noise") f.residual_noise = AsString(v, k);
-    else if (k == "confidence") f.confidence = AsNumber(v, k);
-    else if (k == "orsa") f.orsa = AsBool(v, k);
-    else if (k == "lo") f.local_optimisation = AsBool(v, k);
-    else if (k == "sigma_max") f.sigma_max_px = AsNumber(v, k);
-    else if (k == "sampling") f.sampling = AsString(v, k);
-    else if (k == "sprt") f.sprt = AsBool(v, k);
-    else if (k == "erode_b") f.erode_b_px = AsNumber(v, k);
-    else if (k == "acransac_max_threshold") f.acransac_max_threshold_px = AsNumber(v, k);
-    else throw io::InputError("unknown option '" + k + "' (the options of noisevo estimate, with underscores)");
+    if (k == "seed") {
+      f.seed = static_cast<std::uint64_t>(AsWhole(v, k, 0, std::numeric_limits<long long>::max()));
+      continue;
+    }
+    const OptionDescriptor* d = FindOption(k);
+    if (!d) throw io::InputError("unknown option '" + k + "' (noisevo.options() lists them, and seed)");
+    std::string text;
+    switch (d->type) {
+      case OptionType::kBool:
+        text = AsBool(v, k) ? "true" : "false";
+        break;
+      case OptionType::kInt:
+        text = std::to_string(AsWhole(v, k, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+        break;
+      case OptionType::kNumber:
+        text = FormatOptionValue(AsNumber(v, k));
+        break;
+      case OptionType::kChoice:
+        text = AsString(v, k);
+        break;
+    }
+    try {
+      f.Set(k, text);
+    } catch (const io::InputError& e) {
+      throw io::InputError(cli::FlagMessage(e.what()));  // the CLI's message for the same mistake
+    }
   }
   return f;
 }
@@ -253,6 +254,11 @@ py::tuple Sweep(const std::string& path, const std::string& out, int threads) {
                         pandas.attr("read_csv")((fs::path(out) / "summary.csv").string()));
 }
 
+// The option table, as `noisevo options --json` prints it: a list of dicts.
+py::list Options() {
+  return py::module_::import("json").attr("loads")(cli::OptionsTableJson().dump()).cast<py::list>();
+}
+
 }  // namespace
 }  // namespace noisevo::python
 
@@ -278,6 +284,9 @@ PYBIND11_MODULE(_noisevo, m) {
   m.def("estimate", &Estimate, py::arg("matches"), py::arg("rig"), py::arg("distance") = py::none(),
         "Initialise and refine one pair: matches N x 6, rig a dict (f, cx, cy, baseline, width, height), keyword "
         "options those of `noisevo estimate` (init, refine, threshold, seed, ...). Returns the CLI's JSON as a dict.");
+  m.def("options", &Options,
+        "Every estimator option (name, flag, type, default, values, applies_to, units, help): the keywords of "
+        "estimate(), the keys of a sweep configuration, the flags of `noisevo estimate` and `noisevo vo`.");
   m.def("sweep", &Sweep, py::arg("path"), py::arg("out"), py::arg("threads") = 1,
         "Run (or resume) a sweep file into `out`; returns (results, summary) as pandas DataFrames.");
 }

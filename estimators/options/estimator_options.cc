@@ -1,0 +1,389 @@
+#include "estimators/options/estimator_options.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <type_traits>
+
+namespace noisevo {
+
+std::string EstimatorOptions::Check() const {
+  const std::string why = init.Check();
+  return why.empty() ? refine.Check() : why;
+}
+
+namespace {
+
+template <typename T>
+constexpr OptionType TypeOf() {
+  if constexpr (std::is_same_v<T, bool>) return OptionType::kBool;
+  else if constexpr (std::is_same_v<T, int>) return OptionType::kInt;
+  else if constexpr (std::is_same_v<T, double>) return OptionType::kNumber;
+  else return OptionType::kChoice;
+}
+
+template <typename T>
+OptionValue ToValue(T v) {
+  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>) return v;
+  else if constexpr (std::is_same_v<T, int>) return static_cast<long long>(v);
+  else return std::string(ToString(v));
+}
+
+template <typename T>
+T FromValue(const OptionValue& v) {
+  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>) return std::get<T>(v);
+  else if constexpr (std::is_same_v<T, int>) return static_cast<int>(std::get<long long>(v));
+  else {
+    T e{};
+    ParseEnum(std::get<std::string>(v), &e);  // the text was checked against the values by ParseOptionText
+    return e;
+  }
+}
+
+// A field of InitOptions or RefineOptions, bound by its member pointer.
+template <typename Part, typename T>
+OptionDescriptor Field(std::string name, Part EstimatorOptions::*part, T Part::*member, std::string units,
+                       std::string applies_to, std::string help) {
+  OptionDescriptor d;
+  d.name = std::move(name);
+  d.type = TypeOf<T>();
+  d.units = std::move(units);
+  d.applies_to = std::move(applies_to);
+  d.help = std::move(help);
+  if constexpr (NamedEnum<T>) d.values = EnumNameList<T>();
+  d.get = [part, member](const EstimatorOptions& o) { return ToValue((o.*part).*member); };
+  d.set = [part, member](const OptionValue& v, EstimatorOptions* o) { (o->*part).*member = FromValue<T>(v); };
+  return d;
+}
+
+// A choice between two names stored as a bool: `values` in the order they are listed, `true_value` the one
+// that sets it.
+OptionDescriptor BoolChoice(std::string name, std::vector<std::string> values, std::string true_value,
+                            std::function<bool(const EstimatorOptions&)> get,
+                            std::function<void(bool, EstimatorOptions*)> set, std::string applies_to,
+                            std::string help) {
+  OptionDescriptor d;
+  d.name = std::move(name);
+  d.type = OptionType::kChoice;
+  d.applies_to = std::move(applies_to);
+  d.help = std::move(help);
+  d.values = values;
+  const std::string false_value = values[0] == true_value ? values[1] : values[0];
+  d.get = [true_value, false_value, get](const EstimatorOptions& o) {
+    return OptionValue(get(o) ? true_value : false_value);
+  };
+  d.set = [true_value, set](const OptionValue& v, EstimatorOptions* o) { set(std::get<std::string>(v) == true_value, o); };
+  return d;
+}
+
+std::string Printf(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// The name parts. `format` has one %s for the value's text.
+void PartWhenNotDefault(OptionDescriptor* d, std::string format) {
+  d->name_part = [format, get = d->get](const EstimatorOptions& o, bool) {
+    static const EstimatorOptions defaults;
+    const OptionValue value = get(o);
+    if (value == get(defaults)) return std::string();
+    std::string text = format;
+    const auto at = text.find("%s");
+    if (at != std::string::npos) text.replace(at, 2, FormatOptionValue(value));
+    return text;
+  };
+}
+// The parts of the options added with the table: "(name=value)" when not the default.
+void GenericPart(OptionDescriptor* d) { PartWhenNotDefault(d, "(" + d->name + "=%s)"); }
+
+std::vector<OptionDescriptor> BuildTable() {
+  using EO = EstimatorOptions;
+  constexpr auto kInit = &EO::init;
+  constexpr auto kRefine = &EO::refine;
+  std::vector<OptionDescriptor> t;
+  // The configuration name is built in this order: "lo-" init (T=..) (sigma_max=..) +sampling +sprt
+  // +residual_noise ~adaptive [solver] (generic init parts) / refine (refine_cost) +weights :classification
+  // @backend (nu=..) (em=..) (generic refinement parts).
+  {
+    auto d = Field("init", kInit, &InitOptions::method, "", "all",
+                   "robust initialiser (the paper's six, and magsacpp)");
+    d.name_part = [](const EO& o, bool) { return std::string(ToString(o.init.method)); };
+    t.push_back(d);
+  }
+  {
+    auto d = Field("lo", kInit, &InitOptions::local_optimisation, "", "ransac msac acransac",
+                   "local optimisation of each new best model (LO-RANSAC, robust/local_optimisation.h)");
+    d.name_part = [](const EO& o, bool) { return std::string(o.init.local_optimisation ? "lo-" : ""); };
+    d.name_prefix = true;
+    t.push_back(d);
+  }
+  {
+    auto d = Field("threshold", kInit, &InitOptions::threshold_px, "px", "ransac msac viso2 sprt two_view",
+                   "inlier threshold T on |e| with d = 3 (2.79 is the chi-square 95% value for sigma = 1 px); SPRT's "
+                   "and the two-view classification's too");
+    d.name_part = [](const EO& o, bool given) { return given ? Printf("(T=%g)", o.init.threshold_px) : ""; };
+    t.push_back(d);
+  }
+  {
+    auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, "px", "magsacpp",
+                   "largest inlier sigma marginalised over (rows beyond 3.37 sigma_max have no weight)");
+    d.name_part = [](const EO& o, bool) {
+      return o.init.method == InitMethod::kMagsacPlusPlus && o.init.magsac_sigma_max_px != InitOptions{}.magsac_sigma_max_px
+                 ? Printf("(sigma_max=%g)", o.init.magsac_sigma_max_px)
+                 : "";
+    };
+    t.push_back(d);
+  }
+  {
+    auto d = Field("sampling", kInit, &InitOptions::sampling, "", "hypothesise-and-test",
+                   "minimal samples: uniform, or prosac (progressive, by the rows' descriptor distance)");
+    PartWhenNotDefault(&d, "+%s");
+    t.push_back(d);
+  }
+  {
+    auto d = Field("sprt", kInit, &InitOptions::sprt, "", "hypothesise-and-test",
+                   "SPRT: reject bad hypotheses early (rows consistent within --threshold)");
+    PartWhenNotDefault(&d, "+sprt");
+    t.push_back(d);
+  }
+  {
+    auto d = BoolChoice(
+        "residual_noise", EnumNameList<ResidualNoise>(), ToString(ResidualNoise::kPropagated),
+        [](const EO& o) { return o.init.residual_noise == ResidualNoise::kPropagated; },
+        [](bool p, EO* o) { o->init.residual_noise = o->refine.residual_noise = p ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic; },
+        "hypothesise-and-test motion",
+        "the residual's noise model: isotropic, or propagated (each row whitened by its covariance propagated from "
+        "both frames, at the prior for sampling and at the estimate after; docs/noise-models.md#propagated)");
+    PartWhenNotDefault(&d, "+%s");
+    t.push_back(d);
+  }
+  {
+    auto d = Field("adaptive", kInit, &InitOptions::adaptive, "", "hypothesise-and-test",
+                   "stop sampling once --confidence is reached for the best inlier ratio");
+    d.name_part = [](const EO& o, bool) {
+      return std::string(!o.init.adaptive ? "" : o.init.stopping == StoppingRule::kExact ? "~exact" : "~adaptive");
+    };
+    t.push_back(d);
+  }
+  t.push_back(Field("stopping", kInit, &InitOptions::stopping, "", "adaptive",
+                    "the adaptive rule: standard (log(1-p)/log(1-w^4)) or exact (the all-inlier probability without "
+                    "replacement)"));
+  {
+    auto d = Field("confidence", kInit, &InitOptions::confidence, "", "adaptive",
+                   "confidence p of the adaptive termination, in (0, 1)");
+    GenericPart(&d);
+    t.push_back(d);
+  }
+  {
+    auto d = Field("solver", kInit, &InitOptions::solver, "", "hypothesise-and-test",
+                   "minimal solver: gao (Gao P3P + 4th point, the paper's), lambdatwist (P3P) or stereo3d (3D-3D)");
+    PartWhenNotDefault(&d, "[%s]");
+    t.push_back(d);
+  }
+  {
+    OptionDescriptor d;
+    d.name = "iterations";
+    d.type = OptionType::kInt;
+    d.applies_to = "hypothesise-and-test viso2";
+    d.help = "minimal samples drawn (the most, with --adaptive)";
+    d.default_note = "viso2: 200, LIBVISO2's";
+    d.get = [](const EO& o) { return OptionValue(static_cast<long long>(o.init.Iterations())); };
+    d.set = [](const OptionValue& v, EO* o) { o->init.iterations = static_cast<int>(std::get<long long>(v)); };
+    t.push_back(d);
+  }
+  t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, "px", "mlesac amlesac",
+                    "MLESAC's isotropic inlier sigma, and AMLESAC's starting value"));
+  t.push_back(Field("min_depth", kInit, &InitOptions::min_depth_m, "m", "mlesac amlesac acransac",
+                    "nearest depth of the outlier volume: disparity range D = f B / min_depth"));
+  t.push_back(Field("orsa", kInit, &InitOptions::orsa, "", "acransac",
+                    "ORSA: the last 10% of samples drawn from the best inliers"));
+  t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, "px", "erode", "ERODE's pseudo-Huber b"));
+  {
+    auto d = Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, "px", "acransac",
+                   "ignore residuals above this (OpenMVG's precision; inf: no limit)");
+    GenericPart(&d);
+    t.push_back(d);
+  }
+  for (auto d : {Field("magsac_irls_iterations", kInit, &InitOptions::magsac_irls_iterations, "", "magsacpp",
+                       "rounds of MAGSAC++'s IRLS polish of the best model (0: none)"),
+                 Field("mlesac_em_iterations", kInit, &InitOptions::mlesac_em_iterations, "", "mlesac",
+                       "EM steps for MLESAC's inlier fraction gamma"),
+                 Field("amlesac_em_iterations", kInit, &InitOptions::amlesac_em_iterations, "", "amlesac",
+                       "EM steps for AMLESAC's (gamma, Sigma)"),
+                 Field("amlesac_min_sigma", kInit, &InitOptions::amlesac_min_sigma_px, "px", "amlesac",
+                       "floor of AMLESAC's Sigma eigenvalues, as a sigma"),
+                 Field("erode_max_iterations", kInit, &InitOptions::erode_max_iterations, "", "erode",
+                       "IRLS iterations of ERODE's pseudo-Huber minimisation")}) {
+    GenericPart(&d);
+    t.push_back(d);
+  }
+  {
+    auto d = Field("refine", kRefine, &RefineOptions::strategy, "", "all",
+                   "refinement: none, motion (motion only), ba (two-view BA), ba_noise (BA + the inlier noise)");
+    d.name_part = [](const EO& o, bool) { return "/" + std::string(ToString(o.refine.strategy)); };
+    t.push_back(d);
+  }
+  {
+    auto d = Field("refine_cost", kRefine, &RefineOptions::cost, "", "motion ba",
+                   "refinement cost: fitted (the initialiser's own noise model, the paper's) or squared (least "
+                   "squares on its inliers, the same refinement for every initialiser)");
+    PartWhenNotDefault(&d, "(%s)");
+    t.push_back(d);
+  }
+  {
+    auto d = BoolChoice(
+        "weights", {"none", "viso2"}, "viso2", [](const EO& o) { return o.init.viso2_weights; },
+        [](bool w, EO* o) { o->init.viso2_weights = o->refine.viso2_weights = w; }, "all",
+        "feature weights in scoring and refinement: none, or viso2 (LIBVISO2's, eq. viso_weight)");
+    PartWhenNotDefault(&d, "+%s");
+    t.push_back(d);
+  }
+  {
+    auto d = Field("classification", kRefine, &RefineOptions::classification, "", "motion ba ba_noise",
+                   "inliers during refinement: paper (the initialiser's) or two_view (re-classified by the two-view "
+                   "residual under the refined motion, docs/refinement.md)");
+    PartWhenNotDefault(&d, ":%s");
+    t.push_back(d);
+  }
+  {
+    auto d = Field("backend", kRefine, &RefineOptions::backend, "", "motion ba ba_noise",
+                   "refinement solver: gauss_newton (the dedicated core) or ceres (Ceres Solver, the reference; the "
+                   "same minimum)");
+    PartWhenNotDefault(&d, "@%s");
+    t.push_back(d);
+  }
+  {
+    auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, "", "ba_noise",
+                   "degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)");
+    d.name_part = [](const EO& o, bool) {
+      const double nu = o.refine.noise_dof;
+      return nu == RefineOptions{}.noise_dof ? "" : nu == 0 ? std::string("(nu=fit)") : Printf("(nu=%g)", nu);
+    };
+    t.push_back(d);
+  }
+  {
+    auto d = BoolChoice(
+        "noise_em", {"squarem", "plain"}, "squarem", [](const EO& o) { return o.refine.accelerate_noise; },
+        [](bool a, EO* o) { o->refine.accelerate_noise = a; }, "ba_noise",
+        "the EM for the inlier covariance: squarem (accelerated) or plain (the reference); the same fixed point");
+    PartWhenNotDefault(&d, "(em=%s)");
+    t.push_back(d);
+  }
+  for (auto d : {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "", "motion ba ba_noise",
+                       "iterations per solve (ba_noise: per BA solve inside its EM)"),
+                 Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "", "motion ba ba_noise",
+                       "function, gradient and parameter tolerance of each solve (both back ends)"),
+                 Field("autodiff", kRefine, &RefineOptions::autodiff, "", "ceres",
+                       "automatic instead of analytic Jacobians (for comparison and benchmarks)"),
+                 Field("motion_covariance", kRefine, &RefineOptions::estimate_covariance, "", "motion ba ba_noise",
+                       "compute the refined motion's covariance (the JSON's refinement.motion_covariance)")}) {
+    GenericPart(&d);
+    t.push_back(d);
+  }
+  return t;
+}
+
+}  // namespace
+
+std::string OptionDescriptor::Flag() const {
+  std::string f = "--" + name;
+  std::replace(f.begin(), f.end(), '_', '-');
+  return f;
+}
+
+std::string OptionDescriptor::DefaultText() const { return FormatOptionValue(get(EstimatorOptions{})); }
+
+const std::vector<OptionDescriptor>& EstimatorOptionTable() {
+  static const std::vector<OptionDescriptor> table = BuildTable();
+  return table;
+}
+
+const OptionDescriptor* FindOption(std::string_view name) {
+  for (const OptionDescriptor& d : EstimatorOptionTable())
+    if (d.name == name) return &d;
+  return nullptr;
+}
+
+std::string ParseOptionText(const OptionDescriptor& d, std::string_view text, OptionValue* value) {
+  const std::string quoted = "'" + std::string(text) + "'";
+  switch (d.type) {
+    case OptionType::kBool:
+      if (text == "true" || text == "false") {
+        *value = text == "true";
+        return "";
+      }
+      return d.name + ": " + quoted + " is not true or false";
+    case OptionType::kInt: {
+      long long v = 0;
+      const char* end = text.data() + text.size();
+      const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+      if (text.empty() || ec != std::errc() || ptr != end || v < INT_MIN || v > INT_MAX)
+        return d.name + ": " + quoted + " is not a whole number, in digits";
+      *value = v;
+      return "";
+    }
+    case OptionType::kNumber: {
+      const std::string s(text);
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(s.c_str(), &end);
+      if (s.empty() || end != s.c_str() + s.size() || std::isnan(v) || std::isspace(static_cast<unsigned char>(s[0])))
+        return d.name + ": " + quoted + " is not a number";
+      *value = v;
+      return "";
+    }
+    case OptionType::kChoice:
+      if (std::find(d.values.begin(), d.values.end(), text) != d.values.end()) {
+        *value = std::string(text);
+        return "";
+      }
+      {
+        std::string list;
+        for (const auto& v : d.values) list += (list.empty() ? "" : ", ") + v;
+        return d.name + ": " + quoted + " is not one of " + list;
+      }
+  }
+  return d.name + ": unknown type";
+}
+
+std::string FormatOptionValue(const OptionValue& value) {
+  if (const bool* b = std::get_if<bool>(&value)) return *b ? "true" : "false";
+  if (const long long* i = std::get_if<long long>(&value)) return std::to_string(*i);
+  if (const double* x = std::get_if<double>(&value)) {
+    if (std::isinf(*x)) return *x > 0 ? "inf" : "-inf";
+    char buf[64];
+    const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, *x);
+    return std::string(buf, ec == std::errc() ? end : buf);
+  }
+  return std::get<std::string>(value);
+}
+
+std::string SetOption(std::string_view name, std::string_view text, EstimatorOptions* options) {
+  const OptionDescriptor* d = FindOption(name);
+  if (!d) {
+    std::string list;
+    for (const OptionDescriptor& o : EstimatorOptionTable()) list += (list.empty() ? "" : ", ") + o.name;
+    return std::string(name) + ": unknown option (the options: " + list + ")";
+  }
+  OptionValue v;
+  std::string why = ParseOptionText(*d, text, &v);
+  if (why.empty()) d->set(v, options);
+  return why;
+}
+
+std::string ConfigurationName(const EstimatorOptions& options, const std::vector<std::string>& given) {
+  std::string prefix, rest;
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    if (!d.name_part) continue;
+    const bool was_given = std::find(given.begin(), given.end(), d.name) != given.end();
+    (d.name_prefix ? prefix : rest) += d.name_part(options, was_given);
+  }
+  return prefix + rest;
+}
+
+}  // namespace noisevo

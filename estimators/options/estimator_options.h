@@ -1,0 +1,80 @@
+// The estimator's options, declared once. EstimatorOptions is the initialiser's and the refinement's options
+// together; EstimatorOptionTable() describes every field a user can set: its name, type, help, default,
+// allowed values, the methods it applies to, its part of a configuration name, and how it reads and writes
+// the field. Every front end is derived from the table (tools/: the flags of `estimate` and `vo`, the sweep
+// configuration keys, the Python keywords, the JSON "options" echo, the option columns of results.csv,
+// `noisevo options`), so an option is added by one field, one table row and the algorithm.
+//
+//   EstimatorOptions o;                       // InitOptions{} and RefineOptions{}: the only defaults
+//   std::string why = SetOption("threshold", "2.79", &o);   // "" or "threshold: ..." naming the option
+//   why = o.Check();                          // the one validator
+//
+// Fields that are not in the table are internal (set by code, not by a user): InitOptions::seed (a run's
+// input: `--seed`, a sweep's top-level seed, Python's seed=), motion_prior (VO passes its previous motion),
+// mlesac_covariance (a matrix, for library users) and RefineOptions::restricted_noise (a test's switch).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "estimators/refine/refine.h"
+#include "estimators/robust/initialise.h"
+
+namespace noisevo {
+
+struct EstimatorOptions {
+  InitOptions init;
+  RefineOptions refine;
+  // Empty when usable, else "name: what is wrong", name being the table's.
+  std::string Check() const;
+};
+
+enum class OptionType { kBool, kInt, kNumber, kChoice };
+template <>
+struct EnumNameTable<OptionType> {
+  static constexpr std::pair<OptionType, const char*> kNames[] = {
+      {OptionType::kBool, "bool"}, {OptionType::kInt, "int"}, {OptionType::kNumber, "number"},
+      {OptionType::kChoice, "choice"}};
+};
+
+// A value of an option, by its type: kBool bool, kInt long long, kNumber double, kChoice std::string.
+using OptionValue = std::variant<bool, long long, double, std::string>;
+
+struct OptionDescriptor {
+  std::string name;        // snake_case; the flag is "--" + name with '-' for '_'
+  OptionType type = OptionType::kBool;
+  std::string units;       // "px", "m" or empty
+  std::string applies_to;  // "all", or the methods / strategies it changes, e.g. "ransac msac acransac"
+  std::string help;
+  std::vector<std::string> values;  // kChoice: every allowed value
+  std::string default_note;         // beside the default when it depends on another option
+  std::function<OptionValue(const EstimatorOptions&)> get;  // the effective value
+  std::function<void(const OptionValue&, EstimatorOptions*)> set;
+  // This option's part of a configuration name ("" for none), given the options and whether the user gave
+  // it; prefix parts go before the method's name ("lo-msac"), the others after it, in table order.
+  std::function<std::string(const EstimatorOptions&, bool given)> name_part;
+  bool name_prefix = false;
+
+  std::string Flag() const;                           // --name-with-dashes
+  std::string DefaultText() const;                    // of EstimatorOptions{}
+};
+
+const std::vector<OptionDescriptor>& EstimatorOptionTable();
+const OptionDescriptor* FindOption(std::string_view name);
+
+// Text into a value of the option's type: "" when it is one, else "name: 'text' is not ..." (whole numbers
+// in digits; numbers as strtod reads them, inf allowed, nan refused; bools true/false; choices by name).
+std::string ParseOptionText(const OptionDescriptor& d, std::string_view text, OptionValue* value);
+// Shortest text that reads back to the same value ("2.79", "1000", "true", "inf").
+std::string FormatOptionValue(const OptionValue& value);
+// ParseOptionText and set; "" or the message. Unknown names are refused, naming every known one.
+std::string SetOption(std::string_view name, std::string_view text, EstimatorOptions* options);
+
+// The configuration name of a sweep row or a study: every option's name part, e.g. "lo-msac(T=2.79)+propagated
+// ~adaptive/motion". `given` are the names the user set (some parts appear only then).
+std::string ConfigurationName(const EstimatorOptions& options, const std::vector<std::string>& given);
+
+}  // namespace noisevo

@@ -1,0 +1,138 @@
+// The option table (estimators/options/estimator_options.h): every row reads and writes its field, the text
+// round-trips, bad text is refused naming the option, and the configuration names are the ones the sweeps have
+// always written.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "estimators/options/estimator_options.h"
+
+namespace noisevo {
+namespace {
+
+// A valid value other than the default (the same rules as tests/python/test_option_table.py).
+OptionValue OtherValue(const OptionDescriptor& d) {
+  const OptionValue v = d.get(EstimatorOptions{});
+  if (d.name == "confidence") return 0.99;
+  if (d.name == "acransac_max_threshold") return 10.0;
+  if (const bool* b = std::get_if<bool>(&v)) return !*b;
+  if (const long long* i = std::get_if<long long>(&v)) return *i * 2;
+  if (const double* x = std::get_if<double>(&v)) return *x * 2;
+  for (const std::string& name : d.values)
+    if (name != std::get<std::string>(v)) return name;
+  return v;
+}
+
+TEST(OptionTable, NamesAndFlagsAreUniqueAndEveryChoiceListsItsDefault) {
+  std::set<std::string> names, flags;
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    EXPECT_TRUE(names.insert(d.name).second) << d.name;
+    EXPECT_TRUE(flags.insert(d.Flag()).second) << d.Flag();
+    EXPECT_FALSE(d.help.empty()) << d.name;
+    EXPECT_EQ(FindOption(d.name), &d);
+    if (d.type == OptionType::kChoice) {
+      const std::string def = std::get<std::string>(d.get(EstimatorOptions{}));
+      EXPECT_NE(std::find(d.values.begin(), d.values.end(), def), d.values.end()) << d.name;
+    }
+  }
+  EXPECT_EQ(FindOption("nope"), nullptr);
+  // The enum-backed choices list the enum's own names, in declaration order.
+  EXPECT_EQ(FindOption("init")->values, EnumNameList<InitMethod>());
+  EXPECT_EQ(FindOption("refine")->values, EnumNameList<RefineStrategy>());
+  EXPECT_EQ(FindOption("residual_noise")->values, EnumNameList<ResidualNoise>());
+}
+
+TEST(OptionTable, EveryRowSetsItsFieldAloneAndTheTextRoundTrips) {
+  const EstimatorOptions defaults;
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    const OptionValue other = OtherValue(d);
+    ASSERT_NE(other, d.get(defaults)) << d.name;
+    EstimatorOptions o;
+    ASSERT_EQ(SetOption(d.name, FormatOptionValue(other), &o), "") << d.name;
+    EXPECT_EQ(d.get(o), other) << d.name;
+    OptionValue back;
+    ASSERT_EQ(ParseOptionText(d, FormatOptionValue(other), &back), "") << d.name;
+    EXPECT_EQ(back, other) << d.name;
+    // Every other row still reads its default: a row writes its own field (weights and residual_noise write
+    // the initialiser's and the refinement's copy together, which no other row reads).
+    for (const OptionDescriptor& e : EstimatorOptionTable()) {
+      if (&e != &d) {
+        EXPECT_EQ(e.get(o), e.get(defaults)) << d.name << " changed " << e.name;
+      }
+    }
+  }
+  EstimatorOptions o;
+  ASSERT_EQ(SetOption("weights", "viso2", &o), "");
+  EXPECT_TRUE(o.init.viso2_weights && o.refine.viso2_weights);
+  ASSERT_EQ(SetOption("residual_noise", "propagated", &o), "");
+  EXPECT_TRUE(o.init.residual_noise == ResidualNoise::kPropagated && o.refine.residual_noise == ResidualNoise::kPropagated);
+  ASSERT_EQ(SetOption("noise_em", "plain", &o), "");
+  EXPECT_FALSE(o.refine.accelerate_noise);
+}
+
+TEST(OptionTable, BadTextIsRefusedNamingTheOption) {
+  EstimatorOptions o;
+  EXPECT_EQ(SetOption("threshold", "abc", &o), "threshold: 'abc' is not a number");
+  EXPECT_EQ(SetOption("threshold", "nan", &o), "threshold: 'nan' is not a number");
+  EXPECT_EQ(SetOption("threshold", " 2", &o), "threshold: ' 2' is not a number");
+  EXPECT_EQ(SetOption("iterations", "1e3", &o), "iterations: '1e3' is not a whole number, in digits");
+  EXPECT_EQ(SetOption("iterations", "2147483648", &o), "iterations: '2147483648' is not a whole number, in digits");
+  EXPECT_EQ(SetOption("lo", "yes", &o), "lo: 'yes' is not true or false");
+  EXPECT_EQ(SetOption("init", "lmeds", &o), "init: 'lmeds' is not one of ransac, msac, mlesac, amlesac, acransac, erode, viso2, magsacpp");
+  EXPECT_EQ(SetOption("thresold", "2", &o).rfind("thresold: unknown option (the options: init, ", 0), 0u);
+  // Nothing was set by a refused value.
+  EXPECT_EQ(FormatOptionValue(FindOption("threshold")->get(o)), "2");
+  EXPECT_EQ(FormatOptionValue(FindOption("iterations")->get(o)), "1000");
+  // Ranges are the one validator's, Check().
+  ASSERT_EQ(SetOption("threshold", "-3", &o), "");
+  EXPECT_EQ(o.Check(), "threshold: must be in (0, 100] px");
+  EstimatorOptions a;
+  ASSERT_EQ(SetOption("autodiff", "true", &a), "");
+  EXPECT_EQ(a.Check(), "backend: automatic differentiation needs the ceres back end");
+  ASSERT_EQ(SetOption("backend", "ceres", &a), "");
+  EXPECT_EQ(a.Check(), "");
+}
+
+TEST(OptionTable, TheDefaultsAreTheLibrarysAndTheEffectiveValuesAreEchoed) {
+  EXPECT_EQ(FormatOptionValue(FindOption("refine")->get(EstimatorOptions{})), "motion");
+  EXPECT_EQ(FormatOptionValue(FindOption("acransac_max_threshold")->get(EstimatorOptions{})), "inf");
+  EstimatorOptions o;
+  ASSERT_EQ(SetOption("init", "viso2", &o), "");
+  EXPECT_EQ(FormatOptionValue(FindOption("iterations")->get(o)), "200");  // LIBVISO2's, when unset
+  ASSERT_EQ(SetOption("iterations", "50", &o), "");
+  EXPECT_EQ(FormatOptionValue(FindOption("iterations")->get(o)), "50");
+  EXPECT_EQ(FormatOptionValue(2.79), "2.79");
+  EXPECT_EQ(FormatOptionValue(1e-12), "1e-12");
+}
+
+// The names the sweeps wrote before the table (tools/sweep_file.cc's DefaultName), character for character.
+TEST(OptionTable, ConfigurationNamesAreTheSweepsNames) {
+  const auto name = [](std::vector<std::pair<std::string, std::string>> set) {
+    EstimatorOptions o;
+    std::vector<std::string> given;
+    for (const auto& [k, v] : set) {
+      EXPECT_EQ(SetOption(k, v, &o), "") << k;
+      given.push_back(k);
+    }
+    return ConfigurationName(o, given);
+  };
+  EXPECT_EQ(name({}), "msac/motion");
+  EXPECT_EQ(name({{"init", "ransac"}, {"refine", "none"}, {"classification", "paper"}}), "ransac/none:paper");
+  EXPECT_EQ(name({{"threshold", "2"}}), "msac(T=2)/motion");  // a threshold given is named, even the default
+  EXPECT_EQ(name({{"init", "magsacpp"}, {"sigma_max", "8"}}), "magsacpp/motion");
+  EXPECT_EQ(name({{"init", "magsacpp"}, {"sigma_max", "3"}}), "magsacpp(sigma_max=3)/motion");
+  EXPECT_EQ(name({{"sigma_max", "3"}}), "msac/motion");  // only MAGSAC++ has one
+  EXPECT_EQ(name({{"lo", "true"}, {"threshold", "2.79"}, {"sampling", "prosac"}, {"sprt", "true"},
+                  {"residual_noise", "propagated"}, {"adaptive", "true"}, {"stopping", "exact"},
+                  {"solver", "lambdatwist"}, {"refine", "ba"}, {"refine_cost", "squared"}, {"weights", "viso2"},
+                  {"classification", "paper"}, {"backend", "ceres"}, {"noise_dof", "0"}, {"noise_em", "plain"}}),
+            "lo-msac(T=2.79)+prosac+sprt+propagated~exact[lambdatwist]/ba(squared)+viso2:paper@ceres(nu=fit)(em=plain)");
+  EXPECT_EQ(name({{"adaptive", "true"}, {"noise_dof", "4"}}), "msac~adaptive/motion(nu=4)");
+  // The options that had no name part keep none; the ones the table added are named when not the default.
+  EXPECT_EQ(name({{"iterations", "200"}, {"sigma", "2"}, {"orsa", "true"}, {"erode_b", "0.5"}}), "msac/motion");
+  EXPECT_EQ(name({{"magsac_irls_iterations", "3"}, {"refine_iterations", "7"}}),
+            "msac(magsac_irls_iterations=3)/motion(refine_iterations=7)");
+}
+
+}  // namespace
+}  // namespace noisevo

@@ -1,0 +1,154 @@
+"""The option table (estimators/options/estimator_options.h) and every front end derived from it (issue 26).
+
+Every option in `noisevo options --json` is a flag of `estimate` and `vo`, a key a sweep configuration accepts, a
+Python keyword, and a field of the JSON's "options"; a value set through any of them reads back the same in the echo;
+docs/command-line.md holds the table as `noisevo options --markdown` prints it."""
+import json
+import os
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+import noisevo
+
+BIN = os.environ.get("NOISEVO_BIN", "noisevo")
+SRC = os.environ.get("NOISEVO_SOURCE", ".")
+
+# A value other than the default for each option, and what else it needs (autodiff needs the ceres back end).
+# Unlisted numbers are doubled, unlisted ints doubled, bools flipped, choices the first other value.
+OTHER = {"confidence": 0.99, "acransac_max_threshold": 10.0, "iterations": 300, "init": "ransac", "refine": "ba"}
+NEEDS = {"autodiff": {"backend": "ceres"}}
+SKIP_VALUE = {"sampling"}  # prosac needs a descriptor distance per row: tests/prosac_sprt_test.cc
+
+
+def run(*args, check=True):
+    return subprocess.run([BIN, *args], capture_output=True, text=True, check=check)
+
+
+@pytest.fixture(scope="module")
+def table():
+    return json.loads(run("options", "--json").stdout)
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    d = tmp_path_factory.mktemp("pair")
+    (d / "s.yaml").write_text(json.dumps({"trajectory": {"frames": 3}, "seed": 5, "scene": {"points_per_pair": 300}}))
+    run("simulate", str(d / "s.yaml"), "--out", str(d / "seq"))
+    return d / "seq" / "calib.txt", d / "seq" / "matches" / "000001.csv"
+
+
+def other_value(o):
+    if o["name"] in OTHER:
+        return OTHER[o["name"]]
+    if o["type"] == "bool":
+        return not o["default"]
+    if o["type"] in ("int", "number"):
+        return o["default"] * 2
+    return next(v for v in o["values"] if v != o["default"])
+
+
+def as_text(v):
+    return ("true" if v else "false") if isinstance(v, bool) else str(v)
+
+
+def test_the_table_is_whole_and_python_sees_the_same(table):
+    names = [o["name"] for o in table]
+    assert len(names) == len(set(names)) and len(names) >= 30
+    assert noisevo.options() == table
+    for o in table:
+        assert o["flag"] == "--" + o["name"].replace("_", "-") and o["help"] and o["applies_to"]
+        assert o["type"] in ("bool", "int", "number", "choice")
+        assert (o["type"] == "choice") == bool(o["values"])
+        if o["type"] == "choice":
+            assert o["default"] in o["values"]
+    # The defaults are the library's: the refinement is motion, the initialiser MSAC at T = 2 px, 1000 samples.
+    d = {o["name"]: o["default"] for o in table}
+    assert (d["init"], d["refine"], d["threshold"], d["iterations"], d["acransac_max_threshold"]) == \
+        ("msac", "motion", 2, 1000, None)
+
+
+def test_docs_hold_the_table_as_generated(table):
+    doc = open(os.path.join(SRC, "docs", "command-line.md")).read()
+    block = re.search(r"<!-- options:begin -->\n(.*?)<!-- options:end -->", doc, re.S)
+    assert block, "docs/command-line.md has no options block"
+    assert block.group(1) == run("options", "--markdown").stdout, \
+        "docs/command-line.md's option table is stale: paste `noisevo options --markdown` between its markers"
+
+
+@pytest.mark.parametrize("command", ["estimate", "vo"])
+def test_every_option_is_a_flag(table, command):
+    text = run(command, "--help").stdout
+    flags = set(re.findall(r"^\s+(--[a-z0-9-]+)", text, re.M))
+    assert {o["flag"] for o in table} <= flags, sorted({o["flag"] for o in table} - flags)
+
+
+def test_every_option_is_a_sweep_key(table, tmp_path):
+    items = []
+    for o in table:
+        item = {"name": "c_" + o["name"], o["name"]: o["default"] if o["default"] is not None else float("inf")}
+        items.append(item)
+    text = "name: keys\ntrials: 1\noverrides: {trajectory.frames: 3}\nconfigurations:\n  list:\n"
+    for item in items:
+        text += "    - {" + ", ".join("%s: %s" % (k, ".inf" if v == float("inf") else as_text(v)) for k, v in item.items()) + "}\n"
+    (tmp_path / "keys.yaml").write_text(text)
+    r = run("sweep", str(tmp_path / "keys.yaml"), "--check", check=False)
+    assert r.returncode == 0, r.stderr
+
+
+def test_a_value_reads_back_the_same_through_every_front_end(table, pair, tmp_path):
+    calib, matches = pair
+    p = noisevo.simulate({"trajectory": {"frames": 3}, "scene": {"points_per_pair": 300}}, frame=1)
+    base = run("estimate", "--calib", str(calib), "--matches", str(matches), "--iterations", "200")
+    echo = json.loads(base.stdout)["options"]
+    assert set(echo) == {o["name"] for o in table}
+    sweep_items = []
+    for o in table:
+        if o["name"] in SKIP_VALUE:
+            continue
+        v = other_value(o)
+        extra = dict(NEEDS.get(o["name"], {}))
+        if o["name"] != "iterations":
+            extra.setdefault("iterations", 200)
+        cli = ["estimate", "--calib", str(calib), "--matches", str(matches), "%s=%s" % (o["flag"], as_text(v))]
+        for k, x in extra.items():
+            cli += ["--" + k.replace("_", "-"), as_text(x)]
+        r = run(*cli, check=False)
+        assert r.returncode == 0, (o["name"], r.stderr)
+        got = json.loads(r.stdout)["options"][o["name"]]
+        assert got == v, (o["name"], got, v)
+        py = noisevo.estimate(p["matches"], p["rig"], **{o["name"]: v}, **extra)
+        assert py["options"][o["name"]] == v, (o["name"], py["options"][o["name"]], v)
+        sweep_items.append((o["name"], v, extra))
+    # And through a sweep: the option columns of results.csv hold the same values.
+    text = "name: values\ntrials: 1\noverrides: {trajectory.frames: 3, scene.points_per_pair: 200}\nconfigurations:\n  list:\n"
+    for name, v, extra in sweep_items:
+        keys = {name: v, **extra}
+        text += "    - {name: c_%s, %s}\n" % (name, ", ".join("%s: %s" % (k, as_text(x)) for k, x in keys.items()))
+    (tmp_path / "values.yaml").write_text(text)
+    r = run("sweep", str(tmp_path / "values.yaml"), "--out", str(tmp_path / "out"), "--threads", "2", check=False)
+    assert r.returncode == 0, r.stderr
+    import csv
+    rows = {row["config"]: row for row in csv.DictReader(open(tmp_path / "out" / "results.csv"))}
+    for name, v, _ in sweep_items:
+        assert rows["c_" + name]["option." + name] == as_text(v).replace("True", "true").replace("False", "false") \
+            or float(rows["c_" + name]["option." + name]) == float(v), (name, rows["c_" + name]["option." + name], v)
+
+
+def test_a_value_given_twice_or_of_the_wrong_type_is_refused_naming_it(pair):
+    calib, matches = pair
+    r = run("estimate", "--calib", str(calib), "--matches", str(matches), "--lo", "--lo", check=False)
+    assert r.returncode == 2 and "--lo: given twice" in r.stderr, r.stderr
+    r = run("estimate", "--calib", str(calib), "--matches", str(matches), "--lo=maybe", check=False)
+    assert r.returncode == 2 and "--lo: 'maybe' is not true or false" in r.stderr, r.stderr
+    r = run("estimate", "--calib", str(calib), "--matches", str(matches), "--magsac-irls-iterations", "1.5", check=False)
+    assert r.returncode == 2 and "--magsac-irls-iterations: '1.5' is not a whole number" in r.stderr, r.stderr
+    r = run("estimate", "--calib", str(calib), "--matches", str(matches), "--refine-tolerance", "2", check=False)
+    assert r.returncode == 2 and "--refine-tolerance: must be in (0, 1)" in r.stderr, r.stderr
+    p = noisevo.simulate({"trajectory": {"frames": 3}, "scene": {"points_per_pair": 300}}, frame=1)
+    with pytest.raises(TypeError, match="mlesac_em_iterations"):
+        noisevo.estimate(p["matches"], p["rig"], mlesac_em_iterations=2.5)
+    with pytest.raises(ValueError, match="--autodiff: automatic differentiation needs the ceres back end|backend"):
+        noisevo.estimate(p["matches"], p["rig"], autodiff=True)

@@ -1,0 +1,72 @@
+// `noisevo options`: the estimator's option table (estimators/options/estimator_options.h), for a person
+// (text), a program (json) and the docs (markdown: docs/command-line.md holds it, and a test keeps them equal).
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "tools/commands.h"
+
+namespace noisevo::cli {
+namespace {
+
+std::string Values(const OptionDescriptor& d, const char* separator) {
+  std::string s;
+  for (const auto& v : d.values) s += (s.empty() ? "" : separator) + v;
+  return s;
+}
+
+std::string DefaultCell(const OptionDescriptor& d) {
+  return d.DefaultText() + (d.default_note.empty() ? "" : " (" + d.default_note + ")");
+}
+
+}  // namespace
+
+// A Markdown table cell: a '|' of the text (as in |e|) would end the cell.
+static std::string Cell(std::string text) {
+  for (size_t at = text.find('|'); at != std::string::npos; at = text.find('|', at + 2)) text.replace(at, 1, "\\|");
+  return text;
+}
+
+std::string OptionsMarkdown() {
+  std::string s =
+      "| option | flag | type | default | values | applies to | help |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    const std::string units = d.units.empty() ? "" : " (" + d.units + ")";
+    s += "| `" + d.name + "` | `" + d.Flag() + "` | " + ToString(d.type) + units + " | `" + d.DefaultText() + "`" +
+         (d.default_note.empty() ? "" : " (" + d.default_note + ")") + " | " + Values(d, ", ") + " | " +
+         d.applies_to + " | " + Cell(d.help) + " |\n";
+  }
+  return s;
+}
+
+nlohmann::json OptionsTableJson() {
+  nlohmann::json j = nlohmann::json::array();
+  const nlohmann::json defaults = OptionsJson(EstimatorOptions{});
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    nlohmann::json o = {{"name", d.name},           {"flag", d.Flag()},       {"type", ToString(d.type)},
+                        {"default", defaults[d.name]}, {"values", d.values}, {"applies_to", d.applies_to},
+                        {"units", d.units},         {"help", d.help}};
+    if (!d.default_note.empty()) o["default_note"] = d.default_note;
+    j.push_back(o);
+  }
+  return j;
+}
+
+int RunOptions(const std::string& format) {
+  if (format == "json") {
+    std::cout << OptionsTableJson().dump(1) << "\n";
+  } else if (format == "markdown") {
+    std::cout << OptionsMarkdown();
+  } else {
+    for (const OptionDescriptor& d : EstimatorOptionTable()) {
+      std::printf("%-24s %-7s default %s", d.name.c_str(), ToString(d.type), DefaultCell(d).c_str());
+      if (!d.values.empty()) std::printf("; one of %s", Values(d, ", ").c_str());
+      std::printf("; applies to %s\n    %s%s\n", d.applies_to.c_str(), d.help.c_str(),
+                  d.units.empty() ? "" : (" (" + d.units + ")").c_str());
+    }
+  }
+  return 0;
+}
+
+}  // namespace noisevo::cli
