@@ -276,6 +276,9 @@ std::vector<OptionDescriptor> BuildTable() {
   }
   for (auto d : {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "", "motion ba ba_noise",
                        "iterations per solve (ba_noise: per BA solve inside its EM)"),
+                 Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
+                       "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
+                       "inliers changed (0: none, the initialiser's inliers are kept)"),
                  Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "", "motion ba ba_noise",
                        "function, gradient and parameter tolerance of each solve (both back ends)"),
                  Field("autodiff", kRefine, &RefineOptions::autodiff, "", "ceres",

@@ -384,6 +384,7 @@ std::string RefineOptions::Check() const {
   // "key: what is wrong", as InitOptions::Check.
   if (max_iterations < 1 || max_iterations > 100000) return "refine_iterations: must be in [1, 100000]";
   if (!(tolerance > 0 && tolerance < 1)) return "refine_tolerance: must be in (0, 1)";
+  if (max_reclassifications < 0 || max_reclassifications > 100) return "max_reclassifications: must be in [0, 100]";
   if (!(noise_dof >= 0 && noise_dof <= 1000)) return "noise_dof: must be 0 (fitted) or in (0, 1000]";
   if (autodiff && backend != SolverBackend::kCeres) return "backend: automatic differentiation needs the ceres back end";
   return "";
@@ -494,7 +495,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
   if (two_view && !noise && summary.usable) {
-    for (int round = 0; round < kMaxReclassifications; ++round) {
+    for (int round = 0; round < o.max_reclassifications; ++round) {
       std::vector<int> inliers = TwoViewInliers(matches, prepared, motion, threshold);
       const bool changed = inliers != r.inliers;
       r.inliers = std::move(inliers);

@@ -50,14 +50,13 @@ struct EnumNameTable<RefineStrategy> {
 //   kTwoView each row against its two-view point (RefinePointTwoView, the best point for both frames)
 //            under the current motion, |e_6| < T (with the point fitted, |e_6|^2 has the chi-square_3 law of
 //            one view's noise, so T keeps its meaning); the inliers-only costs are refined again on the new
-//            set until it stops changing (at most kMaxReclassifications rounds, LO-style).
+//            set until it stops changing (at most RefineOptions::max_reclassifications rounds, LO-style).
 enum class Classification { kPaper, kTwoView };
 template <>
 struct EnumNameTable<Classification> {
   static constexpr std::pair<Classification, const char*> kNames[] = {{Classification::kPaper, "paper"},
                                                                       {Classification::kTwoView, "two_view"}};
 };
-constexpr int kMaxReclassifications = 4;
 constexpr int kPropagationRounds = 4;
 
 // Which cost refines an initialiser's result:
@@ -86,6 +85,7 @@ struct EnumNameTable<SolverBackend> {
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;
   Classification classification = Classification::kTwoView;
+  int max_reclassifications = 4;  // kTwoView: re-classification rounds, each refitting a changed set (0: none)
   RefineCostChoice cost = RefineCostChoice::kFitted;
   SolverBackend backend = SolverBackend::kGaussNewton;
   bool viso2_weights = false;

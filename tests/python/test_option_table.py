@@ -152,3 +152,16 @@ def test_a_value_given_twice_or_of_the_wrong_type_is_refused_naming_it(pair):
         noisevo.estimate(p["matches"], p["rig"], mlesac_em_iterations=2.5)
     with pytest.raises(ValueError, match="--autodiff: automatic differentiation needs the ceres back end|backend"):
         noisevo.estimate(p["matches"], p["rig"], autodiff=True)
+
+
+def test_max_reclassifications_bounds_the_two_view_rounds():
+    # The option added to show the table's cost (one field, one row, the algorithm): 0 keeps the initialiser's
+    # inliers through the refinement, as --classification paper does; the default re-classifies.
+    p = noisevo.simulate({"trajectory": {"frames": 3}, "noise": {"sigma_px": 1.0}}, frame=1)
+    none = noisevo.estimate(p["matches"], p["rig"], init="ransac", refine="motion", max_reclassifications=0, seed=2)
+    paper = noisevo.estimate(p["matches"], p["rig"], init="ransac", refine="motion", classification="paper", seed=2)
+    again = noisevo.estimate(p["matches"], p["rig"], init="ransac", refine="motion", seed=2)
+    assert none["refinement"]["reclassifications"] == 0 and none["refinement"]["inliers"] == none["inliers"]
+    assert none["t"] == paper["t"] and none["refinement"]["inliers"] == paper["refinement"]["inliers"]
+    assert again["refinement"]["inliers"] != again["inliers"]  # far points' true inliers come back
+    assert 1 <= again["refinement"]["reclassifications"] <= 4
