@@ -29,6 +29,10 @@ import yaml
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sensitivity  # noqa: E402  (tools/sensitivity.py, beside this file)
 import real_study  # noqa: E402  (tools/real_study.py: the study on the real KITTI sequences)
+from option_rows import one, option_defaults, select  # noqa: E402  (rows chosen by their option columns)
+
+# The option table's defaults (noisevo options --json), set by main(): rows are selected by option columns.
+DEFAULTS = {}
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INITS = [("ransac", {}), ("ransac(T=2.79)", {"threshold": "2.79"}), ("msac", {}), ("mlesac", {}), ("amlesac", {}),
@@ -80,6 +84,7 @@ def main():
                     help="put a moving object (a cluster of rows with their own motion) into the Tsukuba-like scene; "
                          "the real New Tsukuba scene is static, so the default has none")
     a = ap.parse_args()
+    DEFAULTS.update(option_defaults(a.noisevo))
     nv, out = a.noisevo, os.path.abspath(a.out)
     if a.report_only:
         R = json.load(open(os.path.join(out, "results.json")))
@@ -354,9 +359,9 @@ def claims(R):
     et = err(R, "tsukuba", "erode", "none", "none")["t_err_percent"] / err(R, "tsukuba", "msac", "none", "none")["t_err_percent"]
     add("ERODE fails at large motion and not at small", ek > 1.5 and ek > et, False,
         "t_err ERODE / MSAC: KITTI-like %.2f, Tsukuba-like %.2f" % (ek, et), S.get("erode", ""))
-    rows = [r for r in R["sweeps"]["noise_level"] if r["config"] == "acransac/motion:paper"]
+    rows = select(R["sweeps"]["noise_level"], DEFAULTS, init="acransac", refine="motion", classification="paper")
     th = [float(r["threshold_mean"]) for r in sorted(rows, key=lambda r: float(r["noise.sigma_px"]))]
-    add("AC-RANSAC's threshold follows sigma", all(x < y for x, y in zip(th, th[1:])), True,
+    add("AC-RANSAC's threshold follows sigma", len(th) >= 2 and all(x < y for x, y in zip(th, th[1:])), True,
         "mean threshold per sigma: %s px" % ["%.2f" % x for x in th])
     rank = lambda s: sorted((err(R, s, n, "none", "viso2")["t_err_percent"], n) for n, _ in INITS)
     add("MSAC and AC-RANSAC are the best initialisers (KITTI-like)", rank("kitti")[0][1] in ("msac", "acransac"), False,
@@ -544,12 +549,12 @@ def synthetic_verdicts(R):
 def beyond_verdicts(B):
     """The issue's 'what it must show', judged on the shipped sweeps: (claim, holds, detail)."""
     v = []
-    row = lambda name, key, value, config: next(r for r in B[name] if float(r[key]) == value and r["config"] == config)
+    row = lambda name, key, value, **options: one(B[name], DEFAULTS, {key: value}, **options)
     mm = lambda r, s="mean": 1e3 * float(r["trans_err_m_" + s])
     sig = sorted({float(r["noise.sigma_px"]) for r in B["beyond_noise"]})
     beats, within = [], []
     for s in sig:
-        m, ms, ac = (row("beyond_noise", "noise.sigma_px", s, c) for c in ("magsacpp/motion", "msac/motion", "acransac/motion"))
+        m, ms, ac = (row("beyond_noise", "noise.sigma_px", s, init=i) for i in ("magsacpp", "msac", "acransac"))
         if s >= 1:
             beats.append((s, mm(m), mm(ms, "ci95_lo")))
         within.append((s, mm(m), mm(ac, "ci95_hi")))
@@ -557,16 +562,16 @@ def beyond_verdicts(B):
               "; ".join("sigma %g: %.2f mm vs MSAC's CI from %.2f" % x for x in beats)))
     v.append(("MAGSAC++ is within AC-RANSAC's CIs or better", all(a <= b for _, a, b in within),
               "; ".join("sigma %g: %.2f mm vs AC-RANSAC's CI up to %.2f" % x for x in within)))
-    e = next(r for r in B["beyond_efficiency"] if r["config"] == "lo-msac/motion")
-    eb = next(r for r in B["beyond_efficiency"] if r["config"] == "lo-msac/ba")
-    em = next(r for r in B["beyond_efficiency"] if r["config"] == "msac/motion")
+    e = one(B["beyond_efficiency"], DEFAULTS, lo=True)
+    eb = one(B["beyond_efficiency"], DEFAULTS, lo=True, refine="ba")
+    em = one(B["beyond_efficiency"], DEFAULTS)
     v.append(("LO-MSAC + motion reaches >= 0.9 CRLB efficiency on kitti_like", float(e["efficiency_trans"]) >= 0.9,
               "LO-MSAC + motion %.2f (MSAC + motion %.2f: the ceiling is motion-only's, which ignores the frame k-1 "
               "noise of the triangulated points); LO-MSAC + BA %.2f" % (
                   float(e["efficiency_trans"]), float(em["efficiency_trans"]), float(eb["efficiency_trans"]))))
-    u = row("beyond_outliers", "outliers.rate", 0.5, "msac~adaptive/motion")
-    ps = row("beyond_outliers", "outliers.rate", 0.5, "msac+prosac+sprt~adaptive/motion")
-    p = row("beyond_outliers", "outliers.rate", 0.5, "msac+prosac~adaptive/motion")
+    u = row("beyond_outliers", "outliers.rate", 0.5, adaptive=True)
+    ps = row("beyond_outliers", "outliers.rate", 0.5, adaptive=True, sampling="prosac", sprt=True)
+    p = row("beyond_outliers", "outliers.rate", 0.5, adaptive=True, sampling="prosac")
     speed = float(u["init_ms_mean"]) / float(ps["init_ms_mean"])
     equal = mm(ps, "ci95_lo") <= mm(u, "ci95_hi") and mm(u, "ci95_lo") <= mm(ps, "ci95_hi")
     v.append(("PROSAC + SPRT: >= 2x less time at 50% outliers, with equal error", speed >= 2 and equal,

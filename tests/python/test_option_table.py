@@ -165,3 +165,24 @@ def test_max_reclassifications_bounds_the_two_view_rounds():
     assert none["t"] == paper["t"] and none["refinement"]["inliers"] == paper["refinement"]["inliers"]
     assert again["refinement"]["inliers"] != again["inliers"]  # far points' true inliers come back
     assert 1 <= again["refinement"]["reclassifications"] <= 4
+
+
+def test_rows_are_selected_by_their_option_columns(tmp_path):
+    import sys
+    sys.path.insert(0, os.path.join(SRC, "tools"))
+    from option_rows import one, option_defaults, select
+    (tmp_path / "s.yaml").write_text(
+        "name: sel\ntrials: 2\noverrides: {trajectory.frames: 3, scene.points_per_pair: 200}\n"
+        "axes:\n  - key: outliers.rate\n    values: [0.1, 0.3]\nconfigurations:\n  list:\n"
+        "    - {init: msac, iterations: 1000}\n    - {init: msac, lo: true, name: whatever}\n"
+        "    - {init: msac, adaptive: true, sprt: true, refine: none}\n")
+    run("sweep", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "out"))
+    import csv
+    rows = list(csv.DictReader(open(tmp_path / "out" / "summary.csv")))
+    D = option_defaults(BIN)
+    assert one(rows, D, {"outliers.rate": 0.3}, lo=True)["config"] == "whatever"  # found whatever its name
+    assert one(rows, D, {"outliers.rate": 0.1})["config"] == "msac/motion"         # iterations 1000 is the default
+    assert len(select(rows, D, adaptive=True, sprt=True, refine="none")) == 2
+    assert select(rows, D, adaptive=True) == []  # every other option at its default: not the SPRT configuration
+    with pytest.raises(ValueError, match="not options"):
+        select(rows, D, thresold=2)
