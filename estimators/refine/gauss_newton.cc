@@ -53,10 +53,66 @@ struct TrustRegion {
   }
 };
 
-void Finish(SolverSummary* s, bool usable, const char* termination, const char* message) {
-  s->usable = usable;
+// A step of a problem, as the driver judges it.
+struct StepInfo {
+  bool finite = false;     // the linear solve gave a finite step
+  double norm = 0.0;       // |dx|
+  double x_norm = 0.0;     // the parameter-tolerance scale, sqrt(1 + |x|^2)
+  double predicted = 0.0;  // the model's predicted decrease -(g.dx + dx.H.dx / 2)
+};
+
+void Finish(SolverSummary* s, Termination termination, const char* message) {
+  s->usable = termination != Termination::kFailure;
   s->termination = termination;
   s->message = message;
+}
+
+// The one Levenberg-Marquardt loop of both solvers (the trust region above), for a problem P with
+//   double Cost() const;           the current point's cost
+//   double GradientMax() const;    the max-norm of its gradient
+//   StepInfo Step(double radius);  the damped step from it, kept as the trial's step
+//   double TrialCost();            the trial's cost, +inf when it cannot be evaluated
+//   void Accept();                 the trial becomes the current point
+// It fills the summary's termination, iterations and costs; the caller writes the solution back when usable.
+template <typename P>
+void LevenbergMarquardt(P& p, const SolverSettings& settings, SolverSummary* summary) {
+  summary->initial_cost = summary->final_cost = p.Cost();
+  summary->iterations = 1;
+  const auto done = [&](Termination termination, const char* message) {
+    Finish(summary, termination, message);
+    summary->final_cost = p.Cost();
+  };
+  if (p.GradientMax() <= settings.gradient_tolerance)
+    return done(Termination::kConvergence, "gradient tolerance reached");
+  TrustRegion region;
+  int invalid = 0;
+  for (int it = 0; it < settings.max_iterations; ++it) {
+    ++summary->iterations;
+    const StepInfo step = p.Step(region.radius);
+    if (!step.finite) {  // the linear solve failed: an invalid step
+      region.Reject();
+      if (++invalid >= kMaxInvalidSteps) return done(Termination::kFailure, "five linear solves in a row failed");
+      continue;
+    }
+    invalid = 0;
+    if (step.norm <= settings.parameter_tolerance * (step.x_norm + settings.parameter_tolerance))
+      return done(Termination::kConvergence, "parameter tolerance reached");
+    // A point at or behind a camera: the step is rejected (an infinite cost), as in Ceres.
+    const double trial_cost = p.TrialCost();
+    const auto verdict =
+        region.Judge(p.Cost() - trial_cost, step.predicted, p.Cost(), settings.function_tolerance);
+    if (verdict == TrustRegion::Verdict::kReject) continue;
+    if (verdict == TrustRegion::Verdict::kConverged)
+      return done(Termination::kConvergence, "function tolerance reached");
+    if (verdict == TrustRegion::Verdict::kCollapsed)
+      return done(Termination::kConvergence, "trust region below its minimum radius");
+    p.Accept();
+    if (verdict == TrustRegion::Verdict::kTakeConverged)
+      return done(Termination::kConvergence, "function tolerance reached");
+    if (p.GradientMax() <= settings.gradient_tolerance)
+      return done(Termination::kConvergence, "gradient tolerance reached");
+  }
+  return done(Termination::kNoConvergence, "maximum number of iterations reached");
 }
 
 // Motion only: H, g, cost at (R, t).
@@ -141,73 +197,70 @@ void Perturb(const Eigen::Quaterniond& q, const Eigen::Vector3d& t, const Vector
 
 }  // namespace
 
-SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
-                                     const Eigen::Matrix3d& W, const RobustLoss& loss,
-                                     const SolverSettings& settings, Rigid3* motion) {
-  SolverSummary summary;
-  Eigen::Quaterniond q = motion->rotation;
-  Eigen::Vector3d t = motion->translation;
-  const MotionRowsSoA m = MotionRowsOf(rows, W);  // the solve's only allocations: these and its buffers
-  MotionBuffers buffers(m.padded);
+namespace {
+
+// Motion only, as the driver's problem: the current (q, t) and its system, the trial's.
+struct MotionProblem {
+  const MotionRowsSoA& m;
+  const StereoRig& rig;
+  const Eigen::Matrix3d& W;
+  const RobustLoss& loss;
+  MotionBuffers& buffers;
+  Eigen::Quaterniond q, q_new;
+  Eigen::Vector3d t, t_new;
   MotionSystem current, trial;
-  const MotionKernelParams start = MakeMotionKernelParams(q.toRotationMatrix(), t, W, rig);
-  if (!MotionCost(m, start, loss, &buffers, &current.cost) || !MotionNormal(m, start, buffers, &current)) {
-    Finish(&summary, false, "FAILURE", "the start puts a point at or behind the camera");
-    return summary;
-  }
-  summary.initial_cost = summary.final_cost = current.cost;
-  summary.iterations = 1;
-  auto done = [&](bool usable, const char* termination, const char* message) {
-    Finish(&summary, usable, termination, message);
-    summary.final_cost = current.cost;
-    if (usable) *motion = Rigid3(q, t);
-    return summary;
-  };
-  if (current.g.lpNorm<Eigen::Infinity>() <= settings.gradient_tolerance)
-    return done(true, "CONVERGENCE", "gradient tolerance reached");
-  TrustRegion region;
-  int invalid = 0;
-  for (int it = 0; it < settings.max_iterations; ++it) {
-    ++summary.iterations;
+  Vector6d step;
+
+  double Cost() const { return current.cost; }
+  double GradientMax() const { return current.g.lpNorm<Eigen::Infinity>(); }
+  StepInfo Step(double radius) {
     Matrix6d A = current.H;
-    for (int k = 0; k < 6; ++k) A(k, k) += Damping(current.H(k, k)) / region.radius;
-    const Vector6d step = A.ldlt().solve(-current.g);
-    Eigen::Quaterniond q_new;
-    Eigen::Vector3d t_new;
-    if (!step.allFinite()) {  // the linear solve failed: an invalid step
-      region.Reject();
-      if (++invalid >= kMaxInvalidSteps) return done(false, "FAILURE", "five linear solves in a row failed");
-      continue;
-    }
-    invalid = 0;
-    if (step.norm() <=
-        settings.parameter_tolerance * (std::sqrt(1.0 + t.squaredNorm()) + settings.parameter_tolerance))
-      return done(true, "CONVERGENCE", "parameter tolerance reached");
+    for (int k = 0; k < 6; ++k) A(k, k) += Damping(current.H(k, k)) / radius;
+    step = A.ldlt().solve(-current.g);
+    StepInfo info;
+    info.finite = step.allFinite();
+    if (!info.finite) return info;
+    info.norm = step.norm();
+    info.x_norm = std::sqrt(1.0 + t.squaredNorm());
+    info.predicted = -(current.g.dot(step) + 0.5 * step.dot(current.H * step));
+    return info;
+  }
+  // H and g only where the cost went down (a step that raises it is rejected whatever they are): a trial that
+  // cannot be evaluated, or whose system is not finite, has an infinite cost.
+  double TrialCost() {
     Perturb(q, t, step, &q_new, &t_new);
-    // A point at or behind the camera: the step is rejected (an infinite cost), as in Ceres.
-    // H and g only where the cost went down (a step that raises it is rejected whatever they are): a
-    // trial that cannot be evaluated, or whose system is not finite, has an infinite cost.
     const MotionKernelParams at = MakeMotionKernelParams(q_new.toRotationMatrix(), t_new, W, rig);
     if (!MotionCost(m, at, loss, &buffers, &trial.cost) ||
         (trial.cost < current.cost && !MotionNormal(m, at, buffers, &trial)))
       trial.cost = std::numeric_limits<double>::infinity();
-    const double predicted = -(current.g.dot(step) + 0.5 * step.dot(current.H * step));
-    const auto verdict =
-        region.Judge(current.cost - trial.cost, predicted, current.cost, settings.function_tolerance);
-    if (verdict == TrustRegion::Verdict::kReject) continue;
-    if (verdict == TrustRegion::Verdict::kConverged)
-      return done(true, "CONVERGENCE", "function tolerance reached");
-    if (verdict == TrustRegion::Verdict::kCollapsed)
-      return done(true, "CONVERGENCE", "trust region below its minimum radius");
+    return trial.cost;
+  }
+  void Accept() {
     q = q_new;
     t = t_new;
     std::swap(current, trial);
-    if (verdict == TrustRegion::Verdict::kTakeConverged)
-      return done(true, "CONVERGENCE", "function tolerance reached");
-    if (current.g.lpNorm<Eigen::Infinity>() <= settings.gradient_tolerance)
-      return done(true, "CONVERGENCE", "gradient tolerance reached");
   }
-  return done(true, "NO_CONVERGENCE", "maximum number of iterations reached");
+};
+
+}  // namespace
+
+// The rows once per solve, in the kernels' form (refine/motion_kernel.h).
+// Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row form).
+SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+                                     const Eigen::Matrix3d& W, const RobustLoss& loss,
+                                     const SolverSettings& settings, Rigid3* motion) {
+  SolverSummary summary;
+  const MotionRowsSoA m = MotionRowsOf(rows, W);  // the solve's only allocations: these and its buffers
+  MotionBuffers buffers(m.padded);
+  MotionProblem p{m, rig, W, loss, buffers, motion->rotation, {}, motion->translation, {}, {}, {}, {}};
+  const MotionKernelParams start = MakeMotionKernelParams(p.q.toRotationMatrix(), p.t, W, rig);
+  if (!MotionCost(m, start, loss, &buffers, &p.current.cost) || !MotionNormal(m, start, buffers, &p.current)) {
+    Finish(&summary, Termination::kFailure, "the start puts a point at or behind the camera");
+    return summary;
+  }
+  LevenbergMarquardt(p, settings, &summary);
+  if (summary.usable) *motion = Rigid3(p.q, p.t);
+  return summary;
 }
 
 bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
@@ -308,6 +361,75 @@ bool BundleInformation(const std::vector<RefineRow>& rows, const StereoRig& rig,
   return true;
 }
 
+namespace {
+
+// Two-view BA, as the driver's problem: the motion and points, their totals and the rows' blocks
+// (ws->current), the trial's (ws->trial, ws->trial_points).
+struct BundleProblem {
+  const StereoRig& rig;
+  const Eigen::Matrix3d& W;
+  const RobustLoss& loss;
+  bool joint;
+  BundleWorkspace& ws;
+  std::vector<Eigen::Vector3d>& points;
+  Eigen::Quaterniond q, q_new;
+  Eigen::Vector3d t, t_new;
+  BundleTotals current, trial;
+  Vector6d dm;
+
+  int Padded() const { return ws.rows.padded; }
+  double Cost() const { return current.cost; }
+  double GradientMax() const {
+    double g = current.gm.lpNorm<Eigen::Infinity>();
+    for (const std::vector<double>& gp : ws.current.gp)
+      for (int i = 0; i < Padded(); ++i) g = std::max(g, std::abs(gp[i]));  // padding rows: 0
+    return g;
+  }
+  // The reduced system S dm = -b: the damped point blocks eliminated row by row (refine/bundle_kernel.h), and
+  // the points' steps by back-substitution into ws.trial_points.
+  StepInfo Step(double radius) {
+    double reduced[27];
+    BundleReduce(ws.current, Padded(), radius, &ws.pinv, reduced);
+    Matrix6d S = current.Hmm;
+    for (int k = 0; k < 6; ++k) S(k, k) += Damping(current.Hmm(k, k)) / radius;
+    int e = 0;
+    for (int u = 0; u < 6; ++u)
+      for (int w = u; w < 6; ++w, ++e) {
+        S(u, w) += reduced[e];
+        if (w != u) S(w, u) = S(u, w);
+      }
+    Vector6d b = current.gm;
+    for (int u = 0; u < 6; ++u) b(u) += reduced[21 + u];
+    dm = S.ldlt().solve(-b);
+    const BundleStepSums sums = BundleBackSubstitute(ws.current, ws.pinv, static_cast<int>(points.size()), dm.data(),
+                                                     points.data(), ws.trial_points.data());
+    const double step2 = dm.squaredNorm() + sums.step2, x2 = 1.0 + t.squaredNorm() + sums.x2;
+    const double g_dot = current.gm.dot(dm) + sums.g_dot, dHd = dm.dot(current.Hmm * dm) + sums.dHd;
+    StepInfo info;
+    info.finite = std::isfinite(step2);
+    info.norm = std::sqrt(step2);
+    info.x_norm = std::sqrt(x2);
+    info.predicted = -(g_dot + 0.5 * dHd);
+    return info;
+  }
+  double TrialCost() {
+    Perturb(q, t, dm, &q_new, &t_new);
+    if (!EvaluateBundle(ws.rows, rig, W, loss, joint, q_new.toRotationMatrix(), t_new, ws.trial_points, &trial,
+                        &ws.trial))
+      trial.cost = std::numeric_limits<double>::infinity();
+    return trial.cost;
+  }
+  void Accept() {
+    q = q_new;
+    t = t_new;
+    points.swap(ws.trial_points);
+    std::swap(ws.current, ws.trial);
+    std::swap(current, trial);
+  }
+};
+
+}  // namespace
+
 SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss, bool joint,
                                      const SolverSettings& settings, Rigid3* motion,
@@ -320,87 +442,14 @@ SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const S
   }
   ws->Resize(n);
   FillBundleRows(rows, &ws->rows);
-  const int padded = ws->rows.padded;
-  Eigen::Quaterniond q = motion->rotation;
-  Eigen::Vector3d t = motion->translation;
-  Eigen::Matrix3d R = q.toRotationMatrix();
-  BundleTotals current, trial;
-  if (!EvaluateBundle(ws->rows, rig, W, loss, joint, R, t, *points, &current, &ws->current)) {
-    Finish(&summary, false, "FAILURE", "the start puts a point at or behind a camera");
+  BundleProblem p{rig, W, loss, joint, *ws, *points, motion->rotation, {}, motion->translation, {}, {}, {}, {}};
+  if (!EvaluateBundle(ws->rows, rig, W, loss, joint, p.q.toRotationMatrix(), p.t, *points, &p.current, &ws->current)) {
+    Finish(&summary, Termination::kFailure, "the start puts a point at or behind a camera");
     return summary;
   }
-  summary.initial_cost = summary.final_cost = current.cost;
-  summary.iterations = 1;
-  auto gradient_max = [&] {
-    double g = current.gm.lpNorm<Eigen::Infinity>();
-    for (const std::vector<double>& gp : ws->current.gp)
-      for (int i = 0; i < padded; ++i) g = std::max(g, std::abs(gp[i]));  // padding rows: 0
-    return g;
-  };
-  auto done = [&](bool usable, const char* termination, const char* message) {
-    Finish(&summary, usable, termination, message);
-    summary.final_cost = current.cost;
-    if (usable) *motion = Rigid3(q, t);
-    return summary;
-  };
-  if (gradient_max() <= settings.gradient_tolerance)
-    return done(true, "CONVERGENCE", "gradient tolerance reached");
-  TrustRegion region;
-  int invalid = 0;
-  for (int it = 0; it < settings.max_iterations; ++it) {
-    ++summary.iterations;
-    // Reduced system S dm = -b: the damped point blocks eliminated row by row (refine/bundle_kernel.h).
-    double reduced[27];
-    BundleReduce(ws->current, padded, region.radius, &ws->pinv, reduced);
-    Matrix6d S = current.Hmm;
-    for (int k = 0; k < 6; ++k) S(k, k) += Damping(current.Hmm(k, k)) / region.radius;
-    int e = 0;
-    for (int u = 0; u < 6; ++u)
-      for (int w = u; w < 6; ++w, ++e) {
-        S(u, w) += reduced[e];
-        if (w != u) S(w, u) = S(u, w);
-      }
-    Vector6d b = current.gm;
-    for (int u = 0; u < 6; ++u) b(u) += reduced[21 + u];
-    const Vector6d dm = S.ldlt().solve(-b);
-    const BundleStepSums sums = BundleBackSubstitute(ws->current, ws->pinv, static_cast<int>(n), dm.data(),
-                                                     points->data(), ws->trial_points.data());
-    const double step2 = dm.squaredNorm() + sums.step2, x2 = 1.0 + t.squaredNorm() + sums.x2;
-    const double g_dot = current.gm.dot(dm) + sums.g_dot, dHd = dm.dot(current.Hmm * dm) + sums.dHd;
-    if (!std::isfinite(step2)) {  // the linear solve failed: an invalid step
-      region.Reject();
-      if (++invalid >= kMaxInvalidSteps) return done(false, "FAILURE", "five linear solves in a row failed");
-      continue;
-    }
-    invalid = 0;
-    if (std::sqrt(step2) <= settings.parameter_tolerance * (std::sqrt(x2) + settings.parameter_tolerance))
-      return done(true, "CONVERGENCE", "parameter tolerance reached");
-    Eigen::Quaterniond q_new;
-    Eigen::Vector3d t_new;
-    Perturb(q, t, dm, &q_new, &t_new);
-    const Eigen::Matrix3d R_new = q_new.toRotationMatrix();
-    // A point at or behind a camera: the step is rejected (an infinite cost), as in Ceres.
-    if (!EvaluateBundle(ws->rows, rig, W, loss, joint, R_new, t_new, ws->trial_points, &trial, &ws->trial))
-      trial.cost = std::numeric_limits<double>::infinity();
-    const auto verdict = region.Judge(current.cost - trial.cost, -(g_dot + 0.5 * dHd), current.cost,
-                                      settings.function_tolerance);
-    if (verdict == TrustRegion::Verdict::kReject) continue;
-    if (verdict == TrustRegion::Verdict::kConverged)
-      return done(true, "CONVERGENCE", "function tolerance reached");
-    if (verdict == TrustRegion::Verdict::kCollapsed)
-      return done(true, "CONVERGENCE", "trust region below its minimum radius");
-    q = q_new;
-    t = t_new;
-    R = R_new;
-    points->swap(ws->trial_points);
-    std::swap(ws->current, ws->trial);
-    std::swap(current, trial);
-    if (verdict == TrustRegion::Verdict::kTakeConverged)
-      return done(true, "CONVERGENCE", "function tolerance reached");
-    if (gradient_max() <= settings.gradient_tolerance)
-      return done(true, "CONVERGENCE", "gradient tolerance reached");
-  }
-  return done(true, "NO_CONVERGENCE", "maximum number of iterations reached");
+  LevenbergMarquardt(p, settings, &summary);
+  if (summary.usable) *motion = Rigid3(p.q, p.t);
+  return summary;
 }
 
 }  // namespace noisevo

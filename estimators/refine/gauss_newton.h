@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/refine/bundle_kernel.h"
@@ -56,10 +57,19 @@ struct SolverSettings {
   double parameter_tolerance = 1e-12;
 };
 
+// How a solve ended, in Ceres' terms: NO_CONVERGENCE (the iteration limit) is still a usable solution.
+enum class Termination { kConvergence, kNoConvergence, kFailure };
+template <>
+struct EnumNameTable<Termination> {
+  static constexpr std::pair<Termination, const char*> kNames[] = {{Termination::kConvergence, "CONVERGENCE"},
+                                                                   {Termination::kNoConvergence, "NO_CONVERGENCE"},
+                                                                   {Termination::kFailure, "FAILURE"}};
+};
+
 // What a solve did, in the same terms for both back ends.
 struct SolverSummary {
-  bool usable = false;                  // CONVERGENCE or NO_CONVERGENCE
-  std::string termination = "FAILURE";  // CONVERGENCE, NO_CONVERGENCE, FAILURE (Ceres' names)
+  bool usable = false;  // kConvergence or kNoConvergence
+  Termination termination = Termination::kFailure;
   std::string message;
   double initial_cost = 0.0, final_cost = 0.0;  // 1/2 sum w^2 rho
   int iterations = 0;                           // 1 + the steps tried (Ceres' count, iteration 0 included)

@@ -229,7 +229,10 @@ SolverSettings SettingsOf(const RefineOptions& o) {
 SolverSummary SummaryOf(const ceres::Solver::Summary& c) {
   SolverSummary s;
   s.usable = c.IsSolutionUsable();
-  s.termination = ceres::TerminationTypeToString(c.termination_type);
+  s.termination = c.termination_type == ceres::CONVERGENCE || c.termination_type == ceres::USER_SUCCESS
+                      ? Termination::kConvergence
+                  : c.termination_type == ceres::NO_CONVERGENCE ? Termination::kNoConvergence
+                                                                : Termination::kFailure;
   s.message = c.message;
   s.initial_cost = c.initial_cost;
   s.final_cost = c.final_cost;
@@ -482,7 +485,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     r.cost = "cauchy";
     if (!fit.ok) {
       r.failure = "refinement failed: " + fit.failure;
-      r.termination = summary.termination;
+      r.termination = ToString(summary.termination);
       return r;
     }
     r.sigma = fit.sigma;
@@ -512,7 +515,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   r.initial_cost = summary.initial_cost;
   r.final_cost = summary.final_cost;
   r.iterations = summary.iterations;
-  r.termination = summary.termination;
+  r.termination = ToString(summary.termination);
   if (!summary.usable || !motion.translation.allFinite()) {
     r.failure = "refinement failed: " + summary.message;
     return r;
