@@ -1,12 +1,5 @@
 #include "estimators/refine/refine.h"
 
-#include <ceres/autodiff_cost_function.h>
-#include <ceres/loss_function.h>
-#include <ceres/manifold.h>
-#include <ceres/ordered_groups.h>
-#include <ceres/problem.h>
-#include <ceres/solver.h>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -16,10 +9,10 @@
 
 #include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/so3.h"
+#include "estimators/refine/ceres_backend.h"
 #include "estimators/refine/gauss_newton.h"
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/losses.h"
-#include "estimators/refine/stereo_costs.h"
 #include "estimators/refine/two_view_kernel.h"
 #include "estimators/robust/magsac.h"
 #include "estimators/robust/prepared_matches.h"
@@ -30,63 +23,6 @@ namespace {
 using Row = RefineRow;
 
 }  // namespace
-
-// The refinement cost of each fitted noise model (estimators/robust/noise_model.h). std::visit over an
-// overload set: a kind without its case here does not compile.
-RefinementCost CostFor(const FittedNoiseModel& model) {
-  return std::visit(
-      Overloaded{
-          [](const TopHat&) {
-            RefinementCost c;  // least squares on the inliers
-            return c;
-          },
-          [](const AContrario&) {
-            RefinementCost c;  // least squares on the inliers within the threshold found
-            return c;
-          },
-          [](const TruncatedQuadratic& m) {
-            RefinementCost c;
-            c.name = "truncated_quadratic";
-            c.inliers_only = false;
-            c.loss = RobustLoss::TruncatedQuadratic(m.threshold_px);
-            return c;
-          },
-          [](const GaussianUniform& m) {
-            RefinementCost c;
-            c.name = "gaussian_uniform";
-            c.inliers_only = false;
-            c.known_scale = true;
-            // r = L^-1 e with Sigma = L L^T, so |r|^2 = e^T Sigma^-1 e.
-            c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
-            c.loss = RobustLoss::GaussianUniform(m.gamma, std::log(m.sigma.determinant()), m.outlier_volume);
-            return c;
-          },
-          [](const PseudoHuber& m) {
-            RefinementCost c;
-            c.name = "pseudo_huber";
-            c.inliers_only = false;
-            c.loss = RobustLoss::PseudoHuber(m.b_px);
-            return c;
-          },
-          [](const CauchySigma& m) {
-            RefinementCost c;
-            c.name = "cauchy";
-            c.known_scale = true;
-            // log(1 + e^T Sigma^-1 e): whitened by Sigma.
-            c.whitening = Eigen::Matrix3d(Eigen::LLT<Eigen::Matrix3d>(m.sigma).matrixL()).inverse();
-            c.loss = RobustLoss::Cauchy(m.nu);
-            return c;
-          },
-          [](const MagsacPlusPlus& m) {
-            RefinementCost c;
-            c.name = "magsac_plus_plus";
-            c.inliers_only = false;
-            c.loss = RobustLoss::MagsacPlusPlus(m.sigma_max_px);
-            return c;
-          },
-      },
-      model);
-}
 
 namespace {
 
@@ -109,27 +45,6 @@ std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const Prepa
   }
   for (Row& r : rows) r.weight *= rows.size() / weight_sum;
   return rows;
-}
-
-ceres::Solver::Options SolverOptions(const RefineOptions& o, bool schur) {
-  ceres::Solver::Options s;
-  s.max_num_iterations = o.max_iterations;
-  s.linear_solver_type = schur ? ceres::DENSE_SCHUR : ceres::DENSE_NORMAL_CHOLESKY;
-  s.function_tolerance = o.tolerance;
-  s.gradient_tolerance = o.tolerance;
-  s.parameter_tolerance = o.tolerance;
-  s.num_threads = 1;  // deterministic; parallelism is across pairs and trials
-  s.logging_type = ceres::SILENT;
-  s.minimizer_progress_to_stdout = false;
-  return s;
-}
-
-// The loss of one block: the model's, scaled by w^2 when weights are on. Owned by `owned`.
-ceres::LossFunction* BlockLoss(ceres::LossFunction* loss, double weight, bool weighted,
-                               std::vector<std::unique_ptr<ceres::LossFunction>>* owned) {
-  if (!weighted) return loss;
-  owned->push_back(std::make_unique<ceres::ScaledLoss>(loss, weight * weight, ceres::DO_NOT_TAKE_OWNERSHIP));
-  return owned->back().get();
 }
 
 // The motion's Gauss-Newton covariance in the (w, t) tangent at the solution, points marginalised for BA.
@@ -186,20 +101,6 @@ Matrix6d GaussNewtonCovariance(const std::vector<Row>& rows, const StereoRig& ri
   return covariance.allFinite() ? covariance : Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
-// The threshold of a threshold kind, NaN for the others.
-double ThresholdOf(const FittedNoiseModel& model) {
-  return std::visit(
-      Overloaded{[](const TopHat& m) { return m.threshold_px; },
-                 [](const AContrario& m) { return m.threshold_px; },
-                 [](const TruncatedQuadratic& m) { return m.threshold_px; },
-                 [](const GaussianUniform&) { return std::numeric_limits<double>::quiet_NaN(); },
-                 [](const PseudoHuber&) { return std::numeric_limits<double>::quiet_NaN(); },
-                 [](const CauchySigma&) { return std::numeric_limits<double>::quiet_NaN(); },
-                 // the cut kq sigma_max, beyond which a row has no weight
-                 [](const MagsacPlusPlus& m) { return MagsacLoss::SigmaQuantile() * m.sigma_max_px; }},
-      model);
-}
-
 // Classification::kTwoView: the usable rows whose two-view residual under `motion` is below T.
 std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const PreparedMatches& m,
                                 const Rigid3& motion, double threshold_px) {
@@ -223,117 +124,6 @@ SolverSettings SettingsOf(const RefineOptions& o) {
   SolverSettings s;
   s.max_iterations = o.max_iterations;
   s.function_tolerance = s.gradient_tolerance = s.parameter_tolerance = o.tolerance;
-  return s;
-}
-
-SolverSummary SummaryOf(const ceres::Solver::Summary& c) {
-  SolverSummary s;
-  s.usable = c.IsSolutionUsable();
-  s.termination = c.termination_type == ceres::CONVERGENCE || c.termination_type == ceres::USER_SUCCESS
-                      ? Termination::kConvergence
-                  : c.termination_type == ceres::NO_CONVERGENCE ? Termination::kNoConvergence
-                                                                : Termination::kFailure;
-  s.message = c.message;
-  s.initial_cost = c.initial_cost;
-  s.final_cost = c.final_cost;
-  s.iterations = static_cast<int>(c.iterations.size());
-  return s;
-}
-
-ceres::Problem::Options ProblemOptions() {
-  ceres::Problem::Options p;
-  p.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  return p;
-}
-
-// The Ceres form of a loss: none for |r|^2 (as plain least squares), else the shared RobustLoss.
-std::unique_ptr<ceres::LossFunction> CeresLossOf(const RobustLoss& loss) {
-  if (loss.IsSquared()) return nullptr;
-  return std::make_unique<CeresLoss>(loss);
-}
-
-// The motion as Ceres' parameter blocks (Eigen quaternion order x, y, z, w).
-struct CeresMotion {
-  double q[4], t[3];
-  explicit CeresMotion(const Rigid3& m) {
-    Eigen::Map<Eigen::Vector4d>{q} = m.rotation.coeffs();
-    Eigen::Map<Eigen::Vector3d>{t} = m.translation;
-  }
-  Rigid3 ToRigid3() const {
-    return Rigid3(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), Eigen::Vector3d(t[0], t[1], t[2]));
-  }
-};
-
-SolverSummary SolveMotionCeres(const std::vector<Row>& rows, const StereoRig& rig,
-                               const RefinementCost& model, const RefineOptions& o, Rigid3* motion) {
-  CeresMotion x(*motion);
-  ceres::Problem problem(ProblemOptions());
-  const std::unique_ptr<ceres::LossFunction> loss = CeresLossOf(model.loss);
-  std::vector<std::unique_ptr<ceres::LossFunction>> owned;
-  for (const Row& row : rows) {
-    ceres::CostFunction* cost =
-        o.autodiff ? static_cast<ceres::CostFunction*>(
-                         new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(
-                             new MotionResidualAutoDiff{
-                                 rig, row.point, row.z_curr,
-                                 row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening)
-                                              : model.whitening}))
-                   : new MotionCost(rig, row.point, row.z_curr,
-                                    row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening)
-                                                 : model.whitening);
-    problem.AddResidualBlock(cost, BlockLoss(loss.get(), row.weight, o.viso2_weights, &owned), x.q, x.t);
-  }
-  problem.SetManifold(x.q, new ceres::EigenQuaternionManifold);
-  ceres::Solver::Summary summary;
-  ceres::Solve(SolverOptions(o, false), &problem, &summary);
-  const SolverSummary s = SummaryOf(summary);
-  if (s.usable) *motion = x.ToRigid3();
-  return s;
-}
-
-// `joint`: one loss on both views of a row (a d = 6 block), as BA + inlier noise's Cauchy.
-SolverSummary SolveBundleCeres(const std::vector<Row>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
-                               const RobustLoss& robust, bool joint, const RefineOptions& o, Rigid3* motion,
-                               std::vector<Eigen::Vector3d>* points) {
-  if (points->size() != rows.size()) {
-    points->clear();
-    for (const Row& row : rows) points->push_back(row.point);
-  }
-  std::vector<Eigen::Vector3d> y = *points;  // written back only when usable
-  CeresMotion x(*motion);
-  ceres::Problem problem(ProblemOptions());
-  const std::unique_ptr<ceres::LossFunction> loss_owner = CeresLossOf(robust);
-  std::vector<std::unique_ptr<ceres::LossFunction>> owned;
-  auto* ordering = new ceres::ParameterBlockOrdering;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const Row& row = rows[i];
-    double* Y = y[i].data();
-    ceres::LossFunction* loss = BlockLoss(loss_owner.get(), row.weight, o.viso2_weights, &owned);
-    if (joint) {
-      problem.AddResidualBlock(new TwoViewCost(rig, row.z_prev, row.z_curr, W), loss, x.q, x.t, Y);
-    } else {
-      problem.AddResidualBlock(new PrevViewCost(rig, row.z_prev, W), loss, Y);
-      ceres::CostFunction* curr =
-          o.autodiff ? static_cast<ceres::CostFunction*>(
-                           new ceres::AutoDiffCostFunction<CurrViewResidualAutoDiff, 3, 4, 3, 3>(
-                               new CurrViewResidualAutoDiff{rig, row.z_curr, W}))
-                     : new CurrViewCost(rig, row.z_curr, W);
-      problem.AddResidualBlock(curr, loss, x.q, x.t, Y);
-    }
-    ordering->AddElementToGroup(Y, 0);  // points first: eliminated by the Schur complement
-  }
-  ordering->AddElementToGroup(x.q, 1);
-  ordering->AddElementToGroup(x.t, 1);
-  problem.SetManifold(x.q, new ceres::EigenQuaternionManifold);
-  ceres::Solver::Options options = SolverOptions(o, true);
-  options.linear_solver_ordering.reset(ordering);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  const SolverSummary s = SummaryOf(summary);
-  if (s.usable) {
-    *motion = x.ToRigid3();
-    *points = std::move(y);
-  }
   return s;
 }
 

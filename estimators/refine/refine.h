@@ -26,6 +26,7 @@
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/refine/losses.h"
+#include "estimators/refine/refinement_cost.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/robust/noise_model.h"
 #include "estimators/robust/prepared_matches.h"
@@ -111,16 +112,6 @@ struct RefineOptions {
   std::string Check() const;
 };
 
-// How a fitted noise model enters refinement: which rows, the whitening W of the residual (r = W e) and the
-// loss rho(|r|^2). CostFor is exhaustive over the kinds of FittedNoiseModel.
-struct RefinementCost {
-  std::string name = "squared";  // squared, truncated_quadratic, gaussian_uniform, pseudo_huber, cauchy
-  bool inliers_only = true;      // refine the initialiser's inliers only (else every usable row)
-  bool known_scale = false;      // the whitened residuals have unit scale (a noise model): no residual scale
-  Eigen::Matrix3d whitening = Eigen::Matrix3d::Identity();
-  RobustLoss loss;
-};
-RefinementCost CostFor(const FittedNoiseModel& model);
 
 struct RefineReport {
   bool success = false;

@@ -1,0 +1,27 @@
+// Ceres Solver as refinement's reference back end (RefineOptions::backend = kCeres): motion only and two-view
+// BA, the same costs as the dedicated core (refine/gauss_newton.h), analytic Jacobians or, with
+// RefineOptions::autodiff, automatic ones. Tests show both back ends reach the same minimum.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "estimators/geometry/rigid3.h"
+#include "estimators/geometry/stereo_rig.h"
+#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/refine.h"
+
+namespace noisevo {
+
+// Motion only: the rows' points fixed, each row's residual whitened by model.whitening (times its own
+// row_whitening when set) under model.loss, weighted by w^2 when options.viso2_weights.
+SolverSummary SolveMotionCeres(const std::vector<RefineRow>& rows, const StereoRig& rig, const RefinementCost& model,
+                               const RefineOptions& options, Rigid3* motion);
+
+// Two-view BA from and into (motion, points); `joint`: one loss on both views of a row (a d = 6 block), as BA
+// + inlier noise's Cauchy. Points are eliminated first (DENSE_SCHUR).
+SolverSummary SolveBundleCeres(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
+                               const RobustLoss& robust, bool joint, const RefineOptions& options, Rigid3* motion,
+                               std::vector<Eigen::Vector3d>* points);
+
+}  // namespace noisevo
