@@ -53,6 +53,7 @@ noisevo_test(early_exit_test SOURCES early_exit_test.cc LIBS noisevo::estimators
 noisevo_test(residual_noise_test SOURCES residual_noise_test.cc LIBS noisevo::eval)
 noisevo_test(scorer_formulas_test SOURCES scorer_formulas_test.cc LIBS noisevo::estimators)
 noisevo_test(options_test SOURCES options_test.cc LIBS noisevo::estimators)
+noisevo_test(losses_test SOURCES losses_test.cc LIBS noisevo::estimators)
 noisevo_test(testing_kit_test SOURCES testing_kit_test.cc LIBS noisevo::testing)
 # The Python module (tools/python), when built: pytest on known answers, the CLI's numbers and the errors.
 if(TARGET noisevo_python)
