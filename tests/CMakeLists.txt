@@ -54,6 +54,7 @@ noisevo_test(residual_noise_test SOURCES residual_noise_test.cc LIBS noisevo::ev
 noisevo_test(scorer_formulas_test SOURCES scorer_formulas_test.cc LIBS noisevo::estimators)
 noisevo_test(options_test SOURCES options_test.cc LIBS noisevo::estimators)
 noisevo_test(losses_test SOURCES losses_test.cc LIBS noisevo::estimators)
+noisevo_test(hypothesise_and_test_test SOURCES hypothesise_and_test_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(testing_kit_test SOURCES testing_kit_test.cc LIBS noisevo::testing)
 # The Python module (tools/python), when built: pytest on known answers, the CLI's numbers and the errors.
 if(TARGET noisevo_python)

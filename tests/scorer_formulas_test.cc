@@ -7,6 +7,8 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "estimators/robust/magsac.h"
 #include "estimators/robust/scorers.h"
 
@@ -145,6 +147,75 @@ TEST(ScorerFormulas, MagsacLossIsTheIntegralOfItsWeight) {
   }
   EXPECT_EQ(loss.Rho(loss.s_cut * 1.5), loss.Rho(loss.s_cut * 3));
   EXPECT_EQ(loss.Weight(loss.s_cut * 1.5), 0.0);
+}
+
+TEST(ScorerFormulas, AmlesacIsTheMixtureLikelihoodAtItsJointEmFixedPoint) {
+  // AMLESAC: gamma and a full Sigma by EM (Konouchine et al. 2005): z_i = gamma N(e_i; 0, Sigma) / (gamma N +
+  // (1 - gamma) / nu), gamma <- mean z, Sigma <- sum z e e^T / sum z, eigenvalues floored at min_sigma^2.
+  // Written out on the hand residuals with Eigen for the 3x3 algebra only.
+  const HandResiduals h;
+  const double nu = 1241.0 * 376.0 * 386.0, min_sigma = 0.05;
+  AmlesacScorer amlesac(Eigen::Matrix3d::Identity(), nu, 200, min_sigma, 6);
+  const AmlesacScorer::Support s = amlesac.Score(h.View(true));
+  const auto density = [&](const Eigen::Matrix3d& S, int i) {
+    const Eigen::Vector3d e(h.eu[i], h.er[i], h.ev[i]);
+    return std::exp(-0.5 * e.dot(S.inverse() * e)) / (std::pow(2 * M_PI, 1.5) * std::sqrt(S.determinant()));
+  };
+  double gamma = 0.5;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+  for (int it = 0; it < 200; ++it) {
+    double sz = 0;
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 6; ++i) {
+      const double p = gamma * density(S, i), z = p / (p + (1 - gamma) / nu);
+      const Eigen::Vector3d e(h.eu[i], h.er[i], h.ev[i]);
+      sz += z;
+      M += z * e * e.transpose();
+    }
+    M /= sz;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(M);
+    M = eig.eigenvectors() * eig.eigenvalues().cwiseMax(min_sigma * min_sigma).asDiagonal() *
+        eig.eigenvectors().transpose();
+    const double next = std::min(std::max(sz / 6, 1e-6), 1 - 1e-6);
+    const bool done = std::abs(next - gamma) < 1e-4 && (M - S).norm() < 1e-4 * S.norm();
+    gamma = next;
+    S = M;
+    if (done) break;
+  }
+  double cost = 0;
+  for (int i = 0; i < 6; ++i) cost += -h.w[i] * std::log(gamma * density(S, i) + (1 - gamma) / nu);
+  EXPECT_NEAR(s.gamma, gamma, 1e-9);
+  EXPECT_LT((s.sigma - S).norm(), 1e-8);
+  // The support's cost is the negative log-likelihood, each row weighted by its LIBVISO2 weight.
+  EXPECT_NEAR(s.cost, cost, 1e-9 * std::abs(cost));
+  // Sigma is a covariance: symmetric, every eigenvalue at least min_sigma^2.
+  EXPECT_LT((s.sigma - s.sigma.transpose()).norm(), 1e-15);
+  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(s.sigma).eigenvalues().minCoeff(),
+            min_sigma * min_sigma * (1 - 1e-12));
+}
+
+TEST(ScorerFormulas, MagsacPlusPlusSumsItsLossOverTheRows) {
+  // The support is sum_i w_i rho(|e_i|^2) of the marginalised loss (robust/magsac.h), from a table (relative
+  // error < 1e-5); num_inliers the rows below the cut (kq sigma_max)^2.
+  const HandResiduals h;
+  for (double sigma_max : {1.0, 3.0, 8.0}) {
+    const MagsacLoss loss = MagsacLoss::For(sigma_max);
+    MagsacPlusPlusScorer magsac(sigma_max);
+    for (bool weighted : {false, true}) {
+      double cost = 0;
+      int inliers = 0;
+      for (int i = 0; i < 6; ++i) {
+        cost += (weighted ? h.w[i] : 1.0) * loss.Rho(h.sq[i]);
+        inliers += h.sq[i] < loss.s_cut;
+      }
+      const MagsacPlusPlusScorer::Support s = magsac.Score(h.View(weighted));
+      EXPECT_NEAR(s.cost, cost, 1e-5 * cost) << sigma_max;
+      EXPECT_EQ(s.num_inliers, inliers) << sigma_max;
+    }
+  }
+  // sigma_max = 1 px: the cut is 3.37^2 = 11.3 px^2, so 100 is beyond it and 9 within.
+  MagsacPlusPlusScorer narrow(1.0);
+  EXPECT_EQ(narrow.Score(h.View(false)).num_inliers, 5);
 }
 
 }  // namespace
