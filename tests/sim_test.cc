@@ -8,6 +8,7 @@
 
 #include "estimators/geometry/so3.h"
 #include "estimators/geometry/two_view_point.h"
+#include "sim/calibration_error.h"
 #include "sim/inlier_noise.h"
 #include "sim/simulator.h"
 #include "sim/trajectory.h"
@@ -572,6 +573,43 @@ TEST(TrueStereoCamera, EachCameraHasItsOwnErrors) {
   EXPECT_NEAR(z[3], (rig.f + 1.0) * y + rig.cy + 0.25, 1e-9);
   EXPECT_FALSE(own.IsZero());
   EXPECT_TRUE(CalibrationBias{}.IsZero());
+}
+
+}  // namespace
+}  // namespace noisevo::sim
+
+namespace noisevo::sim {
+namespace {
+
+// The calibration-error math of euroc-stats (sim/calibration_error.h) on cases with a closed form.
+TEST(CalibrationError, ResidualDistortionAndTheSimulatorEquivalent) {
+  // A distortion-free lens rectified with k1 = d: what is left is -d to first order (r' = r (1 - d r^2 + 3 d^2
+  // r^4 + ...)), so a small d gives a = -d, b = 3 d^2 within the fit's truncation.
+  const Eigen::Vector2d ab = ResidualDistortion(0.0, 0.0, 1e-4, 0.8);
+  EXPECT_NEAR(ab[0], -1e-4, 1e-7);
+  EXPECT_NEAR(ab[1], 0.0, 1e-6);
+  // On EuRoC's strongly distorted lens the corners carry about half as much again as the first order -d r^2
+  // (docs/real-data.md): the lens's own slope 1 + 3 k1 r^2 + 5 k2 r^4 is below 1 there.
+  const Eigen::Vector2d strong = ResidualDistortion(-0.28, 0.07, 0.01, 0.8);
+  const double corner = strong[0] * 0.64 + strong[1] * 0.64 * 0.64;
+  EXPECT_GT(corner / (-0.01 * 0.64), 1.3);
+  CalibrationError e;
+  EXPECT_TRUE(e.IsZero());
+  EXPECT_EQ(e.Describe(), "none");
+  e.roll_deg = 0.05;
+  e.cx_px = 0.5;
+  e.k1_right = 0.002;
+  EXPECT_FALSE(e.IsZero());
+  EXPECT_EQ(e.Describe(), "roll_deg=0.05,cx_px=0.5,k1_right=0.002");
+  const RawLens left{-0.28, 0.07, 458.0, 457.0}, right{-0.28, 0.08, 457.0, 456.0};
+  const CalibrationBias b = SimulatorEquivalent(e, left, right, 0.8);
+  // A believed roll turns the rectified right camera back; cx_px moves the right image: -dx / fu about y.
+  EXPECT_NEAR(b.right_rotation_deg.z(), -0.05, 1e-15);
+  EXPECT_NEAR(b.right_rotation_deg.y(), -0.5 / 457.0 * 180.0 / M_PI, 1e-15);
+  EXPECT_EQ(b.right_rotation_deg.x(), 0.0);
+  EXPECT_EQ(b.k1, 0.0);  // no shared k1 error
+  EXPECT_EQ(b.left.k1, 0.0);
+  EXPECT_NEAR(b.right.k1, ResidualDistortion(-0.28, 0.08, 0.002, 0.8)[0], 1e-18);
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 # parser. Not installed.
 add_library(noisevo_cli STATIC progress.cc sample_stats.cc sweep_file.cc sweep_run.cc sweep_tables.cc cmd_simulate.cc cmd_estimate.cc cmd_options.cc
                                cmd_vo.cc cmd_evaluate.cc cmd_sweep.cc cmd_frontend.cc
-                               cmd_real_noise.cc
+                               cmd_euroc_stats.cc cmd_fit_noise.cc
                                ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
 target_link_libraries(noisevo_cli PUBLIC noisevo_io noisevo_frontend CLI11::CLI11 Threads::Threads
                                   PRIVATE Boost::headers noisevo_warnings)

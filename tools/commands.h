@@ -89,7 +89,7 @@ int RunRender(const std::string& scenario, const std::string& out, const fronten
               std::optional<std::uint64_t> seed);
 int RunFrontendNoise(const FrontendFlags& flags, const std::string& out_csv);
 
-// Real noise on the EuRoC pairs, with known calibration errors injected at rectification (tools/cmd_real_noise.cc).
+// Real noise on the EuRoC pairs, with known calibration errors injected at rectification (tools/cmd_euroc_stats.cc; the simulator equivalent in sim/calibration_error.h).
 struct EurocStatsFlags {
   std::string root, csv, temporal_csv, injection_csv, vo_csv;
   std::vector<std::string> inject;  // "k1=0.01,roll_deg=0.05", one a run
@@ -99,6 +99,8 @@ struct EurocStatsFlags {
   frontend::FrontendOptions options;
 };
 int RunEurocStats(const EurocStatsFlags& flags);
+// --cut of fit-noise and euroc-stats, checked before any file is read: a number of px in (0, 1000].
+void CheckCutPx(double cut_px);
 
 // The simulator's noise model fitted to measured differences, written as a scenario.
 struct FitNoiseFlags {

@@ -100,7 +100,7 @@ def test_a_measured_scenario_is_remade_by_its_command_and_reproduces_the_real_st
 def test_the_simulators_bias_model_predicts_what_injected_calibration_errors_do_to_real_images(tmp_path):
     """Each error is put into EuRoC's calibration at rectification; the same real detections, re-rectified, show
     a change of the disparity and of vL - vR at the side and centre columns, which the simulator's bias model
-    (sim/true_camera.h, with the equivalent bias of tools/cmd_real_noise.cc) must predict within 0.07 px or 15%
+    (sim/true_camera.h, with the equivalent bias of sim/calibration_error.h) must predict within 0.07 px or 15%
     of the real change, whichever is larger."""
     injections = ["k1=0.01", "k1=-0.005", "roll_deg=0.05", "yaw_deg=0.05", "pitch_deg=0.05", "baseline_rel=0.005",
                   "cx_px=0.5", "cy_px=0.5"]

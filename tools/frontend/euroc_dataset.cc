@@ -163,34 +163,9 @@ EurocSequence OpenEurocSequence(const std::string& root_text) {
   return s;
 }
 
-bool CalibrationError::IsZero() const {
-  return k1 == 0 && pitch_deg == 0 && yaw_deg == 0 && roll_deg == 0 && baseline_rel == 0 && cx_px == 0 &&
-         cy_px == 0 && k1_left == 0 && k1_right == 0;
-}
-
-std::string CalibrationError::Describe() const {
-  std::string out;
-  char buf[64];
-  auto add = [&](const char* key, double v) {
-    if (v == 0) return;
-    std::snprintf(buf, sizeof buf, "%s%s=%g", out.empty() ? "" : ",", key, v);
-    out += buf;
-  };
-  add("k1", k1), add("pitch_deg", pitch_deg), add("yaw_deg", yaw_deg), add("roll_deg", roll_deg);
-  add("baseline_rel", baseline_rel), add("cx_px", cx_px), add("cy_px", cy_px);
-  add("k1_left", k1_left), add("k1_right", k1_right);
-  return out.empty() ? "none" : out;
-}
-
 CalibrationError ParseCalibrationError(const std::string& text) {
   CalibrationError e;
   if (text.empty() || text == "none") return e;
-  const std::map<std::string, double CalibrationError::*> keys = {
-      {"k1", &CalibrationError::k1},           {"pitch_deg", &CalibrationError::pitch_deg},
-      {"yaw_deg", &CalibrationError::yaw_deg}, {"roll_deg", &CalibrationError::roll_deg},
-      {"baseline_rel", &CalibrationError::baseline_rel}, {"cx_px", &CalibrationError::cx_px},
-      {"cy_px", &CalibrationError::cy_px},   {"k1_left", &CalibrationError::k1_left},
-      {"k1_right", &CalibrationError::k1_right}};
   std::stringstream in(text);
   std::string item;
   std::vector<std::string> seen;
@@ -201,13 +176,16 @@ CalibrationError ParseCalibrationError(const std::string& text) {
       throw io::InputError("--inject: key '" + key + "' given twice in '" + text + "'");
     seen.push_back(key);
     double v = 0;
-    const auto it = keys.find(key);
-    if (it == keys.end())
-      throw io::InputError("--inject: unknown key '" + key +
-                           "' (expected k1, k1_left, k1_right, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px)");
+    const sim::CalibrationErrorKey* found = nullptr;
+    std::string names;
+    for (const sim::CalibrationErrorKey& k : sim::kCalibrationErrorKeys) {
+      if (key == k.name) found = &k;
+      names += (names.empty() ? "" : ", ") + std::string(k.name);
+    }
+    if (!found) throw io::InputError("--inject: unknown key '" + key + "' (expected " + names + ")");
     if (eq == std::string::npos || !io::ParseDouble(item.substr(eq + 1), &v) || !std::isfinite(v))
       throw io::InputError("--inject: key '" + key + "': expected a finite number, got '" + item + "'");
-    e.*(it->second) = v;
+    e.*(found->field) = v;
   }
   // Ranges of a calibration error that a rectification can still use (docs/real-data.md).
   if (!(e.baseline_rel > -0.5 && e.baseline_rel <= 1)) throw io::InputError("--inject: key 'baseline_rel' must be in (-0.5, 1]");

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/calibration_error.h"
 #include "estimators/geometry/stereo_rig.h"
 
 namespace noisevo::frontend {
@@ -37,14 +38,9 @@ EurocSequence OpenEurocSequence(const std::string& root);
 // k1 added to both cameras' k1; the right camera's extrinsic rotation turned by (pitch, yaw, roll) degrees about
 // its own x, y, z axes; the baseline scaled by (1 + baseline_rel); the right camera's principal point moved by
 // (cx_px, cy_px).
-struct CalibrationError {
-  double k1 = 0, pitch_deg = 0, yaw_deg = 0, roll_deg = 0, baseline_rel = 0, cx_px = 0, cy_px = 0;
-  // One camera's own k1 error (cam0 = left, cam1 = right), added to the shared k1.
-  double k1_left = 0, k1_right = 0;
-  bool IsZero() const;
-  std::string Describe() const;  // "none", "k1=0.01", "roll_deg=0.05,cx_px=0.5", ...
-};
-// "k1=0.01,roll_deg=0.05": keys as the fields above; io::InputError naming the key otherwise.
+// An injected calibration error (sim/calibration_error.h: its fields, keys and the simulator's equivalent).
+using CalibrationError = sim::CalibrationError;
+// "k1=0.01,roll_deg=0.05": sim::kCalibrationErrorKeys; io::InputError naming the key otherwise.
 CalibrationError ParseCalibrationError(const std::string& text);
 
 class EurocRectifier {

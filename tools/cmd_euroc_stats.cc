@@ -1,6 +1,5 @@
-// Real noise fed back into the simulator: `noisevo euroc-stats` measures it on the EuRoC pairs (with known
-// calibration errors injected at rectification), `noisevo fit-noise` fits the simulator's noise model to measured
-// differences and writes a scenario (docs/real-data.md).
+// `noisevo euroc-stats`: real feature noise on the EuRoC pairs, with known calibration errors injected at
+// rectification, beside the simulator's prediction for each (sim/calibration_error.h; docs/real-data.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -83,55 +82,12 @@ double MedianOf(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The radial error that rectifying with k1 + d leaves when the lens has (k1, k2): the undistorted radius r'
-// solves r' (1 + (k1 + d) r'^2 + k2 r'^4) = r (1 + k1 r^2 + k2 r^4), and the simulator's model of what is left,
-// r' = r (1 + a r^2 + b r^4), is fitted to it by least squares over the image's radii (weight r: uniform over
-// the image area). To first order a = -d, but on a strongly distorted lens (EuRoC's k1 = -0.28) the lens's own
-// slope g' = 1 + 3 k1 r^2 + 5 k2 r^4 makes the error at the corners about half as large again.
-Eigen::Vector2d ResidualDistortion(double k1, double k2, double d, double r_max) {
-  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
-  for (int i = 1; i <= 200; ++i) {
-    const double r = r_max * i / 200.0;
-    const double target = r * (1 + k1 * r * r + k2 * r * r * r * r);
-    double q = r;  // Newton on the wrong model's distortion function
-    for (int it = 0; it < 30; ++it) {
-      const double q2 = q * q;
-      const double g = q * (1 + (k1 + d) * q2 + k2 * q2 * q2) - target;
-      const double dg = 1 + 3 * (k1 + d) * q2 + 5 * k2 * q2 * q2;
-      q -= g / dg;
-    }
-    const double rho = q / r - 1;
-    const Eigen::Vector2d basis(r * r, r * r * r * r);
-    A += r * basis * basis.transpose();
-    rhs += r * basis * rho;
-  }
-  return A.ldlt().solve(rhs);
-}
-
-// The simulator's bias (sim/true_camera.h) that the injected rectification error amounts to: the residual
-// distortion above for k1; turning the believed right camera by T turns the rectified right camera by T^-1
-// against the left (R_cam1_from_cam0 is nearly the identity on this rig); a right principal point believed
-// Delta px off moves the right image by -Delta f_rect / f_raw px, which is the right camera turned by
-// -Delta / fu about y (cx) or +Delta / fv about x (cy). The baseline changes no pixel, only the metric scale
-// (depth by 1 + baseline_rel): it has no pixel prediction.
+// The simulator's bias for an injected error, from the raw lenses of the sequence (sim/calibration_error.h).
 sim::CalibrationBias SimulatorEquivalent(const frontend::CalibrationError& e, const frontend::EurocSequence& seq,
                                          const StereoRig& rig) {
-  sim::CalibrationBias b;
-  const double r_max = std::hypot(0.5 * rig.width, 0.5 * rig.height) / rig.f;
-  // k1 + d on a lens (k1, k2): the residual (k1, k2) the simulator leaves in the images; nothing for d = 0.
-  const auto residual = [&](double k1, double k2, double d, double* out_k1, double* out_k2) {
-    if (d == 0) return;
-    const Eigen::Vector2d ab = ResidualDistortion(k1, k2, d, r_max);
-    *out_k1 = ab[0], *out_k2 = ab[1];
-  };
-  // Both cameras (the mean lens), and each camera's own k1 on its own lens (sim::CameraBias).
-  residual(0.5 * (seq.cam0.k1 + seq.cam1.k1), 0.5 * (seq.cam0.k2 + seq.cam1.k2), e.k1, &b.k1, &b.k2);
-  residual(seq.cam0.k1, seq.cam0.k2, e.k1_left, &b.left.k1, &b.left.k2);
-  residual(seq.cam1.k1, seq.cam1.k2, e.k1_right, &b.right.k1, &b.right.k2);
-  b.right_rotation_deg = -Eigen::Vector3d(e.pitch_deg, e.yaw_deg, e.roll_deg) +
-                         Eigen::Vector3d(e.cy_px / seq.cam1.fv, -e.cx_px / seq.cam1.fu, 0.0) * (180.0 / M_PI);
-  return b;
+  const auto lens = [](const frontend::EurocCamera& c) { return sim::RawLens{c.k1, c.k2, c.fu, c.fv}; };
+  return sim::SimulatorEquivalent(e, lens(seq.cam0), lens(seq.cam1),
+                                  std::hypot(0.5 * rig.width, 0.5 * rig.height) / rig.f);
 }
 
 void Predict(const std::vector<EurocMatch>& base, const StereoRig& rig, const sim::CalibrationBias& bias,
@@ -192,31 +148,6 @@ InjectionRow Measure(const std::string& name, const std::vector<EurocMatch>& bas
   return r;
 }
 
-nlohmann::json StatsJson(const eval::DifferenceStatistics& s) {
-  return {{"n", s.n},           {"core", s.core}, {"median", s.median}, {"robust_sigma", s.robust_sigma},
-          {"q95", s.q95},       {"q99", s.q99},   {"gross_rate", s.gross_rate}};
-}
-
-nlohmann::json FitJson(const eval::NoiseFit& f) {
-  return {{"family", f.Name()},         {"sigma_px", f.sigma_px},
-          {"mixture_fraction", f.mixture_fraction}, {"mixture_factor", f.mixture_factor},
-          {"core", f.core}, {"mass_beyond_cut", f.mass_beyond_cut},
-          {"model", {{"robust_sigma", f.model_robust_sigma}, {"q95", f.model_q95}, {"q99", f.model_q99}}},
-          {"misfit", f.misfit},         {"reproduces", f.reproduces}, {"converged", f.converged}};
-}
-
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-double MedianValue(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 // "INIT/REFINE" (e.g. msac/ba) into estimator options; a bad name is an InputError naming --vo.
 VoConfig ParseVoConfig(const std::string& text) {
   const size_t slash = text.find('/');
@@ -231,15 +162,6 @@ VoConfig ParseVoConfig(const std::string& text) {
     throw io::InputError("--vo '" + text + "': " + FlagMessage(e.what()));
   }
   return config;
-}
-
-// Checked before any file is read: a positive, finite number of px.
-void CheckCut(double cut_px) {
-  if (!(cut_px > 0 && cut_px <= 1000)) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "--cut: must be a number of px in (0, 1000], got %g", cut_px);
-    throw io::InputError(buf);
-  }
 }
 
 // Each configuration ("init/refine") on every pair, with the rows rectified by `rectifier` (the calibration as
@@ -275,8 +197,8 @@ void RunVoOnPairs(const std::vector<RawTemporalMatch>& temporal, const frontend:
       r.path_mm += steps_mm.back();
       curr_from_first = step * curr_from_first;
     }
-    r.median_step_mm = MedianValue(steps_mm);
-    r.median_step_deg = MedianValue(steps_deg);
+    r.median_step_mm = MedianOf(steps_mm);
+    r.median_step_deg = MedianOf(steps_deg);
     r.end_mm = 1000 * curr_from_first.translation.norm();
     r.end_deg = RotationDistance(curr_from_first, Rigid3()) * 180.0 / M_PI;
     out->push_back(r);
@@ -288,7 +210,7 @@ void RunVoOnPairs(const std::vector<RawTemporalMatch>& temporal, const frontend:
 int RunEurocStats(const EurocStatsFlags& flags) {
   const std::string why = flags.options.Check();
   if (!why.empty()) throw io::InputError(why);
-  CheckCut(flags.cut_px);
+  CheckCutPx(flags.cut_px);
   for (const std::string& text : flags.vo) ParseVoConfig(text);
   std::vector<frontend::CalibrationError> injections = {{}};  // options first: a bad one is named before any file
   for (const auto& text : flags.inject) injections.push_back(frontend::ParseCalibrationError(text));
@@ -461,131 +383,6 @@ int RunEurocStats(const EurocStatsFlags& flags) {
     io::WriteFileAtomic(flags.injection_csv, csv);
     std::printf("  wrote %s\n", flags.injection_csv.c_str());
   }
-  return 0;
-}
-
-int RunFitNoise(const FitNoiseFlags& flags) {
-  CheckCut(flags.cut_px);
-  // Each is one line of the scenario's header or YAML: a line break or another control character would end it.
-  for (const auto& [option, text] : {std::pair{"--name", &flags.name}, std::pair{"--note", &flags.note}})
-    for (unsigned char c : *text)
-      if (c < 0x20 || c == 0x7f)
-        throw io::InputError(std::string(option) + ": must be one line of text (it holds a control character)");
-  sim::Scenario s = flags.base.empty() ? sim::Scenario{} : io::LoadScenarioFile(flags.base);
-  const auto stereo = io::ReadCsvColumns(flags.stereo_csv, {flags.column}, {"ul", "octave"});
-  const std::vector<double>& dv = stereo.at(flags.column);
-  // Only vL - vR has a row offset that is a rectification roll and pitch; another column (a rendered
-  // sequence's e_disparity, say) is fitted for its spread alone.
-  const bool row_column = flags.column == "dv";
-  if (dv.size() < 20) throw io::InputError(flags.stereo_csv + ": fewer than 20 matches");
-  // 1. The row offset along the columns (a rectification roll and pitch), then the spread about it.
-  eval::RowOffset offset;
-  std::vector<double> residual = dv;
-  if (row_column && stereo.count("ul")) {
-    offset = eval::FitRowOffset(dv, stereo.at("ul"), s.rig.cx, flags.cut_px);
-    for (size_t i = 0; i < dv.size(); ++i) residual[i] -= offset.intercept_px + offset.slope * (stereo.at("ul")[i] - s.rig.cx);
-  }
-  const eval::DifferenceStatistics measured = eval::MeasureDifferences(dv, flags.cut_px);
-  const eval::DifferenceStatistics measured_se = eval::BootstrapStandardErrors(dv, flags.cut_px, 200, 1);
-  // The spread about the row offset: what the simulated noise must reproduce (the offset is the bias's).
-  const eval::DifferenceStatistics core = eval::MeasureDifferences(residual, flags.cut_px);
-  const eval::DifferenceStatistics core_se = eval::BootstrapStandardErrors(residual, flags.cut_px, 200, 2);
-  // Too few rows inside the cut, or no spread, is the file's fault: said as such (exit 2), not as an invalid scenario.
-  std::vector<eval::NoiseFit> fits;
-  try {
-    fits = eval::FitDifferenceNoise(residual, flags.cut_px);
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError(flags.stereo_csv + ": " + e.what());
-  }
-  const eval::NoiseFit& best = fits.front();
-  if (!best.converged)
-    throw io::InputError(flags.stereo_csv + ": no noise family's fit converged on column '" + flags.column +
-                         "' (too few rows inside --cut, or a spread no family reproduces)");
-
-  // 2. Repeated detections of a feature in consecutive frames (when given): reported, not fitted into the
-  // scenario. In nearly the same image they see only the detector's jitter under sensor noise, a fraction of
-  // what a change of viewpoint between two cameras does (docs/real-data.md), so they bound the noise from below.
-  nlohmann::json temporal_json = nullptr;
-  std::string temporal_line;
-  if (!flags.temporal_csv.empty()) {
-    const auto temporal = io::ReadCsvColumns(flags.temporal_csv, {"du", "dv"}, {});
-    const eval::DifferenceStatistics tu = eval::MeasureDifferences(temporal.at("du"), flags.cut_px);
-    const eval::DifferenceStatistics tv = eval::MeasureDifferences(temporal.at("dv"), flags.cut_px);
-    temporal_json = {{"du", StatsJson(tu)}, {"dv", StatsJson(tv)}};
-    temporal_line = "# Repeated detections (" + std::to_string(tu.n) + " temporal matches): robust sd du " +
-                    Fixed(tu.robust_sigma, 3) + " px, dv " + Fixed(tv.robust_sigma, 3) +
-                    " px (the detector's jitter alone; not in the scenario)\n";
-  }
-
-  // 3. The scenario: the base with the fitted noise (one scale for every coordinate: a stereo pair measures
-  // the row only), gross share and row offset.
-  s.noise.distribution = best.distribution;
-  s.noise.sigma_px = best.sigma_px;
-  s.noise.covariance_px2.reset();
-  if (best.distribution == sim::NoiseDistribution::kGaussianMixture) {
-    s.noise.mixture_fraction = best.mixture_fraction;
-    s.noise.mixture_factor = best.mixture_factor;
-  }
-  // The share beyond the cut is what the fitted family puts there (T) and what the outliers do: a uniform
-  // outlier's row lands within +-cut of the true row with probability about 2 cut / height, so
-  // gross = (1 - r) T + r (1 - 2 cut / height), solved for the rate r.
-  const double beyond = std::max(0.5, 1.0 - 2.0 * flags.cut_px / s.rig.height);
-  s.outliers = sim::OutlierOptions{};
-  s.outliers.rate = std::clamp((measured.gross_rate - best.mass_beyond_cut) / (beyond - best.mass_beyond_cut), 0.0, 1.0);
-  s.outliers.weight_uniform = 1.0;
-  if (row_column)
-    s.bias.right_rotation_deg = Eigen::Vector3d(offset.intercept_px / s.rig.f, 0.0, -offset.slope) * (180.0 / M_PI);
-  if (!flags.name.empty()) s.name = flags.name;
-  s.description = "noise fitted by noisevo fit-noise to " + fs::path(flags.stereo_csv).filename().string() +
-                  (flags.temporal_csv.empty() ? "" : " and " + fs::path(flags.temporal_csv).filename().string());
-
-  std::string header = "# Made by noisevo fit-noise (docs/real-data.md):\n#   " + flags.command_line + "\n";
-  if (!flags.note.empty()) header += "# " + flags.note + "\n";
-  const std::string what = row_column ? "vL - vR" : flags.column;
-  header += "# Measured " + what + " (" + std::to_string(measured.n) + " matches): median " + Fixed(measured.median, 3) +
-            " px, robust sd " + Fixed(measured.robust_sigma, 3) + " +- " + Fixed(measured_se.robust_sigma, 3) +
-            ", q95 " + Fixed(measured.q95, 3) + ", q99 " + Fixed(measured.q99, 3) + ", beyond " +
-            Fixed(flags.cut_px, 1) + " px " + Fixed(100 * measured.gross_rate, 2) + "%\n";
-  header += std::string(row_column ? "# About the row offset" : "# About the median") + ": robust sd " + Fixed(core.robust_sigma, 3) + ", q95 " + Fixed(core.q95, 3) +
-            ", q99 " + Fixed(core.q99, 3) + " px (what the noise below reproduces)\n";
-  header += "# Families (per-image scale s; largest relative misfit of the three):";
-  for (const auto& f : fits) header += " " + f.Name() + " s=" + Fixed(f.sigma_px, 3) + " " + Fixed(100 * f.misfit, 1) + "%;";
-  header += "\n";
-  if (row_column)
-    header += "# Row offset: " + Fixed(offset.intercept_px, 3) + " px + " + Fixed(offset.slope * 1000, 4) +
-            " px per 1000 columns from cx -> right_rotation_deg [pitch, 0, roll]\n";
-  header += temporal_line;
-  if (stereo.count("octave")) {
-    std::map<int, std::vector<double>> by_octave;
-    for (size_t i = 0; i < residual.size(); ++i) by_octave[static_cast<int>(stereo.at("octave")[i])].push_back(residual[i]);
-    header += "# Robust sd of " + what + " by A-KAZE octave (the scenario has one scale for all):";
-    for (const auto& [o, v] : by_octave) {
-      if (v.size() < 20) continue;
-      header += " " + std::to_string(o) + ": " + Fixed(eval::MeasureDifferences(v, flags.cut_px).robust_sigma, 3) +
-                " (" + std::to_string(v.size()) + ")";
-    }
-    header += "\n";
-  }
-  io::WriteFileAtomic(flags.out, header + io::ScenarioToYaml(s));
-  if (!flags.report.empty()) {
-    nlohmann::json fits_json = nlohmann::json::array();
-    for (const auto& f : fits) fits_json.push_back(FitJson(f));
-    const nlohmann::json report = {
-        {"stereo_csv", flags.stereo_csv},
-        {"cut_px", flags.cut_px},
-        {"measured", StatsJson(measured)},
-        {"measured_standard_error", StatsJson(measured_se)},
-        {"about_row_offset", StatsJson(core)},
-        {"about_row_offset_standard_error", StatsJson(core_se)},
-        {"fits", fits_json},
-        {"row_offset", {{"intercept_px", offset.intercept_px}, {"slope", offset.slope}, {"u0", offset.u0}, {"used", offset.used}}},
-        {"temporal", temporal_json},
-        {"outlier_rate", s.outliers.rate}};
-    io::WriteFileAtomic(flags.report, report.dump(2) + "\n");
-  }
-  std::printf("fit-noise: %s, per-image s = %.3f px, gross %.2f%% (outlier rate %.4f), row offset %.3f px %+.4f "
-              "px/1000 columns; wrote %s\n",
-              best.Name().c_str(), best.sigma_px, 100 * measured.gross_rate, s.outliers.rate, offset.intercept_px, offset.slope * 1000, flags.out.c_str());
   return 0;
 }
 
