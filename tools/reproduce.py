@@ -30,6 +30,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sensitivity  # noqa: E402  (tools/sensitivity.py, beside this file)
 import real_study  # noqa: E402  (tools/real_study.py: the study on the real KITTI sequences)
 from option_rows import one, option_defaults, select  # noqa: E402  (rows chosen by their option columns)
+from paper_numbers import PAPER, add_study_arguments  # noqa: E402  (the paper's numbers, one table)
 
 # The option table's defaults (noisevo options --json), set by main(): rows are selected by option columns.
 DEFAULTS = {}
@@ -37,18 +38,6 @@ DEFAULTS = {}
 HERE = os.path.dirname(os.path.abspath(__file__))
 INITS = [("ransac", {}), ("ransac(T=2.79)", {"threshold": "2.79"}), ("msac", {}), ("mlesac", {}), ("amlesac", {}),
          ("acransac", {}), ("erode", {})]
-PAPER = {
-    "init_kitti": {"msac": (2.78, 10.69e-3), "acransac": (2.85, 10.49e-3)},
-    "best_refine_kitti": (0.84, 2.27e-3), "best_refine_tsukuba": (2.95, 6.48e-3),
-    "viso2_kitti": (2.41, 9.71e-3), "viso2_tsukuba": (4.03, 9.69e-3),
-    "improve_kitti": {"ransac": (95.83, 182.61, 116.09, 213.59), "ransac(T=2.79)": (95.91, 166.79, 106.45, 207.39),
-                      "msac": (129.59, 256.32, 167.85, 284.58), "mlesac": (122.81, 227.01, 126.78, 291.59),
-                      "acransac": (114.13, 203.96, 131.76, 237.45)},
-    "improve_tsukuba": {"ransac": (1.77, 1.83, 7.81, 6.64), "ransac(T=2.79)": (1.74, 0.94, 10.76, 9.72),
-                        "msac": (1.18, 1.82, 4.89, 2.44), "mlesac": (3.01, 0.53, 16.00, 15.29),
-                        "erode": (0.00, 1.63, 3.22, 5.53), "acransac": (1.00, 1.38, 2.37, 2.01)},
-}
-
 
 def run(cmd):
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -67,12 +56,7 @@ def scenario(name, base, frames, seed, extra):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--noisevo", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--report", default=None)
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    add_study_arguments(ap)
     ap.add_argument("--report-only", action="store_true", help="recompute the claims and the report from results.json")
     ap.add_argument("--kitti-real", default=os.path.join(HERE, "..", "..", "shared", "data", "kitti", "odometry_51"),
                     help="KITTI root with the real sequences 06 and 01 for section 9 (skipped when it does not exist; "

@@ -35,12 +35,11 @@ import sys
 
 import yaml
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paper_numbers import PAPER_BA_MIN, PAPER_BA_MSAC, add_study_arguments  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, ".."))
-# The paper's BA improvement on KITTI, 100 (A_motion / A_BA - 1): smallest over the initialisers and MSAC's
-# (translation, rotation).
-PAPER_BA_MIN = (95.83, 166.79)
-PAPER_BA_MSAC = (129.59, 256.32)
 # A pair "fails" grossly when its rotation error is over 0.5 degrees or its translation error over 20% of the step.
 FAIL_ROT_DEG, FAIL_TRANS_PERCENT = 0.5, 20.0
 INITS = ["ransac", "msac", "mlesac", "amlesac", "acransac", "erode"]
@@ -457,12 +456,7 @@ def report(S, rel, fig):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--noisevo", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
-    ap.add_argument("--report", default=None)
+    add_study_arguments(ap)
     a = ap.parse_args()
     S = study(a.noisevo, a.out, a.quick, a.seed, a.jobs)
     if a.report:
