@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
 
@@ -182,3 +183,33 @@ std::string CheckScenario(const Scenario& s);
 const char* ToString(OutlierKind kind);
 
 }  // namespace noisevo::sim
+
+namespace noisevo {
+
+// The scenario file's names of the simulator's enums (tools/io/scenario_yaml.cc reads and writes them).
+template <>
+struct EnumNameTable<sim::TrajectoryType> {
+  static constexpr std::pair<sim::TrajectoryType, const char*> kNames[] = {
+      {sim::TrajectoryType::kCar, "car"}, {sim::TrajectoryType::kHandheld, "handheld"},
+      {sim::TrajectoryType::kReplay, "replay"}};
+};
+template <>
+struct EnumNameTable<sim::SceneType> {
+  static constexpr std::pair<sim::SceneType, const char*> kNames[] = {{sim::SceneType::kRandom, "random"},
+                                                                      {sim::SceneType::kStreet, "street"}};
+};
+template <>
+struct EnumNameTable<sim::DepthDistribution> {
+  static constexpr std::pair<sim::DepthDistribution, const char*> kNames[] = {
+      {sim::DepthDistribution::kUniform, "uniform"}, {sim::DepthDistribution::kInverseUniform, "inverse_uniform"},
+      {sim::DepthDistribution::kLogUniform, "log_uniform"}};
+};
+template <>
+struct EnumNameTable<sim::NoiseDistribution> {
+  static constexpr std::pair<sim::NoiseDistribution, const char*> kNames[] = {
+      {sim::NoiseDistribution::kGaussian, "gaussian"}, {sim::NoiseDistribution::kStudentT, "student_t"},
+      {sim::NoiseDistribution::kLaplace, "laplace"}, {sim::NoiseDistribution::kGaussianMixture, "gaussian_mixture"}};
+};
+
+}  // namespace noisevo
+

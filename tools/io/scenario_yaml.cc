@@ -1,6 +1,9 @@
 #include "tools/io/scenario_yaml.h"
 
 #include <charconv>
+#include <type_traits>
+#include <variant>
+#include <vector>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -24,8 +27,7 @@ class Reader {
   }
 
   // Rejects keys not in `allowed`; `section` is null for the top level.
-  void CheckKeys(const YAML::Node& map, const std::string& prefix,
-                 std::initializer_list<std::string_view> allowed) {
+  void CheckKeys(const YAML::Node& map, const std::string& prefix, const std::vector<std::string_view>& allowed) {
     if (!map.IsMap()) Fail(map, prefix.empty() ? "(top level)" : prefix, "expects a map of keys");
     std::vector<std::string> seen;
     for (const auto& kv : map) {
@@ -93,21 +95,14 @@ class Reader {
     Numbers(m, p, k, out->data(), 3);
   }
 
-  template <typename E>
-  void Enum(const YAML::Node& map, const std::string& prefix, const char* key, E* out,
-            std::initializer_list<std::pair<const char*, E>> names) {
+  // An enum by its scenario-file name (the EnumNameTable beside it in sim/scenario.h).
+  template <NamedEnum E>
+  void Enum(const YAML::Node& map, const std::string& prefix, const char* key, E* out) {
     std::string text;
     Text(map, prefix, key, &text);
     if (text.empty()) return;
-    std::string list;
-    for (const auto& [name, value] : names) {
-      if (text == name) {
-        *out = value;
-        return;
-      }
-      list += (list.empty() ? "" : ", ") + std::string(name);
-    }
-    Fail(map[key], prefix + "." + key, "'" + text + "' is not one of: " + list);
+    if (!ParseEnum(text, out))
+      Fail(map[key], prefix + "." + key, "'" + text + "' is not one of: " + EnumNames<E>(", "));
   }
 
   int LineOf(const std::string& key) const {
@@ -124,8 +119,127 @@ class Reader {
   std::map<std::string, int> lines_;
 };
 
+std::string Num(double v) {
+  char buf[64];
+  const auto res =
+      std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back to the same double
+  return std::string(buf, res.ptr);
+}
+
+void EmitVector(YAML::Emitter& e, const double* v, int n) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < n; ++i) e << Num(v[i]);
+  e << YAML::EndSeq;
+}
+
+// A scalar field of a section: its key and its member. A section's table is the one list its reading, its
+// writing (in table order) and its allowed keys come from.
+template <typename S, typename... Enums>
+struct Field {
+  const char* key;
+  std::variant<double S::*, int S::*, bool S::*, Enums S::*...> member;
+};
+
+template <typename S, typename... E, size_t N>
+void ReadFields(Reader& r, const YAML::Node& n, const std::string& p, const Field<S, E...> (&fields)[N], S* s) {
+  for (const auto& f : fields)
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_reference_t<decltype(s->*m)>;
+          if constexpr (std::is_same_v<T, double>) r.Number(n, p, f.key, &(s->*m));
+          else if constexpr (std::is_same_v<T, int>) r.Integer(n, p, f.key, &(s->*m));
+          else if constexpr (std::is_same_v<T, bool>) r.Bool(n, p, f.key, &(s->*m));
+          else r.Enum(n, p, f.key, &(s->*m));
+        },
+        f.member);
+}
+
+template <typename S, typename... E, size_t N>
+void EmitFields(YAML::Emitter& e, const Field<S, E...> (&fields)[N], const S& s) {
+  for (const auto& f : fields) {
+    e << YAML::Key << f.key << YAML::Value;
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_cv_t<std::remove_reference_t<decltype(s.*m)>>;
+          if constexpr (std::is_same_v<T, double>) e << Num(s.*m);
+          else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, bool>) e << s.*m;
+          else e << noisevo::ToString(s.*m);
+        },
+        f.member);
+  }
+}
+
+// The allowed keys of a section: its tables' and the ones read by hand.
+template <typename... Tables>
+std::vector<std::string_view> KeysOf(std::initializer_list<std::string_view> extra, const Tables&... tables) {
+  std::vector<std::string_view> keys(extra);
+  (([&] {
+     for (const auto& f : tables) keys.push_back(f.key);
+   }()),
+   ...);
+  return keys;
+}
+
+using sim::CameraBias, sim::CalibrationBias, sim::TrajectoryOptions, sim::SceneOptions, sim::NoiseOptions,
+    sim::OutlierOptions, sim::MatchDistanceOptions, sim::TrackOptions;
+
+const Field<StereoRig> kRigFields[] = {{"f", &StereoRig::f},           {"cx", &StereoRig::cx},
+                                       {"cy", &StereoRig::cy},         {"baseline_m", &StereoRig::baseline},
+                                       {"width", &StereoRig::width},   {"height", &StereoRig::height}};
+const Field<CalibrationBias> kBiasFields[] = {
+    {"focal_px", &CalibrationBias::focal_px},     {"cx_px", &CalibrationBias::cx_px},
+    {"cy_px", &CalibrationBias::cy_px},           {"baseline_m", &CalibrationBias::baseline_m},
+    {"k1", &CalibrationBias::k1},                 {"k2", &CalibrationBias::k2}};
+const Field<CameraBias> kCameraBiasFields[] = {{"focal_px", &CameraBias::focal_px}, {"cx_px", &CameraBias::cx_px},
+                                               {"cy_px", &CameraBias::cy_px},       {"k1", &CameraBias::k1},
+                                               {"k2", &CameraBias::k2}};
+const Field<TrajectoryOptions, sim::TrajectoryType> kTrajectoryFields[] = {
+    {"type", &TrajectoryOptions::type},
+    {"frames", &TrajectoryOptions::frames},
+    {"frame_rate_hz", &TrajectoryOptions::frame_rate_hz},
+    {"speed_mps", &TrajectoryOptions::speed_mps},
+    {"yaw_rate_mean_deg_s", &TrajectoryOptions::yaw_rate_mean_deg_s},
+    {"yaw_rate_amplitude_deg_s", &TrajectoryOptions::yaw_rate_amplitude_deg_s},
+    {"yaw_period_s", &TrajectoryOptions::yaw_period_s},
+    {"pitch_jitter_deg", &TrajectoryOptions::pitch_jitter_deg},
+    {"roll_jitter_deg", &TrajectoryOptions::roll_jitter_deg},
+    {"step_m", &TrajectoryOptions::step_m},
+    {"rot_step_deg", &TrajectoryOptions::rot_step_deg}};
+const Field<SceneOptions, sim::SceneType, sim::DepthDistribution> kSceneFields[] = {
+    {"type", &SceneOptions::type},
+    {"points_per_pair", &SceneOptions::points_per_pair},
+    {"min_depth_m", &SceneOptions::min_depth_m},
+    {"max_depth_m", &SceneOptions::max_depth_m},
+    {"depth_distribution", &SceneOptions::depth_distribution},
+    {"camera_height_m", &SceneOptions::camera_height_m},
+    {"left_facade_m", &SceneOptions::left_facade_m},
+    {"right_facade_m", &SceneOptions::right_facade_m},
+    {"facade_height_m", &SceneOptions::facade_height_m}};
+// The noise's fields before and after its optional covariance_px2 (written between them).
+const Field<NoiseOptions, sim::NoiseDistribution> kNoiseHead[] = {{"distribution", &NoiseOptions::distribution},
+                                                                  {"sigma_px", &NoiseOptions::sigma_px}};
+const Field<NoiseOptions> kNoiseTail[] = {{"student_t_dof", &NoiseOptions::student_t_dof},
+                                          {"mixture_fraction", &NoiseOptions::mixture_fraction},
+                                          {"mixture_factor", &NoiseOptions::mixture_factor},
+                                          {"radial_gain", &NoiseOptions::radial_gain},
+                                          {"episode_probability", &NoiseOptions::episode_probability},
+                                          {"episode_factor", &NoiseOptions::episode_factor}};
+const Field<OutlierOptions> kOutlierWeights[] = {{"uniform", &OutlierOptions::weight_uniform},
+                                                 {"near_miss", &OutlierOptions::weight_near_miss},
+                                                 {"wrong_disparity", &OutlierOptions::weight_wrong_disparity},
+                                                 {"cluster", &OutlierOptions::weight_cluster}};
+const Field<OutlierOptions> kOutlierTail[] = {{"cluster_rotation_deg", &OutlierOptions::cluster_rotation_deg},
+                                              {"cluster_radius_px", &OutlierOptions::cluster_radius_px}};
+const Field<MatchDistanceOptions> kMatchDistanceFields[] = {{"enabled", &MatchDistanceOptions::enabled},
+                                                            {"inlier_mean", &MatchDistanceOptions::inlier_mean},
+                                                            {"inlier_sd", &MatchDistanceOptions::inlier_sd},
+                                                            {"outlier_mean", &MatchDistanceOptions::outlier_mean},
+                                                            {"outlier_sd", &MatchDistanceOptions::outlier_sd}};
+const Field<TrackOptions> kTrackFields[] = {{"enabled", &TrackOptions::enabled},
+                                            {"mean_length", &TrackOptions::mean_length}};
+
 void ReadRig(Reader& r, const YAML::Node& n, StereoRig* rig) {
-  r.CheckKeys(n, "rig", {"preset", "f", "cx", "cy", "baseline_m", "width", "height"});
+  r.CheckKeys(n, "rig", KeysOf({"preset"}, kRigFields));
   std::string preset;
   r.Text(n, "rig", "preset", &preset);
   if (preset == "kitti")
@@ -134,56 +248,27 @@ void ReadRig(Reader& r, const YAML::Node& n, StereoRig* rig) {
     *rig = TsukubaRig();
   else if (!preset.empty() && preset != "custom")
     r.Fail(n["preset"], "rig.preset", "must be kitti, tsukuba or custom");
-  r.Number(n, "rig", "f", &rig->f);
-  r.Number(n, "rig", "cx", &rig->cx);
-  r.Number(n, "rig", "cy", &rig->cy);
-  r.Number(n, "rig", "baseline_m", &rig->baseline);
-  r.Integer(n, "rig", "width", &rig->width);
-  r.Integer(n, "rig", "height", &rig->height);
+  ReadFields(r, n, "rig", kRigFields, rig);
 }
 
-void ReadBias(Reader& r, const YAML::Node& n, sim::CalibrationBias* b) {
+void ReadBias(Reader& r, const YAML::Node& n, CalibrationBias* b) {
   const std::string p = "calibration_bias";
-  r.CheckKeys(n, p, {"focal_px", "cx_px", "cy_px", "baseline_m", "k1", "k2", "right_rotation_deg", "left", "right"});
-  r.Number(n, p, "focal_px", &b->focal_px);
-  r.Number(n, p, "cx_px", &b->cx_px);
-  r.Number(n, p, "cy_px", &b->cy_px);
-  r.Number(n, p, "baseline_m", &b->baseline_m);
-  r.Number(n, p, "k1", &b->k1);
-  r.Number(n, p, "k2", &b->k2);
+  r.CheckKeys(n, p, KeysOf({"right_rotation_deg", "left", "right"}, kBiasFields));
+  ReadFields(r, n, p, kBiasFields, b);
   r.Vector3(n, p, "right_rotation_deg", &b->right_rotation_deg);
-  for (const auto& [key, camera] : {std::pair<const char*, sim::CameraBias*>{"left", &b->left}, {"right", &b->right}}) {
+  for (const auto& [key, camera] : {std::pair<const char*, CameraBias*>{"left", &b->left}, {"right", &b->right}}) {
     if (!n[key]) continue;
     const std::string q = p + "." + key;
-    r.CheckKeys(n[key], q, {"focal_px", "cx_px", "cy_px", "k1", "k2"});
-    r.Number(n[key], q, "focal_px", &camera->focal_px);
-    r.Number(n[key], q, "cx_px", &camera->cx_px);
-    r.Number(n[key], q, "cy_px", &camera->cy_px);
-    r.Number(n[key], q, "k1", &camera->k1);
-    r.Number(n[key], q, "k2", &camera->k2);
+    r.CheckKeys(n[key], q, KeysOf({}, kCameraBiasFields));
+    ReadFields(r, n[key], q, kCameraBiasFields, camera);
   }
 }
 
 void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, sim::TrajectoryOptions* t) {
   const std::string p = "trajectory";
-  r.CheckKeys(n, p,
-              {"type", "frames", "frame_rate_hz", "speed_mps", "yaw_rate_mean_deg_s",
-               "yaw_rate_amplitude_deg_s", "yaw_period_s", "pitch_jitter_deg", "roll_jitter_deg", "step_m",
-               "rot_step_deg", "poses_file", "first_frame", "last_frame"});
-  r.Enum(n, p, "type", &t->type,
-         {{"car", sim::TrajectoryType::kCar},
-          {"handheld", sim::TrajectoryType::kHandheld},
-          {"replay", sim::TrajectoryType::kReplay}});
-  r.Integer(n, p, "frames", &t->frames);
-  r.Number(n, p, "frame_rate_hz", &t->frame_rate_hz);
-  r.Number(n, p, "speed_mps", &t->speed_mps);
-  r.Number(n, p, "yaw_rate_mean_deg_s", &t->yaw_rate_mean_deg_s);
-  r.Number(n, p, "yaw_rate_amplitude_deg_s", &t->yaw_rate_amplitude_deg_s);
-  r.Number(n, p, "yaw_period_s", &t->yaw_period_s);
-  r.Number(n, p, "pitch_jitter_deg", &t->pitch_jitter_deg);
-  r.Number(n, p, "roll_jitter_deg", &t->roll_jitter_deg);
-  r.Number(n, p, "step_m", &t->step_m);
-  r.Number(n, p, "rot_step_deg", &t->rot_step_deg);
+  // poses_file, first_frame, last_frame: a replay's, written only for one (last_frame from frames).
+  r.CheckKeys(n, p, KeysOf({"poses_file", "first_frame", "last_frame"}, kTrajectoryFields));
+  ReadFields(r, n, p, kTrajectoryFields, t);
   r.Text(n, p, "poses_file", &t->poses_file);
   r.Integer(n, p, "first_frame", &t->first_frame);
   r.Integer(n, p, "last_frame", &t->last_frame);
@@ -209,36 +294,15 @@ void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, si
   }
 }
 
-void ReadScene(Reader& r, const YAML::Node& n, sim::SceneOptions* s) {
-  const std::string p = "scene";
-  r.CheckKeys(n, p,
-              {"type", "points_per_pair", "min_depth_m", "max_depth_m", "depth_distribution",
-               "camera_height_m", "left_facade_m", "right_facade_m", "facade_height_m"});
-  r.Enum(n, p, "type", &s->type, {{"random", sim::SceneType::kRandom}, {"street", sim::SceneType::kStreet}});
-  r.Integer(n, p, "points_per_pair", &s->points_per_pair);
-  r.Number(n, p, "min_depth_m", &s->min_depth_m);
-  r.Number(n, p, "max_depth_m", &s->max_depth_m);
-  r.Enum(n, p, "depth_distribution", &s->depth_distribution,
-         {{"uniform", sim::DepthDistribution::kUniform},
-          {"inverse_uniform", sim::DepthDistribution::kInverseUniform},
-          {"log_uniform", sim::DepthDistribution::kLogUniform}});
-  r.Number(n, p, "camera_height_m", &s->camera_height_m);
-  r.Number(n, p, "left_facade_m", &s->left_facade_m);
-  r.Number(n, p, "right_facade_m", &s->right_facade_m);
-  r.Number(n, p, "facade_height_m", &s->facade_height_m);
+void ReadScene(Reader& r, const YAML::Node& n, SceneOptions* s) {
+  r.CheckKeys(n, "scene", KeysOf({}, kSceneFields));
+  ReadFields(r, n, "scene", kSceneFields, s);
 }
 
-void ReadNoise(Reader& r, const YAML::Node& n, sim::NoiseOptions* o) {
+void ReadNoise(Reader& r, const YAML::Node& n, NoiseOptions* o) {
   const std::string p = "noise";
-  r.CheckKeys(n, p,
-              {"distribution", "sigma_px", "covariance_px2", "student_t_dof", "mixture_fraction",
-               "mixture_factor", "radial_gain", "episode_probability", "episode_factor"});
-  r.Enum(n, p, "distribution", &o->distribution,
-         {{"gaussian", sim::NoiseDistribution::kGaussian},
-          {"student_t", sim::NoiseDistribution::kStudentT},
-          {"laplace", sim::NoiseDistribution::kLaplace},
-          {"gaussian_mixture", sim::NoiseDistribution::kGaussianMixture}});
-  r.Number(n, p, "sigma_px", &o->sigma_px);
+  r.CheckKeys(n, p, KeysOf({"covariance_px2"}, kNoiseHead, kNoiseTail));
+  ReadFields(r, n, p, kNoiseHead, o);
   if (n["covariance_px2"].IsDefined()) {
     const YAML::Node c = n["covariance_px2"];
     const char* expect = "expects a 3x3 list of lists over (uL, uR, v), px^2";
@@ -256,28 +320,17 @@ void ReadNoise(Reader& r, const YAML::Node& n, sim::NoiseOptions* o) {
     }
     o->covariance_px2 = C;
   }
-  r.Number(n, p, "student_t_dof", &o->student_t_dof);
-  r.Number(n, p, "mixture_fraction", &o->mixture_fraction);
-  r.Number(n, p, "mixture_factor", &o->mixture_factor);
-  r.Number(n, p, "radial_gain", &o->radial_gain);
-  r.Number(n, p, "episode_probability", &o->episode_probability);
-  r.Number(n, p, "episode_factor", &o->episode_factor);
+  ReadFields(r, n, p, kNoiseTail, o);
 }
 
-void ReadOutliers(Reader& r, const YAML::Node& n, sim::OutlierOptions* o) {
+void ReadOutliers(Reader& r, const YAML::Node& n, OutlierOptions* o) {
   const std::string p = "outliers";
-  r.CheckKeys(n, p,
-              {"rate", "weights", "near_miss_px", "wrong_disparity_px", "cluster_translation_m",
-               "cluster_rotation_deg", "cluster_radius_px"});
+  r.CheckKeys(n, p, KeysOf({"rate", "weights", "near_miss_px", "wrong_disparity_px", "cluster_translation_m"}, kOutlierTail));
   r.Number(n, p, "rate", &o->rate);
   if (n["weights"].IsDefined()) {
-    const YAML::Node w = n["weights"];
     const std::string pw = "outliers.weights";
-    r.CheckKeys(w, pw, {"uniform", "near_miss", "wrong_disparity", "cluster"});
-    r.Number(w, pw, "uniform", &o->weight_uniform);
-    r.Number(w, pw, "near_miss", &o->weight_near_miss);
-    r.Number(w, pw, "wrong_disparity", &o->weight_wrong_disparity);
-    r.Number(w, pw, "cluster", &o->weight_cluster);
+    r.CheckKeys(n["weights"], pw, KeysOf({}, kOutlierWeights));
+    ReadFields(r, n["weights"], pw, kOutlierWeights, o);
   }
   double range[2] = {o->near_miss_min_px, o->near_miss_max_px};
   r.Numbers(n, p, "near_miss_px", range, 2);
@@ -288,40 +341,19 @@ void ReadOutliers(Reader& r, const YAML::Node& n, sim::OutlierOptions* o) {
   o->wrong_disparity_min_px = wd[0];
   o->wrong_disparity_max_px = wd[1];
   r.Vector3(n, p, "cluster_translation_m", &o->cluster_translation_m);
-  r.Number(n, p, "cluster_rotation_deg", &o->cluster_rotation_deg);
-  r.Number(n, p, "cluster_radius_px", &o->cluster_radius_px);
+  ReadFields(r, n, p, kOutlierTail, o);
 }
 
-void ReadMatchDistance(Reader& r, const YAML::Node& n, sim::MatchDistanceOptions* d) {
-  const std::string p = "match_distance";
-  r.CheckKeys(n, p, {"enabled", "inlier_mean", "inlier_sd", "outlier_mean", "outlier_sd"});
+void ReadMatchDistance(Reader& r, const YAML::Node& n, MatchDistanceOptions* d) {
+  r.CheckKeys(n, "match_distance", KeysOf({}, kMatchDistanceFields));
   d->enabled = true;  // a match_distance block turns the model on unless it says enabled: false
-  r.Bool(n, p, "enabled", &d->enabled);
-  r.Number(n, p, "inlier_mean", &d->inlier_mean);
-  r.Number(n, p, "inlier_sd", &d->inlier_sd);
-  r.Number(n, p, "outlier_mean", &d->outlier_mean);
-  r.Number(n, p, "outlier_sd", &d->outlier_sd);
+  ReadFields(r, n, "match_distance", kMatchDistanceFields, d);
 }
 
-void ReadTracks(Reader& r, const YAML::Node& n, sim::TrackOptions* t) {
-  const std::string p = "tracks";
-  r.CheckKeys(n, p, {"enabled", "mean_length"});
+void ReadTracks(Reader& r, const YAML::Node& n, TrackOptions* t) {
+  r.CheckKeys(n, "tracks", KeysOf({}, kTrackFields));
   t->enabled = true;  // a tracks block turns them on unless it says enabled: false
-  r.Bool(n, p, "enabled", &t->enabled);
-  r.Number(n, p, "mean_length", &t->mean_length);
-}
-
-std::string Num(double v) {
-  char buf[64];
-  const auto res =
-      std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back to the same double
-  return std::string(buf, res.ptr);
-}
-
-void EmitVector(YAML::Emitter& e, const double* v, int n) {
-  e << YAML::Flow << YAML::BeginSeq;
-  for (int i = 0; i < n; ++i) e << Num(v[i]);
-  e << YAML::EndSeq;
+  ReadFields(r, n, "tracks", kTrackFields, t);
 }
 
 }  // namespace
@@ -394,65 +426,36 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
   e << YAML::Key << "name" << YAML::Value << s.name;
   if (!s.description.empty()) e << YAML::Key << "description" << YAML::Value << s.description;
   e << YAML::Key << "seed" << YAML::Value << s.seed;
-  e << YAML::Key << "rig" << YAML::Value << YAML::BeginMap << YAML::Key << "preset" << YAML::Value << "custom"
-    << YAML::Key << "f" << YAML::Value << Num(s.rig.f) << YAML::Key << "cx" << YAML::Value << Num(s.rig.cx)
-    << YAML::Key << "cy" << YAML::Value << Num(s.rig.cy) << YAML::Key << "baseline_m" << YAML::Value
-    << Num(s.rig.baseline) << YAML::Key << "width" << YAML::Value << s.rig.width << YAML::Key << "height"
-    << YAML::Value << s.rig.height << YAML::EndMap;
+  e << YAML::Key << "rig" << YAML::Value << YAML::BeginMap << YAML::Key << "preset" << YAML::Value << "custom";
+  EmitFields(e, kRigFields, s.rig);
+  e << YAML::EndMap;
   const auto& b = s.bias;
   e << YAML::Key << "calibration_bias" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "focal_px" << YAML::Value << Num(b.focal_px) << YAML::Key << "cx_px" << YAML::Value
-    << Num(b.cx_px) << YAML::Key << "cy_px" << YAML::Value << Num(b.cy_px) << YAML::Key << "baseline_m"
-    << YAML::Value << Num(b.baseline_m) << YAML::Key << "k1" << YAML::Value << Num(b.k1) << YAML::Key << "k2"
-    << YAML::Value << Num(b.k2) << YAML::Key << "right_rotation_deg" << YAML::Value;
+  EmitFields(e, kBiasFields, b);
+  e << YAML::Key << "right_rotation_deg" << YAML::Value;
   EmitVector(e, b.right_rotation_deg.data(), 3);
-  for (const auto& [key, camera] : {std::pair<const char*, const sim::CameraBias*>{"left", &b.left}, {"right", &b.right}}) {
+  for (const auto& [key, camera] : {std::pair<const char*, const CameraBias*>{"left", &b.left}, {"right", &b.right}}) {
     if (camera->IsZero()) continue;  // absent is zero: files without per-camera errors stay as they were
-    e << YAML::Key << key << YAML::Value << YAML::BeginMap << YAML::Key << "focal_px" << YAML::Value
-      << Num(camera->focal_px) << YAML::Key << "cx_px" << YAML::Value << Num(camera->cx_px) << YAML::Key << "cy_px"
-      << YAML::Value << Num(camera->cy_px) << YAML::Key << "k1" << YAML::Value << Num(camera->k1) << YAML::Key
-      << "k2" << YAML::Value << Num(camera->k2) << YAML::EndMap;
+    e << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    EmitFields(e, kCameraBiasFields, *camera);
+    e << YAML::EndMap;
   }
   e << YAML::EndMap;
   const auto& t = s.trajectory;
-  static const char* kTrajectory[] = {"car", "handheld", "replay"};
   e << YAML::Key << "trajectory" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "type" << YAML::Value << kTrajectory[static_cast<int>(t.type)];
-  e << YAML::Key << "frames" << YAML::Value << t.frames;
-  e << YAML::Key << "frame_rate_hz" << YAML::Value << Num(t.frame_rate_hz);
-  e << YAML::Key << "speed_mps" << YAML::Value << Num(t.speed_mps);
-  e << YAML::Key << "yaw_rate_mean_deg_s" << YAML::Value << Num(t.yaw_rate_mean_deg_s);
-  e << YAML::Key << "yaw_rate_amplitude_deg_s" << YAML::Value << Num(t.yaw_rate_amplitude_deg_s);
-  e << YAML::Key << "yaw_period_s" << YAML::Value << Num(t.yaw_period_s);
-  e << YAML::Key << "pitch_jitter_deg" << YAML::Value << Num(t.pitch_jitter_deg);
-  e << YAML::Key << "roll_jitter_deg" << YAML::Value << Num(t.roll_jitter_deg);
-  e << YAML::Key << "step_m" << YAML::Value << Num(t.step_m);
-  e << YAML::Key << "rot_step_deg" << YAML::Value << Num(t.rot_step_deg);
+  EmitFields(e, kTrajectoryFields, t);
   if (t.type == sim::TrajectoryType::kReplay) {
     e << YAML::Key << "poses_file" << YAML::Value << t.poses_file;
     e << YAML::Key << "first_frame" << YAML::Value << t.first_frame;
     e << YAML::Key << "last_frame" << YAML::Value << t.first_frame + t.frames - 1;
   }
   e << YAML::EndMap;
-  const auto& sc = s.scene;
-  static const char* kScene[] = {"random", "street"};
-  static const char* kDepth[] = {"uniform", "inverse_uniform", "log_uniform"};
   e << YAML::Key << "scene" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "type" << YAML::Value << kScene[static_cast<int>(sc.type)];
-  e << YAML::Key << "points_per_pair" << YAML::Value << sc.points_per_pair;
-  e << YAML::Key << "min_depth_m" << YAML::Value << Num(sc.min_depth_m);
-  e << YAML::Key << "max_depth_m" << YAML::Value << Num(sc.max_depth_m);
-  e << YAML::Key << "depth_distribution" << YAML::Value << kDepth[static_cast<int>(sc.depth_distribution)];
-  e << YAML::Key << "camera_height_m" << YAML::Value << Num(sc.camera_height_m);
-  e << YAML::Key << "left_facade_m" << YAML::Value << Num(sc.left_facade_m);
-  e << YAML::Key << "right_facade_m" << YAML::Value << Num(sc.right_facade_m);
-  e << YAML::Key << "facade_height_m" << YAML::Value << Num(sc.facade_height_m);
+  EmitFields(e, kSceneFields, s.scene);
   e << YAML::EndMap;
   const auto& n = s.noise;
-  static const char* kDist[] = {"gaussian", "student_t", "laplace", "gaussian_mixture"};
   e << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "distribution" << YAML::Value << kDist[static_cast<int>(n.distribution)];
-  e << YAML::Key << "sigma_px" << YAML::Value << Num(n.sigma_px);
+  EmitFields(e, kNoiseHead, n);
   if (n.covariance_px2) {
     e << YAML::Key << "covariance_px2" << YAML::Value << YAML::BeginSeq;
     for (int i = 0; i < 3; ++i) {
@@ -461,20 +464,14 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
     }
     e << YAML::EndSeq;
   }
-  e << YAML::Key << "student_t_dof" << YAML::Value << Num(n.student_t_dof);
-  e << YAML::Key << "mixture_fraction" << YAML::Value << Num(n.mixture_fraction);
-  e << YAML::Key << "mixture_factor" << YAML::Value << Num(n.mixture_factor);
-  e << YAML::Key << "radial_gain" << YAML::Value << Num(n.radial_gain);
-  e << YAML::Key << "episode_probability" << YAML::Value << Num(n.episode_probability);
-  e << YAML::Key << "episode_factor" << YAML::Value << Num(n.episode_factor);
+  EmitFields(e, kNoiseTail, n);
   e << YAML::EndMap;
   const auto& o = s.outliers;
   e << YAML::Key << "outliers" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "rate" << YAML::Value << Num(o.rate);
-  e << YAML::Key << "weights" << YAML::Value << YAML::BeginMap << YAML::Key << "uniform" << YAML::Value
-    << Num(o.weight_uniform) << YAML::Key << "near_miss" << YAML::Value << Num(o.weight_near_miss)
-    << YAML::Key << "wrong_disparity" << YAML::Value << Num(o.weight_wrong_disparity) << YAML::Key
-    << "cluster" << YAML::Value << Num(o.weight_cluster) << YAML::EndMap;
+  e << YAML::Key << "weights" << YAML::Value << YAML::BeginMap;
+  EmitFields(e, kOutlierWeights, o);
+  e << YAML::EndMap;
   const double nm[2] = {o.near_miss_min_px, o.near_miss_max_px};
   const double wd[2] = {o.wrong_disparity_min_px, o.wrong_disparity_max_px};
   e << YAML::Key << "near_miss_px" << YAML::Value;
@@ -483,23 +480,17 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
   EmitVector(e, wd, 2);
   e << YAML::Key << "cluster_translation_m" << YAML::Value;
   EmitVector(e, o.cluster_translation_m.data(), 3);
-  e << YAML::Key << "cluster_rotation_deg" << YAML::Value << Num(o.cluster_rotation_deg);
-  e << YAML::Key << "cluster_radius_px" << YAML::Value << Num(o.cluster_radius_px);
+  EmitFields(e, kOutlierTail, o);
   e << YAML::EndMap;
-  if (s.match_distance.enabled) {  // written only when on: an older resolved scenario reads back the same
-    const auto& d = s.match_distance;
+  // match_distance and tracks are written only when on: an older resolved scenario reads back the same.
+  if (s.match_distance.enabled) {
     e << YAML::Key << "match_distance" << YAML::Value << YAML::BeginMap;
-    e << YAML::Key << "enabled" << YAML::Value << true;
-    e << YAML::Key << "inlier_mean" << YAML::Value << Num(d.inlier_mean);
-    e << YAML::Key << "inlier_sd" << YAML::Value << Num(d.inlier_sd);
-    e << YAML::Key << "outlier_mean" << YAML::Value << Num(d.outlier_mean);
-    e << YAML::Key << "outlier_sd" << YAML::Value << Num(d.outlier_sd);
+    EmitFields(e, kMatchDistanceFields, s.match_distance);
     e << YAML::EndMap;
   }
-  if (s.tracks.enabled) {  // written only when on, as match_distance
+  if (s.tracks.enabled) {
     e << YAML::Key << "tracks" << YAML::Value << YAML::BeginMap;
-    e << YAML::Key << "enabled" << YAML::Value << true;
-    e << YAML::Key << "mean_length" << YAML::Value << Num(s.tracks.mean_length);
+    EmitFields(e, kTrackFields, s.tracks);
     e << YAML::EndMap;
   }
   e << YAML::EndMap;
