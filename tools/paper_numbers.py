@@ -17,6 +17,10 @@ PAPER = {
                         "erode": (0.00, 1.63, 3.22, 5.53), "acransac": (1.00, 1.38, 2.37, 2.01)},
 }
 
+# The paper's initialisers, each with the options that make it (RANSAC at the chi-square 95% threshold too).
+INITS = [("ransac", {}), ("ransac(T=2.79)", {"threshold": "2.79"}), ("msac", {}), ("mlesac", {}), ("amlesac", {}),
+         ("acransac", {}), ("erode", {})]
+
 # The paper's BA improvement on KITTI (translation, rotation): the smallest over the initialisers, and MSAC's.
 PAPER_BA_MIN = tuple(min(v[k] for v in PAPER["improve_kitti"].values()) for k in (0, 1))
 PAPER_BA_MSAC = PAPER["improve_kitti"]["msac"][:2]
