@@ -137,6 +137,11 @@ void BM_RefineSize(benchmark::State& state, RefineStrategy strategy, SolverBacke
   for (auto _ : state) r = Refine(d.pair.matches, d.scenario.rig, d.init[1], o);
   state.counters["iterations"] = r.iterations;
   state.counters["trans_err_mm"] = 1e3 * TranslationDistance(r.curr_from_prev, d.pair.curr_from_prev);
+  // Time per row per solver iteration: flat in N when the solve is linear in its rows. (The total is not: the
+  // pairs of each size need different iteration counts to reach the 1e-12 tolerance, Ceres alike.)
+  state.counters["time_per_row_iteration"] = benchmark::Counter(
+      static_cast<double>(r.rows.size()) * r.iterations,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   if (!r.success) state.SkipWithError(("refinement failed: " + r.failure).c_str());
   if (!(state.counters["trans_err_mm"] < 20.0)) state.SkipWithError("the refined motion is > 20 mm off the truth");
 }
