@@ -86,6 +86,15 @@ struct Fixture {
       }
     return s;
   }
+  // `count` samples, the one at `clean_at` clean and every other with an outlier (none fails to solve).
+  SampleSequence Samples(int count, int clean_at) const {
+    std::vector<int> indices;
+    for (int it = 0; it < count; ++it) {
+      const std::vector<int> s = Sample(it == clean_at, false, it);
+      indices.insert(indices.end(), s.begin(), s.end());
+    }
+    return SampleSequence(4, indices);
+  }
 };
 
 TEST(HypothesiseAndTest, CountsIterationsHypothesesFailuresAndNewBestsAsTheSamplesSay) {
@@ -127,12 +136,7 @@ TEST(HypothesiseAndTest, TheAdaptiveRuleStopsWhereItsClosedFormSays) {
   for (double confidence : {0.9, 0.99, 0.999}) {
     // The first clean sample at iteration j: the loop runs max(j + 1, ceil(log(1 - p) / log(1 - w^4))).
     for (int j : {0, 10, 400}) {
-      std::vector<int> indices;
-      for (int it = 0; it < budget; ++it) {
-        const std::vector<int> s = f.Sample(it == j, false, it);
-        indices.insert(indices.end(), s.begin(), s.end());
-      }
-      const SampleSequence samples(4, indices);
+      const SampleSequence samples = f.Samples(budget, j);
       MockScorer scorer;
       ResidualBuffers buffers(n);
       LoopOptions o;
@@ -154,12 +158,7 @@ TEST(HypothesiseAndTest, TheAdaptiveRuleStopsWhereItsClosedFormSays) {
     }
   }
   // No clean sample at all: the whole budget, never an early stop on a bad hypothesis.
-  std::vector<int> indices;
-  for (int it = 0; it < 300; ++it) {
-    const std::vector<int> s = f.Sample(false, false, it);
-    indices.insert(indices.end(), s.begin(), s.end());
-  }
-  const SampleSequence samples(4, indices);
+  const SampleSequence samples = f.Samples(300, -1);
   MockScorer scorer;
   ResidualBuffers buffers(n);
   LoopOptions o;

@@ -25,7 +25,7 @@ int RunDemo(const std::string& out);
 struct EstimatorFlags {
   EstimatorOptions options;        // InitOptions{} and RefineOptions{} until set
   std::vector<std::string> given;  // the option names the user set (configuration names use them)
-  std::uint64_t seed = 1;          // the minimal-sample sequence's seed (a run's input, not an option)
+  std::uint64_t seed = InitOptions{}.seed;  // the minimal-sample sequence's seed (a run's input, not an option)
   std::string image_size;          // "WxH"; calib.txt has none
   // One option by name from text (a flag, a sweep key, a Python keyword); InputError naming it when the
   // name is unknown, the text is not of its type, or it was given before.
