@@ -104,6 +104,13 @@ def copy_source():
         os.makedirs(os.path.dirname(dst), exist_ok=True)
         if not os.path.exists(dst) or open(src, "rb").read() != open(dst, "rb").read():
             shutil.copy2(src, dst)
+    # A file the tree no longer has leaves the copy too (a deleted source would still be globbed and built).
+    keep = {f for f in files if f}
+    for folder, _, names in os.walk(SRC):
+        for name in names:
+            rel = os.path.relpath(os.path.join(folder, name), SRC)
+            if rel not in keep and not rel.startswith(("build" + os.sep, "results" + os.sep)):
+                os.remove(os.path.join(folder, name))
     # The copy sees the real data where the project does: SOURCE/../shared/data.
     shared = os.path.join(WORK, "shared")
     if not os.path.exists(shared) and os.path.isdir(os.path.join(ROOT, "..", "shared")):
