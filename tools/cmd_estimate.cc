@@ -40,7 +40,7 @@ void ApplyImageSize(const std::string& text, StereoRig* rig) {
 
 std::string FlagMessage(const std::string& why) {
   const auto colon = why.find(':');
-  if (colon == std::string::npos || why.rfind("--", 0) == 0) return why;
+  if (colon == std::string::npos) return why;
   std::string flag = "--" + why.substr(0, colon);
   std::replace(flag.begin(), flag.end(), '_', '-');
   return flag + why.substr(colon);
@@ -62,19 +62,15 @@ void EstimatorFlags::Set(const std::string& name, const std::string& text) {
   given.push_back(name);
 }
 
-// The one validator, once per command: the library's Check, its key said as the flag.
-InitOptions ToInitOptions(const EstimatorFlags& f) {
+// The one validator: the library's Check, its key said as the flag.
+VoConfig ToVoConfig(const EstimatorFlags& f) {
   const std::string why = f.options.Check();
   if (!why.empty()) throw io::InputError(FlagMessage(why));
-  InitOptions o = f.options.init;
-  o.seed = f.seed;
-  return o;
-}
-
-RefineOptions ToRefineOptions(const EstimatorFlags& f) {
-  const std::string why = f.options.Check();
-  if (!why.empty()) throw io::InputError(FlagMessage(why));
-  return f.options.refine;
+  VoConfig config;
+  config.init = f.options.init;
+  config.init.seed = config.seed = f.seed;
+  config.refine = f.options.refine;
+  return config;
 }
 
 nlohmann::json OptionsJson(const EstimatorOptions& options) {
@@ -99,8 +95,9 @@ nlohmann::json Matrix3Json(const Eigen::Matrix3d& M) {
 
 nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const StereoRig& rig,
                             const EstimatorFlags& flags) {
-  const InitOptions options = ToInitOptions(flags);
-  const RefineOptions refine_options = ToRefineOptions(flags);
+  const VoConfig config = ToVoConfig(flags);
+  const InitOptions& options = config.init;
+  const RefineOptions& refine_options = config.refine;
   // PROSAC can never succeed without a ranking: the user's input, so exit 2 (not a failed estimate).
   if (options.sampling == Sampling::kProsac) {
     const auto unknown =
@@ -182,8 +179,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
 }
 
 int RunEstimate(const std::string& calib, const std::string& matches_path, const EstimatorFlags& flags) {
-  ToInitOptions(flags);  // option errors first, before any file is read
-  ToRefineOptions(flags);
+  ToVoConfig(flags);  // option errors first, before any file is read
   StereoRig rig = io::ReadCalib(calib);
   ApplyImageSize(flags.image_size, &rig);
   const io::MatchesTable table = io::ReadMatches(matches_path);

@@ -152,16 +152,17 @@ InjectionRow Measure(const std::string& name, const std::vector<EurocMatch>& bas
 VoConfig ParseVoConfig(const std::string& text) {
   const size_t slash = text.find('/');
   EstimatorFlags f;
-  VoConfig config;
   try {
     f.Set("init", text.substr(0, slash));
     f.Set("refine", slash == std::string::npos ? "none" : text.substr(slash + 1));
-    config.init = ToInitOptions(f);
-    config.refine = ToRefineOptions(f);
   } catch (const io::InputError& e) {
     throw io::InputError("--vo '" + text + "': " + FlagMessage(e.what()));
   }
-  return config;
+  try {
+    return ToVoConfig(f);  // its messages name the flag already
+  } catch (const io::InputError& e) {
+    throw io::InputError("--vo '" + text + "': " + e.what());
+  }
 }
 
 // Each configuration ("init/refine") on every pair, with the rows rectified by `rectifier` (the calibration as

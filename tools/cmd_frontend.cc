@@ -141,10 +141,7 @@ int RunMatches(const FrontendFlags& f) {
 
 int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   CheckFrontend(f.options);
-  VoConfig config;
-  config.init = ToInitOptions(flags.estimator);
-  config.refine = ToRefineOptions(flags.estimator);
-  config.seed = flags.estimator.seed;
+  const VoConfig config = ToVoConfig(flags.estimator);
   FrontendFlags opened = f;
   opened.kitti_root = flags.kitti_root;
   opened.seq = flags.seq;

@@ -9,23 +9,16 @@
 namespace noisevo::cli {
 namespace {
 
-std::string Values(const OptionDescriptor& d, const char* separator) {
-  std::string s;
-  for (const auto& v : d.values) s += (s.empty() ? "" : separator) + v;
-  return s;
-}
-
-std::string DefaultCell(const OptionDescriptor& d) {
-  return d.DefaultText() + (d.default_note.empty() ? "" : " (" + d.default_note + ")");
-}
-
-}  // namespace
+// " (viso2: 200, ...)" beside a default that depends on another option.
+std::string Note(const OptionDescriptor& d) { return d.default_note.empty() ? "" : " (" + d.default_note + ")"; }
 
 // A Markdown table cell: a '|' of the text (as in |e|) would end the cell.
-static std::string Cell(std::string text) {
+std::string Cell(std::string text) {
   for (size_t at = text.find('|'); at != std::string::npos; at = text.find('|', at + 2)) text.replace(at, 1, "\\|");
   return text;
 }
+
+}  // namespace
 
 std::string OptionsMarkdown() {
   std::string s =
@@ -33,8 +26,7 @@ std::string OptionsMarkdown() {
       "|---|---|---|---|---|---|---|\n";
   for (const OptionDescriptor& d : EstimatorOptionTable()) {
     const std::string units = d.units.empty() ? "" : " (" + d.units + ")";
-    s += "| `" + d.name + "` | `" + d.Flag() + "` | " + ToString(d.type) + units + " | `" + d.DefaultText() + "`" +
-         (d.default_note.empty() ? "" : " (" + d.default_note + ")") + " | " + Values(d, ", ") + " | " +
+    s += "| `" + d.name + "` | `" + d.Flag() + "` | " + ToString(d.type) + units + " | `" + d.DefaultText() + "`" + Note(d) + " | " + d.ValuesText(", ") + " | " +
          d.applies_to + " | " + Cell(d.help) + " |\n";
   }
   return s;
@@ -60,8 +52,8 @@ int RunOptions(const std::string& format) {
     std::cout << OptionsMarkdown();
   } else {
     for (const OptionDescriptor& d : EstimatorOptionTable()) {
-      std::printf("%-24s %-7s default %s", d.name.c_str(), ToString(d.type), DefaultCell(d).c_str());
-      if (!d.values.empty()) std::printf("; one of %s", Values(d, ", ").c_str());
+      std::printf("%-24s %-7s default %s", d.name.c_str(), ToString(d.type), (d.DefaultText() + Note(d)).c_str());
+      if (!d.values.empty()) std::printf("; one of %s", d.ValuesText(", ").c_str());
       std::printf("; applies to %s\n    %s%s\n", d.applies_to.c_str(), d.help.c_str(),
                   d.units.empty() ? "" : (" (" + d.units + ")").c_str());
     }

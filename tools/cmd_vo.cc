@@ -132,10 +132,7 @@ int RunVoCommand(const VoFlags& flags) {
     throw io::InputError("vo: give --sequence DIR, --kitti ROOT --seq NN or --tsukuba ROOT");
   const fs::path dir = flags.sequence;
   if (!fs::is_directory(dir)) throw io::InputError(dir.string() + ": not a folder");
-  VoConfig config;
-  config.init = ToInitOptions(flags.estimator);
-  config.refine = ToRefineOptions(flags.estimator);
-  config.seed = flags.estimator.seed;
+  const VoConfig config = ToVoConfig(flags.estimator);
   StereoRig rig = io::ReadCalib((dir / "calib.txt").string());
   ImageSizeFromScenario(dir, &rig);
   ApplyImageSize(flags.estimator.image_size, &rig);

@@ -39,9 +39,9 @@ std::string FlagMessage(const std::string& why);
 // null: no limit).
 nlohmann::json OptionsJson(const EstimatorOptions& options);
 
-// Check the flags and turn them into library options; throw InputError naming the option.
-InitOptions ToInitOptions(const EstimatorFlags& flags);
-RefineOptions ToRefineOptions(const EstimatorFlags& flags);
+// Check the flags once (the library's Check) and turn them into the estimator's configuration (init, refine and
+// the seed); throw InputError naming the option.
+VoConfig ToVoConfig(const EstimatorFlags& flags);
 // "WxH" into the rig's image size (nothing when empty); each side a whole number in [1, kMaxImageSidePx].
 constexpr int kMaxImageSidePx = 100000;
 void ApplyImageSize(const std::string& text, StereoRig* rig);

@@ -43,18 +43,21 @@ void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
 // (estimators/options/estimator_options.h), read as text and set through the table after parsing, so that the
 // parsing and the messages are the table's (and a sweep's and Python's).
 struct EstimatorFlagBinding {
+  struct Bound {
+    const OptionDescriptor* option;
+    CLI::Option* flag;
+    std::string text;  // what CLI11 read
+  };
   EstimatorFlags* flags = nullptr;
-  std::vector<std::pair<const OptionDescriptor*, CLI::Option*>> bound;
-  std::deque<std::string> texts;  // stable addresses for CLI11
+  std::deque<Bound> bound;  // a deque: CLI11 keeps the texts' addresses
 
   // After parsing: every flag given, through the table (InputError naming the flag).
   void Apply() const {
-    for (size_t i = 0; i < bound.size(); ++i) {
-      const auto& [d, opt] = bound[i];
-      if (opt->count() == 0) continue;
-      if (opt->count() > 1) throw io::InputError(d->Flag() + ": given twice (each option is set once)");
+    for (const Bound& b : bound) {
+      if (b.flag->count() == 0) continue;
+      if (b.flag->count() > 1) throw io::InputError(b.option->Flag() + ": given twice (each option is set once)");
       try {
-        flags->Set(d->name, texts[i]);
+        flags->Set(b.option->name, b.text);
       } catch (const io::InputError& e) {
         throw io::InputError(FlagMessage(e.what()));
       }
@@ -65,11 +68,7 @@ struct EstimatorFlagBinding {
 std::string FlagHelp(const OptionDescriptor& d) {
   std::string help = d.help;
   if (!d.units.empty()) help += " (" + d.units + ")";
-  if (d.type == OptionType::kChoice) {
-    std::string values;
-    for (const auto& v : d.values) values += (values.empty() ? "" : " ") + v;
-    help += "; one of: " + values;
-  }
+  if (d.type == OptionType::kChoice) help += "; one of: " + d.ValuesText(" ");
   if (d.applies_to != "all") help += "; applies to: " + d.applies_to;
   return help;
 }
@@ -77,20 +76,18 @@ std::string FlagHelp(const OptionDescriptor& d) {
 void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f, EstimatorFlagBinding* binding) {
   binding->flags = f;
   for (const OptionDescriptor& d : EstimatorOptionTable()) {
-    std::string& text = binding->texts.emplace_back();
-    std::string flag = d.Flag();
-    std::string default_text = d.DefaultText() + (d.default_note.empty() ? "" : "; " + d.default_note);
-    CLI::Option* opt = nullptr;
+    EstimatorFlagBinding::Bound& b = binding->bound.emplace_back(EstimatorFlagBinding::Bound{&d, nullptr, ""});
+    const std::string default_text = d.DefaultText() + (d.default_note.empty() ? "" : "; " + d.default_note);
     if (d.type == OptionType::kBool) {
       // --lo sets true; --lo=false states the default explicitly.
-      opt = cmd->add_flag(flag, text, FlagHelp(d) + " [default: " + default_text + "; --" + d.name + "=true|false]");
-      opt->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      b.flag = cmd->add_flag(d.Flag(), b.text,
+                             FlagHelp(d) + " [default: " + default_text + "; --" + d.name + "=true|false]");
+      b.flag->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     } else {
       // CLI11's own type names, as every other option of the program prints.
       const char* type = d.type == OptionType::kNumber ? "FLOAT" : d.type == OptionType::kInt ? "INT" : "TEXT";
-      opt = cmd->add_option(flag, text, FlagHelp(d))->default_str(default_text)->type_name(type);
+      b.flag = cmd->add_option(d.Flag(), b.text, FlagHelp(d))->default_str(default_text)->type_name(type);
     }
-    binding->bound.emplace_back(&d, opt);
   }
   cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str()->check(kNoSign);
   cmd->add_option("--image-size", f->image_size, "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");

@@ -106,12 +106,14 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
                     EstimatorFlags* f) {
   if (!value.IsScalar()) Fail(source, value, "configuration key '" + key + "': expects a single value, got '" + Label(value) + "'");
   std::string text = value.Scalar();
-  // YAML's own spellings of a bool (yes, on, True, ...) and of infinity (.inf) are those values here too.
+  // YAML's own spellings of a bool (yes, on, True, ...) and of a number (.inf, ...) are those values here too; a
+  // scalar YAML does not read as one is left to the table, which names what it expected.
   if (const OptionDescriptor* d = FindOption(key); d && d->type == OptionType::kBool) {
     bool b = false;
-    if (YAML::convert<bool>::decode(value, b)) text = b ? "true" : "false";
-  } else if (d && d->type == OptionType::kNumber && (text == ".inf" || text == ".Inf" || text == ".INF")) {
-    text = "inf";
+    if (YAML::convert<bool>::decode(value, b)) text = FormatOptionValue(b);
+  } else if (d && d->type == OptionType::kNumber) {
+    double x = 0;
+    if (YAML::convert<double>::decode(value, x)) text = FormatOptionValue(x);
   }
   try {
     f->Set(key, text);
@@ -125,8 +127,7 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
 
 void CheckConfig(const std::string& source, const YAML::Node& at, const SweepConfig& c) {
   try {
-    ToInitOptions(c.flags);
-    ToRefineOptions(c.flags);
+    ToVoConfig(c.flags);
   } catch (const io::InputError& e) {
     Fail(source, at, "configuration '" + c.name + "': " + e.what());
   }

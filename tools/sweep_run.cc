@@ -141,10 +141,8 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
   }
   std::vector<VoConfig> configs;
   for (const SweepConfig& c : s.configs) {
-    VoConfig v;
-    v.init = ToInitOptions(c.flags);
-    v.refine = ToRefineOptions(c.flags);
-    v.seed = s.seed;
+    VoConfig v = ToVoConfig(c.flags);
+    v.seed = s.seed;  // the sweep's: each pair's samples are seeded from (seed, frame, trial)
     configs.push_back(v);
   }
   std::vector<std::unique_ptr<sim::SequenceSimulator>> simulators(s.cells.size());

@@ -1,12 +1,10 @@
 #include "estimators/options/estimator_options.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <climits>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <type_traits>
 
 namespace noisevo {
@@ -20,23 +18,32 @@ namespace {
 
 template <typename T>
 constexpr OptionType TypeOf() {
-  if constexpr (std::is_same_v<T, bool>) return OptionType::kBool;
-  else if constexpr (std::is_same_v<T, int>) return OptionType::kInt;
-  else if constexpr (std::is_same_v<T, double>) return OptionType::kNumber;
-  else return OptionType::kChoice;
+  if constexpr (std::is_same_v<T, bool>)
+    return OptionType::kBool;
+  else if constexpr (std::is_same_v<T, int>)
+    return OptionType::kInt;
+  else if constexpr (std::is_same_v<T, double>)
+    return OptionType::kNumber;
+  else
+    return OptionType::kChoice;
 }
 
 template <typename T>
 OptionValue ToValue(T v) {
-  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>) return v;
-  else if constexpr (std::is_same_v<T, int>) return static_cast<long long>(v);
-  else return std::string(ToString(v));
+  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>)
+    return v;
+  else if constexpr (std::is_same_v<T, int>)
+    return static_cast<long long>(v);
+  else
+    return std::string(ToString(v));
 }
 
 template <typename T>
 T FromValue(const OptionValue& v) {
-  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>) return std::get<T>(v);
-  else if constexpr (std::is_same_v<T, int>) return static_cast<int>(std::get<long long>(v));
+  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>)
+    return std::get<T>(v);
+  else if constexpr (std::is_same_v<T, int>)
+    return static_cast<int>(std::get<long long>(v));
   else {
     T e{};
     ParseEnum(std::get<std::string>(v), &e);  // the text was checked against the values by ParseOptionText
@@ -60,6 +67,19 @@ OptionDescriptor Field(std::string name, Part EstimatorOptions::*part, T Part::*
   return d;
 }
 
+// A setting that InitOptions and RefineOptions each hold (the initialiser's and the refinement's copy): read
+// from the initialiser's, written to both.
+template <typename T>
+OptionDescriptor Shared(std::string name, T InitOptions::*init_member, T RefineOptions::*refine_member,
+                        std::string applies_to, std::string help) {
+  OptionDescriptor d = Field(std::move(name), &EstimatorOptions::init, init_member, "", std::move(applies_to),
+                             std::move(help));
+  d.set = [init_member, refine_member](const OptionValue& v, EstimatorOptions* o) {
+    o->init.*init_member = o->refine.*refine_member = FromValue<T>(v);
+  };
+  return d;
+}
+
 // A choice between two names stored as a bool: `values` in the order they are listed, `true_value` the one
 // that sets it.
 OptionDescriptor BoolChoice(std::string name, std::vector<std::string> values, std::string true_value,
@@ -76,7 +96,9 @@ OptionDescriptor BoolChoice(std::string name, std::vector<std::string> values, s
   d.get = [true_value, false_value, get](const EstimatorOptions& o) {
     return OptionValue(get(o) ? true_value : false_value);
   };
-  d.set = [true_value, set](const OptionValue& v, EstimatorOptions* o) { set(std::get<std::string>(v) == true_value, o); };
+  d.set = [true_value, set](const OptionValue& v, EstimatorOptions* o) {
+    set(std::get<std::string>(v) == true_value, o);
+  };
   return d;
 }
 
@@ -98,8 +120,16 @@ void PartWhenNotDefault(OptionDescriptor* d, std::string format) {
     return text;
   };
 }
-// The parts of the options added with the table: "(name=value)" when not the default.
-void GenericPart(OptionDescriptor* d) { PartWhenNotDefault(d, "(" + d->name + "=%s)"); }
+// A row with that name part.
+OptionDescriptor Named(OptionDescriptor d, std::string format) {
+  PartWhenNotDefault(&d, std::move(format));
+  return d;
+}
+// The rows the table added: "(name=value)" when not the default.
+OptionDescriptor Generic(OptionDescriptor d) {
+  const std::string format = "(" + d.name + "=%s)";
+  return Named(std::move(d), format);
+}
 
 std::vector<OptionDescriptor> BuildTable() {
   using EO = EstimatorOptions;
@@ -123,9 +153,10 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("threshold", kInit, &InitOptions::threshold_px, "px", "ransac msac viso2 sprt two_view",
-                   "inlier threshold T on |e| with d = 3 (2.79 is the chi-square 95% value for sigma = 1 px); SPRT's "
-                   "and the two-view classification's too");
+    auto d = Field(
+        "threshold", kInit, &InitOptions::threshold_px, "px", "ransac msac viso2 sprt two_view",
+        "inlier threshold T on |e| with d = 3 (2.79 is the chi-square 95% value for sigma = 1 px); SPRT's "
+        "and the two-view classification's too");
     d.name_part = [](const EO& o, bool given) { return given ? Printf("(T=%g)", o.init.threshold_px) : ""; };
     t.push_back(d);
   }
@@ -133,58 +164,47 @@ std::vector<OptionDescriptor> BuildTable() {
     auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, "px", "magsacpp",
                    "largest inlier sigma marginalised over (rows beyond 3.37 sigma_max have no weight)");
     d.name_part = [](const EO& o, bool) {
-      return o.init.method == InitMethod::kMagsacPlusPlus && o.init.magsac_sigma_max_px != InitOptions{}.magsac_sigma_max_px
+      return o.init.method == InitMethod::kMagsacPlusPlus &&
+                     o.init.magsac_sigma_max_px != InitOptions{}.magsac_sigma_max_px
                  ? Printf("(sigma_max=%g)", o.init.magsac_sigma_max_px)
                  : "";
     };
     t.push_back(d);
   }
-  {
-    auto d = Field("sampling", kInit, &InitOptions::sampling, "", "hypothesise-and-test",
-                   "minimal samples: uniform, or prosac (progressive, by the rows' descriptor distance)");
-    PartWhenNotDefault(&d, "+%s");
-    t.push_back(d);
-  }
-  {
-    auto d = Field("sprt", kInit, &InitOptions::sprt, "", "hypothesise-and-test",
-                   "SPRT: reject bad hypotheses early (rows consistent within --threshold)");
-    PartWhenNotDefault(&d, "+sprt");
-    t.push_back(d);
-  }
-  {
-    auto d = BoolChoice(
-        "residual_noise", EnumNameList<ResidualNoise>(), ToString(ResidualNoise::kPropagated),
-        [](const EO& o) { return o.init.residual_noise == ResidualNoise::kPropagated; },
-        [](bool p, EO* o) { o->init.residual_noise = o->refine.residual_noise = p ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic; },
-        "hypothesise-and-test motion",
-        "the residual's noise model: isotropic, or propagated (each row whitened by its covariance propagated from "
-        "both frames, at the prior for sampling and at the estimate after; docs/noise-models.md#propagated)");
-    PartWhenNotDefault(&d, "+%s");
-    t.push_back(d);
-  }
+  t.push_back(
+      Named(Field("sampling", kInit, &InitOptions::sampling, "", "hypothesise-and-test",
+                  "minimal samples: uniform, or prosac (progressive, by the rows' descriptor distance)"),
+            "+%s"));
+  t.push_back(Named(Field("sprt", kInit, &InitOptions::sprt, "", "hypothesise-and-test",
+                          "SPRT: reject bad hypotheses early (rows consistent within --threshold)"),
+                    "+sprt"));
+  t.push_back(Named(Shared("residual_noise", &InitOptions::residual_noise, &RefineOptions::residual_noise,
+                           "hypothesise-and-test motion",
+                           "the residual's noise model: isotropic, or propagated (each row whitened by its "
+                           "covariance propagated from "
+                           "both frames, at the prior for sampling and at the estimate after; "
+                           "docs/noise-models.md#propagated)"),
+                    "+%s"));
   {
     auto d = Field("adaptive", kInit, &InitOptions::adaptive, "", "hypothesise-and-test",
                    "stop sampling once --confidence is reached for the best inlier ratio");
     d.name_part = [](const EO& o, bool) {
-      return std::string(!o.init.adaptive ? "" : o.init.stopping == StoppingRule::kExact ? "~exact" : "~adaptive");
+      return std::string(!o.init.adaptive                          ? ""
+                         : o.init.stopping == StoppingRule::kExact ? "~exact"
+                                                                   : "~adaptive");
     };
     t.push_back(d);
   }
-  t.push_back(Field("stopping", kInit, &InitOptions::stopping, "", "adaptive",
-                    "the adaptive rule: standard (log(1-p)/log(1-w^4)) or exact (the all-inlier probability without "
-                    "replacement)"));
-  {
-    auto d = Field("confidence", kInit, &InitOptions::confidence, "", "adaptive",
-                   "confidence p of the adaptive termination, in (0, 1)");
-    GenericPart(&d);
-    t.push_back(d);
-  }
-  {
-    auto d = Field("solver", kInit, &InitOptions::solver, "", "hypothesise-and-test",
-                   "minimal solver: gao (Gao P3P + 4th point, the paper's), lambdatwist (P3P) or stereo3d (3D-3D)");
-    PartWhenNotDefault(&d, "[%s]");
-    t.push_back(d);
-  }
+  t.push_back(
+      Field("stopping", kInit, &InitOptions::stopping, "", "adaptive",
+            "the adaptive rule: standard (log(1-p)/log(1-w^4)) or exact (the all-inlier probability without "
+            "replacement)"));
+  t.push_back(Generic(Field("confidence", kInit, &InitOptions::confidence, "", "adaptive",
+                            "confidence p of the adaptive termination, in (0, 1)")));
+  t.push_back(Named(
+      Field("solver", kInit, &InitOptions::solver, "", "hypothesise-and-test",
+            "minimal solver: gao (Gao P3P + 4th point, the paper's), lambdatwist (P3P) or stereo3d (3D-3D)"),
+      "[%s]"));
   {
     OptionDescriptor d;
     d.name = "iterations";
@@ -193,7 +213,9 @@ std::vector<OptionDescriptor> BuildTable() {
     d.help = "minimal samples drawn (the most, with --adaptive)";
     d.default_note = "viso2: 200, LIBVISO2's";
     d.get = [](const EO& o) { return OptionValue(static_cast<long long>(o.init.Iterations())); };
-    d.set = [](const OptionValue& v, EO* o) { o->init.iterations = static_cast<int>(std::get<long long>(v)); };
+    d.set = [](const OptionValue& v, EO* o) {
+      o->init.iterations = static_cast<int>(std::get<long long>(v));
+    };
     t.push_back(d);
   }
   t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, "px", "mlesac amlesac",
@@ -203,12 +225,8 @@ std::vector<OptionDescriptor> BuildTable() {
   t.push_back(Field("orsa", kInit, &InitOptions::orsa, "", "acransac",
                     "ORSA: the last 10% of samples drawn from the best inliers"));
   t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, "px", "erode", "ERODE's pseudo-Huber b"));
-  {
-    auto d = Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, "px", "acransac",
-                   "ignore residuals above this (OpenMVG's precision; inf: no limit)");
-    GenericPart(&d);
-    t.push_back(d);
-  }
+  t.push_back(Generic(Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, "px",
+                            "acransac", "ignore residuals above this (OpenMVG's precision; inf: no limit)")));
   for (auto d : {Field("magsac_irls_iterations", kInit, &InitOptions::magsac_irls_iterations, "", "magsacpp",
                        "rounds of MAGSAC++'s IRLS polish of the best model (0: none)"),
                  Field("mlesac_em_iterations", kInit, &InitOptions::mlesac_em_iterations, "", "mlesac",
@@ -219,44 +237,36 @@ std::vector<OptionDescriptor> BuildTable() {
                        "floor of AMLESAC's Sigma eigenvalues, as a sigma"),
                  Field("erode_max_iterations", kInit, &InitOptions::erode_max_iterations, "", "erode",
                        "IRLS iterations of ERODE's pseudo-Huber minimisation")}) {
-    GenericPart(&d);
-    t.push_back(d);
+    t.push_back(Generic(d));
   }
   {
-    auto d = Field("refine", kRefine, &RefineOptions::strategy, "", "all",
-                   "refinement: none, motion (motion only), ba (two-view BA), ba_noise (BA + the inlier noise)");
+    auto d =
+        Field("refine", kRefine, &RefineOptions::strategy, "", "all",
+              "refinement: none, motion (motion only), ba (two-view BA), ba_noise (BA + the inlier noise)");
     d.name_part = [](const EO& o, bool) { return "/" + std::string(ToString(o.refine.strategy)); };
     t.push_back(d);
   }
-  {
-    auto d = Field("refine_cost", kRefine, &RefineOptions::cost, "", "motion ba",
-                   "refinement cost: fitted (the initialiser's own noise model, the paper's) or squared (least "
-                   "squares on its inliers, the same refinement for every initialiser)");
-    PartWhenNotDefault(&d, "(%s)");
-    t.push_back(d);
-  }
-  {
-    auto d = BoolChoice(
-        "weights", {"none", "viso2"}, "viso2", [](const EO& o) { return o.init.viso2_weights; },
-        [](bool w, EO* o) { o->init.viso2_weights = o->refine.viso2_weights = w; }, "all",
-        "feature weights in scoring and refinement: none, or viso2 (LIBVISO2's, eq. viso_weight)");
-    PartWhenNotDefault(&d, "+%s");
-    t.push_back(d);
-  }
-  {
-    auto d = Field("classification", kRefine, &RefineOptions::classification, "", "motion ba ba_noise",
-                   "inliers during refinement: paper (the initialiser's) or two_view (re-classified by the two-view "
-                   "residual under the refined motion, docs/refinement.md)");
-    PartWhenNotDefault(&d, ":%s");
-    t.push_back(d);
-  }
-  {
-    auto d = Field("backend", kRefine, &RefineOptions::backend, "", "motion ba ba_noise",
-                   "refinement solver: gauss_newton (the dedicated core) or ceres (Ceres Solver, the reference; the "
-                   "same minimum)");
-    PartWhenNotDefault(&d, "@%s");
-    t.push_back(d);
-  }
+  t.push_back(Named(
+      Field("refine_cost", kRefine, &RefineOptions::cost, "", "motion ba",
+            "refinement cost: fitted (the initialiser's own noise model, the paper's) or squared (least "
+            "squares on its inliers, the same refinement for every initialiser)"),
+      "(%s)"));
+  t.push_back(
+      Named(BoolChoice(
+                "weights", {"none", "viso2"}, "viso2", [](const EO& o) { return o.init.viso2_weights; },
+                [](bool w, EO* o) { o->init.viso2_weights = o->refine.viso2_weights = w; }, "all",
+                "feature weights in scoring and refinement: none, or viso2 (LIBVISO2's, eq. viso_weight)"),
+            "+%s"));
+  t.push_back(Named(
+      Field("classification", kRefine, &RefineOptions::classification, "", "motion ba ba_noise",
+            "inliers during refinement: paper (the initialiser's) or two_view (re-classified by the two-view "
+            "residual under the refined motion, docs/refinement.md)"),
+      ":%s"));
+  t.push_back(Named(
+      Field("backend", kRefine, &RefineOptions::backend, "", "motion ba ba_noise",
+            "refinement solver: gauss_newton (the dedicated core) or ceres (Ceres Solver, the reference; the "
+            "same minimum)"),
+      "@%s"));
   {
     auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, "", "ba_noise",
                    "degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)");
@@ -266,27 +276,26 @@ std::vector<OptionDescriptor> BuildTable() {
     };
     t.push_back(d);
   }
-  {
-    auto d = BoolChoice(
-        "noise_em", {"squarem", "plain"}, "squarem", [](const EO& o) { return o.refine.accelerate_noise; },
-        [](bool a, EO* o) { o->refine.accelerate_noise = a; }, "ba_noise",
-        "the EM for the inlier covariance: squarem (accelerated) or plain (the reference); the same fixed point");
-    PartWhenNotDefault(&d, "(em=%s)");
-    t.push_back(d);
-  }
-  for (auto d : {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "", "motion ba ba_noise",
-                       "iterations per solve (ba_noise: per BA solve inside its EM)"),
-                 Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
-                       "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
-                       "inliers changed (0: none, the initialiser's inliers are kept)"),
-                 Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "", "motion ba ba_noise",
-                       "function, gradient and parameter tolerance of each solve (both back ends)"),
-                 Field("autodiff", kRefine, &RefineOptions::autodiff, "", "ceres",
-                       "automatic instead of analytic Jacobians (for comparison and benchmarks)"),
-                 Field("motion_covariance", kRefine, &RefineOptions::estimate_covariance, "", "motion ba ba_noise",
-                       "compute the refined motion's covariance (the JSON's refinement.motion_covariance)")}) {
-    GenericPart(&d);
-    t.push_back(d);
+  t.push_back(Named(
+      BoolChoice(
+          "noise_em", {"squarem", "plain"}, "squarem", [](const EO& o) { return o.refine.accelerate_noise; },
+          [](bool a, EO* o) { o->refine.accelerate_noise = a; }, "ba_noise",
+          "the EM for the inlier covariance: squarem (accelerated) or plain (the reference); the same fixed "
+          "point"),
+      "(em=%s)"));
+  for (auto d :
+       {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "", "motion ba ba_noise",
+              "iterations per solve (ba_noise: per BA solve inside its EM)"),
+        Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
+              "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
+              "inliers changed (0: none, the initialiser's inliers are kept)"),
+        Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "", "motion ba ba_noise",
+              "function, gradient and parameter tolerance of each solve (both back ends)"),
+        Field("autodiff", kRefine, &RefineOptions::autodiff, "", "ceres",
+              "automatic instead of analytic Jacobians (for comparison and benchmarks)"),
+        Field("motion_covariance", kRefine, &RefineOptions::estimate_covariance, "", "motion ba ba_noise",
+              "compute the refined motion's covariance (the JSON's refinement.motion_covariance)")}) {
+    t.push_back(Generic(d));
   }
   return t;
 }
@@ -297,6 +306,12 @@ std::string OptionDescriptor::Flag() const {
   std::string f = "--" + name;
   std::replace(f.begin(), f.end(), '_', '-');
   return f;
+}
+
+std::string OptionDescriptor::ValuesText(const char* separator) const {
+  std::string s;
+  for (const std::string& v : values) s += (s.empty() ? "" : separator) + v;
+  return s;
 }
 
 std::string OptionDescriptor::DefaultText() const { return FormatOptionValue(get(EstimatorOptions{})); }
@@ -331,11 +346,12 @@ std::string ParseOptionText(const OptionDescriptor& d, std::string_view text, Op
       return "";
     }
     case OptionType::kNumber: {
-      const std::string s(text);
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || end != s.c_str() + s.size() || std::isnan(v) || std::isspace(static_cast<unsigned char>(s[0])))
+      // from_chars: digits, an exponent, inf; no space. A leading '+' is allowed, NaN is not a value.
+      const std::string_view digits = !text.empty() && text.front() == '+' ? text.substr(1) : text;
+      double v = 0;
+      const char* end = digits.data() + digits.size();
+      const auto [ptr, ec] = std::from_chars(digits.data(), end, v);
+      if (digits.empty() || ec != std::errc() || ptr != end || std::isnan(v))
         return d.name + ": " + quoted + " is not a number";
       *value = v;
       return "";
@@ -345,11 +361,7 @@ std::string ParseOptionText(const OptionDescriptor& d, std::string_view text, Op
         *value = std::string(text);
         return "";
       }
-      {
-        std::string list;
-        for (const auto& v : d.values) list += (list.empty() ? "" : ", ") + v;
-        return d.name + ": " + quoted + " is not one of " + list;
-      }
+      return d.name + ": " + quoted + " is not one of " + d.ValuesText(", ");
   }
   return d.name + ": unknown type";
 }

@@ -35,16 +35,17 @@ struct EstimatorOptions {
 enum class OptionType { kBool, kInt, kNumber, kChoice };
 template <>
 struct EnumNameTable<OptionType> {
-  static constexpr std::pair<OptionType, const char*> kNames[] = {
-      {OptionType::kBool, "bool"}, {OptionType::kInt, "int"}, {OptionType::kNumber, "number"},
-      {OptionType::kChoice, "choice"}};
+  static constexpr std::pair<OptionType, const char*> kNames[] = {{OptionType::kBool, "bool"},
+                                                                  {OptionType::kInt, "int"},
+                                                                  {OptionType::kNumber, "number"},
+                                                                  {OptionType::kChoice, "choice"}};
 };
 
 // A value of an option, by its type: kBool bool, kInt long long, kNumber double, kChoice std::string.
 using OptionValue = std::variant<bool, long long, double, std::string>;
 
 struct OptionDescriptor {
-  std::string name;        // snake_case; the flag is "--" + name with '-' for '_'
+  std::string name;  // snake_case; the flag is "--" + name with '-' for '_'
   OptionType type = OptionType::kBool;
   std::string units;       // "px", "m" or empty
   std::string applies_to;  // "all", or the methods / strategies it changes, e.g. "ransac msac acransac"
@@ -58,8 +59,9 @@ struct OptionDescriptor {
   std::function<std::string(const EstimatorOptions&, bool given)> name_part;
   bool name_prefix = false;
 
-  std::string Flag() const;                           // --name-with-dashes
-  std::string DefaultText() const;                    // of EstimatorOptions{}
+  std::string Flag() const;                             // --name-with-dashes
+  std::string ValuesText(const char* separator) const;  // kChoice: the values, joined
+  std::string DefaultText() const;                      // of EstimatorOptions{}
 };
 
 const std::vector<OptionDescriptor>& EstimatorOptionTable();
@@ -73,8 +75,9 @@ std::string FormatOptionValue(const OptionValue& value);
 // ParseOptionText and set; "" or the message. Unknown names are refused, naming every known one.
 std::string SetOption(std::string_view name, std::string_view text, EstimatorOptions* options);
 
-// The configuration name of a sweep row or a study: every option's name part, e.g. "lo-msac(T=2.79)+propagated
-// ~adaptive/motion". `given` are the names the user set (some parts appear only then).
+// The configuration name of a sweep row or a study: every option's name part, e.g.
+// "lo-msac(T=2.79)+propagated ~adaptive/motion". `given` are the names the user set (some parts appear only
+// then).
 std::string ConfigurationName(const EstimatorOptions& options, const std::vector<std::string>& given);
 
 }  // namespace noisevo
