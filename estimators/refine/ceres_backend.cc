@@ -152,4 +152,52 @@ SolverSummary SolveBundleCeres(const std::vector<Row>& rows, const StereoRig& ri
   return s;
 }
 
+SolverSummary SolveWindowCeres(const std::vector<WindowObservation>& obs, const StereoRig& rig,
+                               const Eigen::Matrix3d& W, const RobustLoss& robust, const RefineOptions& o,
+                               WindowState* state) {
+  SolverSummary failed;
+  const int frames = static_cast<int>(state->cam_from_ref.size());
+  const int num_points = static_cast<int>(state->points.size());
+  for (const WindowObservation& ob : obs)
+    if (ob.point < 0 || ob.point >= num_points || ob.frame < 0 || ob.frame >= frames) {
+      failed.message = "an observation names a point or frame out of range";
+      return failed;
+    }
+  std::vector<CeresMotion> poses;
+  for (const Rigid3& pose : state->cam_from_ref) poses.emplace_back(pose);
+  std::vector<Eigen::Vector3d> y = state->points;  // written back only when usable
+  ceres::Problem problem(ProblemOptions());
+  const std::unique_ptr<ceres::LossFunction> loss_owner = CeresLossOf(robust);
+  std::vector<std::unique_ptr<ceres::LossFunction>> owned;
+  auto* ordering = new ceres::ParameterBlockOrdering;
+  for (const WindowObservation& ob : obs) {
+    CeresMotion& x = poses[ob.frame];
+    double* Y = y[ob.point].data();
+    problem.AddResidualBlock(new CurrViewCost(rig, ob.z, W),
+                             BlockLoss(loss_owner.get(), ob.weight, ob.weight != 1.0, &owned), x.q, x.t, Y);
+  }
+  for (Eigen::Vector3d& point : y)
+    if (problem.HasParameterBlock(point.data())) ordering->AddElementToGroup(point.data(), 0);
+  for (int f = 0; f < frames; ++f) {
+    if (!problem.HasParameterBlock(poses[f].q)) continue;
+    problem.SetManifold(poses[f].q, new ceres::EigenQuaternionManifold);
+    ordering->AddElementToGroup(poses[f].q, 1);
+    ordering->AddElementToGroup(poses[f].t, 1);
+    if (f == 0) {  // the gauge
+      problem.SetParameterBlockConstant(poses[f].q);
+      problem.SetParameterBlockConstant(poses[f].t);
+    }
+  }
+  ceres::Solver::Options options = SolverOptions(o, true);
+  options.linear_solver_ordering.reset(ordering);
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  const SolverSummary s = SummaryOf(summary);
+  if (s.usable) {
+    for (int f = 1; f < frames; ++f) state->cam_from_ref[f] = poses[f].ToRigid3();
+    state->points = std::move(y);
+  }
+  return s;
+}
+
 }  // namespace noisevo

@@ -10,6 +10,7 @@
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/refine/gauss_newton.h"
 #include "estimators/refine/refine.h"
+#include "estimators/refine/window_bundle.h"
 
 namespace noisevo {
 
@@ -23,5 +24,12 @@ SolverSummary SolveMotionCeres(const std::vector<RefineRow>& rows, const StereoR
 SolverSummary SolveBundleCeres(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
                                const RobustLoss& robust, bool joint, const RefineOptions& options, Rigid3* motion,
                                std::vector<Eigen::Vector3d>* points);
+
+// Sliding-window BA (refine/window_bundle.h) from and into `state`: each observation a CurrViewCost on its
+// frame's pose and its point, pose 0 held constant, points eliminated first (DENSE_SCHUR). An observation's
+// loss is scaled by w^2 when its weight is not 1.
+SolverSummary SolveWindowCeres(const std::vector<WindowObservation>& obs, const StereoRig& rig,
+                               const Eigen::Matrix3d& W, const RobustLoss& robust, const RefineOptions& options,
+                               WindowState* state);
 
 }  // namespace noisevo
