@@ -302,6 +302,7 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
       Rng prev_rng = Rng::For(track_seed, static_cast<std::uint64_t>(k - 1), trial, RngPurpose::kTrackNoise);
       Rng curr_rng = Rng::For(track_seed, static_cast<std::uint64_t>(k), trial, RngPurpose::kTrackNoise);
       StereoMatch m;
+      m.track = t.id;
       m.prev = truth.clean_prev + noise_.Draw(truth.clean_prev, c.episode_prev_factor, prev_rng);
       m.curr = truth.clean_curr + noise_.Draw(truth.clean_curr, c.episode_curr_factor, curr_rng);
       if (m.prev.x() - m.prev.y() > 1e-3 && m.curr.x() - m.curr.y() > 1e-3) {

@@ -48,16 +48,33 @@ void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b
                          "] is outside the " + std::to_string(n) + " frames of " + s.directory);
 }
 
+// Feature tracks over frames. A track links a feature's temporal matches: a match whose frame k-1 feature was
+// the frame-k feature of a match of the pair before continues that match's track; any other match starts a
+// new one (ids 0, 1, ... in order of birth). Link takes one pair's MatchTemporal feature indices (frame k and
+// k-1) and returns its matches' tracks, keeping frame k's for the next pair.
+struct TrackLinker {
+  std::vector<std::int64_t> prev_track;  // the track of each frame k-1 feature (-1: none yet)
+  std::int64_t next_track = 0;
+  std::vector<std::int64_t> Link(const std::vector<int>& index, const std::vector<int>& prev_index,
+                                 size_t curr_features) {
+    std::vector<std::int64_t> tracks(index.size()), curr_track(curr_features, -1);
+    for (size_t j = 0; j < index.size(); ++j) {
+      const std::int64_t t = prev_track[prev_index[j]];
+      tracks[j] = t >= 0 ? t : next_track++;
+      curr_track[index[j]] = tracks[j];
+    }
+    prev_track = std::move(curr_track);
+    return tracks;
+  }
+};
+
 // Runs the front end over the frame range: pair k (k = 1 .. b - a) in `on_pair(k, matches, octaves, tracks)`
-// (the A-KAZE octave of each match's frame-k left feature, and its feature track). A track links a feature's
-// temporal matches over frames: a match whose frame k-1 feature was the frame-k feature of a match of the pair
-// before continues that match's track; any other match starts a new one (ids 0, 1, ... in order of birth).
+// (the A-KAZE octave of each match's frame-k left feature, and its feature track).
 template <typename F>
 void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend::FrontendOptions& o,
                  F on_pair) {
   frontend::StereoFrame prev = frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), o);
-  std::vector<std::int64_t> prev_track(prev.features.size(), -1);  // the track of each frame k-1 feature
-  std::int64_t next_track = 0;
+  TrackLinker linker{std::vector<std::int64_t>(prev.features.size(), -1)};
   Progress progress("front end", b - a);
   for (int k = a + 1; k <= b; ++k) {
     frontend::StereoFrame curr = frontend::DetectStereo(ReadGrayImage(s.left[k]), ReadGrayImage(s.right[k]), o);
@@ -65,15 +82,9 @@ void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend:
     const std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, o, &index, &prev_index);
     std::vector<int> octaves;
     for (int i : index) octaves.push_back(curr.features[i].octave);
-    std::vector<std::int64_t> tracks(matches.size()), curr_track(curr.features.size(), -1);
-    for (size_t j = 0; j < matches.size(); ++j) {
-      const std::int64_t t = prev_track[prev_index[j]];
-      tracks[j] = t >= 0 ? t : next_track++;
-      curr_track[index[j]] = tracks[j];
-    }
+    const std::vector<std::int64_t> tracks = linker.Link(index, prev_index, curr.features.size());
     on_pair(k - a, matches, octaves, tracks);
     prev = std::move(curr);
-    prev_track = std::move(curr_track);
     progress.Update(k - a);
   }
   progress.Finish();
@@ -151,13 +162,17 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   // The library's pipeline does the chaining and the constant-velocity stand-in; the loader runs the front
   // end, frame by frame (RunVo asks for pairs in order).
   frontend::StereoFrame prev = frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), f.options);
+  TrackLinker linker{std::vector<std::int64_t>(prev.features.size(), -1)};  // for the sliding window
   Progress progress("vo", b - a);
   const VoResult result = RunVo(
       b - a + 1,
       [&](int k) {
         frontend::StereoFrame curr =
             frontend::DetectStereo(ReadGrayImage(s.left[a + k]), ReadGrayImage(s.right[a + k]), f.options);
-        std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, f.options);
+        std::vector<int> index, prev_index;
+        std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, f.options, &index, &prev_index);
+        const std::vector<std::int64_t> tracks = linker.Link(index, prev_index, curr.features.size());
+        for (size_t j = 0; j < matches.size(); ++j) matches[j].track = tracks[j];
         prev = std::move(curr);
         return matches;
       },

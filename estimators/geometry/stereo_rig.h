@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -21,6 +22,9 @@ struct StereoMatch {
   // The match's descriptor distance (lower = more alike; the front end's Hamming distance of the temporal
   // match, or the simulator's model of it), NaN when unknown. Only PROSAC reads it, to order the rows.
   double distance = std::numeric_limits<double>::quiet_NaN();
+  // The feature track the match belongs to (the same id in every pair the feature is matched in; -1: none).
+  // Only the sliding-window refinement reads it, to join a feature's observations across pairs.
+  std::int64_t track = -1;
 };
 
 struct StereoRig {

@@ -113,6 +113,7 @@ MatchesTable ReadMatches(const std::string& path) {
           track != std::floor(track))
         throw InputError(Where(path, n, "column 'track' must be an integer in [-1, 2^53] (-1: no track)"));
       table.track.push_back(static_cast<std::int64_t>(track));
+      table.matches.back().track = table.track.back();
     }
   }
   if (!have_header)
