@@ -73,6 +73,15 @@ VoConfig ToVoConfig(const EstimatorFlags& f) {
   return config;
 }
 
+VoConfig ToPairConfig(const EstimatorFlags& f) {
+  VoConfig config = ToVoConfig(f);
+  if (IsWindow(config.refine.strategy))
+    throw io::InputError(FlagMessage(std::string("refine: ") + ToString(config.refine.strategy) +
+                                     " refines a sliding window over a sequence: use `noisevo vo` (a single "
+                                     "pair is two-view BA: refine ba or ba_noise)"));
+  return config;
+}
+
 nlohmann::json OptionsJson(const EstimatorOptions& options) {
   nlohmann::json j = nlohmann::json::object();
   for (const OptionDescriptor& d : EstimatorOptionTable()) {
@@ -95,7 +104,7 @@ nlohmann::json Matrix3Json(const Eigen::Matrix3d& M) {
 
 nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const StereoRig& rig,
                             const EstimatorFlags& flags) {
-  const VoConfig config = ToVoConfig(flags);
+  const VoConfig config = ToPairConfig(flags);
   const InitOptions& options = config.init;
   const RefineOptions& refine_options = config.refine;
   // PROSAC can never succeed without a ranking: the user's input, so exit 2 (not a failed estimate).
@@ -179,7 +188,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
 }
 
 int RunEstimate(const std::string& calib, const std::string& matches_path, const EstimatorFlags& flags) {
-  ToVoConfig(flags);  // option errors first, before any file is read
+  ToPairConfig(flags);  // option errors first, before any file is read
   StereoRig rig = io::ReadCalib(calib);
   ApplyImageSize(flags.image_size, &rig);
   const io::MatchesTable table = io::ReadMatches(matches_path);

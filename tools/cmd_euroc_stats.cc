@@ -159,7 +159,7 @@ VoConfig ParseVoConfig(const std::string& text) {
     throw io::InputError("--vo '" + text + "': " + FlagMessage(e.what()));
   }
   try {
-    return ToVoConfig(f);  // its messages name the flag already
+    return ToPairConfig(f);  // its messages name the flag already
   } catch (const io::InputError& e) {
     throw io::InputError("--vo '" + text + "': " + e.what());
   }

@@ -60,6 +60,16 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
   j["refine_cost"] = p.refine.cost;
   j["init_ms"] = p.init_ms;
   j["refine_ms"] = p.refine_ms;
+  if (p.window.frames > 0) {  // a window strategy
+    const WindowReport& w = p.window;
+    nlohmann::json wj = {{"solved", w.solved},         {"frames", w.frames},
+                         {"points", w.points},         {"observations", w.observations},
+                         {"inliers", w.inliers},       {"iterations", w.iterations},
+                         {"reclassifications", w.reclassifications}, {"ms", w.ms}};
+    if (!w.solved) wj["failure"] = w.failure;
+    if (w.em_iterations > 0) wj["em_iterations"] = w.em_iterations, wj["sigma"] = Matrix3Json(w.sigma);
+    j["window"] = wj;
+  }
   const Vector6d xi = p.curr_from_prev.ToTangent();
   j["curr_from_prev"] = {xi(0), xi(1), xi(2), xi(3), xi(4), xi(5)};
   return j;
@@ -162,7 +172,7 @@ int RunVoCommand(const VoFlags& flags) {
     io::WriteFileAtomic(flags.report, j.dump(1) + "\n");
   }
   double ms = 0;
-  for (const PairEstimate& p : result.pairs) ms += p.init_ms + p.refine_ms;
+  for (const PairEstimate& p : result.pairs) ms += p.init_ms + p.refine_ms + p.window.ms;
   std::printf("vo: %d pairs, %d failed (constant velocity used), %.2f ms per pair (%s + %s)\n", pairs,
               result.failed_pairs, ms / pairs, ToString(config.init.method), ToString(config.refine.strategy));
   if (!truth.empty()) PrintAgainstTruth(against);

@@ -38,10 +38,15 @@ std::string FlagMessage(const std::string& why);
 // The JSON "options" echo: every option of the table with its effective value (a number that is infinite is
 // null: no limit).
 nlohmann::json OptionsJson(const EstimatorOptions& options);
+// A 3x3 matrix as rows of numbers.
+nlohmann::json Matrix3Json(const Eigen::Matrix3d& M);
 
 // Check the flags once (the library's Check) and turn them into the estimator's configuration (init, refine and
 // the seed); throw InputError naming the option.
 VoConfig ToVoConfig(const EstimatorFlags& flags);
+// The same for a command that refines single pairs (estimate, sweeps, euroc-stats): the window strategies
+// need a sequence, and are refused naming `vo`.
+VoConfig ToPairConfig(const EstimatorFlags& flags);
 // "WxH" into the rig's image size (nothing when empty); each side a whole number in [1, kMaxImageSidePx].
 constexpr int kMaxImageSidePx = 100000;
 void ApplyImageSize(const std::string& text, StereoRig* rig);

@@ -127,7 +127,7 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
 
 void CheckConfig(const std::string& source, const YAML::Node& at, const SweepConfig& c) {
   try {
-    ToVoConfig(c.flags);
+    ToPairConfig(c.flags);
   } catch (const io::InputError& e) {
     Fail(source, at, "configuration '" + c.name + "': " + e.what());
   }

@@ -141,7 +141,7 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
   }
   std::vector<VoConfig> configs;
   for (const SweepConfig& c : s.configs) {
-    VoConfig v = ToVoConfig(c.flags);
+    VoConfig v = ToPairConfig(c.flags);
     v.seed = s.seed;  // the sweep's: each pair's samples are seeded from (seed, frame, trial)
     configs.push_back(v);
   }

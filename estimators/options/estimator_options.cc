@@ -242,7 +242,9 @@ std::vector<OptionDescriptor> BuildTable() {
   {
     auto d =
         Field("refine", kRefine, &RefineOptions::strategy, "", "all",
-              "refinement: none, motion (motion only), ba (two-view BA), ba_noise (BA + the inlier noise)");
+              "refinement: none, motion (motion only), ba (two-view BA), ba_noise (BA + the inlier noise), "
+              "window (two-view BA, then a sliding-window BA over the tracks; vo only), window_noise (BA + "
+              "noise, then the window with its inlier noise fitted)");
     d.name_part = [](const EO& o, bool) { return "/" + std::string(ToString(o.refine.strategy)); };
     t.push_back(d);
   }
@@ -289,6 +291,8 @@ std::vector<OptionDescriptor> BuildTable() {
         Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
               "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
               "inliers changed (0: none, the initialiser's inliers are kept)"),
+        Field("window", kRefine, &RefineOptions::window_frames, "frames", "window window_noise",
+              "frames in the sliding window (the oldest is the gauge; 2: two-view BA)"),
         Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "", "motion ba ba_noise",
               "function, gradient and parameter tolerance of each solve (both back ends)"),
         Field("autodiff", kRefine, &RefineOptions::autodiff, "", "ceres",

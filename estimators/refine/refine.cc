@@ -120,13 +120,6 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
   return inliers;
 }
 
-SolverSettings SettingsOf(const RefineOptions& o) {
-  SolverSettings s;
-  s.max_iterations = o.max_iterations;
-  s.function_tolerance = s.gradient_tolerance = s.parameter_tolerance = o.tolerance;
-  return s;
-}
-
 // The rows' propagated whitening (robust/residual_noise.h) at `motion`, on top of the model's.
 void WhitenRows(const StereoRig& rig, const Eigen::Matrix3d& model_whitening, const Rigid3& motion,
                 std::vector<Row>* rows) {
@@ -173,11 +166,36 @@ SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const Refineme
 }  // namespace
 
 
+RefinementCost RefinementCostOf(const FittedNoiseModel& model, const RefineOptions& o) {
+  // kSquared: least squares on the initialiser's inliers (RefinementCost's defaults), the same for every
+  // kind.
+  RefinementCost cost = o.cost == RefineCostChoice::kSquared ? RefinementCost{} : CostFor(model);
+  // Under the two-view classification MSAC's truncated quadratic is refined as its minimum is characterised:
+  // least squares on the rows below T, the rows re-classified by their two-view residual until the set stops
+  // changing. Refined on every row, min(|e|^2, T^2) per view would drop a far inlier whose frame-k residual
+  // against its frame k-1 point exceeds T from the first iteration (rho' = 0 there), the very loss the
+  // two-view classification exists to avoid (docs/refinement.md).
+  if (o.classification == Classification::kTwoView && std::isfinite(ThresholdOf(model)) &&
+      std::holds_alternative<TruncatedQuadratic>(model)) {
+    cost.inliers_only = true;
+    cost.loss = RobustLoss::Squared();
+  }
+  return cost;
+}
+
+SolverSettings SettingsOf(const RefineOptions& o) {
+  SolverSettings s;
+  s.max_iterations = o.max_iterations;
+  s.function_tolerance = s.gradient_tolerance = s.parameter_tolerance = o.tolerance;
+  return s;
+}
+
 std::string RefineOptions::Check() const {
   // "key: what is wrong", as InitOptions::Check.
   if (max_iterations < 1 || max_iterations > 100000) return "refine_iterations: must be in [1, 100000]";
   if (!(tolerance > 0 && tolerance < 1)) return "refine_tolerance: must be in (0, 1)";
   if (max_reclassifications < 0 || max_reclassifications > 100) return "max_reclassifications: must be in [0, 100]";
+  if (window_frames < 2 || window_frames > 64) return "window: must be in [2, 64]";
   if (!(noise_dof >= 0 && noise_dof <= 1000)) return "noise_dof: must be 0 (fitted) or in (0, 1000]";
   if (autodiff && backend != SolverBackend::kCeres) return "backend: automatic differentiation needs the ceres back end";
   return "";
@@ -189,10 +207,12 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& ri
 }
 
 RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatches& prepared,
-                    const InitReport& init, const RefineOptions& o) {
+                    const InitReport& init, const RefineOptions& options) {
   const StereoRig& rig = prepared.rig;
   RefineReport r;
-  r.strategy = ToString(o.strategy);
+  r.strategy = ToString(options.strategy);
+  RefineOptions o = options;
+  o.strategy = PairStrategy(options.strategy);  // a window's pairs are refined by two-view BA (+ noise)
   r.curr_from_prev = init.curr_from_prev;
   r.noise_model = init.noise_model;
   r.inliers = init.inliers;
@@ -210,21 +230,10 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     r.failure = "invalid options: " + why;
     return r;
   }
-  // kSquared: least squares on the initialiser's inliers (RefinementCost's defaults), the same for every
-  // kind.
-  RefinementCost model = o.cost == RefineCostChoice::kSquared ? RefinementCost{} : CostFor(init.noise_model);
+  RefinementCost model = RefinementCostOf(init.noise_model, o);
   const bool noise = o.strategy == RefineStrategy::kBundleNoise;
   const double threshold = ThresholdOf(init.noise_model);
   const bool two_view = o.classification == Classification::kTwoView && std::isfinite(threshold);
-  // Under the two-view classification MSAC's truncated quadratic is refined as its minimum is characterised:
-  // least squares on the rows below T, the rows re-classified by their two-view residual until the set stops
-  // changing. Refined on every row, min(|e|^2, T^2) per view would drop a far inlier whose frame-k residual
-  // against its frame k-1 point exceeds T from the first iteration (rho' = 0 there), the very loss the
-  // two-view classification exists to avoid (docs/refinement.md).
-  if (two_view && std::holds_alternative<TruncatedQuadratic>(init.noise_model)) {
-    model.inliers_only = true;
-    model.loss = RobustLoss::Squared();
-  }
   // BA + inlier noise refines inliers. Under the two-view classification it starts where least-squares BA
   // ends: BA on the two-view inliers of the initial motion with its own re-classification (this function,
   // kBundle with the squared cost), and that motion. Classified once at the raw initial motion instead, a rough

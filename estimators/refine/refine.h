@@ -25,6 +25,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
+#include "estimators/refine/gauss_newton.h"
 #include "estimators/refine/losses.h"
 #include "estimators/refine/refinement_cost.h"
 #include "estimators/robust/initialise.h"
@@ -33,15 +34,27 @@
 
 namespace noisevo {
 
-enum class RefineStrategy { kNone, kMotion, kBundle, kBundleNoise };
+// kWindow and kWindowNoise refine each pair as kBundle and kBundleNoise do; the VO loop then refines a sliding
+// window of the last K frames over the feature tracks (estimators/vo/sliding_window.h). A single pair has no
+// window: there they are kBundle and kBundleNoise.
+enum class RefineStrategy { kNone, kMotion, kBundle, kBundleNoise, kWindow, kWindowNoise };
 
 template <>
 struct EnumNameTable<RefineStrategy> {
   static constexpr std::pair<RefineStrategy, const char*> kNames[] = {{RefineStrategy::kNone, "none"},
                                                                       {RefineStrategy::kMotion, "motion"},
                                                                       {RefineStrategy::kBundle, "ba"},
-                                                                      {RefineStrategy::kBundleNoise, "ba_noise"}};
+                                                                      {RefineStrategy::kBundleNoise, "ba_noise"},
+                                                                      {RefineStrategy::kWindow, "window"},
+                                                                      {RefineStrategy::kWindowNoise, "window_noise"}};
 };
+inline bool IsWindow(RefineStrategy s) { return s == RefineStrategy::kWindow || s == RefineStrategy::kWindowNoise; }
+// The refinement of each pair: kBundle for kWindow, kBundleNoise for kWindowNoise, the strategy itself otherwise.
+inline RefineStrategy PairStrategy(RefineStrategy s) {
+  return s == RefineStrategy::kWindow        ? RefineStrategy::kBundle
+         : s == RefineStrategy::kWindowNoise ? RefineStrategy::kBundleNoise
+                                             : s;
+}
 
 // Which rows count as inliers once the motion is being refined, for the threshold kinds (TopHat, AContrario,
 // TruncatedQuadratic):
@@ -108,6 +121,8 @@ struct RefineOptions {
   // solve is repeated with the whitening re-evaluated at its result until the motion stops moving (at most
   // kPropagationRounds solves). BA and BA + noise model the frame k-1 point themselves: there it changes nothing.
   ResidualNoise residual_noise = ResidualNoise::kIsotropic;
+  // kWindow, kWindowNoise: the frames in the sliding window (the oldest is the gauge; K = 2 is two-view BA).
+  int window_frames = 5;
 
   std::string Check() const;
 };
@@ -143,6 +158,13 @@ struct RefineReport {
   // kBundleNoise: the model it fitted (CauchySigma{sigma}); otherwise the initialiser's, unchanged.
   FittedNoiseModel noise_model;
 };
+
+// The dedicated solver's settings of the options (iterations and the one tolerance).
+SolverSettings SettingsOf(const RefineOptions& options);
+
+// The cost that refines an initialiser's fitted model under `options` (its cost choice and classification):
+// CostFor, or least squares on the inliers for kSquared and for MSAC under the two-view classification.
+RefinementCost RefinementCostOf(const FittedNoiseModel& model, const RefineOptions& options);
 
 // The cost comes from init.noise_model alone (no method name, no InitOptions). The second form takes the rows
 // as Initialise prepared them, so the pipeline triangulates each row once.

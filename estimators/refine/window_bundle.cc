@@ -82,7 +82,8 @@ bool Evaluate(const std::vector<WindowObservation>& obs, const StereoRig& rig, c
 }
 
 // S = H_ff + D_f - sum H_fp P^-1 H_pf and b = g_f - sum H_fp P^-1 g_p, P = H_pp + D_p (D = clamped diagonal /
-// radius; radius = +inf: undamped), P^-1 kept per point. Frame f (1..K-1) is block f - 1.
+// radius; radius = +inf: undamped), P^-1 kept per point. Frame f (1..K-1) is block f - 1. Only S's lower
+// triangle is written (the blocks of frame pairs fa >= fb), the half that the LDLT reads.
 void Reduce(const std::vector<WindowObservation>& obs, const WindowWorkspace::Blocks& blk, double radius,
             const std::vector<int>& order, const std::vector<int>& point_begin,
             std::vector<Eigen::Matrix3d>* pinv, Eigen::MatrixXd* S, Eigen::VectorXd* b) {
@@ -110,7 +111,7 @@ void Reduce(const std::vector<WindowObservation>& obs, const WindowWorkspace::Bl
       b->segment<6>(ra).noalias() -= T * blk.gp[p];
       for (int kb = point_begin[p]; kb < point_begin[p + 1]; ++kb) {
         const WindowObservation& o = obs[order[kb]];
-        if (o.frame == 0) continue;
+        if (o.frame == 0 || o.frame > a.frame) continue;
         S->block<6, 6>(ra, 6 * (o.frame - 1)).noalias() -= T * blk.hfp[order[kb]].transpose();
       }
     }
@@ -269,7 +270,7 @@ bool WindowInformation(const std::vector<WindowObservation>& obs, const StereoRi
     return false;
   Reduce(obs, ws.current, std::numeric_limits<double>::infinity(), ws.order, ws.point_begin, &ws.pinv, &ws.S,
          &ws.b);
-  *information = ws.S;
+  *information = ws.S.selfadjointView<Eigen::Lower>();
   if (weighted_r2) *weighted_r2 = ws.current.weighted_r2;
   if (residual_dof) *residual_dof = ws.current.weighted_residuals - 3 * points - 6 * (frames - 1);
   return true;

@@ -1,6 +1,7 @@
 #include "estimators/vo/stereo_vo.h"
 
 #include <chrono>
+#include <optional>
 
 #include "estimators/geometry/random.h"
 
@@ -45,18 +46,28 @@ VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)
                const VoConfig& config, const std::function<void(int)>& progress) {
   VoResult result;
   result.world_from_cam.push_back(Rigid3::Identity());
+  std::vector<Rigid3>& poses = result.world_from_cam;
   Rigid3 previous_motion = Rigid3::Identity();
+  std::optional<SlidingWindow> window;
+  if (IsWindow(config.refine.strategy)) window.emplace(rig, config.refine);
   for (int k = 1; k < num_frames; ++k) {
-    PairEstimate p = EstimatePair(load(k), rig, config, k, 0, k > 1 ? &previous_motion : nullptr);
+    const std::vector<StereoMatch> matches = load(k);
+    PairEstimate p = EstimatePair(matches, rig, config, k, 0, k > 1 ? &previous_motion : nullptr);
     if (!p.success) {
       ++result.failed_pairs;
       p.curr_from_prev = previous_motion;  // constant velocity
     }
+    poses.push_back(poses.back() * p.curr_from_prev.Inverse());
+    if (window) {
+      p.window = window->Add(k, matches, p.refine, p.success, &poses);
+      p.curr_from_prev = poses[k].Inverse() * poses[k - 1];  // the prior of the next pair
+    }
     previous_motion = p.curr_from_prev;
-    result.world_from_cam.push_back(result.world_from_cam.back() * p.curr_from_prev.Inverse());
     result.pairs.push_back(std::move(p));
     if (progress) progress(k);
   }
+  if (window)  // the window moved earlier frames after their pair: each pair's motion from its final poses
+    for (int k = 1; k < num_frames; ++k) result.pairs[k - 1].curr_from_prev = poses[k].Inverse() * poses[k - 1];
   return result;
 }
 

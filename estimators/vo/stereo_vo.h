@@ -15,6 +15,7 @@
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
+#include "estimators/vo/sliding_window.h"
 
 namespace noisevo {
 
@@ -31,6 +32,7 @@ struct PairEstimate {
   InitReport init;
   RefineReport refine;
   double init_ms = 0, refine_ms = 0;
+  WindowReport window;  // RunVo with a window strategy: the window refined after this pair
 };
 
 // `motion_prior`: the motion the residual's propagated noise model is first evaluated at (InitOptions::
@@ -39,6 +41,10 @@ PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoR
                           const VoConfig& config, int frame, std::uint64_t trial = 0,
                           const Rigid3* motion_prior = nullptr);
 
+// With a window strategy (kWindow, kWindowNoise) each pair's estimate is refined by the sliding window
+// (vo/sliding_window.h) as frames arrive: world_from_cam holds each frame's last window estimate, and each
+// pair's curr_from_prev is then the motion between its frames' final poses (refine.curr_from_prev keeps the
+// pair's own two-view estimate).
 struct VoResult {
   std::vector<Rigid3> world_from_cam;  // T_0 = I, T_k = T_{k-1} X_k^-1
   std::vector<PairEstimate> pairs;     // pairs[k - 1] is pair k

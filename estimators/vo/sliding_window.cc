@@ -1,0 +1,173 @@
+#include "estimators/vo/sliding_window.h"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+#include "estimators/refine/ceres_backend.h"
+#include "estimators/refine/inlier_noise_em.h"
+#include "estimators/refine/refinement_cost.h"
+#include "estimators/robust/prepared_matches.h"
+
+namespace noisevo {
+WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, const RefineReport& refine,
+                                bool success, std::vector<Rigid3>* world_from_cam) {
+  const auto start = std::chrono::steady_clock::now();
+  WindowReport report;
+  const bool noise = options_.strategy == RefineStrategy::kWindowNoise;
+  // Pair k's rows: those its refinement refined (the inliers for the inliers-only costs), with its points.
+  Pair pair;
+  pair.k = k;
+  const RefinementCost pair_cost = RefinementCostOf(refine.noise_model, options_);
+  if (success) {
+    std::unordered_map<int, int> refined;  // input row -> index into refine.rows / refine.points
+    for (size_t i = 0; i < refine.rows.size(); ++i) refined[refine.rows[i]] = static_cast<int>(i);
+    const std::vector<int>& chosen = noise || pair_cost.inliers_only ? refine.inliers : refine.rows;
+    for (int i : chosen) {
+      if (i < 0 || i >= static_cast<int>(matches.size())) continue;
+      Row row{matches[i].prev, matches[i].curr, Eigen::Vector3d::Zero(), matches[i].track};
+      const auto it = refined.find(i);
+      if (it != refined.end() && it->second < static_cast<int>(refine.points.size()))
+        row.point_prev = refine.points[it->second];
+      else if (!rig_.Triangulate(row.z_prev, &row.point_prev))
+        continue;
+      pair.rows.push_back(row);
+    }
+  }
+  pairs_.push_back(std::move(pair));
+  const int first = std::max(0, k - options_.window_frames + 1);
+  while (!pairs_.empty() && pairs_.front().k <= first) pairs_.pop_front();  // pair j spans frames j-1, j
+  const int frames = k - first + 1;
+  report.frames = frames;
+
+  // The window in the frame of its oldest camera.
+  WindowState state;
+  const Rigid3 world_from_ref = (*world_from_cam)[first];
+  for (int f = 0; f < frames; ++f)
+    state.cam_from_ref.push_back((*world_from_cam)[first + f].Inverse() * world_from_ref);
+  std::vector<WindowObservation> obs;
+  std::vector<std::uint64_t> seen;  // per point, a bit per window frame with an observation
+  std::unordered_map<std::int64_t, int> point_of_track;
+  const auto observe = [&](int p, int f, const Eigen::Vector3d& z) {
+    if (seen[p] >> f & 1) return;
+    seen[p] |= std::uint64_t{1} << f;
+    obs.push_back(WindowObservation{p, f, z, 1.0});
+  };
+  for (const Pair& q : pairs_) {
+    const int f_prev = q.k - 1 - first;
+    const Rigid3 ref_from_prev = state.cam_from_ref[f_prev].Inverse();
+    for (const Row& row : q.rows) {
+      int p;
+      const auto it = row.track >= 0 ? point_of_track.find(row.track) : point_of_track.end();
+      if (it != point_of_track.end()) {
+        p = it->second;
+      } else {
+        p = static_cast<int>(state.points.size());
+        state.points.push_back(ref_from_prev * row.point_prev);
+        seen.push_back(0);
+        if (row.track >= 0) point_of_track[row.track] = p;
+      }
+      observe(p, f_prev, row.z_prev);
+      observe(p, f_prev + 1, row.z_curr);
+    }
+  }
+  report.points = static_cast<int>(state.points.size());
+  report.observations = static_cast<int>(obs.size());
+  const auto finish = [&](const std::string& failure) {
+    report.failure = failure;
+    report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return report;
+  };
+  std::vector<int> per_frame(frames, 0);
+  for (const WindowObservation& o : obs) ++per_frame[o.frame];
+  for (int f = 1; f < frames; ++f)
+    if (per_frame[f] < 4) return finish("frame " + std::to_string(first + f) + " has fewer than 4 observations");
+
+  // Weights: LIBVISO2's per observation, mean-normalised over the window.
+  std::vector<double> base_weight(obs.size(), 1.0);
+  if (options_.viso2_weights) {
+    double sum = 0;
+    for (size_t i = 0; i < obs.size(); ++i) sum += base_weight[i] = Viso2Weight(obs[i].z.x(), rig_.cx);
+    for (size_t i = 0; i < obs.size(); ++i) obs[i].weight = base_weight[i] *= obs.size() / sum;
+  }
+  const RefinementCost cost = RefinementCostOf(refine.noise_model, options_);
+  Eigen::Matrix3d W = cost.whitening;
+  RobustLoss loss = cost.loss;
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Identity();
+  double nu = 1.0;
+  if (noise) {
+    const CauchySigma* fitted = std::get_if<CauchySigma>(&refine.noise_model);
+    if (!fitted) return finish("the newest pair has no fitted inlier noise");
+    sigma = fitted->sigma;
+    nu = fitted->nu;
+    W = WhiteningOf(sigma);
+    loss = RobustLoss::Cauchy(nu);
+  }
+  const auto solve = [&](WindowState* s, int max_iterations = 0) {
+    RefineOptions o = options_;
+    if (max_iterations > 0) o.max_iterations = std::min(o.max_iterations, max_iterations);
+    return o.backend == SolverBackend::kCeres ? SolveWindowCeres(obs, rig_, W, loss, o, s)
+                                              : SolveWindowGaussNewton(obs, rig_, W, loss, SettingsOf(o), s, &workspace_);
+  };
+  SolverSummary summary = solve(&state);
+  report.initial_cost = summary.initial_cost;
+  if (!summary.usable) return finish("window solve failed: " + summary.message);
+
+  // Re-classification per observation (threshold kinds, two-view classification).
+  const double threshold = ThresholdOf(refine.noise_model);
+  if (!noise && cost.inliers_only && options_.classification == Classification::kTwoView &&
+      std::isfinite(threshold)) {
+    for (int round = 0; round < options_.max_reclassifications; ++round) {
+      bool changed = false;
+      for (size_t i = 0; i < obs.size(); ++i) {
+        const double w = WindowSquaredResidual(obs[i], rig_, W, state) < threshold * threshold ? base_weight[i] : 0.0;
+        changed |= w != obs[i].weight;
+        obs[i].weight = w;
+      }
+      if (!changed) break;
+      ++report.reclassifications;
+      summary = solve(&state);
+      if (!summary.usable) return finish("window solve failed: " + summary.message);
+    }
+  }
+  // BA + inlier noise over the window: EM for Sigma (see the header).
+  if (noise) {
+    const int residual_dims = 3 * static_cast<int>(obs.size());
+    const double n_eff = (residual_dims - 3.0 * state.points.size() - 6.0 * (frames - 1)) / 3.0;
+    if (!(n_eff > 3)) return finish("too few observations to fit the inlier noise");
+    for (int round = 0; round < kWindowEmRounds; ++round) {
+      const Eigen::Matrix3d sigma_inv = sigma.inverse();
+      Eigen::Matrix3d next = Eigen::Matrix3d::Zero();
+      for (const WindowObservation& o : obs) {
+        const Eigen::Vector3d Y = state.cam_from_ref[o.frame] * state.points[o.point];
+        const Eigen::Vector3d e = o.z - rig_.Project(Y);
+        const double u = (nu + 3.0) / (nu + e.dot(sigma_inv * e));
+        next.noalias() += o.weight * o.weight * u * e * e.transpose();
+      }
+      next /= n_eff;
+      ++report.em_iterations;
+      const double change = (next - sigma).norm() / sigma.norm();
+      sigma = next;
+      if (!sigma.allFinite() || Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma).eigenvalues().minCoeff() <= 0)
+        return finish("the window's inlier noise is degenerate");
+      W = WhiteningOf(sigma);
+      // A generalised EM: each round only improves the window under the new Sigma (a few warm-started
+      // iterations; the same fixed point), and the last round solves it fully.
+      const bool last = change < kWindowEmTolerance || round + 1 == kWindowEmRounds;
+      summary = solve(&state, last ? 0 : kWindowEmSolveIterations);
+      if (!summary.usable) return finish("window solve failed: " + summary.message);
+      if (last) break;
+    }
+    report.sigma = sigma;
+  }
+  for (const WindowObservation& o : obs) report.inliers += o.weight > 0;
+  report.final_cost = summary.final_cost;
+  report.iterations = summary.iterations;
+  report.termination = ToString(summary.termination);
+  for (int f = 1; f < frames; ++f) (*world_from_cam)[first + f] = world_from_ref * state.cam_from_ref[f].Inverse();
+  report.solved = true;
+  return finish("");
+}
+
+}  // namespace noisevo

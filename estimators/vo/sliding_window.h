@@ -1,0 +1,84 @@
+// The sliding window of the VO loop (RefineStrategy::kWindow, kWindowNoise): after pair k is estimated and
+// refined by two-view BA (+ inlier noise), the last K frames k-K+1 .. k and the feature tracks seen in them
+// are refined together (refine/window_bundle.h).
+//
+// - Observations: each pair's refined rows (the inliers for the inliers-only costs, every usable row for the
+//   robust ones, as the pair's refinement chose), one observation per (track, frame): a track's frame-j
+//   measurement is the same feature in pairs j and j+1, so it enters once. A row without a track is a point
+//   of its own pair.
+// - Start: the chained poses, the points of the first pair in the window that saw them (its two-view BA
+//   points, frame k-1), moved into the window's frame (its oldest).
+// - Cost: the newest pair's fitted noise model, as that pair's refinement used it (RefinementCostOf); with
+//   LIBVISO2 weights, each observation's own weight (mean-normalised over the window).
+// - Outliers, for the threshold kinds (RANSAC, MSAC, AC-RANSAC, MAGSAC++'s cut) under the two-view
+//   classification: each observation is re-classified by its window residual, |r| < T, and the window is
+//   solved again on the new set until it stops changing (at most max_reclassifications rounds). The robust
+//   kinds keep every observation and their own loss.
+// - kWindowNoise: the inlier covariance Sigma of the Cauchy (Student-t, the pair's nu) is fitted over the
+//   window by EM, starting from the newest pair's: E-step u_o = (nu + 3) / (nu + e_o' Sigma^-1 e_o), M-step
+//   Sigma = sum u_o e_o e_o' / (n - (3 P + 6 (K - 1)) / 3), the denominator counting the observations less
+//   the window's fitted parameters per residual dimension (the points' share removes the Neyman-Scott bias
+//   to first order), each step a few iterations of the window under Sigma^-1/2, the last a full solve (at
+//   most kWindowEmRounds; a generalised EM).
+// - Old frames leave by being dropped: the oldest frame of the window is held fixed (the gauge) at its last
+//   estimate, and nothing is kept of the frames before it (no marginalisation prior). This is the local BA of
+//   ORB-SLAM2 (fixed keyframes) rather than the marginalisation of DSO or basalt.
+#pragma once
+
+#include <Eigen/Core>
+#include <deque>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "estimators/geometry/rigid3.h"
+#include "estimators/geometry/stereo_rig.h"
+#include "estimators/refine/refine.h"
+#include "estimators/refine/window_bundle.h"
+
+namespace noisevo {
+
+constexpr int kWindowEmRounds = 20;
+constexpr double kWindowEmTolerance = 1e-3;  // relative change of Sigma (Frobenius) that ends the EM
+constexpr int kWindowEmSolveIterations = 4;  // per EM round but the last
+
+// What the window did after pair k.
+struct WindowReport {
+  bool solved = false;
+  std::string failure;  // why the poses were left as the pairs gave them
+  int frames = 0, points = 0, observations = 0;
+  int inliers = 0;  // observations with weight after re-classification
+  int iterations = 0;  // of the last solve
+  int reclassifications = 0, em_iterations = 0;
+  std::string termination;
+  double initial_cost = 0, final_cost = 0;
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kWindowNoise
+  double ms = 0;
+};
+
+class SlidingWindow {
+ public:
+  SlidingWindow(const StereoRig& rig, const RefineOptions& options) : rig_(rig), options_(options) {}
+
+  // Adds pair k (frames k-1 -> k: its matches and refinement; `success` false for a pair that failed, which
+  // brings no observations) and refines the window. `world_from_cam` holds frames 0..k; the window's free
+  // frames are overwritten with their refined poses when the solve succeeds.
+  WindowReport Add(int k, const std::vector<StereoMatch>& matches, const RefineReport& refine, bool success,
+                   std::vector<Rigid3>* world_from_cam);
+
+ private:
+  struct Row {
+    Eigen::Vector3d z_prev, z_curr, point_prev;  // point_prev: the pair's BA point, frame k-1
+    std::int64_t track = -1;
+  };
+  struct Pair {
+    int k = 0;
+    std::vector<Row> rows;
+  };
+  StereoRig rig_;
+  RefineOptions options_;
+  std::deque<Pair> pairs_;  // the pairs inside the window, oldest first
+  WindowWorkspace workspace_;
+};
+
+}  // namespace noisevo
