@@ -46,6 +46,7 @@ noisevo_test(refine_test SOURCES refine_test.cc LIBS noisevo::estimators noisevo
 noisevo_test(bundle_noise_test SOURCES bundle_noise_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(refine_backends_test SOURCES refine_backends_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(window_bundle_test SOURCES window_bundle_test.cc LIBS noisevo::estimators)
+noisevo_test(sliding_window_test SOURCES sliding_window_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(magsac_test SOURCES magsac_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(local_optimisation_test SOURCES local_optimisation_test.cc LIBS noisevo::estimators noisevo::sim)
 noisevo_test(stopping_rule_test SOURCES stopping_rule_test.cc LIBS noisevo::estimators noisevo::sim)

@@ -23,10 +23,15 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   if (success) {
     std::unordered_map<int, int> refined;  // input row -> index into refine.rows / refine.points
     for (size_t i = 0; i < refine.rows.size(); ++i) refined[refine.rows[i]] = static_cast<int>(i);
+    std::vector<char> inlier(matches.size(), 0);
+    for (int i : refine.inliers)
+      if (i >= 0 && i < static_cast<int>(matches.size())) inlier[i] = 1;
     const std::vector<int>& chosen = noise || pair_cost.inliers_only ? refine.inliers : refine.rows;
     for (int i : chosen) {
       if (i < 0 || i >= static_cast<int>(matches.size())) continue;
-      Row row{matches[i].prev, matches[i].curr, Eigen::Vector3d::Zero(), matches[i].track};
+      // Only an inlier continues its track: a track runs through a temporal match that may be wrong, and a
+      // wrong one joins two different scene points (a robust cost's outlier row is a point of its own).
+      Row row{matches[i].prev, matches[i].curr, Eigen::Vector3d::Zero(), inlier[i] ? matches[i].track : -1};
       const auto it = refined.find(i);
       if (it != refined.end() && it->second < static_cast<int>(refine.points.size()))
         row.point_prev = refine.points[it->second];
@@ -48,7 +53,10 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     state.cam_from_ref.push_back((*world_from_cam)[first + f].Inverse() * world_from_ref);
   std::vector<WindowObservation> obs;
   std::vector<std::uint64_t> seen;  // per point, a bit per window frame with an observation
-  std::unordered_map<std::int64_t, int> point_of_track;
+  struct TrackPoint {
+    int point, last_frame;
+  };
+  std::unordered_map<std::int64_t, TrackPoint> point_of_track;
   const auto observe = [&](int p, int f, const Eigen::Vector3d& z) {
     if (seen[p] >> f & 1) return;
     seen[p] |= std::uint64_t{1} << f;
@@ -58,16 +66,18 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     const int f_prev = q.k - 1 - first;
     const Rigid3 ref_from_prev = state.cam_from_ref[f_prev].Inverse();
     for (const Row& row : q.rows) {
+      // A track's point continues only from the pair just before (the same frame-f_prev measurement); a
+      // track that skipped a pair (rejected there, or not matched) starts a new point.
       int p;
       const auto it = row.track >= 0 ? point_of_track.find(row.track) : point_of_track.end();
-      if (it != point_of_track.end()) {
-        p = it->second;
+      if (it != point_of_track.end() && it->second.last_frame == f_prev) {
+        p = it->second.point;
       } else {
         p = static_cast<int>(state.points.size());
         state.points.push_back(ref_from_prev * row.point_prev);
         seen.push_back(0);
-        if (row.track >= 0) point_of_track[row.track] = p;
       }
+      if (row.track >= 0) point_of_track[row.track] = TrackPoint{p, f_prev + 1};
       observe(p, f_prev, row.z_prev);
       observe(p, f_prev + 1, row.z_curr);
     }
@@ -82,7 +92,8 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   std::vector<int> per_frame(frames, 0);
   for (const WindowObservation& o : obs) ++per_frame[o.frame];
   for (int f = 1; f < frames; ++f)
-    if (per_frame[f] < 4) return finish("frame " + std::to_string(first + f) + " has fewer than 4 observations");
+    if (per_frame[f] < 4)
+      return finish("frame " + std::to_string(first + f) + " has fewer than 4 observations");
 
   // Weights: LIBVISO2's per observation, mean-normalised over the window.
   std::vector<double> base_weight(obs.size(), 1.0);
@@ -107,8 +118,9 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   const auto solve = [&](WindowState* s, int max_iterations = 0) {
     RefineOptions o = options_;
     if (max_iterations > 0) o.max_iterations = std::min(o.max_iterations, max_iterations);
-    return o.backend == SolverBackend::kCeres ? SolveWindowCeres(obs, rig_, W, loss, o, s)
-                                              : SolveWindowGaussNewton(obs, rig_, W, loss, SettingsOf(o), s, &workspace_);
+    return o.backend == SolverBackend::kCeres
+               ? SolveWindowCeres(obs, rig_, W, loss, o, s)
+               : SolveWindowGaussNewton(obs, rig_, W, loss, SettingsOf(o), s, &workspace_);
   };
   SolverSummary summary = solve(&state);
   report.initial_cost = summary.initial_cost;
@@ -121,7 +133,8 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     for (int round = 0; round < options_.max_reclassifications; ++round) {
       bool changed = false;
       for (size_t i = 0; i < obs.size(); ++i) {
-        const double w = WindowSquaredResidual(obs[i], rig_, W, state) < threshold * threshold ? base_weight[i] : 0.0;
+        const double w =
+            WindowSquaredResidual(obs[i], rig_, W, state) < threshold * threshold ? base_weight[i] : 0.0;
         changed |= w != obs[i].weight;
         obs[i].weight = w;
       }
@@ -149,7 +162,8 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
       ++report.em_iterations;
       const double change = (next - sigma).norm() / sigma.norm();
       sigma = next;
-      if (!sigma.allFinite() || Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma).eigenvalues().minCoeff() <= 0)
+      if (!sigma.allFinite() ||
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma).eigenvalues().minCoeff() <= 0)
         return finish("the window's inlier noise is degenerate");
       W = WhiteningOf(sigma);
       // A generalised EM: each round only improves the window under the new Sigma (a few warm-started
@@ -165,7 +179,8 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   report.final_cost = summary.final_cost;
   report.iterations = summary.iterations;
   report.termination = ToString(summary.termination);
-  for (int f = 1; f < frames; ++f) (*world_from_cam)[first + f] = world_from_ref * state.cam_from_ref[f].Inverse();
+  for (int f = 1; f < frames; ++f)
+    (*world_from_cam)[first + f] = world_from_ref * state.cam_from_ref[f].Inverse();
   report.solved = true;
   return finish("");
 }

@@ -4,8 +4,11 @@
 //
 // - Observations: each pair's refined rows (the inliers for the inliers-only costs, every usable row for the
 //   robust ones, as the pair's refinement chose), one observation per (track, frame): a track's frame-j
-//   measurement is the same feature in pairs j and j+1, so it enters once. A row without a track is a point
-//   of its own pair.
+//   measurement is the same feature in pairs j and j+1, so it enters once. A track joins its pairs only
+//   through their inliers: a track is a chain of temporal matches, and one wrong match in it (an outlier of
+//   its pair) joins two different scene points, so a track that was rejected by a pair (or skipped one)
+//   starts a new point after it, and a robust cost's outlier row is a point of its own, as is a row
+//   without a track.
 // - Start: the chained poses, the points of the first pair in the window that saw them (its two-view BA
 //   points, frame k-1), moved into the window's frame (its oldest).
 // - Cost: the newest pair's fitted noise model, as that pair's refinement used it (RefinementCostOf); with
@@ -47,12 +50,13 @@ struct WindowReport {
   bool solved = false;
   std::string failure;  // why the poses were left as the pairs gave them
   int frames = 0, points = 0, observations = 0;
-  int inliers = 0;  // observations with weight after re-classification
+  int inliers = 0;     // observations with weight after re-classification
   int iterations = 0;  // of the last solve
   int reclassifications = 0, em_iterations = 0;
   std::string termination;
   double initial_cost = 0, final_cost = 0;
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kWindowNoise
+  Eigen::Matrix3d sigma =
+      Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // kWindowNoise
   double ms = 0;
 };
 
