@@ -12,29 +12,10 @@
 namespace noisevo {
 namespace {
 
-using Matrix36d = Eigen::Matrix<double, 3, 6>;
 using Matrix63d = Eigen::Matrix<double, 6, 3>;
 
-// Frame f's observation of X: r = W (z - pi(Y)), Y = R_f X + t_f, and its Jacobians (left perturbation of the
-// pose: dY = -[Y]x w + dt, dY/dX = R_f). False at or behind the camera.
-struct ObservationJacobian {
-  Eigen::Vector3d r;
-  Matrix36d jf;        // dr/d(w, t)
-  Eigen::Matrix3d jp;  // dr/dX
-};
-inline bool Linearise(const WindowObservation& o, const StereoRig& rig, const Eigen::Matrix3d& W,
-                      const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Eigen::Vector3d& X,
-                      ObservationJacobian* j) {
-  const Eigen::Vector3d Y = R * X + t;
-  if (!(Y.z() > lm::kMinDepth)) return false;
-  j->r = W * (o.z - rig.Project(Y));
-  const Eigen::Matrix3d A = W * rig.ProjectJacobian(Y);  // -dr/dY
-  j->jf.leftCols<3>() = A * Hat(Y);
-  j->jf.rightCols<3>() = -A;
-  j->jp = -A * R;
-  return true;
-}
-
+// Frame f's observation of X: r = W (z - pi(Y)), Y = R_f X + t_f; the Jacobians with the left perturbation
+// of the pose (dY = -[Y]x w + dt, dY/dX = R_f).
 // Every block at (poses, points): one pass over the points, each with its observations. False when a point
 // is at or behind a camera or the cost is not finite.
 bool Evaluate(const std::vector<WindowObservation>& obs, const StereoRig& rig, const Eigen::Matrix3d& W,
@@ -50,7 +31,9 @@ bool Evaluate(const std::vector<WindowObservation>& obs, const StereoRig& rig, c
   b->cost = 0.0;
   b->weighted_r2 = 0.0;
   b->weighted_residuals = 0;
-  ObservationJacobian j;
+  // Per observation only A = W dpi/dY (3 x 3) is formed: with M = c A'A and g = c A'r every block is M or g
+  // moved by R or [Y]x (jf = [A [Y]x, -A], jp = -A R), fewer products than from the 3 x 6 and 3 x 3
+  // Jacobians.
   const int num_points = static_cast<int>(points.size());
   for (int p = 0; p < num_points; ++p) {
     Eigen::Matrix3d hpp = Eigen::Matrix3d::Zero();
@@ -59,20 +42,37 @@ bool Evaluate(const std::vector<WindowObservation>& obs, const StereoRig& rig, c
       const int i = ws.order[k];
       const WindowObservation& o = obs[i];
       const int f = o.frame;
-      if (!Linearise(o, rig, W, (*rotations)[f], poses[f].translation, points[p], &j)) return false;
-      const double s = j.r.squaredNorm(), w2 = o.weight * o.weight;
+      const Eigen::Matrix3d& R = (*rotations)[f];
+      const Eigen::Vector3d Y = R * points[p] + poses[f].translation;
+      if (!(Y.z() > lm::kMinDepth)) return false;
+      const Eigen::Vector3d r = W * (o.z - rig.Project(Y));
+      const Eigen::Matrix3d A = W * rig.ProjectJacobian(Y);  // -dr/dY
+      const double s = r.squaredNorm(), w2 = o.weight * o.weight;
       double rho[3];
       loss.Evaluate(s, rho);
       b->cost += w2 * rho[0];
       const double c = w2 * rho[1];
       b->weighted_r2 += c * s;
       b->weighted_residuals += c > 0 ? 3 : 0;
-      hpp.noalias() += c * j.jp.transpose() * j.jp;
-      gp.noalias() += c * j.jp.transpose() * j.r;
-      if (f == 0) continue;  // the gauge: no pose block
-      b->hfp[i].noalias() = c * j.jf.transpose() * j.jp;
-      b->hff[f].noalias() += c * j.jf.transpose() * j.jf;
-      b->gf[f].noalias() += c * j.jf.transpose() * j.r;
+      const Eigen::Matrix3d M = c * (A.transpose() * A);
+      const Eigen::Vector3d g = c * (A.transpose() * r);
+      const Eigen::Matrix3d MR = M * R;
+      hpp.noalias() += R.transpose() * MR;  // jp' jp
+      gp.noalias() -= R.transpose() * g;    // jp' r
+      if (f == 0) continue;                 // the gauge: no pose block
+      // jf' jp = [[Y]x M R; M R], jf' jf = [[-[Y]x M [Y]x, [Y]x M]; [-M [Y]x, M]], jf' r = [g x Y; -g].
+      const Eigen::Matrix3d hat = Hat(Y);
+      const Eigen::Matrix3d MH = M * hat;
+      Matrix63d& hfp = b->hfp[i];
+      hfp.topRows<3>().noalias() = hat * MR;
+      hfp.bottomRows<3>() = MR;
+      Matrix6d& hff = b->hff[f];
+      hff.topLeftCorner<3, 3>().noalias() -= hat * MH;
+      hff.topRightCorner<3, 3>() -= MH.transpose();
+      hff.bottomLeftCorner<3, 3>() -= MH;
+      hff.bottomRightCorner<3, 3>() += M;
+      b->gf[f].head<3>() += g.cross(Y);
+      b->gf[f].tail<3>() -= g;
     }
     b->hpp[p] = hpp;
     b->gp[p] = gp;

@@ -60,27 +60,28 @@ void BM_Refine(benchmark::State& state, RefineStrategy strategy, int init_index,
 constexpr SolverBackend kGn = SolverBackend::kGaussNewton;
 constexpr SolverBackend kCeres = SolverBackend::kCeres;
 
-#define NOISEVO_REFINE_BENCH(name, strategy, init, backend, autodiff, paper)                       \
-  BENCHMARK_CAPTURE(BM_Refine, name, strategy, init, backend, autodiff, paper)                     \
-      ->Name("refine/" #name)                                                                      \
+#define NOISEVO_REFINE_BENCH(name, strategy, init, backend, autodiff, paper)   \
+  BENCHMARK_CAPTURE(BM_Refine, name, strategy, init, backend, autodiff, paper) \
+      ->Name("refine/" #name)                                                  \
       ->Unit(benchmark::kMillisecond)
 
 // The solver alone (one solve, the paper's classification), both back ends.
-NOISEVO_REFINE_BENCH(motion/ransac_inliers/gauss_newton, RefineStrategy::kMotion, 0, kGn, false, true);
-NOISEVO_REFINE_BENCH(motion/ransac_inliers/ceres, RefineStrategy::kMotion, 0, kCeres, false, true);
-NOISEVO_REFINE_BENCH(motion/msac_all_rows/gauss_newton, RefineStrategy::kMotion, 1, kGn, false, true);
-NOISEVO_REFINE_BENCH(motion/msac_all_rows/ceres, RefineStrategy::kMotion, 1, kCeres, false, true);
-NOISEVO_REFINE_BENCH(motion/msac_all_rows/ceres_autodiff, RefineStrategy::kMotion, 1, kCeres, true, true);
-NOISEVO_REFINE_BENCH(ba/ransac_inliers/gauss_newton, RefineStrategy::kBundle, 0, kGn, false, true);
-NOISEVO_REFINE_BENCH(ba/ransac_inliers/ceres, RefineStrategy::kBundle, 0, kCeres, false, true);
-NOISEVO_REFINE_BENCH(ba/msac_all_rows/gauss_newton, RefineStrategy::kBundle, 1, kGn, false, true);
-NOISEVO_REFINE_BENCH(ba/msac_all_rows/ceres, RefineStrategy::kBundle, 1, kCeres, false, true);
-NOISEVO_REFINE_BENCH(ba/msac_all_rows/ceres_autodiff, RefineStrategy::kBundle, 1, kCeres, true, true);
-NOISEVO_REFINE_BENCH(ba_noise/msac_inliers/gauss_newton, RefineStrategy::kBundleNoise, 1, kGn, false, true);
-NOISEVO_REFINE_BENCH(ba_noise/msac_inliers/ceres, RefineStrategy::kBundleNoise, 1, kCeres, false, true);
+NOISEVO_REFINE_BENCH(motion / ransac_inliers / gauss_newton, RefineStrategy::kMotion, 0, kGn, false, true);
+NOISEVO_REFINE_BENCH(motion / ransac_inliers / ceres, RefineStrategy::kMotion, 0, kCeres, false, true);
+NOISEVO_REFINE_BENCH(motion / msac_all_rows / gauss_newton, RefineStrategy::kMotion, 1, kGn, false, true);
+NOISEVO_REFINE_BENCH(motion / msac_all_rows / ceres, RefineStrategy::kMotion, 1, kCeres, false, true);
+NOISEVO_REFINE_BENCH(motion / msac_all_rows / ceres_autodiff, RefineStrategy::kMotion, 1, kCeres, true, true);
+NOISEVO_REFINE_BENCH(ba / ransac_inliers / gauss_newton, RefineStrategy::kBundle, 0, kGn, false, true);
+NOISEVO_REFINE_BENCH(ba / ransac_inliers / ceres, RefineStrategy::kBundle, 0, kCeres, false, true);
+NOISEVO_REFINE_BENCH(ba / msac_all_rows / gauss_newton, RefineStrategy::kBundle, 1, kGn, false, true);
+NOISEVO_REFINE_BENCH(ba / msac_all_rows / ceres, RefineStrategy::kBundle, 1, kCeres, false, true);
+NOISEVO_REFINE_BENCH(ba / msac_all_rows / ceres_autodiff, RefineStrategy::kBundle, 1, kCeres, true, true);
+NOISEVO_REFINE_BENCH(ba_noise / msac_inliers / gauss_newton, RefineStrategy::kBundleNoise, 1, kGn, false,
+                     true);
+NOISEVO_REFINE_BENCH(ba_noise / msac_inliers / ceres, RefineStrategy::kBundleNoise, 1, kCeres, false, true);
 // The default: two-view re-classification after the solve.
-NOISEVO_REFINE_BENCH(motion/ransac_inliers/two_view, RefineStrategy::kMotion, 0, kGn, false, false);
-NOISEVO_REFINE_BENCH(ba/ransac_inliers/two_view, RefineStrategy::kBundle, 0, kGn, false, false);
+NOISEVO_REFINE_BENCH(motion / ransac_inliers / two_view, RefineStrategy::kMotion, 0, kGn, false, false);
+NOISEVO_REFINE_BENCH(ba / ransac_inliers / two_view, RefineStrategy::kBundle, 0, kGn, false, false);
 
 // The dedicated core alone on the benchmark pair's rows (MSAC's truncated quadratic on all 1000 rows, from
 // MSAC's motion): what Refine adds around it (row preparation and selection, the covariance) is left out.
@@ -109,7 +110,9 @@ void BM_CoreMotion(benchmark::State& state, bool bundle) {
   if (!summary.usable || !(state.counters["trans_err_mm"] < 20.0))
     state.SkipWithError("the core's motion is unusable or > 20 mm off the truth");
 }
-BENCHMARK_CAPTURE(BM_CoreMotion, motion, false)->Name("core/motion/msac_all_rows")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CoreMotion, motion, false)
+    ->Name("core/motion/msac_all_rows")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CoreMotion, ba, true)->Name("core/ba/msac_all_rows")->Unit(benchmark::kMillisecond);
 
 // Cost against size: N = 250, 1000, 4000 putative rows (sigma 0.5 px, 30% outliers), MSAC's fitted model on
@@ -139,27 +142,36 @@ void BM_RefineSize(benchmark::State& state, RefineStrategy strategy, SolverBacke
   state.counters["trans_err_mm"] = 1e3 * TranslationDistance(r.curr_from_prev, d.pair.curr_from_prev);
   // Time per row per solver iteration: flat in N when the solve is linear in its rows. (The total is not: the
   // pairs of each size need different iteration counts to reach the 1e-12 tolerance, Ceres alike.)
-  state.counters["time_per_row_iteration"] = benchmark::Counter(
-      static_cast<double>(r.rows.size()) * r.iterations,
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["time_per_row_iteration"] =
+      benchmark::Counter(static_cast<double>(r.rows.size()) * r.iterations,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   if (!r.success) state.SkipWithError(("refinement failed: " + r.failure).c_str());
-  if (!(state.counters["trans_err_mm"] < 20.0)) state.SkipWithError("the refined motion is > 20 mm off the truth");
+  if (!(state.counters["trans_err_mm"] < 20.0))
+    state.SkipWithError("the refined motion is > 20 mm off the truth");
 }
 BENCHMARK_CAPTURE(BM_RefineSize, motion_gn, RefineStrategy::kMotion, kGn)
     ->Name("refine_size/motion/gauss_newton")
-    ->Arg(250)->Arg(1000)->Arg(4000)
+    ->Arg(250)
+    ->Arg(1000)
+    ->Arg(4000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RefineSize, motion_ceres, RefineStrategy::kMotion, kCeres)
     ->Name("refine_size/motion/ceres")
-    ->Arg(250)->Arg(1000)->Arg(4000)
+    ->Arg(250)
+    ->Arg(1000)
+    ->Arg(4000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RefineSize, ba_gn, RefineStrategy::kBundle, kGn)
     ->Name("refine_size/ba/gauss_newton")
-    ->Arg(250)->Arg(1000)->Arg(4000)
+    ->Arg(250)
+    ->Arg(1000)
+    ->Arg(4000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RefineSize, ba_ceres, RefineStrategy::kBundle, kCeres)
     ->Name("refine_size/ba/ceres")
-    ->Arg(250)->Arg(1000)->Arg(4000)
+    ->Arg(250)
+    ->Arg(1000)
+    ->Arg(4000)
     ->Unit(benchmark::kMillisecond);
 
 // The whole pipeline for one pair: MSAC (1000 iterations) + refinement.
@@ -181,8 +193,8 @@ BENCHMARK_CAPTURE(BM_Pipeline, ba_noise, RefineStrategy::kBundleNoise)
 
 // Adaptive MSAC (confidence 0.99999) + motion-only refinement, one timed EstimatePair per iteration, and the
 // estimate's counters; the config's other options are the caller's.
-void TimePipeline(benchmark::State& state, VoConfig config, const sim::SimulatedPair& pair, const StereoRig& rig,
-                  int frame, const Rigid3* prior) {
+void TimePipeline(benchmark::State& state, VoConfig config, const sim::SimulatedPair& pair,
+                  const StereoRig& rig, int frame, const Rigid3* prior) {
   config.init.method = InitMethod::kMsac;
   config.init.adaptive = true;
   config.init.confidence = 0.99999;
@@ -248,6 +260,76 @@ BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, propagated_no_lo, true, false)
 BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic_no_lo, false, false)
     ->Name("pipeline/adaptive_msac+motion/pair2")
     ->Unit(benchmark::kMillisecond);
+
+// The sliding window (vo --refine window, K = 5) after one new frame, with ~300 inlier tracks a frame (430
+// putative rows a pair at 30% outliers, tracks on): SlidingWindow::Add for pair 8, the window of frames 3..7
+// built from the same pairs' two-view BA each time (untimed). Includes the re-classification rounds. The
+// dedicated core against the Ceres reference on the same window.
+struct WindowBenchData {
+  sim::Scenario scenario;
+  std::vector<std::vector<StereoMatch>> matches;
+  std::vector<PairEstimate> pairs;  // pairs[k - 1]: pair k's two-view BA
+  std::vector<Rigid3> truth;
+};
+
+const WindowBenchData& TheWindowBenchData() {
+  static const WindowBenchData data = [] {
+    WindowBenchData d;
+    d.scenario.trajectory.frames = 9;
+    d.scenario.scene.points_per_pair = 430;
+    d.scenario.tracks.enabled = true;
+    const sim::SequenceSimulator simulator(d.scenario);
+    VoConfig config;
+    config.refine.strategy = RefineStrategy::kBundle;
+    d.matches.resize(simulator.num_frames());
+    for (int k = 1; k < simulator.num_frames(); ++k) {
+      d.matches[k] = simulator.SimulatePair(k).matches;
+      d.pairs.push_back(EstimatePair(d.matches[k], d.scenario.rig, config, k));
+    }
+    d.truth = simulator.world_from_cam();
+    return d;
+  }();
+  return data;
+}
+
+void BM_WindowAdd(benchmark::State& state, SolverBackend backend) {
+  const WindowBenchData& d = TheWindowBenchData();
+  RefineOptions o;
+  o.strategy = RefineStrategy::kWindow;
+  o.window_frames = 5;
+  o.backend = backend;
+  const int last = static_cast<int>(d.pairs.size());
+  WindowReport report;
+  std::vector<Rigid3> poses;
+  for (auto _ : state) {
+    state.PauseTiming();
+    SlidingWindow window(d.scenario.rig, o);
+    poses.assign(1, Rigid3::Identity());
+    for (int k = 1; k < last; ++k) {
+      poses.push_back(poses.back() * d.pairs[k - 1].curr_from_prev.Inverse());
+      window.Add(k, d.matches[k], d.pairs[k - 1].refine, d.pairs[k - 1].success, &poses);
+    }
+    poses.push_back(poses.back() * d.pairs[last - 1].curr_from_prev.Inverse());
+    state.ResumeTiming();
+    report = window.Add(last, d.matches[last], d.pairs[last - 1].refine, d.pairs[last - 1].success, &poses);
+  }
+  state.counters["frames"] = report.frames;
+  state.counters["points"] = report.points;
+  state.counters["observations"] = report.observations;
+  state.counters["inliers_per_frame"] = static_cast<double>(report.inliers) / report.frames;
+  state.counters["iterations"] = report.iterations;
+  state.counters["rounds"] = 1 + report.reclassifications;
+  const Rigid3 motion = poses[last].Inverse() * poses[last - 1];
+  state.counters["trans_err_mm"] =
+      1e3 * TranslationDistance(motion, d.truth[last].Inverse() * d.truth[last - 1]);
+  if (!report.solved) state.SkipWithError(("the window failed: " + report.failure).c_str());
+  if (!(state.counters["trans_err_mm"] < 20.0))
+    state.SkipWithError("the window's newest motion is > 20 mm off");
+}
+BENCHMARK_CAPTURE(BM_WindowAdd, gauss_newton, kGn)
+    ->Name("window/add/gauss_newton")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_WindowAdd, ceres, kCeres)->Name("window/add/ceres")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace noisevo
