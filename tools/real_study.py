@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot  # noqa: E402  (tools/plot.py: the two-view residual and the figures' helpers)
 
 INITS = ["ransac", "msac", "mlesac", "amlesac", "acransac", "magsacpp", "erode", "viso2"]
-REFINES = ["none", "motion", "ba", "ba_noise"]
+REFINES = ["none", "motion", "ba", "ba_noise", "window", "window_noise"]  # window: K = 5, over the front end's tracks
 BOOT = 4000
 BORDER, CENTRE = (0.1, 0.9), (0.4, 0.6)  # outer 20% and central 20% of the columns, as the synthetic study's
 # The synthetic verdicts beside each claim: docs/reproduction.md of 2026-12-17 (calibrated KITTI-like scene, 400
@@ -209,6 +209,9 @@ def study_sequence(R, runner, root, seq, quick):
     S["ba_vs_motion"] = {i: cmp("%s/ba/none" % i, "%s/motion/none" % i) for i in inits}
     if "ba_noise" in refines:
         S["ba_noise_vs_ba"] = {i: cmp("%s/ba_noise/none" % i, "%s/ba/none" % i) for i in inits}
+    if "window" in refines:  # the sliding window over the tracks (K = 5) against the pair's own refinement
+        S["window_vs_ba"] = {i: cmp("%s/window/none" % i, "%s/ba/none" % i) for i in inits}
+        S["window_noise_vs_ba_noise"] = {i: cmp("%s/window_noise/none" % i, "%s/ba_noise/none" % i) for i in inits}
     S["weights"] = {"%s/%s" % (i, r): cmp("%s/%s/viso2" % (i, r), "%s/%s/none" % (i, r))
                     for i in inits for r in refines}
     raw = "none" if "none" in refines else "motion"
@@ -385,6 +388,12 @@ def markdown(R, synthetic=None):
             L.append("| %s | %s | %s | %s | %s | %.2f | %.4f | %s | %d |" % (
                 i, r, w, fmt_ci(c["trans_mm"], digits=1), fmt_ci(c["rot_deg"], digits=4), c["kitti_t_err_percent"],
                 c["kitti_r_err_deg_per_m"], fmt_ci(c["step_ratio"], digits=4), c["failed"]))
+        if "window_vs_ba" in S:
+            L += ["", "The sliding window (K = 5, the front end's tracks) against the pair's refinement, per initialiser "
+                  "(ratio of mean per-pair translation errors, paired bootstrap 95% CI; below 1: the window is better):", "",
+                  "| init | window / ba | window_noise / ba_noise |", "|---|---|---|"]
+            L += ["| %s | %s | %s |" % (i, fmt_ci(S["window_vs_ba"][i], digits=3),
+                                       fmt_ci(S["window_noise_vs_ba_noise"][i], digits=3)) for i in S["window_vs_ba"]]
         b = S["border_truth"]
         L += ["", "Border effect (reprojection error of the two-view point under the ground-truth motion, every "
               "row; outer 20% of columns over the central 20%, pairs resampled):", "",

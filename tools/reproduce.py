@@ -8,7 +8,8 @@ weighting, (2) the initialisers with the KITTI metric and the AC-RANSAC threshol
 strategies and the paper's improvement figure, (4) the LIBVISO2 baseline, (5) timing, (6) beyond the paper: noise-level
 and outlier sweeps against the Cramer-Rao bound, (7) MAGSAC++, LO-RANSAC, PROSAC + SPRT, (8) the sensitivity study of
 each claim that does not reproduce (tools/sensitivity.py), (9) the same study on the real KITTI sequences 06 and 01
-with ground truth, when ../shared/data has them (tools/real_study.py). The KITTI-like scene is the calibrated one
+with ground truth, when ../shared/data has them (tools/real_study.py), (10) the sliding window over the feature tracks
+against two-view BA and motion-only refinement (its real-data half is in section 9's window tables). The KITTI-like scene is the calibrated one
 (scenarios/kitti_calibrated.yaml: measured noise, realistic calibration bias, feature tracks); the earlier KITTI-like
 scene (Laplace 0.5 px, the kitti_border_bias stress bias) is run beside it as a stress test. Writes DIR/results.json (every number), DIR/figures/*.png, and the
 report (default DIR/reproduction.md). --quick: short sequences and few trials, a few minutes on 2 cores.
@@ -145,6 +146,13 @@ def main():
         for refine in ("motion", "ba"):
             for w in ("none", "viso2"):
                 job("%s|msac|%s|%s" % (seq, refine, w), seq, "msac", {}, refine, w)
+    # (10) The sliding window (K = 5) over the tracks against two-view and motion-only: every initialiser on the
+    # calibrated scene (with the weights, as its other runs), MSAC on the unbiased stress scene.
+    for init, extra in INITS:
+        for refine in ("window", "window_noise"):
+            job("kitti|%s|%s|viso2" % (init, refine), "kitti", init, extra, refine, "viso2")
+    for refine in ("motion", "ba", "ba_noise", "window", "window_noise"):
+        job("kitti_unbiased|msac|%s|none" % refine, "kitti_unbiased", "msac", {}, refine, "none")
     jobs = list({j[0]: j for j in jobs}.values())
 
     def do(j):

@@ -262,7 +262,35 @@ def write_report(R, path, out):
                      ", ".join("%s (%d pairs)" % (k, v["pairs"]) for k, v in R["real"].items() if isinstance(v, dict)),
                      rel(os.path.join(fig, "real_border.png")), rel(os.path.join(fig, "real_configs.png"))))
         L.append(real_study.markdown(R["real"], synthetic_verdicts(R)))
+    L.extend(window_report(R))
     open(path, "w").write("\n".join(L) + "\n")
+
+
+def window_report(R):
+    """Section 10: the sliding window (vo --refine window|window_noise, K = 5) against two-view and motion-only."""
+    if "kitti|msac|window|viso2" not in R["vo"]:
+        return []
+    L = ["\n## 10. Beyond the paper: the sliding window over the feature tracks (K = 5)\n",
+         "`vo --refine window` refines the last 5 frames and their tracks after each pair's two-view BA; `window_noise` "
+         "after BA + inlier noise, fitting Σ over the window (docs/refinement.md). KITTI metric t_err (%) and r_err "
+         "(deg/m); the ratio columns are window / its pair refinement (below 1: the window is better). The real "
+         "sequences' paired comparison is section 9's `window / ba` table.\n"]
+    for s, w, title in (("kitti", "viso2", "KITTI-like, calibrated (LIBVISO2 weights, as section 3)"),
+                        ("kitti_unbiased", "none", "KITTI-like stress scene without calibration bias")):
+        L.append("%s:\n" % title)
+        L.append("| initialiser | motion | ba | window | ba_noise | window_noise | window / ba | window_noise / ba_noise |")
+        L.append("|---|---|---|---|---|---|---|---|")
+        for n, _ in INITS:
+            keys = [(s, n, r, w) for r in ("motion", "ba", "window", "ba_noise", "window_noise")]
+            if not all("%s|%s|%s|%s" % k in R["vo"] for k in keys):
+                continue
+            v = [err(R, *k) for k in keys]
+            cell = lambda x: "%.3f%%, %.2e" % (x["t_err_percent"], x["r_err_deg_per_m"])
+            L.append("| %s | %s | %.3f | %.3f |" % (n, " | ".join(cell(x) for x in v),
+                                                   v[2]["t_err_percent"] / v[1]["t_err_percent"],
+                                                   v[4]["t_err_percent"] / v[3]["t_err_percent"]))
+        L.append("")
+    return L
 
 
 def synthetic_verdicts(R):
