@@ -32,7 +32,8 @@ std::string MatchesCsv(const std::vector<StereoMatch>& matches, const std::vecto
   for (size_t i = 0; i < matches.size(); ++i) {
     const auto& m = matches[i];
     std::snprintf(buf, sizeof buf, "%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.0f,%lld\n", i, m.prev.x(), m.prev.y(),
-                  m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), m.distance, static_cast<long long>(tracks[i]));
+                  m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), m.distance,
+                  static_cast<long long>(tracks[i]));
     s += buf;
   }
   return s;
@@ -77,7 +78,8 @@ void ForEachPair(const frontend::KittiSequence& s, int a, int b, const frontend:
   TrackLinker linker{std::vector<std::int64_t>(prev.features.size(), -1)};
   Progress progress("front end", b - a);
   for (int k = a + 1; k <= b; ++k) {
-    frontend::StereoFrame curr = frontend::DetectStereo(ReadGrayImage(s.left[k]), ReadGrayImage(s.right[k]), o);
+    frontend::StereoFrame curr =
+        frontend::DetectStereo(ReadGrayImage(s.left[k]), ReadGrayImage(s.right[k]), o);
     std::vector<int> index, prev_index;
     const std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, o, &index, &prev_index);
     std::vector<int> octaves;
@@ -125,11 +127,11 @@ int RunMatches(const FrontendFlags& f) {
   ForEachPair(s, a, b, f.options,
               [&](int k, const std::vector<StereoMatch>& m, const std::vector<int>&,
                   const std::vector<std::int64_t>& tracks) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%06d.csv", k);
-    io::WriteFileAtomic(dir / "matches" / name, MatchesCsv(m, tracks));
-    rows += static_cast<long>(m.size());
-  });
+                char name[32];
+                std::snprintf(name, sizeof name, "%06d.csv", k);
+                io::WriteFileAtomic(dir / "matches" / name, MatchesCsv(m, tracks));
+                rows += static_cast<long>(m.size());
+              });
   io::WriteFileAtomic(dir / "calib.txt", io::FormatCalib(s.rig));
   if (!s.ground_truth.empty()) io::WriteFileAtomic(dir / "poses.txt", io::FormatPoses(RebasedTruth(s, a, b)));
   // A minimal scenario.yaml: the real rig and its image size (what `noisevo vo --sequence` reads).
@@ -161,7 +163,8 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   Range(s, f.first, f.last, &a, &b);
   // The library's pipeline does the chaining and the constant-velocity stand-in; the loader runs the front
   // end, frame by frame (RunVo asks for pairs in order).
-  frontend::StereoFrame prev = frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), f.options);
+  frontend::StereoFrame prev =
+      frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), f.options);
   TrackLinker linker{std::vector<std::int64_t>(prev.features.size(), -1)};  // for the sliding window
   Progress progress("vo", b - a);
   const VoResult result = RunVo(
@@ -170,7 +173,8 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
         frontend::StereoFrame curr =
             frontend::DetectStereo(ReadGrayImage(s.left[a + k]), ReadGrayImage(s.right[a + k]), f.options);
         std::vector<int> index, prev_index;
-        std::vector<StereoMatch> matches = frontend::MatchTemporal(prev, curr, f.options, &index, &prev_index);
+        std::vector<StereoMatch> matches =
+            frontend::MatchTemporal(prev, curr, f.options, &index, &prev_index);
         const std::vector<std::int64_t> tracks = linker.Link(index, prev_index, curr.features.size());
         for (size_t j = 0; j < matches.size(); ++j) matches[j].track = tracks[j];
         prev = std::move(curr);
@@ -189,8 +193,8 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
     io::WriteFileAtomic(flags.report, j.dump(1) + "\n");
   }
   std::printf("vo: %s frames %d..%d, %d pairs, %d failed (constant velocity used); wrote %s%s%s\n",
-              s.directory.c_str(), a, b, b - a, failed, flags.out.c_str(), flags.report.empty() ? "" : " and ",
-              flags.report.c_str());
+              s.directory.c_str(), a, b, b - a, failed, flags.out.c_str(),
+              flags.report.empty() ? "" : " and ", flags.report.c_str());
   if (!s.ground_truth.empty()) PrintAgainstTruth(against);
   return 0;
 }
@@ -199,7 +203,8 @@ int RunStereoStats(const std::string& left, const std::string& right, const std:
                    const frontend::FrontendOptions& o) {
   CheckFrontend(o);
   std::vector<frontend::StereoFeature> all;
-  const frontend::StereoFrame frame = frontend::DetectStereo(ReadGrayImage(left), ReadGrayImage(right), o, &all);
+  const frontend::StereoFrame frame =
+      frontend::DetectStereo(ReadGrayImage(left), ReadGrayImage(right), o, &all);
   std::vector<double> dv, adv;
   for (const auto& f : all) dv.push_back(f.vl - f.vr), adv.push_back(std::abs(f.vl - f.vr));
   // Robust sigma over the plausible matches (|dv| < 5 px): 1.4826 x the median absolute deviation.
@@ -240,23 +245,77 @@ int RunStereoStats(const std::string& left, const std::string& right, const std:
   return 0;
 }
 
-int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& o) {
+// Left-image temporal matches between consecutive images, and the feature tracks they chain into: a match
+// continues its frame k-1 keypoint's track when the keypoint moved at most track_max_px, else the keypoint
+// starts a new one. The track lengths (frames seen) are those of the tracks born after the first image and
+// ended before the last (neither cut by the sequence): the definition of tools/measure_tracks.py, whose
+// number the simulator's tracks.mean_length takes (docs/simulator.md).
+int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& o,
+                     double track_max_px) {
   CheckFrontend(o);
   if (images.size() < 2) throw io::InputError("temporal-stats: give at least two images");
+  if (!(track_max_px > 0 && track_max_px <= 10000))
+    throw io::InputError("--track-max-px: must be in (0, 10000] px");
   std::printf("%-40s %8s %12s %12s %12s\n", "pair", "matches", "median |d|", "p90 |d|", "median dv");
-  for (size_t i = 1; i < images.size(); ++i) {
-    const auto d = frontend::MatchLeftOnly(ReadGrayImage(images[i - 1]), ReadGrayImage(images[i]), o);
+  frontend::LeftFrame prev = frontend::DetectLeft(ReadGrayImage(images[0]), o);
+  std::vector<std::int64_t> prev_track(prev.keypoints.size());
+  std::vector<int> born, length;  // per track: first image, images seen
+  for (size_t i = 0; i < prev_track.size(); ++i) {
+    prev_track[i] = static_cast<std::int64_t>(born.size());
+    born.push_back(0);
+    length.push_back(1);
+  }
+  std::vector<int> ended;  // lengths of the tracks born and ended inside
+  for (size_t k = 1; k < images.size(); ++k) {
+    frontend::LeftFrame curr = frontend::DetectLeft(ReadGrayImage(images[k]), o);
     std::vector<double> mag, dv;
-    for (const auto& p : d) mag.push_back(std::hypot(p.x, p.y)), dv.push_back(p.y);
+    std::vector<std::int64_t> curr_track(curr.keypoints.size(), -1);
+    for (const auto& [pi, ci] : frontend::MatchLeft(prev, curr)) {
+      const cv::Point2f d = curr.keypoints[ci].pt - prev.keypoints[pi].pt;
+      mag.push_back(std::hypot(d.x, d.y));
+      dv.push_back(d.y);
+      if (mag.back() <= track_max_px) curr_track[ci] = prev_track[pi];
+    }
+    std::vector<char> continued(born.size(), 0);
+    for (std::int64_t t : curr_track)
+      if (t >= 0) continued[t] = 1;
+    for (std::int64_t t : prev_track)
+      if (!continued[t] && born[t] > 0) ended.push_back(length[t]);
+    for (std::int64_t& t : curr_track) {
+      if (t < 0) {
+        t = static_cast<std::int64_t>(born.size());
+        born.push_back(static_cast<int>(k));
+        length.push_back(0);
+      }
+      ++length[t];
+    }
     std::vector<double> sorted = mag;
     std::sort(sorted.begin(), sorted.end());
     const double p90 = sorted.empty() ? NAN : sorted[static_cast<size_t>(0.9 * (sorted.size() - 1))];
     std::printf(
         "%-40s %8zu %10.2f px %10.2f px %10.2f px\n",
-        (fs::path(images[i - 1]).filename().string() + " -> " + fs::path(images[i]).filename().string())
+        (fs::path(images[k - 1]).filename().string() + " -> " + fs::path(images[k]).filename().string())
             .c_str(),
-        d.size(), Median(mag), p90, Median(dv));
+        mag.size(), Median(mag), p90, Median(dv));
+    prev = std::move(curr);
+    prev_track = std::move(curr_track);
   }
+  if (ended.empty()) {
+    std::printf("tracks: none born and ended inside the %zu images\n", images.size());
+    return 0;
+  }
+  double sum = 0, sum2 = 0;
+  int two = 0;
+  for (int l : ended) {
+    sum += l;
+    if (l >= 2) sum2 += l, ++two;
+  }
+  std::vector<double> sorted(ended.begin(), ended.end());
+  std::printf(
+      "tracks: %zu born and ended inside the %zu images; length mean %.2f, median %.0f, share >= 2 frames "
+      "%.2f, mean of those %.2f\n",
+      ended.size(), images.size(), sum / ended.size(), Median(sorted),
+      static_cast<double>(two) / ended.size(), two ? sum2 / two : NAN);
   return 0;
 }
 

@@ -25,8 +25,9 @@ int RunDemo(const std::string& out);
 struct EstimatorFlags {
   EstimatorOptions options;        // InitOptions{} and RefineOptions{} until set
   std::vector<std::string> given;  // the option names the user set (configuration names use them)
-  std::uint64_t seed = InitOptions{}.seed;  // the minimal-sample sequence's seed (a run's input, not an option)
-  std::string image_size;          // "WxH"; calib.txt has none
+  std::uint64_t seed =
+      InitOptions{}.seed;  // the minimal-sample sequence's seed (a run's input, not an option)
+  std::string image_size;  // "WxH"; calib.txt has none
   // One option by name from text (a flag, a sweep key, a Python keyword); InputError naming it when the
   // name is unknown, the text is not of its type, or it was given before.
   void Set(const std::string& name, const std::string& text);
@@ -41,8 +42,8 @@ nlohmann::json OptionsJson(const EstimatorOptions& options);
 // A 3x3 matrix as rows of numbers.
 nlohmann::json Matrix3Json(const Eigen::Matrix3d& M);
 
-// Check the flags once (the library's Check) and turn them into the estimator's configuration (init, refine and
-// the seed); throw InputError naming the option.
+// Check the flags once (the library's Check) and turn them into the estimator's configuration (init, refine
+// and the seed); throw InputError naming the option.
 VoConfig ToVoConfig(const EstimatorFlags& flags);
 // The same for a command that refines single pairs (estimate, sweeps, euroc-stats): the window strategies
 // need a sequence, and are refused naming `vo`.
@@ -71,12 +72,13 @@ struct VoFlags {
   EstimatorFlags estimator;
 };
 int RunVoCommand(const VoFlags& flags);
-// The per-pair errors against a ground truth (mean and 95% CI) and the KITTI metric (its lengths, or 1/8, 1/4, 1/2
-// of a path shorter than 200 m), as JSON; and printed as two lines.
+// The per-pair errors against a ground truth (mean and 95% CI) and the KITTI metric (its lengths, or 1/8,
+// 1/4, 1/2 of a path shorter than 200 m), as JSON; and printed as two lines.
 nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, const VoResult& result);
 void PrintAgainstTruth(const nlohmann::json& against);
 // The per-pair JSON report of `vo --report` (every input: sequence folder, KITTI or Tsukuba).
-nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator, const VoResult& result);
+nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator,
+                            const VoResult& result);
 
 // The image front end (tools/frontend): its options, the real-image commands.
 struct FrontendFlags {
@@ -89,12 +91,14 @@ int RunMatches(const FrontendFlags& flags);
 int RunVoKitti(const VoFlags& vo, const FrontendFlags& frontend);
 int RunStereoStats(const std::string& left, const std::string& right, const std::string& out_csv,
                    const frontend::FrontendOptions& options);
-int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& options);
+int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& options,
+                     double track_max_px);
 int RunRender(const std::string& scenario, const std::string& out, const frontend::RenderOptions& options,
               std::optional<std::uint64_t> seed);
 int RunFrontendNoise(const FrontendFlags& flags, const std::string& out_csv);
 
-// Real noise on the EuRoC pairs, with known calibration errors injected at rectification (tools/cmd_euroc_stats.cc; the simulator equivalent in sim/calibration_error.h).
+// Real noise on the EuRoC pairs, with known calibration errors injected at rectification
+// (tools/cmd_euroc_stats.cc; the simulator equivalent in sim/calibration_error.h).
 struct EurocStatsFlags {
   std::string root, csv, temporal_csv, injection_csv, vo_csv;
   std::vector<std::string> inject;  // "k1=0.01,roll_deg=0.05", one a run

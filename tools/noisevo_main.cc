@@ -1,14 +1,14 @@
 // The noisevo program: one binary, one subcommand per task (CONVENTIONS.md).
 // Exit status: 0 done; 2 bad input or usage (one line on stderr naming the file, line or option); 1 internal
 // failure.
+#include <glog/logging.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <optional>
 #include <string>
-
-#include <glog/logging.h>
 
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
@@ -20,7 +20,8 @@ namespace {
 // CLI11 reads "-1" into an unsigned 64-bit option as 2^64 - 1: a sign is refused before the conversion.
 const CLI::Validator kNoSign(
     [](std::string& text) {
-      return text.find('-') == std::string::npos ? std::string() : "'" + text + "' is not a whole number >= 0";
+      return text.find('-') == std::string::npos ? std::string()
+                                                 : "'" + text + "' is not a whole number >= 0";
     },
     "UINT", "no sign");
 
@@ -55,7 +56,8 @@ struct EstimatorFlagBinding {
   void Apply() const {
     for (const Bound& b : bound) {
       if (b.flag->count() == 0) continue;
-      if (b.flag->count() > 1) throw io::InputError(b.option->Flag() + ": given twice (each option is set once)");
+      if (b.flag->count() > 1)
+        throw io::InputError(b.option->Flag() + ": given twice (each option is set once)");
       try {
         flags->Set(b.option->name, b.text);
       } catch (const io::InputError& e) {
@@ -76,7 +78,8 @@ std::string FlagHelp(const OptionDescriptor& d) {
 void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f, EstimatorFlagBinding* binding) {
   binding->flags = f;
   for (const OptionDescriptor& d : EstimatorOptionTable()) {
-    EstimatorFlagBinding::Bound& b = binding->bound.emplace_back(EstimatorFlagBinding::Bound{&d, nullptr, ""});
+    EstimatorFlagBinding::Bound& b =
+        binding->bound.emplace_back(EstimatorFlagBinding::Bound{&d, nullptr, ""});
     const std::string default_text = d.DefaultText() + (d.default_note.empty() ? "" : "; " + d.default_note);
     if (d.type == OptionType::kBool) {
       // --lo sets true; --lo=false states the default explicitly.
@@ -85,15 +88,21 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f, EstimatorFlagBinding* b
       b.flag->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     } else {
       // CLI11's own type names, as every other option of the program prints.
-      const char* type = d.type == OptionType::kNumber ? "FLOAT" : d.type == OptionType::kInt ? "INT" : "TEXT";
+      const char* type = d.type == OptionType::kNumber ? "FLOAT"
+                         : d.type == OptionType::kInt  ? "INT"
+                                                       : "TEXT";
       b.flag = cmd->add_option(d.Flag(), b.text, FlagHelp(d))->default_str(default_text)->type_name(type);
     }
   }
-  cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")->capture_default_str()->check(kNoSign);
-  cmd->add_option("--image-size", f->image_size, "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
+  cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")
+      ->capture_default_str()
+      ->check(kNoSign);
+  cmd->add_option("--image-size", f->image_size,
+                  "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
 }
 
-// CLI11 says "Could not convert: --iterations = 1e3"; the user is told the option, the value and the type expected.
+// CLI11 says "Could not convert: --iterations = 1e3"; the user is told the option, the value and the type
+// expected.
 std::string ConversionMessage(const CLI::App& app, const std::string& what) {
   const std::string prefix = "Could not convert: ";
   const auto eq = what.find(" = ");
@@ -105,9 +114,12 @@ std::string ConversionMessage(const CLI::App& app, const std::string& what) {
     const CLI::Option* opt = sub->get_option_no_throw(name);
     if (!opt) continue;
     const std::string type = opt->get_type_name();
-    if (type.find("UINT") != std::string::npos) expected = "a whole number >= 0, in digits";
-    else if (type.find("INT") != std::string::npos) expected = "a whole number, in digits";
-    else if (type.find("FLOAT") != std::string::npos) expected = "a number";
+    if (type.find("UINT") != std::string::npos)
+      expected = "a whole number >= 0, in digits";
+    else if (type.find("INT") != std::string::npos)
+      expected = "a whole number, in digits";
+    else if (type.find("FLOAT") != std::string::npos)
+      expected = "a number";
   }
   return name + ": '" + value + "' is not " + expected;
 }
@@ -152,9 +164,11 @@ int main(int argc, char** argv) {
 
   std::string options_format = "text";
   auto* options_cmd = app.add_subcommand(
-      "options", "the estimator options (of estimate, vo, sweep configurations and Python): name, type, default, "
-                 "values, applies_to, help");
-  options_cmd->add_flag("--json{json},--markdown{markdown}", options_format, "print as JSON, or as the Markdown table of "
+      "options",
+      "the estimator options (of estimate, vo, sweep configurations and Python): name, type, default, "
+      "values, applies_to, help");
+  options_cmd->add_flag("--json{json},--markdown{markdown}", options_format,
+                        "print as JSON, or as the Markdown table of "
                         "docs/command-line.md");
 
   VoFlags vo_flags;
@@ -233,42 +247,55 @@ int main(int argc, char** argv) {
 
   EurocStatsFlags es;
   auto* euroc_stats = app.add_subcommand(
-      "euroc-stats", "real feature noise on EuRoC (ASL layout) stereo pairs, rectified from sensor.yaml, with "
-                     "known calibration errors injected");
-  euroc_stats->add_option("--euroc", es.root, "the folder holding mav0/")->required()->check(CLI::ExistingDirectory);
+      "euroc-stats",
+      "real feature noise on EuRoC (ASL layout) stereo pairs, rectified from sensor.yaml, with "
+      "known calibration errors injected");
+  euroc_stats->add_option("--euroc", es.root, "the folder holding mav0/")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   euroc_stats->add_option("--first", es.first, "first pair")->capture_default_str();
   euroc_stats->add_option("--last", es.last, "last pair (-1: the last)")->capture_default_str();
-  euroc_stats->add_option("--inject", es.inject,
-                          "a calibration error to rectify with, e.g. k1=0.01 or roll_deg=0.05,cx_px=0.5 "
-                          "(keys k1, k1_left, k1_right, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px); repeatable");
+  euroc_stats->add_option(
+      "--inject", es.inject,
+      "a calibration error to rectify with, e.g. k1=0.01 or roll_deg=0.05,cx_px=0.5 "
+      "(keys k1, k1_left, k1_right, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px); repeatable");
   euroc_stats->add_option("--csv", es.csv, "write every mutual stereo match (calibration as given) here");
   euroc_stats->add_option("--temporal-csv", es.temporal_csv, "write the temporal repeated measurements here");
   euroc_stats->add_option("--injection-csv", es.injection_csv, "write the table of injected errors here");
-  euroc_stats->add_option("--vo", es.vo, "run VO with this INIT/REFINE (e.g. msac/ba) under each calibration; repeatable");
+  euroc_stats->add_option("--vo", es.vo,
+                          "run VO with this INIT/REFINE (e.g. msac/ba) under each calibration; repeatable");
   euroc_stats->add_option("--vo-csv", es.vo_csv, "write the VO table here");
-  euroc_stats->add_option("--cut", es.cut_px, "|dv| beyond this is a gross error (px)")->capture_default_str();
+  euroc_stats->add_option("--cut", es.cut_px, "|dv| beyond this is a gross error (px)")
+      ->capture_default_str();
   AddFrontendFlags(euroc_stats, &es.options);
 
   FitNoiseFlags fit;
   auto* fit_noise = app.add_subcommand(
-      "fit-noise", "fit the simulator's noise model to measured vL - vR (and temporal) differences; writes a scenario");
-  fit_noise->add_option("--stereo", fit.stereo_csv, "CSV with a dv column (vL - vR) and optionally ul, octave "
-                                                     "(stereo-stats --csv, euroc-stats --csv)")
+      "fit-noise",
+      "fit the simulator's noise model to measured vL - vR (and temporal) differences; writes a scenario");
+  fit_noise
+      ->add_option("--stereo", fit.stereo_csv,
+                   "CSV with a dv column (vL - vR) and optionally ul, octave "
+                   "(stereo-stats --csv, euroc-stats --csv)")
       ->required()
       ->check(CLI::ExistingFile);
-  fit_noise->add_option("--temporal", fit.temporal_csv, "CSV with du, dv columns (euroc-stats --temporal-csv)")
+  fit_noise
+      ->add_option("--temporal", fit.temporal_csv, "CSV with du, dv columns (euroc-stats --temporal-csv)")
       ->check(CLI::ExistingFile);
   fit_noise->add_option("--base", fit.base, "scenario whose rig, scene and trajectory the output keeps")
       ->check(CLI::ExistingFile);
   fit_noise->add_option("--out", fit.out, "scenario YAML to write")->required();
-  fit_noise->add_option("--report", fit.report, "JSON with the measured statistics, their bootstrap SEs, every fit");
+  fit_noise->add_option("--report", fit.report,
+                        "JSON with the measured statistics, their bootstrap SEs, every fit");
   fit_noise->add_option("--name", fit.name, "the scenario's name");
-  fit_noise->add_option("--column", fit.column,
-                        "the difference of two detections to fit: dv (vL - vR; its row offset becomes a roll and "
-                        "pitch), or another, e.g. e_disparity of frontend-noise --csv")
+  fit_noise
+      ->add_option("--column", fit.column,
+                   "the difference of two detections to fit: dv (vL - vR; its row offset becomes a roll and "
+                   "pitch), or another, e.g. e_disparity of frontend-noise --csv")
       ->capture_default_str();
   fit_noise->add_option("--note", fit.note, "a line for the scenario's header (e.g. how the CSV was made)");
-  fit_noise->add_option("--cut", fit.cut_px, "|dv - median| beyond this is a gross error (px)")->capture_default_str();
+  fit_noise->add_option("--cut", fit.cut_px, "|dv - median| beyond this is a gross error (px)")
+      ->capture_default_str();
   for (int i = 0; i < argc; ++i) {
     const std::string arg = i ? argv[i] : "noisevo";
     fit.command_line += (i ? " " : "") + (arg.find(' ') == std::string::npos ? arg : "\"" + arg + "\"");
@@ -280,6 +307,12 @@ int main(int argc, char** argv) {
       app.add_subcommand("temporal-stats", "A-KAZE left-image matches between consecutive images");
   temporal_stats->add_option("images", ts_images, "images in order")->required()->check(CLI::ExistingFile);
   AddFrontendFlags(temporal_stats, &ts_options);
+  double ts_track_max_px = 60.0;
+  temporal_stats
+      ->add_option(
+          "--track-max-px", ts_track_max_px,
+          "largest image motion of a match that continues a track (px; tools/measure_tracks.py's --max-px)")
+      ->capture_default_str();
 
   std::string gt, est, lengths = "kitti";
   auto* evaluate =
@@ -301,8 +334,9 @@ int main(int argc, char** argv) {
   sweep->add_option("sweep", sweep_path, "sweep YAML")->required()->check(CLI::ExistingFile);
   bool sweep_check = false;
   sweep->add_option("--out", sweep_out, "output folder (required unless --check)");
-  sweep->add_flag("--check", sweep_check,
-                  "only parse and check the sweep file (every cell's scenario, every configuration); nothing runs");
+  sweep->add_flag(
+      "--check", sweep_check,
+      "only parse and check the sweep file (every cell's scenario, every configuration); nothing runs");
   sweep->add_option("--threads", threads, "worker threads (0: all cores)")->capture_default_str();
   sweep->add_option("--shard", shard,
                     "I/N: run the cells with index % N == I (0 <= I < N), e.g. on a Slurm array");
@@ -340,7 +374,7 @@ int main(int argc, char** argv) {
     }
     if (*matches_cmd) return RunMatches(mf);
     if (*stereo_stats) return RunStereoStats(ss_left, ss_right, ss_csv, ss_options);
-    if (*temporal_stats) return RunTemporalStats(ts_images, ts_options);
+    if (*temporal_stats) return RunTemporalStats(ts_images, ts_options, ts_track_max_px);
     if (*render) {
       if (render_options.texture_path.empty()) {
         const std::string kitti07 = std::string(NOISEVO_SHARED_DATA) + "/kitti/seq07_left/image_0/000000.png";

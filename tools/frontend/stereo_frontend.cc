@@ -47,7 +47,8 @@ std::string FrontendOptions::Check() const {
   if (!(max_row_diff_px >= 0 && max_row_diff_px <= 100)) return "--max-row-diff: must be in [0, 100] px";
   if (!(min_disparity_px >= 0) || !(max_disparity_px > min_disparity_px) || !(max_disparity_px <= 100000))
     return "--min-disparity, --max-disparity: need 0 <= min < max <= 100000 px";
-  if (bucket_size_px < 0 || bucket_size_px > 100000) return "--bucket-size: must be in [0, 100000] px (0: none)";
+  if (bucket_size_px < 0 || bucket_size_px > 100000)
+    return "--bucket-size: must be in [0, 100000] px (0: none)";
   if (bucket_max < 1 || bucket_max > 1000000) return "--bucket-max: must be in [1, 1000000]";
   return "";
 }
@@ -122,15 +123,17 @@ std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFram
   return out;
 }
 
-std::vector<cv::Point2d> MatchLeftOnly(const cv::Mat& prev, const cv::Mat& curr, const FrontendOptions& o) {
-  std::vector<cv::KeyPoint> ka, kb;
-  cv::Mat da, db;
-  Detect(prev, o, &ka, &da);
-  Detect(curr, o, &kb, &db);
-  std::vector<cv::Point2d> d;
-  for (const cv::DMatch& m : MutualMatches(da, db))
-    d.emplace_back(kb[m.trainIdx].pt.x - ka[m.queryIdx].pt.x, kb[m.trainIdx].pt.y - ka[m.queryIdx].pt.y);
-  return d;
+LeftFrame DetectLeft(const cv::Mat& image, const FrontendOptions& o) {
+  LeftFrame f;
+  Detect(image, o, &f.keypoints, &f.descriptors);
+  return f;
+}
+
+std::vector<std::pair<int, int>> MatchLeft(const LeftFrame& prev, const LeftFrame& curr) {
+  std::vector<std::pair<int, int>> out;
+  for (const cv::DMatch& m : MutualMatches(prev.descriptors, curr.descriptors))
+    out.emplace_back(m.queryIdx, m.trainIdx);
+  return out;
 }
 
 }  // namespace noisevo::frontend

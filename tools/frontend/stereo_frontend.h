@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "estimators/geometry/stereo_rig.h"
@@ -51,13 +52,16 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
 // Temporal matches between two stereo frames; `curr_index` and `prev_index`, if given, receive each match's
 // feature index in `curr` and in `prev`.
 std::vector<StereoMatch> MatchTemporal(const StereoFrame& prev, const StereoFrame& curr,
-                                       const FrontendOptions& options,
-                                       std::vector<int>* curr_index = nullptr,
+                                       const FrontendOptions& options, std::vector<int>* curr_index = nullptr,
                                        std::vector<int>* prev_index = nullptr);
 
-// Left-image-only temporal matching (A-KAZE + mutual brute force) for monocular statistics: the displacement
-// of each match, (du, dv) = (u_k - u_{k-1}, v_k - v_{k-1}).
-std::vector<cv::Point2d> MatchLeftOnly(const cv::Mat& prev, const cv::Mat& curr,
-                                       const FrontendOptions& options);
+// Left-image-only temporal matching for monocular statistics (temporal-stats): A-KAZE keypoints of one image,
+// and the mutual brute-force matches of two, as (prev keypoint, curr keypoint) index pairs.
+struct LeftFrame {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+};
+LeftFrame DetectLeft(const cv::Mat& image, const FrontendOptions& options);
+std::vector<std::pair<int, int>> MatchLeft(const LeftFrame& prev, const LeftFrame& curr);
 
 }  // namespace noisevo::frontend
