@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "estimators/geometry/rigid3.h"
+#include "estimators/refine/window_bundle.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
 #include "tests/test_scenarios.h"
@@ -153,6 +155,77 @@ TEST(SlidingWindow, ATrackThatSkippedAPairStartsANewPoint) {
   EXPECT_LT(t, 1e-12);
   EXPECT_LT(rot, 1e-12);
   EXPECT_EQ(fresh.pairs[5].window.points, reused.pairs[5].window.points);
+}
+
+// The window's Cramer-Rao bound on the relative motion, against the pair's. Frame k's final estimate comes
+// from the window of frames k-1 .. k+3 (frame k-1 its gauge, so that pose is the relative motion k-1 -> k):
+// its bound is that window's Fisher information (all its tracks, points marginalised) inverted, the pair's
+// the same for pair k's rows alone. On Gaussian noise both estimators sit at their bounds, so the measured
+// ratio of the windowed to the two-view RMS error is the bounds' ratio: the window's gain is what the
+// information allows.
+TEST(SlidingWindow, ItsGainIsWhatItsCramerRaoBoundAllows) {
+  const double sigma = 0.5;
+  double bound_window = 0, bound_pair = 0, err_window = 0, err_pair = 0;
+  int pairs = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const sim::Scenario s = TrackedKitti(sigma, 0.0, 16, seed);
+    const sim::SequenceSimulator simulator(s);
+    const int frames = simulator.num_frames();
+    std::vector<sim::SimulatedPair> sim_pairs(frames);
+    for (int k = 1; k < frames; ++k) sim_pairs[k] = simulator.SimulatePair(k);
+    const std::vector<Rigid3>& truth = simulator.world_from_cam();
+    const VoResult ba = RunOn(simulator, s, RefineStrategy::kBundle);
+    const VoResult window = RunOn(simulator, s, RefineStrategy::kWindow);
+    // The bound of the relative motion k-1 -> k from frames first .. last (pair k's rows alone when last =
+    // k).
+    const auto bound = [&](int first, int last) {
+      WindowState state;
+      for (int f = first; f <= last; ++f) state.cam_from_ref.push_back(truth[f].Inverse() * truth[first]);
+      std::vector<WindowObservation> obs;
+      std::map<std::int64_t, std::pair<int, int>> track_point;  // track -> (point, last frame)
+      for (int k = first + 1; k <= last; ++k) {
+        const sim::SimulatedPair& p = sim_pairs[k];
+        for (size_t i = 0; i < p.matches.size(); ++i) {
+          const sim::MatchTruth& t = p.truth[i];
+          const int f = k - 1 - first;
+          int point;
+          const auto it = track_point.find(t.track);
+          if (t.track >= 0 && it != track_point.end() && it->second.second == f) {
+            point = it->second.first;
+          } else {
+            point = static_cast<int>(state.points.size());
+            state.points.push_back(truth[first].Inverse() * truth[k - 1] * t.point_prev);
+            obs.push_back(WindowObservation{point, f, t.clean_prev, 1.0});
+          }
+          obs.push_back(WindowObservation{point, f + 1, t.clean_curr, 1.0});
+          if (t.track >= 0) track_point[t.track] = {point, f + 1};
+        }
+      }
+      Eigen::MatrixXd info;
+      EXPECT_TRUE(WindowInformation(obs, s.rig, Eigen::Matrix3d::Identity() / sigma, RobustLoss::Squared(),
+                                    state, &info));
+      const Eigen::MatrixXd cov = info.inverse();
+      return cov.block<3, 3>(3, 3).trace();  // frame first + 1's translation: the relative motion's
+    };
+    for (int k = 1; k < frames; ++k) {
+      bound_pair += bound(k - 1, k);
+      bound_window += bound(k - 1, std::min(k + 3, frames - 1));
+      const Rigid3 true_motion = truth[k].Inverse() * truth[k - 1];
+      err_pair += std::pow(TranslationDistance(ba.pairs[k - 1].curr_from_prev, true_motion), 2);
+      err_window += std::pow(TranslationDistance(window.pairs[k - 1].curr_from_prev, true_motion), 2);
+      ++pairs;
+    }
+  }
+  const double bound_ratio = std::sqrt(bound_window / bound_pair),
+               measured_ratio = std::sqrt(err_window / err_pair);
+  std::printf(
+      "%d pairs: RMS translation error two-view %.3f mm (bound %.3f), window %.3f mm (bound %.3f); ratio "
+      "%.3f, "
+      "bound ratio %.3f\n",
+      pairs, 1e3 * std::sqrt(err_pair / pairs), 1e3 * std::sqrt(bound_pair / pairs),
+      1e3 * std::sqrt(err_window / pairs), 1e3 * std::sqrt(bound_window / pairs), measured_ratio,
+      bound_ratio);
+  EXPECT_NEAR(measured_ratio, bound_ratio, 0.06);
 }
 
 // A pair that fails brings no observations; the window after it holds fewer than four observations in its

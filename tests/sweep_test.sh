@@ -175,4 +175,66 @@ summary = list(csv.DictReader(open(sys.argv[1] + "/summary.csv")))
 assert len(summary) == 4 and all(r["option.init"] in r["config"] for r in summary)
 PY
 
+# unit: sequence: each trial is a whole Monte-Carlo sequence through the VO loop (the sliding window runs only here).
+# Known answers: trial 0 is the sequence `noisevo simulate` writes, so its row has the per-pair errors `noisevo vo`
+# reports on it (to the matches files' 1e-10 px); a window of 2 frames is two-view BA; 1 and 2 threads agree.
+cat >"$work/seq.yaml" <<YAML
+name: seq
+unit: sequence
+base: $src/scenarios/kitti_calibrated.yaml
+overrides: {trajectory.frames: 12, scene.points_per_pair: 250}
+seed: 1
+trials: 3
+configurations:
+  list:
+    - {name: ba, init: msac, refine: ba}
+    - {name: window2, init: msac, refine: window, window: 2}
+    - {name: window, init: msac, refine: window}
+YAML
+check seq_sweep_1 0 "$noisevo" sweep "$work/seq.yaml" --out "$work/seq1" --threads 1
+grep -q "KITTI t_err" "$work/out" || fail "the sequence sweep's table has no KITTI column"
+check seq_sweep_2 0 "$noisevo" sweep "$work/seq.yaml" --out "$work/seq2" --threads 2
+cmp -s <(awk -F, -v OFS=, '{NF -= 1; print}' "$work/seq1/results.csv") \
+       <(awk -F, -v OFS=, '{NF -= 1; print}' "$work/seq2/results.csv") || fail "sequence sweep: 1 and 2 threads differ"
+"$python" - "$work/seq.yaml" "$work/scenario.yaml" <<'PY'
+import sys, yaml
+s = yaml.safe_load(open(sys.argv[1]))
+d = yaml.safe_load(open(s["base"]))
+d["trajectory"]["frames"] = 12
+d["scene"]["points_per_pair"] = 250
+yaml.safe_dump(d, open(sys.argv[2], "w"))
+PY
+check seq_simulate 0 "$noisevo" simulate "$work/scenario.yaml" --out "$work/seq_files"
+check seq_vo 0 "$noisevo" vo --sequence "$work/seq_files" --init msac --refine window --out "$work/seq_vo.txt" \
+  --report "$work/seq_vo.json"
+"$python" - "$work/seq1" "$work/seq_vo.json" <<'PY' || fail "the sequence sweep's rows"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/results.csv")))
+assert len(rows) == 3 * 3, len(rows)
+by = {(r["config"], r["trial"]): r for r in rows}
+vo = json.load(open(sys.argv[2]))["against_truth"]
+w = by[("window", "0")]
+assert abs(float(w["trans_err_mm_mean"]) - vo["trans_err_mm_mean"]) < 1e-6, (w["trans_err_mm_mean"], vo)
+assert abs(float(w["rot_err_deg_mean"]) - vo["rot_err_deg_mean"]) < 1e-8, (w["rot_err_deg_mean"], vo)
+for t in "012":
+    a, b = by[("ba", t)], by[("window2", t)]
+    for k in ("kitti_t_err_percent", "trans_err_mm_mean", "rot_err_deg_mean", "ate_rmse_m"):
+        assert abs(float(a[k]) - float(b[k])) <= 1e-6 * abs(float(a[k])), (k, a[k], b[k])  # the window restarts at BA's minimum
+    assert int(a["pairs"]) == 11 and int(a["failed_pairs"]) == 0
+summary = list(csv.DictReader(open(sys.argv[1] + "/summary.csv")))
+assert [r["config"] for r in summary] == ["ba", "window2", "window"], summary
+for r in summary:
+    m, lo, hi = (float(r["trans_err_mm_mean_" + k]) for k in ("mean", "ci95_lo", "ci95_hi"))
+    assert lo < m < hi and r["trials"] == "3", r
+print("sequence sweep: trial 0 window %.4f mm = vo %.4f mm" % (float(w["trans_err_mm_mean"]), vo["trans_err_mm_mean"]))
+PY
+check seq_plot 0 /usr/bin/python3 "$src/tools/plot.py" sweep "$work/seq1" --out "$work/seq_fig"
+[ -s "$work/seq_fig/bars_kitti_t_err_percent.png" ] || fail "plot.py drew no KITTI bars for the sequence sweep"
+printf 'name: x\nunit: pairs\nconfigurations:\n  grid: {init: [msac]}\n' >"$work/unit.yaml"
+check seq_unit_bad 2 "$noisevo" sweep "$work/unit.yaml" --out "$work/t6"
+expect_stderr seq_unit_bad "unit.yaml:2: key 'unit': expects pair or sequence, got 'pairs'"
+printf 'name: x\nconfigurations:\n  grid: {init: [msac], refine: [window]}\n' >"$work/pair_window.yaml"
+check seq_pair_window 2 "$noisevo" sweep "$work/pair_window.yaml" --out "$work/t7"
+expect_stderr seq_pair_window "unit: sequence"
+
 finish

@@ -23,8 +23,8 @@ void ApplyImageSize(const std::string& text, StereoRig* rig) {
   const auto side = [&](std::string_view digits, int* value) {
     long long v = 0;
     const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-    if (digits.empty() || digits.front() == '-' || ec != std::errc() || end != digits.data() + digits.size() ||
-        v < 1 || v > kMaxImageSidePx)
+    if (digits.empty() || digits.front() == '-' || ec != std::errc() ||
+        end != digits.data() + digits.size() || v < 1 || v > kMaxImageSidePx)
       return false;
     *value = static_cast<int>(v);
     return true;
@@ -77,8 +77,9 @@ VoConfig ToPairConfig(const EstimatorFlags& f) {
   VoConfig config = ToVoConfig(f);
   if (IsWindow(config.refine.strategy))
     throw io::InputError(FlagMessage(std::string("refine: ") + ToString(config.refine.strategy) +
-                                     " refines a sliding window over a sequence: use `noisevo vo` (a single "
-                                     "pair is two-view BA: refine ba or ba_noise)"));
+                                     " refines a sliding window over a sequence: use `noisevo vo` or a sweep "
+                                     "with `unit: sequence` (a single pair is two-view BA: refine ba or "
+                                     "ba_noise)"));
   return config;
 }
 
@@ -109,12 +110,13 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   const RefineOptions& refine_options = config.refine;
   // PROSAC can never succeed without a ranking: the user's input, so exit 2 (not a failed estimate).
   if (options.sampling == Sampling::kProsac) {
-    const auto unknown =
-        std::count_if(matches.begin(), matches.end(), [](const StereoMatch& m) { return !std::isfinite(m.distance); });
+    const auto unknown = std::count_if(matches.begin(), matches.end(),
+                                       [](const StereoMatch& m) { return !std::isfinite(m.distance); });
     if (unknown > 0)
-      throw io::InputError("--sampling prosac: " + std::to_string(unknown) + " of " + std::to_string(matches.size()) +
-                           " rows have no descriptor distance (the matches file's 'distance' column; empty or nan "
-                           "is unknown)");
+      throw io::InputError(
+          "--sampling prosac: " + std::to_string(unknown) + " of " + std::to_string(matches.size()) +
+          " rows have no descriptor distance (the matches file's 'distance' column; empty or nan "
+          "is unknown)");
   }
   auto start = std::chrono::steady_clock::now();
   const InitReport r = Initialise(matches, rig, options);

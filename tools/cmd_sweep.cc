@@ -23,8 +23,8 @@ void ParseShard(const std::string& text, int* index, int* count) {
 }
 
 void Report(const SweepRunSummary& r, const std::string& out) {
-  std::printf("sweep: %d cells (%d run now, %d already done), %ld pair-trials in %.1f s\n", r.cells_total,
-              r.cells_run, r.cells_skipped, r.trials_run, r.wall_seconds);
+  std::printf("sweep: %d cells (%d run now, %d already done), %ld %s-trials in %.1f s\n", r.cells_total,
+              r.cells_run, r.cells_skipped, r.trials_run, r.sequences ? "sequence" : "pair", r.wall_seconds);
   std::printf("  wrote %s/{results.csv, summary.csv, manifest.json, cells/}\n", out.c_str());
 }
 

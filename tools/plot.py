@@ -62,7 +62,15 @@ def plot_sweep(folder, out):
         sys.exit("plot: %s: summary.csv must begin with cell, the axes, config" % folder)
     axes = columns[columns.index("cell") + 1:columns.index("config")]
     configs = list(dict.fromkeys(r["config"] for r in rows))
-    metrics = [("rot_err_deg", "rotation error (deg)", 1.0), ("trans_err_m", "translation error (mm)", 1e3)]
+    # A `unit: sequence` sweep (docs/sweeps.md) has the VO's metrics instead of the pair's.
+    sequences = "kitti_t_err_percent_mean" in columns
+    metrics = [("kitti_t_err_percent", "KITTI translation error (%)", 1.0),
+               ("kitti_r_err_deg_per_m", "KITTI rotation error (deg/m)", 1.0),
+               ("trans_err_mm_mean", "per-pair translation error (mm)", 1.0),
+               ("ate_rmse_m", "ATE RMSE (m)", 1.0)] if sequences else \
+        [("rot_err_deg", "rotation error (deg)", 1.0), ("trans_err_m", "translation error (mm)", 1e3)]
+    extra = [] if sequences else [("efficiency_trans", "efficiency tr(CRLB)/tr(cov), translation", 1.0),
+                                  ("f1_mean", "inlier F1", 1.0)]
     if not axes or all(len({r[a] for r in rows}) == 1 for a in axes):
         # No swept value: one bar per configuration.
         for key, label, scale in metrics:
@@ -83,15 +91,36 @@ def plot_sweep(folder, out):
         for gkey, grows in groups.items():
             suffix = "".join("_%s=%s" % (a.split(".")[-1], v) for a, v in zip(others, gkey)).replace("/", "-")
             title = ", ".join("%s = %s" % (a, v) for a, v in zip(others, gkey))
-            for key, label, scale in metrics + [("efficiency_trans", "efficiency tr(CRLB)/tr(cov), translation", 1.0),
-                                                ("f1_mean", "inlier F1", 1.0)]:
+            values = list(dict.fromkeys(r[axis] for r in grows))
+            categorical = all(number(v) is None for v in values)  # e.g. a map per value: grouped bars
+            for key, label, scale in metrics + extra:
+                banded = key + "_mean" in grows[0]  # a metric with its mean and CI columns
                 fig, ax = plt.subplots(figsize=(8, 5))
+                if categorical:
+                    width = 0.8 / len(configs)
+                    for i, c in enumerate(configs):
+                        rs = [next((r for r in grows if r["config"] == c and r[axis] == v), None) for v in values]
+                        col = key + "_mean" if banded else key
+                        y = [scale * float(r[col]) if r else np.nan for r in rs]
+                        err = [scale * float(r[key + "_ci95_hi"]) - yi if r and banded else 0 for r, yi in zip(rs, y)]
+                        ax.bar(np.arange(len(values)) + (i - (len(configs) - 1) / 2) * width, y, width, yerr=err,
+                               capsize=2, label=c)
+                    ax.set_xticks(range(len(values)))
+                    ax.set_xticklabels([v if len(v) < 40 else v[:37] + "..." for v in values], fontsize=7)
+                    ax.set_xlabel(axis)
+                    ax.set_ylabel(("mean " if banded else "") + label + (", 95% CI" if banded else ""))
+                    if title:
+                        ax.set_title(title, fontsize=9)
+                    ax.legend(fontsize=7, ncol=2)
+                    ax.grid(alpha=0.3, axis="y")
+                    save(fig, out, "%s_vs_%s%s.png" % (key.replace("_mean", ""), axis.split(".")[-1], suffix))
+                    continue
                 for c in configs:
                     pts = sorted((number(r[axis]), r) for r in grows if r["config"] == c and number(r[axis]) is not None)
                     if not pts:
                         continue
                     x = [p[0] for p in pts]
-                    if key.endswith("_mean") or key.startswith("efficiency"):
+                    if not banded:
                         y = [scale * float(p[1][key]) for p in pts]
                         ax.plot(x, y, marker="o", label=c)
                     else:
@@ -101,9 +130,8 @@ def plot_sweep(folder, out):
                         line, = ax.plot(x, y, marker="o", label=c)
                         ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.15)
                 ax.set_xlabel(axis)
-                ax.set_ylabel(("mean " if key in ("rot_err_deg", "trans_err_m") else "") + label +
-                              (" (95% CI band)" if key in ("rot_err_deg", "trans_err_m") else ""))
-                if key in ("rot_err_deg", "trans_err_m"):
+                ax.set_ylabel(("mean " if banded else "") + label + (" (95% CI band)" if banded else ""))
+                if banded:
                     ax.set_yscale("log")
                 if key.startswith("efficiency"):
                     ax.axhline(1.0, color="k", lw=0.8, ls="--")

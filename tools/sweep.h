@@ -2,11 +2,12 @@
 // configurations to compare, trials per cell, a seed.
 //
 // Cell = one combination of the axes' values; trial t of a cell = pair k = 1 + t mod (frames - 1) of
-// Monte-Carlo draw t, so every configuration in a cell sees the same data and, through the pair's sample
-// seed, the same minimal samples. Output folder: cells/cell_NNNN.csv (one per finished cell, written whole
-// and atomically), results.csv (every row), summary.csv (one row per cell and configuration), sweep.yaml (the
-// sweep as run), manifest.json. An interrupted sweep is resumed by running the same command: finished cells
-// are kept and skipped.
+// Monte-Carlo draw t (with `unit: sequence`: every pair of draw t, run through the VO loop), so every
+// configuration in a cell sees the same data and, through the pair's sample seed, the same minimal samples.
+// Output folder: cells/cell_NNNN.csv (one per finished cell, written whole and atomically), results.csv
+// (every row), summary.csv (one row per cell and configuration), sweep.yaml (the sweep as run),
+// manifest.json. An interrupted sweep is resumed by running the same command: finished cells are kept and
+// skipped.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -38,8 +39,14 @@ struct SweepCell {
   sim::Scenario scenario;
 };
 
+// What a trial is: one pair (the default; the pair metrics against the CRLB) or one whole sequence through
+// the VO loop (`unit: sequence`: the KITTI metric, per-pair errors and ATE; the only unit where the
+// sliding-window strategies run).
+enum class SweepUnit { kPair, kSequence };
+
 struct Sweep {
   std::string name, description, source;
+  SweepUnit unit = SweepUnit::kPair;
   std::string text;  // the sweep file as read
   std::uint64_t seed = 1;
   int trials = 10;
@@ -65,6 +72,7 @@ struct SweepRunOptions {
 struct SweepRunSummary {
   int cells_total = 0, cells_run = 0, cells_skipped = 0, cells_present = 0;
   long trials_run = 0;
+  bool sequences = false;  // unit: sequence (a trial is a whole sequence)
   double wall_seconds = 0;
 };
 

@@ -104,10 +104,12 @@ std::string Label(const YAML::Node& v) {
 // the YAML scalar's text through the table (the same parsing and messages as the command line and Python).
 void ApplyConfigKey(const std::string& source, const YAML::Node& value, const std::string& key,
                     EstimatorFlags* f) {
-  if (!value.IsScalar()) Fail(source, value, "configuration key '" + key + "': expects a single value, got '" + Label(value) + "'");
+  if (!value.IsScalar())
+    Fail(source, value,
+         "configuration key '" + key + "': expects a single value, got '" + Label(value) + "'");
   std::string text = value.Scalar();
-  // YAML's own spellings of a bool (yes, on, True, ...) and of a number (.inf, ...) are those values here too; a
-  // scalar YAML does not read as one is left to the table, which names what it expected.
+  // YAML's own spellings of a bool (yes, on, True, ...) and of a number (.inf, ...) are those values here
+  // too; a scalar YAML does not read as one is left to the table, which names what it expected.
   if (const OptionDescriptor* d = FindOption(key); d && d->type == OptionType::kBool) {
     bool b = false;
     if (YAML::convert<bool>::decode(value, b)) text = FormatOptionValue(b);
@@ -125,9 +127,12 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
   }
 }
 
-void CheckConfig(const std::string& source, const YAML::Node& at, const SweepConfig& c) {
+void CheckConfig(const std::string& source, const YAML::Node& at, const SweepConfig& c, SweepUnit unit) {
   try {
-    ToPairConfig(c.flags);
+    if (unit == SweepUnit::kSequence)
+      ToVoConfig(c.flags);
+    else
+      ToPairConfig(c.flags);
   } catch (const io::InputError& e) {
     Fail(source, at, "configuration '" + c.name + "': " + e.what());
   }
@@ -167,7 +172,7 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
   }
   if (!root.IsMap()) throw io::InputError(source + ": a sweep file is a map of keys (docs/sweeps.md)");
   CheckKeys(source, root, "",
-            {"name", "description", "base", "base_scenario", "overrides", "seed", "trials", "axes",
+            {"name", "description", "unit", "base", "base_scenario", "overrides", "seed", "trials", "axes",
              "configurations"});
   // Each key converted on its own, so that a wrong type names the key and its own line.
   const auto scalar = [&](const char* key, const char* expected, auto* value) {
@@ -177,14 +182,22 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
       if (!node.IsScalar()) throw YAML::Exception(node.Mark(), "not a scalar");
       *value = node.as<std::remove_pointer_t<decltype(value)>>();
     } catch (const YAML::Exception&) {
-      Fail(source, node, std::string("key '") + key + "': expects " + expected + ", got '" + Label(node) + "'");
+      Fail(source, node,
+           std::string("key '") + key + "': expects " + expected + ", got '" + Label(node) + "'");
     }
   };
   scalar("name", "a string", &s.name);
   scalar("description", "a string", &s.description);
+  std::string unit = "pair";
+  scalar("unit", "pair or sequence", &unit);
+  if (unit == "sequence")
+    s.unit = SweepUnit::kSequence;
+  else if (unit != "pair")
+    Fail(source, root["unit"], "key 'unit': expects pair or sequence, got '" + unit + "'");
   // yaml-cpp reads "-1" as an unsigned 2^64 - 1: a sign is refused before the conversion.
   if (root["seed"] && root["seed"].IsScalar() && root["seed"].Scalar().find('-') != std::string::npos)
-    Fail(source, root["seed"], "key 'seed': expects a whole number in [0, 2^64), got '" + Label(root["seed"]) + "'");
+    Fail(source, root["seed"],
+         "key 'seed': expects a whole number in [0, 2^64), got '" + Label(root["seed"]) + "'");
   scalar("seed", "a whole number in [0, 2^64)", &s.seed);
   scalar("trials", "a whole number in [1, 1000000]", &s.trials);
   if (s.trials < 1 || s.trials > 1000000)
@@ -311,7 +324,8 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     long long n = 1;
     for (const auto& d : dims)
       if ((n *= static_cast<long long>(d.second.size())) > static_cast<long long>(kMaxConfigurations))
-        Fail(source, grid, "configurations.grid: more than " + std::to_string(kMaxConfigurations) + " configurations");
+        Fail(source, grid,
+             "configurations.grid: more than " + std::to_string(kMaxConfigurations) + " configurations");
     for (int c = 0; c < static_cast<int>(n); ++c) {
       SweepConfig config;
       int rest = c;
@@ -321,7 +335,7 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
         ApplyConfigKey(source, dims[d].second[k], dims[d].first, &config.flags);
       }
       config.name = ConfigurationName(config.flags.options, config.flags.given);
-      CheckConfig(source, grid, config);
+      CheckConfig(source, grid, config, s.unit);
       s.configs.push_back(config);
     }
   }
@@ -329,15 +343,17 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
     if (!configs["list"].IsSequence()) Fail(source, configs["list"], "configurations.list: expects a list");
     // One limit however the configurations are written: the grid's and the list's together.
     if (configs["list"].size() + s.configs.size() > kMaxConfigurations)
-      Fail(source, configs["list"], "configurations: more than " + std::to_string(kMaxConfigurations) + " configurations");
+      Fail(source, configs["list"],
+           "configurations: more than " + std::to_string(kMaxConfigurations) + " configurations");
     for (const auto& item : configs["list"]) {
       CheckKeys(source, item, "configurations.list[]", ConfigKeys());
       SweepConfig config;
       for (const auto& kv : item)
         if (kv.first.as<std::string>() != "name")
           ApplyConfigKey(source, kv.second, kv.first.as<std::string>(), &config.flags);
-      config.name = item["name"] ? item["name"].as<std::string>() : ConfigurationName(config.flags.options, config.flags.given);
-      CheckConfig(source, item, config);
+      config.name = item["name"] ? item["name"].as<std::string>()
+                                 : ConfigurationName(config.flags.options, config.flags.given);
+      CheckConfig(source, item, config, s.unit);
       s.configs.push_back(config);
     }
   }
@@ -348,7 +364,8 @@ Sweep ParseSweepNodes(const std::string& text, const std::string& source, const 
       for (const auto& cell : s.cells)
         if (!cell.scenario.match_distance.enabled)
           Fail(source, configs,
-               "configuration '" + c.name + "': sampling prosac needs the scenario's match_distance block (cell " +
+               "configuration '" + c.name +
+                   "': sampling prosac needs the scenario's match_distance block (cell " +
                    std::to_string(cell.index) + " has none; docs/scenarios.md)");
   std::map<std::string, int> seen;
   for (const auto& c : s.configs)

@@ -3,9 +3,11 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <ctime>
@@ -18,6 +20,7 @@
 #include <thread>
 
 #include "sim/eval/pair_metrics.h"
+#include "sim/eval/trajectory_metrics.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
 #include "tools/progress.h"
@@ -30,12 +33,34 @@ using detail::CellCsv;
 using detail::CellPath;
 using detail::kVersion;
 using detail::ReadText;
+using detail::SequenceCellCsv;
+using detail::SequenceRow;
 using detail::TrialRow;
 using detail::WriteAggregates;
 
 namespace {
 
 void PrepareOutputFolder(const Sweep& s, const fs::path& out);
+
+// A sequence trial's row: the errors `noisevo vo` reports against the truth (AgainstTruth: per-pair means and
+// the KITTI metric on its lengths) and the ATE (evo's SE(3)-aligned RMSE).
+SequenceRow SequenceRowOf(int config, int trial, const std::vector<Rigid3>& truth, const VoResult& vo,
+                          double ms) {
+  SequenceRow r;
+  r.config = config;
+  r.trial = trial;
+  const nlohmann::json a = AgainstTruth(truth, vo);
+  r.pairs = a["pairs"].get<int>();
+  r.failed_pairs = vo.failed_pairs;
+  r.trans_err_mm_mean = a["trans_err_mm_mean"].get<double>();
+  r.rot_err_deg_mean = a["rot_err_deg_mean"].get<double>();
+  r.kitti_segments = a.value("kitti_segments", 0);
+  r.kitti_t_err_percent = r.kitti_segments > 0 ? a["kitti_t_err_percent"].get<double>() : NAN;
+  r.kitti_r_err_deg_per_m = r.kitti_segments > 0 ? a["kitti_r_err_deg_per_m"].get<double>() : NAN;
+  r.ate_rmse_m = eval::CompareTrajectories(truth, vo.world_from_cam).ate_rmse_m;
+  r.ms_per_pair = ms / std::max(1, r.pairs);
+  return r;
+}
 
 // Hidden temporary files of WriteFileAtomic (".NAME.tmp-PID-N") left by a process that was killed (kill -9,
 // power loss): removed when their process is gone from this machine or they are older than 10 minutes (a
@@ -141,17 +166,22 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
   }
   std::vector<VoConfig> configs;
   for (const SweepConfig& c : s.configs) {
-    VoConfig v = ToPairConfig(c.flags);
+    VoConfig v = s.unit == SweepUnit::kSequence ? ToVoConfig(c.flags) : ToPairConfig(c.flags);
     v.seed = s.seed;  // the sweep's: each pair's samples are seeded from (seed, frame, trial)
     configs.push_back(v);
   }
   std::vector<std::unique_ptr<sim::SequenceSimulator>> simulators(s.cells.size());
   for (int c : todo) simulators[c] = std::make_unique<sim::SequenceSimulator>(s.cells[c].scenario);
   const int nconf = static_cast<int>(configs.size());
+  const bool sequences = s.unit == SweepUnit::kSequence;
   std::vector<std::vector<TrialRow>> results(s.cells.size());
+  std::vector<std::vector<SequenceRow>> sequence_results(s.cells.size());
   std::vector<std::unique_ptr<std::atomic<int>>> remaining(s.cells.size());
   for (int c : todo) {
-    results[c].resize(static_cast<size_t>(s.trials) * nconf);
+    if (sequences)
+      sequence_results[c].resize(static_cast<size_t>(s.trials) * nconf);
+    else
+      results[c].resize(static_cast<size_t>(s.trials) * nconf);
     remaining[c] = std::make_unique<std::atomic<int>>(s.trials);
   }
   const long tasks = static_cast<long>(todo.size()) * s.trials;
@@ -168,6 +198,29 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
       const int trial = static_cast<int>(task % s.trials);
       try {
         const sim::SequenceSimulator& simulator = *simulators[c];
+        if (sequences) {
+          // The whole of Monte-Carlo draw `trial`, each configuration's VO over it (pair k seeded from
+          // (seed, k, trial), as for pairs).
+          std::vector<std::vector<StereoMatch>> pairs(simulator.num_frames());
+          for (int k = 1; k < simulator.num_frames(); ++k)
+            pairs[k] = simulator.SimulatePair(k, static_cast<std::uint64_t>(trial)).matches;
+          for (int j = 0; j < nconf; ++j) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const VoResult vo = RunVo(
+                simulator.num_frames(), [&](int k) { return pairs[k]; }, s.cells[c].scenario.rig, configs[j],
+                {}, static_cast<std::uint64_t>(trial));
+            const double ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            sequence_results[c][static_cast<size_t>(j) * s.trials + trial] =
+                SequenceRowOf(j, trial, simulator.world_from_cam(), vo, ms);
+          }
+          if (remaining[c]->fetch_sub(1) == 1) {
+            io::WriteFileAtomic(CellPath(out, c), SequenceCellCsv(s, s.cells[c], sequence_results[c]));
+            ++cells_written;
+          }
+          ++done;
+          continue;
+        }
         const int k = 1 + trial % (simulator.num_frames() - 1);
         const sim::SimulatedPair pair = simulator.SimulatePair(k, static_cast<std::uint64_t>(trial));
         const Matrix6d crlb = eval::PairCramerRaoBound(s.cells[c].scenario, pair);
@@ -210,6 +263,7 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
   if (g_signal) throw SweepInterrupted(g_signal, cells_written);
   summary.cells_run = static_cast<int>(todo.size());
   summary.trials_run = tasks;
+  summary.sequences = sequences;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const nlohmann::json extra = {
       {"status", "complete"},

@@ -38,12 +38,26 @@ std::string OptionFields(const EstimatorOptions& o) {
   return f;
 }
 
+// The columns of a `unit: sequence` row, after cell, axes, config and trial (the timing last, as for pairs).
+constexpr const char* kSequenceMetrics[] = {"kitti_t_err_percent", "kitti_r_err_deg_per_m",
+                                            "trans_err_mm_mean", "rot_err_deg_mean", "ate_rmse_m"};
+
+std::string SequenceHeader(const Sweep& s) {
+  std::string h = "cell";
+  for (const auto& a : s.axes) h += "," + a.key;
+  h += ",config,trial,pairs,failed_pairs,kitti_segments";
+  for (const char* m : kSequenceMetrics) h += std::string(",") + m;
+  return h + OptionHeader() + ",ms_per_pair\n";
+}
+
 std::string Header(const Sweep& s) {
+  if (s.unit == SweepUnit::kSequence) return SequenceHeader(s);
   std::string h = "cell";
   for (const auto& a : s.axes) h += "," + a.key;
   h += ",config,trial,frame,success,rot_err_deg,trans_err_m,trans_err_percent,e_wx,e_wy,e_wz,e_tx,e_ty,e_tz,"
        "inliers_found,precision,recall,f1,threshold_px,crlb_rot_trace,crlb_trans_trace,iterations" +
-       OptionHeader() + ",init_ms,refine_ms\n";  // the timings last: the only columns that differ between runs
+       OptionHeader() +
+       ",init_ms,refine_ms\n";  // the timings last: the only columns that differ between runs
   return h;
 }
 
@@ -109,6 +123,23 @@ std::string CellCsv(const Sweep& s, const SweepCell& cell, const std::vector<Tri
   return out;
 }
 
+std::string SequenceCellCsv(const Sweep& s, const SweepCell& cell, const std::vector<SequenceRow>& rows) {
+  std::string out = SequenceHeader(s);
+  char buf[512];
+  for (const SequenceRow& r : rows) {
+    std::string line = std::to_string(cell.index);
+    for (const auto& l : cell.labels) line += "," + l;
+    std::snprintf(buf, sizeof buf, ",%s,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g",
+                  s.configs[r.config].name.c_str(), r.trial, r.pairs, r.failed_pairs, r.kitti_segments,
+                  r.kitti_t_err_percent, r.kitti_r_err_deg_per_m, r.trans_err_mm_mean, r.rot_err_deg_mean,
+                  r.ate_rmse_m);
+    char timing[32];
+    std::snprintf(timing, sizeof timing, ",%.4f\n", r.ms_per_pair);
+    out += line + buf + OptionFields(s.configs[r.config].flags.options) + timing;
+  }
+  return out;
+}
+
 fs::path CellPath(const fs::path& out, int index) {
   char name[32];
   std::snprintf(name, sizeof name, "cell_%04d.csv", index);
@@ -130,7 +161,10 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
     const std::string text = ReadText(p);
     results += text.substr(text.find('\n') + 1);
     for (const auto& row : ReadCsv(p, &header)) {
-      if (row.size() != header.size()) throw io::InputError(p.string() + ": a row of " + std::to_string(row.size()) + " fields under a header of " + std::to_string(header.size()) + " (a damaged cell file: delete it and rerun to redo the cell)");
+      if (row.size() != header.size())
+        throw io::InputError(p.string() + ": a row of " + std::to_string(row.size()) +
+                             " fields under a header of " + std::to_string(header.size()) +
+                             " (a damaged cell file: delete it and rerun to redo the cell)");
       const std::string config = row[1 + s.axes.size()];
       auto& g = groups[{cell.index, config}];
       for (size_t c = 2 + s.axes.size(); c < row.size(); ++c)
@@ -139,68 +173,96 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
     labels[cell.index] = cell.labels;
   }
   io::WriteFileAtomic(out / "results.csv", results);
-  std::string summary = "cell";
-  for (const auto& a : s.axes) summary += "," + a.key;
-  summary += ",config,trials,success_rate";
-  for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"})
-    for (const char* st : {"mean", "median", "rmse", "std", "ci95_lo", "ci95_hi"})
-      summary += std::string(",") + m + "_" + st;
-  for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"})
-    summary += std::string(",bias_") + c + ",bias_" + c + "_ci95";
-  summary +=
-      ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_"
-      "mean,"
-      "precision_mean,recall_mean,threshold_mean,threshold_std,iterations_mean,init_ms_mean,refine_ms_mean,"
-      "crlb_bound" +
-      OptionHeader() + "\n";
   char buf[64];
   auto num = [&](double x) {
     std::snprintf(buf, sizeof buf, ",%.9g", x);
     return std::string(buf);
   };
-  for (const SweepCell& cell : s.cells) {
-    for (const SweepConfig& config : s.configs) {
-      auto it = groups.find({cell.index, config.name});
-      if (it == groups.end()) continue;
-      auto& g = it->second;
-      const int n = static_cast<int>(g["trial"].size());
-      std::string line = std::to_string(cell.index);
-      for (const auto& l : cell.labels) line += "," + l;
-      line += "," + config.name + "," + std::to_string(n);
-      line += num(Describe(g["success"]).mean);
-      for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"}) {
-        const SampleStats st = Describe(g[m]);
-        line += num(st.mean) + num(st.median) + num(st.rmse) + num(st.sd) + num(st.mean - st.ci) +
-                num(st.mean + st.ci);
+  std::string summary = "cell";
+  if (s.unit == SweepUnit::kSequence) {
+    // One row per (cell, configuration) over its sequences: each metric's mean, median, sd and Student-t CI.
+    for (const auto& a : s.axes) summary += "," + a.key;
+    summary += ",config,trials,failed_pairs_mean";
+    for (const char* m : kSequenceMetrics)
+      for (const char* st : {"mean", "median", "std", "ci95_lo", "ci95_hi"})
+        summary += std::string(",") + m + "_" + st;
+    summary += ",ms_per_pair_mean" + OptionHeader() + "\n";
+    for (const SweepCell& cell : s.cells)
+      for (const SweepConfig& config : s.configs) {
+        auto it = groups.find({cell.index, config.name});
+        if (it == groups.end()) continue;
+        auto& g = it->second;
+        std::string line = std::to_string(cell.index);
+        for (const auto& l : cell.labels) line += "," + l;
+        line += "," + config.name + "," + std::to_string(g["trial"].size()) +
+                num(Describe(g["failed_pairs"]).mean);
+        for (const char* m : kSequenceMetrics) {
+          const SampleStats st = Describe(g[m]);
+          line += num(st.mean) + num(st.median) + num(st.sd) + num(st.mean - st.ci) + num(st.mean + st.ci);
+        }
+        summary += line + num(Describe(g["ms_per_pair"]).mean) + OptionFields(config.flags.options) + "\n";
       }
-      for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"}) {
-        const SampleStats st = Describe(g[c]);
-        line += num(st.mean) + num(st.ci);
+    io::WriteFileAtomic(out / "summary.csv", summary);
+  } else {
+    for (const auto& a : s.axes) summary += "," + a.key;
+    summary += ",config,trials,success_rate";
+    for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"})
+      for (const char* st : {"mean", "median", "rmse", "std", "ci95_lo", "ci95_hi"})
+        summary += std::string(",") + m + "_" + st;
+    for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"})
+      summary += std::string(",bias_") + c + ",bias_" + c + "_ci95";
+    summary +=
+        ",cov_rot_trace,cov_trans_trace,crlb_rot_trace,crlb_trans_trace,efficiency_rot,efficiency_trans,f1_"
+        "mean,"
+        "precision_mean,recall_mean,threshold_mean,threshold_std,iterations_mean,init_ms_mean,refine_ms_mean,"
+        "crlb_bound" +
+        OptionHeader() + "\n";
+    for (const SweepCell& cell : s.cells) {
+      for (const SweepConfig& config : s.configs) {
+        auto it = groups.find({cell.index, config.name});
+        if (it == groups.end()) continue;
+        auto& g = it->second;
+        const int n = static_cast<int>(g["trial"].size());
+        std::string line = std::to_string(cell.index);
+        for (const auto& l : cell.labels) line += "," + l;
+        line += "," + config.name + "," + std::to_string(n);
+        line += num(Describe(g["success"]).mean);
+        for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"}) {
+          const SampleStats st = Describe(g[m]);
+          line += num(st.mean) + num(st.median) + num(st.rmse) + num(st.sd) + num(st.mean - st.ci) +
+                  num(st.mean + st.ci);
+        }
+        for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"}) {
+          const SampleStats st = Describe(g[c]);
+          line += num(st.mean) + num(st.ci);
+        }
+        double cov_rot = 0, cov_trans = 0;
+        for (const char* c : {"e_wx", "e_wy", "e_wz"}) cov_rot += std::pow(Describe(g[c]).sd, 2);
+        for (const char* c : {"e_tx", "e_ty", "e_tz"}) cov_trans += std::pow(Describe(g[c]).sd, 2);
+        const double crlb_rot = Describe(g["crlb_rot_trace"]).mean,
+                     crlb_trans = Describe(g["crlb_trans_trace"]).mean;
+        line += num(cov_rot) + num(cov_trans) + num(crlb_rot) + num(crlb_trans);
+        line +=
+            num(cov_rot > 0 ? crlb_rot / cov_rot : NAN) + num(cov_trans > 0 ? crlb_trans / cov_trans : NAN);
+        line += num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) +
+                num(Describe(g["recall"]).mean);
+        const SampleStats th = Describe(g["threshold_px"]);
+        line += num(th.mean) + num(th.sd) + num(Describe(g["iterations"]).mean) +
+                num(Describe(g["init_ms"]).mean) + num(Describe(g["refine_ms"]).mean);
+        line +=
+            "," + eval::CramerRaoBoundName(cell.scenario);  // the Fisher information the bound was built from
+        summary += line + OptionFields(config.flags.options) + "\n";
       }
-      double cov_rot = 0, cov_trans = 0;
-      for (const char* c : {"e_wx", "e_wy", "e_wz"}) cov_rot += std::pow(Describe(g[c]).sd, 2);
-      for (const char* c : {"e_tx", "e_ty", "e_tz"}) cov_trans += std::pow(Describe(g[c]).sd, 2);
-      const double crlb_rot = Describe(g["crlb_rot_trace"]).mean,
-                   crlb_trans = Describe(g["crlb_trans_trace"]).mean;
-      line += num(cov_rot) + num(cov_trans) + num(crlb_rot) + num(crlb_trans);
-      line += num(cov_rot > 0 ? crlb_rot / cov_rot : NAN) + num(cov_trans > 0 ? crlb_trans / cov_trans : NAN);
-      line +=
-          num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) + num(Describe(g["recall"]).mean);
-      const SampleStats th = Describe(g["threshold_px"]);
-      line += num(th.mean) + num(th.sd) + num(Describe(g["iterations"]).mean) + num(Describe(g["init_ms"]).mean) +
-              num(Describe(g["refine_ms"]).mean);
-      line +=
-          "," + eval::CramerRaoBoundName(cell.scenario);  // the Fisher information the bound was built from
-      summary += line + OptionFields(config.flags.options) + "\n";
     }
+    io::WriteFileAtomic(out / "summary.csv", summary);
   }
-  io::WriteFileAtomic(out / "summary.csv", summary);
   nlohmann::json manifest = nlohmann::json::parse(extra_manifest);
   manifest["version"] = kVersion;
   manifest["name"] = s.name;
   manifest["sweep_hash"] = std::to_string(s.Hash());
   manifest["seed"] = s.seed;
   manifest["trials_per_cell"] = s.trials;
+  manifest["unit"] = s.unit == SweepUnit::kSequence ? "sequence" : "pair";
   manifest["cells_total"] = s.cells.size();
   manifest["cells_present"] = present;
   manifest["configurations"] = nlohmann::json::array();
@@ -226,6 +288,7 @@ void PrintSummaryTable(const std::string& out, int max_rows) {
     return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
   };
   const int config = col("config");
+  const bool sequences = col("kitti_t_err_percent_mean") < static_cast<int>(header.size());
   // The cell and configuration columns are as wide as their longest entry: a value is never cut (a cut
   // "points_per_pair=1000" would read as another value).
   auto cell_name = [&](const std::vector<std::string>& r) {
@@ -238,6 +301,28 @@ void PrintSummaryTable(const std::string& out, int max_rows) {
   for (int i = 0; i < static_cast<int>(rows.size()) && i < max_rows; ++i) {
     cell_width = std::max(cell_width, static_cast<int>(cell_name(rows[i]).size()));
     config_width = std::max(config_width, static_cast<int>(rows[i][config].size()));
+  }
+  if (sequences) {  // unit: sequence
+    std::printf("%-*s %-*s %6s %18s %20s %16s %10s %9s\n", cell_width, "cell", config_width, "configuration",
+                "trials", "KITTI t_err (%)", "r_err (deg/m)", "pair err (mm)", "ATE (m)", "ms/pair");
+    int printed = 0;
+    for (const auto& r : rows) {
+      if (printed++ >= max_rows) break;
+      const auto mean_ci = [&](const std::string& m, double scale, int digits) {
+        const double v = scale * std::atof(r[col((m + "_mean").c_str())].c_str());
+        const double c = scale * std::atof(r[col((m + "_ci95_hi").c_str())].c_str()) - v;
+        char b[64];
+        std::snprintf(b, sizeof b, "%.*f+-%.*f", digits, v, digits, c);
+        return std::string(b);
+      };
+      std::printf(
+          "%-*s %-*s %6s %18s %20s %16s %10.4f %9.2f\n", cell_width, cell_name(r).c_str(), config_width,
+          r[config].c_str(), r[config + 1].c_str(), mean_ci("kitti_t_err_percent", 1, 4).c_str(),
+          mean_ci("kitti_r_err_deg_per_m", 1, 6).c_str(), mean_ci("trans_err_mm_mean", 1, 3).c_str(),
+          std::atof(r[col("ate_rmse_m_mean")].c_str()), std::atof(r[col("ms_per_pair_mean")].c_str()));
+    }
+    if (printed < static_cast<int>(rows.size())) std::printf("... %zu rows in all\n", rows.size());
+    return;
   }
   std::printf("%-*s %-*s %6s %16s %16s %8s %6s %9s\n", cell_width, "cell", config_width, "configuration",
               "trials", "rot err (deg)", "trans err (mm)", "eff(t)", "F1", "ms/pair");

@@ -249,7 +249,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   t.push_back(Named(
-      Field("refine_cost", kRefine, &RefineOptions::cost, "", "motion ba",
+      Field("refine_cost", kRefine, &RefineOptions::cost, "", "motion ba window",
             "refinement cost: fitted (the initialiser's own noise model, the paper's) or squared (least "
             "squares on its inliers, the same refinement for every initialiser)"),
       "(%s)"));
@@ -260,17 +260,18 @@ std::vector<OptionDescriptor> BuildTable() {
                 "feature weights in scoring and refinement: none, or viso2 (LIBVISO2's, eq. viso_weight)"),
             "+%s"));
   t.push_back(Named(
-      Field("classification", kRefine, &RefineOptions::classification, "", "motion ba ba_noise",
+      Field("classification", kRefine, &RefineOptions::classification, "",
+            "motion ba ba_noise window window_noise",
             "inliers during refinement: paper (the initialiser's) or two_view (re-classified by the two-view "
             "residual under the refined motion, docs/refinement.md)"),
       ":%s"));
   t.push_back(Named(
-      Field("backend", kRefine, &RefineOptions::backend, "", "motion ba ba_noise",
+      Field("backend", kRefine, &RefineOptions::backend, "", "motion ba ba_noise window window_noise",
             "refinement solver: gauss_newton (the dedicated core) or ceres (Ceres Solver, the reference; the "
             "same minimum)"),
       "@%s"));
   {
-    auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, "", "ba_noise",
+    auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, "", "ba_noise window_noise",
                    "degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)");
     d.name_part = [](const EO& o, bool) {
       const double nu = o.refine.noise_dof;
@@ -286,14 +287,16 @@ std::vector<OptionDescriptor> BuildTable() {
           "point"),
       "(em=%s)"));
   for (auto d :
-       {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "", "motion ba ba_noise",
+       {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "",
+              "motion ba ba_noise window window_noise",
               "iterations per solve (ba_noise: per BA solve inside its EM)"),
         Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
               "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
               "inliers changed (0: none, the initialiser's inliers are kept)"),
         Field("window", kRefine, &RefineOptions::window_frames, "frames", "window window_noise",
               "frames in the sliding window (the oldest is the gauge; 2: two-view BA)"),
-        Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "", "motion ba ba_noise",
+        Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "",
+              "motion ba ba_noise window window_noise",
               "function, gradient and parameter tolerance of each solve (both back ends)"),
         Field("autodiff", kRefine, &RefineOptions::autodiff, "", "ceres",
               "automatic instead of analytic Jacobians (for comparison and benchmarks)"),

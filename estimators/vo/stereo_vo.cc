@@ -43,7 +43,7 @@ PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoR
 }
 
 VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)>& load, const StereoRig& rig,
-               const VoConfig& config, const std::function<void(int)>& progress) {
+               const VoConfig& config, const std::function<void(int)>& progress, std::uint64_t trial) {
   VoResult result;
   result.world_from_cam.push_back(Rigid3::Identity());
   std::vector<Rigid3>& poses = result.world_from_cam;
@@ -52,7 +52,7 @@ VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)
   if (IsWindow(config.refine.strategy)) window.emplace(rig, config.refine);
   for (int k = 1; k < num_frames; ++k) {
     const std::vector<StereoMatch> matches = load(k);
-    PairEstimate p = EstimatePair(matches, rig, config, k, 0, k > 1 ? &previous_motion : nullptr);
+    PairEstimate p = EstimatePair(matches, rig, config, k, trial, k > 1 ? &previous_motion : nullptr);
     if (!p.success) {
       ++result.failed_pairs;
       p.curr_from_prev = previous_motion;  // constant velocity

@@ -7,6 +7,7 @@
 // (constant velocity; the identity for the first pair), and the run goes on.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -52,8 +53,8 @@ struct VoResult {
 };
 
 // Runs pairs 1 .. num_frames-1; `load(k)` gives pair k's matches (it may throw, e.g. on a bad file);
-// `progress(k)` is called after each pair.
+// `progress(k)` is called after each pair. Pair k's samples are seeded from (config.seed, k, trial).
 VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)>& load, const StereoRig& rig,
-               const VoConfig& config, const std::function<void(int)>& progress = {});
+               const VoConfig& config, const std::function<void(int)>& progress = {}, std::uint64_t trial = 0);
 
 }  // namespace noisevo
