@@ -11,6 +11,8 @@
 #include <set>
 
 #include "estimators/geometry/rigid3.h"
+#include "estimators/geometry/so3.h"
+#include "estimators/refine/levenberg_marquardt.h"
 #include "estimators/refine/window_bundle.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
@@ -41,6 +43,14 @@ VoResult RunOn(const sim::SequenceSimulator& simulator, const sim::Scenario& s, 
         return m;
       },
       s.rig, config);
+}
+
+// The error of a pose in the (w, t) tangent: R = Exp(w) R_true, t = Exp(w) t_true + dt.
+Vector6d PoseError(const Rigid3& estimate, const Rigid3& truth) {
+  const Eigen::Quaterniond dq = estimate.rotation * truth.rotation.conjugate();
+  Vector6d e;
+  e << LogQuaternion(dq), estimate.translation - dq * truth.translation;
+  return e;
 }
 
 // Largest distance between two trajectories' poses (translation, m; rotation, rad).
@@ -105,7 +115,7 @@ TEST(SlidingWindow, WithoutTracksTheWindowIsChainedTwoViewBa) {
 
 // Tracks tie the pairs together: over 8 sequences of 15 pairs (300 rows, Gaussian 0.5 px, 30% outliers) the
 // window (K = 5) lowers the mean per-pair error of two-view BA, and window_noise that of BA + inlier noise
-// (measured: 5.5% and 8.5%; the two runs share their data, so the difference is far above its noise).
+// (measured: 7.3% and 7.0%; the two runs share their data, so the difference is far above its noise).
 TEST(SlidingWindow, TracksLowerThePairError) {
   double ba = 0, window = 0, ba_noise = 0, window_noise = 0;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
@@ -157,14 +167,71 @@ TEST(SlidingWindow, ATrackThatSkippedAPairStartsANewPoint) {
   EXPECT_EQ(fresh.pairs[5].window.points, reused.pairs[5].window.points);
 }
 
-// The window's Cramer-Rao bound on the relative motion, against the pair's. Frame k's final estimate comes
-// from the window of frames k-1 .. k+3 (frame k-1 its gauge, so that pose is the relative motion k-1 -> k):
-// its bound is that window's Fisher information (all its tracks, points marginalised) inverted, the pair's
-// the same for pair k's rows alone. On Gaussian noise both estimators sit at their bounds, so the measured
-// ratio of the windowed to the two-view RMS error is the bounds' ratio: the window's gain is what the
-// information allows.
+// The Cramer-Rao bound (trace, m^2) of pair j's relative translation (frames j-1 -> j) from the inlier rows
+// of pairs first+1 .. last, their tracks joined as the window joins them, the points marginalised, frame
+// `first` the gauge; the relative motion's error carried from (pose j-1, pose j)'s by central differences in
+// their tangents. Gaussian noise sigma on every coordinate.
+double RelativeTranslationBound(const StereoRig& rig, const std::vector<sim::SimulatedPair>& sim_pairs,
+                                const std::vector<Rigid3>& truth, double sigma, int first, int last, int j) {
+  WindowState state;
+  for (int f = first; f <= last; ++f) state.cam_from_ref.push_back(truth[f].Inverse() * truth[first]);
+  std::vector<WindowObservation> obs;
+  std::map<std::int64_t, std::pair<int, int>> track_point;  // track -> (point, last frame)
+  for (int k = first + 1; k <= last; ++k) {
+    const sim::SimulatedPair& p = sim_pairs[k];
+    for (size_t i = 0; i < p.matches.size(); ++i) {
+      const sim::MatchTruth& t = p.truth[i];
+      const int f = k - 1 - first;
+      int point;
+      const auto it = track_point.find(t.track);
+      if (t.track >= 0 && it != track_point.end() && it->second.second == f) {
+        point = it->second.first;
+      } else {
+        point = static_cast<int>(state.points.size());
+        state.points.push_back(truth[first].Inverse() * truth[k - 1] * t.point_prev);
+        obs.push_back(WindowObservation{point, f, t.clean_prev, 1.0});
+      }
+      obs.push_back(WindowObservation{point, f + 1, t.clean_curr, 1.0});
+      if (t.track >= 0) track_point[t.track] = {point, f + 1};
+    }
+  }
+  Eigen::MatrixXd info;
+  EXPECT_TRUE(
+      WindowInformation(obs, rig, Eigen::Matrix3d::Identity() / sigma, RobustLoss::Squared(), state, &info));
+  const Eigen::MatrixXd cov = info.inverse();
+  // The relative motion's error against (pose j-1, pose j)'s, by central differences in their tangents.
+  const int a = j - 1 - first, b = j - first;
+  const Rigid3 rel = state.cam_from_ref[b] * state.cam_from_ref[a].Inverse();
+  Eigen::Matrix<double, 6, 12> J;
+  for (int d = 0; d < 12; ++d) {
+    const double h = 1e-6;
+    Vector6d step = Vector6d::Zero();
+    step(d % 6) = h;
+    Rigid3 plus[2] = {state.cam_from_ref[a], state.cam_from_ref[b]}, minus[2] = {plus[0], plus[1]};
+    Rigid3& p = plus[d / 6];
+    Rigid3& m = minus[d / 6];
+    lm::Perturb(p.rotation, p.translation, step, &p.rotation, &p.translation);
+    lm::Perturb(m.rotation, m.translation, -step, &m.rotation, &m.translation);
+    J.col(d) = (PoseError(plus[1] * plus[0].Inverse(), rel) - PoseError(minus[1] * minus[0].Inverse(), rel)) /
+               (2 * h);
+  }
+  Eigen::Matrix<double, 12, 12> C = Eigen::Matrix<double, 12, 12>::Zero();  // pose 0 (the gauge) is exact
+  for (int u = 0; u < 2; ++u)
+    for (int v = 0; v < 2; ++v)
+      if ((u ? b : a) > 0 && (v ? b : a) > 0)
+        C.block<6, 6>(6 * u, 6 * v) = cov.block<6, 6>(6 * ((u ? b : a) - 1), 6 * ((v ? b : a) - 1));
+  return (J * C * J.transpose()).block<3, 3>(3, 3).trace();
+}
+
+// The window's Cramer-Rao bound on the relative motion, against the pair's. Pair j's output motion comes from
+// the window whose newest frame is j + lag (K = 5, lag 1: frames j-3 .. j+1, fewer at the sequence's ends):
+// its bound is that window's Fisher information (all its tracks, points marginalised, the oldest frame the
+// gauge) inverted and carried to the relative motion j-1 -> j; the pair's is the same for pair j's rows
+// alone. On Gaussian noise both estimators sit at their bounds, so the measured ratio of the windowed to the
+// two-view RMS error is the bounds' ratio: the window's gain is what the information allows.
 TEST(SlidingWindow, ItsGainIsWhatItsCramerRaoBoundAllows) {
   const double sigma = 0.5;
+  const int K = 5, lag = SlidingWindow::OutputLag(K);
   double bound_window = 0, bound_pair = 0, err_window = 0, err_pair = 0;
   int pairs = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
@@ -175,44 +242,17 @@ TEST(SlidingWindow, ItsGainIsWhatItsCramerRaoBoundAllows) {
     for (int k = 1; k < frames; ++k) sim_pairs[k] = simulator.SimulatePair(k);
     const std::vector<Rigid3>& truth = simulator.world_from_cam();
     const VoResult ba = RunOn(simulator, s, RefineStrategy::kBundle);
-    const VoResult window = RunOn(simulator, s, RefineStrategy::kWindow);
-    // The bound of the relative motion k-1 -> k from frames first .. last (pair k's rows alone when last =
-    // k).
-    const auto bound = [&](int first, int last) {
-      WindowState state;
-      for (int f = first; f <= last; ++f) state.cam_from_ref.push_back(truth[f].Inverse() * truth[first]);
-      std::vector<WindowObservation> obs;
-      std::map<std::int64_t, std::pair<int, int>> track_point;  // track -> (point, last frame)
-      for (int k = first + 1; k <= last; ++k) {
-        const sim::SimulatedPair& p = sim_pairs[k];
-        for (size_t i = 0; i < p.matches.size(); ++i) {
-          const sim::MatchTruth& t = p.truth[i];
-          const int f = k - 1 - first;
-          int point;
-          const auto it = track_point.find(t.track);
-          if (t.track >= 0 && it != track_point.end() && it->second.second == f) {
-            point = it->second.first;
-          } else {
-            point = static_cast<int>(state.points.size());
-            state.points.push_back(truth[first].Inverse() * truth[k - 1] * t.point_prev);
-            obs.push_back(WindowObservation{point, f, t.clean_prev, 1.0});
-          }
-          obs.push_back(WindowObservation{point, f + 1, t.clean_curr, 1.0});
-          if (t.track >= 0) track_point[t.track] = {point, f + 1};
-        }
-      }
-      Eigen::MatrixXd info;
-      EXPECT_TRUE(WindowInformation(obs, s.rig, Eigen::Matrix3d::Identity() / sigma, RobustLoss::Squared(),
-                                    state, &info));
-      const Eigen::MatrixXd cov = info.inverse();
-      return cov.block<3, 3>(3, 3).trace();  // frame first + 1's translation: the relative motion's
+    const VoResult window = RunOn(simulator, s, RefineStrategy::kWindow, K);
+    const auto bound = [&](int first, int last, int j) {
+      return RelativeTranslationBound(s.rig, sim_pairs, truth, sigma, first, last, j);
     };
-    for (int k = 1; k < frames; ++k) {
-      bound_pair += bound(k - 1, k);
-      bound_window += bound(k - 1, std::min(k + 3, frames - 1));
-      const Rigid3 true_motion = truth[k].Inverse() * truth[k - 1];
-      err_pair += std::pow(TranslationDistance(ba.pairs[k - 1].curr_from_prev, true_motion), 2);
-      err_window += std::pow(TranslationDistance(window.pairs[k - 1].curr_from_prev, true_motion), 2);
+    for (int j = 1; j < frames; ++j) {
+      const int newest = std::min(j + lag, frames - 1);
+      bound_pair += bound(j - 1, j, j);
+      bound_window += bound(std::max(0, newest - K + 1), newest, j);
+      const Rigid3 true_motion = truth[j].Inverse() * truth[j - 1];
+      err_pair += std::pow(TranslationDistance(ba.pairs[j - 1].curr_from_prev, true_motion), 2);
+      err_window += std::pow(TranslationDistance(window.pairs[j - 1].curr_from_prev, true_motion), 2);
       ++pairs;
     }
   }
@@ -225,7 +265,39 @@ TEST(SlidingWindow, ItsGainIsWhatItsCramerRaoBoundAllows) {
       pairs, 1e3 * std::sqrt(err_pair / pairs), 1e3 * std::sqrt(bound_pair / pairs),
       1e3 * std::sqrt(err_window / pairs), 1e3 * std::sqrt(bound_window / pairs), measured_ratio,
       bound_ratio);
-  EXPECT_NEAR(measured_ratio, bound_ratio, 0.06);
+  EXPECT_NEAR(measured_ratio, bound_ratio, 0.05);
+}
+
+// The bound on a pair's relative translation with P frames before it and F after (docs/refinement.md's
+// table): frames on either side lower it, the middle of five frames more than their end, and no window gains
+// more than the information of the whole sequence. 6 sequences of 26 frames, the pairs 9 .. 17 (8 frames
+// either side).
+TEST(SlidingWindow, TheBoundByFramesBeforeAndAfterThePair) {
+  const double sigma = 0.5;
+  const std::vector<std::pair<int, int>> placements = {{0, 0}, {0, 1}, {1, 0}, {0, 3}, {1, 2},
+                                                       {2, 1}, {3, 0}, {4, 3}, {8, 8}};
+  std::vector<double> sum(placements.size(), 0.0);
+  int n = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const sim::Scenario s = TrackedKitti(sigma, 0.0, 26, seed);
+    const sim::SequenceSimulator simulator(s);
+    std::vector<sim::SimulatedPair> sim_pairs(simulator.num_frames());
+    for (int k = 1; k < simulator.num_frames(); ++k) sim_pairs[k] = simulator.SimulatePair(k);
+    for (int j = 9; j + 8 < simulator.num_frames(); ++j, ++n)
+      for (size_t i = 0; i < placements.size(); ++i)
+        sum[i] += RelativeTranslationBound(s.rig, sim_pairs, simulator.world_from_cam(), sigma,
+                                           j - 1 - placements[i].first, j + placements[i].second, j);
+  }
+  std::vector<double> rms(placements.size());
+  for (size_t i = 0; i < placements.size(); ++i) {
+    rms[i] = 1e3 * std::sqrt(sum[i] / n);
+    std::printf("frames before %d, after %d: RMS bound %.3f mm (%.3f of two-view BA's)\n",
+                placements[i].first, placements[i].second, rms[i], rms[i] / rms[0]);
+  }
+  for (size_t i = 1; i < placements.size(); ++i) EXPECT_LT(rms[i], rms[0]);
+  EXPECT_LT(rms[5], rms[3]);        // (2, 1), the middle of K = 5, below (0, 3), its end
+  EXPECT_LT(rms[8], rms[5]);        // more frames: lower still
+  EXPECT_GT(rms[8], 0.8 * rms[0]);  // but a window gains at most ~13% per pair on these tracks
 }
 
 // A pair that fails brings no observations; the window after it holds fewer than four observations in its

@@ -44,7 +44,7 @@ assert all(p["window"]["solved"] for p in window["pairs"]), [p["window"] for p i
 assert max(p["window"]["frames"] for p in window["pairs"]) == 5
 b, w = ba["against_truth"]["trans_err_mm_mean"], window["against_truth"]["trans_err_mm_mean"]
 print("KITTI 06 frames 0-15, mean per-pair translation error: ba %.2f mm, window %.2f mm" % (b, w))
-assert w <= 1.02 * b, (w, b)  # measured: 17.13 and 16.67 mm
+assert w <= 1.02 * b, (w, b)  # measured: 17.13 and 16.28 mm
 PY
 check track_max_px_nan 2 "$noisevo" temporal-stats --track-max-px nan "$data"/seq07_left/image_0/00000{0,1}.png
 expect_stderr track_max_px_nan "--track-max-px"

@@ -86,6 +86,9 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   report.observations = static_cast<int>(obs.size());
   const auto finish = [&](const std::string& failure) {
     report.failure = failure;
+    // The output: pair k - lag's motion from this window, where it sits in the middle (see the header); the
+    // window's refined poses when it was solved, the pairs' own chain when not.
+    if (const int j = k - OutputLag(options_.window_frames); j >= 1) Finalise(j, *world_from_cam);
     report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return report;
   };
@@ -183,6 +186,22 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     (*world_from_cam)[first + f] = world_from_ref * state.cam_from_ref[f].Inverse();
   report.solved = true;
   return finish("");
+}
+
+void SlidingWindow::Finalise(int j, const std::vector<Rigid3>& world_from_cam) {
+  if (static_cast<int>(output_.size()) <= j) output_.resize(j + 1), final_.resize(j + 1, 0);
+  output_[j] = world_from_cam[j].Inverse() * world_from_cam[j - 1];
+  final_[j] = 1;
+}
+
+void SlidingWindow::Finish(std::vector<Rigid3>* world_from_cam) {
+  const int last = static_cast<int>(world_from_cam->size()) - 1;
+  for (int j = std::max(1, last - OutputLag(options_.window_frames) + 1); j <= last; ++j)
+    Finalise(j, *world_from_cam);
+  for (int j = 1; j <= last; ++j) {
+    if (j >= static_cast<int>(final_.size()) || !final_[j]) Finalise(j, *world_from_cam);
+    (*world_from_cam)[j] = (*world_from_cam)[j - 1] * output_[j].Inverse();
+  }
 }
 
 }  // namespace noisevo

@@ -23,12 +23,19 @@
 //   the window's fitted parameters per residual dimension (the points' share removes the Neyman-Scott bias
 //   to first order), each step a few iterations of the window under Sigma^-1/2, the last a full solve (at
 //   most kWindowEmRounds; a generalised EM).
+// - The output is a fixed-lag smoother's: pair j's motion is taken from the window in which it sits in the
+//   middle, the window whose newest frame is j + lag, lag = floor((K - 2) / 2) (K = 5: frames j-3 .. j+1, two past
+//   frames and one future), not from the last window that moves frame j (where frame j-1 is the gauge and only
+//   future frames inform it). The window's Cramer-Rao bound on the relative motion says why: on the simulator's
+//   KITTI-like tracks, 0.90 of the pair's bound in the middle against 0.94 at the gauge (docs/refinement.md).
+//   The trajectory is the chain of these motions (Finish); the last `lag` pairs come from the last window.
 // - Old frames leave by being dropped: the oldest frame of the window is held fixed (the gauge) at its last
 //   estimate, and nothing is kept of the frames before it (no marginalisation prior). This is the local BA of
 //   ORB-SLAM2 (fixed keyframes) rather than the marginalisation of DSO or basalt.
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <deque>
 #include <limits>
 #include <string>
@@ -70,6 +77,12 @@ class SlidingWindow {
   WindowReport Add(int k, const std::vector<StereoMatch>& matches, const RefineReport& refine, bool success,
                    std::vector<Rigid3>* world_from_cam);
 
+  // After the last pair: rewrites `world_from_cam` (frames 0..last) as the chain of each pair's output motion.
+  void Finish(std::vector<Rigid3>* world_from_cam);
+
+  // Pair k - lag is output after pair k's window.
+  static int OutputLag(int window_frames) { return std::max(0, (window_frames - 2) / 2); }
+
  private:
   struct Row {
     Eigen::Vector3d z_prev, z_curr, point_prev;  // point_prev: the pair's BA point, frame k-1
@@ -81,8 +94,12 @@ class SlidingWindow {
   };
   StereoRig rig_;
   RefineOptions options_;
+  void Finalise(int j, const std::vector<Rigid3>& world_from_cam);
+
   std::deque<Pair> pairs_;  // the pairs inside the window, oldest first
   WindowWorkspace workspace_;
+  std::vector<Rigid3> output_;  // per pair j: its output curr_from_prev, once final_[j]
+  std::vector<char> final_;
 };
 
 }  // namespace noisevo

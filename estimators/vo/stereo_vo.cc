@@ -66,8 +66,10 @@ VoResult RunVo(int num_frames, const std::function<std::vector<StereoMatch>(int)
     result.pairs.push_back(std::move(p));
     if (progress) progress(k);
   }
-  if (window)  // the window moved earlier frames after their pair: each pair's motion from its final poses
+  if (window) {  // the trajectory is the chain of each pair's output motion (the window where it sat in the middle)
+    window->Finish(&poses);
     for (int k = 1; k < num_frames; ++k) result.pairs[k - 1].curr_from_prev = poses[k].Inverse() * poses[k - 1];
+  }
   return result;
 }
 

@@ -43,9 +43,9 @@ PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoR
                           const Rigid3* motion_prior = nullptr);
 
 // With a window strategy (kWindow, kWindowNoise) each pair's estimate is refined by the sliding window
-// (vo/sliding_window.h) as frames arrive: world_from_cam holds each frame's last window estimate, and each
-// pair's curr_from_prev is then the motion between its frames' final poses (refine.curr_from_prev keeps the
-// pair's own two-view estimate).
+// (vo/sliding_window.h) as frames arrive: each pair's curr_from_prev is its motion in the window where it sat
+// in the middle (a fixed-lag smoother), world_from_cam their chain (refine.curr_from_prev keeps the pair's own
+// two-view estimate).
 struct VoResult {
   std::vector<Rigid3> world_from_cam;  // T_0 = I, T_k = T_{k-1} X_k^-1
   std::vector<PairEstimate> pairs;     // pairs[k - 1] is pair k
