@@ -53,6 +53,16 @@ SolverSummary SummaryOf(const ceres::Solver::Summary& c) {
   return s;
 }
 
+// Solves with the points eliminated first (`ordering`: points in group 0, poses in group 1; taken over).
+SolverSummary SolveSchur(const RefineOptions& o, ceres::ParameterBlockOrdering* ordering,
+                         ceres::Problem* problem) {
+  ceres::Solver::Options options = SolverOptions(o, true);
+  options.linear_solver_ordering.reset(ordering);
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, problem, &summary);
+  return SummaryOf(summary);
+}
+
 ceres::Problem::Options ProblemOptions() {
   ceres::Problem::Options p;
   p.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -87,15 +97,14 @@ SolverSummary SolveMotionCeres(const std::vector<Row>& rows, const StereoRig& ri
   std::vector<std::unique_ptr<ceres::LossFunction>> owned;
   for (const Row& row : rows) {
     ceres::CostFunction* cost =
-        o.autodiff ? static_cast<ceres::CostFunction*>(
-                         new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(
-                             new MotionResidualAutoDiff{
-                                 rig, row.point, row.z_curr,
-                                 row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening)
-                                              : model.whitening}))
-                   : new MotionCost(rig, row.point, row.z_curr,
-                                    row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening)
-                                                 : model.whitening);
+        o.autodiff
+            ? static_cast<ceres::CostFunction*>(
+                  new ceres::AutoDiffCostFunction<MotionResidualAutoDiff, 3, 4, 3>(new MotionResidualAutoDiff{
+                      rig, row.point, row.z_curr,
+                      row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening) : model.whitening}))
+            : new MotionCost(
+                  rig, row.point, row.z_curr,
+                  row.whitened ? Eigen::Matrix3d(row.row_whitening * model.whitening) : model.whitening);
     problem.AddResidualBlock(cost, BlockLoss(loss.get(), row.weight, o.viso2_weights, &owned), x.q, x.t);
   }
   problem.SetManifold(x.q, new ceres::EigenQuaternionManifold);
@@ -140,11 +149,7 @@ SolverSummary SolveBundleCeres(const std::vector<Row>& rows, const StereoRig& ri
   ordering->AddElementToGroup(x.q, 1);
   ordering->AddElementToGroup(x.t, 1);
   problem.SetManifold(x.q, new ceres::EigenQuaternionManifold);
-  ceres::Solver::Options options = SolverOptions(o, true);
-  options.linear_solver_ordering.reset(ordering);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  const SolverSummary s = SummaryOf(summary);
+  const SolverSummary s = SolveSchur(o, ordering, &problem);
   if (s.usable) {
     *motion = x.ToRigid3();
     *points = std::move(y);
@@ -188,11 +193,7 @@ SolverSummary SolveWindowCeres(const std::vector<WindowObservation>& obs, const 
       problem.SetParameterBlockConstant(poses[f].t);
     }
   }
-  ceres::Solver::Options options = SolverOptions(o, true);
-  options.linear_solver_ordering.reset(ordering);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  const SolverSummary s = SummaryOf(summary);
+  const SolverSummary s = SolveSchur(o, ordering, &problem);
   if (s.usable) {
     for (int f = 1; f < frames; ++f) state->cam_from_ref[f] = poses[f].ToRigid3();
     state->points = std::move(y);

@@ -19,6 +19,7 @@ using lm::kMinDepth;
 using lm::LevenbergMarquardt;
 using lm::Perturb;
 using lm::StepInfo;
+using lm::StepInfoOf;
 namespace {
 
 // Motion only: H, g, cost at (R, t).
@@ -152,7 +153,8 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   MotionBuffers buffers(m.padded);
   MotionProblem p{m, rig, W, loss, buffers, motion->rotation, {}, motion->translation, {}, {}, {}, {}};
   const MotionKernelParams start = MakeMotionKernelParams(p.q.toRotationMatrix(), p.t, W, rig);
-  if (!MotionCost(m, start, loss, &buffers, &p.current.cost) || !MotionNormal(m, start, buffers, &p.current)) {
+  if (!MotionCost(m, start, loss, &buffers, &p.current.cost) ||
+      !MotionNormal(m, start, buffers, &p.current)) {
     Finish(&summary, Termination::kFailure, "the start puts a point at or behind the camera");
     return summary;
   }
@@ -299,21 +301,16 @@ struct BundleProblem {
     Vector6d b = current.gm;
     for (int u = 0; u < 6; ++u) b(u) += reduced[21 + u];
     dm = S.ldlt().solve(-b);
-    const BundleStepSums sums = BundleBackSubstitute(ws.current, ws.pinv, static_cast<int>(points.size()), dm.data(),
-                                                     points.data(), ws.trial_points.data());
+    const BundleStepSums sums = BundleBackSubstitute(ws.current, ws.pinv, static_cast<int>(points.size()),
+                                                     dm.data(), points.data(), ws.trial_points.data());
     const double step2 = dm.squaredNorm() + sums.step2, x2 = 1.0 + t.squaredNorm() + sums.x2;
     const double g_dot = current.gm.dot(dm) + sums.g_dot, dHd = dm.dot(current.Hmm * dm) + sums.dHd;
-    StepInfo info;
-    info.finite = std::isfinite(step2);
-    info.norm = std::sqrt(step2);
-    info.x_norm = std::sqrt(x2);
-    info.predicted = -(g_dot + 0.5 * dHd);
-    return info;
+    return StepInfoOf(step2, x2, g_dot, dHd);
   }
   double TrialCost() {
     Perturb(q, t, dm, &q_new, &t_new);
-    if (!EvaluateBundle(ws.rows, rig, W, loss, joint, q_new.toRotationMatrix(), t_new, ws.trial_points, &trial,
-                        &ws.trial))
+    if (!EvaluateBundle(ws.rows, rig, W, loss, joint, q_new.toRotationMatrix(), t_new, ws.trial_points,
+                        &trial, &ws.trial))
       trial.cost = std::numeric_limits<double>::infinity();
     return trial.cost;
   }
@@ -340,8 +337,10 @@ SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const S
   }
   ws->Resize(n);
   FillBundleRows(rows, &ws->rows);
-  BundleProblem p{rig, W, loss, joint, *ws, *points, motion->rotation, {}, motion->translation, {}, {}, {}, {}};
-  if (!EvaluateBundle(ws->rows, rig, W, loss, joint, p.q.toRotationMatrix(), p.t, *points, &p.current, &ws->current)) {
+  BundleProblem p{rig, W,  loss, joint, *ws, *points, motion->rotation, {}, motion->translation,
+                  {},  {}, {},   {}};
+  if (!EvaluateBundle(ws->rows, rig, W, loss, joint, p.q.toRotationMatrix(), p.t, *points, &p.current,
+                      &ws->current)) {
     Finish(&summary, Termination::kFailure, "the start puts a point at or behind a camera");
     return summary;
   }

@@ -60,6 +60,16 @@ struct StepInfo {
   double predicted = 0.0;  // the model's predicted decrease -(g.dx + dx.H.dx / 2)
 };
 
+// A step's information from its sums: |dx|^2, |x|^2 (with the 1 of the scale), g.dx and dx.H.dx.
+inline StepInfo StepInfoOf(double step2, double x2, double g_dot, double dHd) {
+  StepInfo info;
+  info.finite = std::isfinite(step2);
+  info.norm = std::sqrt(step2);
+  info.x_norm = std::sqrt(x2);
+  info.predicted = -(g_dot + 0.5 * dHd);
+  return info;
+}
+
 inline void Finish(SolverSummary* s, Termination termination, const char* message) {
   s->usable = termination != Termination::kFailure;
   s->termination = termination;

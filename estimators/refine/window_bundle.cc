@@ -142,8 +142,7 @@ struct WindowProblem {
     ws.ldlt.compute(ws.S);
     ws.dx.noalias() = ws.ldlt.solve(ws.b);
     ws.dx *= -1.0;
-    lm::StepInfo info;
-    if (ws.ldlt.info() != Eigen::Success || !ws.dx.allFinite()) return info;
+    if (ws.ldlt.info() != Eigen::Success || !ws.dx.allFinite()) return lm::StepInfo{};
     double step2 = ws.dx.squaredNorm(), x2 = 1.0;
     double g_dot = 0.0, dHd = 0.0;
     for (int f = 1; f < Frames(); ++f) {
@@ -171,11 +170,7 @@ struct WindowProblem {
         if (o.frame > 0) dHd += 2.0 * ws.dx.segment<6>(6 * (o.frame - 1)).dot(c.hfp[ws.order[k]] * dp);
       }
     }
-    info.finite = std::isfinite(step2);
-    info.norm = std::sqrt(step2);
-    info.x_norm = std::sqrt(x2);
-    info.predicted = -(g_dot + 0.5 * dHd);
-    return info;
+    return lm::StepInfoOf(step2, x2, g_dot, dHd);
   }
   double TrialCost() {
     ws.trial_poses[0] = state.cam_from_ref[0];
