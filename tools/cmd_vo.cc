@@ -62,10 +62,15 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
   j["refine_ms"] = p.refine_ms;
   if (p.window.frames > 0) {  // a window strategy
     const WindowReport& w = p.window;
-    nlohmann::json wj = {{"solved", w.solved},         {"frames", w.frames},
-                         {"points", w.points},         {"observations", w.observations},
-                         {"inliers", w.inliers},       {"iterations", w.iterations},
-                         {"reclassifications", w.reclassifications}, {"ms", w.ms}};
+    nlohmann::json wj = {{"solved", w.solved},
+                         {"frames", w.frames},
+                         {"points", w.points},
+                         {"observations", w.observations},
+                         {"inliers", w.inliers},
+                         {"iterations", w.iterations},
+                         {"reclassifications", w.reclassifications},
+                         {"termination", w.termination},
+                         {"ms", w.ms}};
     if (!w.solved) wj["failure"] = w.failure;
     if (w.em_iterations > 0) wj["em_iterations"] = w.em_iterations, wj["sigma"] = Matrix3Json(w.sigma);
     j["window"] = wj;
@@ -85,7 +90,9 @@ nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, con
     rot_deg.push_back(RotationDistance(result.pairs[k - 1].curr_from_prev, true_motion) * 180.0 / M_PI);
   }
   const SampleStats t = Describe(trans_mm), r = Describe(rot_deg);
-  const auto ci = [](const SampleStats& s) { return s.n > 1 ? nlohmann::json(s.ci) : nlohmann::json(nullptr); };
+  const auto ci = [](const SampleStats& s) {
+    return s.n > 1 ? nlohmann::json(s.ci) : nlohmann::json(nullptr);
+  };
   nlohmann::json j;
   j["pairs"] = t.n;
   j["trans_err_mm_mean"] = t.mean;
@@ -94,23 +101,27 @@ nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, con
   j["rot_err_deg_ci95"] = ci(r);
   // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path.
   const double path = eval::TrajectoryDistances(world_from_cam_truth).back();
-  std::vector<double> lengths = path >= 200 ? eval::KittiLengths() : std::vector<double>{path / 8, path / 4, path / 2};
+  std::vector<double> lengths =
+      path >= 200 ? eval::KittiLengths() : std::vector<double>{path / 8, path / 4, path / 2};
   if (path > 0 && world_from_cam_truth.size() == result.world_from_cam.size()) {
-    const eval::KittiResult k = eval::KittiOdometryError(world_from_cam_truth, result.world_from_cam, lengths);
+    const eval::KittiResult k =
+        eval::KittiOdometryError(world_from_cam_truth, result.world_from_cam, lengths);
     j["path_m"] = path;
     j["kitti_lengths_m"] = lengths;
     j["kitti_segments"] = k.segments;
-    if (k.segments > 0) j["kitti_t_err_percent"] = k.t_err_percent, j["kitti_r_err_deg_per_m"] = k.r_err_deg_per_m;
+    if (k.segments > 0)
+      j["kitti_t_err_percent"] = k.t_err_percent, j["kitti_r_err_deg_per_m"] = k.r_err_deg_per_m;
   }
   return j;
 }
 
 void PrintAgainstTruth(const nlohmann::json& j) {
   const auto ci = [&](const char* key) { return j[key].is_null() ? NAN : j[key].get<double>(); };
-  std::printf("  against the ground truth, per pair (%d): translation %.2f +- %.2f mm, rotation %.4f +- %.4f deg "
-              "(mean, 95%% CI)\n",
-              j["pairs"].get<int>(), j["trans_err_mm_mean"].get<double>(), ci("trans_err_mm_ci95"),
-              j["rot_err_deg_mean"].get<double>(), ci("rot_err_deg_ci95"));
+  std::printf(
+      "  against the ground truth, per pair (%d): translation %.2f +- %.2f mm, rotation %.4f +- %.4f deg "
+      "(mean, 95%% CI)\n",
+      j["pairs"].get<int>(), j["trans_err_mm_mean"].get<double>(), ci("trans_err_mm_ci95"),
+      j["rot_err_deg_mean"].get<double>(), ci("rot_err_deg_ci95"));
   if (j.contains("kitti_t_err_percent")) {
     const auto& L = j["kitti_lengths_m"];
     std::printf("  KITTI metric (lengths %.3g..%.3g m, path %.1f m): %.3f %%, %.5f deg/m over %d segments\n",
@@ -120,7 +131,8 @@ void PrintAgainstTruth(const nlohmann::json& j) {
   }
 }
 
-nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator, const VoResult& result) {
+nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& estimator,
+                            const VoResult& result) {
   nlohmann::json j;
   j["sequence"] = source;
   j["init"] = ToString(estimator.options.init.method);
@@ -174,7 +186,8 @@ int RunVoCommand(const VoFlags& flags) {
   double ms = 0;
   for (const PairEstimate& p : result.pairs) ms += p.init_ms + p.refine_ms + p.window.ms;
   std::printf("vo: %d pairs, %d failed (constant velocity used), %.2f ms per pair (%s + %s)\n", pairs,
-              result.failed_pairs, ms / pairs, ToString(config.init.method), ToString(config.refine.strategy));
+              result.failed_pairs, ms / pairs, ToString(config.init.method),
+              ToString(config.refine.strategy));
   if (!truth.empty()) PrintAgainstTruth(against);
   std::printf("  wrote %s%s%s\n", flags.out.c_str(), flags.report.empty() ? "" : " and ",
               flags.report.c_str());

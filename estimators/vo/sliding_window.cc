@@ -113,7 +113,9 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   if (noise) {
     const CauchySigma* fitted = std::get_if<CauchySigma>(&refine.noise_model);
     if (!fitted) return finish("the newest pair has no fitted inlier noise");
-    sigma = fitted->sigma;
+    // The EM starts from the previous window's Sigma (the same noise; a few rounds from there), the first
+    // window from the newest pair's.
+    sigma = window_sigma_.allFinite() ? window_sigma_ : fitted->sigma;
     nu = fitted->nu;
     W = WhiteningOf(sigma);
     loss = RobustLoss::Cauchy(nu);
@@ -149,19 +151,38 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   }
   // BA + inlier noise over the window: EM for Sigma (see the header).
   if (noise) {
-    const int residual_dims = 3 * static_cast<int>(obs.size());
-    const double n_eff = (residual_dims - 3.0 * state.points.size() - 6.0 * (frames - 1)) / 3.0;
-    if (!(n_eff > 3)) return finish("too few observations to fit the inlier noise");
+    // Observations grouped by point, for the points' posterior covariances.
+    std::vector<std::vector<int>> of_point(state.points.size());
+    for (size_t i = 0; i < obs.size(); ++i) of_point[obs[i].point].push_back(static_cast<int>(i));
+    double weight_sum = 0;
+    for (const WindowObservation& o : obs) weight_sum += o.weight * o.weight;
+    if (!(weight_sum > 0) || obs.size() < 2 * state.points.size() + 8)
+      return finish("too few observations to fit the inlier noise");
+    std::vector<Eigen::Vector3d> e(obs.size());
+    std::vector<Eigen::Matrix3d> J(obs.size());  // d pi / d X
+    std::vector<double> u(obs.size());
     for (int round = 0; round < kWindowEmRounds; ++round) {
       const Eigen::Matrix3d sigma_inv = sigma.inverse();
       Eigen::Matrix3d next = Eigen::Matrix3d::Zero();
-      for (const WindowObservation& o : obs) {
-        const Eigen::Vector3d Y = state.cam_from_ref[o.frame] * state.points[o.point];
-        const Eigen::Vector3d e = o.z - rig_.Project(Y);
-        const double u = (nu + 3.0) / (nu + e.dot(sigma_inv * e));
-        next.noalias() += o.weight * o.weight * u * e * e.transpose();
+      for (size_t p = 0; p < of_point.size(); ++p) {
+        Eigen::Matrix3d info = Eigen::Matrix3d::Zero();  // sum_o w^2 u_o J' Sigma^-1 J
+        for (int i : of_point[p]) {
+          const WindowObservation& o = obs[i];
+          const Rigid3& pose = state.cam_from_ref[o.frame];
+          const Eigen::Vector3d Y = pose * state.points[o.point];
+          e[i] = o.z - rig_.Project(Y);
+          J[i] = rig_.ProjectJacobian(Y) * pose.R();
+          u[i] = (nu + 3.0) / (nu + e[i].dot(sigma_inv * e[i]));
+          info.noalias() += o.weight * o.weight * u[i] * J[i].transpose() * sigma_inv * J[i];
+        }
+        // The point's posterior covariance under the E-step's weights; u_o V is its covariance in units of
+        // observation o's tau (V / tau for a point whose observations share one tau: the pair's formula).
+        const Eigen::Matrix3d V = info.inverse();
+        for (int i : of_point[p])
+          next.noalias() +=
+              obs[i].weight * obs[i].weight * u[i] * (e[i] * e[i].transpose() + J[i] * V * J[i].transpose());
       }
-      next /= n_eff;
+      next /= weight_sum;
       ++report.em_iterations;
       const double change = (next - sigma).norm() / sigma.norm();
       sigma = next;
@@ -176,7 +197,7 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
       if (!summary.usable) return finish("window solve failed: " + summary.message);
       if (last) break;
     }
-    report.sigma = sigma;
+    report.sigma = window_sigma_ = sigma;
   }
   for (const WindowObservation& o : obs) report.inliers += o.weight > 0;
   report.final_cost = summary.final_cost;

@@ -18,17 +18,20 @@
 //   solved again on the new set until it stops changing (at most max_reclassifications rounds). The robust
 //   kinds keep every observation and their own loss.
 // - kWindowNoise: the inlier covariance Sigma of the Cauchy (Student-t, the pair's nu) is fitted over the
-//   window by EM, starting from the newest pair's: E-step u_o = (nu + 3) / (nu + e_o' Sigma^-1 e_o), M-step
-//   Sigma = sum u_o e_o e_o' / (n - (3 P + 6 (K - 1)) / 3), the denominator counting the observations less
-//   the window's fitted parameters per residual dimension (the points' share removes the Neyman-Scott bias
-//   to first order), each step a few iterations of the window under Sigma^-1/2, the last a full solve (at
-//   most kWindowEmRounds; a generalised EM).
+//   window by EM with the points marginalised, as the pair's restricted EM (refine/inlier_noise_em.h): E-step
+//   u_o = (nu + 3) / (nu + e_o' Sigma^-1 e_o), V_p = (sum_o w_o^2 u_o J_o' Sigma^-1 J_o)^-1 per point (J_o =
+//   d pi / d X), M-step Sigma = sum_o w_o^2 u_o (e_o e_o' + J_o V_p J_o') / sum_o w_o^2 (the J V J' terms put
+//   back the spread the point absorbed: no Neyman-Scott bias). Each round improves the window under the new
+//   Sigma by a few warm-started iterations (a generalised EM), the last solves it fully (at most
+//   kWindowEmRounds). It starts from the previous window's Sigma (plain EM converges linearly, ~0.84 a
+//   round), the first window from the newest pair's.
 // - The output is a fixed-lag smoother's: pair j's motion is taken from the window in which it sits in the
-//   middle, the window whose newest frame is j + lag, lag = floor((K - 2) / 2) (K = 5: frames j-3 .. j+1, two past
-//   frames and one future), not from the last window that moves frame j (where frame j-1 is the gauge and only
-//   future frames inform it). The window's Cramer-Rao bound on the relative motion says why: on the simulator's
-//   KITTI-like tracks, 0.90 of the pair's bound in the middle against 0.94 at the gauge (docs/refinement.md).
-//   The trajectory is the chain of these motions (Finish); the last `lag` pairs come from the last window.
+//   middle, the window whose newest frame is j + lag, lag = floor((K - 2) / 2) (K = 5: frames j-3 .. j+1, two
+//   past frames and one future), not from the last window that moves frame j (where frame j-1 is the gauge
+//   and only future frames inform it). The window's Cramer-Rao bound on the relative motion says why: on the
+//   simulator's KITTI-like tracks, 0.90 of the pair's bound in the middle against 0.94 at the gauge
+//   (docs/refinement.md). The trajectory is the chain of these motions (Finish); the last `lag` pairs come
+//   from the last window.
 // - Old frames leave by being dropped: the oldest frame of the window is held fixed (the gauge) at its last
 //   estimate, and nothing is kept of the frames before it (no marginalisation prior). This is the local BA of
 //   ORB-SLAM2 (fixed keyframes) rather than the marginalisation of DSO or basalt.
@@ -77,7 +80,8 @@ class SlidingWindow {
   WindowReport Add(int k, const std::vector<StereoMatch>& matches, const RefineReport& refine, bool success,
                    std::vector<Rigid3>* world_from_cam);
 
-  // After the last pair: rewrites `world_from_cam` (frames 0..last) as the chain of each pair's output motion.
+  // After the last pair: rewrites `world_from_cam` (frames 0..last) as the chain of each pair's output
+  // motion.
   void Finish(std::vector<Rigid3>* world_from_cam);
 
   // Pair k - lag is output after pair k's window.
@@ -100,6 +104,8 @@ class SlidingWindow {
   WindowWorkspace workspace_;
   std::vector<Rigid3> output_;  // per pair j: its output curr_from_prev, once final_[j]
   std::vector<char> final_;
+  Eigen::Matrix3d window_sigma_ =
+      Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // last EM's
 };
 
 }  // namespace noisevo
