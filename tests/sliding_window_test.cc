@@ -86,36 +86,33 @@ TEST(SlidingWindow, ExactDataStaysExact) {
   }
 }
 
-// A window of two frames holds one pair: its minimum is the pair's two-view BA, where the window starts.
-TEST(SlidingWindow, WindowOfTwoIsTwoViewBa) {
-  const sim::Scenario s = TrackedKitti(0.5, 0.3, 10, 5);
+// The window's trajectory is two-view BA's on the same sequence: every window solved, every pose within
+// `t_tol` m and `rot_tol` rad.
+void ExpectTheWindowIsTwoViewBa(std::uint64_t seed, int window_frames, bool drop_tracks, double t_tol,
+                                double rot_tol) {
+  const sim::Scenario s = TrackedKitti(0.5, 0.3, 10, seed);
   const sim::SequenceSimulator simulator(s);
-  const VoResult ba = RunOn(simulator, s, RefineStrategy::kBundle);
-  const VoResult window = RunOn(simulator, s, RefineStrategy::kWindow, 2);
+  const VoResult ba = RunOn(simulator, s, RefineStrategy::kBundle, window_frames, drop_tracks);
+  const VoResult window = RunOn(simulator, s, RefineStrategy::kWindow, window_frames, drop_tracks);
   ASSERT_EQ(ba.failed_pairs, 0);
   for (const PairEstimate& p : window.pairs) ASSERT_TRUE(p.window.solved) << p.window.failure;
   const auto [t, rot] = Distance(ba.world_from_cam, window.world_from_cam);
-  EXPECT_LT(t, 1e-7);
-  EXPECT_LT(rot, 1e-9);
+  EXPECT_LT(t, t_tol);
+  EXPECT_LT(rot, rot_tol);
 }
+
+// A window of two frames holds one pair: its minimum is the pair's two-view BA, where the window starts.
+TEST(SlidingWindow, WindowOfTwoIsTwoViewBa) { ExpectTheWindowIsTwoViewBa(5, 2, false, 1e-7, 1e-9); }
 
 // Without tracks every point is seen by one pair only, so the window's problem separates into its pairs'
 // two-view BAs (the gauge fixed at the pair's first frame): the window gives the chained two-view BA.
 TEST(SlidingWindow, WithoutTracksTheWindowIsChainedTwoViewBa) {
-  const sim::Scenario s = TrackedKitti(0.5, 0.3, 10, 7);
-  const sim::SequenceSimulator simulator(s);
-  const VoResult ba = RunOn(simulator, s, RefineStrategy::kBundle, 5, true);
-  const VoResult window = RunOn(simulator, s, RefineStrategy::kWindow, 5, true);
-  ASSERT_EQ(ba.failed_pairs, 0);
-  for (const PairEstimate& p : window.pairs) ASSERT_TRUE(p.window.solved) << p.window.failure;
-  const auto [t, rot] = Distance(ba.world_from_cam, window.world_from_cam);
-  EXPECT_LT(t, 1e-6);
-  EXPECT_LT(rot, 1e-8);
+  ExpectTheWindowIsTwoViewBa(7, 5, true, 1e-6, 1e-8);
 }
 
 // Tracks tie the pairs together: over 8 sequences of 15 pairs (300 rows, Gaussian 0.5 px, 30% outliers) the
 // window (K = 5) lowers the mean per-pair error of two-view BA, and window_noise that of BA + inlier noise
-// (measured: 7.3% and 7.0%; the two runs share their data, so the difference is far above its noise).
+// (measured: 7.3% and 15%; the two runs share their data, so the difference is far above its noise).
 TEST(SlidingWindow, TracksLowerThePairError) {
   double ba = 0, window = 0, ba_noise = 0, window_noise = 0;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {

@@ -22,9 +22,10 @@ void ParseShard(const std::string& text, int* index, int* count) {
   *count = n;
 }
 
-void Report(const SweepRunSummary& r, const std::string& out) {
+void Report(const SweepRunSummary& r, SweepUnit unit, const std::string& out) {
   std::printf("sweep: %d cells (%d run now, %d already done), %ld %s-trials in %.1f s\n", r.cells_total,
-              r.cells_run, r.cells_skipped, r.trials_run, r.sequences ? "sequence" : "pair", r.wall_seconds);
+              r.cells_run, r.cells_skipped, r.trials_run, unit == SweepUnit::kSequence ? "sequence" : "pair",
+              r.wall_seconds);
   std::printf("  wrote %s/{results.csv, summary.csv, manifest.json, cells/}\n", out.c_str());
 }
 
@@ -39,14 +40,14 @@ int RunSweepCommand(const std::string& path, const std::string& out, int threads
   const Sweep sweep = LoadSweep(path);
   const SweepRunSummary r = RunSweep(sweep, o);
   PrintSummaryTable(out, 60);
-  Report(r, out);
+  Report(r, sweep.unit, out);
   return 0;
 }
 
 int RunSweepCheck(const std::string& path) {
   const Sweep sweep = LoadSweep(path);
-  std::printf("sweep: %s: %zu cells x %zu configurations x %d trials; valid\n", path.c_str(), sweep.cells.size(),
-              sweep.configs.size(), sweep.trials);
+  std::printf("sweep: %s: %zu cells x %zu configurations x %d trials; valid\n", path.c_str(),
+              sweep.cells.size(), sweep.configs.size(), sweep.trials);
   return 0;
 }
 
@@ -71,7 +72,7 @@ int RunDemo(const std::string& out) {
       "\nmean error per pair against the exact truth, 95%% CI; eff(t) = tr(CRLB) / tr(covariance), "
       "translation\n");
   PrintSummaryTable(o.out, 40);
-  Report(r, o.out);
+  Report(r, sweep.unit, o.out);
   std::printf(
       "figures: python3 tools/plot.py %s (scripts/quickstart.sh runs it); docs/sweeps.md explains every "
       "column\n",

@@ -72,7 +72,6 @@ struct SweepRunOptions {
 struct SweepRunSummary {
   int cells_total = 0, cells_run = 0, cells_skipped = 0, cells_present = 0;
   long trials_run = 0;
-  bool sequences = false;  // unit: sequence (a trial is a whole sequence)
   double wall_seconds = 0;
 };
 

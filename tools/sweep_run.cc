@@ -263,7 +263,6 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
   if (g_signal) throw SweepInterrupted(g_signal, cells_written);
   summary.cells_run = static_cast<int>(todo.size());
   summary.trials_run = tasks;
-  summary.sequences = sequences;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const nlohmann::json extra = {
       {"status", "complete"},

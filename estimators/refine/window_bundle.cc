@@ -14,10 +14,9 @@ namespace {
 
 using Matrix63d = Eigen::Matrix<double, 6, 3>;
 
-// Frame f's observation of X: r = W (z - pi(Y)), Y = R_f X + t_f; the Jacobians with the left perturbation
-// of the pose (dY = -[Y]x w + dt, dY/dX = R_f).
-// Every block at (poses, points): one pass over the points, each with its observations. False when a point
-// is at or behind a camera or the cost is not finite.
+// Every block at (poses, points): one pass over the points, each with its observations. Frame f's observation
+// of X is r = W (z - pi(Y)), Y = R_f X + t_f, with the left perturbation of the pose (dY = -[Y]x w + dt,
+// dY/dX = R_f). False when a point is at or behind a camera or the cost is not finite.
 bool Evaluate(const std::vector<WindowObservation>& obs, const StereoRig& rig, const Eigen::Matrix3d& W,
               const RobustLoss& loss, const std::vector<Rigid3>& poses,
               const std::vector<Eigen::Vector3d>& points, const WindowWorkspace& ws,

@@ -19,14 +19,15 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   // Pair k's rows: those its refinement refined (the inliers for the inliers-only costs), with its points.
   Pair pair;
   pair.k = k;
-  const RefinementCost pair_cost = RefinementCostOf(refine.noise_model, options_);
+  // The newest pair's cost: which of its rows enter, and each observation's loss (one call for both).
+  const RefinementCost cost = RefinementCostOf(refine.noise_model, options_);
   if (success) {
     std::unordered_map<int, int> refined;  // input row -> index into refine.rows / refine.points
     for (size_t i = 0; i < refine.rows.size(); ++i) refined[refine.rows[i]] = static_cast<int>(i);
     std::vector<char> inlier(matches.size(), 0);
     for (int i : refine.inliers)
       if (i >= 0 && i < static_cast<int>(matches.size())) inlier[i] = 1;
-    const std::vector<int>& chosen = noise || pair_cost.inliers_only ? refine.inliers : refine.rows;
+    const std::vector<int>& chosen = noise || cost.inliers_only ? refine.inliers : refine.rows;
     for (int i : chosen) {
       if (i < 0 || i >= static_cast<int>(matches.size())) continue;
       // Only an inlier continues its track: a track runs through a temporal match that may be wrong, and a
@@ -105,7 +106,6 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     for (size_t i = 0; i < obs.size(); ++i) sum += base_weight[i] = Viso2Weight(obs[i].z.x(), rig_.cx);
     for (size_t i = 0; i < obs.size(); ++i) obs[i].weight = base_weight[i] *= obs.size() / sum;
   }
-  const RefinementCost cost = RefinementCostOf(refine.noise_model, options_);
   Eigen::Matrix3d W = cost.whitening;
   RobustLoss loss = cost.loss;
   Eigen::Matrix3d sigma = Eigen::Matrix3d::Identity();
@@ -210,19 +210,17 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
 }
 
 void SlidingWindow::Finalise(int j, const std::vector<Rigid3>& world_from_cam) {
-  if (static_cast<int>(output_.size()) <= j) output_.resize(j + 1), final_.resize(j + 1, 0);
+  if (static_cast<int>(output_.size()) <= j) output_.resize(j + 1);
   output_[j] = world_from_cam[j].Inverse() * world_from_cam[j - 1];
-  final_[j] = 1;
 }
 
 void SlidingWindow::Finish(std::vector<Rigid3>* world_from_cam) {
+  // Add(k) output pair k - lag, so pairs 1 .. last - lag are out; the last `lag` come from the last window,
+  // read before the chain below rewrites the poses.
   const int last = static_cast<int>(world_from_cam->size()) - 1;
   for (int j = std::max(1, last - OutputLag(options_.window_frames) + 1); j <= last; ++j)
     Finalise(j, *world_from_cam);
-  for (int j = 1; j <= last; ++j) {
-    if (j >= static_cast<int>(final_.size()) || !final_[j]) Finalise(j, *world_from_cam);
-    (*world_from_cam)[j] = (*world_from_cam)[j - 1] * output_[j].Inverse();
-  }
+  for (int j = 1; j <= last; ++j) (*world_from_cam)[j] = (*world_from_cam)[j - 1] * output_[j].Inverse();
 }
 
 }  // namespace noisevo

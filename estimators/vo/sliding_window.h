@@ -102,8 +102,7 @@ class SlidingWindow {
 
   std::deque<Pair> pairs_;  // the pairs inside the window, oldest first
   WindowWorkspace workspace_;
-  std::vector<Rigid3> output_;  // per pair j: its output curr_from_prev, once final_[j]
-  std::vector<char> final_;
+  std::vector<Rigid3> output_;  // per pair j: its output curr_from_prev (Finalise)
   Eigen::Matrix3d window_sigma_ =
       Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  // last EM's
 };
