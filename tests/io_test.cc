@@ -139,21 +139,24 @@ TEST(MatchesCsv, TheDistanceColumnIsReadWrittenAndChecked) {
   ASSERT_EQ(t.matches.size(), pair.matches.size());
   for (size_t i = 0; i < t.matches.size(); ++i) EXPECT_EQ(t.matches[i].distance, pair.matches[i].distance);
   // Empty or missing: unknown (NaN). Negative, not a number: an error naming the column.
-  const fs::path q = WriteText("d1.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,distance\n1,2,3,4,5,6,\n1,2,3,4,5,6,40\n");
+  const fs::path q =
+      WriteText("d1.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,distance\n1,2,3,4,5,6,\n1,2,3,4,5,6,40\n");
   const MatchesTable u = ReadMatches(q.string());
   EXPECT_TRUE(std::isnan(u.matches[0].distance));
   EXPECT_EQ(u.matches[1].distance, 40.0);
-  EXPECT_TRUE(std::isnan(ReadMatches(WriteText("d0.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5,6\n").string())
-                             .matches[0]
-                             .distance));
+  EXPECT_TRUE(
+      std::isnan(ReadMatches(WriteText("d0.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5,6\n").string())
+                     .matches[0]
+                     .distance));
   const fs::path r = WriteText("d2.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,distance\n1,2,3,4,5,6,-3\n");
-  EXPECT_NE(ErrorOf([&] { ReadMatches(r.string()); }).find("d2.csv:2: column 'distance' must be a number >= 0"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] { ReadMatches(r.string()); }).find("d2.csv:2: column 'distance' must be a number >= 0"),
+      std::string::npos);
 }
 
 TEST(MatchesCsv, TheTrackColumnIsTheSimulatorsTrackAndOptional) {
-  // Issue 27: the simulator writes each row's exact feature track (-1: a row of this pair alone); the column is
-  // optional, and a value that is no track id is an error naming the file and line.
+  // Issue 27: the simulator writes each row's exact feature track (-1: a row of this pair alone); the column
+  // is optional, and a value that is no track id is an error naming the file and line.
   sim::Scenario s;
   s.trajectory.frames = 4;
   s.tracks.enabled = true;
@@ -169,17 +172,27 @@ TEST(MatchesCsv, TheTrackColumnIsTheSimulatorsTrackAndOptional) {
     }
   }
   EXPECT_GT(shared, 100);
-  EXPECT_TRUE(ReadMatches(WriteText("t0.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5,6\n").string()).track.empty());
-  EXPECT_EQ(ReadMatches(WriteText("t1.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,track\n1,2,3,4,5,6,-1\n1,2,3,4,5,6,7\n")
-                            .string())
-                .track,
-            (std::vector<std::int64_t>{-1, 7}));
+  EXPECT_TRUE(ReadMatches(WriteText("t0.csv", "ul_prev,ur_prev,v_prev,ul,ur,v\n1,2,3,4,5,6\n").string())
+                  .track.empty());
+  EXPECT_EQ(
+      ReadMatches(WriteText("t1.csv", "ul_prev,ur_prev,v_prev,ul,ur,v,track\n1,2,3,4,5,6,-1\n1,2,3,4,5,6,7\n")
+                      .string())
+          .track,
+      (std::vector<std::int64_t>{-1, 7}));
   for (const char* bad : {"-2", "1.5", "x", ""}) {
-    const fs::path p = WriteText("t2.csv", std::string("ul_prev,ur_prev,v_prev,ul,ur,v,track\n1,2,3,4,5,6,") + bad + "\n");
+    const fs::path p =
+        WriteText("t2.csv", std::string("ul_prev,ur_prev,v_prev,ul,ur,v,track\n1,2,3,4,5,6,") + bad + "\n");
     EXPECT_NE(ErrorOf([&] { ReadMatches(p.string()); }).find("t2.csv:2: column 'track' must be an integer"),
               std::string::npos)
         << bad;
   }
+  // A feature is matched once per pair: a track id on two rows is refused, naming both lines (-1 may repeat).
+  const fs::path twice =
+      WriteText("t3.csv",
+                "ul_prev,ur_prev,v_prev,ul,ur,v,track\n1,2,3,4,5,6,-1\n1,2,3,4,5,6,4\n1,2,3,4,5,6,-1\n"
+                "1,2,3,4,5,6,4\n");
+  EXPECT_NE(ErrorOf([&] { ReadMatches(twice.string()); }).find("t3.csv:5: track 4 is also on line 3"),
+            std::string::npos);
 }
 
 TEST(MatchesCsv, MalformedFilesNameFileAndLine) {
@@ -210,11 +223,13 @@ TEST(Scenario, PerCameraCalibrationErrorsReadAndRoundTrip) {
   EXPECT_EQ(back.bias.right.k1, 0.01);
   EXPECT_EQ(back.bias.left.focal_px, -1.5);
   EXPECT_EQ(ScenarioToYaml(back), text);
-  EXPECT_NE(ErrorOf([&] { ParseScenario("calibration_bias: {right: {k3: 1}}\n", "bad.yaml", "/"); })
-                .find("calibration_bias.right.k3"),
+  EXPECT_NE(ErrorOf([&] {
+              ParseScenario("calibration_bias: {right: {k3: 1}}\n", "bad.yaml", "/");
+            }).find("calibration_bias.right.k3"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ParseScenario("calibration_bias: {left: {focal_px: -800}}\n", "bad.yaml", "/"); })
-                .find("calibration_bias.left.focal_px"),
+  EXPECT_NE(ErrorOf([&] {
+              ParseScenario("calibration_bias: {left: {focal_px: -800}}\n", "bad.yaml", "/");
+            }).find("calibration_bias.left.focal_px"),
             std::string::npos);
 }
 
@@ -258,8 +273,8 @@ TEST(Scenario, ReplayUsesTheRealTrajectoryRebased) {
   EXPECT_LT(TranslationDistance(sim::CurrFromPrev(sub, 5), truth[105].Inverse() * truth[104]), 1e-9);
 }
 
-// The fuzz harness found this: a poses file reached through a symlink resolved to one path on the first read and
-// to another on the second (weakly_canonical stops resolving symlinks below a missing directory), so the
+// The fuzz harness found this: a poses file reached through a symlink resolved to one path on the first read
+// and to another on the second (weakly_canonical stops resolving symlinks below a missing directory), so the
 // resolved scenario did not read back to itself.
 TEST(Scenario, AReplayPosesFileBehindASymlinkResolvesToOnePath) {
   std::string poses;
@@ -268,13 +283,15 @@ TEST(Scenario, AReplayPosesFileBehindASymlinkResolvesToOnePath) {
   const fs::path link = Scratch("link_dir");
   fs::remove(link);
   fs::create_directory_symlink(real.parent_path(), link);
-  const std::string yaml = "trajectory:\n  type: replay\n  poses_file: " + (link / "poses.txt").string() + "\n";
+  const std::string yaml =
+      "trajectory:\n  type: replay\n  poses_file: " + (link / "poses.txt").string() + "\n";
   const sim::Scenario s = ParseScenario(yaml, "replay.yaml", "/");
   EXPECT_EQ(s.trajectory.poses_file, fs::canonical(real).string());
   EXPECT_EQ(s.trajectory.frames, 3);
   const std::string resolved = ScenarioToYaml(s);
   EXPECT_EQ(ScenarioToYaml(ParseScenario(resolved, "resolved", "/")), resolved);
-  // Below a directory that does not exist the path cannot resolve: it is an error naming it, never a lexical guess.
+  // Below a directory that does not exist the path cannot resolve: it is an error naming it, never a lexical
+  // guess.
   EXPECT_THROW(ParseScenario("trajectory:\n  type: replay\n  poses_file: /nonexistent/../" +
                                  real.relative_path().string() + "\n",
                              "replay.yaml", "/"),

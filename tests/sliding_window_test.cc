@@ -297,6 +297,31 @@ TEST(SlidingWindow, TheBoundByFramesBeforeAndAfterThePair) {
   EXPECT_GT(rms[8], 0.8 * rms[0]);  // but a window gains at most ~13% per pair on these tracks
 }
 
+// A track id that does not name one feature (here every row of every pair claims track 0, as a buggy front
+// end might) joins nothing: a point continues only through the identical frame-k measurement, so the window
+// stays two-view BA's chain (the ids were first trusted alone, and this gave a 45% KITTI error instead of
+// 0.03%).
+TEST(SlidingWindow, TrackIdsThatNameNoOneFeatureJoinNothing) {
+  const sim::Scenario s = TrackedKitti(0.5, 0.3, 10, 7);
+  const sim::SequenceSimulator simulator(s);
+  VoConfig config;
+  config.init.method = InitMethod::kMsac;
+  config.refine.strategy = RefineStrategy::kWindow;
+  const VoResult one_id = RunVo(
+      simulator.num_frames(),
+      [&](int k) {
+        std::vector<StereoMatch> m = simulator.SimulatePair(k).matches;
+        for (StereoMatch& r : m) r.track = 0;
+        return m;
+      },
+      s.rig, config);
+  const VoResult no_tracks = RunOn(simulator, s, RefineStrategy::kWindow, 5, true);
+  for (const PairEstimate& p : one_id.pairs) ASSERT_TRUE(p.window.solved) << p.window.failure;
+  const auto [t, rot] = Distance(one_id.world_from_cam, no_tracks.world_from_cam);
+  EXPECT_LT(t, 1e-6);
+  EXPECT_LT(rot, 1e-8);
+}
+
 // A pair that fails brings no observations; the window after it holds fewer than four observations in its
 // newest frame, so it reports why and leaves the poses as the pairs gave them.
 TEST(SlidingWindow, AFailedPairLeavesThePosesAndSaysWhy) {

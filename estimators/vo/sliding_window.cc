@@ -56,6 +56,7 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   std::vector<std::uint64_t> seen;  // per point, a bit per window frame with an observation
   struct TrackPoint {
     int point, last_frame;
+    Eigen::Vector3d z_last;  // its measurement in last_frame
   };
   std::unordered_map<std::int64_t, TrackPoint> point_of_track;
   const auto observe = [&](int p, int f, const Eigen::Vector3d& z) {
@@ -67,18 +68,20 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     const int f_prev = q.k - 1 - first;
     const Rigid3 ref_from_prev = state.cam_from_ref[f_prev].Inverse();
     for (const Row& row : q.rows) {
-      // A track's point continues only from the pair just before (the same frame-f_prev measurement); a
-      // track that skipped a pair (rejected there, or not matched) starts a new point.
+      // A track's point continues only from the pair just before, through the same frame-f_prev measurement
+      // (the same feature: the pair before's curr is this pair's prev); a track that skipped a pair (rejected
+      // there, or not matched), or an id whose measurements disagree, starts a new point.
       int p;
       const auto it = row.track >= 0 ? point_of_track.find(row.track) : point_of_track.end();
-      if (it != point_of_track.end() && it->second.last_frame == f_prev) {
+      if (it != point_of_track.end() && it->second.last_frame == f_prev &&
+          (it->second.z_last - row.z_prev).squaredNorm() < 1e-12) {
         p = it->second.point;
       } else {
         p = static_cast<int>(state.points.size());
         state.points.push_back(ref_from_prev * row.point_prev);
         seen.push_back(0);
       }
-      if (row.track >= 0) point_of_track[row.track] = TrackPoint{p, f_prev + 1};
+      if (row.track >= 0) point_of_track[row.track] = TrackPoint{p, f_prev + 1, row.z_curr};
       observe(p, f_prev, row.z_prev);
       observe(p, f_prev + 1, row.z_curr);
     }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <unordered_map>
 
 #include "tools/io/input_error.h"
 
@@ -43,6 +44,7 @@ MatchesTable ReadMatches(const std::string& path) {
   std::array<int, 6> column{};
   column.fill(-1);
   int inlier_col = -1, id_col = -1, distance_col = -1, track_col = -1;
+  std::unordered_map<std::int64_t, int> track_line;  // a feature is matched once per pair: one row per track
   size_t num_fields = 0;
   bool have_header = false;
   std::string line;
@@ -90,7 +92,8 @@ MatchesTable ReadMatches(const std::string& path) {
     if (distance_col >= 0) {  // optional: an empty field is an unknown distance
       const std::string text = Trim(fields[distance_col]);
       double d = std::numeric_limits<double>::quiet_NaN();
-      if (!text.empty() && text != "nan" && (!ParseDouble(fields[distance_col], &d) || !(d >= 0) || !std::isfinite(d)))
+      if (!text.empty() && text != "nan" &&
+          (!ParseDouble(fields[distance_col], &d) || !(d >= 0) || !std::isfinite(d)))
         throw InputError(Where(path, n, "column 'distance' must be a number >= 0 (or empty: unknown)"));
       table.matches.back().distance = d;
     }
@@ -114,6 +117,14 @@ MatchesTable ReadMatches(const std::string& path) {
         throw InputError(Where(path, n, "column 'track' must be an integer in [-1, 2^53] (-1: no track)"));
       table.track.push_back(static_cast<std::int64_t>(track));
       table.matches.back().track = table.track.back();
+      if (track >= 0) {
+        const auto [it, fresh] = track_line.emplace(table.track.back(), n);
+        if (!fresh)
+          throw InputError(Where(path, n,
+                                 "track " + std::to_string(table.track.back()) + " is also on line " +
+                                     std::to_string(it->second) +
+                                     " (a feature is matched once per pair: one row per track)"));
+      }
     }
   }
   if (!have_header)
@@ -137,7 +148,8 @@ std::string FormatSimulatedMatches(const sim::SimulatedPair& pair) {
                   i, m.prev.x(), m.prev.y(), m.prev.z(), m.curr.x(), m.curr.y(), m.curr.z(), t.inlier ? 1 : 0,
                   sim::ToString(t.kind), t.clean_prev.x(), t.clean_prev.y(), t.clean_prev.z(),
                   t.clean_curr.x(), t.clean_curr.y(), t.clean_curr.z(), t.point_prev.x(), t.point_prev.y(),
-                  t.point_prev.z(), std::isfinite(m.distance) ? std::to_string(static_cast<int>(m.distance)).c_str() : "",
+                  t.point_prev.z(),
+                  std::isfinite(m.distance) ? std::to_string(static_cast<int>(m.distance)).c_str() : "",
                   static_cast<long long>(t.track));
     s += buf;
   }
