@@ -29,6 +29,8 @@ std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
     return ScenarioIssue{"calibration_bias.left.focal_px", "leaves a non-positive true left focal length"};
   if (!(s.rig.f + s.bias.focal_px + s.bias.right.focal_px > 0))
     return ScenarioIssue{"calibration_bias.right.focal_px", "leaves a non-positive true right focal length"};
+  if (!std::isfinite(s.bias.border_disparity_px) || std::abs(s.bias.border_disparity_px) > 100)
+    return ScenarioIssue{"calibration_bias.border_disparity_px", "must be a number of px within [-100, 100]"};
   if (!(s.rig.baseline + s.bias.baseline_m > 0))
     return ScenarioIssue{"calibration_bias.baseline_m", "leaves a non-positive true baseline"};
   const auto& t = s.trajectory;
@@ -49,6 +51,20 @@ std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
   if (!(sc.camera_height_m > 0)) return ScenarioIssue{"scene.camera_height_m", "must be > 0"};
   if (!(sc.left_facade_m > 0 && sc.right_facade_m > 0))
     return ScenarioIssue{"scene.left_facade_m", "and right_facade_m distances must be > 0"};
+  if (sc.type == SceneType::kPoints) {
+    // The file's own lines are checked by its reader (tools/io/points_csv.cc); here what needs the trajectory.
+    if (sc.points.empty()) return ScenarioIssue{"scene.points_file", "a points scene needs its points (none were loaded)"};
+    const int frames = t.frames;  // a replay's, as its loader counted them (the simulator checks again)
+    for (size_t i = 0; i < sc.points.size(); ++i) {
+      const ScenePoint& p = sc.points[i];
+      if (p.pair < 1 || p.pair >= frames)
+        return ScenarioIssue{"scene.points_file", "row " + std::to_string(i + 1) + ": pair " + std::to_string(p.pair) +
+                                                      " is outside the trajectory's pairs 1.." + std::to_string(frames - 1)};
+      if (!p.world.allFinite()) return ScenarioIssue{"scene.points_file", "row " + std::to_string(i + 1) + ": a coordinate is not finite"};
+      if (p.kind == OutlierKind::kCluster)
+        return ScenarioIssue{"scene.points_file", "row " + std::to_string(i + 1) + ": kind cluster needs a moving object, which a points scene has not"};
+    }
+  }
   const auto& n = s.noise;
   if (!(n.sigma_px >= 0)) return ScenarioIssue{"noise.sigma_px", "must be >= 0"};
   if (n.covariance_px2) {

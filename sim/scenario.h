@@ -35,13 +35,17 @@ struct CalibrationBias {
   double baseline_m = 0.0;  // true B - nominal B
   double k1 = 0.0;  // radial distortion left in the images (both cameras): x_d = x (1 + k1 r^2 + k2 r^4)
   double k2 = 0.0;
+  // An even, disparity-only error at the image borders (what the real KITTI sequences show; docs/simulator.md):
+  // the measured uR is larger by b ((uL - cx) / cx)^2 px, so the disparity is short by that much at the borders
+  // and exact at the centre column. Not a lens parameter: the twin of a real sequence fits it (noisevo twin).
+  double border_disparity_px = 0.0;
   Eigen::Vector3d right_rotation_deg =
       Eigen::Vector3d::Zero();  // rectification error: rotation vector of the right camera
   CameraBias left, right;       // each camera's own errors, added to the shared ones
 
   bool IsZero() const {
     return focal_px == 0 && cx_px == 0 && cy_px == 0 && baseline_m == 0 && k1 == 0 && k2 == 0 &&
-           right_rotation_deg.isZero() && left.IsZero() && right.IsZero();
+           border_disparity_px == 0 && right_rotation_deg.isZero() && left.IsZero() && right.IsZero();
   }
 };
 
@@ -71,7 +75,19 @@ struct TrajectoryOptions {
   std::vector<Rigid3> replay_world_from_cam;
 };
 
-enum class SceneType { kRandom, kStreet };
+enum class SceneType { kRandom, kStreet, kPoints };
+enum class OutlierKind { kNone = 0, kUniform, kNearMiss, kWrongDisparity, kCluster };
+
+// One row of a points scene (the twin of a real sequence, noisevo twin; docs/file-formats.md#points): pair k's
+// row of a point given in the trajectory's world frame (frame 0's camera), its feature track (-1: a row of
+// this pair alone; rows of one track share the point and their frame-k measurement), and its status: an
+// inlier (kNone), or an outlier of that kind made from the point's clean measurements.
+struct ScenePoint {
+  int pair = 1;
+  std::int64_t track = -1;
+  Eigen::Vector3d world = Eigen::Vector3d::Zero();
+  OutlierKind kind = OutlierKind::kNone;
+};
 enum class DepthDistribution { kUniform, kInverseUniform, kLogUniform };
 
 struct SceneOptions {
@@ -87,6 +103,10 @@ struct SceneOptions {
   double left_facade_m = 8.0;
   double right_facade_m = 8.0;
   double facade_height_m = 12.0;
+  // points: every pair's rows are given, one a row of scene.points_file (filled in by the loader); the
+  // file's rows set each pair's row count and status, so points_per_pair and outliers.rate are not used.
+  std::string points_file;
+  std::vector<ScenePoint> points;
 };
 
 enum class NoiseDistribution { kGaussian, kStudentT, kLaplace, kGaussianMixture };
@@ -115,8 +135,6 @@ struct NoiseOptions {
                           : Eigen::Matrix3d(sigma_px * sigma_px * Eigen::Matrix3d::Identity());
   }
 };
-
-enum class OutlierKind { kNone = 0, kUniform, kNearMiss, kWrongDisparity, kCluster };
 
 // Each row is an outlier with probability `rate`; its kind is drawn with the given weights.
 struct OutlierOptions {
@@ -196,7 +214,8 @@ struct EnumNameTable<sim::TrajectoryType> {
 template <>
 struct EnumNameTable<sim::SceneType> {
   static constexpr std::pair<sim::SceneType, const char*> kNames[] = {{sim::SceneType::kRandom, "random"},
-                                                                      {sim::SceneType::kStreet, "street"}};
+                                                                      {sim::SceneType::kStreet, "street"},
+                                                                      {sim::SceneType::kPoints, "points"}};
 };
 template <>
 struct EnumNameTable<sim::DepthDistribution> {

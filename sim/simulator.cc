@@ -166,6 +166,18 @@ bool DrawRow(const PairContext& c, OutlierKind kind, const Eigen::Vector3d& clus
   return m->prev.x() - m->prev.y() > 1e-3 && m->curr.x() - m->curr.y() > 1e-3;
 }
 
+// Descriptor distances last, from their own stream: enabling them changes no other number.
+void AddMatchDistances(const Scenario& s, std::uint64_t trial, SimulatedPair* pair) {
+  if (!s.match_distance.enabled) return;
+  Rng distance_rng = Rng::For(s.seed, pair->frame, trial, RngPurpose::kMatchDistance);
+  const MatchDistanceOptions& d = s.match_distance;
+  for (size_t i = 0; i < pair->matches.size(); ++i) {
+    const bool in = pair->truth[i].inlier;
+    const double x = (in ? d.inlier_mean : d.outlier_mean) + (in ? d.inlier_sd : d.outlier_sd) * distance_rng.Normal();
+    pair->matches[i].distance = std::clamp(std::round(x), 0.0, 486.0);
+  }
+}
+
 }  // namespace
 
 Rigid3 ClusterObjectMotion(const OutlierOptions& o) {
@@ -180,6 +192,20 @@ SequenceSimulator::SequenceSimulator(Scenario scenario)
   if (!why.empty()) throw std::invalid_argument(why);
   world_from_cam_ = MakeTrajectory(scenario_.trajectory, scenario_.seed);
   for (const Rigid3& T : world_from_cam_) cam_from_world_.push_back(T.Inverse());
+  if (scenario_.scene.type == SceneType::kPoints) {
+    points_of_pair_.resize(world_from_cam_.size());
+    const auto& points = scenario_.scene.points;
+    for (size_t i = 0; i < points.size(); ++i) {
+      const ScenePoint& p = points[i];
+      const std::string row = "scene.points_file row " + std::to_string(i + 1) + ": ";
+      if (p.pair < 1 || p.pair >= num_frames())
+        throw std::invalid_argument(row + "pair " + std::to_string(p.pair) + " is outside the trajectory's pairs");
+      // A point behind either camera has no measurement: the file is wrong, not the draw.
+      if (!((cam_from_world_[p.pair - 1] * p.world).z() > 0.1 && (cam_from_world_[p.pair] * p.world).z() > 0.1))
+        throw std::invalid_argument(row + "the point is not in front of both frames of pair " + std::to_string(p.pair));
+      points_of_pair_[p.pair].push_back(static_cast<int>(i));
+    }
+  }
 }
 
 int SequenceSimulator::TrackBirthsPerFrame() const {
@@ -248,6 +274,7 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
   pair.curr_from_prev = CurrFromPrev(world_from_cam_, k);
   pair.episode_prev = IsEpisode(k - 1, trial);
   pair.episode_curr = IsEpisode(k, trial);
+  if (scenario_.scene.type == SceneType::kPoints) return SimulatePointsPair(std::move(pair), trial);
   const Scenario& s = scenario_;
   const PairContext c{s,
                       camera_,
@@ -322,16 +349,74 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
       }
     }
   }
-  // Descriptor distances last, from their own stream: enabling them changes no other number.
-  if (s.match_distance.enabled) {
-    Rng distance_rng = Rng::For(s.seed, k, trial, RngPurpose::kMatchDistance);
-    const MatchDistanceOptions& d = s.match_distance;
-    for (size_t i = 0; i < pair.matches.size(); ++i) {
-      const bool in = pair.truth[i].inlier;
-      const double x = (in ? d.inlier_mean : d.outlier_mean) + (in ? d.inlier_sd : d.outlier_sd) * distance_rng.Normal();
-      pair.matches[i].distance = std::clamp(std::round(x), 0.0, 486.0);
+  AddMatchDistances(s, trial, &pair);
+  return pair;
+}
+
+// A points scene: the file's rows of pair k, in its order. An inlier is its point's exact projections plus the
+// inlier noise (a tracked row's from its track's stream for that frame, as SimulatePair's tracks, so pair k's
+// curr is pair k + 1's prev); an outlier is made from the same measurements by its kind. A noise draw that
+// would leave a non-positive disparity (a distant point) is drawn again from the same stream: a real stereo
+// matcher reports no such match.
+SimulatedPair SequenceSimulator::SimulatePointsPair(SimulatedPair pair, std::uint64_t trial) const {
+  const Scenario& s = scenario_;
+  const int k = pair.frame;
+  const PairContext c{s,
+                      camera_,
+                      pair.curr_from_prev,
+                      noise_,
+                      pair.episode_prev ? s.noise.episode_factor : 1.0,
+                      pair.episode_curr ? s.noise.episode_factor : 1.0};
+  Rng noise_rng = Rng::For(s.seed, k, trial, RngPurpose::kInlierNoise);
+  Rng outlier_rng = Rng::For(s.seed, k, trial, RngPurpose::kOutliers);
+  const auto measure = [&](const Eigen::Vector3d& clean, double factor, Rng& rng) {
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const Eigen::Vector3d z = clean + noise_.Draw(clean, factor, rng);
+      if (z.x() - z.y() > 1e-3) return z;
     }
+    return clean;  // a clean disparity at or below 1e-3 px: measured as it is (the estimators refuse the row)
+  };
+  const std::vector<int>& rows = points_of_pair_[k];
+  pair.matches.reserve(rows.size());
+  pair.truth.reserve(rows.size());
+  for (int i : rows) {
+    const ScenePoint& p = s.scene.points[i];
+    MatchTruth truth;
+    truth.inlier = p.kind == OutlierKind::kNone;
+    truth.kind = p.kind;
+    truth.point_prev = cam_from_world_[k - 1] * p.world;
+    truth.clean_prev = camera_.Project(truth.point_prev);
+    truth.clean_curr = camera_.Project(cam_from_world_[k] * p.world);
+    StereoMatch m;
+    if (truth.inlier && p.track >= 0) {
+      truth.track = m.track = p.track;
+      const std::uint64_t track_seed = HashKey(s.seed, static_cast<std::uint64_t>(p.track), trial,
+                                               static_cast<std::uint64_t>(RngPurpose::kTracks));
+      Rng prev_rng = Rng::For(track_seed, static_cast<std::uint64_t>(k - 1), trial, RngPurpose::kTrackNoise);
+      Rng curr_rng = Rng::For(track_seed, static_cast<std::uint64_t>(k), trial, RngPurpose::kTrackNoise);
+      m.prev = measure(truth.clean_prev, c.episode_prev_factor, prev_rng);
+      m.curr = measure(truth.clean_curr, c.episode_curr_factor, curr_rng);
+    } else {
+      m.prev = measure(truth.clean_prev, c.episode_prev_factor, noise_rng);
+      m.curr = measure(truth.clean_curr, c.episode_curr_factor, noise_rng);
+    }
+    if (!truth.inlier) {
+      const StereoMatch base = m;
+      bool made = false;
+      for (int attempt = 0; attempt < 100 && !made; ++attempt) {
+        m = base;
+        made = MakeOutlier(c, p.kind, outlier_rng, &m) && m.prev.x() - m.prev.y() > 1e-3 && m.curr.x() - m.curr.y() > 1e-3;
+      }
+      if (!made) {  // e.g. a wrong disparity that no draw keeps positive: a uniform outlier instead
+        m = base;
+        m.curr = UniformMeasurement(c, outlier_rng);
+        truth.kind = OutlierKind::kUniform;
+      }
+    }
+    pair.matches.push_back(m);
+    pair.truth.push_back(truth);
   }
+  AddMatchDistances(s, trial, &pair);
   return pair;
 }
 

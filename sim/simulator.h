@@ -1,6 +1,8 @@
 // The sequence simulator: exact stereo correspondences of a scene along a trajectory, with inlier noise,
 // outliers and calibration bias, and the exact truth of every row.
 //
+// A points scene (the twin of a real sequence) gives every pair's rows instead (SimulatePointsPair).
+//
 // Pairs are independent draws: pair k (frames k-1 -> k) has its own points, sampled in the field of view of
 // frame k-1 and kept only when both frames see them in both images inside the depth range. Every random draw
 // of pair k, trial j comes from the streams (seed, k, j, purpose), so a pair can be regenerated alone, in any
@@ -77,11 +79,14 @@ class SequenceSimulator {
   int TrackBirthsPerFrame() const;
 
  private:
+  SimulatedPair SimulatePointsPair(SimulatedPair pair, std::uint64_t trial) const;
+
   Scenario scenario_;
   TrueStereoCamera camera_;
   InlierNoise noise_;
   std::vector<Rigid3> world_from_cam_;
   std::vector<Rigid3> cam_from_world_;
+  std::vector<std::vector<int>> points_of_pair_;  // a points scene: pair k's rows of scene.points, in file order
 };
 
 }  // namespace noisevo::sim

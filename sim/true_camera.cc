@@ -5,7 +5,8 @@
 namespace noisevo::sim {
 
 TrueStereoCamera::TrueStereoCamera(const StereoRig& nominal, const CalibrationBias& bias)
-    : nominal_(nominal), true_rig_(nominal), exact_(bias.IsZero()) {
+    : nominal_(nominal), true_rig_(nominal), exact_(bias.IsZero()),
+      border_disparity_px_(bias.border_disparity_px) {
   true_rig_.f += bias.focal_px;
   true_rig_.cx += bias.cx_px;
   true_rig_.cy += bias.cy_px;
@@ -31,7 +32,9 @@ Eigen::Vector4d TrueStereoCamera::ProjectBoth(const Eigen::Vector3d& Y) const {
   const Eigen::Vector3d Yr = right_from_left_rotation_ * (Y - Eigen::Vector3d(true_rig_.baseline, 0, 0));
   const double xr = Yr.x() / Yr.z(), yr = Yr.y() / Yr.z();
   const double gr = right_.Distortion(xr, yr);
-  return {left_.f * xl * gl + left_.cx, right_.f * xr * gr + right_.cx, left_.f * yl * gl + left_.cy,
+  const double ul = left_.f * xl * gl + left_.cx;
+  const double border = (ul - nominal_.cx) / nominal_.cx;
+  return {ul, right_.f * xr * gr + right_.cx + border_disparity_px_ * border * border, left_.f * yl * gl + left_.cy,
           right_.f * yr * gr + right_.cy};
 }
 

@@ -3,7 +3,8 @@
 // Left image:  x = X/Z, y = Y/Z, g = 1 + k1_L r^2 + k2_L r^4 (r^2 = x^2 + y^2), (uL, vL) = (f_L x g + cx_L,
 // f_L y g + cy_L). Right image: Y_r = R_r (Y - (B', 0, 0)), then its own distortion and intrinsics: uR = f_R
 // x_r g_r + cx_R. Each camera's (f, cx, cy, k1, k2) is the nominal plus the shared error plus its own. The measurement is (uL, uR, vL): a rectified matcher reports the left row; a rectification error
-// therefore shows in uR (and so in the disparity and the depth), not as a second row coordinate. With a zero
+// therefore shows in uR (and so in the disparity and the depth), not as a second row coordinate. A border disparity error b adds b ((uL - cx) / cx)^2 to uR
+// (cx nominal). With a zero
 // bias this is exactly StereoRig::Project of the nominal rig.
 #pragma once
 
@@ -43,6 +44,7 @@ class TrueStereoCamera {
   Camera left_, right_;
   Eigen::Matrix3d right_from_left_rotation_;
   bool exact_;
+  double border_disparity_px_;
 };
 
 }  // namespace noisevo::sim

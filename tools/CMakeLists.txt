@@ -9,6 +9,7 @@ add_library(noisevo_io
   io/csv_columns.cc
   io/kitti_files.cc
   io/matches_csv.cc
+  io/points_csv.cc
   io/scenario_yaml.cc
   io/sequence_folder.cc
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenario.cc)
@@ -22,7 +23,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 # parser. Not installed.
 add_library(noisevo_cli STATIC progress.cc sample_stats.cc sweep_file.cc sweep_run.cc sweep_tables.cc cmd_simulate.cc cmd_estimate.cc cmd_options.cc
                                cmd_vo.cc cmd_evaluate.cc cmd_sweep.cc cmd_frontend.cc
-                               cmd_euroc_stats.cc cmd_fit_noise.cc
+                               cmd_euroc_stats.cc cmd_fit_noise.cc cmd_twin.cc
                                ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)
 target_link_libraries(noisevo_cli PUBLIC noisevo_io noisevo_frontend CLI11::CLI11 Threads::Threads
                                   PRIVATE Boost::headers noisevo_warnings)

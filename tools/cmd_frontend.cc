@@ -152,6 +152,30 @@ int RunMatches(const FrontendFlags& f) {
   return 0;
 }
 
+RealMatches LoadFrontendMatches(const FrontendFlags& f, int row_every) {
+  CheckFrontend(f.options);
+  const frontend::KittiSequence s = Open(f);
+  int a, b;
+  Range(s, f.first, f.last, &a, &b);
+  RealMatches real;
+  real.source = s.directory;
+  real.rig = s.rig;
+  if (!s.ground_truth.empty()) real.truth = RebasedTruth(s, a, b);
+  ForEachPair(s, a, b, f.options,
+              [&](int, const std::vector<StereoMatch>& m, const std::vector<int>&,
+                  const std::vector<std::int64_t>& tracks) {
+                std::vector<StereoMatch> pair = m;
+                for (size_t j = 0; j < pair.size(); ++j) pair[j].track = tracks[j];
+                real.pairs.push_back(std::move(pair));
+              });
+  for (int k = a; row_every > 0 && k <= b; k += row_every) {
+    std::vector<frontend::StereoFeature> mutual;
+    frontend::DetectStereo(ReadGrayImage(s.left[k]), ReadGrayImage(s.right[k]), f.options, &mutual);
+    for (const frontend::StereoFeature& m : mutual) real.row_dv.push_back(m.vl - m.vr), real.row_ul.push_back(m.ul);
+  }
+  return real;
+}
+
 int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   CheckFrontend(f.options);
   const VoConfig config = ToVoConfig(flags.estimator);

@@ -97,6 +97,35 @@ int RunRender(const std::string& scenario, const std::string& out, const fronten
               std::optional<std::uint64_t> seed);
 int RunFrontendNoise(const FrontendFlags& flags, const std::string& out_csv);
 
+// A real sequence's temporal matches in memory (with their feature tracks), its rig and its ground truth
+// (rebased: the first frame is the identity; empty when the dataset has none).
+struct RealMatches {
+  std::string source;
+  StereoRig rig;
+  std::vector<Rigid3> truth;
+  std::vector<std::vector<StereoMatch>> pairs;  // pairs[k - 1]: frames k-1 -> k
+  // vL - vR and uL of every mutual stereo match (before the epipolar test) of every `row_every`-th frame: the
+  // rectification's roll and pitch (eval::FitRowOffset). Empty for a matches folder.
+  std::vector<double> row_dv, row_ul;
+};
+// The front end over a KITTI (or New Tsukuba) sequence, frames [first, last].
+RealMatches LoadFrontendMatches(const FrontendFlags& flags, int row_every);
+
+// `noisevo twin`: the simulated twin of a real sequence (tools/cmd_twin.cc, docs/real-sequences.md#the-twin).
+struct TwinFlags {
+  FrontendFlags frontend;  // --kitti ROOT --seq NN [--first --last], or ...
+  std::string sequence;    // ... a matches folder with poses.txt (noisevo matches, or simulate)
+  std::string out;
+  std::vector<std::string> configs;  // init/refine[+viso2]
+  int trials = 20;
+  int threads = 0;  // 0: every core
+  std::uint64_t seed = 1;
+  double cut_px = 3.0;
+  std::string calibration = "fit";  // fit: the border disparity error and the baseline fitted; none: as given
+  bool noiseless = false;           // the geometry alone: exact rows, no outliers, the nominal calibration
+};
+int RunTwin(const TwinFlags& flags);
+
 // Real noise on the EuRoC pairs, with known calibration errors injected at rectification
 // (tools/cmd_euroc_stats.cc; the simulator equivalent in sim/calibration_error.h).
 struct EurocStatsFlags {

@@ -202,6 +202,28 @@ int main(int argc, char** argv) {
   matches_cmd->add_option("--last", mf.last, "last frame (-1: the last)")->capture_default_str();
   AddFrontendFlags(matches_cmd, &mf.options);
 
+  TwinFlags tw;
+  std::string tw_configs = "msac/motion,msac/ba,msac/ba_noise,acransac/ba,msac/motion+viso2,msac/ba+viso2";
+  auto* twin_cmd = app.add_subcommand(
+      "twin", "the simulated twin of a real sequence: real against twin per configuration (docs/real-sequences.md)");
+  twin_cmd->add_option("--kitti", tw.frontend.kitti_root, "KITTI Odometry root (the front end runs once)");
+  twin_cmd->add_option("--seq", tw.frontend.seq, "sequence number, e.g. 06");
+  twin_cmd->add_option("--first", tw.frontend.first, "first frame")->capture_default_str();
+  twin_cmd->add_option("--last", tw.frontend.last, "last frame (-1: the last)")->capture_default_str();
+  twin_cmd->add_option("--sequence", tw.sequence, "or a matches folder with poses.txt (noisevo matches or simulate)");
+  twin_cmd->add_option("--out", tw.out, "output folder")->required();
+  twin_cmd->add_option("--configs", tw_configs, "init/refine[+viso2], comma-separated")->capture_default_str();
+  twin_cmd->add_option("--trials", tw.trials, "simulated trials of the twin per configuration")->capture_default_str();
+  twin_cmd->add_option("--threads", tw.threads, "threads (0: every core)")->capture_default_str();
+  twin_cmd->add_option("--seed", tw.seed, "the twin's and the estimators' seed")->capture_default_str()->check(kNoSign);
+  twin_cmd->add_option("--cut", tw.cut_px, "inlier bound on a row's two-view residual (px)")->capture_default_str();
+  twin_cmd->add_option("--calibration", tw.calibration,
+                       "fit: fit the border disparity error and the step scale to the real step ratios; none")
+      ->capture_default_str();
+  twin_cmd->add_flag("--noiseless", tw.noiseless,
+                     "the geometry alone: exact rows, no outliers, the nominal calibration (the twin's self-test)");
+  AddFrontendFlags(twin_cmd, &tw.frontend.options);
+
   std::string ss_left, ss_right, ss_csv;
   frontend::FrontendOptions ss_options;
   auto* stereo_stats = app.add_subcommand(
@@ -373,6 +395,14 @@ int main(int argc, char** argv) {
                  : RunVoKitti(vo_flags, vo_frontend);
     }
     if (*matches_cmd) return RunMatches(mf);
+    if (*twin_cmd) {
+      tw.configs.clear();
+      for (size_t a = 0, b; a <= tw_configs.size(); a = b + 1) {
+        b = std::min(tw_configs.find(',', a), tw_configs.size());
+        if (b > a) tw.configs.push_back(tw_configs.substr(a, b - a));
+      }
+      return RunTwin(tw);
+    }
     if (*stereo_stats) return RunStereoStats(ss_left, ss_right, ss_csv, ss_options);
     if (*temporal_stats) return RunTemporalStats(ts_images, ts_options, ts_track_max_px);
     if (*render) {

@@ -10,6 +10,7 @@
 
 #include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
+#include "tools/io/points_csv.h"
 
 namespace noisevo::io {
 namespace fs = std::filesystem;
@@ -238,6 +239,17 @@ const Field<MatchDistanceOptions> kMatchDistanceFields[] = {{"enabled", &MatchDi
 const Field<TrackOptions> kTrackFields[] = {{"enabled", &TrackOptions::enabled},
                                             {"mean_length", &TrackOptions::mean_length}};
 
+// The canonical path (symlinks resolved) when the file exists, so the resolved scenario reads back to itself;
+// a path that does not resolve is kept as given, and its reader names it. (weakly_canonical is not idempotent:
+// below a missing directory it normalises "a/../b" lexically and stops resolving symlinks.)
+std::string ResolvedPath(const std::string& given, const fs::path& base_dir) {
+  fs::path file = given;
+  if (file.is_relative()) file = base_dir / file;
+  std::error_code ec;
+  const fs::path canonical = fs::canonical(file, ec);
+  return ec ? file.string() : canonical.string();
+}
+
 void ReadRig(Reader& r, const YAML::Node& n, StereoRig* rig) {
   r.CheckKeys(n, "rig", KeysOf({"preset"}, kRigFields));
   std::string preset;
@@ -253,8 +265,9 @@ void ReadRig(Reader& r, const YAML::Node& n, StereoRig* rig) {
 
 void ReadBias(Reader& r, const YAML::Node& n, CalibrationBias* b) {
   const std::string p = "calibration_bias";
-  r.CheckKeys(n, p, KeysOf({"right_rotation_deg", "left", "right"}, kBiasFields));
+  r.CheckKeys(n, p, KeysOf({"border_disparity_px", "right_rotation_deg", "left", "right"}, kBiasFields));
   ReadFields(r, n, p, kBiasFields, b);
+  r.Number(n, p, "border_disparity_px", &b->border_disparity_px);
   r.Vector3(n, p, "right_rotation_deg", &b->right_rotation_deg);
   for (const auto& [key, camera] : {std::pair<const char*, CameraBias*>{"left", &b->left}, {"right", &b->right}}) {
     if (!n[key]) continue;
@@ -275,14 +288,7 @@ void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, si
   if (t->type == sim::TrajectoryType::kReplay) {
     if (t->poses_file.empty())
       r.Fail(n, "trajectory.poses_file", "a replay trajectory needs a KITTI poses file");
-    fs::path file = t->poses_file;
-    if (file.is_relative()) file = base_dir / file;
-    // The canonical path (symlinks resolved) when the file exists, so the resolved scenario reads back to itself;
-    // a path that does not resolve is kept as given, and ReadPoses names it. (weakly_canonical is not idempotent:
-    // below a missing directory it normalises "a/../b" lexically and stops resolving symlinks.)
-    std::error_code ec;
-    const fs::path canonical = fs::canonical(file, ec);
-    t->poses_file = ec ? file.string() : canonical.string();
+    t->poses_file = ResolvedPath(t->poses_file, base_dir);
     t->replay_world_from_cam = ReadPoses(t->poses_file);  // its own errors name the poses file and line
     const int n_poses = static_cast<int>(t->replay_world_from_cam.size());
     const int last = t->last_frame < 0 ? n_poses - 1 : t->last_frame;
@@ -294,9 +300,17 @@ void ReadTrajectory(Reader& r, const YAML::Node& n, const fs::path& base_dir, si
   }
 }
 
-void ReadScene(Reader& r, const YAML::Node& n, SceneOptions* s) {
-  r.CheckKeys(n, "scene", KeysOf({}, kSceneFields));
+void ReadScene(Reader& r, const YAML::Node& n, const fs::path& base_dir, SceneOptions* s) {
+  r.CheckKeys(n, "scene", KeysOf({"points_file"}, kSceneFields));
   ReadFields(r, n, "scene", kSceneFields, s);
+  r.Text(n, "scene", "points_file", &s->points_file);
+  if (s->type == sim::SceneType::kPoints) {
+    if (s->points_file.empty()) r.Fail(n, "scene.points_file", "a points scene needs a points file");
+    s->points_file = ResolvedPath(s->points_file, base_dir);
+    s->points = ReadScenePoints(s->points_file);  // its own errors name the points file and line
+  } else if (!s->points_file.empty()) {
+    r.Fail(n["points_file"], "scene.points_file", "is read only by a points scene (scene.type: points)");
+  }
 }
 
 void ReadNoise(Reader& r, const YAML::Node& n, NoiseOptions* o) {
@@ -380,7 +394,7 @@ sim::Scenario ReadScenarioNode(const YAML::Node& root, const std::string& source
   if (root["rig"]) ReadRig(r, root["rig"], &s.rig);
   if (root["calibration_bias"]) ReadBias(r, root["calibration_bias"], &s.bias);
   if (root["trajectory"]) ReadTrajectory(r, root["trajectory"], base_dir, &s.trajectory);
-  if (root["scene"]) ReadScene(r, root["scene"], &s.scene);
+  if (root["scene"]) ReadScene(r, root["scene"], base_dir, &s.scene);
   if (root["noise"]) ReadNoise(r, root["noise"], &s.noise);
   if (root["outliers"]) ReadOutliers(r, root["outliers"], &s.outliers);
   if (root["match_distance"]) ReadMatchDistance(r, root["match_distance"], &s.match_distance);
@@ -432,6 +446,8 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
   const auto& b = s.bias;
   e << YAML::Key << "calibration_bias" << YAML::Value << YAML::BeginMap;
   EmitFields(e, kBiasFields, b);
+  // Absent is zero: files without it stay as they were.
+  if (b.border_disparity_px != 0) e << YAML::Key << "border_disparity_px" << YAML::Value << Num(b.border_disparity_px);
   e << YAML::Key << "right_rotation_deg" << YAML::Value;
   EmitVector(e, b.right_rotation_deg.data(), 3);
   for (const auto& [key, camera] : {std::pair<const char*, const CameraBias*>{"left", &b.left}, {"right", &b.right}}) {
@@ -452,6 +468,7 @@ std::string ScenarioToYaml(const sim::Scenario& s) {
   e << YAML::EndMap;
   e << YAML::Key << "scene" << YAML::Value << YAML::BeginMap;
   EmitFields(e, kSceneFields, s.scene);
+  if (s.scene.type == sim::SceneType::kPoints) e << YAML::Key << "points_file" << YAML::Value << s.scene.points_file;
   e << YAML::EndMap;
   const auto& n = s.noise;
   e << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;

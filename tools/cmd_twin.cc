@@ -1,0 +1,492 @@
+// `noisevo twin`: the simulated twin of a real sequence (docs/real-sequences.md#the-twin). The real matches are
+// taken once (the front end, or a matches folder); the twin's geometry, noise, outliers and calibration are
+// fitted on them against the ground truth (sim/eval/twin_fit.h); every configuration then runs on the real
+// matches and on N simulated trials of the twin, and the two are compared pair by pair against the ground truth.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "estimators/vo/stereo_vo.h"
+#include "sim/eval/noise_fit.h"
+#include "sim/eval/twin_fit.h"
+#include "sim/simulator.h"
+#include "tools/commands.h"
+#include "tools/io/atomic_file.h"
+#include "tools/io/input_error.h"
+#include "tools/io/kitti_files.h"
+#include "tools/io/matches_csv.h"
+#include "tools/io/points_csv.h"
+#include "tools/io/scenario_yaml.h"
+#include "tools/progress.h"
+#include "tools/sample_stats.h"
+
+namespace noisevo::cli {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr int kRowEvery = 10;  // frames whose stereo rows measure the rectification's roll and pitch
+// The calibration grid: the border disparity error b (px) and the step scale s (the baseline error B (1/s - 1)).
+constexpr double kBorderGrid[] = {0.0, 0.35, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0};
+constexpr double kScaleGrid[] = {0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
+constexpr int kFitTrials = 2;
+
+struct Config {
+  std::string name;  // init/refine[+viso2]
+  VoConfig vo;
+};
+
+Config ParseConfig(const std::string& text, std::uint64_t seed) {
+  const bool viso2 = text.size() > 6 && text.compare(text.size() - 6, 6, "+viso2") == 0;
+  const std::string core = viso2 ? text.substr(0, text.size() - 6) : text;
+  const auto slash = core.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == core.size() || core.find('/', slash + 1) != std::string::npos)
+    throw io::InputError("--configs: '" + text + "' is not init/refine[+viso2] (e.g. msac/ba+viso2)");
+  EstimatorFlags flags;
+  flags.seed = seed;
+  try {
+    flags.Set("init", core.substr(0, slash));
+    flags.Set("refine", core.substr(slash + 1));
+    if (viso2) flags.Set("weights", "viso2");
+    return {text, ToVoConfig(flags)};
+  } catch (const io::InputError& e) {
+    throw io::InputError("--configs: '" + text + "': " + FlagMessage(e.what()));
+  }
+}
+
+RealMatches LoadMatchesFolder(const std::string& folder) {
+  const fs::path dir = folder;
+  if (!fs::is_directory(dir)) throw io::InputError(folder + ": not a folder");
+  RealMatches real;
+  real.source = fs::absolute(dir).string();
+  real.rig = io::ReadCalib((dir / "calib.txt").string());
+  if (!fs::exists(dir / "poses.txt")) throw io::InputError((dir / "poses.txt").string() + ": the twin needs the ground truth");
+  real.truth = io::ReadPoses((dir / "poses.txt").string());
+  for (int k = 1;; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.csv", k);
+    if (!fs::exists(dir / "matches" / name)) break;
+    real.pairs.push_back(io::ReadMatches((dir / "matches" / name).string()).matches);
+  }
+  if (real.pairs.empty()) throw io::InputError((dir / "matches").string() + ": no matches/000001.csv");
+  return real;
+}
+
+// Per-pair errors of an estimate against the ground truth: mean translation (mm) and rotation (deg) error, and
+// the mean step ratio |t_est| / |t_true| over the pairs that move (> 1 cm).
+struct Errors {
+  double trans_mm = 0, rot_deg = 0, step_ratio = NAN;
+  int failed = 0;
+  std::vector<double> pair_trans_mm;  // each pair's
+};
+Errors ErrorsOf(const std::vector<Rigid3>& truth, const VoResult& r) {
+  Errors e;
+  double steps = 0;
+  int moving = 0;
+  const size_t n = r.pairs.size();
+  for (size_t k = 1; k <= n; ++k) {
+    const Rigid3 motion = truth[k].Inverse() * truth[k - 1];
+    const Rigid3& est = r.pairs[k - 1].curr_from_prev;
+    e.pair_trans_mm.push_back(1000 * TranslationDistance(est, motion));
+    e.trans_mm += e.pair_trans_mm.back();
+    e.rot_deg += RotationDistance(est, motion) * 180 / M_PI;
+    if (motion.translation.norm() > 0.01) steps += est.translation.norm() / motion.translation.norm(), ++moving;
+  }
+  e.trans_mm /= static_cast<double>(n);
+  e.rot_deg /= static_cast<double>(n);
+  if (moving > 0) e.step_ratio = steps / moving;
+  e.failed = r.failed_pairs;
+  return e;
+}
+
+VoResult RunOnPairs(const std::vector<std::vector<StereoMatch>>& pairs, const StereoRig& rig, const VoConfig& config) {
+  return RunVo(static_cast<int>(pairs.size()) + 1, [&](int k) { return pairs[k - 1]; }, rig, config);
+}
+
+VoResult RunOnTwin(const sim::SequenceSimulator& twin, const VoConfig& config, std::uint64_t trial) {
+  return RunVo(
+      twin.num_frames(), [&](int k) { return twin.SimulatePair(k, trial).matches; }, twin.nominal_rig(), config, {},
+      trial);
+}
+
+// Runs jobs 0 .. n-1 on `threads` threads; each writes its own result, so the order of running changes nothing.
+template <typename F>
+void ParallelFor(int n, int threads, const char* what, F job) {
+  Progress progress(what, n);
+  std::atomic<int> next{0}, done{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    for (int i; (i = next++) < n;) {
+      try {
+        job(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+      progress.Update(++done);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  progress.Finish();
+  if (failure) std::rethrow_exception(failure);
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// Real against twin per configuration, as grouped bars with the twin's 95% CI (an SVG: no plotting library).
+std::string FigureSvg(const std::string& title, const std::vector<std::string>& names, const std::vector<double>& real,
+                      const std::vector<double>& twin, const std::vector<double>& ci) {
+  const int n = static_cast<int>(names.size());
+  const double w = 120.0 * n + 120, h = 380, left = 70, bottom = 300, top = 40;
+  double ymax = 1e-9;
+  for (int i = 0; i < n; ++i) ymax = std::max({ymax, real[i], twin[i] + (std::isfinite(ci[i]) ? ci[i] : 0)});
+  ymax *= 1.15;
+  const auto y = [&](double v) { return bottom - (bottom - top) * v / ymax; };
+  std::string s = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fixed(w, 0) + "' height='" + Fixed(h, 0) +
+                  "' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n";
+  s += "<text x='" + Fixed(w / 2, 0) + "' y='20' text-anchor='middle' font-size='13'>" + title + "</text>\n";
+  s += "<line x1='" + Fixed(left, 0) + "' y1='" + Fixed(bottom, 0) + "' x2='" + Fixed(w - 20, 0) + "' y2='" +
+       Fixed(bottom, 0) + "' stroke='black'/>\n";
+  for (int t = 0; t <= 5; ++t) {
+    const double v = ymax * t / 5;
+    s += "<text x='" + Fixed(left - 6, 0) + "' y='" + Fixed(y(v) + 4, 1) + "' text-anchor='end'>" + Fixed(v, 1) +
+         "</text><line x1='" + Fixed(left, 0) + "' y1='" + Fixed(y(v), 1) + "' x2='" + Fixed(w - 20, 0) + "' y2='" +
+         Fixed(y(v), 1) + "' stroke='#ddd'/>\n";
+  }
+  s += "<text x='16' y='" + Fixed((top + bottom) / 2, 0) + "' transform='rotate(-90 16 " + Fixed((top + bottom) / 2, 0) +
+       ")' text-anchor='middle'>mean per-pair translation error (mm)</text>\n";
+  for (int i = 0; i < n; ++i) {
+    const double x0 = left + 30 + 120.0 * i;
+    s += "<rect x='" + Fixed(x0, 1) + "' y='" + Fixed(y(real[i]), 1) + "' width='40' height='" +
+         Fixed(bottom - y(real[i]), 1) + "' fill='#4878a8'/>\n";
+    s += "<rect x='" + Fixed(x0 + 42, 1) + "' y='" + Fixed(y(twin[i]), 1) + "' width='40' height='" +
+         Fixed(bottom - y(twin[i]), 1) + "' fill='#e0904a'/>\n";
+    if (std::isfinite(ci[i]))
+      s += "<line x1='" + Fixed(x0 + 62, 1) + "' y1='" + Fixed(y(twin[i] - ci[i]), 1) + "' x2='" + Fixed(x0 + 62, 1) +
+           "' y2='" + Fixed(y(twin[i] + ci[i]), 1) + "' stroke='black'/>\n";
+    s += "<text x='" + Fixed(x0 + 41, 1) + "' y='" + Fixed(bottom + 16, 0) + "' text-anchor='middle'>" + names[i] +
+         "</text>\n";
+  }
+  s += "<rect x='" + Fixed(left + 10, 0) + "' y='" + Fixed(h - 40, 0) +
+       "' width='12' height='12' fill='#4878a8'/><text x='" + Fixed(left + 26, 0) + "' y='" + Fixed(h - 30, 0) +
+       "'>real frames</text><rect x='" + Fixed(left + 130, 0) + "' y='" + Fixed(h - 40, 0) +
+       "' width='12' height='12' fill='#e0904a'/><text x='" + Fixed(left + 146, 0) + "' y='" + Fixed(h - 30, 0) +
+       "'>twin (mean of the trials, 95% CI)</text>\n</svg>\n";
+  return s;
+}
+
+}  // namespace
+
+int RunTwin(const TwinFlags& flags) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const bool kitti = !flags.frontend.kitti_root.empty() || !flags.frontend.tsukuba_root.empty();
+  if (kitti == !flags.sequence.empty()) throw io::InputError("twin: give --kitti ROOT --seq NN or --sequence DIR (one of them)");
+  if (flags.trials < 2 || flags.trials > 10000) throw io::InputError("--trials: must be a whole number in [2, 10000] (the twin's CI needs two)");
+  if (flags.threads < 0 || flags.threads > 256) throw io::InputError("--threads: must be in [0, 256] (0: every core)");
+  CheckCutPx(flags.cut_px);
+  if (flags.calibration != "fit" && flags.calibration != "none")
+    throw io::InputError("--calibration: '" + flags.calibration + "' is not fit or none");
+  if (flags.configs.empty()) throw io::InputError("--configs: give at least one init/refine[+viso2]");
+  std::vector<Config> configs;
+  for (const std::string& c : flags.configs) {
+    for (const Config& d : configs)
+      if (d.name == c) throw io::InputError("--configs: '" + c + "' given twice");
+    configs.push_back(ParseConfig(c, flags.seed));
+  }
+  const int threads = flags.threads > 0 ? flags.threads : std::max(1u, std::thread::hardware_concurrency());
+  io::StagedDirectory staged(flags.out, "twin.yaml");  // refuses a --out that is someone else's folder, before any work
+  const fs::path dir = staged.path();
+
+  // 1. The real matches, once.
+  const RealMatches real = kitti ? LoadFrontendMatches(flags.frontend, kRowEvery) : LoadMatchesFolder(flags.sequence);
+  if (real.truth.empty()) throw io::InputError(real.source + ": the twin needs the ground truth (poses/NN.txt)");
+  if (real.truth.size() != real.pairs.size() + 1)
+    throw io::InputError(real.source + ": " + std::to_string(real.truth.size()) + " poses for " +
+                         std::to_string(real.pairs.size()) + " pairs (expected pairs + 1)");
+  const std::vector<Rigid3>& truth = real.truth;
+  const std::string source = fs::absolute(real.source).lexically_normal().string();
+  const auto t_frontend = Clock::now();
+
+  // 2. The estimated motion the noise is measured about (MSAC + BA), then the geometry and the noise.
+  const Config reference = ParseConfig("msac/ba", flags.seed);
+  const VoResult reference_run = RunOnPairs(real.pairs, real.rig, reference.vo);
+  std::vector<Rigid3> estimated;
+  for (const PairEstimate& p : reference_run.pairs) estimated.push_back(p.curr_from_prev);
+  eval::TwinOptions twin_options;
+  twin_options.cut_px = flags.cut_px;
+  eval::TwinGeometry geometry = eval::BuildTwinGeometry(real.rig, truth, real.pairs, estimated, twin_options);
+  eval::TwinNoise noise, closed_form;
+  try {
+    noise = eval::FitTwinNoise(real.rig, geometry, flags.cut_px);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(real.source + ": " + e.what());
+  }
+  eval::RowOffset row_offset;
+  if (real.row_dv.size() >= 20) row_offset = eval::FitRowOffset(real.row_dv, real.row_ul, real.rig.cx, flags.cut_px);
+
+  // 3. The twin scenario: its files first, read back as `noisevo simulate` will read them.
+  sim::Scenario s;
+  s.name = "twin";
+  s.description = "the simulated twin of " + source + " (noisevo twin)";
+  s.seed = flags.seed;
+  s.rig = real.rig;
+  s.trajectory.type = sim::TrajectoryType::kReplay;
+  s.trajectory.poses_file = "poses.txt";
+  s.trajectory.first_frame = 0;
+  s.trajectory.last_frame = static_cast<int>(truth.size()) - 1;
+  s.trajectory.frames = static_cast<int>(truth.size());
+  s.scene.type = sim::SceneType::kPoints;
+  s.scene.points_file = "twin_points.csv";
+  s.scene.points_per_pair = std::max(1, static_cast<int>(geometry.points.size() / real.pairs.size()));
+  std::vector<sim::ScenePoint> points = geometry.points;
+  if (flags.noiseless) {
+    std::erase_if(points, [](const sim::ScenePoint& p) { return p.kind != sim::OutlierKind::kNone; });
+    s.noise = sim::NoiseOptions{};
+    s.noise.sigma_px = 0;
+    s.outliers.rate = 0;
+  } else {
+    s.noise = noise.noise;
+    const int outliers = geometry.uniform + geometry.near_miss + geometry.wrong_disparity;
+    s.outliers.rate = static_cast<double>(outliers) / std::max<size_t>(1, geometry.points.size());
+    s.outliers.weight_uniform = geometry.uniform;
+    s.outliers.weight_near_miss = geometry.near_miss;
+    s.outliers.weight_wrong_disparity = geometry.wrong_disparity;
+    if (outliers == 0) s.outliers.weight_uniform = 1;
+    s.outliers.near_miss_min_px = geometry.near_miss_px[0];
+    s.outliers.near_miss_max_px = geometry.near_miss_px[1];
+    s.outliers.wrong_disparity_min_px = geometry.wrong_disparity_px[0];
+    s.outliers.wrong_disparity_max_px = geometry.wrong_disparity_px[1];
+    if (row_offset.used > 0)
+      s.bias.right_rotation_deg =
+          Eigen::Vector3d(row_offset.intercept_px / s.rig.f, 0.0, -row_offset.slope) * (180.0 / M_PI);
+  }
+  io::WriteFileAtomic(dir / "poses.txt", io::FormatPoses(truth));
+  io::WriteFileAtomic(dir / "twin_points.csv", io::FormatScenePoints(points));
+  s.trajectory.replay_world_from_cam = io::ReadPoses((dir / "poses.txt").string());
+  s.scene.points = io::ReadScenePoints((dir / "twin_points.csv").string());
+  // The noise fitted by simulation, from the closed-form fit (sim/eval/twin_fit.h).
+  nlohmann::json candidates_json = nlohmann::json::array();
+  if (!flags.noiseless) {
+    const eval::TwinNoiseCalibration calibrated = eval::CalibrateTwinNoise(s, geometry, noise, twin_options);
+    for (const eval::TwinNoiseCandidate& c : calibrated.candidates)
+      candidates_json.push_back({{"name", c.name}, {"sigma_px", c.noise.sigma_px}, {"radial_gain", c.noise.radial_gain},
+                                 {"q95_ratio", c.q95_ratio}, {"q99_ratio", c.q99_ratio},
+                                 {"band_rms_log_ratio", c.band_rms_log_ratio}});
+    closed_form = noise;
+    noise = calibrated.chosen;
+    s.noise = noise.noise;
+  }
+
+  // 4. The calibration: the border disparity error and the step scale whose twin gives MSAC + BA's mean step
+  // ratio, without and with the LIBVISO2 weights, closest to the real ones (least squares on their logs).
+  const Config reference_viso2 = ParseConfig("msac/ba+viso2", flags.seed);
+  const Errors real_reference = ErrorsOf(truth, reference_run);
+  const Errors real_reference_viso2 = ErrorsOf(truth, RunOnPairs(real.pairs, real.rig, reference_viso2.vo));
+  nlohmann::json calibration_json = {{"mode", flags.noiseless ? "none (noiseless)" : flags.calibration},
+                                     {"real_step_ratio", real_reference.step_ratio},
+                                     {"real_step_ratio_viso2", real_reference_viso2.step_ratio}};
+  double chosen_b = 0, chosen_s = 1;
+  if (flags.calibration == "fit" && !flags.noiseless) {
+    struct Cell {
+      double b, s;
+    };
+    std::vector<Cell> cells;
+    for (double b : kBorderGrid)
+      for (double sc : kScaleGrid) cells.push_back({b, sc});
+    const int per_cell = 2 * kFitTrials;
+    std::vector<double> ratio(cells.size() * per_cell, NAN);
+    ParallelFor(static_cast<int>(ratio.size()), threads, "twin calibration", [&](int j) {
+      const Cell& c = cells[j / per_cell];
+      sim::Scenario cell = s;
+      cell.bias.border_disparity_px = c.b;
+      cell.bias.baseline_m = s.rig.baseline * (1 / c.s - 1);
+      const sim::SequenceSimulator twin(cell);
+      const int within = j % per_cell;
+      const Config& config = within < kFitTrials ? reference : reference_viso2;
+      ratio[j] = ErrorsOf(truth, RunOnTwin(twin, config.vo, 1000 + within % kFitTrials)).step_ratio;
+    });
+    double best = INFINITY;
+    nlohmann::json grid = nlohmann::json::array();
+    for (size_t c = 0; c < cells.size(); ++c) {
+      double none = 0, viso2 = 0;
+      for (int t = 0; t < kFitTrials; ++t) none += ratio[c * per_cell + t], viso2 += ratio[c * per_cell + kFitTrials + t];
+      none /= kFitTrials, viso2 /= kFitTrials;
+      const double loss = std::pow(std::log(none / real_reference.step_ratio), 2) +
+                          std::pow(std::log(viso2 / real_reference_viso2.step_ratio), 2);
+      grid.push_back({{"border_disparity_px", cells[c].b}, {"step_scale", cells[c].s}, {"step_ratio", none},
+                      {"step_ratio_viso2", viso2}, {"loss", loss}});
+      if (loss < best) best = loss, chosen_b = cells[c].b, chosen_s = cells[c].s;
+    }
+    calibration_json["grid"] = grid;
+    s.bias.border_disparity_px = chosen_b;
+    s.bias.baseline_m = s.rig.baseline * (1 / chosen_s - 1);
+  }
+  calibration_json["border_disparity_px"] = chosen_b;
+  calibration_json["step_scale"] = chosen_s;
+  calibration_json["baseline_m"] = s.bias.baseline_m;
+  {
+    const std::string why = sim::CheckScenario(s);
+    if (!why.empty()) throw std::invalid_argument(why);
+  }
+  // twin.yaml names its side files relative to itself.
+  sim::Scenario written = s;
+  written.trajectory.poses_file = "poses.txt";
+  written.scene.points_file = "twin_points.csv";
+  io::WriteFileAtomic(dir / "twin.yaml",
+                      "# The simulated twin of " + source + " (noisevo twin): noisevo simulate twin.yaml --out DIR\n" +
+                          io::ScenarioToYaml(written));
+  const auto t_fit = Clock::now();
+
+  // 5. Every configuration on the real matches and on the twin's trials.
+  const sim::SequenceSimulator twin(s);
+  const int per_config = 1 + flags.trials;
+  std::vector<Errors> errors(configs.size() * per_config);
+  std::vector<std::vector<Rigid3>> real_poses(configs.size());
+  ParallelFor(static_cast<int>(errors.size()), threads, "twin", [&](int j) {
+    const Config& config = configs[j / per_config];
+    const int within = j % per_config;
+    if (within == 0) {
+      const VoResult r = RunOnPairs(real.pairs, real.rig, config.vo);
+      real_poses[j / per_config] = r.world_from_cam;
+      errors[j] = ErrorsOf(truth, r);
+    } else {
+      errors[j] = ErrorsOf(truth, RunOnTwin(twin, config.vo, within - 1));
+    }
+  });
+  const auto t_runs = Clock::now();
+
+  // 6. The outputs.
+  fs::create_directory(dir / "real_poses");
+  std::string csv =
+      "config,real_trans_err_mm,real_rot_err_deg,twin_trans_err_mm,twin_trans_err_mm_ci95,twin_rot_err_deg,"
+      "twin_over_real,real_step_ratio,twin_step_ratio,real_failed_pairs,twin_failed_pairs_mean,real_poses\n";
+  nlohmann::json configs_json = nlohmann::json::object();
+  std::vector<std::string> names;
+  std::vector<double> real_bar, twin_bar, twin_ci;
+  std::printf("twin of %s: %zu pairs, %d rows (%d dropped), %d inliers, %d tracks of >= 2 pairs\n", source.c_str(),
+              real.pairs.size(), geometry.rows, geometry.dropped, geometry.inliers, geometry.tracks);
+  std::printf("  noise %s, sigma %.3f px at the centre, radial gain %.3f; outliers %.1f%% (uniform %d, near miss %d, "
+              "wrong disparity %d)\n",
+              flags.noiseless ? "none (noiseless)" : noise.family.Name().c_str(), flags.noiseless ? 0.0 : noise.noise.sigma_px,
+              flags.noiseless ? 0.0 : noise.noise.radial_gain, 100 * s.outliers.rate, geometry.uniform, geometry.near_miss,
+              geometry.wrong_disparity);
+  std::printf("  calibration: border disparity %.2f px, step scale %.2f (baseline %+.4f m); real step ratio %.4f "
+              "(%.4f with the weights)\n",
+              chosen_b, chosen_s, s.bias.baseline_m, real_reference.step_ratio, real_reference_viso2.step_ratio);
+  std::printf("  %-22s %12s %22s %8s\n", "config", "real (mm)", "twin (mm, 95% CI)", "twin/real");
+  for (size_t c = 0; c < configs.size(); ++c) {
+    const Errors& r = errors[c * per_config];
+    std::vector<double> t_mm, r_deg, steps, failed;
+    for (int t = 1; t < per_config; ++t) {
+      const Errors& e = errors[c * per_config + t];
+      t_mm.push_back(e.trans_mm), r_deg.push_back(e.rot_deg), steps.push_back(e.step_ratio), failed.push_back(e.failed);
+    }
+    const SampleStats tt = Describe(t_mm), tr = Describe(r_deg), ts = Describe(steps), tf = Describe(failed);
+    std::string file = configs[c].name;
+    std::replace(file.begin(), file.end(), '/', '-');
+    std::replace(file.begin(), file.end(), '+', '_');
+    const std::string rel = "real_poses/" + file + ".txt";
+    io::WriteFileAtomic(dir / rel, io::FormatPoses(real_poses[c]));
+    const double ratio = tt.mean / r.trans_mm;
+    csv += configs[c].name + "," + Fixed(r.trans_mm, 4) + "," + Fixed(r.rot_deg, 6) + "," + Fixed(tt.mean, 4) + "," +
+           Fixed(tt.ci, 4) + "," + Fixed(tr.mean, 6) + "," + Fixed(ratio, 4) + "," + Fixed(r.step_ratio, 5) + "," +
+           Fixed(ts.mean, 5) + "," + std::to_string(r.failed) + "," + Fixed(tf.mean, 2) + "," + rel + "\n";
+    configs_json[configs[c].name] = {{"real_trans_err_mm", r.trans_mm}, {"real_rot_err_deg", r.rot_deg},
+                                     {"real_step_ratio", r.step_ratio}, {"twin_trans_err_mm", t_mm},
+                                     {"twin_rot_err_deg", r_deg},       {"twin_step_ratio", steps},
+                                     {"twin_over_real", ratio}};
+    names.push_back(configs[c].name), real_bar.push_back(r.trans_mm), twin_bar.push_back(tt.mean), twin_ci.push_back(tt.ci);
+    std::printf("  %-22s %12.2f %13.2f +- %6.2f %8.2fx\n", configs[c].name.c_str(), r.trans_mm, tt.mean, tt.ci, ratio);
+  }
+  io::WriteFileAtomic(dir / "comparison.csv", csv);
+  // The ranking: for every two configurations, the real difference of their per-pair errors (paired over the
+  // pairs, its 95% CI) and the twin's (paired over the trials). Where the real CI excludes 0, does the twin's
+  // difference have the same sign?
+  std::string ranking =
+      "config_a,config_b,real_diff_mm,real_diff_ci95,twin_diff_mm,twin_diff_ci95,real_separated,twin_agrees\n";
+  int separated = 0, agree = 0;
+  std::string disagreements;
+  for (size_t a = 0; a < configs.size(); ++a) {
+    for (size_t b = a + 1; b < configs.size(); ++b) {
+      const Errors& ra = errors[a * per_config];
+      const Errors& rb = errors[b * per_config];
+      std::vector<double> real_diff, twin_diff;
+      for (size_t k = 0; k < ra.pair_trans_mm.size(); ++k) real_diff.push_back(ra.pair_trans_mm[k] - rb.pair_trans_mm[k]);
+      for (int t = 1; t < per_config; ++t)
+        twin_diff.push_back(errors[a * per_config + t].trans_mm - errors[b * per_config + t].trans_mm);
+      const SampleStats rd = Describe(real_diff), td = Describe(twin_diff);
+      const bool sep = std::abs(rd.mean) > rd.ci;
+      const bool same = (rd.mean > 0) == (td.mean > 0);
+      separated += sep;
+      agree += sep && same;
+      if (sep && !same) disagreements += " " + configs[a].name + " vs " + configs[b].name + ";";
+      ranking += configs[a].name + "," + configs[b].name + "," + Fixed(rd.mean, 4) + "," + Fixed(rd.ci, 4) + "," +
+                 Fixed(td.mean, 4) + "," + Fixed(td.ci, 4) + "," + (sep ? "1" : "0") + "," + (sep ? (same ? "1" : "0") : "") +
+                 "\n";
+    }
+  }
+  io::WriteFileAtomic(dir / "ranking.csv", ranking);
+  std::printf("  ranking: the real CIs separate %d of %zu pairs of configurations; the twin ranks %d of them the same%s%s\n",
+              separated, configs.size() * (configs.size() - 1) / 2, agree, disagreements.empty() ? "" : ", not:",
+              disagreements.c_str());
+  io::WriteFileAtomic(dir / "twin_real_vs_twin.svg",
+                      FigureSvg("real frames against their twin: " + source, names,
+                                real_bar, twin_bar, twin_ci));
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  nlohmann::json band = nlohmann::json::array();
+  for (size_t b = 0; b < noise.band_rho2.size(); ++b)
+    band.push_back({{"rho2_mean", noise.band_rho2[b]}, {"sigma_px", noise.band_sigma_px[b]}});
+  nlohmann::json j = {
+      {"source", source},
+      {"pairs", real.pairs.size()},
+      {"trials", flags.trials},
+      {"seed", flags.seed},
+      {"cut_px", flags.cut_px},
+      {"noiseless", flags.noiseless},
+      {"geometry",
+       {{"rows", geometry.rows}, {"dropped", geometry.dropped}, {"inliers", geometry.inliers},
+        {"uniform", geometry.uniform}, {"near_miss", geometry.near_miss}, {"wrong_disparity", geometry.wrong_disparity},
+        {"tracks", geometry.tracks}, {"tracked_rows", geometry.tracked_rows},
+        {"mean_track_frames", geometry.mean_track_frames},
+        {"median_residual_estimated_px", geometry.median_residual_estimated_px},
+        {"median_residual_truth_px", geometry.median_residual_truth_px}}},
+      {"noise",
+       {{"family", noise.family.Name()}, {"sigma_px", noise.noise.sigma_px}, {"radial_gain", noise.noise.radial_gain},
+        {"component_sigma_px", noise.component_sigma_px}, {"bands", band}, {"samples", noise.samples},
+        {"reproduces", noise.family.reproduces}, {"misfit", noise.family.misfit},
+        {"closed_form", {{"family", closed_form.family.Name()}, {"sigma_px", closed_form.noise.sigma_px},
+                         {"radial_gain", closed_form.noise.radial_gain}}},
+        {"candidates", candidates_json}}},
+      {"row_offset",
+       {{"intercept_px", row_offset.intercept_px}, {"slope", row_offset.slope}, {"used", row_offset.used},
+        {"right_rotation_deg",
+         {s.bias.right_rotation_deg.x(), s.bias.right_rotation_deg.y(), s.bias.right_rotation_deg.z()}}}},
+      {"calibration", calibration_json},
+      {"configs", configs_json},
+      {"seconds",
+       {{"front_end", seconds(t0, t_frontend)}, {"fit", seconds(t_frontend, t_fit)}, {"runs", seconds(t_fit, t_runs)},
+        {"total", seconds(t0, Clock::now())}}}};
+  io::WriteFileAtomic(dir / "twin.json", j.dump(1) + "\n");
+  staged.Commit();
+  std::printf("  %.0f s (front end %.0f s, fit %.0f s, runs %.0f s); wrote %s/{twin.yaml, twin_points.csv, poses.txt, "
+              "comparison.csv, ranking.csv, twin.json, twin_real_vs_twin.svg, real_poses/}\n",
+              seconds(t0, Clock::now()), seconds(t0, t_frontend), seconds(t_frontend, t_fit), seconds(t_fit, t_runs),
+              flags.out.c_str());
+  return 0;
+}
+
+}  // namespace noisevo::cli
