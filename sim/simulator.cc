@@ -180,6 +180,11 @@ void AddMatchDistances(const Scenario& s, std::uint64_t trial, SimulatedPair* pa
 
 }  // namespace
 
+double SceneDepthAlongRay(const SceneOptions& scene, const Eigen::Vector3d& ray, double u) {
+  const double depth = scene.type == SceneType::kStreet ? StreetDepth(scene, ray) : DepthFromUniform(scene, u);
+  return InDepthRange(scene, depth) ? depth : -1.0;
+}
+
 Rigid3 ClusterObjectMotion(const OutlierOptions& o) {
   return Rigid3(ExpSO3(Eigen::Vector3d(0, o.cluster_rotation_deg * kDeg, 0)), o.cluster_translation_m);
 }

@@ -48,6 +48,11 @@ struct SimulatedPair {
 // O * Y before the camera's motion applies, so they are seen at pi(curr_from_prev * O * Y).
 Rigid3 ClusterObjectMotion(const OutlierOptions& o);
 
+// The depth of a scene along the ray (x, y, 1) of frame k-1's camera: a street's first surface, or a random
+// scene's depth law at the uniform u in [0, 1); negative when the ray meets nothing inside the depth range (a
+// street's sky). (The twin's depth factor moves real points to the reference scene's depths with it.)
+double SceneDepthAlongRay(const SceneOptions& scene, const Eigen::Vector3d& ray, double u);
+
 class SequenceSimulator {
  public:
   // Throws std::invalid_argument when the scenario is invalid (CheckScenario) or its trajectory cannot be

@@ -31,6 +31,10 @@ set_tests_properties(edge_inputs_test PROPERTIES TIMEOUT 600)
 add_test(NAME cli_real_images_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_images_test.sh $<TARGET_FILE:noisevo>
                                            ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
 set_tests_properties(cli_real_images_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+# noisevo twin: the twin of a simulated sequence, and of real KITTI 06 frames 0-6 (that half skipped without ../shared/data).
+add_test(NAME twin_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/twin_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
+                                    ${Python3_EXECUTABLE})
+set_tests_properties(twin_cli_test PROPERTIES TIMEOUT 600)
 
 # Another CMake project finds the installed noisevo and links noisevo::estimators.
 add_test(NAME find_package_consumer_test

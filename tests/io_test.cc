@@ -14,6 +14,7 @@
 #include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
 #include "tools/io/matches_csv.h"
+#include "tools/io/points_csv.h"
 #include "tools/io/scenario_yaml.h"
 #include "tools/io/sequence_folder.h"
 
@@ -298,6 +299,60 @@ TEST(Scenario, AReplayPosesFileBehindASymlinkResolvesToOnePath) {
                InputError);
 }
 
+TEST(PointsCsv, RoundTripsAndRefusesBadRowsNamingFileAndLine) {
+  std::vector<sim::ScenePoint> points = {{1, 7, {1.25, -0.5, 12.0}, sim::OutlierKind::kNone},
+                                         {1, -1, {3.0, 0.25, 30.5}, sim::OutlierKind::kWrongDisparity},
+                                         {2, 7, {1.25, -0.5, 12.0}, sim::OutlierKind::kNone},
+                                         {2, -1, {0.5, 0.5, 8.0}, sim::OutlierKind::kUniform}};
+  const fs::path ok = WriteText("points.csv", FormatScenePoints(points));
+  const std::vector<sim::ScenePoint> back = ReadScenePoints(ok.string());
+  ASSERT_EQ(back.size(), points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(back[i].pair, points[i].pair);
+    EXPECT_EQ(back[i].track, points[i].track);
+    EXPECT_EQ(back[i].world, points[i].world);
+    EXPECT_EQ(back[i].kind, points[i].kind);
+  }
+  struct Case {
+    const char* text;
+    const char* expected;
+  };
+  const std::string h = "pair,track,x,y,z,kind\n";
+  const Case cases[] = {
+      {"pair,track,x,y,z\n1,0,1,2,3\n", "bad_points.csv:1: the header must be 'pair,track,x,y,z,kind'"},
+      {"pair,track,x,y,z,kind\n0,0,1,2,3,inlier\n", "bad_points.csv:2: pair '0' is not an integer >= 1"},
+      {"pair,track,x,y,z,kind\n1,-2,1,2,3,inlier\n", "bad_points.csv:2: track '-2'"},
+      {"pair,track,x,y,z,kind\n1,0,1,nan,3,inlier\n", "bad_points.csv:2: y 'nan' is not a finite number"},
+      {"pair,track,x,y,z,kind\n1,0,1,2,3,cluster\n", "bad_points.csv:2: kind 'cluster' is not one of"},
+      {"pair,track,x,y,z,kind\n1,0,1,2,3\n", "bad_points.csv:2: expects 6 fields"},
+      {"pair,track,x,y,z,kind\n1,4,1,2,3,uniform\n", "bad_points.csv:2: an outlier row belongs to no track"},
+      {"pair,track,x,y,z,kind\n1,4,1,2,3,inlier\n1,4,1,2,3,inlier\n", "bad_points.csv:3: track 4 has a second row in pair 1 (line 2)"},
+      {"pair,track,x,y,z,kind\n1,4,1,2,3,inlier\n2,4,1,2,3.5,inlier\n", "bad_points.csv:3: track 4's point differs from its row on line 2"},
+      {"pair,track,x,y,z,kind\n", "bad_points.csv: no rows"},
+      {"", "bad_points.csv: empty"},
+  };
+  for (const Case& c : cases) {
+    const fs::path p = WriteText("bad_points.csv", c.text);
+    const std::string error = ErrorOf([&] { ReadScenePoints(p.string()); });
+    EXPECT_NE(error.find(c.expected), std::string::npos) << c.text << "error: " << error;
+  }
+  // A points scene reads its file relative to the scenario and writes it back; the border disparity error too.
+  const fs::path yaml = WriteText("points_scenario.yaml", "trajectory: {frames: 3}\nscene: {type: points, points_file: points.csv}\n"
+                                  "calibration_bias: {border_disparity_px: 0.7}\n");
+  const sim::Scenario s = LoadScenarioFile(yaml.string());
+  EXPECT_EQ(s.scene.points.size(), 4u);
+  EXPECT_EQ(s.bias.border_disparity_px, 0.7);
+  const sim::Scenario again = ParseScenario(ScenarioToYaml(s), "again.yaml", yaml.parent_path());
+  EXPECT_EQ(again.scene.points.size(), 4u);
+  EXPECT_EQ(again.bias.border_disparity_px, 0.7);
+  EXPECT_EQ(ScenarioToYaml(again), ScenarioToYaml(s));
+  // Pair 3 of a 3-frame trajectory does not exist (pairs 1, 2).
+  points.push_back({3, -1, {0, 0, 10}, sim::OutlierKind::kUniform});
+  WriteText("points.csv", FormatScenePoints(points));
+  EXPECT_NE(ErrorOf([&] { LoadScenarioFile(yaml.string()); }).find("row 5: pair 3 is outside the trajectory's pairs 1..2"),
+            std::string::npos);
+}
+
 TEST(Scenario, BadFilesAreRejectedNamingFileLineAndKey) {
   struct Case {
     const char* yaml;
@@ -325,6 +380,10 @@ TEST(Scenario, BadFilesAreRejectedNamingFileLineAndKey) {
       {"match_distance: {enabled: maybe}\n", "key 'match_distance.enabled': expects true or false"},
       {"trajectory:\n  type: replay\n  poses_file: missing.txt\n", "missing.txt: cannot be opened"},
       {"", "the scenario is empty"},
+      {"scene: {type: points}\n", "key 'scene.points_file': a points scene needs a points file"},
+      {"scene: {type: street, points_file: p.csv}\n", "key 'scene.points_file': is read only by a points scene"},
+      {"scene: {type: points, points_file: missing.csv}\n", "missing.csv: cannot be opened"},
+      {"calibration_bias: {border_disparity_px: 500}\n", "key 'calibration_bias.border_disparity_px': must be"},
   };
   for (const Case& c : cases) {
     const std::string error = ErrorOf([&] { ParseScenario(c.yaml, "bad.yaml", "/nonexistent"); });

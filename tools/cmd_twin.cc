@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/noise_fit.h"
 #include "sim/eval/twin_fit.h"
+#include "estimators/geometry/random.h"
 #include "sim/simulator.h"
 #include "tools/commands.h"
 #include "tools/io/atomic_file.h"
@@ -138,6 +140,97 @@ void ParallelFor(int n, int threads, const char* what, F job) {
   for (std::thread& t : pool) t.join();
   progress.Finish();
   if (failure) std::rethrow_exception(failure);
+}
+
+// The factors of the gap study (docs/real-sequences.md#the-gap), each the twin with one factor taken from the
+// reference scenario instead (its noise, calibration, outliers, rows per pair, depths, or no tracks).
+constexpr const char* kFactors[] = {"noise", "calibration", "outliers", "rows", "depth", "tracks"};
+
+sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref,
+                            const std::vector<Rigid3>& world_from_cam) {
+  sim::Scenario v = twin;
+  std::vector<sim::ScenePoint>& points = v.scene.points;
+  const int pairs = static_cast<int>(world_from_cam.size()) - 1;
+  if (factor == "noise") {
+    v.noise = ref.noise;
+  } else if (factor == "calibration") {
+    v.bias = ref.bias;
+  } else if (factor == "tracks") {
+    for (sim::ScenePoint& p : points) p.track = -1;  // the same points, each pair's noise its own
+  } else if (factor == "outliers") {
+    // The twin's inliers, and per pair the reference's share of outliers made from them, of its kinds (a moving
+    // cluster, which a points scene has not, as uniform); its kinds' ranges too.
+    const sim::OutlierOptions& o = ref.outliers;
+    v.outliers = o;
+    v.outliers.weight_uniform += o.weight_cluster;
+    v.outliers.weight_cluster = 0;
+    std::vector<sim::ScenePoint> kept;
+    for (int k = 1; k <= pairs; ++k) {
+      std::vector<sim::ScenePoint> in;
+      for (const sim::ScenePoint& p : points)
+        if (p.pair == k && p.kind == sim::OutlierKind::kNone) in.push_back(p);
+      kept.insert(kept.end(), in.begin(), in.end());
+      if (in.empty() || !(o.rate < 1)) continue;
+      const int outliers = static_cast<int>(std::lround(o.rate / (1 - o.rate) * static_cast<double>(in.size())));
+      Rng rng = Rng::For(twin.seed, k, 0, RngPurpose::kOutliers);
+      const double total = o.weight_uniform + o.weight_near_miss + o.weight_wrong_disparity + o.weight_cluster;
+      for (int j = 0; j < outliers; ++j) {
+        sim::ScenePoint p = in[rng.NextU64() % in.size()];
+        p.track = -1;
+        double x = rng.Uniform01() * total;
+        p.kind = (x -= o.weight_uniform + o.weight_cluster) < 0 ? sim::OutlierKind::kUniform
+                 : (x -= o.weight_near_miss) < 0                ? sim::OutlierKind::kNearMiss
+                                                                : sim::OutlierKind::kWrongDisparity;
+        kept.push_back(p);
+      }
+    }
+    points = kept;
+  } else if (factor == "rows") {
+    // The reference's rows per pair: each pair's rows drawn again (with their status) until it has that many;
+    // a copy is a row of its pair alone (a track has one row a pair).
+    std::vector<sim::ScenePoint> grown;
+    for (int k = 1; k <= pairs; ++k) {
+      std::vector<sim::ScenePoint> rows;
+      for (const sim::ScenePoint& p : points)
+        if (p.pair == k) rows.push_back(p);
+      grown.insert(grown.end(), rows.begin(), rows.end());
+      Rng rng = Rng::For(twin.seed, k, 0, RngPurpose::kScene);
+      for (int j = static_cast<int>(rows.size()); !rows.empty() && j < ref.scene.points_per_pair; ++j) {
+        sim::ScenePoint p = rows[rng.NextU64() % rows.size()];
+        p.track = -1;
+        grown.push_back(p);
+      }
+    }
+    points = grown;
+  } else if (factor == "depth") {
+    // Each point moved along its first frame's ray to the reference scene's depth there (a track moves once, so
+    // it stays one point); kept where the reference has no surface or the moved point leaves a camera of any
+    // pair that uses it.
+    std::map<std::int64_t, std::pair<int, int>> span;  // track -> its first and last pair
+    for (const sim::ScenePoint& p : points)
+      if (p.track >= 0) {
+        auto [it, fresh] = span.emplace(p.track, std::pair{p.pair, p.pair});
+        if (!fresh) it->second.first = std::min(it->second.first, p.pair), it->second.second = std::max(it->second.second, p.pair);
+      }
+    std::map<std::int64_t, Eigen::Vector3d> moved;  // track -> its new point
+    for (size_t i = 0; i < points.size(); ++i) {
+      sim::ScenePoint& p = points[i];
+      if (p.track >= 0 && moved.count(p.track)) {
+        p.world = moved[p.track];
+        continue;
+      }
+      const auto [first, last] = p.track >= 0 ? span[p.track] : std::pair{p.pair, p.pair};
+      const Eigen::Vector3d Y = world_from_cam[first - 1].Inverse() * p.world;
+      Rng rng = Rng::For(twin.seed, i, 0, RngPurpose::kScene);
+      const double depth = sim::SceneDepthAlongRay(ref.scene, Y / Y.z(), rng.Uniform01());
+      const Eigen::Vector3d world = world_from_cam[first - 1] * (Y / Y.z() * depth);
+      bool seen = depth > 0;
+      for (int f = first - 1; seen && f <= last; ++f) seen = (world_from_cam[f].Inverse() * world).z() > 0.1;
+      if (seen) p.world = world;
+      if (p.track >= 0) moved[p.track] = p.world;
+    }
+  }
+  return v;
 }
 
 std::string Fixed(double v, int digits) {
@@ -368,6 +461,58 @@ int RunTwin(const TwinFlags& flags) {
     }
   });
   const auto t_runs = Clock::now();
+  Clock::time_point t_factors = t_runs;
+
+  // 5b. The gap (with --reference): the reference scenario's own prediction, and the twin with one factor at a
+  // time taken from the reference.
+  nlohmann::json factors_json = nlohmann::json::object();
+  std::string factors_csv, factors_text;
+  if (!flags.reference.empty()) {
+    sim::Scenario ref = io::LoadScenarioFile(flags.reference);
+    if (ref.trajectory.type != sim::TrajectoryType::kReplay) ref.trajectory.frames = static_cast<int>(truth.size());
+    std::vector<std::string> variants{"reference"};
+    std::vector<sim::SequenceSimulator> simulators;
+    simulators.emplace_back(ref);
+    for (const char* f : kFactors) {
+      variants.push_back(std::string("twin_with_reference_") + f);
+      simulators.emplace_back(FactorVariant(f, s, ref, s.trajectory.replay_world_from_cam));
+    }
+    const int per_variant = static_cast<int>(configs.size()) * flags.trials;
+    std::vector<double> variant_mm(variants.size() * per_variant, NAN);
+    ParallelFor(static_cast<int>(variant_mm.size()), threads, "twin factors", [&](int j) {
+      const sim::SequenceSimulator& sim = simulators[j / per_variant];
+      const int c = (j % per_variant) / flags.trials, t = j % flags.trials;
+      const VoResult r = RunOnTwin(sim, configs[c].vo, t);
+      variant_mm[j] = ErrorsOf(sim.world_from_cam(), r).trans_mm;
+    });
+    factors_csv = "variant,config,trans_err_mm,trans_err_mm_ci95,twin_trans_err_mm,share_of_gap\n";
+    factors_text = "  the gap: what the reference " + ref.name +
+                   " predicts (mm), and the twin with one factor from it (its share of the twin-to-reference gap):\n";
+    for (size_t v = 0; v < variants.size(); ++v) {
+      nlohmann::json per = nlohmann::json::object();
+      std::string line;
+      for (size_t c = 0; c < configs.size(); ++c) {
+        std::vector<double> mm(variant_mm.begin() + v * per_variant + c * flags.trials,
+                               variant_mm.begin() + v * per_variant + (c + 1) * flags.trials);
+        const SampleStats st = Describe(mm);
+        std::vector<double> twin_mm;
+        for (int t = 1; t < per_config; ++t) twin_mm.push_back(errors[c * per_config + t].trans_mm);
+        const double twin_mean = Describe(twin_mm).mean;
+        const double reference_mean = Describe(std::vector<double>(variant_mm.begin() + c * flags.trials,
+                                                                   variant_mm.begin() + (c + 1) * flags.trials)).mean;
+        const double share = (twin_mean - st.mean) / (twin_mean - reference_mean);
+        factors_csv += variants[v] + "," + configs[c].name + "," + Fixed(st.mean, 4) + "," + Fixed(st.ci, 4) + "," +
+                       Fixed(twin_mean, 4) + "," + Fixed(share, 4) + "\n";
+        per[configs[c].name] = {{"trans_err_mm", st.mean}, {"ci95", st.ci}, {"share_of_gap", share}};
+        line += "  " + configs[c].name + " " + Fixed(st.mean, 2) + (v ? " (" + Fixed(100 * share, 0) + "%)" : "");
+      }
+      factors_json[variants[v]] = per;
+      t_factors = Clock::now();
+      char head[64];
+      std::snprintf(head, sizeof head, "    %-34s", variants[v].c_str());
+      factors_text += head + line + "\n";
+    }
+  }
 
   // 6. The outputs.
   fs::create_directory(dir / "real_poses");
@@ -413,6 +558,7 @@ int RunTwin(const TwinFlags& flags) {
     std::printf("  %-22s %12.2f %13.2f +- %6.2f %8.2fx\n", configs[c].name.c_str(), r.trans_mm, tt.mean, tt.ci, ratio);
   }
   io::WriteFileAtomic(dir / "comparison.csv", csv);
+  if (!factors_csv.empty()) io::WriteFileAtomic(dir / "factors.csv", factors_csv);
   // The ranking: for every two configurations, the real difference of their per-pair errors (paired over the
   // pairs, its 95% CI) and the twin's (paired over the trials). Where the real CI excludes 0, does the twin's
   // difference have the same sign?
@@ -440,6 +586,7 @@ int RunTwin(const TwinFlags& flags) {
     }
   }
   io::WriteFileAtomic(dir / "ranking.csv", ranking);
+  std::fputs(factors_text.c_str(), stdout);
   std::printf("  ranking: the real CIs separate %d of %zu pairs of configurations; the twin ranks %d of them the same%s%s\n",
               separated, configs.size() * (configs.size() - 1) / 2, agree, disagreements.empty() ? "" : ", not:",
               disagreements.c_str());
@@ -476,16 +623,17 @@ int RunTwin(const TwinFlags& flags) {
         {"right_rotation_deg",
          {s.bias.right_rotation_deg.x(), s.bias.right_rotation_deg.y(), s.bias.right_rotation_deg.z()}}}},
       {"calibration", calibration_json},
+      {"factors", factors_json},
       {"configs", configs_json},
       {"seconds",
        {{"front_end", seconds(t0, t_frontend)}, {"fit", seconds(t_frontend, t_fit)}, {"runs", seconds(t_fit, t_runs)},
-        {"total", seconds(t0, Clock::now())}}}};
+        {"factors", seconds(t_runs, t_factors)}, {"total", seconds(t0, Clock::now())}}}};
   io::WriteFileAtomic(dir / "twin.json", j.dump(1) + "\n");
   staged.Commit();
-  std::printf("  %.0f s (front end %.0f s, fit %.0f s, runs %.0f s); wrote %s/{twin.yaml, twin_points.csv, poses.txt, "
-              "comparison.csv, ranking.csv, twin.json, twin_real_vs_twin.svg, real_poses/}\n",
+  std::printf("  %.0f s (front end %.0f s, fit %.0f s, runs %.0f s, factors %.0f s); wrote %s/{twin.yaml, twin_points.csv, "
+              "poses.txt, comparison.csv, ranking.csv,%s twin.json, twin_real_vs_twin.svg, real_poses/}\n",
               seconds(t0, Clock::now()), seconds(t0, t_frontend), seconds(t_frontend, t_fit), seconds(t_fit, t_runs),
-              flags.out.c_str());
+              seconds(t_runs, t_factors), flags.out.c_str(), factors_csv.empty() ? "" : " factors.csv,");
   return 0;
 }
 

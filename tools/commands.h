@@ -123,6 +123,7 @@ struct TwinFlags {
   double cut_px = 3.0;
   std::string calibration = "fit";  // fit: the border disparity error and the baseline fitted; none: as given
   bool noiseless = false;           // the geometry alone: exact rows, no outliers, the nominal calibration
+  std::string reference;            // a scenario: the gap study (its prediction, one factor at a time from it)
 };
 int RunTwin(const TwinFlags& flags);
 

@@ -222,6 +222,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   twin_cmd->add_flag("--noiseless", tw.noiseless,
                      "the geometry alone: exact rows, no outliers, the nominal calibration (the twin's self-test)");
+  twin_cmd->add_option("--reference", tw.reference,
+                       "a scenario (e.g. scenarios/kitti_calibrated.yaml): its prediction, and the twin with one factor "
+                       "at a time from it (factors.csv)")
+      ->check(CLI::ExistingFile);
   AddFrontendFlags(twin_cmd, &tw.frontend.options);
 
   std::string ss_left, ss_right, ss_csv;

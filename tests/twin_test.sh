@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# noisevo twin (docs/real-sequences.md#the-twin). usage: twin_test.sh NOISEVO SOURCE_DIR PYTHON
+# 1. A simulated sequence's twin (no data needed): twin.yaml is a scenario `noisevo simulate` accepts and simulates
+#    exactly the twin's trial 0; the command's bad inputs exit 2 naming the flag.
+# 2. The real KITTI 06 frames 0-6 of ../shared/data (skipped without it, failed in CI): a noiseless twin gives the
+#    ground-truth motion exactly for every configuration; a noisy one writes every output.
+noisevo=$1
+src=$2
+python=$3
+source "$src/tests/lib.sh"
+
+# --- 1. the twin of a simulated sequence
+cat >"$work/base.yaml" <<'YAML'
+name: twin_base
+seed: 3
+trajectory: {frames: 12}
+scene: {points_per_pair: 300}
+noise: {distribution: laplace, sigma_px: 0.4}
+outliers: {rate: 0.15}
+tracks: {mean_length: 4}
+YAML
+check simulate_base 0 "$noisevo" simulate "$work/base.yaml" --out "$work/base"
+check twin_of_simulated 0 "$noisevo" twin --sequence "$work/base" --out "$work/tw" --trials 3 --configs msac/ba,msac/motion \
+  --calibration none --threads 2
+for f in twin.yaml twin_points.csv poses.txt comparison.csv ranking.csv twin.json twin_real_vs_twin.svg \
+  real_poses/msac-ba.txt real_poses/msac-motion.txt; do
+  [ -s "$work/tw/$f" ] || fail "twin wrote no $f"
+done
+head -1 "$work/tw/comparison.csv" | grep -q '^config,real_trans_err_mm,real_rot_err_deg,twin_trans_err_mm,twin_trans_err_mm_ci95,twin_rot_err_deg,' ||
+  fail "comparison.csv header: $(head -1 "$work/tw/comparison.csv")"
+# twin.yaml is the twin: simulated by `noisevo simulate`, MSAC + BA gives trial 0's error (up to the matches
+# files' rounding).
+check simulate_twin 0 "$noisevo" simulate "$work/tw/twin.yaml" --out "$work/twsim"
+check vo_on_twin 0 "$noisevo" vo --sequence "$work/twsim" --init msac --refine ba --out "$work/twsim.txt" --report "$work/twsim.json"
+"$python" - "$work/tw/twin.json" "$work/twsim.json" <<'PY' || fail "noisevo simulate twin.yaml is not the twin's trial 0"
+import json, sys
+twin = json.load(open(sys.argv[1]))
+vo = json.load(open(sys.argv[2]))
+a = twin["configs"]["msac/ba"]["twin_trans_err_mm"][0]
+b = vo["against_truth"]["trans_err_mm_mean"]
+assert abs(a - b) < 1e-5 * a, (a, b)  # matches files keep 1e-6 px; another trial would differ by percents
+# The twin of a Laplace sequence finds a Laplace-like noise of about its sigma (sim/eval/twin_fit.h; the unit test
+# checks the family itself on more rows).
+n = twin["noise"]
+assert 0.3 < n["sigma_px"] < 0.5, n
+PY
+# The gap study against a reference scenario: the reference's row and one row per factor, for every configuration.
+check twin_factors 0 "$noisevo" twin --sequence "$work/base" --out "$work/twf" --trials 2 --configs msac/ba \
+  --calibration none --reference "$src/scenarios/kitti_like.yaml"
+"$python" - "$work/twf/factors.csv" <<'PY' || fail "factors.csv"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+names = [r["variant"] for r in rows]
+assert names == ["reference"] + ["twin_with_reference_" + f for f in
+                                 ("noise", "calibration", "outliers", "rows", "depth", "tracks")], names
+for r in rows:
+    assert r["config"] == "msac/ba" and float(r["trans_err_mm"]) > 0, r
+    assert math.isfinite(float(r["share_of_gap"])), r
+# The reference's own noise is Gaussian 0.5 px against the twin's Laplace 0.4: taking it moves the error.
+PY
+# Bad inputs: exit 2, one line naming the flag; nothing written.
+check trials_1 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --trials 1
+expect_stderr trials_1 "--trials"
+check config_not_init_refine 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --configs msac
+expect_stderr config_not_init_refine "--configs: 'msac'"
+check config_unknown_init 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --configs nosac/ba
+expect_stderr config_unknown_init "--configs: 'nosac/ba'"
+check config_twice 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --configs msac/ba,msac/ba
+expect_stderr config_twice "given twice"
+check calibration_unknown 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --calibration guess
+expect_stderr calibration_unknown "--calibration"
+check cut_zero 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --cut 0
+expect_stderr cut_zero "--cut"
+check both_inputs 2 "$noisevo" twin --sequence "$work/base" --kitti "$work" --seq 00 --out "$work/bad"
+expect_stderr both_inputs "one of them"
+mkdir -p "$work/nogt/matches" && cp "$work/base/calib.txt" "$work/nogt/" && cp "$work/base/matches/000001.csv" "$work/nogt/matches/"
+check no_ground_truth 2 "$noisevo" twin --sequence "$work/nogt" --out "$work/bad"
+expect_stderr no_ground_truth "poses.txt"
+mkdir -p "$work/someone" && echo keep >"$work/someone/data.txt"
+check foreign_out 2 "$noisevo" twin --sequence "$work/base" --out "$work/someone"
+[ -f "$work/someone/data.txt" ] || fail "twin touched a folder it did not write"
+[ -e "$work/bad" ] && fail "a refused twin left $work/bad"
+
+# --- 2. real KITTI 06
+shared="$src/../shared/data"
+kitti="$shared/kitti/odometry_51"
+if [ ! -d "$shared" ]; then
+  if [ "${CI:-}" = true ]; then echo "FAIL ../shared/data is absent in CI"; exit 1; fi
+  echo "skip: ../shared/data is absent (the real-data half)"
+  finish
+  exit $?
+fi
+[ -f "$kitti/poses/06.txt" ] || fail "../shared/data is present but $kitti/poses/06.txt is missing"
+check twin_noiseless 0 "$noisevo" twin --kitti "$kitti" --seq 06 --last 6 --out "$work/tw06n" --trials 2 --noiseless \
+  --configs msac/ba,msac/motion,acransac/ba,msac/ba+viso2
+"$python" - "$work/tw06n/comparison.csv" <<'PY' || fail "a noiseless twin does not give the ground-truth motion"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 4
+for r in rows:
+    assert float(r["twin_trans_err_mm"]) < 1e-6, r  # the ground truth, to a nanometre a pair
+    assert float(r["real_trans_err_mm"]) > 1, r       # the real frames are not
+PY
+check twin_real 0 "$noisevo" twin --kitti "$kitti" --seq 06 --last 6 --out "$work/tw06" --trials 3 --configs msac/ba,msac/ba+viso2
+"$python" - "$work/tw06/twin.json" "$work/tw06/comparison.csv" <<'PY' || fail "the twin of 06 frames 0-6"
+import csv, json, sys
+j = json.load(open(sys.argv[1]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert j["pairs"] == 6 and j["geometry"]["rows"] > 500, j["geometry"]
+assert j["calibration"]["mode"] == "fit" and len(j["calibration"]["grid"]) > 10
+for r in rows:
+    assert 0.2 < float(r["twin_over_real"]) < 5, r
+    assert r["real_poses"].startswith("real_poses/")
+PY
+finish
