@@ -52,11 +52,10 @@ import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 names = [r["variant"] for r in rows]
 assert names == ["reference"] + ["twin_with_reference_" + f for f in
-                                 ("noise", "calibration", "outliers", "rows", "depth", "tracks")], names
+                                 ("noise", "calibration", "outliers", "rows", "depth")] + ["twin_without_tracks"], names
 for r in rows:
     assert r["config"] == "msac/ba" and float(r["trans_err_mm"]) > 0, r
     assert math.isfinite(float(r["share_of_gap"])), r
-# The reference's own noise is Gaussian 0.5 px against the twin's Laplace 0.4: taking it moves the error.
 PY
 # Bad inputs: exit 2, one line naming the flag; nothing written.
 check trials_1 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --trials 1

@@ -142,8 +142,9 @@ void ParallelFor(int n, int threads, const char* what, F job) {
   if (failure) std::rethrow_exception(failure);
 }
 
-// The factors of the gap study (docs/real-sequences.md#the-gap), each the twin with one factor taken from the
-// reference scenario instead (its noise, calibration, outliers, rows per pair, depths, or no tracks).
+// The factors of the gap study (docs/real-sequences.md#the-twin), each the twin with one factor taken from the
+// reference scenario instead (its noise, calibration, outliers, rows per pair, depths), and the twin without the
+// correlation along its tracks.
 constexpr const char* kFactors[] = {"noise", "calibration", "outliers", "rows", "depth", "tracks"};
 
 sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref,
@@ -474,7 +475,8 @@ int RunTwin(const TwinFlags& flags) {
     std::vector<sim::SequenceSimulator> simulators;
     simulators.emplace_back(ref);
     for (const char* f : kFactors) {
-      variants.push_back(std::string("twin_with_reference_") + f);
+      // Without tracks is not the reference's value (it has tracks too) but the twin without the correlation.
+      variants.push_back(std::string(f) == "tracks" ? "twin_without_tracks" : std::string("twin_with_reference_") + f);
       simulators.emplace_back(FactorVariant(f, s, ref, s.trajectory.replay_world_from_cam));
     }
     const int per_variant = static_cast<int>(configs.size()) * flags.trials;

@@ -4,7 +4,8 @@
   twin_study.py --noisevo BIN --kitti ROOT --out DIR [--seqs 06,01] [--trials N] [--configs init/refine[+viso2],...]
                 [--seed S] [--jobs N] [--doc FILE] [--quick]
 
-A first, scripted version of issue 24's twin (`noisevo twin` is not built). For each sequence:
+The first, scripted twin, kept for its variants (the right camera's own k1, constant disparity offsets) and the stereo
+rows' test of a right-camera k1; `noisevo twin` is the twin itself (docs/real-sequences.md#the-twin). For each sequence:
   geometry  the front end's real matches (`noisevo matches`), each row's point fitted to both frames under the
             ground-truth motion (tools/plot.py two_view_residuals), the real rows per pair, the ground-truth poses;
   noise     the rows' two-view residuals under MSAC + BA's motion (--noise-from truth: the ground truth's), times sqrt(2) (the fitted point absorbs
