@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -eq 0 ] && harnesses=(scenario_yaml sweep_yaml matches_csv kitti_files tsukuba_track estimators noise_csv euroc_sensor)
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(scenario_yaml sweep_yaml matches_csv kitti_files tsukuba_track estimators noise_csv euroc_sensor points_csv)
 case "$seconds" in '' | *[!0-9]*) echo "fuzz.sh: SECONDS must be a whole number, got '$seconds'" >&2; exit 2 ;; esac
 cmake --preset fuzz >/dev/null || exit 1
 targets=()

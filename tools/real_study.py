@@ -264,8 +264,37 @@ def study_sequence(R, runner, root, seq, quick):
     S["rot_err_deg_pairs_12_on"] = mean_ci(r_ba[11:], boot_indices(n - 11, runner.seed)) if n > 22 else None
     if "erode/none/none" in C:
         S["erode_vs_msac_raw"] = cmp("erode/none/none", "msac/none/none")
+    S["twin"] = twin_predictions(runner, root, seq, quick)
     R[seq] = S
     return S
+
+
+# The configurations the claims compare, run on the real frames and on their simulated twin (noisevo twin).
+TWIN_CONFIGS = ("msac/none", "erode/none", "msac/motion", "msac/ba", "msac/ba_noise", "acransac/ba", "acransac/ba_noise",
+                "msac/ba+viso2")
+
+
+def twin_predictions(runner, root, seq, quick):
+    """What the twin of the sequence (noisevo twin, docs/real-sequences.md#the-twin) predicts for each claim: the same
+    ratios of mean per-pair translation errors, over the twin's trials (--quick: frames 0-10, 3 trials)."""
+    dst = os.path.join(runner.out, "twin_%s" % seq)
+    cmd = [runner.noisevo, "twin", "--kitti", root, "--seq", seq, "--out", dst, "--seed", str(runner.seed),
+           "--threads", str(runner.jobs), "--trials", "3" if quick else "20", "--configs", ",".join(TWIN_CONFIGS)]
+    if quick:
+        cmd += ["--last", "10"]
+    run(cmd)
+    with open(os.path.join(dst, "twin.json")) as f:
+        j = json.load(f)
+    twin = {c: float(np.mean(v["twin_trans_err_mm"])) for c, v in j["configs"].items()}
+    real = {c: v["real_trans_err_mm"] for c, v in j["configs"].items()}
+    change = lambda a, b: twin[a] / twin[b] - 1
+    return {"ba_vs_motion": change("msac/ba", "msac/motion"),
+            "ba_noise_vs_ba": {"msac": change("msac/ba_noise", "msac/ba"), "acransac": change("acransac/ba_noise", "acransac/ba")},
+            "weights": change("msac/ba+viso2", "msac/ba"),
+            "acransac_vs_msac_ba": change("acransac/ba", "msac/ba"),
+            "erode_vs_msac_raw": twin["erode/none"] / twin["msac/none"],
+            "twin_over_real": {c: twin[c] / real[c] for c in twin},
+            "border_disparity_px": j["calibration"]["border_disparity_px"], "trials": j["trials"]}
 
 
 def strip(x):
@@ -327,13 +356,20 @@ def pct(v):
 
 
 def claims(R, synthetic=None):
-    """One row per claim: (claim, per-sequence verdict text, synthetic verdict)."""
+    """One row per claim: (claim, per-sequence verdict text, synthetic verdict, the twin's prediction)."""
     syn = dict(SYNTHETIC, **(synthetic or {}))
     seqs = [s for s in R if isinstance(R[s], dict) and "configs" in R[s]]
     rows = []
 
     def per_seq(fn):
         return "; ".join("%s: %s" % (s, fn(R[s])) for s in seqs)
+
+    has_twin = seqs and all("twin" in R[s] for s in seqs)
+
+    def twin(fn):
+        return "; ".join("%s: %s" % (s, fn(R[s]["twin"])) for s in seqs) if has_twin else "-"
+
+    sign = lambda x: "%+.1f%%" % (100 * x)
 
     def verdicts(d):
         v = [verdict(x) for x in d.values()]
@@ -342,36 +378,39 @@ def claims(R, synthetic=None):
 
     rows.append(("BA beats motion-only (paper: about +100% on KITTI)",
                  per_seq(lambda S: "%s; MSAC %s" % (verdicts(S["ba_vs_motion"]), pct(S["ba_vs_motion"]["msac"]))),
-                 syn["ba_vs_motion"]))
+                 syn["ba_vs_motion"], twin(lambda T: "MSAC " + sign(T["ba_vs_motion"]))))
     if all("ba_noise_vs_ba" in R[s] for s in seqs):
         rows.append(("BA + inlier noise beats BA (paper: the best refinement on KITTI)",
                      per_seq(lambda S: "%s; MSAC %s, AC-RANSAC %s" % (
                          verdicts(S["ba_noise_vs_ba"]), pct(S["ba_noise_vs_ba"]["msac"]),
-                         pct(S["ba_noise_vs_ba"]["acransac"]))), syn["ba_noise_vs_ba"]))
+                         pct(S["ba_noise_vs_ba"]["acransac"]))), syn["ba_noise_vs_ba"],
+                     twin(lambda T: "MSAC %s, AC-RANSAC %s" % (sign(T["ba_noise_vs_ba"]["msac"]),
+                                                               sign(T["ba_noise_vs_ba"]["acransac"])))))
     rows.append(("the LIBVISO2 weights improve accuracy on KITTI",
                  per_seq(lambda S: "%s; MSAC + BA %s" % (verdicts(S["weights"]), pct(S["weights"]["msac/ba"]))),
-                 syn["weights"]))
+                 syn["weights"], twin(lambda T: "MSAC + BA " + sign(T["weights"]))))
     rows.append(("MSAC and AC-RANSAC are the best initialisers",
                  per_seq(lambda S: "raw: %s; after BA: %s" % (
                      ", ".join("%s %.1f" % (i, m) for m, i in S["init_rank_raw"][:3]),
                      ", ".join("%s %.1f" % (i, m) for m, i in S["init_rank_ba"][:3]))) + " (mm a pair, best three)",
-                 syn["initialisers"]))
+                 syn["initialisers"], twin(lambda T: "AC-RANSAC + BA / MSAC + BA " + sign(T["acransac_vs_msac_ba"]))))
     if all("erode_vs_msac_raw" in R[s] for s in seqs):
         rows.append(("ERODE fails at KITTI's large motion (no refinement)",
                      per_seq(lambda S: "ERODE / MSAC %s (%s)" % (
                          fmt_ci(S["erode_vs_msac_raw"]), verdict([1 / S["erode_vs_msac_raw"][i] for i in (0, 2, 1)]))),
-                     syn["erode"]))
+                     syn["erode"], twin(lambda T: "ERODE / MSAC %.2f" % T["erode_vs_msac_raw"])))
     rows.append(("reprojection errors under the ground-truth motion grow toward the image borders",
                  per_seq(lambda S: "border/centre median %s" % fmt_ci(S["border_truth"]["median"])),
-                 syn["border"]))
+                 syn["border"], twin(lambda T: "fitted: a border disparity error of %.2g px" % T["border_disparity_px"])))
     return rows
 
 
 def markdown(R, synthetic=None):
     seqs = [s for s in R if isinstance(R[s], dict) and "configs" in R[s]]
     L = ["| claim of the paper | on the real frames (ratio of mean per-pair translation errors, paired bootstrap 95% CI) "
-         "| on synthetic data (docs/reproduction.md) |", "|---|---|---|"]
-    L += ["| %s | %s | %s |" % r for r in claims(R, synthetic)]
+         "| on synthetic data (docs/reproduction.md) | the real frames' twin predicts (noisevo twin, the same ratio over "
+         "its trials) |", "|---|---|---|---|"]
+    L += ["| %s | %s | %s | %s |" % r for r in claims(R, synthetic)]
     L.append("")
     for seq in seqs:
         S = R[seq]

@@ -57,9 +57,10 @@ def claims(R):
         "border/centre ratio: stress-biased KITTI-like %.2f, unbiased %.2f, Tsukuba-like %.2f" % (
             b["kitti_stress"], b["kitti_unbiased"], b["tsukuba"]))
     add("border errors grow with a calibration bias of realistic size", b["kitti"] > 1.5, False,
-        "border/centre ratio on the calibrated KITTI-like scene: %.2f. A realistic bias (0.3 px of residual distortion "
-        "at the corners, the measured roll and pitch) is below the noise; the border effect needs 20-100x it "
-        "(docs/real-data.md, scenarios/sweeps/realistic_bias.yaml)" % b["kitti"])
+        "border/centre ratio on the calibrated KITTI-like scene: %.2f (the real 06 frames: 3.9). Its lens and "
+        "rectification errors of realistic size (0.3 px of residual distortion at the corners, the measured roll and "
+        "pitch) are below the noise; the border disparity error the real frames' twin measured (1.0 px at the edges) "
+        "and their noise's growth toward the corners are what make it (docs/real-sequences.md#the-twin)" % b["kitti"])
     wb = [err(R, "kitti_stress", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti_stress", "msac", r, "none")["t_err_percent"]
           for r in ("motion", "ba")]
     wu = [err(R, s, "msac", r, "viso2")["t_err_percent"] / err(R, s, "msac", r, "none")["t_err_percent"]
@@ -70,8 +71,8 @@ def claims(R):
     wc = [err(R, "kitti", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti", "msac", r, "none")["t_err_percent"]
           for r in ("motion", "ba")]
     add("the LIBVISO2 weighting helps on KITTI (calibrated scene)", max(wc) < 0.95, False,
-        "t_err with / without weights, MSAC + motion, + BA: %s. At a realistic bias the weights only discard "
-        "information" % ["%.2f" % x for x in wc])
+        "t_err with / without weights, MSAC + motion, + BA: %s. The weights down-weight the border rows, whose "
+        "disparity error the real frames' twin measured" % ["%.2f" % x for x in wc])
     # The paper's gains on Tsukuba are 1-3%: judged on the mean improvement over the initialisers, per initialiser too
     # noisy a test.
     names = [n for n, _ in INITS if n != "erode"]
@@ -123,10 +124,12 @@ def write_report(R, path, out):
                  R["command"], R["started_utc"], R["machine"]["host"], R["machine"]["cpus"], R["version"], R["seed"],
                  R["wall_seconds"], rel(os.path.join(out, "results.json"))))
     L.append("Synthetic scenes are not KITTI, but the KITTI-like one is calibrated on it. **KITTI-like** "
-             "(`scenarios/kitti_calibrated.yaml`, %d frames, 1 m/frame): the inlier noise noisevo fit-noise measured on the "
-             "real KITTI 00 pair (a Gaussian mixture, s = 0.31 px, 13.9%% of the measurements at 10×), a calibration bias "
-             "of realistic size (the measured right-camera roll and pitch; bounds for yaw, residual distortion, focal and "
-             "baseline; docs/real-data.md) and 30%% outliers (uniform, near misses, a vehicle driving with the camera). "
+             "(`scenarios/kitti_calibrated.yaml`, %d frames, 1 m/frame), recalibrated on the real KITTI 06 frames by their "
+             "twin (`noisevo twin`, docs/real-sequences.md#the-twin): their inlier noise (a Gaussian mixture, s = 0.10 px "
+             "at the centre, 10%% of the measurements at 6×, growing toward the corners with a radial gain of 3.3) and "
+             "their border disparity error (1.0 px at the left and right edges), on top of a calibration bias of "
+             "realistic size (the measured right-camera roll and pitch; bounds for yaw, residual distortion, focal and "
+             "baseline; docs/real-data.md), and 30%% outliers (uniform, near misses, a vehicle driving with the camera). "
              "**KITTI-like stress test** (`kitti_stress`, the scene of the earlier reproductions): Laplace noise "
              "σ = 0.5 px, the same outliers, and the kitti_border_bias bias (k1 = −0.08 and a 0.02° yaw: 20-100× a "
              "realistic calibration); `kitti_unbiased` is it without bias. **Tsukuba-like**: %d frames of 1 cm/frame, "

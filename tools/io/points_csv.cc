@@ -90,11 +90,17 @@ std::vector<sim::ScenePoint> ReadScenePoints(const std::string& path) {
 
 std::string FormatScenePoints(const std::vector<sim::ScenePoint>& points) {
   std::string s = std::string(kHeader) + "\n";
-  char buf[256];
+  char buf[64];
+  const auto number = [&](double v) {  // the shortest text that reads back to the same double
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  };
   for (const sim::ScenePoint& p : points) {
-    std::snprintf(buf, sizeof buf, "%d,%lld,%.7f,%.7f,%.7f,%s\n", p.pair, static_cast<long long>(p.track), p.world.x(),
-                  p.world.y(), p.world.z(), p.kind == sim::OutlierKind::kNone ? "inlier" : sim::ToString(p.kind));
-    s += buf;
+    s += std::to_string(p.pair) + "," + std::to_string(p.track);
+    for (int c = 0; c < 3; ++c) s += ",", number(p.world[c]);
+    s += ",";
+    s += p.kind == sim::OutlierKind::kNone ? "inlier" : sim::ToString(p.kind);
+    s += "\n";
   }
   return s;
 }

@@ -19,8 +19,8 @@ namespace noisevo::io {
 // io::InputError naming the file and line for a missing column, a field of the wrong type, a repeated track in
 // one pair or a track whose rows disagree on its point.
 std::vector<sim::ScenePoint> ReadScenePoints(const std::string& path);
-// The file's text (coordinates to 0.1 um: the reader gives back the same rows to that precision; a track's
-// rows print the same digits, so they agree again).
+// The file's text (each coordinate the shortest text that reads back to the same double: the reader gives back
+// exactly these rows).
 std::string FormatScenePoints(const std::vector<sim::ScenePoint>& points);
 
 }  // namespace noisevo::io
