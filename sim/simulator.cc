@@ -27,6 +27,13 @@ struct PairContext {
   double episode_curr_factor;
 };
 
+// A pair's context: its motion and its frames' episode factors.
+PairContext ContextOf(const Scenario& s, const TrueStereoCamera& camera, const InlierNoise& noise,
+                      const SimulatedPair& pair) {
+  return {s, camera, pair.curr_from_prev, noise, pair.episode_prev ? s.noise.episode_factor : 1.0,
+          pair.episode_curr ? s.noise.episode_factor : 1.0};
+}
+
 // The depth of a random scene's point from one uniform u in [0, 1).
 double DepthFromUniform(const SceneOptions& o, double u) {
   const double a = o.min_depth_m, b = o.max_depth_m;
@@ -281,12 +288,7 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
   pair.episode_curr = IsEpisode(k, trial);
   if (scenario_.scene.type == SceneType::kPoints) return SimulatePointsPair(std::move(pair), trial);
   const Scenario& s = scenario_;
-  const PairContext c{s,
-                      camera_,
-                      pair.curr_from_prev,
-                      noise_,
-                      pair.episode_prev ? s.noise.episode_factor : 1.0,
-                      pair.episode_curr ? s.noise.episode_factor : 1.0};
+  const PairContext c = ContextOf(s, camera_, noise_, pair);
 
   Rng scene_rng = Rng::For(s.seed, k, trial, RngPurpose::kScene);
   Rng noise_rng = Rng::For(s.seed, k, trial, RngPurpose::kInlierNoise);
@@ -366,12 +368,7 @@ SimulatedPair SequenceSimulator::SimulatePair(int k, std::uint64_t trial) const 
 SimulatedPair SequenceSimulator::SimulatePointsPair(SimulatedPair pair, std::uint64_t trial) const {
   const Scenario& s = scenario_;
   const int k = pair.frame;
-  const PairContext c{s,
-                      camera_,
-                      pair.curr_from_prev,
-                      noise_,
-                      pair.episode_prev ? s.noise.episode_factor : 1.0,
-                      pair.episode_curr ? s.noise.episode_factor : 1.0};
+  const PairContext c = ContextOf(s, camera_, noise_, pair);
   Rng noise_rng = Rng::For(s.seed, k, trial, RngPurpose::kInlierNoise);
   Rng outlier_rng = Rng::For(s.seed, k, trial, RngPurpose::kOutliers);
   const auto measure = [&](const Eigen::Vector3d& clean, double factor, Rng& rng) {

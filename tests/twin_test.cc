@@ -174,6 +174,12 @@ TEST(TwinGeometry, TheTwinOfANoiselessSequenceIsItsTruth) {
   EXPECT_GE(g.tracks, tracks);
   EXPECT_LE(g.tracks, tracks + tracks / 100);
   EXPECT_LT(g.median_residual_estimated_px, 1e-6);
+  // A track's rows give one point, bit for bit (the points file refuses anything else).
+  std::map<std::int64_t, Eigen::Vector3d> point_of_track;
+  for (const sim::ScenePoint& sp : g.points)
+    if (sp.track >= 0) {
+      EXPECT_EQ(point_of_track.emplace(sp.track, sp.world).first->second, sp.world);
+    }
   // Every inlier's point is the truth's (the rows are kept in order: none was dropped).
   ASSERT_EQ(static_cast<int>(g.points.size()), rows);
   size_t i = 0;

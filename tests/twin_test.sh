@@ -72,6 +72,8 @@ check cut_zero 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --cut
 expect_stderr cut_zero "--cut"
 check both_inputs 2 "$noisevo" twin --sequence "$work/base" --kitti "$work" --seq 00 --out "$work/bad"
 expect_stderr both_inputs "one of them"
+check first_with_sequence 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --last 5
+expect_stderr first_with_sequence "--first/--last"
 mkdir -p "$work/nogt/matches" && cp "$work/base/calib.txt" "$work/nogt/" && cp "$work/base/matches/000001.csv" "$work/nogt/matches/"
 check no_ground_truth 2 "$noisevo" twin --sequence "$work/nogt" --out "$work/bad"
 expect_stderr no_ground_truth "poses.txt"

@@ -3,6 +3,7 @@
 // fitted on them against the ground truth (sim/eval/twin_fit.h); every configuration then runs on the real
 // matches and on N simulated trials of the twin, and the two are compared pair by pair against the ground truth.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -282,6 +283,95 @@ std::string FigureSvg(const std::string& title, const std::vector<std::string>& 
   return s;
 }
 
+// The border disparity error b and the step scale s (as a baseline error B (1/s - 1)) on a grid, whose twin gives
+// MSAC + BA's mean step ratio, without and with the LIBVISO2 weights (`configs`), closest to the real ones `real`
+// (least squares on their logs; kFitTrials trials of each, trials 1000 + t). Returns the grid as JSON.
+nlohmann::json FitBorderAndScale(const sim::Scenario& twin, const std::vector<Rigid3>& truth,
+                                 const std::array<double, 2>& real, const std::array<const Config*, 2>& configs,
+                                 int threads, double* chosen_b, double* chosen_s) {
+  struct Cell {
+    double b, s;
+  };
+  std::vector<Cell> cells;
+  for (double b : kBorderGrid)
+    for (double sc : kScaleGrid) cells.push_back({b, sc});
+  const int per_cell = 2 * kFitTrials;
+  std::vector<double> ratio(cells.size() * per_cell, NAN);
+  ParallelFor(static_cast<int>(ratio.size()), threads, "twin calibration", [&](int j) {
+    const Cell& c = cells[j / per_cell];
+    sim::Scenario cell = twin;
+    cell.bias.border_disparity_px = c.b;
+    cell.bias.baseline_m = twin.rig.baseline * (1 / c.s - 1);
+    const sim::SequenceSimulator simulator(cell);
+    const int within = j % per_cell;
+    ratio[j] = ErrorsOf(truth, RunOnTwin(simulator, configs[within / kFitTrials]->vo, 1000 + within % kFitTrials)).step_ratio;
+  });
+  double best = INFINITY;
+  nlohmann::json grid = nlohmann::json::array();
+  for (size_t c = 0; c < cells.size(); ++c) {
+    double mean[2] = {0, 0};
+    for (int w = 0; w < 2; ++w)
+      for (int t = 0; t < kFitTrials; ++t) mean[w] += ratio[c * per_cell + w * kFitTrials + t] / kFitTrials;
+    const double loss = std::pow(std::log(mean[0] / real[0]), 2) + std::pow(std::log(mean[1] / real[1]), 2);
+    grid.push_back({{"border_disparity_px", cells[c].b}, {"step_scale", cells[c].s}, {"step_ratio", mean[0]},
+                    {"step_ratio_viso2", mean[1]}, {"loss", loss}});
+    if (loss < best) best = loss, *chosen_b = cells[c].b, *chosen_s = cells[c].s;
+  }
+  return grid;
+}
+
+// The gap study (--reference): the reference's own prediction, and the twin with one factor at a time from it.
+struct GapStudy {
+  std::string csv, text;  // factors.csv, and the lines printed
+  nlohmann::json json = nlohmann::json::object();
+};
+
+GapStudy RunGapStudy(sim::Scenario ref, const sim::Scenario& twin, const std::vector<Config>& configs,
+                     const std::vector<std::vector<double>>& twin_mm, int trials, int threads) {
+  const std::vector<Rigid3>& world_from_cam = twin.trajectory.replay_world_from_cam;
+  if (ref.trajectory.type != sim::TrajectoryType::kReplay) ref.trajectory.frames = static_cast<int>(world_from_cam.size());
+  std::vector<std::string> variants{"reference"};
+  std::vector<sim::SequenceSimulator> simulators;
+  simulators.emplace_back(ref);
+  for (const char* f : kFactors) {
+    // Without tracks is not the reference's value (it has tracks too) but the twin without the correlation.
+    variants.push_back(std::string(f) == "tracks" ? "twin_without_tracks" : std::string("twin_with_reference_") + f);
+    simulators.emplace_back(FactorVariant(f, twin, ref, world_from_cam));
+  }
+  const int per_variant = static_cast<int>(configs.size()) * trials;
+  std::vector<double> mm(variants.size() * per_variant, NAN);
+  ParallelFor(static_cast<int>(mm.size()), threads, "twin factors", [&](int j) {
+    const sim::SequenceSimulator& sim = simulators[j / per_variant];
+    const int c = (j % per_variant) / trials, t = j % trials;
+    mm[j] = ErrorsOf(sim.world_from_cam(), RunOnTwin(sim, configs[c].vo, t)).trans_mm;
+  });
+  const auto cell = [&](size_t v, size_t c) {
+    return Describe(std::vector<double>(mm.begin() + v * per_variant + c * trials, mm.begin() + v * per_variant + (c + 1) * trials));
+  };
+  GapStudy g;
+  g.csv = "variant,config,trans_err_mm,trans_err_mm_ci95,twin_trans_err_mm,share_of_gap\n";
+  g.text = "  the gap: what the reference " + ref.name +
+           " predicts (mm), and the twin with one factor from it (its share of the twin-to-reference gap):\n";
+  for (size_t v = 0; v < variants.size(); ++v) {
+    nlohmann::json per = nlohmann::json::object();
+    char head[64];
+    std::snprintf(head, sizeof head, "    %-34s", variants[v].c_str());
+    std::string line = head;
+    for (size_t c = 0; c < configs.size(); ++c) {
+      const SampleStats st = cell(v, c);
+      const double twin_mean = Describe(twin_mm[c]).mean, reference_mean = cell(0, c).mean;
+      const double share = (twin_mean - st.mean) / (twin_mean - reference_mean);
+      g.csv += variants[v] + "," + configs[c].name + "," + Fixed(st.mean, 4) + "," + Fixed(st.ci, 4) + "," +
+               Fixed(twin_mean, 4) + "," + Fixed(share, 4) + "\n";
+      per[configs[c].name] = {{"trans_err_mm", st.mean}, {"ci95", st.ci}, {"share_of_gap", share}};
+      line += "  " + configs[c].name + " " + Fixed(st.mean, 2) + (v ? " (" + Fixed(100 * share, 0) + "%)" : "");
+    }
+    g.json[variants[v]] = per;
+    g.text += line + "\n";
+  }
+  return g;
+}
+
 }  // namespace
 
 int RunTwin(const TwinFlags& flags) {
@@ -289,6 +379,8 @@ int RunTwin(const TwinFlags& flags) {
   const auto t0 = Clock::now();
   const bool kitti = !flags.frontend.kitti_root.empty() || !flags.frontend.tsukuba_root.empty();
   if (kitti == !flags.sequence.empty()) throw io::InputError("twin: give --kitti ROOT --seq NN or --sequence DIR (one of them)");
+  if (!kitti && (flags.frontend.first != 0 || flags.frontend.last != -1))
+    throw io::InputError("--first/--last: apply to --kitti (a matches folder is taken whole)");
   if (flags.trials < 2 || flags.trials > 10000) throw io::InputError("--trials: must be a whole number in [2, 10000] (the twin's CI needs two)");
   if (flags.threads < 0 || flags.threads > 256) throw io::InputError("--threads: must be in [0, 256] (0: every core)");
   CheckCutPx(flags.cut_px);
@@ -395,37 +487,8 @@ int RunTwin(const TwinFlags& flags) {
                                      {"real_step_ratio_viso2", real_reference_viso2.step_ratio}};
   double chosen_b = 0, chosen_s = 1;
   if (flags.calibration == "fit" && !flags.noiseless) {
-    struct Cell {
-      double b, s;
-    };
-    std::vector<Cell> cells;
-    for (double b : kBorderGrid)
-      for (double sc : kScaleGrid) cells.push_back({b, sc});
-    const int per_cell = 2 * kFitTrials;
-    std::vector<double> ratio(cells.size() * per_cell, NAN);
-    ParallelFor(static_cast<int>(ratio.size()), threads, "twin calibration", [&](int j) {
-      const Cell& c = cells[j / per_cell];
-      sim::Scenario cell = s;
-      cell.bias.border_disparity_px = c.b;
-      cell.bias.baseline_m = s.rig.baseline * (1 / c.s - 1);
-      const sim::SequenceSimulator twin(cell);
-      const int within = j % per_cell;
-      const Config& config = within < kFitTrials ? reference : reference_viso2;
-      ratio[j] = ErrorsOf(truth, RunOnTwin(twin, config.vo, 1000 + within % kFitTrials)).step_ratio;
-    });
-    double best = INFINITY;
-    nlohmann::json grid = nlohmann::json::array();
-    for (size_t c = 0; c < cells.size(); ++c) {
-      double none = 0, viso2 = 0;
-      for (int t = 0; t < kFitTrials; ++t) none += ratio[c * per_cell + t], viso2 += ratio[c * per_cell + kFitTrials + t];
-      none /= kFitTrials, viso2 /= kFitTrials;
-      const double loss = std::pow(std::log(none / real_reference.step_ratio), 2) +
-                          std::pow(std::log(viso2 / real_reference_viso2.step_ratio), 2);
-      grid.push_back({{"border_disparity_px", cells[c].b}, {"step_scale", cells[c].s}, {"step_ratio", none},
-                      {"step_ratio_viso2", viso2}, {"loss", loss}});
-      if (loss < best) best = loss, chosen_b = cells[c].b, chosen_s = cells[c].s;
-    }
-    calibration_json["grid"] = grid;
+    calibration_json["grid"] = FitBorderAndScale(s, truth, {real_reference.step_ratio, real_reference_viso2.step_ratio},
+                                                 {&reference, &reference_viso2}, threads, &chosen_b, &chosen_s);
     s.bias.border_disparity_px = chosen_b;
     s.bias.baseline_m = s.rig.baseline * (1 / chosen_s - 1);
   }
@@ -462,59 +525,17 @@ int RunTwin(const TwinFlags& flags) {
     }
   });
   const auto t_runs = Clock::now();
-  Clock::time_point t_factors = t_runs;
 
   // 5b. The gap (with --reference): the reference scenario's own prediction, and the twin with one factor at a
   // time taken from the reference.
-  nlohmann::json factors_json = nlohmann::json::object();
-  std::string factors_csv, factors_text;
+  GapStudy gap;
   if (!flags.reference.empty()) {
-    sim::Scenario ref = io::LoadScenarioFile(flags.reference);
-    if (ref.trajectory.type != sim::TrajectoryType::kReplay) ref.trajectory.frames = static_cast<int>(truth.size());
-    std::vector<std::string> variants{"reference"};
-    std::vector<sim::SequenceSimulator> simulators;
-    simulators.emplace_back(ref);
-    for (const char* f : kFactors) {
-      // Without tracks is not the reference's value (it has tracks too) but the twin without the correlation.
-      variants.push_back(std::string(f) == "tracks" ? "twin_without_tracks" : std::string("twin_with_reference_") + f);
-      simulators.emplace_back(FactorVariant(f, s, ref, s.trajectory.replay_world_from_cam));
-    }
-    const int per_variant = static_cast<int>(configs.size()) * flags.trials;
-    std::vector<double> variant_mm(variants.size() * per_variant, NAN);
-    ParallelFor(static_cast<int>(variant_mm.size()), threads, "twin factors", [&](int j) {
-      const sim::SequenceSimulator& sim = simulators[j / per_variant];
-      const int c = (j % per_variant) / flags.trials, t = j % flags.trials;
-      const VoResult r = RunOnTwin(sim, configs[c].vo, t);
-      variant_mm[j] = ErrorsOf(sim.world_from_cam(), r).trans_mm;
-    });
-    factors_csv = "variant,config,trans_err_mm,trans_err_mm_ci95,twin_trans_err_mm,share_of_gap\n";
-    factors_text = "  the gap: what the reference " + ref.name +
-                   " predicts (mm), and the twin with one factor from it (its share of the twin-to-reference gap):\n";
-    for (size_t v = 0; v < variants.size(); ++v) {
-      nlohmann::json per = nlohmann::json::object();
-      std::string line;
-      for (size_t c = 0; c < configs.size(); ++c) {
-        std::vector<double> mm(variant_mm.begin() + v * per_variant + c * flags.trials,
-                               variant_mm.begin() + v * per_variant + (c + 1) * flags.trials);
-        const SampleStats st = Describe(mm);
-        std::vector<double> twin_mm;
-        for (int t = 1; t < per_config; ++t) twin_mm.push_back(errors[c * per_config + t].trans_mm);
-        const double twin_mean = Describe(twin_mm).mean;
-        const double reference_mean = Describe(std::vector<double>(variant_mm.begin() + c * flags.trials,
-                                                                   variant_mm.begin() + (c + 1) * flags.trials)).mean;
-        const double share = (twin_mean - st.mean) / (twin_mean - reference_mean);
-        factors_csv += variants[v] + "," + configs[c].name + "," + Fixed(st.mean, 4) + "," + Fixed(st.ci, 4) + "," +
-                       Fixed(twin_mean, 4) + "," + Fixed(share, 4) + "\n";
-        per[configs[c].name] = {{"trans_err_mm", st.mean}, {"ci95", st.ci}, {"share_of_gap", share}};
-        line += "  " + configs[c].name + " " + Fixed(st.mean, 2) + (v ? " (" + Fixed(100 * share, 0) + "%)" : "");
-      }
-      factors_json[variants[v]] = per;
-      t_factors = Clock::now();
-      char head[64];
-      std::snprintf(head, sizeof head, "    %-34s", variants[v].c_str());
-      factors_text += head + line + "\n";
-    }
+    std::vector<std::vector<double>> twin_mm(configs.size());
+    for (size_t c = 0; c < configs.size(); ++c)
+      for (int t = 1; t < per_config; ++t) twin_mm[c].push_back(errors[c * per_config + t].trans_mm);
+    gap = RunGapStudy(io::LoadScenarioFile(flags.reference), s, configs, twin_mm, flags.trials, threads);
   }
+  const auto t_factors = Clock::now();
 
   // 6. The outputs.
   fs::create_directory(dir / "real_poses");
@@ -560,7 +581,7 @@ int RunTwin(const TwinFlags& flags) {
     std::printf("  %-22s %12.2f %13.2f +- %6.2f %8.2fx\n", configs[c].name.c_str(), r.trans_mm, tt.mean, tt.ci, ratio);
   }
   io::WriteFileAtomic(dir / "comparison.csv", csv);
-  if (!factors_csv.empty()) io::WriteFileAtomic(dir / "factors.csv", factors_csv);
+  if (!gap.csv.empty()) io::WriteFileAtomic(dir / "factors.csv", gap.csv);
   // The ranking: for every two configurations, the real difference of their per-pair errors (paired over the
   // pairs, its 95% CI) and the twin's (paired over the trials). Where the real CI excludes 0, does the twin's
   // difference have the same sign?
@@ -588,7 +609,7 @@ int RunTwin(const TwinFlags& flags) {
     }
   }
   io::WriteFileAtomic(dir / "ranking.csv", ranking);
-  std::fputs(factors_text.c_str(), stdout);
+  std::fputs(gap.text.c_str(), stdout);
   std::printf("  ranking: the real CIs separate %d of %zu pairs of configurations; the twin ranks %d of them the same%s%s\n",
               separated, configs.size() * (configs.size() - 1) / 2, agree, disagreements.empty() ? "" : ", not:",
               disagreements.c_str());
@@ -625,7 +646,7 @@ int RunTwin(const TwinFlags& flags) {
         {"right_rotation_deg",
          {s.bias.right_rotation_deg.x(), s.bias.right_rotation_deg.y(), s.bias.right_rotation_deg.z()}}}},
       {"calibration", calibration_json},
-      {"factors", factors_json},
+      {"factors", gap.json},
       {"configs", configs_json},
       {"seconds",
        {{"front_end", seconds(t0, t_frontend)}, {"fit", seconds(t_frontend, t_fit)}, {"runs", seconds(t_fit, t_runs)},
@@ -635,7 +656,7 @@ int RunTwin(const TwinFlags& flags) {
   std::printf("  %.0f s (front end %.0f s, fit %.0f s, runs %.0f s, factors %.0f s); wrote %s/{twin.yaml, twin_points.csv, "
               "poses.txt, comparison.csv, ranking.csv,%s twin.json, twin_real_vs_twin.svg, real_poses/}\n",
               seconds(t0, Clock::now()), seconds(t0, t_frontend), seconds(t_frontend, t_fit), seconds(t_fit, t_runs),
-              seconds(t_runs, t_factors), flags.out.c_str(), factors_csv.empty() ? "" : " factors.csv,");
+              seconds(t_runs, t_factors), flags.out.c_str(), gap.csv.empty() ? "" : " factors.csv,");
   return 0;
 }
 

@@ -13,7 +13,7 @@ trials: 10
 axes:
   - key: calibration_bias
     values:
-      - {focal_px: 0.72, baseline_m: 0.00107, k1: -0.00057, right_rotation_deg: [0.0239, 0.01, -0.0442]}
+      - {focal_px: 0.72, baseline_m: 0.00107, k1: -0.00057, right_rotation_deg: [0.0239, 0.01, -0.0442], border_disparity_px: 1.0}
       - {}
 configurations:
   grid:

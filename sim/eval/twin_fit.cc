@@ -160,10 +160,12 @@ TwinGeometry BuildTwinGeometry(const StereoRig& rig, const std::vector<Rigid3>& 
       sim::ScenePoint sp;
       sp.pair = static_cast<int>(p) + 1;
       Eigen::Vector3d Y;  // in frame k-1
+      const Eigen::Vector3d* world = nullptr;  // a track's one point (not moved to frame k-1 and back: rounding)
       if (inlier[p][i]) {
         const int c = chain[p][i];
         if (chain_id[c] >= 0) {
           sp.track = chain_id[c];
+          world = &chain_point[c];
           Y = cam_from_world[p] * chain_point[c];
         } else {
           const TwoViewPoint t = RefinePointTwoView(rig, truth_motion, m);
@@ -196,7 +198,7 @@ TwinGeometry BuildTwinGeometry(const StereoRig& rig, const std::vector<Rigid3>& 
         ++g.dropped;
         continue;
       }
-      sp.world = world_from_cam_truth[p] * Y;
+      sp.world = world ? *world : world_from_cam_truth[p] * Y;
       g.points.push_back(sp);
       if (sp.kind == sim::OutlierKind::kNone) {
         ++g.inliers;
