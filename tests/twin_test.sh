@@ -28,6 +28,12 @@ for f in twin.yaml twin_points.csv poses.txt comparison.csv ranking.csv twin.jso
 done
 head -1 "$work/tw/comparison.csv" | grep -q '^config,real_trans_err_mm,real_rot_err_deg,twin_trans_err_mm,twin_trans_err_mm_ci95,twin_rot_err_deg,' ||
   fail "comparison.csv header: $(head -1 "$work/tw/comparison.csv")"
+# The same on one thread: the same bytes (every draw is seeded from (seed, frame, trial), whatever thread runs it).
+check twin_one_thread 0 "$noisevo" twin --sequence "$work/base" --out "$work/tw1" --trials 3 --configs msac/ba,msac/motion \
+  --calibration none --threads 1
+for f in comparison.csv ranking.csv twin.yaml twin_points.csv; do
+  cmp -s "$work/tw/$f" "$work/tw1/$f" || fail "twin: $f differs between 2 threads and 1"
+done
 # twin.yaml is the twin: simulated by `noisevo simulate`, MSAC + BA gives trial 0's error (up to the matches
 # files' rounding).
 check simulate_twin 0 "$noisevo" simulate "$work/tw/twin.yaml" --out "$work/twsim"
