@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <cmath>
 #include <map>
 #include <set>
@@ -28,8 +30,9 @@ sim::Scenario TrackedKitti(double sigma, double outliers, int frames, std::uint6
   return s;
 }
 
-VoResult RunOn(const sim::SequenceSimulator& simulator, const sim::Scenario& s, RefineStrategy strategy,
-               int window_frames = 5, bool drop_tracks = false) {
+// MSAC + `strategy` over the simulated sequence, each pair's rows first given to `edit(k, rows)` (if any).
+VoResult RunEdited(const sim::SequenceSimulator& simulator, const sim::Scenario& s, RefineStrategy strategy,
+                   int window_frames, const std::function<void(int, std::vector<StereoMatch>&)>& edit) {
   VoConfig config;
   config.init.method = InitMethod::kMsac;
   config.refine.strategy = strategy;
@@ -38,11 +41,18 @@ VoResult RunOn(const sim::SequenceSimulator& simulator, const sim::Scenario& s, 
       simulator.num_frames(),
       [&](int k) {
         std::vector<StereoMatch> m = simulator.SimulatePair(k).matches;
-        if (drop_tracks)
-          for (StereoMatch& r : m) r.track = -1;
+        if (edit) edit(k, m);
         return m;
       },
       s.rig, config);
+}
+
+VoResult RunOn(const sim::SequenceSimulator& simulator, const sim::Scenario& s, RefineStrategy strategy,
+               int window_frames = 5, bool drop_tracks = false) {
+  return RunEdited(simulator, s, strategy, window_frames, [&](int, std::vector<StereoMatch>& m) {
+    if (drop_tracks)
+      for (StereoMatch& r : m) r.track = -1;
+  });
 }
 
 // The error of a pose in the (w, t) tangent: R = Exp(w) R_true, t = Exp(w) t_true + dt.
@@ -304,17 +314,9 @@ TEST(SlidingWindow, TheBoundByFramesBeforeAndAfterThePair) {
 TEST(SlidingWindow, TrackIdsThatNameNoOneFeatureJoinNothing) {
   const sim::Scenario s = TrackedKitti(0.5, 0.3, 10, 7);
   const sim::SequenceSimulator simulator(s);
-  VoConfig config;
-  config.init.method = InitMethod::kMsac;
-  config.refine.strategy = RefineStrategy::kWindow;
-  const VoResult one_id = RunVo(
-      simulator.num_frames(),
-      [&](int k) {
-        std::vector<StereoMatch> m = simulator.SimulatePair(k).matches;
-        for (StereoMatch& r : m) r.track = 0;
-        return m;
-      },
-      s.rig, config);
+  const VoResult one_id = RunEdited(simulator, s, RefineStrategy::kWindow, 5, [](int, std::vector<StereoMatch>& m) {
+    for (StereoMatch& r : m) r.track = 0;
+  });
   const VoResult no_tracks = RunOn(simulator, s, RefineStrategy::kWindow, 5, true);
   for (const PairEstimate& p : one_id.pairs) ASSERT_TRUE(p.window.solved) << p.window.failure;
   const auto [t, rot] = Distance(one_id.world_from_cam, no_tracks.world_from_cam);
@@ -327,17 +329,9 @@ TEST(SlidingWindow, TrackIdsThatNameNoOneFeatureJoinNothing) {
 TEST(SlidingWindow, AFailedPairLeavesThePosesAndSaysWhy) {
   const sim::Scenario s = TrackedKitti(0.5, 0.3, 8, 9);
   const sim::SequenceSimulator simulator(s);
-  VoConfig config;
-  config.init.method = InitMethod::kMsac;
-  config.refine.strategy = RefineStrategy::kWindow;
-  const VoResult r = RunVo(
-      simulator.num_frames(),
-      [&](int k) {
-        auto m = simulator.SimulatePair(k).matches;
-        if (k == 4) m.resize(3);
-        return m;
-      },
-      s.rig, config);
+  const VoResult r = RunEdited(simulator, s, RefineStrategy::kWindow, 5, [](int k, std::vector<StereoMatch>& m) {
+    if (k == 4) m.resize(3);
+  });
   EXPECT_EQ(r.failed_pairs, 1);
   EXPECT_FALSE(r.pairs[3].window.solved);
   EXPECT_NE(r.pairs[3].window.failure.find("frame 4"), std::string::npos) << r.pairs[3].window.failure;

@@ -26,6 +26,9 @@ for f in twin.yaml twin_points.csv poses.txt comparison.csv ranking.csv twin.jso
   real_poses/msac-ba.txt real_poses/msac-motion.txt; do
   [ -s "$work/tw/$f" ] || fail "twin wrote no $f"
 done
+# The rig's image size is the sequence's (scenario.yaml), as vo --sequence reads it, not calib.txt's 2 cx x 2 cy.
+grep -q "width: 1241" "$work/tw/twin.yaml" && grep -q "height: 376" "$work/tw/twin.yaml" ||
+  fail "twin.yaml's rig is not the sequence's 1241 x 376"
 head -1 "$work/tw/comparison.csv" | grep -q '^config,real_trans_err_mm,real_rot_err_deg,twin_trans_err_mm,twin_trans_err_mm_ci95,twin_rot_err_deg,' ||
   fail "comparison.csv header: $(head -1 "$work/tw/comparison.csv")"
 # The same on one thread: the same bytes (every draw is seeded from (seed, frame, trial), whatever thread runs it).

@@ -26,6 +26,7 @@
 #include "tools/io/matches_csv.h"
 #include "tools/io/points_csv.h"
 #include "tools/io/scenario_yaml.h"
+#include "tools/io/sequence_folder.h"
 #include "tools/progress.h"
 #include "tools/sample_stats.h"
 
@@ -67,16 +68,16 @@ RealMatches LoadMatchesFolder(const std::string& folder) {
   if (!fs::is_directory(dir)) throw io::InputError(folder + ": not a folder");
   RealMatches real;
   real.source = fs::absolute(dir).string();
-  real.rig = io::ReadCalib((dir / "calib.txt").string());
+  real.rig = io::ReadSequenceRig(dir);  // with scenario.yaml's image size, as vo --sequence reads it
   if (!fs::exists(dir / "poses.txt")) throw io::InputError((dir / "poses.txt").string() + ": the twin needs the ground truth");
   real.truth = io::ReadPoses((dir / "poses.txt").string());
-  for (int k = 1;; ++k) {
+  const int pairs = io::CountSequencePairs(dir);
+  if (pairs < 1) throw io::InputError((dir / "matches").string() + ": no matches/000001.csv");
+  for (int k = 1; k <= pairs; ++k) {
     char name[32];
     std::snprintf(name, sizeof name, "%06d.csv", k);
-    if (!fs::exists(dir / "matches" / name)) break;
     real.pairs.push_back(io::ReadMatches((dir / "matches" / name).string()).matches);
   }
-  if (real.pairs.empty()) throw io::InputError((dir / "matches").string() + ": no matches/000001.csv");
   return real;
 }
 

@@ -12,37 +12,13 @@
 #include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
 #include "tools/io/matches_csv.h"
+#include "tools/io/sequence_folder.h"
 #include "tools/progress.h"
 #include "tools/sample_stats.h"
 
 namespace noisevo::cli {
 namespace fs = std::filesystem;
 namespace {
-
-// The image size of a sequence folder written by noisevo: scenario.yaml's rig (calib.txt has none).
-void ImageSizeFromScenario(const fs::path& dir, StereoRig* rig) {
-  const fs::path scenario = dir / "scenario.yaml";
-  if (!fs::exists(scenario)) return;
-  try {
-    const YAML::Node rig_node = YAML::LoadFile(scenario.string())["rig"];
-    if (rig_node && rig_node["width"] && rig_node["height"]) {
-      rig->width = rig_node["width"].as<int>();
-      rig->height = rig_node["height"].as<int>();
-    }
-  } catch (const YAML::Exception& e) {
-    throw io::InputError(scenario.string() + ": not a readable scenario: " + e.what());
-  }
-}
-
-int CountPairs(const fs::path& dir) {
-  int k = 1;
-  char name[32];
-  while (true) {
-    std::snprintf(name, sizeof name, "%06d.csv", k);
-    if (!fs::exists(dir / "matches" / name)) return k - 1;
-    ++k;
-  }
-}
 
 nlohmann::json PairJson(int k, const PairEstimate& p) {
   nlohmann::json j;
@@ -155,12 +131,11 @@ int RunVoCommand(const VoFlags& flags) {
   const fs::path dir = flags.sequence;
   if (!fs::is_directory(dir)) throw io::InputError(dir.string() + ": not a folder");
   const VoConfig config = ToVoConfig(flags.estimator);
-  StereoRig rig = io::ReadCalib((dir / "calib.txt").string());
-  ImageSizeFromScenario(dir, &rig);
+  StereoRig rig = io::ReadSequenceRig(dir);
   ApplyImageSize(flags.estimator.image_size, &rig);
   std::vector<Rigid3> truth;
   if (fs::exists(dir / "poses.txt")) truth = io::ReadPoses((dir / "poses.txt").string());
-  const int pairs = CountPairs(dir);
+  const int pairs = io::CountSequencePairs(dir);
   if (pairs < 1) throw io::InputError((dir / "matches").string() + ": no matches/000001.csv");
   if (!truth.empty() && static_cast<int>(truth.size()) != pairs + 1)
     throw io::InputError((dir / "poses.txt").string() + ": " + std::to_string(truth.size()) + " poses for " +

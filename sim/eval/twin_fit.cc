@@ -73,6 +73,23 @@ Vector6d Standardised(const StereoRig& rig, const Rigid3& curr_from_prev, const 
   return out;
 }
 
+// The samples the noise is fitted on: d = sqrt 2 r / sqrt(1 - h) per component (the scale of a difference of two
+// detections), with its frame's (r/r_max)^2 and its coordinate (0 uL, 1 uR, 2 v).
+void Samples(const StereoRig& rig, const TwinGeometry& g, std::vector<double>* d, std::vector<double>* rho2,
+             std::vector<int>* component = nullptr) {
+  const double r_max = 0.5 * std::hypot(rig.width, rig.height);
+  for (size_t i = 0; i < g.standardised.size(); ++i)
+    for (int f = 0; f < 2; ++f) {
+      const Eigen::Vector3d& z = f == 0 ? g.measured[i].prev : g.measured[i].curr;
+      const double rho = std::hypot(z.x() - rig.cx, z.z() - rig.cy) / r_max;
+      for (int c = 0; c < 3; ++c) {
+        d->push_back(std::sqrt(2.0) * g.standardised[i](3 * f + c));
+        rho2->push_back(rho * rho);
+        if (component) component->push_back(c);
+      }
+    }
+}
+
 }  // namespace
 
 TwinGeometry BuildTwinGeometry(const StereoRig& rig, const std::vector<Rigid3>& world_from_cam_truth,
@@ -202,7 +219,6 @@ TwinGeometry BuildTwinGeometry(const StereoRig& rig, const std::vector<Rigid3>& 
       g.points.push_back(sp);
       if (sp.kind == sim::OutlierKind::kNone) {
         ++g.inliers;
-        g.residual.push_back(residual[p][i]);
         g.standardised.push_back(standardised[p][i]);
         g.measured.push_back(m);
       } else if (sp.kind == sim::OutlierKind::kUniform) {
@@ -229,22 +245,9 @@ TwinGeometry BuildTwinGeometry(const StereoRig& rig, const std::vector<Rigid3>& 
 TwinNoise FitTwinNoise(const StereoRig& rig, const TwinGeometry& geometry, double cut_px) {
   if (geometry.standardised.size() < 100)
     throw std::invalid_argument("FitTwinNoise: fewer than 100 inlier rows (" + std::to_string(geometry.standardised.size()) + ")");
-  const double r_max = 0.5 * std::hypot(rig.width, rig.height);
-  // Every component of every inlier row: d = sqrt 2 r / sqrt(1 - h), the scale of a difference of two
-  // detections, at its frame's measured position.
   std::vector<double> d, rho2;
   std::vector<int> component;
-  for (size_t i = 0; i < geometry.standardised.size(); ++i) {
-    for (int f = 0; f < 2; ++f) {
-      const Eigen::Vector3d& z = f == 0 ? geometry.measured[i].prev : geometry.measured[i].curr;
-      const double rho = std::hypot(z.x() - rig.cx, z.z() - rig.cy) / r_max;
-      for (int c = 0; c < 3; ++c) {
-        d.push_back(std::sqrt(2.0) * geometry.standardised[i](3 * f + c));
-        rho2.push_back(rho * rho);
-        component.push_back(c);
-      }
-    }
-  }
+  Samples(rig, geometry, &d, &rho2, &component);
   TwinNoise out;
   out.samples = static_cast<int>(d.size());
   // 1. The radial growth: 6 bands of equal counts in rho^2, sigma_b = a + c rho_b^2 by weighted least squares.
@@ -297,17 +300,6 @@ TwinNoise FitTwinNoise(const StereoRig& rig, const TwinGeometry& geometry, doubl
 }
 
 namespace {
-
-// The samples the noise is fitted on: d = sqrt 2 r / sqrt(1 - h) per component, with its frame's (r/r_max)^2.
-void Samples(const StereoRig& rig, const TwinGeometry& g, std::vector<double>* d, std::vector<double>* rho2) {
-  const double r_max = 0.5 * std::hypot(rig.width, rig.height);
-  for (size_t i = 0; i < g.standardised.size(); ++i)
-    for (int f = 0; f < 2; ++f) {
-      const Eigen::Vector3d& z = f == 0 ? g.measured[i].prev : g.measured[i].curr;
-      const double rho = std::hypot(z.x() - rig.cx, z.z() - rig.cy) / r_max;
-      for (int c = 0; c < 3; ++c) d->push_back(std::sqrt(2.0) * g.standardised[i](3 * f + c)), rho2->push_back(rho * rho);
-    }
-}
 
 struct ResidualStats {
   std::vector<double> band_sigma;  // robust sigma of d / sqrt 2 per band

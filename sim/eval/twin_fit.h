@@ -44,10 +44,9 @@ struct TwinGeometry {
   int tracks = 0, tracked_rows = 0;                     // tracks of two or more pairs, and their rows
   double mean_track_frames = 0;
   std::array<double, 2> near_miss_px{2, 6}, wrong_disparity_px{2, 20};  // 10th and 90th percentiles
-  // Per inlier row: its residual under the estimated motion (z_prev - pi(Y), z_curr - pi(X Y)), and the two
-  // measurements it was taken at.
-  std::vector<Vector6d> residual;
-  std::vector<Vector6d> standardised;  // each component over sqrt(1 - its leverage): one detection's scale
+  // Per inlier row: its residual under the estimated motion (z_prev - pi(Y), z_curr - pi(X Y)), each component
+  // over sqrt(1 - its leverage) (one detection's scale), and the two measurements it was taken at.
+  std::vector<Vector6d> standardised;
   std::vector<StereoMatch> measured;
   // The median inlier residual (6-vector norm) under the estimated and under the ground-truth motion: the
   // second holds the ground truth's own error too.

@@ -7,7 +7,10 @@
 
 #include "estimators/geometry/so3.h"
 #include "estimators/geometry/two_view_point.h"
+#include <yaml-cpp/yaml.h>
+
 #include "tools/io/atomic_file.h"
+#include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
 #include "tools/io/matches_csv.h"
 #include "tools/io/scenario_yaml.h"
@@ -75,6 +78,30 @@ SequenceSummary WriteSequence(const sim::SequenceSimulator& simulator, const fs:
   WriteFileAtomic(dir / "scenario.yaml", ScenarioToYaml(simulator.scenario()));
   staged.Commit();
   return summary;
+}
+
+StereoRig ReadSequenceRig(const fs::path& dir) {
+  StereoRig rig = ReadCalib((dir / "calib.txt").string());
+  const fs::path scenario = dir / "scenario.yaml";
+  if (!fs::exists(scenario)) return rig;
+  try {
+    const YAML::Node rig_node = YAML::LoadFile(scenario.string())["rig"];
+    if (rig_node && rig_node["width"] && rig_node["height"]) {
+      rig.width = rig_node["width"].as<int>();
+      rig.height = rig_node["height"].as<int>();
+    }
+  } catch (const YAML::Exception& e) {
+    throw InputError(scenario.string() + ": not a readable scenario: " + e.what());
+  }
+  return rig;
+}
+
+int CountSequencePairs(const fs::path& dir) {
+  char name[32];
+  for (int k = 1;; ++k) {
+    std::snprintf(name, sizeof name, "%06d.csv", k);
+    if (!fs::exists(dir / "matches" / name)) return k - 1;
+  }
 }
 
 }  // namespace noisevo::io

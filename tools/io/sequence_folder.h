@@ -27,6 +27,12 @@ struct SequenceSummary {
 
 SequenceSummary WriteSequence(const sim::SequenceSimulator& simulator, const std::filesystem::path& out);
 
+// Reading one back (vo --sequence, twin --sequence): the rig of calib.txt with scenario.yaml's image size when
+// the folder has one (calib.txt has none; noisevo simulate and matches write it), and the number of pairs, the
+// files matches/000001.csv, 000002.csv, ... without a gap. InputError naming the file.
+StereoRig ReadSequenceRig(const std::filesystem::path& dir);
+int CountSequencePairs(const std::filesystem::path& dir);
+
 // The reprojection error of each row under the true motion and the nominal rig: the norm of the 6-vector
 // residual of the row's best point given that motion (RefinePointTwoView), in px; NaN where z_prev cannot be
 // triangulated.
