@@ -81,6 +81,48 @@ TEST(ResidualNoise, CovarianceMatchesMonteCarloPerRowType) {
             1e-12);
 }
 
+TEST(ResidualNoise, ClosedFormWhiteningMatchesTheDefinition) {
+  // The whitening is computed in closed form (residual_noise.cc); the covariance by the definition's general
+  // inverse. Over random points and motions, U^T U (V Sigma_e V^T) = 2 I to rounding, with Sigma_e = C + M C M^T
+  // for the measurement covariance C = V^-1 V^-T (V = I, and an anisotropic correlated V), and U is upper
+  // triangular with a positive diagonal.
+  const StereoRig rig = KittiRig();
+  Rng rng = Rng::For(11, 0, 0, RngPurpose::kTest);
+  Eigen::Matrix3d V_aniso;
+  V_aniso << 1.0 / 0.4, 0.3, -0.2, 0, 1.0 / 0.7, 0.1, 0, 0, 1.0 / 0.3;
+  int checked = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d point(rng.Uniform(-15, 15), rng.Uniform(-3, 3), rng.Uniform(2, 60));
+    const Rigid3 motion(Eigen::Matrix3d(Eigen::AngleAxisd(rng.Uniform(-0.3, 0.3), Eigen::Vector3d::UnitY()) *
+                                        Eigen::AngleAxisd(rng.Uniform(-0.05, 0.05), Eigen::Vector3d::UnitX())),
+                        Eigen::Vector3d(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.1, 0.1), rng.Uniform(-2, 0.5)));
+    if (!((motion * point).z() > 0.5)) continue;
+    const Eigen::Matrix3d S = PropagatedResidualCovariance(rig, point, motion);  // I + M M^T
+    const Eigen::Matrix3d MMt = S - Eigen::Matrix3d::Identity();
+    for (const Eigen::Matrix3d& V : {Eigen::Matrix3d(Eigen::Matrix3d::Identity()), V_aniso}) {
+      const Eigen::Matrix3d U = PropagatedWhitening(rig, point, motion, V);
+      const Eigen::Matrix3d C = (V.transpose() * V).inverse();
+      // M C M^T from M M^T is only right for C = I; build M itself for the general check.
+      const Eigen::Matrix3d R = motion.R();
+      const Eigen::Matrix3d M =
+          rig.ProjectJacobian(motion * point) * R * rig.TriangulateJacobian(rig.Project(point));
+      const Eigen::Matrix3d sigma_e = C + M * C * M.transpose();
+      const Eigen::Matrix3d check = U.transpose() * U * (V * sigma_e * V.transpose());
+      EXPECT_LT((check - 2.0 * Eigen::Matrix3d::Identity()).norm(), 1e-9) << "point " << point.transpose();
+      EXPECT_LT((M * M.transpose() - MMt).norm(), 1e-9 * (1 + MMt.norm()));
+      EXPECT_EQ(U(1, 0), 0.0);
+      EXPECT_EQ(U(2, 0), 0.0);
+      EXPECT_EQ(U(2, 1), 0.0);
+      EXPECT_GT(U.diagonal().minCoeff(), 0.0);
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 1500);
+  // Undefined propagation (the moved point behind the camera): the identity.
+  EXPECT_EQ(PropagatedWhitening(rig, {0, 0, 3}, Rigid3(Eigen::Matrix3d::Identity(), {0, 0, -5})),
+            Eigen::Matrix3d::Identity());
+}
+
 TEST(ResidualNoise, WhiteningLeavesExactDataExact) {
   sim::Scenario s = KittiLike(0.0, 0.3, 300);
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(3);

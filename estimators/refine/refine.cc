@@ -123,10 +123,10 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
 // The rows' propagated whitening (robust/residual_noise.h) at `motion`, on top of the model's.
 void WhitenRows(const StereoRig& rig, const Eigen::Matrix3d& model_whitening, const Rigid3& motion,
                 std::vector<Row>* rows) {
-  const Eigen::Matrix3d inverse = model_whitening.inverse();
+  const PropagatedWhitener whitening(rig, motion, model_whitening);
   for (Row& row : *rows) {
     row.whitened = true;
-    row.row_whitening = PropagatedWhitening(rig, row.point, motion, model_whitening, inverse);
+    row.row_whitening = whitening(row.point);
   }
 }
 

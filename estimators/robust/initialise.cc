@@ -66,11 +66,13 @@ void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitRe
 template <typename Solver, typename Scorer>
 InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOptions& o, Scorer& scorer) {
   // The propagated residual noise: the rows whitened at the prior (robust/residual_noise.h). One copy of the
-  // rows per pair, outside the hypothesis loop.
+  // rows per pair, outside the hypothesis loop. Without a prior the prior is the identity, where M = I and
+  // W = I exactly: the loop runs on the rows as they are (the isotropic loop, without the rounding of I).
+  const bool propagated = o.residual_noise == ResidualNoise::kPropagated;
   std::optional<PreparedMatches> whitened;
-  if (o.residual_noise == ResidualNoise::kPropagated) {
+  if (propagated) {
     whitened.emplace(prepared);
-    SetPropagatedWhitening(&*whitened, o.motion_prior ? *o.motion_prior : Rigid3::Identity());
+    if (o.motion_prior) SetPropagatedWhitening(&*whitened, *o.motion_prior);
   }
   const PreparedMatches& m = whitened ? *whitened : prepared;
   std::vector<int> order;  // PROSAC's ranking
@@ -98,7 +100,7 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   loop.lo.enabled = o.local_optimisation;
   loop.seed = o.seed;
   LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
-  if (whitened && result.found) {
+  if (propagated && result.found) {
     // Re-evaluated at the best hypothesis, which is far closer to the motion than the prior: its score, the
     // classification and the fitted noise model under the rows' whitening there. (A second local optimisation
     // here was measured to change nothing after motion-only refinement, which re-evaluates the whitening

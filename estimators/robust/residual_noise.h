@@ -48,11 +48,25 @@ Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d&
                                     const Rigid3& curr_from_prev);
 // The same on top of a noise model's whitening V (V C V^T = I for the measurement covariance C of both frames):
 // V Sigma_e V^T = I + N N^T with N = V M V^-1, and the row's whitening is U V with U^T U = 2 (I + N N^T)^-1.
-// Returns U (the identity where no propagation is defined). The caller gives V^-1 too: it is the same for every
-// row.
+// Returns U (the identity where no propagation is defined).
 Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d& point_prev,
-                                    const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening,
-                                    const Eigen::Matrix3d& model_whitening_inverse);
+                                    const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening);
+
+// The two functions above for many rows at one motion: R (and V^-1) computed once. M and U are in closed form
+// (residual_noise.cc: about 150 flops a row, no loop, no allocation).
+class PropagatedWhitener {
+ public:
+  PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_from_prev);
+  PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening);
+  Eigen::Matrix3d operator()(const Eigen::Vector3d& point_prev) const;
+
+ private:
+  StereoRig rig_;
+  Eigen::Matrix3d R_;
+  Eigen::Vector3d t_;
+  bool has_model_ = false;  // V = I otherwise, and N = M
+  Eigen::Matrix3d model_ = Eigen::Matrix3d::Identity(), model_inverse_ = Eigen::Matrix3d::Identity();
+};
 
 // Fills m's per-row whitening at `curr_from_prev` and sets m->whitened (the residual kernels then return
 // |W e|^2 and W e). No allocation once m's whitening arrays have their size.
