@@ -47,4 +47,9 @@ int MotionSquaredResiduals(const MotionRowsSoA& rows, const MotionKernelParams& 
 void MotionNormalEquations(const MotionRowsSoA& rows, const MotionKernelParams& p, const double* c,
                            const int* active, int num_active, double out[27]);
 
+// sum c_i |r_i|^2 over the rows active[0..num_active), in the same four lanes; infinity when one of them is at
+// or behind the camera (depth <= 1e-9).
+double MotionWeightedCost(const MotionRowsSoA& rows, const MotionKernelParams& p, const double* c,
+                          const int* active, int num_active);
+
 }  // namespace noisevo

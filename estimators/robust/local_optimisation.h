@@ -35,10 +35,13 @@ struct LocalOptimisationOptions {
   int fit_iterations = 5;             // Levenberg-Marquardt iterations per least-squares fit
 };
 
-// Reused across the calls of one loop: nothing here grows after the first call.
+// Reused across the calls of one loop: nothing here grows after the first call. `rows` holds the loop's rows
+// in the fit kernels' form (robust/weighted_fit.h), made at the first call: the rows (and their whitening) do
+// not change within one loop.
 struct LocalOptimisationScratch {
-  explicit LocalOptimisationScratch(int n) : weights(n, 0.0) { inliers.reserve(n); }
-  std::vector<double> weights;
+  explicit LocalOptimisationScratch(int n) { inliers.reserve(n); }
+  MotionRowsSoA rows;
+  bool rows_made = false;
   std::vector<int> inliers, subset;
   std::vector<char> mask;
 };
@@ -71,10 +74,13 @@ int LocallyOptimise(const PreparedMatches& m, Scorer& scorer, const ResidualView
       improved = true;
     }
   };
+  if (!s->rows_made) {
+    s->rows = MotionRowsOfPrepared(m);
+    s->rows_made = true;
+  }
+  // Least squares on `rows` weighted by the rows' own weights (LIBVISO2's, or 1).
   auto fit_on = [&](const std::vector<int>& rows, const Rigid3& start, WeightedFit* out) {
-    std::fill(s->weights.begin(), s->weights.end(), 0.0);
-    for (int i : rows) s->weights[i] = m.weight[i];
-    *out = FitMotionWeighted(m, start, s->weights.data(), o.fit_iterations);
+    *out = FitMotionWeighted(s->rows, m.rig, start, m.weight.data(), rows, o.fit_iterations);
     ++fits;
     return out->ok;
   };

@@ -4,15 +4,18 @@
 //   minimise over X = (R, t):  sum_i w_i |z_i - pi(R Y_i + t)|^2      (w_i >= 0; rows with w_i = 0 are skipped)
 //
 // Levenberg-Marquardt from `start` on the left tangent (X <- (Exp(w), dt) X), the same Jacobian as ERODE and
-// the refinement core (d pi / d Y_curr [-[Y_curr]x | I]). Few rows and few iterations: it runs once per new
-// best model, never per hypothesis, so its small scratch allocation is not in a hot loop.
+// the refinement core (d pi / d Y_curr [-[Y_curr]x | I]). The normal equations and the cost are the motion
+// refinement's four-lane kernels (refine/motion_kernel.h) over the weighted rows. It runs once per new best
+// model, never per hypothesis; local optimisation builds the kernels' rows once per loop.
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <vector>
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/so3.h"
+#include "estimators/refine/motion_kernel.h"
 #include "estimators/robust/prepared_matches.h"
 
 namespace noisevo {
@@ -58,5 +61,14 @@ struct WeightedFit {
 // `weights`: m.size() values (m.weight is not applied: the caller folds it in when it wants it).
 WeightedFit FitMotionWeighted(const PreparedMatches& m, const Rigid3& start, const double* weights,
                               int max_iterations);
+
+// The prepared rows in the motion kernels' form, each with its whitening (robust/residual_noise.h) when m is
+// whitened.
+MotionRowsSoA MotionRowsOfPrepared(const PreparedMatches& m);
+
+// The same fit on rows in kernel form, over the rows `active` (indices into m's rows) with weights[i] > 0
+// (finite).
+WeightedFit FitMotionWeighted(const MotionRowsSoA& rows, const StereoRig& rig, const Rigid3& start,
+                              const double* weights, const std::vector<int>& active, int max_iterations);
 
 }  // namespace noisevo
