@@ -10,6 +10,7 @@
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/levenberg_marquardt.h"
 #include "estimators/refine/motion_kernel.h"
+#include "estimators/robust/residual_noise.h"
 
 namespace noisevo {
 // The shared driver (refine/levenberg_marquardt.h).
@@ -143,14 +144,13 @@ struct MotionProblem {
 
 }  // namespace
 
-// The rows once per solve, in the kernels' form (refine/motion_kernel.h).
-// Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row form).
-SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
-                                     const Eigen::Matrix3d& W, const RobustLoss& loss,
-                                     const SolverSettings& settings, Rigid3* motion) {
+namespace {
+
+// One solve on rows already in kernel form, with the caller's buffers (m.padded).
+SolverSummary SolveMotionOn(const MotionRowsSoA& m, const StereoRig& rig, const Eigen::Matrix3d& W,
+                            const RobustLoss& loss, const SolverSettings& settings, MotionBuffers& buffers,
+                            Rigid3* motion) {
   SolverSummary summary;
-  const MotionRowsSoA m = MotionRowsOf(rows, W);  // the solve's only allocations: these and its buffers
-  MotionBuffers buffers(m.padded);
   MotionProblem p{m, rig, W, loss, buffers, motion->rotation, {}, motion->translation, {}, {}, {}, {}};
   const MotionKernelParams start = MakeMotionKernelParams(p.q.toRotationMatrix(), p.t, W, rig);
   if (!MotionCost(m, start, loss, &buffers, &p.current.cost) ||
@@ -161,6 +161,48 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   LevenbergMarquardt(p, settings, &summary);
   if (summary.usable) *motion = Rigid3(p.q, p.t);
   return summary;
+}
+
+}  // namespace
+
+// The rows once per solve, in the kernels' form (refine/motion_kernel.h).
+// Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row form).
+SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+                                     const Eigen::Matrix3d& W, const RobustLoss& loss,
+                                     const SolverSettings& settings, Rigid3* motion) {
+  const MotionRowsSoA m = MotionRowsOf(rows, W);  // the solve's only allocations: these and its buffers
+  MotionBuffers buffers(m.padded);
+  return SolveMotionOn(m, rig, W, loss, settings, buffers, motion);
+}
+
+SolverSummary SolveMotionPropagatedGaussNewton(std::vector<RefineRow>* rows, const StereoRig& rig,
+                                               const Eigen::Matrix3d& W, const RobustLoss& loss,
+                                               const SolverSettings& settings, int max_rounds, Rigid3* motion,
+                                               bool* settled) {
+  *settled = false;
+  for (RefineRow& row : *rows) row.whitened = true;
+  MotionRowsSoA m = MotionRowsOf(*rows, W);  // once: each round rewrites only the rows' whitening
+  MotionBuffers buffers(m.padded);
+  SolverSummary s;
+  for (int round = 0; round < max_rounds; ++round) {
+    const PropagatedWhitener whitening(rig, *motion, W);
+    for (int i = 0; i < m.n; ++i) {
+      RefineRow& row = (*rows)[i];
+      row.row_whitening = whitening(row.point);
+      const Eigen::Matrix3d Wi = row.row_whitening * W;
+      for (int k = 0; k < 9; ++k) m.row_w[k][i] = Wi(k / 3, k % 3);
+    }
+    const Rigid3 before = *motion;
+    s = SolveMotionOn(m, rig, W, loss, settings, buffers, motion);
+    if (!s.usable) return s;
+    const double moved =
+        (motion->translation - before.translation).norm() + motion->rotation.angularDistance(before.rotation);
+    if (moved < 1e-7) {  // the rows' whitening is already that of the motion, to 1e-7
+      *settled = true;
+      return s;
+    }
+  }
+  return s;
 }
 
 bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,

@@ -80,6 +80,15 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
                                      const Eigen::Matrix3d& W, const RobustLoss& loss,
                                      const SolverSettings& settings, Rigid3* motion);
 
+// Motion only under the residual's propagated noise model (robust/residual_noise.h): each round whitens the rows
+// at the current motion and solves, until a solve moves the motion less than 1e-7 (rad + m: the whitening
+// changes by ~1e-7 relative there; *settled) or after max_rounds solves. The rows are put in kernel form once;
+// a round rewrites only their whitening. On return each row holds the whitening of the last solve.
+SolverSummary SolveMotionPropagatedGaussNewton(std::vector<RefineRow>* rows, const StereoRig& rig,
+                                               const Eigen::Matrix3d& W, const RobustLoss& loss,
+                                               const SolverSettings& settings, int max_rounds, Rigid3* motion,
+                                               bool* settled);
+
 // The motion-only Gauss-Newton information at `motion` for the covariance: H = sum w^2 rho'(|r|^2) A^T A (the
 // solver's normal matrix), the weighted squared residuals sum w^2 rho' |r|^2 and the number of residual
 // scalars with weight (3 per row with rho' > 0). False, and nothing written, when a point is at or behind a

@@ -133,28 +133,36 @@ void WhitenRows(const StereoRig& rig, const Eigen::Matrix3d& model_whitening, co
 // One solve of the strategy's problem on `rows` with the chosen back end, from and into (motion, points).
 // Motion only with the propagated residual noise: solved again with the rows' whitening re-evaluated at each
 // result until the motion moves less than 1e-7 (rad + m: the whitening changes by ~1e-7 relative there), at
-// most kPropagationRounds solves. The rows keep the whitening of the final motion, or of one within 1e-7 of it
-// (for its covariance).
+// most `propagation_rounds` solves. With all of them (`settle`), the rows keep the whitening of the final
+// motion, or of one within 1e-7 of it (for its covariance); with fewer the motion is only a step of the fixed
+// point, for a re-classification to follow.
 SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
                     const RefineOptions& o, Rigid3* motion, std::vector<Eigen::Vector3d>* points,
-                    BundleWorkspace* workspace) {
+                    BundleWorkspace* workspace, int propagation_rounds = kPropagationRounds) {
   const bool ceres_backend = o.backend == SolverBackend::kCeres;
   const auto motion_solve = [&](Rigid3* m) {
     return ceres_backend ? SolveMotionCeres(rows, rig, model, o, m)
                          : SolveMotionGaussNewton(rows, rig, model.whitening, model.loss, SettingsOf(o), m);
   };
   if (o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated) {
+    const bool settle = propagation_rounds == kPropagationRounds;
     SolverSummary s;
-    for (int round = 0; round < kPropagationRounds; ++round) {
-      WhitenRows(rig, model.whitening, *motion, &rows);
-      const Rigid3 before = *motion;
-      s = motion_solve(motion);
-      if (!s.usable) return s;
-      const double moved = (motion->translation - before.translation).norm() +
-                           motion->rotation.angularDistance(before.rotation);
-      if (moved < 1e-7) return s;  // the rows' whitening is already that of the motion, to 1e-7
+    bool settled = false;
+    if (!ceres_backend) {
+      s = SolveMotionPropagatedGaussNewton(&rows, rig, model.whitening, model.loss, SettingsOf(o),
+                                           propagation_rounds, motion, &settled);
+    } else {
+      for (int round = 0; round < propagation_rounds && !settled; ++round) {
+        WhitenRows(rig, model.whitening, *motion, &rows);
+        const Rigid3 before = *motion;
+        s = motion_solve(motion);
+        if (!s.usable) return s;
+        settled = (motion->translation - before.translation).norm() +
+                      motion->rotation.angularDistance(before.rotation) <
+                  1e-7;
+      }
     }
-    WhitenRows(rig, model.whitening, *motion, &rows);
+    if (s.usable && settle && !settled) WhitenRows(rig, model.whitening, *motion, &rows);
     return s;
   }
   if (o.strategy == RefineStrategy::kMotion) return motion_solve(motion);
@@ -264,6 +272,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   std::vector<Eigen::Vector3d> points;
   BundleWorkspace workspace;
   SolverSummary summary;
+  bool first_pass_only = false;
   if (noise) {
     InlierNoiseSettings settings;
     settings.restricted = o.restricted_noise;
@@ -292,7 +301,12 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     r.noise_dof = fit.nu;
   } else {
     r.cost = model.name;
-    summary = Solve(rows, rig, model, o, &motion, &points, &workspace);
+    // Motion only with the propagated noise, re-classified on an inliers-only cost: the first solve takes one
+    // whitening round, because the re-classification changes the rows and the fixed point is sought on the
+    // new set; it is settled on the final set below.
+    first_pass_only = two_view && model.inliers_only && o.max_reclassifications > 0 &&
+                      o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated;
+    summary = Solve(rows, rig, model, o, &motion, &points, &workspace, first_pass_only ? 1 : kPropagationRounds);
   }
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
@@ -301,6 +315,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
       std::vector<int> inliers = TwoViewInliers(matches, prepared, motion, threshold);
       const bool changed = inliers != r.inliers;
       r.inliers = std::move(inliers);
+      if (!changed && first_pass_only && round == 0)  // the first pass's fixed point, on the same rows
+        summary = Solve(rows, rig, model, o, &motion, &points, &workspace);
       if (!changed || !model.inliers_only || r.inliers.size() < 4) break;
       rows = SelectRows(matches, prepared, &r.inliers, o.viso2_weights);
       r.rows.clear();
