@@ -105,10 +105,12 @@ TEST(OptionTable, TheDefaultsAreTheLibrarysAndTheEffectiveValuesAreEchoed) {
   EXPECT_EQ(FormatOptionValue(1e-12), "1e-12");
 }
 
-// The names the sweeps wrote before the table (tools/sweep_file.cc's DefaultName), character for character.
+// The names the sweeps wrote before the table (tools/sweep_file.cc's DefaultName), character for character,
+// under the isotropic residual model they all ran (the default was isotropic then; it is auto now, below).
 TEST(OptionTable, ConfigurationNamesAreTheSweepsNames) {
   const auto name = [](std::vector<std::pair<std::string, std::string>> set) {
     EstimatorOptions o;
+    o.init.residual_noise = o.refine.residual_noise = ResidualNoise::kIsotropic;
     std::vector<std::string> given;
     for (const auto& [k, v] : set) {
       EXPECT_EQ(SetOption(k, v, &o), "") << k;
@@ -132,6 +134,41 @@ TEST(OptionTable, ConfigurationNamesAreTheSweepsNames) {
   EXPECT_EQ(name({{"iterations", "200"}, {"sigma", "2"}, {"orsa", "true"}, {"erode_b", "0.5"}}), "msac/motion");
   EXPECT_EQ(name({{"magsac_irls_iterations", "3"}, {"refine_iterations", "7"}}),
             "msac(magsac_irls_iterations=3)/motion(refine_iterations=7)");
+}
+
+// residual_noise defaults to auto: propagated for the hypothesise-and-test scorers, isotropic for ERODE and
+// LIBVISO2. A name says which model ran: "+propagated" whenever it did, given or by auto, and nothing for
+// isotropic, so every name above keeps its meaning.
+TEST(OptionTable, AutoResidualNoiseIsPropagatedWhereItAppliesAndNamedSo) {
+  const auto configured = [](std::vector<std::pair<std::string, std::string>> set) {
+    EstimatorOptions o;
+    std::vector<std::string> given;
+    for (const auto& [k, v] : set) {
+      EXPECT_EQ(SetOption(k, v, &o), "") << k;
+      given.push_back(k);
+    }
+    EXPECT_EQ(o.Check(), "");
+    return std::make_pair(ConfigurationName(o, given), o);
+  };
+  EXPECT_EQ(EstimatorOptions{}.init.residual_noise, ResidualNoise::kAuto);
+  EXPECT_EQ(FindOption("residual_noise")->DefaultText(), "auto");
+  const auto [msac, msac_options] = configured({});
+  EXPECT_EQ(msac, "msac+propagated/motion");
+  EXPECT_EQ(msac_options.init.EffectiveResidualNoise(), ResidualNoise::kPropagated);
+  EXPECT_EQ(configured({{"residual_noise", "propagated"}}).first, "msac+propagated/motion");
+  EXPECT_EQ(configured({{"residual_noise", "isotropic"}}).first, "msac/motion");
+  EXPECT_EQ(configured({{"residual_noise", "auto"}, {"init", "acransac"}, {"refine", "ba"}}).first,
+            "acransac+propagated/ba");
+  for (const char* method : {"erode", "viso2"}) {
+    const auto [n, o] = configured({{"init", method}});
+    EXPECT_EQ(o.init.EffectiveResidualNoise(), ResidualNoise::kIsotropic) << method;
+    EXPECT_EQ(n, std::string(method) + "/motion");
+  }
+  // Given explicitly, propagated is still refused where it does not apply.
+  EstimatorOptions erode;
+  ASSERT_EQ(SetOption("init", "erode", &erode), "");
+  ASSERT_EQ(SetOption("residual_noise", "propagated", &erode), "");
+  EXPECT_NE(erode.Check().find("residual_noise"), std::string::npos);
 }
 
 }  // namespace

@@ -59,6 +59,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
     s.seed = 100 + problem;
     const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1 + problem % 5);
     InitOptions io;
+    io.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
     io.method = InitMethod::kRansac;
     InitReport init = Initialise(p.matches, s.rig, io);
     ASSERT_TRUE(init.success);
@@ -92,6 +93,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
   const sim::Scenario s = KittiLike(0.7, 0.2, 400);
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
   InitOptions io;
+  io.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
   const InitReport init = Initialise(p.matches, s.rig, io);
   RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;

@@ -217,6 +217,7 @@ TEST(Classification, TwoViewReclassificationRecoversTheInliersThePaperProtocolDr
     for (int k = 1; k <= 10; ++k) {
       const sim::SimulatedPair p = simulator.SimulatePair(k);
       InitOptions io;
+      io.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
       io.method = InitMethod::kRansac;
       io.seed = k;
       const InitReport init = Initialise(p.matches, s.rig, io);
@@ -251,6 +252,7 @@ TEST(Classification, TwoViewReclassificationRecoversTheInliersThePaperProtocolDr
   const sim::Scenario exact = KittiLike(0.0, 0.3);
   const sim::SimulatedPair p = sim::SequenceSimulator(exact).SimulatePair(3);
   InitOptions io;
+  io.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
   io.method = InitMethod::kRansac;
   const RefineReport r = Refine(p.matches, exact.rig, Initialise(p.matches, exact.rig, io), RefineOptions{});
   ASSERT_TRUE(r.success);
@@ -297,6 +299,7 @@ TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
   for (int trial = 0; trial < 200; ++trial) {
     const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
     InitOptions io;
+    io.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
     io.seed = trial;
     const InitReport init = Initialise(p.matches, s.rig, io);
     ASSERT_TRUE(init.success);

@@ -205,6 +205,7 @@ Efficiency MeasureEfficiency(int trials) {
     for (bool propagated : {false, true}) {
       InitOptions io;
       io.seed = 1 + trial;
+      io.residual_noise = ResidualNoise::kIsotropic;  // against the paper's model
       if (propagated) {
         io.residual_noise = ResidualNoise::kPropagated;
         io.motion_prior = prev.curr_from_prev;

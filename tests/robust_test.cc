@@ -79,6 +79,7 @@ TEST(Initialise, GaussianNoiseEveryScorerNearTheTruthAndItsNoiseParameters) {
     for (int k = 1; k <= 10; ++k) {
       const sim::SimulatedPair p = simulator.SimulatePair(k);
       InitOptions o;
+      o.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
       o.method = method;
       o.seed = k;
       const InitReport r = Initialise(p.matches, s.rig, o);
@@ -169,6 +170,7 @@ TEST(AcRansac, PrunedSearchFindsExactlyTheBestOfTheFullComputation) {
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(3);
   const PreparedMatches m = PrepareMatches(p.matches, s.rig, false);
   InitOptions o;
+  o.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
   o.method = InitMethod::kAcRansac;
   o.iterations = 300;
   o.seed = 9;

@@ -153,7 +153,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["rows_used"] = r.rows_used;
   j["rows_rejected"] = r.rows_rejected;
   j["weights"] = options.viso2_weights ? "viso2" : "none";
-  j["residual_noise"] = ToString(options.residual_noise);
+  j["residual_noise"] = ToString(options.EffectiveResidualNoise());  // what was scored (auto resolved)
   j["seed"] = flags.seed;
   j["options"] = OptionsJson(flags.options);
   if (f.success && f.strategy != "none") {

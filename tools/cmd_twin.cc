@@ -57,6 +57,9 @@ Config ParseConfig(const std::string& text, std::uint64_t seed) {
     flags.Set("init", core.substr(0, slash));
     flags.Set("refine", core.substr(slash + 1));
     if (viso2) flags.Set("weights", "viso2");
+    // The twin compares the paper's configurations (docs/real-sequences.md): the isotropic residual model,
+    // not the library's auto default.
+    flags.Set("residual_noise", "isotropic");
     return {text, ToVoConfig(flags)};
   } catch (const io::InputError& e) {
     throw io::InputError("--configs: '" + text + "': " + FlagMessage(e.what()));

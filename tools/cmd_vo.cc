@@ -114,7 +114,7 @@ nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& est
   j["init"] = ToString(estimator.options.init.method);
   j["refine"] = ToString(estimator.options.refine.strategy);
   j["seed"] = estimator.seed;
-  j["residual_noise"] = ToString(estimator.options.init.residual_noise);
+  j["residual_noise"] = ToString(estimator.options.init.EffectiveResidualNoise());  // auto resolved
   j["options"] = OptionsJson(estimator.options);
   j["failed_pairs"] = result.failed_pairs;
   j["pairs"] = nlohmann::json::array();

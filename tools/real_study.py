@@ -115,7 +115,7 @@ class Runner:
         est = os.path.join(self.out, "runs", "%s_%s_%s_%s.txt" % (tag, init, refine, weights))
         report = est[:-4] + ".json"
         run([self.noisevo, "vo", "--sequence", folder, "--init", init, "--refine", refine, "--weights", weights,
-             "--seed", str(self.seed), "--out", est, "--report", report])
+             "--residual-noise", "isotropic", "--seed", str(self.seed), "--out", est, "--report", report])
         return est, json.load(open(report))
 
     def many(self, jobs):

@@ -160,7 +160,8 @@ def main():
         est = os.path.join(out, "vo", key.replace("|", "_").replace("(", "").replace(")", "").replace("=", "") + ".txt")
         os.makedirs(os.path.dirname(est), exist_ok=True)
         base = init.split("(")[0]
-        cmd = [nv, "vo", "--sequence", seqs[seq], "--init", base, "--refine", refine, "--classification", "paper", "--weights", w, "--seed",
+        cmd = [nv, "vo", "--sequence", seqs[seq], "--init", base, "--refine", refine, "--classification", "paper", "--weights", w,
+               "--residual-noise", "isotropic", "--seed",
                str(a.seed), "--out", est, "--report", est + ".json"]
         for k, v in extra.items():
             cmd += ["--" + k, v]
@@ -185,13 +186,13 @@ def main():
     }
     R["sweeps"] = {}
     for name, (key, values) in sweeps.items():
-        configs = ["{init: %s, refine: motion, classification: paper}" % i for i in ("ransac", "msac", "mlesac", "acransac", "erode")] + \
-                  ["{init: acransac, refine: ba, classification: paper}"]
+        configs = ["{init: %s, refine: motion, classification: paper, residual_noise: isotropic}" % i for i in ("ransac", "msac", "mlesac", "acransac", "erode")] + \
+                  ["{init: acransac, refine: ba, classification: paper, residual_noise: isotropic}"]
         if name == "bias_size":
-            configs = ["{init: msac, refine: motion, classification: paper}",
-                       "{init: msac, refine: motion, weights: viso2, classification: paper}",
-                       "{init: msac, refine: ba, classification: paper}",
-                       "{init: msac, refine: ba, weights: viso2, classification: paper}"]
+            configs = ["{init: msac, refine: motion, classification: paper, residual_noise: isotropic}",
+                       "{init: msac, refine: motion, weights: viso2, classification: paper, residual_noise: isotropic}",
+                       "{init: msac, refine: ba, classification: paper, residual_noise: isotropic}",
+                       "{init: msac, refine: ba, weights: viso2, classification: paper, residual_noise: isotropic}"]
         text = "name: %s\nbase: %s\nseed: %d\ntrials: %d\naxes:\n  - key: %s\n    values: %s\nconfigurations:\n  list:\n%s\n" % (
             name, os.path.join(out, "scenarios", "kitti_unbiased.yaml" if name != "bias_size" else "kitti.yaml"), a.seed,
             trials, key, json.dumps(values), "\n".join("    - " + c for c in configs))

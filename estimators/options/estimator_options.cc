@@ -178,13 +178,20 @@ std::vector<OptionDescriptor> BuildTable() {
   t.push_back(Named(Field("sprt", kInit, &InitOptions::sprt, "", "hypothesise-and-test",
                           "SPRT: reject bad hypotheses early (rows consistent within --threshold)"),
                     "+sprt"));
-  t.push_back(Named(Shared("residual_noise", &InitOptions::residual_noise, &RefineOptions::residual_noise,
-                           "hypothesise-and-test motion",
-                           "the residual's noise model: isotropic, or propagated (each row whitened by its "
-                           "covariance propagated from "
-                           "both frames, at the prior for sampling and at the estimate after; "
-                           "docs/noise-models.md#propagated)"),
-                    "+%s"));
+  {
+    auto d = Shared("residual_noise", &InitOptions::residual_noise, &RefineOptions::residual_noise,
+                    "hypothesise-and-test motion",
+                    "the residual's noise model: propagated (each row whitened by its covariance propagated "
+                    "from both frames, at the prior for sampling and at the estimate after; "
+                    "docs/noise-models.md#propagated), isotropic (the paper's), or auto");
+    d.default_note = "auto: propagated, isotropic for erode and viso2";
+    // "+propagated" whenever the propagated model runs, given or by auto: a name says what ran, and a name
+    // without it is the paper's isotropic model, as it was before auto became the default.
+    d.name_part = [](const EO& o, bool) {
+      return std::string(o.init.EffectiveResidualNoise() == ResidualNoise::kPropagated ? "+propagated" : "");
+    };
+    t.push_back(d);
+  }
   {
     auto d = Field("adaptive", kInit, &InitOptions::adaptive, "", "hypothesise-and-test",
                    "stop sampling once --confidence is reached for the best inlier ratio");

@@ -221,6 +221,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   r.strategy = ToString(options.strategy);
   RefineOptions o = options;
   o.strategy = PairStrategy(options.strategy);  // a window's pairs are refined by two-view BA (+ noise)
+  if (o.residual_noise == ResidualNoise::kAuto)  // the initialiser's model
+    o.residual_noise = init.residual_noise == "propagated" ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic;
   r.curr_from_prev = init.curr_from_prev;
   r.noise_model = init.noise_model;
   r.inliers = init.inliers;

@@ -120,7 +120,8 @@ struct RefineOptions {
   // residual is whitened by its covariance propagated from both frames, evaluated at the current motion: the
   // solve is repeated with the whitening re-evaluated at its result until the motion stops moving (at most
   // kPropagationRounds solves). BA and BA + noise model the frame k-1 point themselves: there it changes nothing.
-  ResidualNoise residual_noise = ResidualNoise::kIsotropic;
+  // kAuto (the default): the model the initialiser scored (InitReport::residual_noise).
+  ResidualNoise residual_noise = ResidualNoise::kAuto;
   // kWindow, kWindowNoise: the frames in the sliding window (the oldest is the gauge; K = 2 is two-view BA).
   int window_frames = 5;
 

@@ -25,7 +25,7 @@ InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) 
   r.solver = o.method == InitMethod::kErode   ? "none"
              : o.method == InitMethod::kViso2 ? "gauss_newton_3"
                                               : ToString(o.solver);
-  r.residual_noise = ToString(o.residual_noise);
+  r.residual_noise = ToString(o.EffectiveResidualNoise());
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
   return r;
@@ -68,7 +68,7 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   // The propagated residual noise: the rows whitened at the prior (robust/residual_noise.h). One copy of the
   // rows per pair, outside the hypothesis loop. Without a prior the prior is the identity, where M = I and
   // W = I exactly: the loop runs on the rows as they are (the isotropic loop, without the rounding of I).
-  const bool propagated = o.residual_noise == ResidualNoise::kPropagated;
+  const bool propagated = o.EffectiveResidualNoise() == ResidualNoise::kPropagated;
   std::optional<PreparedMatches> whitened;
   if (propagated) {
     whitened.emplace(prepared);

@@ -100,9 +100,17 @@ struct InitOptions {
   // Beyond the paper: the residual's noise model (robust/residual_noise.h). kPropagated whitens each row by
   // its covariance propagated from both frames, evaluated at motion_prior (the identity when unset, where it
   // is the isotropic model) for the hypothesis loop and re-evaluated at the best hypothesis for the final
-  // score, the classification and the fitted noise model. The hypothesise-and-test scorers only.
-  ResidualNoise residual_noise = ResidualNoise::kIsotropic;
+  // score, the classification and the fitted noise model. The hypothesise-and-test scorers only. kAuto, the
+  // default: propagated for them, isotropic for ERODE and LIBVISO2 (the paper's protocol is kIsotropic).
+  ResidualNoise residual_noise = ResidualNoise::kAuto;
   std::optional<Rigid3> motion_prior;
+
+  // The model scored: residual_noise with kAuto resolved for the method.
+  ResidualNoise EffectiveResidualNoise() const {
+    if (residual_noise != ResidualNoise::kAuto) return residual_noise;
+    return method == InitMethod::kErode || method == InitMethod::kViso2 ? ResidualNoise::kIsotropic
+                                                                          : ResidualNoise::kPropagated;
+  }
 
   // Empty when usable, else "key: what is wrong", the key being the option's name (docs/command-line.md#ranges).
   std::string Check() const;

@@ -31,11 +31,15 @@
 
 namespace noisevo {
 
-enum class ResidualNoise { kIsotropic, kPropagated };
+// kAuto (the default): propagated where it applies (the hypothesise-and-test scorers, and motion-only
+// refinement after them), isotropic for ERODE and LIBVISO2, which have no per-row scoring to whiten
+// (InitOptions::EffectiveResidualNoise). kIsotropic is the paper's protocol.
+enum class ResidualNoise { kIsotropic, kPropagated, kAuto };
 template <>
 struct EnumNameTable<ResidualNoise> {
   static constexpr std::pair<ResidualNoise, const char*> kNames[] = {{ResidualNoise::kIsotropic, "isotropic"},
-                                                                     {ResidualNoise::kPropagated, "propagated"}};
+                                                                     {ResidualNoise::kPropagated, "propagated"},
+                                                                     {ResidualNoise::kAuto, "auto"}};
 };
 
 // I + M M^T for the row whose frame k-1 point is `point_prev` (Sigma_e / sigma^2 at unit measurement noise).

@@ -18,7 +18,7 @@ PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoR
                           const VoConfig& config, int frame, std::uint64_t trial, const Rigid3* motion_prior) {
   PairEstimate p;
   InitOptions init = config.init;
-  if (motion_prior && init.residual_noise == ResidualNoise::kPropagated) init.motion_prior = *motion_prior;
+  if (motion_prior && init.EffectiveResidualNoise() == ResidualNoise::kPropagated) init.motion_prior = *motion_prior;
   init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial,
                       static_cast<std::uint64_t>(RngPurpose::kSampler));
   auto start = std::chrono::steady_clock::now();

@@ -9,8 +9,9 @@ axes:
     values: [gaussian]
 configurations:
   grid:
+    residual_noise: [isotropic]  # the paper's model (the default is auto)
     init: [msac, acransac, magsacpp]
     refine: [motion, ba]
   list:
-    - {init: msac, lo: true, refine: motion}
-    - {init: msac, lo: true, refine: ba}
+    - {init: msac, lo: true, refine: motion, residual_noise: isotropic}
+    - {init: msac, lo: true, refine: ba, residual_noise: isotropic}

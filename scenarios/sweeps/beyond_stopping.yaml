@@ -13,6 +13,7 @@ axes:
     values: [30, 60, 200, 1000]
 configurations:
   grid:
+    residual_noise: [isotropic]  # the paper's model (the default is auto)
     init: [msac]
     adaptive: [true]
     stopping: [standard, exact]

@@ -9,13 +9,13 @@ axes:
     values: [0.5, 1.0]
 configurations:
   list:
-    - {init: ransac, refine: motion}
-    - {init: ransac, threshold: 2.79, refine: motion}
-    - {init: msac, refine: motion}
-    - {init: mlesac, refine: motion}
-    - {init: amlesac, refine: motion}
-    - {init: acransac, refine: motion}
-    - {init: erode, refine: motion}
-    - {init: msac, refine: ba}
-    - {init: acransac, refine: ba}
-    - {init: viso2, refine: none}
+    - {init: ransac, refine: motion, residual_noise: isotropic}
+    - {init: ransac, threshold: 2.79, refine: motion, residual_noise: isotropic}
+    - {init: msac, refine: motion, residual_noise: isotropic}
+    - {init: mlesac, refine: motion, residual_noise: isotropic}
+    - {init: amlesac, refine: motion, residual_noise: isotropic}
+    - {init: acransac, refine: motion, residual_noise: isotropic}
+    - {init: erode, refine: motion, residual_noise: isotropic}
+    - {init: msac, refine: ba, residual_noise: isotropic}
+    - {init: acransac, refine: ba, residual_noise: isotropic}
+    - {init: viso2, refine: none, residual_noise: isotropic}

@@ -7,7 +7,8 @@ seed: 7
 trials: 200
 configurations:
   grid:
+    residual_noise: [isotropic]  # the paper's model (the default is auto)
     init: [acransac, msac]
     refine: [motion, ba, ba_noise]
   list:
-    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0}
+    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0, residual_noise: isotropic}

@@ -10,7 +10,8 @@ axes:
     values: [0.0, 0.2, 0.4, 0.6, 0.8]
 configurations:
   grid:
+    residual_noise: [isotropic]  # the paper's model (the default is auto)
     init: [ransac, msac, mlesac, amlesac, acransac, erode]
     refine: [motion, ba, ba_noise]
   list:
-    - {init: viso2, refine: none}
+    - {init: viso2, refine: none, residual_noise: isotropic}

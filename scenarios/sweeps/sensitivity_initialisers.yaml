@@ -20,13 +20,14 @@ axes:
     values: [{uniform: 1}, {near_miss: 1}, {wrong_disparity: 1}, {cluster: 1}]
 configurations:
   grid:
+    residual_noise: [isotropic]  # the paper's model (the default is auto)
     init: [ransac, msac, mlesac, amlesac, acransac, erode]
     refine: [none, ba]
     classification: [paper]
   list:
-    - {init: ransac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: msac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: mlesac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: amlesac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: acransac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: erode, refine: ba, refine_cost: squared, classification: paper}
+    - {init: ransac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: msac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: mlesac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: amlesac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: acransac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: erode, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}

@@ -19,12 +19,13 @@ axes:
     values: [0.06, 0.3]
 configurations:
   grid:
+    residual_noise: [isotropic]  # the paper's model (the default is auto)
     init: [ransac, msac, mlesac, acransac, erode]
     refine: [none, ba]
     classification: [paper]
   list:
-    - {init: ransac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: msac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: mlesac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: acransac, refine: ba, refine_cost: squared, classification: paper}
-    - {init: erode, refine: ba, refine_cost: squared, classification: paper}
+    - {init: ransac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: msac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: mlesac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: acransac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: erode, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}

@@ -9,17 +9,17 @@ axes:
     values: [0.5, 1.0]
 configurations:
   list:
-    - {init: ransac, threshold: 0.5, refine: motion}
-    - {init: ransac, threshold: 1.0, refine: motion}
-    - {init: ransac, threshold: 2.0, refine: motion}
-    - {init: ransac, threshold: 2.79, refine: motion}
-    - {init: ransac, threshold: 4.0, refine: motion}
-    - {init: ransac, threshold: 8.0, refine: motion}
-    - {init: msac, threshold: 0.5, refine: motion}
-    - {init: msac, threshold: 1.0, refine: motion}
-    - {init: msac, threshold: 2.0, refine: motion}
-    - {init: msac, threshold: 2.79, refine: motion}
-    - {init: msac, threshold: 4.0, refine: motion}
-    - {init: msac, threshold: 8.0, refine: motion}
-    - {init: acransac, refine: motion}
-    - {init: mlesac, refine: motion}
+    - {init: ransac, threshold: 0.5, refine: motion, residual_noise: isotropic}
+    - {init: ransac, threshold: 1.0, refine: motion, residual_noise: isotropic}
+    - {init: ransac, threshold: 2.0, refine: motion, residual_noise: isotropic}
+    - {init: ransac, threshold: 2.79, refine: motion, residual_noise: isotropic}
+    - {init: ransac, threshold: 4.0, refine: motion, residual_noise: isotropic}
+    - {init: ransac, threshold: 8.0, refine: motion, residual_noise: isotropic}
+    - {init: msac, threshold: 0.5, refine: motion, residual_noise: isotropic}
+    - {init: msac, threshold: 1.0, refine: motion, residual_noise: isotropic}
+    - {init: msac, threshold: 2.0, refine: motion, residual_noise: isotropic}
+    - {init: msac, threshold: 2.79, refine: motion, residual_noise: isotropic}
+    - {init: msac, threshold: 4.0, refine: motion, residual_noise: isotropic}
+    - {init: msac, threshold: 8.0, refine: motion, residual_noise: isotropic}
+    - {init: acransac, refine: motion, residual_noise: isotropic}
+    - {init: mlesac, refine: motion, residual_noise: isotropic}

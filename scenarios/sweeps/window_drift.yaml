@@ -17,5 +17,6 @@ axes:
       - {}
 configurations:
   grid:
+    residual_noise: [isotropic]  # the paper's model (the default is auto)
     init: [msac]
     refine: [motion, ba, window, ba_noise, window_noise]

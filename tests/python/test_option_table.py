@@ -181,7 +181,7 @@ def test_rows_are_selected_by_their_option_columns(tmp_path):
     rows = list(csv.DictReader(open(tmp_path / "out" / "summary.csv")))
     D = option_defaults(BIN)
     assert one(rows, D, {"outliers.rate": 0.3}, lo=True)["config"] == "whatever"  # found whatever its name
-    assert one(rows, D, {"outliers.rate": 0.1})["config"] == "msac/motion"         # iterations 1000 is the default
+    assert one(rows, D, {"outliers.rate": 0.1})["config"] == "msac+propagated/motion"  # iterations 1000 is the default
     assert len(select(rows, D, adaptive=True, sprt=True, refine="none")) == 2
     assert select(rows, D, adaptive=True) == []  # every other option at its default: not the SPRT configuration
     with pytest.raises(ValueError, match="not options"):
