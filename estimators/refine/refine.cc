@@ -16,6 +16,7 @@
 #include "estimators/refine/two_view_kernel.h"
 #include "estimators/robust/magsac.h"
 #include "estimators/robust/prepared_matches.h"
+#include "estimators/robust/residual_noise.h"
 
 namespace noisevo {
 namespace {
@@ -116,6 +117,26 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
   const double t2 = threshold_px * threshold_px;
   for (int j = 0; j < soa.n; ++j)
     if (s[j] < t2) inliers.push_back(m.row[j]);  // NaN (no two-view point) is never below
+  std::sort(inliers.begin(), inliers.end());
+  return inliers;
+}
+
+// Classification::kTwoView under the propagated residual noise (motion only): the two-view residual to first
+// order. With the point's correction eliminated in closed form, min over the point of the two views' squared
+// residuals is e^T (I + M M^T)^-1 e = |W e|^2 / 2 (docs/noise-models.md#propagated), so a row is an inlier when
+// |W e|^2 < 2 T^2: the model's own whitened residual, one closed-form whitening per row instead of the point's
+// iterations. A row whose point the motion puts at or behind the camera is not an inlier.
+std::vector<int> PropagatedTwoViewInliers(const PreparedMatches& m, const Rigid3& motion, double threshold_px) {
+  const PropagatedWhitener whitening(m.rig, motion);
+  const Eigen::Matrix3d R = motion.R();
+  const double limit = 2.0 * threshold_px * threshold_px;
+  std::vector<int> inliers;
+  for (int j = 0; j < m.size(); ++j) {
+    const Eigen::Vector3d moved = R * m.point_prev[j] + motion.translation;
+    if (!(moved.z() > 1e-9)) continue;
+    const Eigen::Vector3d e = Eigen::Vector3d(m.ul[j], m.ur[j], m.v[j]) - m.rig.Project(moved);
+    if ((whitening(m.point_prev[j]) * e).squaredNorm() < limit) inliers.push_back(m.row[j]);  // NaN never is
+  }
   std::sort(inliers.begin(), inliers.end());
   return inliers;
 }
@@ -313,8 +334,11 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
   if (two_view && !noise && summary.usable) {
+    const bool propagated_motion =
+        o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated;
     for (int round = 0; round < o.max_reclassifications; ++round) {
-      std::vector<int> inliers = TwoViewInliers(matches, prepared, motion, threshold);
+      std::vector<int> inliers = propagated_motion ? PropagatedTwoViewInliers(prepared, motion, threshold)
+                                                   : TwoViewInliers(matches, prepared, motion, threshold);
       const bool changed = inliers != r.inliers;
       r.inliers = std::move(inliers);
       if (!changed && first_pass_only && round == 0)  // the first pass's fixed point, on the same rows
