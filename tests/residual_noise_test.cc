@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <vector>
 
 #include "estimators/geometry/random.h"
 #include "estimators/refine/refine.h"
@@ -118,6 +120,29 @@ TEST(ResidualNoise, ClosedFormWhiteningMatchesTheDefinition) {
     ++checked;
   }
   EXPECT_GT(checked, 1500);
+  // Many rows at once (four lanes and a scalar tail) give operator()'s bits, the identity rows included.
+  for (const Eigen::Matrix3d& V : {Eigen::Matrix3d(Eigen::Matrix3d::Identity()), V_aniso}) {
+    const Rigid3 motion(Eigen::Matrix3d(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY())), {0.2, 0.01, -1.2});
+    const int n = 1003;
+    std::vector<double> X(n), Y(n), Z(n), u(6 * n);
+    for (int i = 0; i < n; ++i) {
+      X[i] = rng.Uniform(-15, 15), Y[i] = rng.Uniform(-3, 3), Z[i] = rng.Uniform(0.3, 60);
+      if (i % 97 == 0) Z[i] = -1.0;                                   // behind the camera
+      if (i % 101 == 0) X[i] = std::numeric_limits<double>::quiet_NaN();  // not finite
+    }
+    double* const U[6] = {&u[0], &u[n], &u[2 * n], &u[3 * n], &u[4 * n], &u[5 * n]};
+    const PropagatedWhitener whitening(rig, motion, V);
+    whitening.Apply(n, X.data(), Y.data(), Z.data(), U);
+    int identities = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Matrix3d one = whitening(Eigen::Vector3d(X[i], Y[i], Z[i]));
+      const double lanes[6] = {U[0][i], U[1][i], U[2][i], U[3][i], U[4][i], U[5][i]};
+      const double single[6] = {one(0, 0), one(0, 1), one(0, 2), one(1, 1), one(1, 2), one(2, 2)};
+      for (int k = 0; k < 6; ++k) ASSERT_EQ(lanes[k], single[k]) << "row " << i << " entry " << k;
+      identities += one.isIdentity(0.0);
+    }
+    EXPECT_GE(identities, 20);  // the rows behind the camera or not finite, at least
+  }
   // Undefined propagation (the moved point behind the camera): the identity.
   EXPECT_EQ(PropagatedWhitening(rig, {0, 0, 3}, Rigid3(Eigen::Matrix3d::Identity(), {0, 0, -5})),
             Eigen::Matrix3d::Identity());

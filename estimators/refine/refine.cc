@@ -127,15 +127,21 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
 // |W e|^2 < 2 T^2: the model's own whitened residual, one closed-form whitening per row instead of the point's
 // iterations. A row whose point the motion puts at or behind the camera is not an inlier.
 std::vector<int> PropagatedTwoViewInliers(const PreparedMatches& m, const Rigid3& motion, double threshold_px) {
-  const PropagatedWhitener whitening(m.rig, motion);
+  const int n = m.size();
+  std::vector<double> u_store(6 * static_cast<size_t>(n));
+  double* const U[6] = {u_store.data(),       u_store.data() + n,     u_store.data() + 2 * n,
+                        u_store.data() + 3 * n, u_store.data() + 4 * n, u_store.data() + 5 * n};
+  PropagatedWhitener(m.rig, motion).Apply(n, m.X.data(), m.Y.data(), m.Z.data(), U);
   const Eigen::Matrix3d R = motion.R();
   const double limit = 2.0 * threshold_px * threshold_px;
   std::vector<int> inliers;
-  for (int j = 0; j < m.size(); ++j) {
+  for (int j = 0; j < n; ++j) {
     const Eigen::Vector3d moved = R * m.point_prev[j] + motion.translation;
     if (!(moved.z() > 1e-9)) continue;
     const Eigen::Vector3d e = Eigen::Vector3d(m.ul[j], m.ur[j], m.v[j]) - m.rig.Project(moved);
-    if ((whitening(m.point_prev[j]) * e).squaredNorm() < limit) inliers.push_back(m.row[j]);  // NaN never is
+    const double r0 = U[0][j] * e(0) + U[1][j] * e(1) + U[2][j] * e(2), r1 = U[3][j] * e(1) + U[4][j] * e(2),
+                 r2 = U[5][j] * e(2);
+    if (r0 * r0 + r1 * r1 + r2 * r2 < limit) inliers.push_back(m.row[j]);  // NaN never is
   }
   std::sort(inliers.begin(), inliers.end());
   return inliers;

@@ -3,75 +3,161 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "estimators/refine/lanes.h"
+
 namespace noisevo {
 namespace {
 
-// M = d pi(R tri(z) + t) / dz = J_pi(R Y + t) R J_pi(Y)^-1 at the row, in closed form; false where it is not
-// defined (a point at or behind a camera). With c = Z / f and q = R Y, the triangulation's Jacobian
-// J_pi(Y)^-1 = c [[1 - X/B, X/B, 0], [-Y/B, Y/B, 1], [-Z/B, Z/B, 0]] (rows X, Y, Z; columns uL, uR, v) makes
-// P = R J_pi(Y)^-1 = c [R_0 - q/B | q/B | R_1] (R_j: R's columns), and J_pi(Y_c) then gives M's rows:
-// uL = f/z_c (P_0 - x_c/z_c P_2), uR = uL + f B/z_c^2 P_2, v = f/z_c (P_1 - y_c/z_c P_2) (P_i: P's rows).
-bool PropagationJacobian(const StereoRig& rig, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                         const Eigen::Vector3d& point_prev, Eigen::Matrix3d* M) {
-  const Eigen::Vector3d q = R * point_prev;
-  const Eigen::Vector3d moved = q + t;
-  if (!(moved.z() > 1e-9) || !(point_prev.z() > 1e-9) || !moved.allFinite()) return false;
-  const double c = point_prev.z() / rig.f;
-  const double inv_b = 1.0 / rig.baseline;
-  Eigen::Matrix3d P;
-  P.col(0) = c * (R.col(0) - inv_b * q);
-  P.col(1) = (c * inv_b) * q;
-  P.col(2) = c * R.col(1);
-  const double iz = 1.0 / moved.z();
-  const double fiz = rig.f * iz;
-  M->row(0) = fiz * (P.row(0) - (moved.x() * iz) * P.row(2));
-  M->row(1) = M->row(0) + (rig.f * rig.baseline * iz * iz) * P.row(2);
-  M->row(2) = fiz * (P.row(1) - (moved.y() * iz) * P.row(2));
-  return M->allFinite();
+using lanes::V4;
+
+// In place: no V4 is passed or returned by value (lanes.h: the two compilations' ABIs differ).
+inline void SquareRoot(double* x) { *x = std::sqrt(*x); }
+inline void SquareRoot(V4* x) { lanes::Sqrt(x); }
+
+// The whitening U of rows with frame k-1 points (X, Y, Z), one row (T = double) or four (T = V4) at a time; the
+// same operations in the same order either way (no contraction), so both give the same bits.
+//
+// M = d pi(R tri(z) + t) / dz = J_pi(R Y + t) R J_pi(Y)^-1 in closed form. With c = Z / f and q = R Y, the
+// triangulation's Jacobian J_pi(Y)^-1 = c [[1 - X/B, X/B, 0], [-Y/B, Y/B, 1], [-Z/B, Z/B, 0]] (rows X, Y, Z;
+// columns uL, uR, v) makes P = R J_pi(Y)^-1 = c [R_0 - q/B | q/B | R_1] (R_j: R's columns), and J_pi(Y_c)
+// then gives M's rows: uL = f/z_c (P_0 - x_c/z_c P_2), uR = uL + f B/z_c^2 P_2, v = f/z_c (P_1 - y_c/z_c P_2).
+// With a model whitening V, N = V M V^-1 replaces M.
+//
+// U is upper triangular with U^T U = 2 (I + N N^T)^-1: S = I + N N^T = V V^T with V upper triangular (the
+// Cholesky factorisation taken from the last row up), so S^-1 = V^-T V^-1 and U = sqrt(2) V^-1, upper
+// triangular with a positive diagonal: the one such factor. `valid` is false where the propagation is not
+// defined (a point at or behind a camera, or a value that is not finite); U is then the identity.
+template <typename T>
+void WhiteningCore(const PropagatedWhitener::Params& p, const T& X, const T& Y, const T& Z, T U[6], T N[9],
+                   T moved[3]) {
+  const double* R = p.R;
+  const T qx = R[0] * X + R[1] * Y + R[2] * Z, qy = R[3] * X + R[4] * Y + R[5] * Z,
+          qz = R[6] * X + R[7] * Y + R[8] * Z;
+  moved[0] = qx + p.t[0], moved[1] = qy + p.t[1], moved[2] = qz + p.t[2];
+  const T c = Z * p.inv_f;
+  const T cb = c * p.inv_b;
+  const T P[9] = {c * (R[0] - p.inv_b * qx), cb * qx, c * R[1],   //
+                  c * (R[3] - p.inv_b * qy), cb * qy, c * R[4],   //
+                  c * (R[6] - p.inv_b * qz), cb * qz, c * R[7]};
+  const T iz = 1.0 / moved[2];
+  const T fiz = p.f * iz;
+  const T ax = moved[0] * iz, ay = moved[1] * iz;
+  const T g = p.fb * iz * iz;
+  T M[9];
+  for (int j = 0; j < 3; ++j) {
+    M[j] = fiz * (P[j] - ax * P[6 + j]);
+    M[3 + j] = M[j] + g * P[6 + j];
+    M[6 + j] = fiz * (P[3 + j] - ay * P[6 + j]);
+  }
+  if (p.has_model) {  // N = V M V^-1
+    T VM[9];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) VM[3 * i + j] = p.V[3 * i] * M[j] + p.V[3 * i + 1] * M[3 + j] + p.V[3 * i + 2] * M[6 + j];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        N[3 * i + j] = VM[3 * i] * p.Vinv[j] + VM[3 * i + 1] * p.Vinv[3 + j] + VM[3 * i + 2] * p.Vinv[6 + j];
+  } else {
+    for (int k = 0; k < 9; ++k) N[k] = M[k];
+  }
+  const T s00 = 1.0 + (N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
+  const T s11 = 1.0 + (N[3] * N[3] + N[4] * N[4] + N[5] * N[5]);
+  const T s22 = 1.0 + (N[6] * N[6] + N[7] * N[7] + N[8] * N[8]);
+  const T s01 = N[0] * N[3] + N[1] * N[4] + N[2] * N[5];
+  const T s02 = N[0] * N[6] + N[1] * N[7] + N[2] * N[8];
+  const T s12 = N[3] * N[6] + N[4] * N[7] + N[5] * N[8];
+  T v22 = s22;
+  SquareRoot(&v22);
+  const T r22 = 1.0 / v22;
+  const T v12 = s12 * r22, v02 = s02 * r22;
+  T v11 = s11 - v12 * v12;
+  SquareRoot(&v11);
+  const T r11 = 1.0 / v11;
+  const T v01 = (s01 - v02 * v12) * r11;
+  T v00 = s00 - v01 * v01 - v02 * v02;
+  SquareRoot(&v00);
+  const T r00 = 1.0 / v00;
+  U[0] = M_SQRT2 * r00;                    // u00
+  U[3] = M_SQRT2 * r11;                    // u11
+  U[5] = M_SQRT2 * r22;                    // u22
+  U[4] = -v12 * U[5] * r11;                // u12
+  U[1] = -v01 * U[3] * r00;                // u01
+  U[2] = -(v01 * U[4] + v02 * U[5]) * r00;  // u02
 }
 
-// The upper-triangular U with U^T U = 2 (I + N N^T)^-1, in closed form: S = I + N N^T = V V^T with V upper
-// triangular (the Cholesky factorisation taken from the last row up), so S^-1 = V^-T V^-1 and U = sqrt(2) V^-1.
-// U is upper triangular with a positive diagonal, so it is the one such factor (the Cholesky factor of
-// 2 S^-1). S >= I is always positive definite; the identity when N is not finite.
-Eigen::Matrix3d WhiteningOfSpread(const Eigen::Matrix3d& N) {
-  const double s00 = 1.0 + N.row(0).squaredNorm(), s11 = 1.0 + N.row(1).squaredNorm(),
-               s22 = 1.0 + N.row(2).squaredNorm();
-  const double s01 = N.row(0).dot(N.row(1)), s02 = N.row(0).dot(N.row(2)), s12 = N.row(1).dot(N.row(2));
-  const double v22 = std::sqrt(s22);
-  const double v12 = s12 / v22, v02 = s02 / v22;
-  const double v11 = std::sqrt(s11 - v12 * v12);
-  const double v01 = (s01 - v02 * v12) / v11;
-  const double v00 = std::sqrt(s00 - v01 * v01 - v02 * v02);
-  // V^-1, scaled by sqrt(2).
-  const double u00 = M_SQRT2 / v00, u11 = M_SQRT2 / v11, u22 = M_SQRT2 / v22;
-  const double u12 = -v12 * u22 / v11;
-  const double u01 = -v01 * u11 / v00;
-  const double u02 = -(v01 * u12 + v02 * u22) / v00;
-  Eigen::Matrix3d U;
-  U << u00, u01, u02, 0, u11, u12, 0, 0, u22;
-  return U.allFinite() ? U : Eigen::Matrix3d::Identity();
+// Where the propagation is defined for a row: both points in front of their camera, everything finite.
+bool Defined(double Z, const double moved[3], const double N[9], const double U[6]) {
+  bool finite = std::isfinite(moved[0]) && std::isfinite(moved[1]) && std::isfinite(moved[2]);
+  for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(N[k]);
+  for (int k = 0; k < 6; ++k) finite = finite && std::isfinite(U[k]);
+  return Z > 1e-9 && moved[2] > 1e-9 && finite;
+}
+
+constexpr double kIdentityU[6] = {1, 0, 0, 1, 0, 1};
+
+typedef long long L4 __attribute__((vector_size(32)));
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void WhitenRows(
+    const PropagatedWhitener::Params& p, int n, const double* __restrict X, const double* __restrict Y,
+    const double* __restrict Z, double* const* __restrict U) {
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    V4 x, y, z;
+    lanes::Get(X, i, &x), lanes::Get(Y, i, &y), lanes::Get(Z, i, &z);
+    V4 u[6], N[9], moved[3];
+    WhiteningCore(p, x, y, z, u, N, moved);
+    // Defined's test in lanes: v - v == 0 holds exactly for the finite values.
+    V4 zero = (moved[0] - moved[0]) + (moved[1] - moved[1]) + (moved[2] - moved[2]);
+    for (int k = 0; k < 9; ++k) zero += N[k] - N[k];
+    for (int k = 0; k < 6; ++k) zero += u[k] - u[k];
+    const L4 ok = (z > 1e-9) & (moved[2] > 1e-9) & (zero == 0.0);
+    for (int k = 0; k < 6; ++k) {
+      const V4 identity = V4{} + kIdentityU[k];
+      lanes::Put(U[k], i, ok ? u[k] : identity);
+    }
+  }
+  for (; i < n; ++i) {
+    double u[6], N[9], moved[3];
+    WhiteningCore(p, X[i], Y[i], Z[i], u, N, moved);
+    const bool ok = Defined(Z[i], moved, N, u);
+    for (int k = 0; k < 6; ++k) U[k][i] = ok ? u[k] : kIdentityU[k];
+  }
 }
 
 }  // namespace
 
-PropagatedWhitener::PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_from_prev)
-    : rig_(rig), R_(curr_from_prev.R()), t_(curr_from_prev.translation) {}
+PropagatedWhitener::PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_from_prev) {
+  const Eigen::Matrix3d R = curr_from_prev.R();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) params_.R[3 * i + j] = R(i, j);
+    params_.t[i] = curr_from_prev.translation(i);
+  }
+  params_.f = rig.f;
+  params_.inv_f = 1.0 / rig.f;
+  params_.inv_b = 1.0 / rig.baseline;
+  params_.fb = rig.f * rig.baseline;
+}
 
 PropagatedWhitener::PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_from_prev,
                                        const Eigen::Matrix3d& model_whitening)
     : PropagatedWhitener(rig, curr_from_prev) {
   if (!model_whitening.isIdentity(0.0)) {
-    model_ = model_whitening;
-    model_inverse_ = model_whitening.inverse();
-    has_model_ = true;
+    const Eigen::Matrix3d inverse = model_whitening.inverse();
+    for (int k = 0; k < 9; ++k) params_.V[k] = model_whitening(k / 3, k % 3), params_.Vinv[k] = inverse(k / 3, k % 3);
+    params_.has_model = true;
   }
 }
 
 Eigen::Matrix3d PropagatedWhitener::operator()(const Eigen::Vector3d& point_prev) const {
-  Eigen::Matrix3d M;
-  if (!PropagationJacobian(rig_, R_, t_, point_prev, &M)) return Eigen::Matrix3d::Identity();
-  return WhiteningOfSpread(has_model_ ? Eigen::Matrix3d(model_ * M * model_inverse_) : M);
+  double u[6], N[9], moved[3];
+  WhiteningCore(params_, point_prev.x(), point_prev.y(), point_prev.z(), u, N, moved);
+  if (!Defined(point_prev.z(), moved, N, u)) return Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d U;
+  U << u[0], u[1], u[2], 0, u[3], u[4], 0, 0, u[5];
+  return U;
+}
+
+void PropagatedWhitener::Apply(int n, const double* X, const double* Y, const double* Z, double* const U[6]) const {
+  WhitenRows(params_, n, X, Y, Z, U);
 }
 
 Eigen::Matrix3d PropagatedResidualCovariance(const StereoRig& rig, const Eigen::Vector3d& point_prev,
@@ -99,12 +185,8 @@ Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d&
 void SetPropagatedWhitening(PreparedMatches* m, const Rigid3& curr_from_prev) {
   const int n = m->size();
   for (auto* w : {&m->w00, &m->w01, &m->w02, &m->w11, &m->w12, &m->w22}) w->resize(n);
-  const PropagatedWhitener whitening(m->rig, curr_from_prev);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix3d W = whitening(m->point_prev[i]);
-    m->w00[i] = W(0, 0), m->w01[i] = W(0, 1), m->w02[i] = W(0, 2);
-    m->w11[i] = W(1, 1), m->w12[i] = W(1, 2), m->w22[i] = W(2, 2);
-  }
+  double* const U[6] = {m->w00.data(), m->w01.data(), m->w02.data(), m->w11.data(), m->w12.data(), m->w22.data()};
+  PropagatedWhitener(m->rig, curr_from_prev).Apply(n, m->X.data(), m->Y.data(), m->Z.data(), U);
   m->whitened = true;
 }
 

@@ -63,13 +63,20 @@ class PropagatedWhitener {
   PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_from_prev);
   PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening);
   Eigen::Matrix3d operator()(const Eigen::Vector3d& point_prev) const;
+  // n rows at once, four at a time (the same bits as operator()): the frame k-1 points (X, Y, Z) in, U's upper
+  // triangle out, U[0..6) = (u00, u01, u02, u11, u12, u22) arrays of n.
+  void Apply(int n, const double* X, const double* Y, const double* Z, double* const U[6]) const;
+
+  // The motion, the rig and the model whitening as plain numbers (row-major).
+  struct Params {
+    double R[9], t[3];
+    double f = 0, inv_f = 0, inv_b = 0, fb = 0;
+    bool has_model = false;  // V = I otherwise, and N = M
+    double V[9] = {}, Vinv[9] = {};
+  };
 
  private:
-  StereoRig rig_;
-  Eigen::Matrix3d R_;
-  Eigen::Vector3d t_;
-  bool has_model_ = false;  // V = I otherwise, and N = M
-  Eigen::Matrix3d model_ = Eigen::Matrix3d::Identity(), model_inverse_ = Eigen::Matrix3d::Identity();
+  Params params_;
 };
 
 // Fills m's per-row whitening at `curr_from_prev` and sets m->whitened (the residual kernels then return
