@@ -149,6 +149,7 @@ BENCHMARK(BM_HypothesisAcRansac)->Name("hypothesis/acransac");
 void BM_Initialise(benchmark::State& state, InitMethod method) {
   const Data& d = TheData();
   InitOptions o;
+  o.residual_noise = ResidualNoise::kIsotropic;  // the paper's model unless named
   o.method = method;
   InitReport r;
   for (auto _ : state) r = Initialise(d.prepared, d.prepared.size(), o);
@@ -161,6 +162,7 @@ void BM_Initialise(benchmark::State& state, InitMethod method) {
 void BM_InitialiseAdaptive(benchmark::State& state, InitMethod method) {
   const Data& d = TheData();
   InitOptions o;
+  o.residual_noise = ResidualNoise::kIsotropic;  // the paper's model unless named
   o.method = method;
   o.adaptive = true;
   o.confidence = 0.99999;
@@ -255,6 +257,7 @@ void BM_InitialiseOnPairs(benchmark::State& state, InitOptions o, double rate, d
 }
 InitOptions Adaptive(InitMethod method, Sampling sampling, bool sprt, bool lo = false) {
   InitOptions o;
+  o.residual_noise = ResidualNoise::kIsotropic;  // the paper's model unless named
   o.method = method;
   o.adaptive = true;
   o.sampling = sampling;
