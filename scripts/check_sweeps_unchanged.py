@@ -20,7 +20,7 @@ import tempfile
 import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TIMINGS = {"init_ms", "refine_ms", "init_ms_mean", "refine_ms_mean"}
+TIMINGS = {"init_ms", "refine_ms", "init_ms_mean", "refine_ms_mean", "ms_per_pair", "ms_per_pair_mean"}
 
 
 def read(path):
