@@ -282,53 +282,59 @@ TEST(ResidualNoise, MotionOnlyRefinementGainsEfficiency) {
 }
 
 TEST(ResidualNoise, AdaptiveLoStopsNearTheTheoryAndLosesNothingAgainstAFixedBudget) {
-  // Adaptive LO-MSAC on the propagated model, at the constant-velocity prior (the previous pair's motion), on
-  // 20 kitti_like pairs (sigma 0.5 px, 30% outliers, N = 1000, p = 0.999). The stopping rule counts LO's
-  // support (robust/hypothesise_and_test.h). Against the theory for the true inlier ratio w = 0.7,
+  // Adaptive LO-MSAC on the propagated model on 20 kitti_like pairs (sigma 0.5 px, 30% outliers, N = 1000,
+  // p = 0.999), with the constant-velocity prior (the previous pair's motion, as `vo` runs it) and without one
+  // (as `estimate` and the pair sweeps run it: the loop starts isotropic at the identity). The stopping rule
+  // counts LO's support, and the whitening is re-evaluated at each locally optimised best
+  // (robust/hypothesise_and_test.h). Against the theory for the true inlier ratio w = 0.7,
   // log(1 - p) / log(1 - w^4) = 25.2 samples, it draws at most 1.5x; against the same loop with a fixed budget
   // of 1000 samples, its refined inliers and motion are as good.
-  double samples = 0, err_adaptive = 0, err_fixed = 0, recall = 0, precision = 0;
-  const int pairs = 20;
-  for (int trial = 0; trial < pairs; ++trial) {
-    sim::Scenario s = KittiLike(0.5, 0.3, 1000, 3);
-    s.seed = 300 + trial;
-    sim::SequenceSimulator simulator(s);
-    const Rigid3 prior = simulator.SimulatePair(1).curr_from_prev;
-    const sim::SimulatedPair p = simulator.SimulatePair(2);
-    const std::vector<int> truth = TrueInliers(p);
-    for (bool adaptive : {true, false}) {
-      InitOptions io;
-      io.seed = 1 + trial;
-      io.adaptive = adaptive;
-      io.local_optimisation = true;
-      io.residual_noise = ResidualNoise::kPropagated;
-      io.motion_prior = prior;
-      const InitReport init = Initialise(p.matches, s.rig, io);
-      RefineOptions ro;
-      ro.residual_noise = ResidualNoise::kPropagated;
-      const RefineReport r = Refine(p.matches, s.rig, init, ro);
-      ASSERT_TRUE(r.success) << r.failure;
-      const double err = (r.curr_from_prev.translation - p.curr_from_prev.translation).norm();
-      if (!adaptive) {
-        err_fixed += err / pairs;
-        continue;
-      }
-      samples += static_cast<double>(init.iterations) / pairs;
-      err_adaptive += err / pairs;
-      int hit = 0;
-      for (int i : r.inliers) hit += std::binary_search(truth.begin(), truth.end(), i);
-      recall += static_cast<double>(hit) / truth.size() / pairs;
-      precision += (r.inliers.empty() ? 0.0 : static_cast<double>(hit) / r.inliers.size()) / pairs;
-    }
-  }
   const double theory = std::log(1 - 0.999) / std::log(1 - std::pow(0.7, 4));
-  std::printf("adaptive LO-MSAC, propagated: %.1f samples (theory %.1f), recall %.4f, precision %.4f; translation "
-              "%.3f mm against %.3f mm with 1000 samples\n",
-              samples, theory, recall, precision, 1e3 * err_adaptive, 1e3 * err_fixed);
-  EXPECT_LE(samples, 1.5 * theory);
-  EXPECT_GE(recall, 0.97);
-  EXPECT_GE(precision, 0.97);
-  EXPECT_LT(err_adaptive, 1.05 * err_fixed);
+  for (bool with_prior : {true, false}) {
+    double samples = 0, err_adaptive = 0, err_fixed = 0, recall = 0, precision = 0;
+    const int pairs = 20;
+    for (int trial = 0; trial < pairs; ++trial) {
+      sim::Scenario s = KittiLike(0.5, 0.3, 1000, 3);
+      s.seed = 300 + trial;
+      sim::SequenceSimulator simulator(s);
+      const Rigid3 prior = simulator.SimulatePair(1).curr_from_prev;
+      const sim::SimulatedPair p = simulator.SimulatePair(2);
+      const std::vector<int> truth = TrueInliers(p);
+      for (bool adaptive : {true, false}) {
+        InitOptions io;
+        io.seed = 1 + trial;
+        io.adaptive = adaptive;
+        io.local_optimisation = true;
+        io.residual_noise = ResidualNoise::kPropagated;
+        if (with_prior) io.motion_prior = prior;
+        const InitReport init = Initialise(p.matches, s.rig, io);
+        RefineOptions ro;
+        ro.residual_noise = ResidualNoise::kPropagated;
+        const RefineReport r = Refine(p.matches, s.rig, init, ro);
+        ASSERT_TRUE(r.success) << r.failure;
+        const double err = (r.curr_from_prev.translation - p.curr_from_prev.translation).norm();
+        if (!adaptive) {
+          err_fixed += err / pairs;
+          continue;
+        }
+        samples += static_cast<double>(init.iterations) / pairs;
+        err_adaptive += err / pairs;
+        int hit = 0;
+        for (int i : r.inliers) hit += std::binary_search(truth.begin(), truth.end(), i);
+        recall += static_cast<double>(hit) / truth.size() / pairs;
+        precision += (r.inliers.empty() ? 0.0 : static_cast<double>(hit) / r.inliers.size()) / pairs;
+      }
+    }
+    std::printf("adaptive LO-MSAC, propagated, %s: %.1f samples (theory %.1f), recall %.4f, precision %.4f; "
+                "translation %.3f mm against %.3f mm with 1000 samples\n",
+                with_prior ? "constant-velocity prior" : "no prior", samples, theory, recall, precision,
+                1e3 * err_adaptive, 1e3 * err_fixed);
+    SCOPED_TRACE(with_prior ? "with the prior" : "without a prior");
+    EXPECT_LE(samples, 1.5 * theory);
+    EXPECT_GE(recall, 0.97);
+    EXPECT_GE(precision, 0.97);
+    EXPECT_LT(err_adaptive, 1.05 * err_fixed);
+  }
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -42,6 +43,9 @@ struct LoopOptions {
   // one (robust/prosac.h).
   const std::vector<int>* prosac_order = nullptr;
   std::uint64_t seed = 1;  // for the ORSA samples only; the main samples come from the SampleSequence
+  // The propagated residual noise under local optimisation: re-evaluates the rows' whitening (the loop's rows,
+  // which the caller owns) at a locally optimised best model. Called once per new best, never per hypothesis.
+  std::function<void(const Rigid3&)> rewhiten;
 };
 
 // Residual buffers sized once for n rows.
@@ -198,7 +202,20 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
       LocallyOptimise(m, scorer, view, residuals_of, options.lo, &lo_rng, &*lo_scratch, &result.best,
                       &result.support);
       scorer.OnNewBest(result.support);
-      residuals_of(result.best);  // LO overwrote the buffer
+      if (options.rewhiten) {
+        // The whitening re-evaluated at the locally optimised model, which is far closer to the motion than the
+        // prior (or the identity, without one); the best is scored again under it, so that later hypotheses and
+        // the stopping rule's inlier ratio see the same whitening.
+        options.rewhiten(result.best);
+        lo_scratch->rows_made = false;  // the fit kernels' rows carry the whitening
+        if (sprt) sprt->TakeWhitening(m);
+        residuals_of(result.best);
+        scorer.OnNewBest(typename Scorer::Support{});  // no best: the scorers' pruning bounds reset
+        result.support = scorer.Score(view);
+        scorer.OnNewBest(result.support);
+      } else {
+        residuals_of(result.best);  // LO overwrote the buffer
+      }
     }
     if (sprt) sprt->OnNewBest(consistent_fraction());
     const bool prosac_stop = options.adaptive && options.prosac_order;

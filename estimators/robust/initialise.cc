@@ -99,6 +99,8 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   loop.orsa = o.orsa && o.method == InitMethod::kAcRansac;
   loop.lo.enabled = o.local_optimisation;
   loop.seed = o.seed;
+  if (propagated && o.local_optimisation)
+    loop.rewhiten = [&whitened](const Rigid3& best) { SetPropagatedWhitening(&*whitened, best); };
   LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
   if (propagated && result.found) {
     // Re-evaluated at the best hypothesis, which is far closer to the motion than the prior: its score, the

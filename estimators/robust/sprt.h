@@ -46,16 +46,20 @@ class Sprt {
       const int i = order_[j];
       X_[j] = m.X[i], Y_[j] = m.Y[i], Z_[j] = m.Z[i], ul_[j] = m.ul[i], ur_[j] = m.ur[i], v_[j] = m.v[i];
     }
-    whitened_ = m.whitened;
-    if (whitened_) {  // the rows' whitening (robust/residual_noise.h) in the same order
-      for (auto* v : {&w00_, &w01_, &w02_, &w11_, &w12_, &w22_}) v->resize(n_);
-      for (int j = 0; j < n_; ++j) {
-        const int i = order_[j];
-        w00_[j] = m.w00[i], w01_[j] = m.w01[i], w02_[j] = m.w02[i];
-        w11_[j] = m.w11[i], w12_[j] = m.w12[i], w22_[j] = m.w22[i];
-      }
-    }
+    TakeWhitening(m);
     Update();
+  }
+
+  // The rows' whitening (robust/residual_noise.h) in the same order, again when the loop re-evaluates it.
+  void TakeWhitening(const PreparedMatches& m) {
+    whitened_ = m.whitened;
+    if (!whitened_) return;
+    for (auto* v : {&w00_, &w01_, &w02_, &w11_, &w12_, &w22_}) v->resize(n_);
+    for (int j = 0; j < n_; ++j) {
+      const int i = order_[j];
+      w00_[j] = m.w00[i], w01_[j] = m.w01[i], w02_[j] = m.w02[i];
+      w11_[j] = m.w11[i], w12_[j] = m.w12[i], w22_[j] = m.w22[i];
+    }
   }
 
   // False when the hypothesis is rejected (then it need not be scored). Each checked row's squared residual
