@@ -99,7 +99,9 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   loop.orsa = o.orsa && o.method == InitMethod::kAcRansac;
   loop.lo.enabled = o.local_optimisation;
   loop.seed = o.seed;
-  if (propagated && o.local_optimisation)
+  // Without a prior, under LO: the whitening re-evaluated at each locally optimised best (the identity's is the
+  // isotropic model's). With the VO's prior it stays at the prior, which an early best is no closer to than.
+  if (propagated && o.local_optimisation && !o.motion_prior)
     loop.rewhiten = [&whitened](const Rigid3& best) { SetPropagatedWhitening(&*whitened, best); };
   LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
   if (propagated && result.found) {
