@@ -67,6 +67,9 @@ def main():
                          "the real New Tsukuba scene is static, so the default has none")
     a = ap.parse_args()
     DEFAULTS.update(option_defaults(a.noisevo))
+    # The paper's protocol: every run here gives the isotropic residual model (the library's default is auto), so
+    # rows are selected with it as the baseline.
+    DEFAULTS["residual_noise"] = "isotropic"
     nv, out = a.noisevo, os.path.abspath(a.out)
     if a.report_only:
         R = json.load(open(os.path.join(out, "results.json")))
