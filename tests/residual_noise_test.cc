@@ -2,6 +2,7 @@
 // exact data, and what it buys in scoring and motion-only refinement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "estimators/geometry/random.h"
+#include "estimators/geometry/two_view_point.h"
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/robust/residual_noise.h"
@@ -171,11 +173,57 @@ TEST(ResidualNoise, WhiteningLeavesExactDataExact) {
       EXPECT_LT(r.curr_from_prev.rotation.angularDistance(p.curr_from_prev.rotation), 1e-9) << ToString(method);
     }
   }
+  // Adaptive LO-MSAC with SPRT, no prior: the loop re-whitens at each locally optimised best, SPRT with it.
+  InitOptions lo_sprt;
+  lo_sprt.residual_noise = ResidualNoise::kPropagated;
+  lo_sprt.local_optimisation = lo_sprt.sprt = lo_sprt.adaptive = true;
+  const InitReport lo_sprt_init = Initialise(p.matches, s.rig, lo_sprt);
+  ASSERT_TRUE(lo_sprt_init.success) << lo_sprt_init.failure;
+  EXPECT_LT((lo_sprt_init.curr_from_prev.translation - p.curr_from_prev.translation).norm(), 1e-9);
+  EXPECT_GE(lo_sprt_init.inliers.size(), TrueInliers(p).size());
   InitOptions erode;
   erode.method = InitMethod::kErode;
   erode.residual_noise = ResidualNoise::kPropagated;
   EXPECT_NE(erode.Check().find("residual_noise: propagated applies to the hypothesise-and-test scorers"),
             std::string::npos);
+}
+
+TEST(ResidualNoise, FirstOrderTwoViewResidualIsTheIteratedOne) {
+  // Under the propagated model the re-classification judges |W e|^2 / 2 = e^T (I + M M^T)^-1 e, the two-view
+  // residual |e_6|^2 with the point's fit eliminated to first order (docs/noise-models.md#propagated). Against
+  // the iterated two-view point (RefinePointTwoView, five Gauss-Newton steps) at the true motion, on kitti_like
+  // at sigma = 0.5 px: for the rows near the threshold (|e_6| in [1, 4] px, where the classification is decided)
+  // they agree to 1% (measured: median 0.18%, 90% 0.50% relative, 175 rows), and give the same verdict at
+  // T = 2 px on every row but a few (measured: 0 of 924).
+  sim::Scenario s = KittiLike(0.5, 0.3, 1000);
+  s.seed = 21;
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  const PreparedMatches m = PrepareMatches(p.matches, s.rig, false);
+  const PropagatedWhitener whitening(s.rig, p.curr_from_prev);
+  const Eigen::Matrix3d R = p.curr_from_prev.R();
+  std::vector<double> relative;
+  int disagree = 0, judged = 0;
+  for (int j = 0; j < m.size(); ++j) {
+    const StereoMatch& match = p.matches[m.row[j]];
+    const TwoViewPoint iterated = RefinePointTwoView(s.rig, p.curr_from_prev, match);
+    if (!iterated.ok) continue;
+    const Eigen::Vector3d moved = R * m.point_prev[j] + p.curr_from_prev.translation;
+    const Eigen::Vector3d e = match.curr - s.rig.Project(moved);
+    const double first_order = (whitening(m.point_prev[j]) * e).squaredNorm() / 2;
+    const double exact = iterated.residual.squaredNorm();
+    ++judged;
+    disagree += (first_order < 4.0) != (exact < 4.0);
+    if (exact > 1.0 && exact < 16.0) relative.push_back(std::abs(first_order - exact) / exact);
+  }
+  ASSERT_GT(relative.size(), 50u);
+  std::sort(relative.begin(), relative.end());
+  const double median = relative[relative.size() / 2], q90 = relative[relative.size() * 9 / 10];
+  std::printf("first order against iterated, |e_6| in [1, 4] px (%zu rows): median %.4f, 90%% %.4f relative; "
+              "%d of %d rows judged differently at T = 2 px\n",
+              relative.size(), median, q90, disagree, judged);
+  EXPECT_LT(median, 0.01);
+  EXPECT_LT(q90, 0.03);
+  EXPECT_LE(disagree, judged / 200);  // at most 0.5%
 }
 
 TEST(ResidualNoise, TheDedicatedCoreAndCeresReachTheSameWhitenedMinimum) {
