@@ -196,10 +196,10 @@ BENCHMARK_CAPTURE(BM_Pipeline, ba_noise, RefineStrategy::kBundleNoise)
 // Adaptive MSAC (confidence 0.99999) + motion-only refinement, one timed EstimatePair per iteration, and the
 // estimate's counters; the config's other options are the caller's.
 void TimePipeline(benchmark::State& state, VoConfig config, const sim::SimulatedPair& pair,
-                  const StereoRig& rig, int frame, const Rigid3* prior) {
+                  const StereoRig& rig, int frame, const Rigid3* prior, double confidence = 0.99999) {
   config.init.method = InitMethod::kMsac;
   config.init.adaptive = true;
-  config.init.confidence = 0.99999;
+  config.init.confidence = confidence;
   config.refine.strategy = RefineStrategy::kMotion;
   PairEstimate e;
   for (auto _ : state) e = EstimatePair(pair.matches, rig, config, frame, 0, prior);
@@ -238,7 +238,7 @@ BENCHMARK_CAPTURE(BM_PipelineAdaptive, paper_sprt, true, true)
 // The same pipeline with local optimisation and the residual's propagated noise model, as `vo` runs it: the
 // pair is frame 1 -> 2 and the prior the previous pair's true motion (the VO's constant velocity would be its
 // estimate). Beside it the isotropic LO pipeline on the same pair.
-void BM_PipelineAdaptiveLo(benchmark::State& state, bool propagated, bool lo = true) {
+void BM_PipelineAdaptiveLo(benchmark::State& state, bool propagated, bool lo = true, double confidence = 0.99999) {
   static const auto data = [] {
     sim::Scenario s;
     s.trajectory.frames = 3;
@@ -250,7 +250,7 @@ void BM_PipelineAdaptiveLo(benchmark::State& state, bool propagated, bool lo = t
   config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kIsotropic;  // unless named
   config.init.local_optimisation = lo;
   if (propagated) config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kPropagated;
-  TimePipeline(state, config, pair, scenario.rig, 2, &prior);
+  TimePipeline(state, config, pair, scenario.rig, 2, &prior, confidence);
 }
 BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic, false)
     ->Name("pipeline/adaptive_lo_msac+motion")
@@ -260,6 +260,13 @@ BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, propagated, true)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, propagated_no_lo, true, false)
     ->Name("pipeline/adaptive_msac+motion/propagated_prior")
+    ->Unit(benchmark::kMillisecond);
+// At issue 25's confidence, beside opencv/solvePnPRansac_P3P/pair2@0.999 (robust_bench.cc).
+BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, propagated_no_lo_p999, true, false, 0.999)
+    ->Name("pipeline/adaptive_msac+motion/propagated_prior@0.999")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic_no_lo_p999, false, false, 0.999)
+    ->Name("pipeline/adaptive_msac+motion/pair2@0.999")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic_no_lo, false, false)
     ->Name("pipeline/adaptive_msac+motion/pair2")

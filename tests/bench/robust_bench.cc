@@ -336,6 +336,52 @@ void BM_OpenCvSolvePnPRansac(benchmark::State& state, int flags) {
   state.counters["rule_at_final_ratio"] = rule;
   state.counters["iterations"] = std::max<double>(lo, rule);
 }
+// OpenCV's solvePnPRansac P3P on pair k of the same scenario at a given confidence: pair 2 is the one the
+// propagated pipeline runs on with pair 1's motion as its prior (refine_bench.cc, pipeline/*propagated*), and
+// 0.999 is issue 25's confidence. Timed as above (one thread, T = 2 px, at most 1000 iterations).
+void BM_OpenCvP3POnPair(benchmark::State& state, int frame, double confidence) {
+  static const auto pairs = [] {
+    sim::Scenario s;
+    s.trajectory.frames = 3;
+    s.noise.sigma_px = 0.5;
+    s.outliers.rate = 0.3;
+    const sim::SequenceSimulator simulator(s);
+    return std::make_pair(s, std::vector<sim::SimulatedPair>{simulator.SimulatePair(1), simulator.SimulatePair(2)});
+  }();
+  const StereoRig& rig = pairs.first.rig;
+  const sim::SimulatedPair& pair = pairs.second[frame - 1];
+  const PreparedMatches m = PrepareMatches(pair.matches, rig, false);
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (int i = 0; i < m.size(); ++i) {
+    object.emplace_back(m.X[i], m.Y[i], m.Z[i]);
+    image.emplace_back(m.ul[i], m.v[i]);
+  }
+  const cv::Matx33d K(rig.f, 0, rig.cx, 0, rig.f, rig.cy, 0, 0, 1);
+  cv::Mat rvec, tvec;
+  std::vector<int> inliers;
+  cv::setNumThreads(1);
+  for (auto _ : state) {
+    cv::setRNGSeed(1);
+    cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false, 1000, 2.0f, confidence, inliers,
+                       cv::SOLVEPNP_P3P);
+  }
+  cv::Mat R;
+  cv::Rodrigues(rvec, R);
+  Eigen::Matrix3d Re;
+  cv::cv2eigen(R, Re);
+  const Rigid3 estimate(Re, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
+  state.counters["inliers"] = static_cast<double>(inliers.size());
+  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(estimate, pair.curr_from_prev);
+  state.counters["rot_err_deg"] = RotationDistance(estimate, pair.curr_from_prev) * 180 / M_PI;
+  if (!(state.counters["trans_err_mm"] < 100.0)) state.SkipWithError("OpenCV's estimate is > 0.1 m off");
+}
+BENCHMARK_CAPTURE(BM_OpenCvP3POnPair, pair2, 2, 0.99999)
+    ->Name("opencv/solvePnPRansac_P3P/pair2")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvP3POnPair, pair2_p999, 2, 0.999)
+    ->Name("opencv/solvePnPRansac_P3P/pair2@0.999")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OpenCvSolvePnPRansac, p3p, cv::SOLVEPNP_P3P)
     ->Name("opencv/solvePnPRansac_P3P")
     ->Unit(benchmark::kMillisecond);
