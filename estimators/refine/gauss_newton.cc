@@ -183,13 +183,12 @@ SolverSummary SolveMotionPropagatedGaussNewton(std::vector<RefineRow>* rows, con
   for (RefineRow& row : *rows) row.whitened = true;
   MotionRowsSoA m = MotionRowsOf(*rows, W);  // once: each round rewrites only the rows' whitening
   MotionBuffers buffers(m.padded);
-  std::vector<double> u_store(6 * static_cast<size_t>(m.n));  // each row's U: (u00, u01, u02, u11, u12, u22)
-  double* const U[6] = {u_store.data(),           u_store.data() + m.n,     u_store.data() + 2 * m.n,
-                        u_store.data() + 3 * m.n, u_store.data() + 4 * m.n, u_store.data() + 5 * m.n};
+  RowWhitenings whitening(m.n);
+  double* const* U = whitening.U;
   const bool plain = W.isIdentity(0.0);
   SolverSummary s;
   for (int round = 0; round < max_rounds && !*settled; ++round) {
-    PropagatedWhitener(rig, *motion, W).Apply(m.n, m.X.data(), m.Y.data(), m.Z.data(), U);
+    PropagatedWhitener(rig, *motion, W).Apply(m.X.data(), m.Y.data(), m.Z.data(), &whitening);
     for (int i = 0; i < m.n; ++i) {  // W_i = U_i W (row-major)
       const double u[3][3] = {{U[0][i], U[1][i], U[2][i]}, {0, U[3][i], U[4][i]}, {0, 0, U[5][i]}};
       for (int r = 0; r < 3; ++r)
@@ -199,14 +198,10 @@ SolverSummary SolveMotionPropagatedGaussNewton(std::vector<RefineRow>* rows, con
     const Rigid3 before = *motion;
     s = SolveMotionOn(m, rig, W, loss, settings, buffers, motion);
     if (!s.usable) return s;
-    const double moved =
-        (motion->translation - before.translation).norm() + motion->rotation.angularDistance(before.rotation);
-    *settled = moved < 1e-7;  // the rows' whitening is already that of the motion, to 1e-7
+    // The rows' whitening is already that of the motion, to 1e-7.
+    *settled = TranslationDistance(*motion, before) + RotationDistance(*motion, before) < 1e-7;
   }
-  for (int i = 0; i < m.n; ++i) {  // the last solve's whitening, for the covariance
-    Eigen::Matrix3d& u = (*rows)[i].row_whitening;
-    u << U[0][i], U[1][i], U[2][i], 0, U[3][i], U[4][i], 0, 0, U[5][i];
-  }
+  for (int i = 0; i < m.n; ++i) (*rows)[i].row_whitening = whitening(i);  // the last solve's, for the covariance
   return s;
 }
 

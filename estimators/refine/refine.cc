@@ -128,10 +128,9 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
 // iterations. A row whose point the motion puts at or behind the camera is not an inlier.
 std::vector<int> PropagatedTwoViewInliers(const PreparedMatches& m, const Rigid3& motion, double threshold_px) {
   const int n = m.size();
-  std::vector<double> u_store(6 * static_cast<size_t>(n));
-  double* const U[6] = {u_store.data(),       u_store.data() + n,     u_store.data() + 2 * n,
-                        u_store.data() + 3 * n, u_store.data() + 4 * n, u_store.data() + 5 * n};
-  PropagatedWhitener(m.rig, motion).Apply(n, m.X.data(), m.Y.data(), m.Z.data(), U);
+  RowWhitenings whitening(n);
+  PropagatedWhitener(m.rig, motion).Apply(m.X.data(), m.Y.data(), m.Z.data(), &whitening);
+  double* const* U = whitening.U;
   const Eigen::Matrix3d R = motion.R();
   const double limit = 2.0 * threshold_px * threshold_px;
   std::vector<int> inliers;
@@ -184,9 +183,7 @@ SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const Refineme
         const Rigid3 before = *motion;
         s = motion_solve(motion);
         if (!s.usable) return s;
-        settled = (motion->translation - before.translation).norm() +
-                      motion->rotation.angularDistance(before.rotation) <
-                  1e-7;
+        settled = TranslationDistance(*motion, before) + RotationDistance(*motion, before) < 1e-7;
       }
     }
     if (s.usable && settle && !settled) WhitenRows(rig, model.whitening, *motion, &rows);
@@ -249,7 +246,11 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   RefineOptions o = options;
   o.strategy = PairStrategy(options.strategy);  // a window's pairs are refined by two-view BA (+ noise)
   if (o.residual_noise == ResidualNoise::kAuto)  // the initialiser's model
-    o.residual_noise = init.residual_noise == "propagated" ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic;
+    o.residual_noise = init.residual_noise == ToString(ResidualNoise::kPropagated) ? ResidualNoise::kPropagated
+                                                                                    : ResidualNoise::kIsotropic;
+  // Motion-only refinement under the propagated residual noise (its rounds, its first-order classification).
+  const bool propagated_motion =
+      o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated;
   r.curr_from_prev = init.curr_from_prev;
   r.noise_model = init.noise_model;
   r.inliers = init.inliers;
@@ -333,15 +334,12 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     // Motion only with the propagated noise, re-classified on an inliers-only cost: the first solve takes one
     // whitening round, because the re-classification changes the rows and the fixed point is sought on the
     // new set; it is settled on the final set below.
-    first_pass_only = two_view && model.inliers_only && o.max_reclassifications > 0 &&
-                      o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated;
+    first_pass_only = propagated_motion && two_view && model.inliers_only && o.max_reclassifications > 0;
     summary = Solve(rows, rig, model, o, &motion, &points, &workspace, first_pass_only ? 1 : kPropagationRounds);
   }
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
   if (two_view && !noise && summary.usable) {
-    const bool propagated_motion =
-        o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated;
     for (int round = 0; round < o.max_reclassifications; ++round) {
       std::vector<int> inliers = propagated_motion ? PropagatedTwoViewInliers(prepared, motion, threshold)
                                                    : TwoViewInliers(matches, prepared, motion, threshold);

@@ -25,8 +25,8 @@ inline void SquareRoot(V4* x) { lanes::Sqrt(x); }
 //
 // U is upper triangular with U^T U = 2 (I + N N^T)^-1: S = I + N N^T = V V^T with V upper triangular (the
 // Cholesky factorisation taken from the last row up), so S^-1 = V^-T V^-1 and U = sqrt(2) V^-1, upper
-// triangular with a positive diagonal: the one such factor. `valid` is false where the propagation is not
-// defined (a point at or behind a camera, or a value that is not finite); U is then the identity.
+// triangular with a positive diagonal: the one such factor. N and the moved point are returned too, for
+// Defined().
 template <typename T>
 void WhiteningCore(const PropagatedWhitener::Params& p, const T& X, const T& Y, const T& Z, T U[6], T N[9],
                    T moved[3]) {
@@ -84,17 +84,20 @@ void WhiteningCore(const PropagatedWhitener::Params& p, const T& X, const T& Y, 
   U[2] = -(v01 * U[4] + v02 * U[5]) * r00;  // u02
 }
 
-// Where the propagation is defined for a row: both points in front of their camera, everything finite.
-bool Defined(double Z, const double moved[3], const double N[9], const double U[6]) {
-  bool finite = std::isfinite(moved[0]) && std::isfinite(moved[1]) && std::isfinite(moved[2]);
-  for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(N[k]);
-  for (int k = 0; k < 6; ++k) finite = finite && std::isfinite(U[k]);
-  return Z > 1e-9 && moved[2] > 1e-9 && finite;
+// Where the propagation is defined, one row (a bool) or four (a lane mask): both points in front of their camera
+// and every value finite (x - x is 0 exactly for a finite x, NaN otherwise).
+// Out through a pointer: no V4 (or its mask) is returned by value.
+template <typename T, typename Mask>
+void Defined(const T& Z, const T moved[3], const T N[9], const T U[6], Mask* ok) {
+  T zero = (moved[0] - moved[0]) + (moved[1] - moved[1]) + (moved[2] - moved[2]);
+  for (int k = 0; k < 9; ++k) zero += N[k] - N[k];
+  for (int k = 0; k < 6; ++k) zero += U[k] - U[k];
+  *ok = (Z > 1e-9) & (moved[2] > 1e-9) & (zero == 0.0);
 }
 
 constexpr double kIdentityU[6] = {1, 0, 0, 1, 0, 1};
 
-typedef long long L4 __attribute__((vector_size(32)));
+typedef long L4 __attribute__((vector_size(32)));  // a V4 comparison's lane mask
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void WhitenRows(
     const PropagatedWhitener::Params& p, int n, const double* __restrict X, const double* __restrict Y,
@@ -105,11 +108,8 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void WhitenRows(
     lanes::Get(X, i, &x), lanes::Get(Y, i, &y), lanes::Get(Z, i, &z);
     V4 u[6], N[9], moved[3];
     WhiteningCore(p, x, y, z, u, N, moved);
-    // Defined's test in lanes: v - v == 0 holds exactly for the finite values.
-    V4 zero = (moved[0] - moved[0]) + (moved[1] - moved[1]) + (moved[2] - moved[2]);
-    for (int k = 0; k < 9; ++k) zero += N[k] - N[k];
-    for (int k = 0; k < 6; ++k) zero += u[k] - u[k];
-    const L4 ok = (z > 1e-9) & (moved[2] > 1e-9) & (zero == 0.0);
+    L4 ok;
+    Defined(z, moved, N, u, &ok);
     for (int k = 0; k < 6; ++k) {
       const V4 identity = V4{} + kIdentityU[k];
       lanes::Put(U[k], i, ok ? u[k] : identity);
@@ -118,7 +118,8 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void WhitenRows(
   for (; i < n; ++i) {
     double u[6], N[9], moved[3];
     WhiteningCore(p, X[i], Y[i], Z[i], u, N, moved);
-    const bool ok = Defined(Z[i], moved, N, u);
+    bool ok;
+    Defined(Z[i], moved, N, u, &ok);
     for (int k = 0; k < 6; ++k) U[k][i] = ok ? u[k] : kIdentityU[k];
   }
 }
@@ -149,8 +150,11 @@ PropagatedWhitener::PropagatedWhitener(const StereoRig& rig, const Rigid3& curr_
 
 Eigen::Matrix3d PropagatedWhitener::operator()(const Eigen::Vector3d& point_prev) const {
   double u[6], N[9], moved[3];
-  WhiteningCore(params_, point_prev.x(), point_prev.y(), point_prev.z(), u, N, moved);
-  if (!Defined(point_prev.z(), moved, N, u)) return Eigen::Matrix3d::Identity();
+  const double Z = point_prev.z();
+  WhiteningCore(params_, point_prev.x(), point_prev.y(), Z, u, N, moved);
+  bool ok;
+  Defined(Z, moved, N, u, &ok);
+  if (!ok) return Eigen::Matrix3d::Identity();
   Eigen::Matrix3d U;
   U << u[0], u[1], u[2], 0, u[3], u[4], 0, 0, u[5];
   return U;
@@ -158,6 +162,20 @@ Eigen::Matrix3d PropagatedWhitener::operator()(const Eigen::Vector3d& point_prev
 
 void PropagatedWhitener::Apply(int n, const double* X, const double* Y, const double* Z, double* const U[6]) const {
   WhitenRows(params_, n, X, Y, Z, U);
+}
+
+void PropagatedWhitener::Apply(const double* X, const double* Y, const double* Z, RowWhitenings* out) const {
+  WhitenRows(params_, out->size(), X, Y, Z, out->U);
+}
+
+RowWhitenings::RowWhitenings(int n) : n_(n), store_(6 * static_cast<size_t>(n)) {
+  for (int k = 0; k < 6; ++k) U[k] = store_.data() + k * static_cast<size_t>(n);
+}
+
+Eigen::Matrix3d RowWhitenings::operator()(int i) const {
+  Eigen::Matrix3d W;
+  W << U[0][i], U[1][i], U[2][i], 0, U[3][i], U[4][i], 0, 0, U[5][i];
+  return W;
 }
 
 Eigen::Matrix3d PropagatedResidualCovariance(const StereoRig& rig, const Eigen::Vector3d& point_prev,

@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/rigid3.h"
@@ -56,6 +57,21 @@ Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d&
 Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d& point_prev,
                                     const Rigid3& curr_from_prev, const Eigen::Matrix3d& model_whitening);
 
+// Many rows' upper-triangular whitenings: U[0..6) = (u00, u01, u02, u11, u12, u22), arrays of n.
+class RowWhitenings {
+ public:
+  explicit RowWhitenings(int n);
+  RowWhitenings(const RowWhitenings&) = delete;  // U points into store_
+  RowWhitenings& operator=(const RowWhitenings&) = delete;
+  int size() const { return n_; }
+  Eigen::Matrix3d operator()(int i) const;  // row i's U
+  double* U[6];
+
+ private:
+  int n_;
+  std::vector<double> store_;
+};
+
 // The two functions above for many rows at one motion: R (and V^-1) computed once. M and U are in closed form
 // (residual_noise.cc: about 150 flops a row, no loop, no allocation).
 class PropagatedWhitener {
@@ -66,6 +82,7 @@ class PropagatedWhitener {
   // n rows at once, four at a time (the same bits as operator()): the frame k-1 points (X, Y, Z) in, U's upper
   // triangle out, U[0..6) = (u00, u01, u02, u11, u12, u22) arrays of n.
   void Apply(int n, const double* X, const double* Y, const double* Z, double* const U[6]) const;
+  void Apply(const double* X, const double* Y, const double* Z, RowWhitenings* out) const;  // out->size() rows
 
   // The motion, the rig and the model whitening as plain numbers (row-major).
   struct Params {
