@@ -289,6 +289,53 @@ TEST(Refine, ExactDataGivesTheExactMotionAndPointsForEveryStrategy) {
     }
 }
 
+// The divergence test (docs/refinement.md#divergence), as on real KITTI 01 (ERODE's cost on every row, few
+// inliers): a start at the exact motion, 40 exact rows and 160 uniform outliers, refined on every row. A
+// pseudo-Huber of b = 1000 px is least squares for any residual here, so the outliers pull the motion away from
+// what the 40 rows support: a failed refinement that says why, for motion-only and BA alike, never a success.
+// The same rows under MSAC's truncated quadratic (T = 2 px), which ignores the outliers, stay at the exact
+// motion: a success. (Under ERODE's b = 2 px they too pull a pseudo-Huber 17.7 m away: also caught.)
+TEST(Refine, ARefinementThatLeavesItsStartsSupportIsAFailure) {
+  sim::Scenario s = KittiLike(0.0, 0.8, 200);
+  s.outliers.weight_near_miss = s.outliers.weight_wrong_disparity = s.outliers.weight_cluster = 0;
+  s.outliers.weight_uniform = 1;
+  const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(2);
+  int inliers = 0;
+  for (const auto& t : p.truth) inliers += t.inlier;
+  ASSERT_GE(inliers, 30);
+  InitReport init;
+  init.success = true;
+  init.method = "erode";
+  init.curr_from_prev = p.curr_from_prev;
+  init.threshold_px = 2.0;
+  init.inliers = TrueInliers(p);
+  for (RefineStrategy strategy : {RefineStrategy::kMotion, RefineStrategy::kBundle}) {
+    for (SolverBackend backend : {SolverBackend::kGaussNewton, SolverBackend::kCeres}) {
+      SCOPED_TRACE(std::string(ToString(strategy)) + " " + ToString(backend));
+      RefineOptions o;
+      o.strategy = strategy;
+      o.backend = backend;
+      o.residual_noise = ResidualNoise::kIsotropic;
+      init.noise_model = PseudoHuber{1000.0};
+      const RefineReport diverged = Refine(p.matches, s.rig, init, o);
+      EXPECT_FALSE(diverged.success);
+      EXPECT_TRUE(diverged.diverged);
+      EXPECT_NE(diverged.failure.find("refinement diverged"), std::string::npos) << diverged.failure;
+      // Every exact row supports the start (residual 0); under the pulled motion fewer than half of them do.
+      EXPECT_GE(diverged.support_start, inliers);
+      EXPECT_LT(2 * diverged.support_refined, diverged.support_start);
+      // The report keeps the initial motion, as for any failure.
+      EXPECT_LT(TranslationDistance(diverged.curr_from_prev, p.curr_from_prev), 1e-12);
+      init.noise_model = TruncatedQuadratic{2.0};
+      const RefineReport kept = Refine(p.matches, s.rig, init, o);
+      ASSERT_TRUE(kept.success) << kept.failure;
+      EXPECT_FALSE(kept.diverged);
+      EXPECT_GE(kept.support_refined, kept.support_start);
+      EXPECT_LT(TranslationDistance(kept.curr_from_prev, p.curr_from_prev), 1e-6);
+    }
+  }
+}
+
 TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
   // sigma = 0.5 px, 500 correspondences, no outliers, 200 trials of one KITTI-like pair, MSAC initialisation.
   // Measured (mean over trials): init 0.0443 deg / 10.87 mm; motion-only 0.0122 deg / 3.59 mm (ratios to init

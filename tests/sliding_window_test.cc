@@ -334,9 +334,20 @@ TEST(SlidingWindow, AFailedPairLeavesThePosesAndSaysWhy) {
   });
   EXPECT_EQ(r.failed_pairs, 1);
   EXPECT_FALSE(r.pairs[3].window.solved);
-  EXPECT_NE(r.pairs[3].window.failure.find("frame 4"), std::string::npos) << r.pairs[3].window.failure;
+  EXPECT_NE(r.pairs[3].window.failure.find("pair 4"), std::string::npos) << r.pairs[3].window.failure;
   EXPECT_TRUE(r.pairs[4].window.solved) << r.pairs[4].window.failure;
   for (int k = 1; k < 8; ++k) EXPECT_TRUE(r.world_from_cam[k].translation.allFinite());
+  // The failed pair links nothing, so no later window spans it (its motion would be free there: a window of
+  // frames 3..7 once drifted 4.9 m along it on real KITTI 01). Every other pair is as good as without the gap.
+  const VoResult whole = RunOn(simulator, s, RefineStrategy::kWindow);
+  const std::vector<Rigid3>& truth = simulator.world_from_cam();
+  for (int k = 1; k < 8; ++k) {
+    if (k == 4) continue;
+    const Rigid3 true_motion = truth[k].Inverse() * truth[k - 1];
+    const double gap_error = TranslationDistance(r.pairs[k - 1].curr_from_prev, true_motion);
+    const double whole_error = TranslationDistance(whole.pairs[k - 1].curr_from_prev, true_motion);
+    EXPECT_LT(gap_error, 2 * whole_error + 0.002) << "pair " << k;
+  }
 }
 
 }  // namespace

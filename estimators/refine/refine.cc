@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "estimators/geometry/enum_names.h"
@@ -121,6 +122,18 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
   return inliers;
 }
 
+// The rows with a two-view residual below `threshold_px` under `motion` (NaN, no point, is never below):
+// the support that the divergence test compares.
+int TwoViewSupport(const TwoViewRowsSoA& soa, const Rigid3& motion, const StereoRig& rig, double threshold_px,
+                   std::vector<double>* s) {
+  if (soa.n == 0) return 0;
+  s->resize(soa.padded);
+  TwoViewSquaredResiduals(
+      soa, MakeMotionKernelParams(motion.R(), motion.translation, Eigen::Matrix3d::Identity(), rig), 5, s->data());
+  const double t2 = threshold_px * threshold_px;
+  return static_cast<int>(std::count_if(s->begin(), s->begin() + soa.n, [t2](double x) { return x < t2; }));
+}
+
 // Classification::kTwoView under the propagated residual noise (motion only): the two-view residual to first
 // order. With the point's correction eliminated in closed form, min over the point of the two views' squared
 // residuals is e^T (I + M M^T)^-1 e = |W e|^2 / 2 (docs/noise-models.md#propagated), so a row is an inlier when
@@ -213,6 +226,13 @@ RefinementCost RefinementCostOf(const FittedNoiseModel& model, const RefineOptio
     cost.loss = RobustLoss::Squared();
   }
   return cost;
+}
+
+double SupportThresholdOf(const FittedNoiseModel& model, double threshold_px) {
+  const double t = ThresholdOf(model);
+  if (std::isfinite(t) && t > 0) return t;
+  if (std::isfinite(threshold_px) && threshold_px > 0) return threshold_px;
+  return kThresholdPaperPx;
 }
 
 SolverSettings SettingsOf(const RefineOptions& o) {
@@ -364,6 +384,31 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   if (!summary.usable || !motion.translation.allFinite()) {
     r.failure = "refinement failed: " + summary.message;
     return r;
+  }
+  // The divergence test (docs/refinement.md#divergence). A refinement may leave the basin of its start: a
+  // robust cost on every row can chase the outliers, and free points can escape to infinity, taking the
+  // translation with them, at a lower cost (real KITTI 01, ERODE + BA: 3.6 m off on a 1 m step, the cost down
+  // 27%). The cost cannot tell; the rows can. Each row's two-view residual (its best point for both frames,
+  // under the motion) is the one test of a motion against the measurements that holds for every strategy and
+  // cost: a refinement must keep at least half the rows that support its start within T. The motion's own
+  // covariance cannot serve: when the points escape it grows with them (0.44 m sd on that pair).
+  {
+    const double support_t = SupportThresholdOf(init.noise_model, init.threshold_px);
+    const TwoViewRowsSoA soa = TwoViewRowsOf(matches, prepared);
+    std::vector<double> s;
+    r.support_start = TwoViewSupport(soa, init.curr_from_prev, rig, support_t, &s);
+    r.support_refined = TwoViewSupport(soa, motion, rig, support_t, &s);
+    if (2 * r.support_refined < r.support_start) {
+      char message[256];
+      std::snprintf(message, sizeof message,
+                    "refinement diverged: the refined motion keeps %d of the %d rows that support its start "
+                    "(two-view residual < %.3g px; %s after %d iterations, step %.3g m from the start)",
+                    r.support_refined, r.support_start, support_t, r.termination.c_str(), r.iterations,
+                    TranslationDistance(motion, init.curr_from_prev));
+      r.failure = message;
+      r.diverged = true;
+      return r;
+    }
   }
   r.curr_from_prev = motion;
   if (o.strategy != RefineStrategy::kMotion) r.points = points;

@@ -155,10 +155,18 @@ struct RefineReport {
   // motion, or the initialiser's (kPaper, or a kind without a threshold).
   std::vector<int> inliers;
   int reclassifications = 0;            // kTwoView: rounds that changed the inlier set and were refined again
+  // The divergence test: the usable rows whose two-view residual is below SupportThresholdOf under the
+  // initial motion and under the refined one. Fewer than half as many refined is a failure (diverged).
+  int support_start = 0, support_refined = 0;
+  bool diverged = false;
   std::vector<Eigen::Vector3d> points;  // kBundle, kBundleNoise: the refined points (frame k-1), one per row
   // kBundleNoise: the model it fitted (CauchySigma{sigma}); otherwise the initialiser's, unchanged.
   FittedNoiseModel noise_model;
 };
+
+// The T of the divergence test: the model's threshold (ThresholdOf), else the initialiser's threshold_px (ERODE's
+// inlier test, MLESAC's posterior-0.5 radius), else the paper's 2 px.
+double SupportThresholdOf(const FittedNoiseModel& model, double threshold_px);
 
 // The dedicated solver's settings of the options (iterations and the one tolerance).
 SolverSettings SettingsOf(const RefineOptions& options);

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "estimators/geometry/two_view_point.h"
 #include "estimators/refine/ceres_backend.h"
+#include "estimators/refine/refine.h"
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/refinement_cost.h"
 #include "estimators/robust/prepared_matches.h"
@@ -42,7 +44,12 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     }
   }
   pairs_.push_back(std::move(pair));
-  const int first = std::max(0, k - options_.window_frames + 1);
+  int first = std::max(0, k - options_.window_frames + 1);
+  // A pair with fewer than 4 rows (a failed one has none) leaves frames j-1 and j unlinked, and the window's
+  // motion between them free (a gauge freedom mid-window: the solve drifts along it). The window then starts
+  // after it, at frame j.
+  if (pairs_.back().rows.size() < 4) unlinked_frame_ = k;
+  first = std::max(first, unlinked_frame_);
   while (!pairs_.empty() && pairs_.front().k <= first) pairs_.pop_front();  // pair j spans frames j-1, j
   const int frames = k - first + 1;
   report.frames = frames;
@@ -96,6 +103,7 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return report;
   };
+  if (frames < 2) return finish("pair " + std::to_string(k) + " has fewer than 4 rows: no window to solve");
   std::vector<int> per_frame(frames, 0);
   for (const WindowObservation& o : obs) ++per_frame[o.frame];
   for (int f = 1; f < frames; ++f)
@@ -201,6 +209,30 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
       if (last) break;
     }
     report.sigma = window_sigma_ = sigma;
+  }
+  // The divergence test of Refine (docs/refinement.md#divergence), per pair of the window: under the window's
+  // motion of frames k-1 -> k, a pair must keep at least half the rows that support its motion before the
+  // solve (two-view residual < T). Otherwise the poses stay as the pairs gave them.
+  {
+    const double support_t = SupportThresholdOf(refine.noise_model, NAN);
+    const double t2 = support_t * support_t;
+    for (const Pair& q : pairs_) {
+      const int f = q.k - first;
+      const Rigid3 before = (*world_from_cam)[q.k].Inverse() * (*world_from_cam)[q.k - 1];
+      const Rigid3 after = state.cam_from_ref[f] * state.cam_from_ref[f - 1].Inverse();
+      const Eigen::Matrix3d R0 = before.R(), R1 = after.R();
+      int support_before = 0, support_after = 0;
+      for (const Row& row : q.rows) {
+        const StereoMatch m{row.z_prev, row.z_curr};
+        const TwoViewPoint p0 = RefinePointTwoView(rig_, R0, before.translation, m, row.point_prev);
+        const TwoViewPoint p1 = RefinePointTwoView(rig_, R1, after.translation, m, row.point_prev);
+        support_before += p0.ok && p0.residual.squaredNorm() < t2;
+        support_after += p1.ok && p1.residual.squaredNorm() < t2;
+      }
+      if (2 * support_after < support_before)
+        return finish("window diverged: pair " + std::to_string(q.k) + " keeps " + std::to_string(support_after) +
+                      " of the " + std::to_string(support_before) + " rows that support its motion before the solve");
+    }
   }
   for (const WindowObservation& o : obs) report.inliers += o.weight > 0;
   report.final_cost = summary.final_cost;

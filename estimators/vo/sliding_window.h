@@ -101,6 +101,7 @@ class SlidingWindow {
   void Finalise(int j, const std::vector<Rigid3>& world_from_cam);
 
   std::deque<Pair> pairs_;  // the pairs inside the window, oldest first
+  int unlinked_frame_ = 0;  // the last frame k whose pair had fewer than 4 rows: no window reaches before it
   WindowWorkspace workspace_;
   std::vector<Rigid3> output_;  // per pair j: its output curr_from_prev (Finalise)
   Eigen::Matrix3d window_sigma_ =
