@@ -156,9 +156,13 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["residual_noise"] = ToString(options.EffectiveResidualNoise());  // what was scored (auto resolved)
   j["seed"] = flags.seed;
   j["options"] = OptionsJson(flags.options);
-  if (f.success && f.strategy != "none") {
+  if ((f.success || f.diverged) && f.strategy != "none") {
     nlohmann::json g;
     g["cost"] = f.cost;
+    // The divergence test (docs/refinement.md#divergence): rows supporting the start and the refined motion.
+    g["support_start"] = f.support_start;
+    g["support_refined"] = f.support_refined;
+    g["diverged"] = f.diverged;
     g["rows"] = f.rows.size();
     g["inliers"] = f.inliers;  // after refinement (two-view re-classification unless --classification paper)
     g["reclassifications"] = f.reclassifications;
