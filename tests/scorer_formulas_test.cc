@@ -194,6 +194,36 @@ TEST(ScorerFormulas, AmlesacIsTheMixtureLikelihoodAtItsJointEmFixedPoint) {
             min_sigma * min_sigma * (1 - 1e-12));
 }
 
+TEST(ScorerFormulas, AmlesacsStoppingRatioIsNeverMoreThanItsSupportAtTheNominalNoise) {
+  // The adaptive stopping rule's w (InlierRatio): the fitted gamma, capped by the rows with posterior > 1/2
+  // under sigma0 and gamma = 1/2, i.e. N(e; 0, sigma0) > 1 / nu. On the hand residuals (sigma0 = I, nu as
+  // above): N(e) = exp(-|e|^2 / 2) / (2 pi)^1.5 > 1 / nu for |e|^2 < 2 ln(nu / (2 pi)^1.5) = 30.2: five rows.
+  const HandResiduals h;
+  const double nu = 1241.0 * 376.0 * 386.0;
+  AmlesacScorer amlesac(Eigen::Matrix3d::Identity(), nu, 200, 0.05, 6);
+  const AmlesacScorer::Support s = amlesac.Score(h.View(false));
+  EXPECT_EQ(s.nominal_inliers, 5);
+  EXPECT_DOUBLE_EQ(amlesac.InlierRatio(s, 6), std::min(s.gamma, 5.0 / 6));
+  // A wrong hypothesis that fits itself a wide sigma: 10 rows near 0 and 90 spread over +-20 px. EM widens
+  // Sigma until most rows are "inliers" (gamma near 1), but only the 10 (and the few of the 90 within ~5.5 px)
+  // are inliers at the nominal 1 px: the stopping rule must see those, not gamma.
+  std::vector<double> eu, er, ev, sq;
+  for (int i = 0; i < 100; ++i) {
+    const double a = i < 10 ? 0.1 * (i % 3) : -20.0 + 40.0 * (i - 10) / 89.0;
+    const double b = i < 10 ? 0.0 : 20.0 - 40.0 * ((i * 37) % 89) / 88.0, c = i < 10 ? 0.0 : 3.0;
+    eu.push_back(a), er.push_back(b), ev.push_back(c), sq.push_back(a * a + b * b + c * c);
+  }
+  ResidualView v;
+  v.sq = sq.data(), v.eu = eu.data(), v.er = er.data(), v.ev = ev.data(), v.n = 100;
+  const AmlesacScorer::Support wide = AmlesacScorer(Eigen::Matrix3d::Identity(), nu, 200, 0.05, 100).Score(v);
+  int within = 0;  // |e|^2 < 30.2, the nominal posterior-1/2 radius
+  for (double q : sq) within += q < 2 * std::log(nu / std::pow(2 * M_PI, 1.5));
+  EXPECT_GT(wide.gamma, 0.8);
+  EXPECT_EQ(wide.nominal_inliers, within);
+  EXPECT_LT(within, 25);
+  EXPECT_DOUBLE_EQ(AmlesacScorer(Eigen::Matrix3d::Identity(), nu, 200, 0.05, 100).InlierRatio(wide, 100), within / 100.0);
+}
+
 TEST(ScorerFormulas, MagsacPlusPlusSumsItsLossOverTheRows) {
   // The support is sum_i w_i rho(|e_i|^2) of the marginalised loss (robust/magsac.h), from a table (relative
   // error < 1e-5); num_inliers the rows below the cut (kq sigma_max)^2.

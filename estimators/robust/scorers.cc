@@ -173,8 +173,10 @@ AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
   auto compute_ratios = [&](const Eigen::Matrix3d& S) {
     GaussianUniformRatios(r, S.inverse(), log_nu_ - 1.5 * kLog2Pi - 0.5 * std::log(S.determinant()), ratio);
   };
+  int nominal_inliers = -1;
   for (int it = 0; it < em_iterations_; ++it) {
     compute_ratios(sigma);
+    if (it == 0) nominal_inliers = static_cast<int>(std::count_if(ratio, ratio + r.n, [](double x) { return x > 1.0; }));
     double sz = 0, s00 = 0, s01 = 0, s02 = 0, s11 = 0, s12 = 0, s22 = 0;
     for (int i = 0; i < r.n; ++i) {
       const double z = gamma * ratio[i] / (gamma * ratio[i] + 1.0 - gamma);
@@ -200,9 +202,11 @@ AmlesacScorer::Support AmlesacScorer::Score(const ResidualView& r) {
     if (done) break;
   }
   compute_ratios(sigma);
+  if (nominal_inliers < 0) nominal_inliers = static_cast<int>(std::count_if(ratio, ratio + r.n, [](double x) { return x > 1.0; }));
   Support s;
   s.gamma = gamma;
   s.sigma = sigma;
+  s.nominal_inliers = nominal_inliers;
   MixtureCost(r, ratio, gamma, log_nu_, &s.cost, &s.num_inliers);
   return s;
 }

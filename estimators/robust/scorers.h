@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -125,13 +126,21 @@ class AmlesacScorer {
     double gamma = 0.5;
     Eigen::Matrix3d sigma = Eigen::Matrix3d::Identity();
     int num_inliers = 0;
+    // Rows with posterior > 1/2 under the starting sigma0 and gamma = 1/2 (the EM's first E-step): the support
+    // at the nominal noise, which the hypothesis cannot inflate.
+    int nominal_inliers = 0;
   };
   AmlesacScorer(const Eigen::Matrix3d& sigma0, double volume_nu, int em_iterations, double min_sigma_px,
                 int n);
   Support Score(const ResidualView& r);
   static bool IsLeftBetter(const Support& a, const Support& b) { return a.cost < b.cost; }
   void OnNewBest(const Support&) {}
-  double InlierRatio(const Support& s, int) const { return s.gamma; }
+  // The adaptive stopping rule's w: gamma, but never more than the nominal support. A wrong hypothesis (one on
+  // a moving cluster) can fit itself a sigma large enough to call most rows inliers (gamma 0.82 with
+  // sigma^2 = 670 px^2 on kitti_calibrated), and gamma^4 then stopped the loop after 12 samples.
+  double InlierRatio(const Support& s, int n) const {
+    return std::min(s.gamma, static_cast<double>(s.nominal_inliers) / n);
+  }
   double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
   void Describe(const Support& s, InitReport* report) const;
   FittedNoiseModel Fitted(const Support& s, double) const { return GaussianUniform{s.sigma, s.gamma, nu_}; }
