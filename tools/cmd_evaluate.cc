@@ -25,11 +25,19 @@ int RunEvaluate(const std::string& gt_path, const std::string& est_path, const s
   const eval::KittiResult k = eval::KittiOdometryError(gt, est, lengths);
   // No segment is no score: a 0.0 would read as a perfect one.
   if (k.segments == 0) {
-    const double path = eval::TrajectoryDistances(gt).back();
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "the %.2f m path holds no segment of these lengths (shortest %.3g m); give "
-                                   "shorter ones, e.g. --lengths %.3g,%.3g,%.3g",
-                  path, *std::min_element(lengths.begin(), lengths.end()), path / 8, path / 4, path / 2);
+    const double path = eval::TrajectoryDistances(gt).back(), step = eval::LongestStep(gt);
+    char buf[256];
+    if (!(path > 0))
+      std::snprintf(buf, sizeof buf, "the ground truth does not move (a 0 m path): the KITTI metric needs a path; "
+                                     "ATE and RPE need none");
+    else if (path / 2 < step)
+      std::snprintf(buf, sizeof buf, "the %.2f m path holds no segment of these lengths, and none would be meaningful: "
+                                     "a length must span its longest step (%.3g m) and fit in the path",
+                    path, step);
+    else
+      std::snprintf(buf, sizeof buf, "the %.2f m path holds no segment of these lengths (a length must be at least its "
+                                     "longest step, %.3g m, and fit in the path); e.g. --lengths %.3g,%.3g",
+                    path, step, std::max(step, path / 4), path / 2);
     throw io::InputError("--lengths '" + lengths_text + "': " + buf);
   }
   const eval::TrajectoryErrors t = eval::CompareTrajectories(gt, est);
@@ -42,6 +50,7 @@ int RunEvaluate(const std::string& gt_path, const std::string& est_path, const s
   for (const auto& pl : k.per_length)
     j["per_length"].push_back({{"length_m", pl.length},
                                {"segments", pl.segments},
+                               {"shorter_than_a_step", pl.shorter_than_a_step},
                                // null, not 0, for a length with no segment
                                {"t_err_percent", pl.segments ? nlohmann::json(pl.t_err_percent) : nullptr},
                                {"r_err_deg_per_m", pl.segments ? nlohmann::json(pl.r_err_deg_per_m) : nullptr}});

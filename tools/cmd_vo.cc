@@ -75,18 +75,31 @@ nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, con
   j["trans_err_mm_ci95"] = ci(t);
   j["rot_err_deg_mean"] = r.mean;
   j["rot_err_deg_ci95"] = ci(r);
-  // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path.
+  // The KITTI lengths when the path is long enough; otherwise 1/8, 1/4 and 1/2 of the path, those that span
+  // the longest step (eval::KittiOdometryError evaluates no shorter one). No length left: the metric is null,
+  // with the reason.
   const double path = eval::TrajectoryDistances(world_from_cam_truth).back();
-  std::vector<double> lengths =
-      path >= 200 ? eval::KittiLengths() : std::vector<double>{path / 8, path / 4, path / 2};
-  if (path > 0 && world_from_cam_truth.size() == result.world_from_cam.size()) {
-    const eval::KittiResult k =
-        eval::KittiOdometryError(world_from_cam_truth, result.world_from_cam, lengths);
+  const double step = eval::LongestStep(world_from_cam_truth);
+  std::vector<double> lengths;
+  for (double L : path >= 200 ? eval::KittiLengths() : std::vector<double>{path / 8, path / 4, path / 2})
+    if (eval::SpansAStep(L, step)) lengths.push_back(L);
+  if (world_from_cam_truth.size() == result.world_from_cam.size()) {
     j["path_m"] = path;
     j["kitti_lengths_m"] = lengths;
+    j["kitti_segments"] = 0;
+    const eval::KittiResult k = lengths.empty()
+                                    ? eval::KittiResult{}
+                                    : eval::KittiOdometryError(world_from_cam_truth, result.world_from_cam, lengths);
     j["kitti_segments"] = k.segments;
-    if (k.segments > 0)
+    if (k.segments > 0) {
       j["kitti_t_err_percent"] = k.t_err_percent, j["kitti_r_err_deg_per_m"] = k.r_err_deg_per_m;
+    } else {
+      j["kitti_t_err_percent"] = nullptr, j["kitti_r_err_deg_per_m"] = nullptr;
+      char why[160];
+      std::snprintf(why, sizeof why, "the %.3g m path in steps of up to %.3g m holds no segment that spans a step",
+                    path, step);
+      j["kitti_null_reason"] = path > 0 ? why : "the ground truth does not move";
+    }
   }
   return j;
 }
@@ -98,7 +111,9 @@ void PrintAgainstTruth(const nlohmann::json& j) {
       "(mean, 95%% CI)\n",
       j["pairs"].get<int>(), j["trans_err_mm_mean"].get<double>(), ci("trans_err_mm_ci95"),
       j["rot_err_deg_mean"].get<double>(), ci("rot_err_deg_ci95"));
-  if (j.contains("kitti_t_err_percent")) {
+  if (j.contains("kitti_null_reason"))
+    std::printf("  KITTI metric: none (%s)\n", j["kitti_null_reason"].get<std::string>().c_str());
+  else if (j.contains("kitti_t_err_percent")) {
     const auto& L = j["kitti_lengths_m"];
     std::printf("  KITTI metric (lengths %.3g..%.3g m, path %.1f m): %.3f %%, %.5f deg/m over %d segments\n",
                 L.front().get<double>(), L.back().get<double>(), j["path_m"].get<double>(),

@@ -19,8 +19,10 @@ SampleStats Describe(std::vector<double> v) {
   for (double x : v) s.mean += x / n, s.rmse += x * x / n;
   s.rmse = std::sqrt(s.rmse);
   for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
-  s.sd = n > 1 ? std::sqrt(s.sd / (n - 1)) : 0.0;
-  s.ci = n > 1 ? T975(n - 1) * s.sd / std::sqrt(n) : 0.0;
+  // One sample has no spread to measure: its sd and CI are undefined (NaN: "nan" in a CSV, null in JSON),
+  // never 0, which would read as an exact, significant mean.
+  s.sd = n > 1 ? std::sqrt(s.sd / (n - 1)) : NAN;
+  s.ci = n > 1 ? T975(n - 1) * s.sd / std::sqrt(n) : NAN;
   std::sort(v.begin(), v.end());
   s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   return s;

@@ -11,8 +11,9 @@ double T975(int dof);
 
 struct SampleStats {
   int n = 0;
-  double mean = 0, median = 0, rmse = 0, sd = 0;
-  double ci = 0;  // half-width of the mean's 95% CI, T975(n - 1) sd / sqrt(n); 0 for n < 2
+  double mean = 0, median = 0, rmse = 0;
+  double sd = 0;  // NaN for n < 2
+  double ci = 0;  // half-width of the mean's 95% CI, T975(n - 1) sd / sqrt(n); NaN for n < 2
 };
 SampleStats Describe(std::vector<double> v);
 

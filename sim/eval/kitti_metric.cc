@@ -50,6 +50,17 @@ std::vector<double> TrajectoryDistances(const std::vector<Rigid3>& poses) {
   return dist;
 }
 
+double LongestStep(const std::vector<Rigid3>& poses) {
+  double longest = 0;
+  for (size_t i = 1; i < poses.size(); ++i)
+    longest = std::max(longest, (poses[i].translation - poses[i - 1].translation).norm());
+  return longest;
+}
+
+bool SpansAStep(double length, double longest_step) {
+  return length > 0 && length >= longest_step * (1 - 1e-9);  // a length of exactly one step is one (round-off)
+}
+
 int LastFrameFromSegmentLength(const std::vector<double>& dist, int first_frame, double length) {
   for (size_t i = first_frame; i < dist.size(); ++i)
     if (dist[i] > dist[first_frame] + length) return static_cast<int>(i);
@@ -64,13 +75,16 @@ KittiResult KittiOdometryError(const std::vector<Rigid3>& gt, const std::vector<
   constexpr int kStepSize = 10;  // the devkit evaluates every 10th frame
   KittiResult result;
   const std::vector<double> dist = TrajectoryDistances(gt);
+  const double longest_step = LongestStep(gt);
   for (double length : lengths) {
     KittiResult::PerLength pl;
     pl.length = length;
+    pl.shorter_than_a_step = !SpansAStep(length, longest_step);
     result.per_length.push_back(pl);
   }
   for (int first = 0; first < static_cast<int>(gt.size()); first += kStepSize) {
     for (size_t li = 0; li < lengths.size(); ++li) {
+      if (result.per_length[li].shorter_than_a_step) continue;
       const double len = lengths[li];
       const int last = LastFrameFromSegmentLength(dist, first, len);
       if (last == -1) continue;

@@ -5,6 +5,10 @@
 // segment). Error pose E = (P_f^-1 P_l)^-1 (G_f^-1 G_l); rotation error acos(clamp((tr(R_E) - 1)/2, -1, 1))
 // and translation error |t_E|, both divided by L. The reported figure is the mean over ALL segments of all
 // lengths (x 100 for %, x 180/pi for deg/m).
+//
+// Beyond the devkit: a length shorter than the ground truth's longest step is not evaluated (its segments end
+// up to a whole step past L, and t_err / L then reads up to (step / L) times too high: a 1-pair sequence gave
+// 1.33% for a 0.30% error). On KITTI's 100-800 m lengths this never applies.
 #pragma once
 
 #include <string>
@@ -38,6 +42,7 @@ struct KittiResult {
     int segments = 0;
     double t_err_percent = 0;
     double r_err_deg_per_m = 0;
+    bool shorter_than_a_step = false;  // not evaluated (segments = 0): see above
   };
   std::vector<PerLength> per_length;  // one per requested length (segments = 0 when the path is shorter)
   std::vector<SegmentError> errors;
@@ -50,5 +55,9 @@ KittiResult KittiOdometryError(const std::vector<Rigid3>& gt, const std::vector<
 // Cumulative path length along poses (dist[0] = 0), and the devkit's segment end rule (-1: none).
 std::vector<double> TrajectoryDistances(const std::vector<Rigid3>& poses);
 int LastFrameFromSegmentLength(const std::vector<double>& dist, int first_frame, double length);
+// The longest distance between two consecutive poses (0 for fewer than 2).
+double LongestStep(const std::vector<Rigid3>& poses);
+// Whether a segment length is evaluated: at least the longest step (to 1e-9 relative).
+bool SpansAStep(double length, double longest_step);
 
 }  // namespace noisevo::eval
