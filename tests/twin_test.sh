@@ -62,9 +62,31 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 names = [r["variant"] for r in rows]
 assert names == ["reference"] + ["twin_with_reference_" + f for f in
                                  ("noise", "calibration", "outliers", "rows", "depth")] + ["twin_without_tracks"], names
+ref = rows[0]
 for r in rows:
     assert r["config"] == "msac/ba" and float(r["trans_err_mm"]) > 0, r
-    assert math.isfinite(float(r["share_of_gap"])), r
+    # A share of a gap is defined where the gap's 95% CI excludes 0, and is empty (n/a) where it does not.
+    gap = float(r["twin_trans_err_mm"]) - float(ref["trans_err_mm"])
+    assert r["share_of_gap"] == "" or math.isfinite(float(r["share_of_gap"])), r
+    if r["share_of_gap"] == "" and r is not ref:
+        assert abs(gap) <= 2 * float(ref["trans_err_mm_ci95"]) + 1e-9 or not math.isfinite(gap), r
+PY
+# The twin's own scenario as the reference: every factor is the twin itself (the same numbers), and the gap,
+# zero, has no shares ("n/a" on the terminal, empty in factors.csv), nothing like -nan% or inf.
+check twin_self_reference 0 "$noisevo" twin --sequence "$work/base" --out "$work/twself" --trials 2 --configs msac/ba \
+  --calibration none --reference "$work/twf/twin.yaml"
+grep -q "nan\|inf" "$work/twself/factors.csv" && fail "twin_self_reference: factors.csv has nan or inf"
+grep -q "(n/a)" "$work/out" || fail "twin_self_reference: the terminal should say n/a for a zero gap"
+"$python" - "$work/twself/factors.csv" "$work/twself/comparison.csv" <<'PY' || fail "twin_self_reference factors"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+twin = float(next(csv.DictReader(open(sys.argv[2])))["twin_trans_err_mm"])
+names = [r["variant"] for r in rows]
+assert "twin_with_reference_depth" in names, names  # its own points scene: the depth factor is defined
+for r in rows:
+    if r["variant"] != "twin_without_tracks":
+        assert abs(float(r["trans_err_mm"]) - twin) < 1e-3, (r, twin)  # the twin itself, unchanged
+    assert r["share_of_gap"] == "", r
 PY
 # Bad inputs: exit 2, one line naming the flag; nothing written.
 check trials_1 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --trials 1

@@ -44,9 +44,17 @@ void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b
   const int n = static_cast<int>(s.left.size());
   *a = first;
   *b = last < 0 ? n - 1 : last;
-  if (*a < 0 || *b >= n || *b <= *a)
-    throw io::InputError("--first/--last: [" + std::to_string(*a) + ", " + std::to_string(*b) +
-                         "] is outside the " + std::to_string(n) + " frames of " + s.directory);
+  // Each way the range can be wrong, said as it is (a reversed range is not "outside").
+  if (last < -1) throw io::InputError("--last: " + std::to_string(last) + " is not a frame (-1: the last)");
+  if (*a < 0 || *a >= n)
+    throw io::InputError("--first: " + std::to_string(*a) + " is outside the frames 0.." + std::to_string(n - 1) +
+                         " of " + s.directory);
+  if (*b >= n)
+    throw io::InputError("--last: " + std::to_string(*b) + " is outside the frames 0.." + std::to_string(n - 1) +
+                         " of " + s.directory);
+  if (*b <= *a)
+    throw io::InputError("--first/--last: " + std::to_string(*a) + ".." + std::to_string(*b) +
+                         " holds no pair (--last must be after --first)");
 }
 
 // Feature tracks over frames. A track links a feature's temporal matches: a match whose frame k-1 feature was
@@ -110,6 +118,7 @@ frontend::KittiSequence Open(const FrontendFlags& f) {
   if (!f.tsukuba_root.empty()) return frontend::OpenTsukubaSequence(f.tsukuba_root, f.illumination);
   if (f.kitti_root.empty())
     throw io::InputError("give --kitti ROOT --seq NN or --tsukuba ROOT [--illumination NAME]");
+  if (f.seq.empty()) throw io::InputError("--kitti: give --seq NN too (the sequence, e.g. 06)");
   return frontend::OpenKittiSequence(f.kitti_root, f.seq);
 }
 
@@ -152,11 +161,13 @@ int RunMatches(const FrontendFlags& f) {
   return 0;
 }
 
-RealMatches LoadFrontendMatches(const FrontendFlags& f, int row_every) {
+RealMatches LoadFrontendMatches(const FrontendFlags& f, int row_every, bool require_truth) {
   CheckFrontend(f.options);
   const frontend::KittiSequence s = Open(f);
   int a, b;
   Range(s, f.first, f.last, &a, &b);
+  if (require_truth && s.ground_truth.empty())  // refused before the front end runs
+    throw io::InputError(s.directory + ": no ground truth (poses/NN.txt) for this sequence");
   RealMatches real;
   real.source = s.directory;
   real.rig = s.rig;

@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "estimators/vo/stereo_vo.h"
@@ -152,8 +153,43 @@ void ParallelFor(int n, int threads, const char* what, F job) {
 // correlation along its tracks.
 constexpr const char* kFactors[] = {"noise", "calibration", "outliers", "rows", "depth", "tracks"};
 
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+// An empty CSV field and a JSON null for what is not defined (a CI from one sample, a share of no gap).
+std::string FixedOrEmpty(double v, int digits) { return std::isfinite(v) ? Fixed(v, digits) : std::string(); }
+nlohmann::json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// Whether the reference's value of `factor` is the twin's own: the twin with that part replaced by the
+// reference's writes the same scenario and points. Such a factor is the twin itself, unchanged (a resampled copy
+// of the same outlier rate, rows per pair or depths would only add noise to a gap of zero).
+bool FactorIsTheTwins(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref) {
+  sim::Scenario v = twin;
+  if (factor == "noise") v.noise = ref.noise;
+  if (factor == "calibration") v.bias = ref.bias;
+  if (factor == "outliers") v.outliers = ref.outliers;
+  if (factor == "rows") v.scene.points_per_pair = ref.scene.points_per_pair;
+  if (factor == "depth") {
+    v.scene = ref.scene;
+    v.scene.points_file = twin.scene.points_file;  // where the points came from is not the scene
+  }
+  if (factor == "tracks") return false;  // the twin without its tracks' correlation, whatever the reference
+  return io::ScenarioToYaml(v) == io::ScenarioToYaml(twin) &&
+         io::FormatScenePoints(v.scene.points) == io::FormatScenePoints(twin.scene.points);
+}
+
+// The depth factor needs the reference's depth along a ray: a points scene has none (its points are its own
+// sequence's), so from a points reference that is not the twin's own scene the factor is not defined.
+bool FactorDefined(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref) {
+  return factor != std::string("depth") || ref.scene.type != sim::SceneType::kPoints ||
+         FactorIsTheTwins(factor, twin, ref);
+}
+
 sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref,
                             const std::vector<Rigid3>& world_from_cam) {
+  if (FactorIsTheTwins(factor, twin, ref)) return twin;
   sim::Scenario v = twin;
   std::vector<sim::ScenePoint>& points = v.scene.points;
   const int pairs = static_cast<int>(world_from_cam.size()) - 1;
@@ -239,11 +275,6 @@ sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin
   return v;
 }
 
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 // Real against twin per configuration, as grouped bars with the twin's 95% CI (an SVG: no plotting library).
 std::string FigureSvg(const std::string& title, const std::vector<std::string>& names, const std::vector<double>& real,
@@ -338,6 +369,7 @@ GapStudy RunGapStudy(sim::Scenario ref, const sim::Scenario& twin, const std::ve
   std::vector<sim::SequenceSimulator> simulators;
   simulators.emplace_back(ref);
   for (const char* f : kFactors) {
+    if (!FactorDefined(f, twin, ref)) continue;
     // Without tracks is not the reference's value (it has tracks too) but the twin without the correlation.
     variants.push_back(std::string(f) == "tracks" ? "twin_without_tracks" : std::string("twin_with_reference_") + f);
     simulators.emplace_back(FactorVariant(f, twin, ref, world_from_cam));
@@ -362,13 +394,16 @@ GapStudy RunGapStudy(sim::Scenario ref, const sim::Scenario& twin, const std::ve
     std::snprintf(head, sizeof head, "    %-34s", variants[v].c_str());
     std::string line = head;
     for (size_t c = 0; c < configs.size(); ++c) {
-      const SampleStats st = cell(v, c);
-      const double twin_mean = Describe(twin_mm[c]).mean, reference_mean = cell(0, c).mean;
-      const double share = (twin_mean - st.mean) / (twin_mean - reference_mean);
-      g.csv += variants[v] + "," + configs[c].name + "," + Fixed(st.mean, 4) + "," + Fixed(st.ci, 4) + "," +
-               Fixed(twin_mean, 4) + "," + Fixed(share, 4) + "\n";
-      per[configs[c].name] = {{"trans_err_mm", st.mean}, {"ci95", st.ci}, {"share_of_gap", share}};
-      line += "  " + configs[c].name + " " + Fixed(st.mean, 2) + (v ? " (" + Fixed(100 * share, 0) + "%)" : "");
+      const SampleStats st = cell(v, c), twin_stats = Describe(twin_mm[c]), reference_stats = cell(0, c);
+      const double gap = twin_stats.mean - reference_stats.mean;
+      // A share of a gap that its own 95% CI does not separate from 0 means nothing: n/a (empty, null).
+      const bool has_gap = std::abs(gap) > std::hypot(twin_stats.ci, reference_stats.ci) && std::isfinite(gap);
+      const double share = has_gap ? (twin_stats.mean - st.mean) / gap : NAN;
+      g.csv += variants[v] + "," + configs[c].name + "," + Fixed(st.mean, 4) + "," + FixedOrEmpty(st.ci, 4) + "," +
+               Fixed(twin_stats.mean, 4) + "," + FixedOrEmpty(share, 4) + "\n";
+      per[configs[c].name] = {{"trans_err_mm", st.mean}, {"ci95", JsonNumber(st.ci)}, {"share_of_gap", JsonNumber(share)}};
+      line += "  " + configs[c].name + " " + Fixed(st.mean, 2) +
+              (v ? (has_gap ? " (" + Fixed(100 * share, 0) + "%)" : " (n/a)") : "");
     }
     g.json[variants[v]] = per;
     g.text += line + "\n";
@@ -398,11 +433,15 @@ int RunTwin(const TwinFlags& flags) {
     configs.push_back(ParseConfig(c, flags.seed));
   }
   const int threads = flags.threads > 0 ? flags.threads : std::max(1u, std::thread::hardware_concurrency());
+  // Every input that can be refused cheaply is read before the front end and the fits run.
+  std::optional<sim::Scenario> reference_scenario;
+  if (!flags.reference.empty()) reference_scenario = io::LoadScenarioFile(flags.reference);
   io::StagedDirectory staged(flags.out, "twin.yaml");  // refuses a --out that is someone else's folder, before any work
   const fs::path dir = staged.path();
 
   // 1. The real matches, once.
-  const RealMatches real = kitti ? LoadFrontendMatches(flags.frontend, kRowEvery) : LoadMatchesFolder(flags.sequence);
+  const RealMatches real =
+      kitti ? LoadFrontendMatches(flags.frontend, kRowEvery, /*require_truth=*/true) : LoadMatchesFolder(flags.sequence);
   if (real.truth.empty()) throw io::InputError(real.source + ": the twin needs the ground truth (poses/NN.txt)");
   if (real.truth.size() != real.pairs.size() + 1)
     throw io::InputError(real.source + ": " + std::to_string(real.truth.size()) + " poses for " +
@@ -537,7 +576,7 @@ int RunTwin(const TwinFlags& flags) {
     std::vector<std::vector<double>> twin_mm(configs.size());
     for (size_t c = 0; c < configs.size(); ++c)
       for (int t = 1; t < per_config; ++t) twin_mm[c].push_back(errors[c * per_config + t].trans_mm);
-    gap = RunGapStudy(io::LoadScenarioFile(flags.reference), s, configs, twin_mm, flags.trials, threads);
+    gap = RunGapStudy(*reference_scenario, s, configs, twin_mm, flags.trials, threads);
   }
   const auto t_factors = Clock::now();
 
@@ -551,11 +590,14 @@ int RunTwin(const TwinFlags& flags) {
   std::vector<double> real_bar, twin_bar, twin_ci;
   std::printf("twin of %s: %zu pairs, %d rows (%d dropped), %d inliers, %d tracks of >= 2 pairs\n", source.c_str(),
               real.pairs.size(), geometry.rows, geometry.dropped, geometry.inliers, geometry.tracks);
-  std::printf("  noise %s, sigma %.3f px at the centre, radial gain %.3f; outliers %.1f%% (uniform %d, near miss %d, "
-              "wrong disparity %d)\n",
-              flags.noiseless ? "none (noiseless)" : noise.family.Name().c_str(), flags.noiseless ? 0.0 : noise.noise.sigma_px,
-              flags.noiseless ? 0.0 : noise.noise.radial_gain, 100 * s.outliers.rate, geometry.uniform, geometry.near_miss,
-              geometry.wrong_disparity);
+  if (flags.noiseless)  // the real rows' outlier kinds are not simulated: the twin has none
+    std::printf("  noise none (noiseless); outliers none (the real sequence's %d are left out)\n",
+                geometry.uniform + geometry.near_miss + geometry.wrong_disparity);
+  else
+    std::printf("  noise %s, sigma %.3f px at the centre, radial gain %.3f; outliers %.1f%% (uniform %d, near miss %d, "
+                "wrong disparity %d)\n",
+                noise.family.Name().c_str(), noise.noise.sigma_px, noise.noise.radial_gain, 100 * s.outliers.rate,
+                geometry.uniform, geometry.near_miss, geometry.wrong_disparity);
   std::printf("  calibration: border disparity %.2f px, step scale %.2f (baseline %+.4f m); real step ratio %.4f "
               "(%.4f with the weights)\n",
               chosen_b, chosen_s, s.bias.baseline_m, real_reference.step_ratio, real_reference_viso2.step_ratio);
@@ -575,7 +617,7 @@ int RunTwin(const TwinFlags& flags) {
     io::WriteFileAtomic(dir / rel, io::FormatPoses(real_poses[c]));
     const double ratio = tt.mean / r.trans_mm;
     csv += configs[c].name + "," + Fixed(r.trans_mm, 4) + "," + Fixed(r.rot_deg, 6) + "," + Fixed(tt.mean, 4) + "," +
-           Fixed(tt.ci, 4) + "," + Fixed(tr.mean, 6) + "," + Fixed(ratio, 4) + "," + Fixed(r.step_ratio, 5) + "," +
+           FixedOrEmpty(tt.ci, 4) + "," + Fixed(tr.mean, 6) + "," + Fixed(ratio, 4) + "," + Fixed(r.step_ratio, 5) + "," +
            Fixed(ts.mean, 5) + "," + std::to_string(r.failed) + "," + Fixed(tf.mean, 2) + "," + rel + "\n";
     configs_json[configs[c].name] = {{"real_trans_err_mm", r.trans_mm}, {"real_rot_err_deg", r.rot_deg},
                                      {"real_step_ratio", r.step_ratio}, {"twin_trans_err_mm", t_mm},
@@ -591,7 +633,7 @@ int RunTwin(const TwinFlags& flags) {
   // difference have the same sign?
   std::string ranking =
       "config_a,config_b,real_diff_mm,real_diff_ci95,twin_diff_mm,twin_diff_ci95,real_separated,twin_agrees\n";
-  int separated = 0, agree = 0;
+  int separated = 0, agree = 0, undefined = 0;
   std::string disagreements;
   for (size_t a = 0; a < configs.size(); ++a) {
     for (size_t b = a + 1; b < configs.size(); ++b) {
@@ -602,21 +644,28 @@ int RunTwin(const TwinFlags& flags) {
       for (int t = 1; t < per_config; ++t)
         twin_diff.push_back(errors[a * per_config + t].trans_mm - errors[b * per_config + t].trans_mm);
       const SampleStats rd = Describe(real_diff), td = Describe(twin_diff);
-      const bool sep = std::abs(rd.mean) > rd.ci;
+      // Fewer than two pairs give no CI (NaN): not separated, and the row says so with empty fields.
+      const bool defined = std::isfinite(rd.ci);
+      const bool sep = defined && std::abs(rd.mean) > rd.ci;
+      undefined += !defined;
       const bool same = (rd.mean > 0) == (td.mean > 0);
       separated += sep;
       agree += sep && same;
       if (sep && !same) disagreements += " " + configs[a].name + " vs " + configs[b].name + ";";
-      ranking += configs[a].name + "," + configs[b].name + "," + Fixed(rd.mean, 4) + "," + Fixed(rd.ci, 4) + "," +
-                 Fixed(td.mean, 4) + "," + Fixed(td.ci, 4) + "," + (sep ? "1" : "0") + "," + (sep ? (same ? "1" : "0") : "") +
-                 "\n";
+      ranking += configs[a].name + "," + configs[b].name + "," + Fixed(rd.mean, 4) + "," + FixedOrEmpty(rd.ci, 4) + "," +
+                 Fixed(td.mean, 4) + "," + FixedOrEmpty(td.ci, 4) + "," + (defined ? (sep ? "1" : "0") : "") + "," +
+                 (sep ? (same ? "1" : "0") : "") + "\n";
     }
   }
   io::WriteFileAtomic(dir / "ranking.csv", ranking);
   std::fputs(gap.text.c_str(), stdout);
-  std::printf("  ranking: the real CIs separate %d of %zu pairs of configurations; the twin ranks %d of them the same%s%s\n",
-              separated, configs.size() * (configs.size() - 1) / 2, agree, disagreements.empty() ? "" : ", not:",
-              disagreements.c_str());
+  if (undefined > 0)
+    std::printf("  ranking: no real CI from %zu pair%s (a CI needs two): no pair of configurations is separated\n",
+                real.pairs.size(), real.pairs.size() == 1 ? "" : "s");
+  else
+    std::printf("  ranking: the real CIs separate %d of %zu pairs of configurations; the twin ranks %d of them the same%s%s\n",
+                separated, configs.size() * (configs.size() - 1) / 2, agree, disagreements.empty() ? "" : ", not:",
+                disagreements.c_str());
   io::WriteFileAtomic(dir / "twin_real_vs_twin.svg",
                       FigureSvg("real frames against their twin: " + source, names,
                                 real_bar, twin_bar, twin_ci));

@@ -109,7 +109,7 @@ struct RealMatches {
   std::vector<double> row_dv, row_ul;
 };
 // The front end over a KITTI (or New Tsukuba) sequence, frames [first, last].
-RealMatches LoadFrontendMatches(const FrontendFlags& flags, int row_every);
+RealMatches LoadFrontendMatches(const FrontendFlags& flags, int row_every, bool require_truth = false);
 
 // `noisevo twin`: the simulated twin of a real sequence (tools/cmd_twin.cc, docs/real-sequences.md#the-twin).
 struct TwinFlags {
