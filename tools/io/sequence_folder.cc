@@ -97,11 +97,32 @@ StereoRig ReadSequenceRig(const fs::path& dir) {
 }
 
 int CountSequencePairs(const fs::path& dir) {
-  char name[32];
-  for (int k = 1;; ++k) {
-    std::snprintf(name, sizeof name, "%06d.csv", k);
-    if (!fs::exists(dir / "matches" / name)) return k - 1;
+  // Every matches/NNNNNN.csv present (six digits, k >= 1): a gap in 1..max is an error naming the first missing
+  // file, so that no pair after it is dropped silently.
+  const fs::path matches = dir / "matches";
+  if (!fs::is_directory(matches)) throw InputError(matches.string() + ": not a folder");
+  int count = 0, last = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(matches)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() != 10 || name.compare(6, 4, ".csv") != 0 ||
+        !std::all_of(name.begin(), name.begin() + 6, [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    const int k = std::stoi(name.substr(0, 6));
+    if (k == 0) throw InputError((matches / name).string() + ": pair files start at 000001.csv");
+    ++count;
+    last = std::max(last, k);
   }
+  if (count == last) return count;
+  char name[32];
+  for (int k = 1; k <= last; ++k) {
+    std::snprintf(name, sizeof name, "%06d.csv", k);
+    if (!fs::exists(matches / name)) {
+      char have[32];
+      std::snprintf(have, sizeof have, "%06d.csv", last);
+      throw InputError((matches / name).string() + ": missing (the folder has pair files up to " + have + ")");
+    }
+  }
+  return count;
 }
 
 }  // namespace noisevo::io
