@@ -62,23 +62,6 @@ SequenceRow SequenceRowOf(int config, int trial, const std::vector<Rigid3>& trut
   return r;
 }
 
-// Hidden temporary files of WriteFileAtomic (".NAME.tmp-PID-N") left by a process that was killed (kill -9,
-// power loss): removed when their process is gone from this machine or they are older than 10 minutes (a
-// write takes milliseconds), so a live writer sharing the folder (another shard) is never disturbed.
-void RemoveOrphanedTemporaries(const fs::path& dir) {
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    const size_t tag = name.find(".tmp-");
-    if (name.empty() || name[0] != '.' || tag == std::string::npos) continue;
-    const long pid = std::strtol(name.c_str() + tag + 5, nullptr, 10);
-    const bool dead = pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
-    std::error_code age_ec;
-    const auto age = fs::file_time_type::clock::now() - fs::last_write_time(entry.path(), age_ec);
-    if (dead || (!age_ec && age > std::chrono::minutes(10))) fs::remove(entry.path(), ec);
-  }
-}
-
 // A sweep folder of ours, for this sweep: resume; of another sweep: refuse; someone else's: refuse.
 void PrepareOutput(const Sweep& s, const fs::path& out) {
   try {
@@ -87,8 +70,8 @@ void PrepareOutput(const Sweep& s, const fs::path& out) {
     // A read-only, full or unreachable folder is the user's to fix: exit 2, naming it.
     throw io::InputError(out.string() + ": cannot be used as the output folder: " + e.code().message());
   }
-  RemoveOrphanedTemporaries(out);
-  RemoveOrphanedTemporaries(out / "cells");
+  io::RemoveOrphanedTemporaries(out);
+  io::RemoveOrphanedTemporaries(out / "cells");
 }
 
 void PrepareOutputFolder(const Sweep& s, const fs::path& out) {

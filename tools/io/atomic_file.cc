@@ -3,6 +3,10 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 
@@ -26,7 +30,42 @@ std::string HiddenSibling(const fs::path& p, const char* tag) {
   return name;
 }
 
+// Whether the process whose id a hidden sibling's UNIQUE starts with is gone from this machine.
+bool WriterIsGone(const std::string& name, size_t tag_end) {
+  const long pid = std::strtol(name.c_str() + tag_end, nullptr, 10);
+  return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
 }  // namespace
+
+void RemoveOrphanedTemporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const size_t tag = name.find(".tmp-");
+    if (name.empty() || name[0] != '.' || tag == std::string::npos) continue;
+    std::error_code age_ec;
+    const auto age = fs::file_time_type::clock::now() - fs::last_write_time(entry.path(), age_ec);
+    if (WriterIsGone(name, tag + 5) || (!age_ec && age > std::chrono::minutes(10))) fs::remove(entry.path(), ec);
+  }
+}
+
+void RemoveOrphanedStaging(const fs::path& destination) {
+  const fs::path parent = destination.has_parent_path() ? destination.parent_path() : fs::path(".");
+  const std::string prefix = "." + destination.filename().string();
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    for (const char* tag : {".partial-", ".old-"}) {
+      const std::string t = tag;
+      if (name.compare(prefix.size(), t.size(), t) == 0 && WriterIsGone(name, prefix.size() + t.size())) {
+        std::error_code rm_ec;
+        fs::remove_all(entry.path(), rm_ec);
+      }
+    }
+  }
+}
 
 void WriteFileAtomic(const fs::path& path, const std::string& content) {
   std::error_code is_dir_ec;
@@ -67,6 +106,7 @@ StagedDirectory::StagedDirectory(fs::path destination, std::string marker_file)
   const fs::path parent = destination_.has_parent_path() ? destination_.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   if (ec) throw InputError(parent.string() + ": cannot create folder: " + ec.message());
+  RemoveOrphanedStaging(destination_);  // a killed run's (kill -9): its process is gone
   staging_ = parent / HiddenSibling(destination_, ".partial-");
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec) || ec)

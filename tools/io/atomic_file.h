@@ -11,6 +11,14 @@ namespace noisevo::io {
 // InputError naming the path when it cannot be written.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& content);
 
+// Hidden temporary files of WriteFileAtomic (".NAME.tmp-PID-N") in `dir` left by a process that was killed
+// (kill -9, power loss): removed when their process is gone from this machine or they are older than 10 minutes
+// (a write takes milliseconds), so a live writer sharing the folder (another shard) is never disturbed.
+void RemoveOrphanedTemporaries(const std::filesystem::path& dir);
+// The staging folders of `destination` (".NAME.partial-PID-N", ".NAME.old-PID-N") whose process is gone: what a
+// killed StagedDirectory leaves. A live run's are never touched (however long it runs).
+void RemoveOrphanedStaging(const std::filesystem::path& destination);
+
 // A folder that becomes `destination` only on Commit(). Until then everything is written under path(); if the
 // object is destroyed uncommitted (an exception, a failure), the staging folder is removed and `destination`
 // is untouched.
