@@ -216,8 +216,9 @@ std::vector<OptionDescriptor> BuildTable() {
     OptionDescriptor d;
     d.name = "iterations";
     d.type = OptionType::kInt;
-    d.applies_to = "hypothesise-and-test viso2";
-    d.help = "minimal samples drawn (the most, with --adaptive)";
+    d.applies_to = "hypothesise-and-test viso2 erode";
+    d.help = "minimal samples drawn (the most, with --adaptive); erode: its optimiser's iterations, as "
+             "erode_max_iterations";
     d.default_note = "viso2: 200, LIBVISO2's";
     d.get = [](const EO& o) { return OptionValue(static_cast<long long>(o.init.Iterations())); };
     d.set = [](const OptionValue& v, EO* o) {

@@ -168,7 +168,7 @@ InitReport RunScorer(const PreparedMatches& m, const InitReport& r, const InitOp
 
 InitReport RunErode(const PreparedMatches& m, InitReport r, const InitOptions& o) {
   const PseudoHuberResult ph =
-      MinimisePseudoHuber(m, Rigid3::Identity(), o.erode_b_px, o.erode_max_iterations);
+      MinimisePseudoHuber(m, Rigid3::Identity(), o.erode_b_px, o.iterations ? *o.iterations : o.erode_max_iterations);
   std::vector<double> sq(m.size());
   ComputeResiduals<false>(m, ph.curr_from_prev, sq.data());
   std::vector<char> mask(m.size());
@@ -226,6 +226,25 @@ std::string InitOptions::Check() const {
     return range("sigma_max", '(', 0, kMaxMagsacSigmaPx, "px", "the MAGSAC++ sigma_max ");
   if (magsac_irls_iterations < 0 || magsac_irls_iterations > 10000)
     return "magsac_irls_iterations: must be in [0, 10000]";
+  // Applicability: an option that the method (or another option) makes meaningless is refused, never ignored.
+  const bool sampled = method != InitMethod::kErode && method != InitMethod::kViso2;  // hypothesise-and-test
+  const InitOptions defaults;
+  if (!sampled && adaptive)
+    return std::string("adaptive: applies to the hypothesise-and-test scorers, not ") + ToString(method);
+  if (!sampled && solver != defaults.solver)
+    return std::string("solver: applies to the hypothesise-and-test scorers, not ") + ToString(method) +
+           (method == InitMethod::kViso2 ? " (its own 3-point Gauss-Newton)" : "");
+  // ERODE draws no samples: its iterations are its optimiser's (the report's `iterations` too), so --iterations
+  // sets them, as erode_max_iterations does; given both, they must not disagree.
+  if (method == InitMethod::kErode && iterations && erode_max_iterations != defaults.erode_max_iterations &&
+      *iterations != erode_max_iterations)
+    return "iterations: with erode it is the optimiser's cap, as erode_max_iterations; give one of them";
+  if (method == InitMethod::kErode && iterations && *iterations > 100000)
+    return "iterations: with erode (the optimiser's cap) must be in [1, 100000]";
+  if (!adaptive && stopping != defaults.stopping)
+    return "stopping: applies with adaptive (the adaptive rule), which is off";
+  if (!adaptive && confidence != defaults.confidence)
+    return "confidence: applies with adaptive (the adaptive termination's p), which is off";
   if ((sprt || sampling != Sampling::kUniform) && (method == InitMethod::kErode || method == InitMethod::kViso2))
     return std::string(sprt ? "sprt" : "sampling") + ": sprt and prosac apply to the hypothesise-and-test scorers, not " +
            ToString(method);

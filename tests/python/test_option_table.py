@@ -19,7 +19,8 @@ SRC = os.environ.get("NOISEVO_SOURCE", ".")
 # A value other than the default for each option, and what else it needs (autodiff needs the ceres back end).
 # Unlisted numbers are doubled, unlisted ints doubled, bools flipped, choices the first other value.
 OTHER = {"confidence": 0.99, "acransac_max_threshold": 10.0, "iterations": 300, "init": "ransac", "refine": "ba"}
-NEEDS = {"autodiff": {"backend": "ceres"}}
+# An option that applies only with another (docs/command-line.md#ranges) is set with it.
+NEEDS = {"autodiff": {"backend": "ceres"}, "stopping": {"adaptive": True}, "confidence": {"adaptive": True}}
 SKIP_VALUE = {"sampling"}  # prosac needs a descriptor distance per row: tests/prosac_sprt_test.cc
 
 
@@ -114,7 +115,7 @@ def test_a_value_reads_back_the_same_through_every_front_end(table, pair, tmp_pa
             extra.setdefault("iterations", 200)
         cli = ["estimate", "--calib", str(calib), "--matches", str(matches), "%s=%s" % (o["flag"], as_text(v))]
         for k, x in extra.items():
-            cli += ["--" + k.replace("_", "-"), as_text(x)]
+            cli += ["--%s=%s" % (k.replace("_", "-"), as_text(x))]
         r = run(*cli, check=False)
         assert r.returncode == 0, (o["name"], r.stderr)
         got = json.loads(r.stdout)["options"][o["name"]]
