@@ -4,6 +4,8 @@
 #include <glog/logging.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
+#include <charconv>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -11,21 +13,31 @@
 #include <string>
 
 #include "tools/commands.h"
+#include "tools/frontend/stereo_frontend.h"
 #include "tools/io/input_error.h"
 #include "tools/sweep.h"
 
 namespace noisevo::cli {
 namespace {
 
-// CLI11 reads "-1" into an unsigned 64-bit option as 2^64 - 1: a sign is refused before the conversion.
-const CLI::Validator kNoSign(
+// CLI11 reads "-1" into an unsigned 64-bit option as 2^64 - 1, and saturates a number past 2^64 - 1 to it, so
+// that different seeds would collide silently: the text must be digits and fit in 64 bits.
+const CLI::Validator kUint64Text(
     [](std::string& text) {
-      return text.find('-') == std::string::npos ? std::string()
-                                                 : "'" + text + "' is not a whole number >= 0";
+      std::uint64_t value = 0;
+      const char* end = text.data() + text.size();
+      const auto [stop, error] = std::from_chars(text.data(), end, value);
+      if (text.empty() || !std::isdigit(static_cast<unsigned char>(text.front())) || stop != end)
+        return "'" + text + "' is not a whole number >= 0, in digits";
+      if (error == std::errc::result_out_of_range)
+        return "'" + text + "' is out of range (a whole number from 0 to 18446744073709551615)";
+      return std::string();
     },
-    "UINT", "no sign");
+    "UINT", "a 64-bit unsigned number");
 
-void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
+// Returns the flags, so that a command can refuse them where no front end runs.
+std::vector<CLI::Option*> AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
+  const std::size_t before = cmd->get_options().size();
   cmd->add_option("--akaze-threshold", o->akaze_threshold, "A-KAZE detector threshold")
       ->capture_default_str();
   cmd->add_option("--max-features", o->max_features, "keypoints kept per image, strongest first (0: all)")
@@ -38,6 +50,8 @@ void AddFrontendFlags(CLI::App* cmd, frontend::FrontendOptions* o) {
       ->capture_default_str();
   cmd->add_option("--bucket-size", o->bucket_size_px, "bucketing cell (px; 0: none)")->capture_default_str();
   cmd->add_option("--bucket-max", o->bucket_max, "matches kept per cell")->capture_default_str();
+  const std::vector<CLI::Option*> all = cmd->get_options();
+  return std::vector<CLI::Option*>(all.begin() + before, all.end());
 }
 
 // The estimator options shared by every estimating subcommand: one flag per row of the library's option table
@@ -58,6 +72,7 @@ struct EstimatorFlagBinding {
       if (b.flag->count() == 0) continue;
       if (b.flag->count() > 1)
         throw io::InputError(b.option->Flag() + ": given twice (each option is set once)");
+
       try {
         flags->Set(b.option->name, b.text);
       } catch (const io::InputError& e) {
@@ -84,7 +99,7 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f, EstimatorFlagBinding* b
     if (d.type == OptionType::kBool) {
       // --lo sets true; --lo=false states the default explicitly.
       b.flag = cmd->add_flag(d.Flag(), b.text,
-                             FlagHelp(d) + " [default: " + default_text + "; --" + d.name + "=true|false]");
+                             FlagHelp(d) + " [default: " + default_text + "; " + d.Flag() + "=true|false]");
       b.flag->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     } else {
       // CLI11's own type names, as every other option of the program prints.
@@ -96,7 +111,7 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f, EstimatorFlagBinding* b
   }
   cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")
       ->capture_default_str()
-      ->check(kNoSign);
+      ->check(kUint64Text);
   cmd->add_option("--image-size", f->image_size,
                   "WIDTHxHEIGHT in px (calib.txt has none; default 2cx x 2cy)");
 }
@@ -114,7 +129,11 @@ std::string ConversionMessage(const CLI::App& app, const std::string& what) {
     const CLI::Option* opt = sub->get_option_no_throw(name);
     if (!opt) continue;
     const std::string type = opt->get_type_name();
-    if (type.find("UINT") != std::string::npos)
+    const bool digits = !value.empty() && value.find_first_not_of("0123456789", value[0] == '-') == std::string::npos &&
+                        value.size() > (value[0] == '-' ? 1u : 0u);
+    if (digits && type.find("INT") != std::string::npos && type.find("UINT") == std::string::npos)
+      expected = "in range (a whole number from -2147483648 to 2147483647)";
+    else if (type.find("UINT") != std::string::npos)
       expected = "a whole number >= 0, in digits";
     else if (type.find("INT") != std::string::npos)
       expected = "a whole number, in digits";
@@ -133,6 +152,7 @@ int main(int argc, char** argv) {
   // Ceres logs through glog: nothing below FATAL reaches the terminal (a command prints its own one line).
   FLAGS_minloglevel = google::GLOG_FATAL;
   FLAGS_stderrthreshold = google::GLOG_FATAL;
+  frontend::SilenceOpenCvLog();
   CLI::App app{
       "noisevo: simulation and test bench for the noise models of feature-based stereo visual odometry"};
   app.require_subcommand(1);
@@ -146,7 +166,7 @@ int main(int argc, char** argv) {
   simulate->add_option("scenario", scenario_path, "scenario YAML (default: the embedded kitti_like scenario)")
       ->check(CLI::ExistingFile);
   simulate->add_option("--out", out, "output sequence folder")->required();
-  simulate->add_option("--seed", seed, "replaces the scenario's seed")->check(kNoSign);
+  simulate->add_option("--seed", seed, "replaces the scenario's seed")->check(kUint64Text);
 
   std::string demo_out = "results/demo";
   auto* demo =
@@ -185,9 +205,13 @@ int main(int argc, char** argv) {
                  "New Tsukuba root (illumination/..., groundtruth/camera_track.txt)");
   vo->add_option("--illumination", vo_frontend.illumination, "New Tsukuba illumination")
       ->capture_default_str();
-  vo->add_option("--first", vo_frontend.first, "--kitti: first frame")->capture_default_str();
-  vo->add_option("--last", vo_frontend.last, "--kitti: last frame (-1: the last)")->capture_default_str();
-  AddFrontendFlags(vo, &vo_frontend.options);
+  std::vector<CLI::Option*> vo_frontend_flags = AddFrontendFlags(vo, &vo_frontend.options);
+  vo_frontend_flags.push_back(
+      vo->add_option("--first", vo_frontend.first, "--kitti, --tsukuba: first frame")->capture_default_str());
+  vo_frontend_flags.push_back(
+      vo->add_option("--last", vo_frontend.last, "--kitti, --tsukuba: last frame (-1: the last)")->capture_default_str());
+  vo_frontend_flags.push_back(vo->get_option("--illumination"));
+  CLI::Option* const vo_seq_flag = vo->get_option("--seq");
 
   FrontendFlags mf;
   auto* matches_cmd = app.add_subcommand(
@@ -215,7 +239,7 @@ int main(int argc, char** argv) {
   twin_cmd->add_option("--configs", tw_configs, "init/refine[+viso2], comma-separated")->capture_default_str();
   twin_cmd->add_option("--trials", tw.trials, "simulated trials of the twin per configuration")->capture_default_str();
   twin_cmd->add_option("--threads", tw.threads, "threads (0: every core)")->capture_default_str();
-  twin_cmd->add_option("--seed", tw.seed, "the twin's and the estimators' seed")->capture_default_str()->check(kNoSign);
+  twin_cmd->add_option("--seed", tw.seed, "the twin's and the estimators' seed")->capture_default_str()->check(kUint64Text);
   twin_cmd->add_option("--cut", tw.cut_px, "inlier bound on a row's two-view residual (px)")->capture_default_str();
   twin_cmd->add_option("--calibration", tw.calibration,
                        "fit: fit the border disparity error and the step scale to the real step ratios; none")
@@ -246,7 +270,7 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   render->add_option("--out", render_out, "KITTI Odometry root to write")->required();
-  render->add_option("--seed", render_seed, "replaces the scenario's seed")->check(kNoSign);
+  render->add_option("--seed", render_seed, "replaces the scenario's seed")->check(kUint64Text);
   render->add_option("--sensor-noise", render_options.sensor_noise, "pixel noise sigma (gray levels)")
       ->capture_default_str();
   render->add_option("--blur", render_options.blur_sigma_px, "Gaussian blur sigma (px)")
@@ -374,6 +398,29 @@ int main(int argc, char** argv) {
   merge->add_option("dirs", merge_dirs, "shard output folders")->required()->check(CLI::ExistingDirectory);
   merge->add_option("--out", merge_out, "merged folder (default: the first folder's name + _merged)");
 
+  // "--lo=" (an option with an empty value) is no value: CLI11 reads it as the bare flag (true for a bool).
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") break;
+    if (arg.size() > 3 && arg.rfind("--", 0) == 0 && arg.back() == '=' && arg.find('=') == arg.size() - 1) {
+      std::fprintf(stderr, "noisevo: %s: an empty value after '=' (give %sVALUE, or a bool flag alone)\n",
+                   arg.substr(0, arg.size() - 1).c_str(), arg.c_str());
+      return 2;
+    }
+  }
+  // An unknown first word is named (CLI11 would say only that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : " ") + sub->get_name();
+    }
+    if (!known) {
+      std::fprintf(stderr, "noisevo: '%s' is not a subcommand (one of: %s; noisevo --help)\n", argv[1], names.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ConversionError& e) {
@@ -393,6 +440,16 @@ int main(int argc, char** argv) {
     }
     if (*options_cmd) return RunOptions(options_format);
     if (*vo) {
+      // One source, and no flag that only another source reads (it would be ignored).
+      const int sources = !vo_flags.sequence.empty() + !vo_flags.kitti_root.empty() + !vo_frontend.tsukuba_root.empty();
+      if (sources > 1) throw io::InputError("vo: give one of --sequence, --kitti ROOT --seq NN or --tsukuba ROOT");
+      if (!vo_flags.sequence.empty())
+        for (const CLI::Option* o : vo_frontend_flags)
+          if (o->count() > 0)
+            throw io::InputError(o->get_name() + ": applies to --kitti and --tsukuba (a sequence folder is taken whole, "
+                                 "with its matches)");
+      if (vo_seq_flag->count() > 0 && vo_flags.kitti_root.empty())
+        throw io::InputError("--seq: applies to --kitti");
       vo_binding.Apply();
       return vo_flags.kitti_root.empty() && vo_frontend.tsukuba_root.empty()
                  ? RunVoCommand(vo_flags)

@@ -1,6 +1,7 @@
 #include "tools/frontend/stereo_frontend.h"
 
 #include <algorithm>
+#include <opencv2/core/utils/logger.hpp>
 #include <cmath>
 #include <future>
 #include <map>
@@ -135,5 +136,7 @@ std::vector<std::pair<int, int>> MatchLeft(const LeftFrame& prev, const LeftFram
     out.emplace_back(m.queryIdx, m.trainIdx);
   return out;
 }
+
+void SilenceOpenCvLog() { cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT); }
 
 }  // namespace noisevo::frontend

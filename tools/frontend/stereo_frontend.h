@@ -64,4 +64,8 @@ struct LeftFrame {
 LeftFrame DetectLeft(const cv::Mat& image, const FrontendOptions& options);
 std::vector<std::pair<int, int>> MatchLeft(const LeftFrame& prev, const LeftFrame& curr);
 
+// OpenCV's own log lines ("[ WARN:0@...] ...") off: a command prints its one line of error or result, and a
+// failed read is reported by the reader that named the file.
+void SilenceOpenCvLog();
+
 }  // namespace noisevo::frontend
