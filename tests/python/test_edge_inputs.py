@@ -105,3 +105,23 @@ def test_the_propagated_residual_noise_keeps_exact_data_exact(pair):
         assert np.abs(np.array(r["t"]) - pair["t"]).max() < 1e-9
     with pytest.raises(ValueError, match="residual-noise|residual_noise"):
         noisevo.estimate(pair["matches"], pair["rig"], residual_noise="anisotropic")
+
+
+def test_numpy_scalars_seeds_trials_and_threads_as_documented(tmp_path):
+    """docs/python.md: every numpy float and int width is a number; seed and trial are whole numbers in
+    [0, 2^64 - 1], none wrapped or clamped; a bool is not a count of threads."""
+    p = noisevo.simulate({"trajectory": {"frames": 3}, "scene": {"points_per_pair": 200}}, frame=1)
+    for threshold in (np.float16(2.0), np.float32(2.0), np.float64(2.0), np.int32(2)):
+        r = noisevo.estimate(p["matches"], p["rig"], threshold=threshold, refine="none")
+        assert r["success"] and r["threshold_px"] == 2.0, (type(threshold), r["threshold_px"])
+    top = noisevo.estimate(p["matches"], p["rig"], seed=2**64 - 1, refine="none")
+    assert top["seed"] == 2**64 - 1
+    with pytest.raises(ValueError, match="seed"):
+        noisevo.estimate(p["matches"], p["rig"], seed=2**64)
+    with pytest.raises(ValueError, match="trial"):
+        noisevo.simulate(None, trial=-1)
+    assert noisevo.simulate({"trajectory": {"frames": 3}}, trial=2**64 - 1)["trial"] == 2**64 - 1
+    with pytest.raises(TypeError, match="frame"):
+        noisevo.simulate(None, frame=True)
+    with pytest.raises(TypeError, match="threads"):
+        noisevo.sweep("/nonexistent.yaml", str(tmp_path / "o"), threads=True)

@@ -44,9 +44,25 @@ std::string AsString(const py::handle& v, const std::string& name) {
   return v.cast<std::string>();
 }
 
+// A numpy scalar of a real number's kind (float16/32/64, signed and unsigned ints); bool is not a number.
+bool IsNumpyReal(const py::handle& v) {
+  if (!py::hasattr(v, "dtype")) return false;
+  const std::string kind = py::str(v.attr("dtype").attr("kind"));
+  return kind == "f" || kind == "i" || kind == "u";
+}
+
 double AsNumber(const py::handle& v, const std::string& name) {
-  if (IsBool(v) || !(PyFloat_Check(v.ptr()) || PyIndex_Check(v.ptr()))) WrongType(name, "a number", v);
+  if (IsBool(v) || !(PyFloat_Check(v.ptr()) || PyIndex_Check(v.ptr()) || IsNumpyReal(v))) WrongType(name, "a number", v);
   return py::float_(py::reinterpret_borrow<py::object>(v)).cast<double>();
+}
+
+// A whole number in [0, 2^64 - 1] (a seed, a trial): every uint64 is a value, none is clamped.
+std::uint64_t AsUnsigned64(const py::handle& v, const std::string& name) {
+  if (IsBool(v) || !PyIndex_Check(v.ptr())) WrongType(name, "an int", v);
+  const py::int_ i(py::reinterpret_borrow<py::object>(v));
+  if (i < py::int_(0) || i > py::int_(std::numeric_limits<std::uint64_t>::max()))
+    throw io::InputError(name + ": " + py::repr(i).cast<std::string>() + " is outside [0, 18446744073709551615]");
+  return i.cast<std::uint64_t>();
 }
 
 long long AsWhole(const py::handle& v, const std::string& name, long long lo, long long hi) {
@@ -85,9 +101,11 @@ py::array_t<double> Matrix(const std::vector<double>& v, py::ssize_t rows, py::s
   return a;
 }
 
-py::dict Simulate(const py::object& scenario, int frame, int trial, py::object seed) {
+py::dict Simulate(const py::object& scenario, const py::object& frame_arg, const py::object& trial_arg, py::object seed) {
   sim::Scenario s = ScenarioOf(scenario);
-  if (!seed.is_none()) s.seed = static_cast<std::uint64_t>(AsWhole(seed, "seed", 0, std::numeric_limits<long long>::max()));
+  if (!seed.is_none()) s.seed = AsUnsigned64(seed, "seed");
+  const int frame = static_cast<int>(AsWhole(frame_arg, "frame", 1, std::numeric_limits<int>::max()));
+  const std::uint64_t trial = AsUnsigned64(trial_arg, "trial");
   sim::SimulatedPair pair;
   Matrix6d crlb;
   int frames = 0;
@@ -98,7 +116,7 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
     if (frame < 1 || frame >= frames)
       throw io::InputError("frame: " + std::to_string(frame) + " is not a pair of the scenario's " +
                            std::to_string(frames) + " frames (1 .. frames - 1)");
-    pair = simulator.SimulatePair(frame, static_cast<std::uint64_t>(trial));
+    pair = simulator.SimulatePair(frame, trial);
     crlb = eval::PairCramerRaoBound(s, pair);
   }
   const py::ssize_t n = static_cast<py::ssize_t>(pair.matches.size());
@@ -137,7 +155,7 @@ py::dict Simulate(const py::object& scenario, int frame, int trial, py::object s
   d["t"] = Matrix({t.x(), t.y(), t.z()}, 3, 1).attr("reshape")(3);
   d["rig"] = rig;
   d["frame"] = frame;
-  d["trial"] = trial;
+  d["trial"] = py::int_(trial);
   d["frames"] = frames;
   std::vector<double> c(36);
   for (int a = 0; a < 6; ++a)
@@ -181,7 +199,7 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
     const std::string k = py::str(item.first);
     const py::handle v = item.second;
     if (k == "seed") {
-      f.seed = static_cast<std::uint64_t>(AsWhole(v, k, 0, std::numeric_limits<long long>::max()));
+      f.seed = AsUnsigned64(v, k);
       continue;
     }
     const OptionDescriptor* d = FindOption(k);
@@ -244,7 +262,8 @@ py::dict Estimate(const py::array_t<double, py::array::c_style | py::array::forc
   return py::module_::import("json").attr("loads")(j.dump()).cast<py::dict>();
 }
 
-py::tuple Sweep(const std::string& path, const std::string& out, int threads) {
+py::tuple Sweep(const std::string& path, const std::string& out, const py::object& threads_arg) {
+  const int threads = static_cast<int>(AsWhole(threads_arg, "threads", 0, 1024));  // 0: every core, as the CLI
   {
     py::gil_scoped_release release;
     cli::RunSweepCommand(path, out, threads, "");
