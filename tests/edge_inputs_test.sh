@@ -175,5 +175,84 @@ check residual_noise_erode 2 "$noisevo" estimate --calib "$calib" --matches "$m"
 expect_stderr residual_noise_erode "--residual-noise: propagated applies to the hypothesise-and-test scorers, not erode"
 check residual_noise_echo 0 "$noisevo" estimate --calib "$calib" --matches "$m" --residual-noise propagated --refine motion
 grep -q '"residual_noise": "propagated"' "$work/out" || fail "estimate --residual-noise propagated: not echoed in the JSON"
+# 15. Issue 37: answers that looked like successes, flags accepted and ignored, messages.
+# A gap in a sequence folder's matches is named, with or without poses.txt; never the end of the sequence.
+cp -r "$work/seq" "$work/gap" && rm "$work/gap/matches/000002.csv"
+check vo_gap 2 "$noisevo" vo --sequence "$work/gap" --out "$work/gap_est.txt"
+expect_stderr vo_gap "matches/000002.csv: missing"
+rm "$work/gap/poses.txt"
+check vo_gap_no_truth 2 "$noisevo" vo --sequence "$work/gap" --out "$work/gap_est.txt"
+expect_stderr vo_gap_no_truth "matches/000002.csv: missing"
+[ -e "$work/gap_est.txt" ] && fail "vo_gap: a poses file was written"
+# Seeds past 2^64 - 1 are refused on every command, never clamped (two seeds would collide).
+for cmd in estimate vo simulate twin; do
+  case $cmd in
+    estimate) args=(estimate --calib "$calib" --matches "$m") ;;
+    vo) args=(vo --sequence "$work/seq" --out "$work/est_seed.txt") ;;
+    simulate) args=(simulate "$work/short.yaml" --out "$work/seed_sim") ;;
+    twin) args=(twin --sequence "$work/seq" --out "$work/seed_twin") ;;
+  esac
+  for seed in 18446744073709551616 99999999999999999999999; do
+    check "seed_overflow_$cmd" 2 "$noisevo" "${args[@]}" --seed "$seed"
+    expect_stderr "seed_overflow_$cmd" "--seed: '$seed' is out of range"
+  done
+done
+check seed_top 0 "$noisevo" estimate --calib "$calib" --matches "$m" --seed 18446744073709551615
+check trials_huge 2 "$noisevo" twin --sequence "$work/seq" --out "$work/bad_twin" --trials 99999999999
+expect_stderr trials_huge "--trials: '99999999999' is not in range"
+# vo: one source, and no flag that only another source reads.
+check vo_two_sources 2 "$noisevo" vo --sequence "$work/seq" --kitti "$work" --seq 06 --out "$work/est2.txt"
+expect_stderr vo_two_sources "give one of --sequence"
+check vo_first_with_sequence 2 "$noisevo" vo --sequence "$work/seq" --first 1 --last 2 --out "$work/est2.txt"
+expect_stderr vo_first_with_sequence "--first: applies to --kitti and --tsukuba"
+check vo_frontend_flag_with_sequence 2 "$noisevo" vo --sequence "$work/seq" --akaze-threshold 0.01 --out "$work/est2.txt"
+expect_stderr vo_frontend_flag_with_sequence "--akaze-threshold: applies to --kitti and --tsukuba"
+# Options the method makes meaningless are refused, never ignored.
+for method in erode viso2; do
+  for opt in --adaptive "--solver lambdatwist"; do
+    check "inapplicable_${method}_${opt%% *}" 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init $method $opt
+    expect_stderr "inapplicable_${method}_${opt%% *}" "applies to the hypothesise-and-test scorers, not $method"
+  done
+done
+check confidence_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --confidence 0.99
+expect_stderr confidence_without_adaptive "confidence: applies with adaptive"
+check stopping_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --stopping exact
+expect_stderr stopping_without_adaptive "stopping: applies with adaptive"
+check confidence_with_adaptive 0 "$noisevo" estimate --calib "$calib" --matches "$m" --adaptive --confidence 0.99
+# ERODE's --iterations is its optimiser's cap (CONVENTIONS.md's flag, the report's iterations): it takes effect.
+check erode_iterations 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init erode --iterations 3
+"$python" -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d["iterations"] <= 3 else 1)' "$work/out" ||
+  fail "erode_iterations: --iterations 3 did not cap ERODE's optimiser"
+check erode_iterations_conflict 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init erode --iterations 3 \
+  --erode-max-iterations 5
+expect_stderr erode_iterations_conflict "iterations: with erode it is the optimiser's cap"
+# An empty value after '=' is refused (it once meant true for a bool); the help names each bool's own flag.
+check bool_empty 2 "$noisevo" estimate --calib "$calib" --matches "$m" --lo=
+expect_stderr bool_empty "--lo: an empty value"
+"$noisevo" estimate --help | grep -q -- "--motion_covariance" && fail "estimate --help names --motion_covariance"
+"$noisevo" estimate --help | grep -q -- "--motion-covariance=true|false" || fail "estimate --help: --motion-covariance=true|false"
+check motion_covariance_false 0 "$noisevo" estimate --calib "$calib" --matches "$m" --motion-covariance=false
+# Messages.
+check unknown_subcommand 2 "$noisevo" frobnicate
+expect_stderr unknown_subcommand "'frobnicate' is not a subcommand"
+printf '%s\n' "1 0 0 0 0 1 0 0 0 0 1 0" "1 0 0 0 0 1 0 0 0 0 1 0" "1 0 0 0 0 1 0 0 0 0 1 0" >"$work/still.txt"
+check evaluate_stationary 2 "$noisevo" evaluate --gt "$work/still.txt" --est "$work/still.txt" --lengths 1
+expect_stderr evaluate_stationary "does not move"
+grep -q "lengths 0" "$work/err" && fail "evaluate_stationary: suggests zero lengths"
+# A KITTI metric over lengths shorter than a step is null, with the reason (a 1-pair sequence).
+mkdir -p "$work/one/matches" && cp "$calib" "$work/seq/scenario.yaml" "$work/one/" &&
+  cp "$work/seq/matches/000001.csv" "$work/one/matches/" && head -2 "$work/seq/poses.txt" >"$work/one/poses.txt"
+check vo_one_pair 0 "$noisevo" vo --sequence "$work/one" --out "$work/one_est.txt" --report "$work/one.json"
+"$python" - "$work/one.json" <<'PY' || fail "vo_one_pair: a KITTI metric over lengths shorter than its one step"
+import json, sys
+a = json.load(open(sys.argv[1]))["against_truth"]
+assert a["kitti_t_err_percent"] is None and a["kitti_segments"] == 0 and "step" in a["kitti_null_reason"], a
+assert a["trans_err_mm_ci95"] is None, a  # one pair: no CI
+PY
+grep -q "KITTI metric: none" "$work/out" || fail "vo_one_pair: the terminal should say the KITTI metric is none"
+# Staged folders of a killed run are removed by the next run of the same output.
+mkdir -p "$work/.killed_out.partial-999999999-0"
+check simulate_cleans_partial 0 "$noisevo" simulate "$work/short.yaml" --out "$work/killed_out"
+[ -e "$work/.killed_out.partial-999999999-0" ] && fail "simulate left a dead run's staging folder"
 
 finish
