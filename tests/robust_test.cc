@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <cmath>
 
+#include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/initialise.h"
@@ -494,6 +495,66 @@ TEST(Initialise, LibraryDefaultIterationsAreTheMethodsOwn) {
   InitOptions v;
   v.method = InitMethod::kViso2;
   EXPECT_EQ(Initialise(p.matches, s.rig, v).iterations, 200);
+}
+
+// LIBVISO2's hand-written Jacobian against central differences of its projection, on random rows and motions
+// (left perturbation of (R, t)): relative error below 1e-6 per entry block (h = 1e-6 rad or m; the difference's
+// truncation error is O(h^2) of a second derivative of order f / Z^2).
+TEST(Viso2, ItsJacobianIsTheProjectionsDerivative) {
+  const StereoRig rig = noisevo::testing::KittiLike(0.0, 0.0).rig;
+  Rng rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d point(rng.Uniform(-10, 10), rng.Uniform(-3, 3), rng.Uniform(3, 60));
+    const Eigen::Vector3d w0(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05));
+    const Eigen::Vector3d t0(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.2, 0.2), rng.Uniform(-1.5, 0.5));
+    const Rigid3 X(ExpQuaternion(w0), t0);
+    const Eigen::Vector3d z(rng.Uniform(0, 1241), rng.Uniform(0, 1241), rng.Uniform(0, 376));
+    Eigen::Vector4d e;
+    Eigen::Matrix<double, 4, 6> J;
+    ASSERT_TRUE(Viso2Residual(rig, X.R(), X.translation, point, z, &e, &J));
+    Eigen::Matrix<double, 4, 6> numeric;
+    const double h = 1e-6;
+    for (int j = 0; j < 6; ++j) {
+      Vector6d d = Vector6d::Zero();
+      d(j) = h;
+      const auto moved = [&](const Vector6d& delta) {
+        const Eigen::Quaterniond dq = ExpQuaternion(delta.head<3>());
+        const Rigid3 Y(dq * X.rotation, dq * X.translation + delta.tail<3>());
+        Eigen::Vector4d r;
+        EXPECT_TRUE(Viso2Residual(rig, Y.R(), Y.translation, point, z, &r, nullptr));
+        return r;
+      };
+      numeric.col(j) = -(moved(d) - moved(-d)) / (2 * h);  // the projection's derivative: -de
+    }
+    EXPECT_LT((J - numeric).norm(), 1e-6 * J.norm() + 1e-6) << "trial " << trial << "\n" << J << "\n" << numeric;
+    // The residual is measured minus projected, (uL, v, uR, v).
+    const Eigen::Vector3d p = rig.Project(X * point);
+    EXPECT_NEAR(e(0), z.x() - p.x(), 1e-12);
+    EXPECT_NEAR(e(1), z.z() - p.z(), 1e-12);
+    EXPECT_NEAR(e(2), z.y() - p.y(), 1e-12);
+    EXPECT_EQ(e(1), e(3));
+  }
+}
+
+// LIBVISO2's inlier test on hand-made rows: |e|^2 over (uL, v, uR, v), v counted twice, strictly below T^2.
+TEST(Viso2, ItsInlierTestCountsTheRowResidualTwice) {
+  const double t2 = 4.0;  // T = 2 px
+  EXPECT_TRUE(Viso2IsInlier(Eigen::Vector4d(1.9, 0, 0, 0), t2));
+  EXPECT_FALSE(Viso2IsInlier(Eigen::Vector4d(2.0, 0, 0, 0), t2));        // at T: out
+  EXPECT_TRUE(Viso2IsInlier(Eigen::Vector4d(1.2, 0, 1.2, 0), t2));       // 2.88
+  EXPECT_FALSE(Viso2IsInlier(Eigen::Vector4d(0, 1.5, 0, 1.5), t2));      // dv = 1.5 twice: 4.5
+  EXPECT_TRUE(Viso2IsInlier(Eigen::Vector4d(0, 1.4, 0, 1.4), t2));       // 3.92
+  const StereoRig rig = noisevo::testing::KittiLike(0.0, 0.0).rig;
+  // Through Viso2Residual: a row 1.5 px off in v alone is an outlier at T = 2 (2 x 1.5^2 = 4.5), one 1.5 px off in
+  // uL alone an inlier.
+  const Eigen::Vector3d point(1, 0.5, 10), p = rig.Project(point);
+  Eigen::Vector4d e;
+  ASSERT_TRUE(Viso2Residual(rig, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), point,
+                            p + Eigen::Vector3d(0, 0, 1.5), &e, nullptr));
+  EXPECT_FALSE(Viso2IsInlier(e, t2));
+  ASSERT_TRUE(Viso2Residual(rig, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), point,
+                            p + Eigen::Vector3d(1.5, 0, 0), &e, nullptr));
+  EXPECT_TRUE(Viso2IsInlier(e, t2));
 }
 
 TEST(Viso2, ExactDataGivesTheExactMotionAndNoisyDataItsKnownAccuracy) {

@@ -19,24 +19,14 @@ Step GaussNewtonStep(const PreparedMatches& m, const int* active, int n, bool we
   const Eigen::Matrix3d R = X->R();
   Matrix6d H = Matrix6d::Zero();
   Vector6d g = Vector6d::Zero();
-  const double f = m.rig.f;
   for (int k = 0; k < n; ++k) {
     const int i = active[k];
-    const Eigen::Vector3d Yc = R * m.point_prev[i] + X->translation;
-    if (!(Yc.z() > 1e-9)) return Step::kFailed;
     const double w = weighted ? Viso2Weight(m.ul[i], m.rig.cx) : 1.0;
-    const Eigen::Vector3d p = m.rig.Project(Yc);
-    const Eigen::Vector4d e(m.ul[i] - p.x(), m.v[i] - p.z(), m.ur[i] - p.y(), m.v[i] - p.z());
-    const double iz = 1.0 / Yc.z(), iz2 = iz * iz;
-    // d(uL, v, uR, v)/dYc, then dYc/d(w, dt) = [-[Yc]x | I].
-    Eigen::Matrix<double, 4, 3> Jp;
-    Jp << f * iz, 0, -f * Yc.x() * iz2,  //
-        0, f * iz, -f * Yc.y() * iz2,    //
-        f * iz, 0, -f * (Yc.x() - m.rig.baseline) * iz2, 0, f * iz, -f * Yc.y() * iz2;
-    Eigen::Matrix<double, 3, 6> D;
-    D.leftCols<3>() = -Hat(Yc);
-    D.rightCols<3>().setIdentity();
-    const Eigen::Matrix<double, 4, 6> J = w * Jp * D;
+    Eigen::Vector4d e;
+    Eigen::Matrix<double, 4, 6> J;
+    if (!Viso2Residual(m.rig, R, X->translation, m.point_prev[i], Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]), &e, &J))
+      return Step::kFailed;
+    J *= w;
     H.noalias() += J.transpose() * J;
     g.noalias() += J.transpose() * (w * e);
   }
@@ -62,17 +52,37 @@ Step Fit(const PreparedMatches& m, const int* active, int n, bool weighted, doub
 int CountInliers(const PreparedMatches& m, const Rigid3& X, double t2, std::vector<int>* inliers) {
   const Eigen::Matrix3d R = X.R();
   inliers->clear();
-  for (int i = 0; i < m.size(); ++i) {
-    const Eigen::Vector3d Yc = R * m.point_prev[i] + X.translation;
-    if (!(Yc.z() > 1e-9)) continue;
-    const Eigen::Vector3d p = m.rig.Project(Yc);
-    const double du = m.ul[i] - p.x(), dr = m.ur[i] - p.y(), dv = m.v[i] - p.z();
-    if (du * du + dr * dr + 2.0 * dv * dv < t2) inliers->push_back(i);
-  }
+  Eigen::Vector4d e;
+  for (int i = 0; i < m.size(); ++i)
+    if (Viso2Residual(m.rig, R, X.translation, m.point_prev[i], Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]), &e,
+                      nullptr) &&
+        Viso2IsInlier(e, t2))
+      inliers->push_back(i);
   return static_cast<int>(inliers->size());
 }
 
 }  // namespace
+
+bool Viso2Residual(const StereoRig& rig, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                   const Eigen::Vector3d& point_prev, const Eigen::Vector3d& z_curr, Eigen::Vector4d* e,
+                   Eigen::Matrix<double, 4, 6>* J) {
+  const Eigen::Vector3d Yc = R * point_prev + t;
+  if (!(Yc.z() > 1e-9)) return false;
+  const Eigen::Vector3d p = rig.Project(Yc);
+  *e = Eigen::Vector4d(z_curr.x() - p.x(), z_curr.z() - p.z(), z_curr.y() - p.y(), z_curr.z() - p.z());
+  if (!J) return true;
+  const double f = rig.f, iz = 1.0 / Yc.z(), iz2 = iz * iz;
+  // d(uL, v, uR, v)/dYc, then dYc/d(w, dt) = [-[Yc]x | I].
+  Eigen::Matrix<double, 4, 3> Jp;
+  Jp << f * iz, 0, -f * Yc.x() * iz2,  //
+      0, f * iz, -f * Yc.y() * iz2,    //
+      f * iz, 0, -f * (Yc.x() - rig.baseline) * iz2, 0, f * iz, -f * Yc.y() * iz2;
+  Eigen::Matrix<double, 3, 6> D;
+  D.leftCols<3>() = -Hat(Yc);
+  D.rightCols<3>().setIdentity();
+  *J = Jp * D;
+  return true;
+}
 
 InitReport EstimateViso2(const PreparedMatches& m, int rows_total, const Viso2Options& o) {
   InitReport r;
