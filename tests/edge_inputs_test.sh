@@ -250,6 +250,16 @@ assert a["kitti_t_err_percent"] is None and a["kitti_segments"] == 0 and "step" 
 assert a["trans_err_mm_ci95"] is None, a  # one pair: no CI
 PY
 grep -q "KITTI metric: none" "$work/out" || fail "vo_one_pair: the terminal should say the KITTI metric is none"
+# A sweep of one trial has no CI: nan in summary.csv, never a zero-width interval around the mean.
+sweep "name: one" "base: $src/scenarios/kitti_like.yaml" "trials: 1" "overrides: {trajectory.frames: 3, scene.points_per_pair: 200}" \
+  "configurations: {list: [{init: msac, refine: motion}]}"
+check sweep_one_trial 0 "$noisevo" sweep "$work/s.yaml" --out "$work/one_trial"
+"$python" - "$work/one_trial/summary.csv" <<'PY' || fail "sweep_one_trial: a CI from one trial"
+import csv, math, sys
+row = next(csv.DictReader(open(sys.argv[1])))
+assert math.isnan(float(row["trans_err_m_ci95_lo"])) and math.isnan(float(row["bias_e_tx_ci95"])), row
+assert math.isfinite(float(row["trans_err_m_mean"])), row
+PY
 # Staged folders of a killed run are removed by the next run of the same output.
 mkdir -p "$work/.killed_out.partial-999999999-0"
 check simulate_cleans_partial 0 "$noisevo" simulate "$work/short.yaml" --out "$work/killed_out"

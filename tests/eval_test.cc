@@ -54,6 +54,25 @@ TEST(KittiMetric, ConstantScaleDriftGivesItsKnownError) {
   EXPECT_EQ(r.segments, 90);
 }
 
+// Beyond the devkit: a length shorter than the longest step is not evaluated. Two 1 m steps, the estimate 1% long:
+// L = 0.25 m would divide the 2 m segment's 0.02 m error by 0.25 (8%, for a 1% error); it has no segment and is
+// flagged. L = 1 m (one step, to round-off) is evaluated: the segment ends at frame 2 (dist 2 > 1), 0.02 / 1 = 2%.
+TEST(KittiMetric, ALengthShorterThanAStepIsNotEvaluated) {
+  const auto gt = Straight(3);
+  std::vector<Rigid3> est;
+  for (const Rigid3& p : gt) est.emplace_back(p.rotation, 1.01 * p.translation);
+  EXPECT_DOUBLE_EQ(LongestStep(gt), 1.0);
+  const KittiResult r = KittiOdometryError(gt, est, {0.25, 1.0});
+  ASSERT_EQ(r.per_length.size(), 2u);
+  EXPECT_TRUE(r.per_length[0].shorter_than_a_step);
+  EXPECT_EQ(r.per_length[0].segments, 0);
+  EXPECT_FALSE(r.per_length[1].shorter_than_a_step);
+  EXPECT_EQ(r.per_length[1].segments, 1);
+  EXPECT_NEAR(r.t_err_percent, 2.0, 1e-9);
+  EXPECT_TRUE(SpansAStep(1.0 - 1e-12, 1.0));
+  EXPECT_FALSE(SpansAStep(0.999, 1.0));
+}
+
 TEST(KittiMetric, ConstantYawDriftGivesItsKnownRotationError) {
   // The estimate turns 0.001 rad per frame where the truth goes straight; over a segment of n frames the
   // rotation error is n * 0.001 rad. For L = 100 m: n = 101 frames, r_err = 0.101 rad / 100 m.

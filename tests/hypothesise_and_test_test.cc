@@ -61,8 +61,8 @@ struct Fixture {
   PreparedMatches m;
   std::vector<char> inlier;
   std::vector<int> in, out;  // prepared rows that are inliers, outliers
-  Fixture() {
-    const sim::SequenceSimulator simulator(testing::KittiLike(0.0, 0.4, 200, 3));
+  explicit Fixture(double outlier_rate = 0.4, int rows = 200) {
+    const sim::SequenceSimulator simulator(testing::KittiLike(0.0, outlier_rate, rows, 3));
     pair = simulator.SimulatePair(1);
     m = PrepareMatches(pair.matches, simulator.scenario().rig, false);
     for (int j = 0; j < m.size(); ++j) {
@@ -164,6 +164,33 @@ TEST(HypothesiseAndTest, TheAdaptiveRuleStopsWhereItsClosedFormSays) {
   LoopOptions o;
   o.adaptive = true;
   EXPECT_EQ(HypothesiseAndTest<MockSolver>(f.m, samples, scorer, o, &buffers).iterations, 300);
+}
+
+// With SPRT a good model survives its test with probability 1 - 1/A, so the adaptive rule needs w^4 (1 - 1/A)
+// (robust/sprt.h): more samples than without SPRT for the same support, never fewer. At 70% outliers (w^4 ~
+// 0.008, about 850 samples at p = 0.999) a survival of 1 - 1/A ~ 0.97-0.99 is 10-30 samples more; with A >= 2
+// (survival >= 1/2) never more than twice as many.
+TEST(HypothesiseAndTest, UnderSprtTheAdaptiveRuleCountsTheGoodModelsSurvival) {
+  Fixture f(0.7, 300);
+  const int n = f.m.size(), budget = 20000;
+  for (int j : {0, 5}) {
+    const SampleSequence samples = f.Samples(budget, j);
+    LoopOptions o;
+    o.adaptive = true;
+    o.confidence = 0.999;
+    MockScorer plain_scorer;
+    ResidualBuffers buffers(n);
+    const LoopResult<MockScorer> plain = HypothesiseAndTest<MockSolver>(f.m, samples, plain_scorer, o, &buffers);
+    o.sprt = true;
+    o.sprt_threshold_px = 1e-3;  // exact data: the true motion's rows are consistent, the shifted one's not
+    MockScorer sprt_scorer;
+    const LoopResult<MockScorer> sprt = HypothesiseAndTest<MockSolver>(f.m, samples, sprt_scorer, o, &buffers);
+    ASSERT_TRUE(sprt.found);
+    EXPECT_EQ(sprt.support.num_inliers, static_cast<int>(f.in.size()));  // the clean sample survived
+    EXPECT_GT(sprt.sprt_rejections, 0);
+    EXPECT_GT(sprt.iterations, plain.iterations) << "first clean sample " << j;
+    EXPECT_LE(sprt.iterations, 2 * plain.iterations + 1) << "first clean sample " << j;
+  }
 }
 
 }  // namespace

@@ -37,6 +37,22 @@ TEST(Prosac, GrowthFunctionHandComputed) {
   EXPECT_LE(g[10], 1 + 200000 - 200000.0 * 24 / 5040 + 6);
 }
 
+// The stopping rule min_n max(k_n, T'_n): a set U_n can be the answer only once the sequence has reached it (the
+// growth budget T'_n), however likely a clean sample from it. N = 10, every row an inlier: U_5 is the first set
+// past the chance test (5 >= 4 + 0.05 + 1.645 sqrt(0.0475) = 4.41) with P = 1, so k_5 = done, and the answer is
+// T'_5 = 3811 (GrowthFunctionHandComputed), capped by the budget; with a larger done, done.
+TEST(Prosac, TheStoppingRuleWaitsForTheGrowthBudgetOfTheSetItTrusts) {
+  const std::vector<double> g = ProsacGrowth(10, 4);
+  const std::vector<char> all(10, 1);
+  EXPECT_EQ(ProsacIterations(all, g, 4, 0.99, 1, 100000), 3811);
+  EXPECT_EQ(ProsacIterations(all, g, 4, 0.99, 1, 2000), 2000);
+  EXPECT_EQ(ProsacIterations(all, g, 4, 0.99, 5000, 100000), 5000);
+  // No set passes the chance test (4 inliers of 10 at the top, then none): the budget.
+  std::vector<char> few(10, 0);
+  for (int j = 0; j < 4; ++j) few[j] = 1;
+  EXPECT_EQ(ProsacIterations(few, g, 4, 0.99, 1, 777), 777);
+}
+
 TEST(Prosac, SamplesComeFromTheBestRankedRowsFirst) {
   const int n = 1000;
   std::vector<int> order(n);

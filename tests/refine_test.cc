@@ -407,6 +407,44 @@ TEST(Refine, GaussNewtonCovarianceMatchesTheMonteCarloCovariance) {
 }
 
 
+// The same for motion-only refinement under the residual's propagated noise model: each row whitened by its
+// covariance propagated from both frames, and the motion's covariance from those per-row whitenings. 500 trials
+// of one pair, sigma = 0.5 px, 300 rows, no outliers: the predicted trace within 20% of the Monte-Carlo one
+// (relative sd of the empirical trace ~6%), rotation and translation each within 25%.
+TEST(Refine, PropagatedMotionCovarianceMatchesTheMonteCarloCovariance) {
+  const sim::Scenario s = KittiLike(0.5, 0.0, 300);
+  const sim::SequenceSimulator simulator(s);
+  Matrix6d predicted = Matrix6d::Zero(), empirical = Matrix6d::Zero();
+  Vector6d mean = Vector6d::Zero();
+  std::vector<Vector6d> errors;
+  const int trials = 500;
+  for (int trial = 0; trial < trials; ++trial) {
+    const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
+    InitOptions io;
+    io.method = InitMethod::kRansac;
+    io.seed = trial;
+    io.threshold_px = 4.0;
+    io.residual_noise = ResidualNoise::kPropagated;
+    io.mlesac_sigma_px = 0.5;
+    const InitReport init = Initialise(p.matches, s.rig, io);
+    RefineOptions ro;
+    ro.strategy = RefineStrategy::kMotion;
+    ro.classification = Classification::kPaper;
+    const RefineReport r = Refine(p.matches, s.rig, init, ro);
+    ASSERT_TRUE(r.success) << r.failure;
+    ASSERT_TRUE(r.motion_covariance.allFinite());
+    predicted += r.motion_covariance / trials;
+    errors.push_back(TangentError(r.curr_from_prev, p.curr_from_prev));
+    mean += errors.back() / trials;
+  }
+  for (const Vector6d& e : errors) empirical += (e - mean) * (e - mean).transpose() / (trials - 1);
+  std::printf("propagated motion-only trace: predicted %.4g, empirical %.4g (ratio %.3f)\n", predicted.trace(),
+              empirical.trace(), predicted.trace() / empirical.trace());
+  EXPECT_NEAR(predicted.trace() / empirical.trace(), 1.0, 0.20);
+  EXPECT_NEAR(predicted.topLeftCorner(3, 3).trace() / empirical.topLeftCorner(3, 3).trace(), 1.0, 0.25);
+  EXPECT_NEAR(predicted.bottomRightCorner(3, 3).trace() / empirical.bottomRightCorner(3, 3).trace(), 1.0, 0.25);
+}
+
 TEST(Refine, Viso2WeightsHelpWithCalibrationBiasAndNotWithout) {
   // kitti_border_bias's bias (k1 = -0.08, right camera yaw 0.02 deg), sigma = 0.5 px, 30% outliers, 20 pairs;
   // MSAC + motion-only and MSAC + BA with and without the LIBVISO2 weights. Measured mean translation errors:
@@ -442,6 +480,38 @@ TEST(Refine, Viso2WeightsHelpWithCalibrationBiasAndNotWithout) {
         EXPECT_GT(weighted, 0.95 * plain) << ToString(strategy);
       }
     }
+  }
+}
+
+// RunVo hands each pair after the first the previous pair's output motion as the propagated model's prior
+// (constant velocity), and the first pair none: pair k's initialisation is EstimatePair's with that prior, to the
+// bit, and adaptive sampling stops sooner with it than at the identity's whitening.
+TEST(Vo, EachPairIsInitialisedWithThePreviousPairsMotionAsItsPrior) {
+  sim::Scenario s = KittiLike(0.5, 0.3, 400);
+  s.trajectory.frames = 5;
+  const sim::SequenceSimulator simulator(s);
+  VoConfig config;
+  config.init.method = InitMethod::kMsac;
+  config.init.residual_noise = ResidualNoise::kPropagated;
+  config.init.adaptive = true;  // the support under the prior's whitening sets the samples drawn
+  config.refine.strategy = RefineStrategy::kMotion;
+  const VoResult r = RunVo(simulator.num_frames(), [&](int k) { return simulator.SimulatePair(k).matches; }, s.rig, config);
+  ASSERT_EQ(r.pairs.size(), 4u);
+  const PairEstimate first = EstimatePair(simulator.SimulatePair(1).matches, s.rig, config, 1, 0, nullptr);
+  EXPECT_EQ(r.pairs[0].init.score, first.init.score);
+  EXPECT_EQ(r.pairs[0].init.iterations, first.init.iterations);
+  for (int k = 2; k <= 4; ++k) {
+    const std::vector<StereoMatch> m = simulator.SimulatePair(k).matches;
+    const Rigid3 prior = r.pairs[k - 2].curr_from_prev;
+    const PairEstimate with = EstimatePair(m, s.rig, config, k, 0, &prior);
+    const PairEstimate without = EstimatePair(m, s.rig, config, k, 0, nullptr);
+    EXPECT_EQ(r.pairs[k - 1].init.iterations, with.init.iterations) << "pair " << k;
+    EXPECT_EQ(r.pairs[k - 1].init.score, with.init.score) << "pair " << k;
+    EXPECT_EQ(r.pairs[k - 1].init.inliers, with.init.inliers) << "pair " << k;
+    // Whitened at the prior, not the identity, the true inliers' support shows sooner (measured: 27-50 samples
+    // against 74-111).
+    EXPECT_LT(with.init.iterations, without.init.iterations) << "pair " << k;
+    EXPECT_EQ(TranslationDistance(r.pairs[k - 1].curr_from_prev, with.curr_from_prev), 0.0) << "pair " << k;
   }
 }
 

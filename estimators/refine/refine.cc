@@ -130,8 +130,8 @@ int TwoViewSupport(const TwoViewRowsSoA& soa, const Rigid3& motion, const Stereo
   s->resize(soa.padded);
   TwoViewSquaredResiduals(
       soa, MakeMotionKernelParams(motion.R(), motion.translation, Eigen::Matrix3d::Identity(), rig), 5, s->data());
-  const double t2 = threshold_px * threshold_px;
-  return static_cast<int>(std::count_if(s->begin(), s->begin() + soa.n, [t2](double x) { return x < t2; }));
+  const double limit = threshold_px * threshold_px;
+  return static_cast<int>(std::count_if(s->begin(), s->begin() + soa.n, [limit](double x) { return x < limit; }));
 }
 
 // Classification::kTwoView under the propagated residual noise (motion only): the two-view residual to first
