@@ -330,7 +330,7 @@ TEST(Refine, ARefinementThatLeavesItsStartsSupportIsAFailure) {
       const RefineReport kept = Refine(p.matches, s.rig, init, o);
       ASSERT_TRUE(kept.success) << kept.failure;
       EXPECT_FALSE(kept.diverged);
-      EXPECT_GE(kept.support_refined, kept.support_start);
+      EXPECT_GE(kept.support_refined, inliers);  // every exact row, at the exact motion
       EXPECT_LT(TranslationDistance(kept.curr_from_prev, p.curr_from_prev), 1e-6);
     }
   }

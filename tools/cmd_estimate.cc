@@ -160,7 +160,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
     nlohmann::json g;
     g["cost"] = f.cost;
     // The divergence test (docs/refinement.md#divergence): rows supporting the start and the refined motion.
-    g["support_start"] = f.support_start;
+    g["support_start"] = f.support_start >= 0 ? nlohmann::json(f.support_start) : nlohmann::json(nullptr);
     g["support_refined"] = f.support_refined;
     g["diverged"] = f.diverged;
     g["rows"] = f.rows.size();

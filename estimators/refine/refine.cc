@@ -247,6 +247,7 @@ std::string RefineOptions::Check() const {
   if (max_iterations < 1 || max_iterations > 100000) return "refine_iterations: must be in [1, 100000]";
   if (!(tolerance > 0 && tolerance < 1)) return "refine_tolerance: must be in (0, 1)";
   if (max_reclassifications < 0 || max_reclassifications > 100) return "max_reclassifications: must be in [0, 100]";
+  if (max_em_iterations < 1 || max_em_iterations > 100000) return "max_em_iterations: must be in [1, 100000]";
   if (window_frames < 2 || window_frames > 64) return "window: must be in [2, 64]";
   if (!(noise_dof >= 0 && noise_dof <= 1000)) return "noise_dof: must be 0 (fitted) or in (0, 1000]";
   if (autodiff && backend != SolverBackend::kCeres) return "backend: automatic differentiation needs the ceres back end";
@@ -328,6 +329,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     settings.restricted = o.restricted_noise;
     settings.dof = o.noise_dof;
     settings.accelerate = o.accelerate_noise;
+    settings.max_em_iterations = o.max_em_iterations;
     const CauchyBundleSolve solve = [&](const Eigen::Matrix3d& W, double nu, int max_iterations, Rigid3* m,
                                         std::vector<Eigen::Vector3d>* y) {
       RefineOptions inner = o;
@@ -396,8 +398,10 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     const double support_t = SupportThresholdOf(init.noise_model, init.threshold_px);
     const TwoViewRowsSoA soa = TwoViewRowsOf(matches, prepared);
     std::vector<double> s;
-    r.support_start = TwoViewSupport(soa, init.curr_from_prev, rig, support_t, &s);
     r.support_refined = TwoViewSupport(soa, motion, rig, support_t, &s);
+    // The start's support is at most the usable rows: a refined support of half of them or more passes
+    // whatever it is (the usual case), and the start is not evaluated (-1).
+    r.support_start = 2 * r.support_refined >= soa.n ? -1 : TwoViewSupport(soa, init.curr_from_prev, rig, support_t, &s);
     if (2 * r.support_refined < r.support_start) {
       char message[256];
       std::snprintf(message, sizeof message,

@@ -116,6 +116,10 @@ struct RefineOptions {
   // kBundleNoise: SQUAREM-accelerated EM (refine/inlier_noise_em.h; the same fixed point in about 2.5x fewer
   // iterations). false: the plain EM, the reference a test compares it with.
   bool accelerate_noise = true;
+  // kBundleNoise: EM iterations at most (InlierNoiseSettings::max_em_iterations); a fit that reaches it without
+  // converging is a failed pair. Only the fuzz harness lowers it, so that its inputs reach every branch at 10^6
+  // executions.
+  int max_em_iterations = 1000;
   // Motion only, beyond the paper: the residual's propagated noise model (robust/residual_noise.h). Each row's
   // residual is whitened by its covariance propagated from both frames, evaluated at the current motion: the
   // solve is repeated with the whitening re-evaluated at its result until the motion stops moving (at most
@@ -157,6 +161,7 @@ struct RefineReport {
   int reclassifications = 0;            // kTwoView: rounds that changed the inlier set and were refined again
   // The divergence test: the usable rows whose two-view residual is below SupportThresholdOf under the
   // initial motion and under the refined one. Fewer than half as many refined is a failure (diverged).
+  // support_start is -1 when it was not needed (the refined support is half the usable rows or more).
   int support_start = 0, support_refined = 0;
   bool diverged = false;
   std::vector<Eigen::Vector3d> points;  // kBundle, kBundleNoise: the refined points (frame k-1), one per row

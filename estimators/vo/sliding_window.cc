@@ -223,12 +223,17 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
       const Eigen::Matrix3d R0 = before.R(), R1 = after.R();
       int support_before = 0, support_after = 0;
       for (const Row& row : q.rows) {
-        const StereoMatch m{row.z_prev, row.z_curr};
-        const TwoViewPoint p0 = RefinePointTwoView(rig_, R0, before.translation, m, row.point_prev);
-        const TwoViewPoint p1 = RefinePointTwoView(rig_, R1, after.translation, m, row.point_prev);
-        support_before += p0.ok && p0.residual.squaredNorm() < t2;
+        const TwoViewPoint p1 = RefinePointTwoView(rig_, R1, after.translation, StereoMatch{row.z_prev, row.z_curr},
+                                                   row.point_prev);
         support_after += p1.ok && p1.residual.squaredNorm() < t2;
       }
+      // As in Refine, the motion before the solve is evaluated only when the support after could fail the test.
+      if (2 * support_after < static_cast<int>(q.rows.size()))
+        for (const Row& row : q.rows) {
+          const TwoViewPoint p0 = RefinePointTwoView(rig_, R0, before.translation,
+                                                     StereoMatch{row.z_prev, row.z_curr}, row.point_prev);
+          support_before += p0.ok && p0.residual.squaredNorm() < t2;
+        }
       if (2 * support_after < support_before)
         return finish("window diverged: pair " + std::to_string(q.k) + " keeps " + std::to_string(support_after) +
                       " of the " + std::to_string(support_before) + " rows that support its motion before the solve");
