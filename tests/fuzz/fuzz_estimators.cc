@@ -105,6 +105,9 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, size_t size) {
   ro.backend = (flags & 16) ? SolverBackend::kCeres : SolverBackend::kGaussNewton;
   ro.max_iterations =
       1 + static_cast<int>(in.Next() % 8);  // enough to reach every branch, fast enough for 1e6 runs
+  // BA + noise's EM at most 1..16 rounds (its own default, 1000, made a non-converging input cost seconds and
+  // held a campaign to 70 executions/s); its convergence and its failure to converge are both reached.
+  ro.max_em_iterations = 1 + static_cast<int>(in.Next() % 16);
   std::vector<StereoMatch> rows;
   while (!in.empty() && rows.size() < 80) {
     const unsigned pick = in.Next(), op = in.Next(), arg = in.Next();
