@@ -134,6 +134,12 @@ MUTATIONS = [
      "  if (FactorIsTheTwins(factor, twin, ref)) return twin;\n", "\n", r"^twin_cli_test$"),
     ("staging-of-a-killed-run-kept", "tools/io/atomic_file.cc",
      "WriterIsGone(name, prefix.size() + t.size())", "!WriterIsGone(name, 0)", r"^edge_inputs_test$"),
+    ("twin-outlier-kind-threshold", "sim/eval/twin_fit.cc",
+     "r(1) * r(1) + r(4) * r(4) > 0.7 * norm * norm", "r(1) * r(1) + r(4) * r(4) > 0.3 * norm * norm",
+     r"^TwinGeometry\."),
+    ("tracked-row-noise-without-episodes", "sim/simulator.cc",
+     "m.prev = truth.clean_prev + noise_.Draw(truth.clean_prev, c.episode_prev_factor, prev_rng);",
+     "m.prev = truth.clean_prev + noise_.Draw(truth.clean_prev, 1.0, prev_rng);", r"^Simulator\."),
 ]
 
 

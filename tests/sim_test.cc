@@ -249,8 +249,12 @@ TEST(Simulator, LaplaceNoiseHasItsScale) {
 
 TEST(Simulator, RadialGainAndEpisodesScaleTheNoiseAsDocumented) {
   // Dividing each noise vector by its documented scale s(u, v) * s_frame must leave unit-sigma Gaussian
-  // noise.
+  // noise: for rows of one pair and for tracked rows (their noise drawn from the track's own stream per frame),
+  // each alone.
+  for (bool tracked : {false, true}) {
+  SCOPED_TRACE(tracked ? "tracked rows" : "rows of one pair");
   Scenario s = Quiet();
+  s.tracks.enabled = tracked;
   s.scene.points_per_pair = 2000;
   s.trajectory.frames = 7;
   s.noise.sigma_px = 0.5;
@@ -266,6 +270,7 @@ TEST(Simulator, RadialGainAndEpisodesScaleTheNoiseAsDocumented) {
     const SimulatedPair p = sim.SimulatePair(k);
     episodes += p.episode_curr;
     for (size_t i = 0; i < p.matches.size(); ++i) {
+      if ((p.truth[i].track >= 0) != tracked) continue;
       for (int frame = 0; frame < 2; ++frame) {
         const Eigen::Vector3d clean = frame ? p.truth[i].clean_curr : p.truth[i].clean_prev;
         const Eigen::Vector3d meas = frame ? p.matches[i].curr : p.matches[i].prev;
@@ -278,10 +283,12 @@ TEST(Simulator, RadialGainAndEpisodesScaleTheNoiseAsDocumented) {
     }
   }
   EXPECT_GT(episodes, 0);
+  EXPECT_GT(n, 3000);
   EXPECT_NEAR(ss / n / 0.25, 1.0, 4.5 * std::sqrt(2.0 / n));
   // An episode is a property of a frame: pair k's current frame is pair k+1's previous one.
   for (int k = 1; k + 1 < sim.num_frames(); ++k)
     EXPECT_EQ(sim.SimulatePair(k).episode_curr, sim.SimulatePair(k + 1).episode_prev);
+  }
 }
 
 TEST(Simulator, OutlierFractionIsBinomial) {

@@ -193,6 +193,45 @@ TEST(TwinGeometry, TheTwinOfANoiselessSequenceIsItsTruth) {
     }
 }
 
+// The outliers' kinds come back from their residual's shape under the true motion: a sequence with one kind of
+// outlier only and exact inliers. A wrong disparity moves uR alone, so its two-view residual is mostly in the uR
+// components; a near miss moves the whole match a few px; a uniform one lands anywhere. An outlier within the cut
+// is an inlier to the twin, as to any estimator (measured: 56% of the near misses, 16% of the wrong disparities):
+// of the rest, the share given their own kind (measured 0.97, 1.00, 0.65; the wrong disparities' others are
+// near misses, 26%, and uniform, 8%), within a margin of a few points.
+TEST(TwinGeometry, EachOutlierKindComesBackFromItsResidualsShape) {
+  for (sim::OutlierKind kind : {sim::OutlierKind::kUniform, sim::OutlierKind::kNearMiss, sim::OutlierKind::kWrongDisparity}) {
+    sim::Scenario b = Base(0.0, 0.3);
+    b.outliers.weight_uniform = kind == sim::OutlierKind::kUniform;
+    b.outliers.weight_near_miss = kind == sim::OutlierKind::kNearMiss;
+    b.outliers.weight_wrong_disparity = kind == sim::OutlierKind::kWrongDisparity;
+    b.outliers.weight_cluster = 0;
+    const sim::SequenceSimulator base(b);
+    const Sequence q = Simulate(base);
+    const eval::TwinGeometry g = eval::BuildTwinGeometry(base.nominal_rig(), q.world_from_cam, q.pairs, q.motions, {});
+    int outliers = 0;
+    for (const sim::SimulatedPair& p : q.simulated)
+      for (const sim::MatchTruth& t : p.truth) outliers += !t.inlier;
+    const int as_kind = kind == sim::OutlierKind::kUniform    ? g.uniform
+                        : kind == sim::OutlierKind::kNearMiss ? g.near_miss
+                                                              : g.wrong_disparity;
+    const int found = g.uniform + g.near_miss + g.wrong_disparity;
+    std::printf("%s: %d outliers, the twin's %d uniform, %d near miss, %d wrong disparity\n", sim::ToString(kind),
+                outliers, g.uniform, g.near_miss, g.wrong_disparity);
+    ASSERT_GT(outliers, 100);
+    const double share = static_cast<double>(as_kind) / found;
+    if (kind == sim::OutlierKind::kUniform) {
+      EXPECT_GE(found, 0.95 * outliers);  // far from their rows' geometry: outside the cut
+      EXPECT_GE(share, 0.93);
+    } else if (kind == sim::OutlierKind::kNearMiss) {
+      EXPECT_GE(share, 0.97);
+    } else {
+      EXPECT_GE(share, 0.58);
+      EXPECT_GE(g.wrong_disparity, 2 * g.uniform);
+    }
+  }
+}
+
 // The twin simulated with a known noise (a family, a radial gain), its geometry rebuilt from the simulated rows and
 // its noise fitted again: the family, the centre's sigma and the gain come back.
 struct FamilyCase {
