@@ -371,78 +371,62 @@ TEST(Refine, MotionOnlyBeatsInitialisationAndBundleAdjustmentBeatsMotionOnly) {
   EXPECT_LT(err[2][1], err[1][1]);
 }
 
+// The mean predicted covariance and the empirical covariance of the tangent errors over `trials` draws of one
+// pair (no outliers; RANSAC with T = 4 px keeps every inlier), each refined as `ro` says.
+struct CovarianceCheck {
+  Matrix6d predicted = Matrix6d::Zero(), empirical = Matrix6d::Zero();
+};
+CovarianceCheck PredictedAndEmpirical(const sim::Scenario& s, InitOptions io, const RefineOptions& ro, int trials) {
+  const sim::SequenceSimulator simulator(s);
+  CovarianceCheck c;
+  Vector6d mean = Vector6d::Zero();
+  std::vector<Vector6d> errors;
+  io.method = InitMethod::kRansac;
+  io.threshold_px = 4.0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
+    io.seed = trial;
+    const InitReport init = Initialise(p.matches, s.rig, io);
+    const RefineReport r = Refine(p.matches, s.rig, init, ro);
+    EXPECT_TRUE(r.success) << r.failure;
+    EXPECT_TRUE(r.motion_covariance.allFinite());
+    if (!r.success || !r.motion_covariance.allFinite()) return c;
+    c.predicted += r.motion_covariance / trials;
+    errors.push_back(TangentError(r.curr_from_prev, p.curr_from_prev));
+    mean += errors.back() / trials;
+  }
+  for (const Vector6d& e : errors) c.empirical += (e - mean) * (e - mean).transpose() / (trials - 1);
+  std::printf("trace: predicted %.4g, empirical %.4g (ratio %.3f)\n", c.predicted.trace(), c.empirical.trace(),
+              c.predicted.trace() / c.empirical.trace());
+  return c;
+}
+
 TEST(Refine, GaussNewtonCovarianceMatchesTheMonteCarloCovariance) {
   // BA on the inliers with |e|^2 (RANSAC initialisation, no outliers), sigma = 0.5 px, 500 correspondences,
   // 500 trials of one pair: the mean predicted covariance and the empirical covariance of the tangent errors
   // agree in trace within 20% (the empirical trace of 500 draws has a relative sd of about sqrt(2/500) = 6%).
-  const sim::Scenario s = KittiLike(0.5, 0.0, 500);
-  const sim::SequenceSimulator simulator(s);
-  Matrix6d predicted = Matrix6d::Zero(), empirical = Matrix6d::Zero();
-  Vector6d mean = Vector6d::Zero();
-  std::vector<Vector6d> errors;
-  const int trials = 500;
-  for (int trial = 0; trial < trials; ++trial) {
-    const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
-    InitOptions io;
-    io.method = InitMethod::kRansac;
-    io.seed = trial;
-    io.threshold_px = 4.0;  // every inlier kept (no outliers here)
-    const InitReport init = Initialise(p.matches, s.rig, io);
-    RefineOptions ro;
-    ro.strategy = RefineStrategy::kBundle;
-    const RefineReport ba = Refine(p.matches, s.rig, init, ro);
-    ASSERT_TRUE(ba.success);
-    ASSERT_TRUE(ba.motion_covariance.allFinite());
-    predicted += ba.motion_covariance / trials;
-    errors.push_back(TangentError(ba.curr_from_prev, p.curr_from_prev));
-    mean += errors.back() / trials;
-  }
-  for (const Vector6d& e : errors) empirical += (e - mean) * (e - mean).transpose() / (trials - 1);
-  std::printf("trace: predicted %.4g, empirical %.4g (ratio %.3f)\n", predicted.trace(), empirical.trace(),
-              predicted.trace() / empirical.trace());
-  EXPECT_NEAR(predicted.trace() / empirical.trace(), 1.0, 0.20);
+  RefineOptions ro;
+  ro.strategy = RefineStrategy::kBundle;
+  const CovarianceCheck c = PredictedAndEmpirical(KittiLike(0.5, 0.0, 500), InitOptions{}, ro, 500);
+  EXPECT_NEAR(c.predicted.trace() / c.empirical.trace(), 1.0, 0.20);
   // Rotation and translation parts separately too.
-  const double rotation_ratio = predicted.topLeftCorner(3, 3).trace() / empirical.topLeftCorner(3, 3).trace();
-  EXPECT_NEAR(rotation_ratio, 1.0, 0.25);
+  EXPECT_NEAR(c.predicted.topLeftCorner(3, 3).trace() / c.empirical.topLeftCorner(3, 3).trace(), 1.0, 0.25);
 }
-
 
 // The same for motion-only refinement under the residual's propagated noise model: each row whitened by its
 // covariance propagated from both frames, and the motion's covariance from those per-row whitenings. 500 trials
-// of one pair, sigma = 0.5 px, 300 rows, no outliers: the predicted trace within 20% of the Monte-Carlo one
-// (relative sd of the empirical trace ~6%), rotation and translation each within 25%.
+// of one pair, sigma = 0.5 px, 300 rows: the predicted trace within 20% of the Monte-Carlo one (measured 0.992),
+// rotation and translation each within 25%.
 TEST(Refine, PropagatedMotionCovarianceMatchesTheMonteCarloCovariance) {
-  const sim::Scenario s = KittiLike(0.5, 0.0, 300);
-  const sim::SequenceSimulator simulator(s);
-  Matrix6d predicted = Matrix6d::Zero(), empirical = Matrix6d::Zero();
-  Vector6d mean = Vector6d::Zero();
-  std::vector<Vector6d> errors;
-  const int trials = 500;
-  for (int trial = 0; trial < trials; ++trial) {
-    const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
-    InitOptions io;
-    io.method = InitMethod::kRansac;
-    io.seed = trial;
-    io.threshold_px = 4.0;
-    io.residual_noise = ResidualNoise::kPropagated;
-    io.mlesac_sigma_px = 0.5;
-    const InitReport init = Initialise(p.matches, s.rig, io);
-    RefineOptions ro;
-    ro.strategy = RefineStrategy::kMotion;
-    ro.classification = Classification::kPaper;
-    const RefineReport r = Refine(p.matches, s.rig, init, ro);
-    ASSERT_TRUE(r.success) << r.failure;
-    ASSERT_TRUE(r.motion_covariance.allFinite());
-    predicted += r.motion_covariance / trials;
-    errors.push_back(TangentError(r.curr_from_prev, p.curr_from_prev));
-    mean += errors.back() / trials;
-  }
-  for (const Vector6d& e : errors) empirical += (e - mean) * (e - mean).transpose() / (trials - 1);
-  std::printf("propagated motion-only trace: predicted %.4g, empirical %.4g (ratio %.3f)\n", predicted.trace(),
-              empirical.trace(), predicted.trace() / empirical.trace());
-  EXPECT_NEAR(predicted.trace() / empirical.trace(), 1.0, 0.20);
-  EXPECT_NEAR(predicted.topLeftCorner(3, 3).trace() / empirical.topLeftCorner(3, 3).trace(), 1.0, 0.25);
-  EXPECT_NEAR(predicted.bottomRightCorner(3, 3).trace() / empirical.bottomRightCorner(3, 3).trace(), 1.0, 0.25);
+  InitOptions io;
+  io.residual_noise = ResidualNoise::kPropagated;
+  RefineOptions ro;
+  ro.strategy = RefineStrategy::kMotion;
+  ro.classification = Classification::kPaper;
+  const CovarianceCheck c = PredictedAndEmpirical(KittiLike(0.5, 0.0, 300), io, ro, 500);
+  EXPECT_NEAR(c.predicted.trace() / c.empirical.trace(), 1.0, 0.20);
+  EXPECT_NEAR(c.predicted.topLeftCorner(3, 3).trace() / c.empirical.topLeftCorner(3, 3).trace(), 1.0, 0.25);
+  EXPECT_NEAR(c.predicted.bottomRightCorner(3, 3).trace() / c.empirical.bottomRightCorner(3, 3).trace(), 1.0, 0.25);
 }
 
 TEST(Refine, Viso2WeightsHelpWithCalibrationBiasAndNotWithout) {
