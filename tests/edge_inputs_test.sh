@@ -261,8 +261,10 @@ assert math.isnan(float(row["trans_err_m_ci95_lo"])) and math.isnan(float(row["b
 assert math.isfinite(float(row["trans_err_m_mean"])), row
 PY
 # Staged folders of a killed run are removed by the next run of the same output.
-mkdir -p "$work/.killed_out.partial-999999999-0"
+# A live run's (this shell's process id: alive) is never touched, however old.
+mkdir -p "$work/.killed_out.partial-999999999-0" "$work/.killed_out.partial-$$-0"
 check simulate_cleans_partial 0 "$noisevo" simulate "$work/short.yaml" --out "$work/killed_out"
 [ -e "$work/.killed_out.partial-999999999-0" ] && fail "simulate left a dead run's staging folder"
+[ -e "$work/.killed_out.partial-$$-0" ] || fail "simulate removed a live run's staging folder"
 
 finish
