@@ -157,7 +157,9 @@ def copy_source():
             continue
         os.makedirs(os.path.dirname(dst), exist_ok=True)
         if not os.path.exists(dst) or open(src, "rb").read() != open(dst, "rb").read():
-            shutil.copy2(src, dst)
+            # A fresh modification time, not the source's: an object rebuilt by an earlier run's mutation can be
+            # newer than the source's own time, and the build would keep the stale object.
+            shutil.copy(src, dst)
     # A file the tree no longer has leaves the copy too (a deleted source would still be globbed and built).
     keep = {f for f in files if f}
     for folder, _, names in os.walk(SRC):
