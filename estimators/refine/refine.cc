@@ -122,41 +122,45 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
   return inliers;
 }
 
-// The rows with a two-view residual below `threshold_px` under `motion` (NaN, no point, is never below):
-// the support that the divergence test compares.
-int TwoViewSupport(const TwoViewRowsSoA& soa, const Rigid3& motion, const StereoRig& rig, double threshold_px,
-                   std::vector<double>* s) {
-  if (soa.n == 0) return 0;
-  s->resize(soa.padded);
-  TwoViewSquaredResiduals(
-      soa, MakeMotionKernelParams(motion.R(), motion.translation, Eigen::Matrix3d::Identity(), rig), 5, s->data());
-  const double limit = threshold_px * threshold_px;
-  return static_cast<int>(std::count_if(s->begin(), s->begin() + soa.n, [limit](double x) { return x < limit; }));
-}
-
 // Classification::kTwoView under the propagated residual noise (motion only): the two-view residual to first
 // order. With the point's correction eliminated in closed form, min over the point of the two views' squared
 // residuals is e^T (I + M M^T)^-1 e = |W e|^2 / 2 (docs/noise-models.md#propagated), so a row is an inlier when
 // |W e|^2 < 2 T^2: the model's own whitened residual, one closed-form whitening per row instead of the point's
 // iterations. A row whose point the motion puts at or behind the camera is not an inlier.
-std::vector<int> PropagatedTwoViewInliers(const PreparedMatches& m, const Rigid3& motion, double threshold_px) {
+// ForEachFirstOrderTwoViewInlier calls `f(j)` for each usable row j that is one (NaN never is).
+template <class F>
+void ForEachFirstOrderTwoViewInlier(const PreparedMatches& m, const Rigid3& motion, double threshold_px, F f) {
   const int n = m.size();
   RowWhitenings whitening(n);
   PropagatedWhitener(m.rig, motion).Apply(m.X.data(), m.Y.data(), m.Z.data(), &whitening);
   double* const* U = whitening.U;
   const Eigen::Matrix3d R = motion.R();
   const double limit = 2.0 * threshold_px * threshold_px;
-  std::vector<int> inliers;
   for (int j = 0; j < n; ++j) {
     const Eigen::Vector3d moved = R * m.point_prev[j] + motion.translation;
     if (!(moved.z() > 1e-9)) continue;
     const Eigen::Vector3d e = Eigen::Vector3d(m.ul[j], m.ur[j], m.v[j]) - m.rig.Project(moved);
     const double r0 = U[0][j] * e(0) + U[1][j] * e(1) + U[2][j] * e(2), r1 = U[3][j] * e(1) + U[4][j] * e(2),
                  r2 = U[5][j] * e(2);
-    if (r0 * r0 + r1 * r1 + r2 * r2 < limit) inliers.push_back(m.row[j]);  // NaN never is
+    if (r0 * r0 + r1 * r1 + r2 * r2 < limit) f(j);
   }
+}
+
+// The inliers in Classification::kTwoView's first-order form (input row indices, ascending).
+std::vector<int> PropagatedTwoViewInliers(const PreparedMatches& m, const Rigid3& motion, double threshold_px) {
+  std::vector<int> inliers;
+  ForEachFirstOrderTwoViewInlier(m, motion, threshold_px, [&](int j) { inliers.push_back(m.row[j]); });
   std::sort(inliers.begin(), inliers.end());
   return inliers;
+}
+
+// The divergence test's support: the usable rows whose two-view residual under `motion` is below T, in the
+// first-order form (one closed-form whitening a row, 4 rows at a time, instead of the point's 5 iterations; the
+// same verdict as the iterated residual on 924 of 924 rows near T, ResidualNoise.FirstOrderTwoViewResidualIs...).
+int TwoViewSupport(const PreparedMatches& m, const Rigid3& motion, double threshold_px) {
+  int support = 0;
+  ForEachFirstOrderTwoViewInlier(m, motion, threshold_px, [&](int) { ++support; });
+  return support;
 }
 
 // The rows' propagated whitening (robust/residual_noise.h) at `motion`, on top of the model's.
@@ -396,12 +400,11 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   // covariance cannot serve: when the points escape it grows with them (0.44 m sd on that pair).
   {
     const double support_t = SupportThresholdOf(init.noise_model, init.threshold_px);
-    const TwoViewRowsSoA soa = TwoViewRowsOf(matches, prepared);
-    std::vector<double> s;
-    r.support_refined = TwoViewSupport(soa, motion, rig, support_t, &s);
+    r.support_refined = TwoViewSupport(prepared, motion, support_t);
     // The start's support is at most the usable rows: a refined support of half of them or more passes
     // whatever it is (the usual case), and the start is not evaluated (-1).
-    r.support_start = 2 * r.support_refined >= soa.n ? -1 : TwoViewSupport(soa, init.curr_from_prev, rig, support_t, &s);
+    r.support_start =
+        2 * r.support_refined >= prepared.size() ? -1 : TwoViewSupport(prepared, init.curr_from_prev, support_t);
     if (2 * r.support_refined < r.support_start) {
       char message[256];
       std::snprintf(message, sizeof message,

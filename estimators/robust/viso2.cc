@@ -24,9 +24,8 @@ Step GaussNewtonStep(const PreparedMatches& m, const int* active, int n, bool we
     const double w = weighted ? Viso2Weight(m.ul[i], m.rig.cx) : 1.0;
     Eigen::Vector4d e;
     Eigen::Matrix<double, 4, 6> J;
-    if (!Viso2Residual(m.rig, R, X->translation, m.point_prev[i], Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]), &e, &J))
+    if (!Viso2Residual(m.rig, R, X->translation, m.point_prev[i], Eigen::Vector3d(m.ul[i], m.ur[i], m.v[i]), &e, &J, w))
       return Step::kFailed;
-    J *= w;
     H.noalias() += J.transpose() * J;
     g.noalias() += J.transpose() * (w * e);
   }
@@ -65,7 +64,7 @@ int CountInliers(const PreparedMatches& m, const Rigid3& X, double t2, std::vect
 
 bool Viso2Residual(const StereoRig& rig, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                    const Eigen::Vector3d& point_prev, const Eigen::Vector3d& z_curr, Eigen::Vector4d* e,
-                   Eigen::Matrix<double, 4, 6>* J) {
+                   Eigen::Matrix<double, 4, 6>* J, double weight) {
   const Eigen::Vector3d Yc = R * point_prev + t;
   if (!(Yc.z() > 1e-9)) return false;
   const Eigen::Vector3d p = rig.Project(Yc);
@@ -80,7 +79,7 @@ bool Viso2Residual(const StereoRig& rig, const Eigen::Matrix3d& R, const Eigen::
   Eigen::Matrix<double, 3, 6> D;
   D.leftCols<3>() = -Hat(Yc);
   D.rightCols<3>().setIdentity();
-  *J = Jp * D;
+  *J = weight * Jp * D;  // (w Jp) D: the weight where LIBVISO2's fit has always applied it, to the bit
   return true;
 }
 

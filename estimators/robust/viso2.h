@@ -36,10 +36,11 @@ InitReport EstimateViso2(const PreparedMatches& m, int rows_total, const Viso2Op
 // One row's 4-vector residual e = (uL, v, uR, v) measured minus projected under (R, t), the point fixed at its
 // frame k-1 triangulation, and, when J is not null, the Jacobian of the projection (uL, v, uR, v) with respect to
 // the motion's left perturbation (w, dt) (R <- Exp(w) R, t <- Exp(w) t + dt), i.e. -de/d(w, dt): the Gauss-Newton
-// step is (J^T J)^-1 J^T e. False when the moved point is at or behind the camera.
+// step is (J^T J)^-1 J^T e. J is scaled by `weight` (the feature weighting; e is not). False when the moved
+// point is at or behind the camera.
 bool Viso2Residual(const StereoRig& rig, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                    const Eigen::Vector3d& point_prev, const Eigen::Vector3d& z_curr, Eigen::Vector4d* e,
-                   Eigen::Matrix<double, 4, 6>* J);
+                   Eigen::Matrix<double, 4, 6>* J, double weight = 1.0);
 
 // LIBVISO2's inlier test on that residual: |e|^2 < T^2 over the 4-vector (v counted twice).
 inline bool Viso2IsInlier(const Eigen::Vector4d& e, double t2) { return e.squaredNorm() < t2; }
