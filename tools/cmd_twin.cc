@@ -275,7 +275,6 @@ sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin
   return v;
 }
 
-
 // Real against twin per configuration, as grouped bars with the twin's 95% CI (an SVG: no plotting library).
 std::string FigureSvg(const std::string& title, const std::vector<std::string>& names, const std::vector<double>& real,
                       const std::vector<double>& twin, const std::vector<double>& ci) {

@@ -212,31 +212,28 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
   }
   // The divergence test of Refine (docs/refinement.md#divergence), per pair of the window: under the window's
   // motion of frames k-1 -> k, a pair must keep at least half the rows that support its motion before the
-  // solve (two-view residual < T). Otherwise the poses stay as the pairs gave them.
+  // solve (two-view residual < T; the iterated point here, from the pair's own BA point). Otherwise the poses
+  // stay as the pairs gave them. As in Refine, the motion before is evaluated only when the test could fail.
   {
-    const double support_t = SupportThresholdOf(refine.noise_model, NAN);
-    const double t2 = support_t * support_t;
+    const double t2 = std::pow(SupportThresholdOf(refine.noise_model, NAN), 2);
+    const auto support = [&](const Pair& q, const Rigid3& curr_from_prev) {
+      const Eigen::Matrix3d R = curr_from_prev.R();
+      int n = 0;
+      for (const Row& row : q.rows) {
+        const TwoViewPoint p = RefinePointTwoView(rig_, R, curr_from_prev.translation,
+                                                  StereoMatch{row.z_prev, row.z_curr}, row.point_prev);
+        n += p.ok && p.residual.squaredNorm() < t2;
+      }
+      return n;
+    };
     for (const Pair& q : pairs_) {
       const int f = q.k - first;
-      const Rigid3 before = (*world_from_cam)[q.k].Inverse() * (*world_from_cam)[q.k - 1];
-      const Rigid3 after = state.cam_from_ref[f] * state.cam_from_ref[f - 1].Inverse();
-      const Eigen::Matrix3d R0 = before.R(), R1 = after.R();
-      int support_before = 0, support_after = 0;
-      for (const Row& row : q.rows) {
-        const TwoViewPoint p1 = RefinePointTwoView(rig_, R1, after.translation, StereoMatch{row.z_prev, row.z_curr},
-                                                   row.point_prev);
-        support_after += p1.ok && p1.residual.squaredNorm() < t2;
-      }
-      // As in Refine, the motion before the solve is evaluated only when the support after could fail the test.
-      if (2 * support_after < static_cast<int>(q.rows.size()))
-        for (const Row& row : q.rows) {
-          const TwoViewPoint p0 = RefinePointTwoView(rig_, R0, before.translation,
-                                                     StereoMatch{row.z_prev, row.z_curr}, row.point_prev);
-          support_before += p0.ok && p0.residual.squaredNorm() < t2;
-        }
-      if (2 * support_after < support_before)
-        return finish("window diverged: pair " + std::to_string(q.k) + " keeps " + std::to_string(support_after) +
-                      " of the " + std::to_string(support_before) + " rows that support its motion before the solve");
+      const int after = support(q, state.cam_from_ref[f] * state.cam_from_ref[f - 1].Inverse());
+      if (2 * after >= static_cast<int>(q.rows.size())) continue;
+      const int before = support(q, (*world_from_cam)[q.k].Inverse() * (*world_from_cam)[q.k - 1]);
+      if (2 * after < before)
+        return finish("window diverged: pair " + std::to_string(q.k) + " keeps " + std::to_string(after) +
+                      " of the " + std::to_string(before) + " rows that support its motion before the solve");
     }
   }
   for (const WindowObservation& o : obs) report.inliers += o.weight > 0;
