@@ -157,7 +157,8 @@ TEST(TsukubaReader, CameraTrackInTheKittiConvention) {
   // Frame 0 at the origin; frame 1 moved 10 cm along the renderer's -z (forward) and yawed 90 deg about its y
   // (up).
   std::ofstream(p) << "0, 0, 0, 0, 0, 0\n0, 0, -10, 0, 90, 0\n";
-  const std::vector<Rigid3> poses = ReadTsukubaCameraTrack(p.string(), 0.10);
+  const std::vector<Rigid3> poses =
+      ReadTsukubaCameraTrack(p.string(), TsukubaTrackOrigin::kBaselineMidpoint, 0.10);
   ASSERT_EQ(poses.size(), 2u);
   EXPECT_LT(poses[0].translation.norm(), 1e-12);
   // Worked by hand: in the KITTI frame (F = diag(1, -1, -1)) the midpoint of frame 1 is at (0, 0, 0.10) m and
@@ -169,6 +170,11 @@ TEST(TsukubaReader, CameraTrackInTheKittiConvention) {
   Eigen::Matrix3d expected_R;
   expected_R << 0, 0, -1, 0, 1, 0, 1, 0, 0;
   EXPECT_LT((poses[1].R() - expected_R).norm(), 1e-12);
+  // The default reading (the position is the left camera's centre, as the images say): no lever arm, so
+  // frame 1's left camera is where the track puts it, (0, 0, 0.10) m, with the same rotation.
+  const std::vector<Rigid3> left = ReadTsukubaCameraTrack(p.string());
+  EXPECT_LT((left[1].translation - Eigen::Vector3d(0.0, 0.0, 0.10)).norm(), 1e-12);
+  EXPECT_LT((left[1].R() - expected_R).norm(), 1e-12);
   std::ofstream(p) << "1, 2, 3\n";
   EXPECT_NE(ErrorOf([&] { ReadTsukubaCameraTrack(p.string()); }).find(":1: expected 6 numbers"),
             std::string::npos);

@@ -85,7 +85,7 @@ KittiSequence OpenTsukubaSequence(const std::string& root, const std::string& il
   s.rig = TsukubaRig();
   const fs::path track = fs::path(root) / "groundtruth" / "camera_track.txt";
   if (fs::exists(track)) {
-    s.ground_truth = ReadTsukubaCameraTrack(track.string(), s.rig.baseline);
+    s.ground_truth = ReadTsukubaCameraTrack(track.string());
     if (s.ground_truth.size() < s.left.size())
       throw io::InputError(track.string() + ": " + std::to_string(s.ground_truth.size()) + " poses for " +
                            std::to_string(s.left.size()) + " frames");
@@ -94,7 +94,8 @@ KittiSequence OpenTsukubaSequence(const std::string& root, const std::string& il
   return s;
 }
 
-std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double baseline_m) {
+std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, TsukubaTrackOrigin origin,
+                                           double baseline_m) {
   std::ifstream in(path);
   if (!in) throw io::InputError(path + ": cannot be opened");
   std::vector<Rigid3> poses;
@@ -126,9 +127,10 @@ std::vector<Rigid3> ReadTsukubaCameraTrack(const std::string& path, double basel
                               ExpSO3(Eigen::Vector3d(0, v[4] * kDeg, 0)) *
                               ExpSO3(Eigen::Vector3d(v[3] * kDeg, 0, 0));
     const Eigen::Matrix3d world_R_cam = F * R * F;
-    const Eigen::Vector3d centre = F * Eigen::Vector3d(v[0], v[1], v[2]) * 0.01;
-    // The left camera sits half a baseline to the left (-x) of the midpoint, in the camera's own axes.
-    const Eigen::Vector3d left = centre + world_R_cam * Eigen::Vector3d(-0.5 * baseline_m, 0, 0);
+    const Eigen::Vector3d position = F * Eigen::Vector3d(v[0], v[1], v[2]) * 0.01;
+    // Under the midpoint reading the left camera sits half a baseline to the left (-x), in the camera's axes.
+    const double lever = origin == TsukubaTrackOrigin::kBaselineMidpoint ? -0.5 * baseline_m : 0.0;
+    const Eigen::Vector3d left = position + world_R_cam * Eigen::Vector3d(lever, 0, 0);
     poses.emplace_back(world_R_cam, left);
   }
   if (poses.empty()) throw io::InputError(path + ": no camera poses");
