@@ -207,6 +207,11 @@ check vo_first_with_sequence 2 "$noisevo" vo --sequence "$work/seq" --first 1 --
 expect_stderr vo_first_with_sequence "--first: applies to --kitti and --tsukuba"
 check vo_frontend_flag_with_sequence 2 "$noisevo" vo --sequence "$work/seq" --akaze-threshold 0.01 --out "$work/est2.txt"
 expect_stderr vo_frontend_flag_with_sequence "--akaze-threshold: applies to --kitti and --tsukuba"
+# The stereo patch test's bound: a correlation, so [0, 1] (0: off), named.
+for v in 1.5 -0.1 nan; do
+  check "stereo_ncc_range_$v" 2 "$noisevo" matches --kitti "$work" --seq 06 --out "$work/ncc_out" --min-stereo-ncc "$v"
+  expect_stderr "stereo_ncc_range_$v" "--min-stereo-ncc: must be in [0, 1] (0: off)"
+done
 # Options the method makes meaningless are refused, never ignored.
 for method in erode viso2; do
   for opt in --adaptive "--solver lambdatwist"; do

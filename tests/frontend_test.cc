@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "estimators/geometry/two_view_point.h"
 #include "estimators/vo/stereo_vo.h"
@@ -73,6 +74,52 @@ TEST(Frontend, BucketingKeepsAtMostTheLimitPerCell) {
   for (const auto& [cell, n] : per_cell) EXPECT_LE(n, 2);
   EXPECT_LT(kept.size(), frame.features.size());
   EXPECT_GT(kept.size(), 50u);
+}
+
+// A rectified pair with known disparities: a textured background at 10 px and 12 textured squares in front of
+// it at 30 px. Away from the squares' edges a feature's disparity is 10 or 30 exactly; a keypoint on an edge
+// sees a square in one image and background in the other, and its disparity is neither surface's.
+TEST(Frontend, StereoNccRefusesMatchesAtDepthDiscontinuities) {
+  cv::RNG rng(7);
+  auto texture = [&rng](int rows, int cols) {
+    cv::Mat t(rows, cols, CV_8UC1);
+    rng.fill(t, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(t, t, cv::Size(0, 0), 1.5);
+    return t;
+  };
+  const cv::Mat background = texture(300, 460);
+  cv::Mat left = background(cv::Rect(20, 0, 400, 300)).clone();
+  cv::Mat right = background(cv::Rect(30, 0, 400, 300)).clone();  // right(x) = left scene at x + 10
+  std::vector<cv::Rect> squares;  // in the left image
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 4; ++col) {
+      const cv::Rect r(40 + 90 * col, 20 + 95 * row, 50, 50);
+      const cv::Mat square = texture(50, 50);
+      square.copyTo(left(r));
+      square.copyTo(right(r - cv::Point(30, 0)));
+      squares.push_back(r);
+    }
+  FrontendOptions o;
+  o.akaze_threshold = 0.0005f;
+  auto off_by = [&](const StereoFeature& f) {  // how far the disparity is from the surface seen at (uL, vL)
+    bool on_square = false;
+    for (const cv::Rect& r : squares) on_square |= f.ul >= r.x && f.ul < r.x + r.width && f.vl >= r.y && f.vl < r.y + r.height;
+    return std::abs(f.ul - f.ur - (on_square ? 30.0 : 10.0));
+  };
+  const StereoFrame all = DetectStereo(left, right, o);
+  int wrong = 0;
+  for (const StereoFeature& f : all.features) wrong += off_by(f) > 0.5;
+  o.min_stereo_ncc = 0.9;
+  const StereoFrame checked = DetectStereo(left, right, o);
+  int wrong_kept = 0;
+  for (const StereoFeature& f : checked.features) wrong_kept += off_by(f) > 0.5;
+  // Measured: 4 of 222 matches off their surface without the test, 0 of 211 with it.
+  std::printf("off their surface: %d of %zu matches without the test, %d of %zu with it\n", wrong,
+              all.features.size(), wrong_kept, checked.features.size());
+  EXPECT_GE(wrong, 3);
+  EXPECT_EQ(wrong_kept, 0);
+  EXPECT_GT(checked.features.size(), all.features.size() * 3 / 4);  // the surfaces' own matches stay
+  EXPECT_EQ(checked.descriptors.rows, static_cast<int>(checked.features.size()));
 }
 
 fs::path Fixture(const std::string& name) {

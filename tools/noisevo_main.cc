@@ -50,6 +50,9 @@ std::vector<CLI::Option*> AddFrontendFlags(CLI::App* cmd, frontend::FrontendOpti
       ->capture_default_str();
   cmd->add_option("--bucket-size", o->bucket_size_px, "bucketing cell (px; 0: none)")->capture_default_str();
   cmd->add_option("--bucket-max", o->bucket_max, "matches kept per cell")->capture_default_str();
+  cmd->add_option("--min-stereo-ncc", o->min_stereo_ncc,
+                  "stereo matches: least left/right 11x11 patch correlation (0: off; 0.9 for CG images)")
+      ->capture_default_str();
   const std::vector<CLI::Option*> all = cmd->get_options();
   return std::vector<CLI::Option*>(all.begin() + before, all.end());
 }

@@ -7,6 +7,7 @@
 #include <map>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "tools/io/input_error.h"
 
@@ -39,6 +40,30 @@ std::vector<cv::DMatch> MutualMatches(const cv::Mat& query, const cv::Mat& train
   return matches;
 }
 
+// The normalised cross-correlation of the (2 kNccHalf + 1)^2 patches centred at (ul, v) in `left` and (ur, v) in
+// `right`, bilinear; NaN when a patch leaves its image or has no texture (it cannot be judged: refused).
+constexpr int kNccHalf = 5;
+double StereoPatchNcc(const cv::Mat& left, const cv::Mat& right, double ul, double ur, double v) {
+  const int side = 2 * kNccHalf + 1;
+  auto inside = [&](const cv::Mat& image, double u) {
+    return u - kNccHalf >= 0 && v - kNccHalf >= 0 && u + kNccHalf + 1 < image.cols && v + kNccHalf + 1 < image.rows;
+  };
+  if (!inside(left, ul) || !inside(right, ur)) return std::nan("");
+  cv::Mat a, b;
+  cv::getRectSubPix(left, cv::Size(side, side), cv::Point2f(static_cast<float>(ul), static_cast<float>(v)), a, CV_32F);
+  cv::getRectSubPix(right, cv::Size(side, side), cv::Point2f(static_cast<float>(ur), static_cast<float>(v)), b,
+                    CV_32F);
+  const double mean_a = cv::mean(a)[0], mean_b = cv::mean(b)[0];
+  double ab = 0, aa = 0, bb = 0;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const double p = a.at<float>(y, x) - mean_a, q = b.at<float>(y, x) - mean_b;
+      ab += p * q, aa += p * p, bb += q * q;
+    }
+  if (!(aa > 0 && bb > 0)) return std::nan("");
+  return ab / std::sqrt(aa * bb);
+}
+
 }  // namespace
 
 // The documented ranges (docs/command-line.md#ranges); NaN fails every comparison, so it is refused too.
@@ -51,6 +76,7 @@ std::string FrontendOptions::Check() const {
   if (bucket_size_px < 0 || bucket_size_px > 100000)
     return "--bucket-size: must be in [0, 100000] px (0: none)";
   if (bucket_max < 1 || bucket_max > 1000000) return "--bucket-max: must be in [1, 1000000]";
+  if (!(min_stereo_ncc >= 0 && min_stereo_ncc <= 1)) return "--min-stereo-ncc: must be in [0, 1] (0: off)";
   return "";
 }
 
@@ -79,6 +105,8 @@ StereoFrame DetectStereo(const cv::Mat& left, const cv::Mat& right, const Fronte
     if (std::abs(f.vl - f.vr) > o.max_row_diff_px || !(disparity > o.min_disparity_px) ||
         disparity > o.max_disparity_px)
       continue;
+    // NaN (a patch off the image or without texture) fails the comparison: refused when the test is on.
+    if (o.min_stereo_ncc > 0 && !(StereoPatchNcc(left, right, f.ul, f.ur, f.vl) >= o.min_stereo_ncc)) continue;
     frame.features.push_back(f);
     rows.push_back(m.queryIdx);
   }

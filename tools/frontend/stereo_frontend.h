@@ -1,7 +1,8 @@
 // The image front end (paper, "Feature Detection, Description and Matching"), the only part of noisevo that
 // uses OpenCV: A-KAZE detection and binary description; stereo matches by brute-force Hamming matching with a
 // mutual (left <-> right) consistency check, then the rectified-epipolar test |vL - vR| <= max_row_diff_px
-// and a disparity in (min_disparity_px, max_disparity_px]; temporal matches left(k-1) <-> left(k) among the
+// and a disparity in (min_disparity_px, max_disparity_px]; optionally a photometric test of each stereo match
+// (min_stereo_ncc: the left and right 11 x 11 patches must correlate); temporal matches left(k-1) <-> left(k) among the
 // stereo features, again brute force with the mutual check; optional bucketing (LIBVISO2 keeps 2 per 50 x 50
 // cell). The output is the same StereoMatch the simulator produces (v is the left image row).
 #pragma once
@@ -23,6 +24,11 @@ struct FrontendOptions {
   double max_disparity_px = 400.0;
   int bucket_size_px = 50;  // 0: no bucketing
   int bucket_max = 2;       // temporal matches kept per bucket (lowest Hamming distance first)
+  // 0: off. Else a stereo match is kept only when the normalised cross-correlation of its left 11 x 11 patch at
+  // (uL, vL) and its right one at (uR, vL), sampled bilinearly, is at least this. A keypoint at a depth
+  // discontinuity sees foreground in one image and background in the other: it correlates worse, and its
+  // disparity and motion are no single point's (docs/real-data.md#new-tsukuba: 0.9 on CG images).
+  double min_stereo_ncc = 0.0;
 
   std::string Check() const;  // empty when usable, else what is wrong, naming the option
 };
