@@ -141,14 +141,23 @@ else
   fail "../shared/data is present but euroc/V1_01_micro is missing"
 fi
 
-# New Tsukuba frames 201..205 (daylight) through the reader's convention: every estimated step points where the ground
-# truth's does (within 5 deg; measured 0.6-2.8), and its length is 0.85-1.0 of it (measured 0.90-0.93: the
-# unexplained scale of docs/real-data.md; a wrong axis or unit in the reader gives tens of degrees or 100x).
-tsukuba="$shared/tsukuba/stereo_00201-00205/NewTsukubaStereoDataset"
-if [ -d "$tsukuba" ]; then
-  check matches_tsukuba 0 "$noisevo" matches --tsukuba "$tsukuba" --illumination daylight --out "$work/ts"
-  check vo_tsukuba 0 "$noisevo" vo --sequence "$work/ts" --init msac --refine ba --out "$work/ts_est.txt"
-  "$python" - "$work/ts/poses.txt" "$work/ts_est.txt" <<'PY' || fail "vo on New Tsukuba 201..205: steps against the ground truth"
+# New Tsukuba through the reader's verified convention (the track is the left camera: tsukuba_convention_test) and
+# the front end docs/real-data.md recommends for CG images (every A-KAZE feature, the stereo patch test).
+# Frames 201..205: every step within 3% of the ground truth's length and 1 deg of its direction (measured
+# 0.977-0.991 and 0.14-0.34 deg; the default front end gives 0.92-0.95 and 1.4-2.6 deg, because of the matches
+# at depth discontinuities). Frames 1..5, where the camera moves 0.03-0.19 mm a frame: every pair within 1 mm
+# (measured 0.04-0.18 mm).
+cg=(--illumination daylight --akaze-threshold 0.0001 --bucket-size 0 --min-stereo-ncc 0.9)
+for frames in 00201-00205 00001-00005; do
+  tsukuba="$shared/tsukuba/stereo_$frames/NewTsukubaStereoDataset"
+  if [ ! -d "$tsukuba" ]; then
+    fail "../shared/data is present but tsukuba/stereo_$frames is missing"
+    continue
+  fi
+  check "matches_tsukuba_$frames" 0 "$noisevo" matches --tsukuba "$tsukuba" "${cg[@]}" --out "$work/ts_$frames"
+  check "vo_tsukuba_$frames" 0 "$noisevo" vo --sequence "$work/ts_$frames" --init msac --refine ba \
+    --out "$work/ts_est_$frames.txt"
+  "$python" - "$work/ts_$frames/poses.txt" "$work/ts_est_$frames.txt" "$frames" <<'PY' || fail "vo on New Tsukuba $frames: steps against the ground truth"
 import sys
 import numpy as np
 load = lambda p: [np.vstack([np.array(l.split(), float).reshape(3, 4), [0, 0, 0, 1]]) for l in open(p) if l.strip()]
@@ -159,11 +168,13 @@ for k in range(1, 5):
     e = (np.linalg.inv(est[k]) @ est[k - 1])[:3, 3]
     angle = np.degrees(np.arccos(np.clip(g @ e / np.linalg.norm(g) / np.linalg.norm(e), -1, 1)))
     ratio = np.linalg.norm(e) / np.linalg.norm(g)
-    print("pair %d: direction %.2f deg, length ratio %.3f" % (k, angle, ratio))
-    assert angle < 5 and 0.85 < ratio < 1.0, (k, angle, ratio)
+    error_mm = 1000 * np.linalg.norm(e - g)
+    print("%s pair %d: direction %.2f deg, length ratio %.3f, error %.3f mm" % (sys.argv[3], k, angle, ratio, error_mm))
+    if sys.argv[3] == "00201-00205":
+        assert angle < 1 and 0.97 < ratio < 1.03, (k, angle, ratio)
+    else:
+        assert error_mm < 1, (k, error_mm)
 PY
-else
-  fail "../shared/data is present but tsukuba/stereo_00201-00205 is missing"
-fi
+done
 
 finish
