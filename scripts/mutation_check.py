@@ -140,6 +140,15 @@ MUTATIONS = [
     ("tracked-row-noise-without-episodes", "sim/simulator.cc",
      "m.prev = truth.clean_prev + noise_.Draw(truth.clean_prev, c.episode_prev_factor, prev_rng);",
      "m.prev = truth.clean_prev + noise_.Draw(truth.clean_prev, 1.0, prev_rng);", r"^Simulator\."),
+    # Issue 40: New Tsukuba's track reading and the stereo patch test.
+    ("tsukuba-track-midpoint-by-default", "tools/frontend/kitti_dataset.cc",
+     "origin == TsukubaTrackOrigin::kBaselineMidpoint ? -0.5 * baseline_m : 0.0",
+     "origin == TsukubaTrackOrigin::kBaselineMidpoint ? -0.5 * baseline_m : -0.5 * baseline_m",
+     r"^(TsukubaReader|TsukubaConvention|cli_real_images_test)"),
+    ("stereo-ncc-window-off-centre", "tools/frontend/stereo_frontend.cc",
+     "cv::Point2f(static_cast<float>(ur), static_cast<float>(v)), b,",
+     "cv::Point2f(static_cast<float>(ur + 2), static_cast<float>(v)), b,",
+     r"^(Frontend\.StereoNcc|cli_real_images_test)"),
 ]
 
 
