@@ -5,7 +5,8 @@
         --out results/tsukuba_budget
 
 Prints (and writes budget.md in --out) the table of docs/real-data.md#new-tsukuba:
-  1. the front end's disparity per match against the exact maps (daylight frames 1-5 are the demo's frames 1-5);
+  1. the front end's disparity per match against the exact maps (daylight frames 1-5 are the demo's frames 1-5),
+     and against the images' own patch disparity at the same points;
   2. its temporal matches against the prediction of the track and each match's own disparity (frames 201-205),
      for matches near a depth discontinuity and away from one (the discontinuities from a dense SGBM map of the
      same images);
@@ -89,6 +90,32 @@ def sgbm(left, right):
 def at(image, u, v):
     return image[np.clip(np.round(v).astype(int), 0, image.shape[0] - 1),
                  np.clip(np.round(u).astype(int), 0, image.shape[1] - 1)]
+
+
+def patch_disparity(left, right, u, v, start, half=5, reach=1.0, step=0.02):
+    """The images' own disparity at (u, v): the shift within start +- reach (on a `step` grid) at which the right
+    image's (2 half + 1)^2 patch best correlates with the left one, both sampled bilinearly. NaN where the best
+    correlation is below 0.9 or the best shift is at the grid's end."""
+    offsets = np.arange(-half, half + 1, dtype=np.float32)
+    dy, dx = np.meshgrid(offsets, offsets, indexing="ij")
+    n = len(u)
+
+    def patches(image, x, y):
+        mx = (x[:, None, None] + dx[None]).astype(np.float32).reshape(n * len(offsets), -1)
+        my = (y[:, None, None] + dy[None]).astype(np.float32).reshape(n * len(offsets), -1)
+        p = cv2.remap(image.astype(np.float32), mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        p = p.reshape(n, -1)
+        p = p - p.mean(axis=1, keepdims=True)
+        return p / (np.linalg.norm(p, axis=1, keepdims=True) + 1e-9)
+
+    a = patches(left, u, v)
+    shifts = np.arange(-reach, reach + step / 2, step)
+    scores = np.stack([(a * patches(right, u - start - s, v)).sum(axis=1) for s in shifts])
+    best = scores.argmax(axis=0)
+    disparity = start + shifts[best]
+    bad = (scores.max(axis=0) < 0.9) | (best == 0) | (best == len(shifts) - 1)
+    disparity[bad] = np.nan
+    return disparity
 
 
 def run(cmd):
@@ -195,19 +222,30 @@ def main():
     say("##    disparity is map + 0.70 px, tests/tsukuba_convention_test.cc: 0.20 px beyond it is the images' f B)")
     for label, flags in (("every match", DENSE), ("--min-stereo-ncc 0.9", DENSE + ["--min-stereo-ncc", "0.9"])):
         early = matches_folder(a.noisevo, start, a.out, "frames_1-5" + ("_ncc" if len(flags) > 4 else ""), flags)
-        excess = []
+        excess, against_images, spread_images = [], [], []
         for k in range(1, 5):
             rows = read_matches(early, k)
-            exact = at(cv2.imread(os.path.join(maps, "frame_%d.png" % k), cv2.IMREAD_UNCHANGED).astype(float),
-                       rows[:, 1], rows[:, 3]) + 0.5
-            e = rows[:, 1] - rows[:, 2] - exact
+            exact_map = cv2.imread(os.path.join(maps, "frame_%d.png" % k), cv2.IMREAD_UNCHANGED).astype(np.float32)
+            window = np.ones((9, 9), np.uint8)
+            jump = at(cv2.dilate(exact_map, window) - cv2.erode(exact_map, window), rows[:, 1], rows[:, 3]) > 1
+            e = rows[:, 1] - rows[:, 2] - (at(exact_map, rows[:, 1], rows[:, 3]) + 0.5)
             inside = np.abs(e) < 3
-            excess.append((np.median(e[inside]), np.mean(e[inside]), np.median((rows[:, 1] - rows[:, 2])[inside])))
+            excess.append((np.median(e[inside]), np.mean(e[inside]), np.median((rows[:, 1] - rows[:, 2])[inside]),
+                           np.median(e[inside & ~jump]), np.median(e[inside & jump]), np.mean(jump[inside])))
+            left, right = images(start, k)
+            own = patch_disparity(left, right, rows[:, 1], rows[:, 3], rows[:, 1] - rows[:, 2])
+            against_images.append(np.nanmedian(rows[:, 1] - rows[:, 2] - own))
+            spread_images.append(np.nanstd(rows[:, 1] - rows[:, 2] - own))
         excess = np.array(excess)
+        say("%-22s the front end's uL - uR against the images' own disparity at the same points (11 x 11 patches, "
+            "0.02 px grid): median %+.3f px (pairs %+.3f..%+.3f), sd %.2f" % (
+                label, np.median(against_images), min(against_images), max(against_images), np.mean(spread_images)))
         say("%-22s median excess %.2f px (pairs %.2f-%.2f), mean %.2f, at a median disparity of %.1f px: "
             "depth %.1f%% short" % (label, np.median(excess[:, 0]), excess[:, 0].min(), excess[:, 0].max(),
                                    np.mean(excess[:, 1]), np.median(excess[:, 2]),
                                    100 * np.median(excess[:, 0] / excess[:, 2])))
+        say("%-22s of which: %.2f px where the map is smooth over 9 x 9, %.2f px within 4 px of a jump (%.0f%% of "
+            "the rows)" % (label, np.median(excess[:, 3]), np.median(excess[:, 4]), 100 * np.mean(excess[:, 5])))
 
     # 2. Temporal matches against the track's prediction from each match's own disparity (frames 201-205).
     truth = read_track(os.path.join(late, "groundtruth", "camera_track.txt"))
