@@ -176,5 +176,24 @@ for k in range(1, 5):
         assert error_mm < 1, (k, error_mm)
 PY
 done
+# The budget study's smoke run (9 s): it completes, and its stage-3 rows keep the order the budget explains (the
+# matches at discontinuities worst, the patch test within 3% of the track and no further from it than every match).
+if "$python" "$src/tools/tsukuba_budget.py" --noisevo "$noisevo" --tsukuba "$shared/tsukuba" --out "$work/budget" >/dev/null; then
+  "$python" - "$work/budget/budget.md" <<'PY' || fail "tsukuba_budget.py: the stage-3 rows"
+import re, sys
+rows = {}
+for line in open(sys.argv[1]):
+    m = re.match(r"(.+?)\s{2,}([0-9.]+) \(", line)
+    if m:
+        rows[m.group(1).strip()] = float(m.group(2))
+every, edges = rows["every match"], rows["near discontinuities only"]
+ncc = rows["--min-stereo-ncc 0.9 (the front end's own test)"]
+dense = rows["dense photometric 6-DOF, frame 201 -> 202..205"]
+print("budget: every %.3f, edges %.3f, patch test %.3f, dense %.3f" % (every, edges, ncc, dense))
+assert edges < every < ncc and abs(ncc - 1) < 0.03 and abs(dense - 1) < 0.03, rows
+PY
+else
+  fail "tools/tsukuba_budget.py exited non-zero"
+fi
 
 finish
