@@ -14,9 +14,8 @@ namespace noisevo::refine_testing {
 
 
 inline constexpr double kDeg = 180.0 / M_PI;
-inline const InitMethod kAllInit[] = {InitMethod::kRansac,  InitMethod::kMsac,     InitMethod::kMlesac,
-                               InitMethod::kAmlesac, InitMethod::kAcRansac, InitMethod::kErode,
-                               InitMethod::kViso2};
+// Every initialiser, from its name table (the eight: the paper's six, LIBVISO2 and MAGSAC++).
+inline const std::vector<InitMethod> kAllInit = EnumValues<InitMethod>();
 inline const RefineStrategy kStrategies[] = {RefineStrategy::kMotion, RefineStrategy::kBundle,
                                       RefineStrategy::kBundleNoise};
 

@@ -42,6 +42,14 @@ std::string EnumNames(const char* separator = ", ") {
   return s;
 }
 
+// Every value, in declaration order (so a list of "every method" cannot miss one).
+template <NamedEnum E>
+std::vector<E> EnumValues() {
+  std::vector<E> v;
+  for (const auto& [value, name] : EnumNameTable<E>::kNames) v.push_back(value);
+  return v;
+}
+
 template <NamedEnum E>
 std::vector<std::string> EnumNameList() {
   std::vector<std::string> v;

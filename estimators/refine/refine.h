@@ -136,8 +136,8 @@ struct RefineOptions {
 struct RefineReport {
   bool success = false;
   std::string failure;
-  std::string strategy;  // none, motion, ba, ba_noise
-  std::string cost;      // squared, truncated_quadratic, gaussian_uniform, pseudo_huber, cauchy
+  std::string strategy;  // ToString(RefineStrategy): none, motion, ba, ba_noise, window, window_noise
+  std::string cost;      // none, or RefinementCost::name
   Rigid3 curr_from_prev;
   std::string backend;         // gauss_newton, ceres
   double initial_cost = 0.0;  // 1/2 sum w^2 rho (of the last solve)

@@ -14,7 +14,8 @@ namespace noisevo {
 // How a fitted noise model enters refinement: which rows, the whitening W of the residual (r = W e) and the
 // loss rho(|r|^2). CostFor is exhaustive over the kinds of FittedNoiseModel.
 struct RefinementCost {
-  std::string name = "squared";  // squared, truncated_quadratic, gaussian_uniform, pseudo_huber, cauchy
+  // squared, truncated_quadratic, gaussian_uniform, pseudo_huber, cauchy, magsac_plus_plus
+  std::string name = "squared";
   bool inliers_only = true;      // refine the initialiser's inliers only (else every usable row)
   bool known_scale = false;      // the whitened residuals have unit scale (a noise model): no residual scale
   Eigen::Matrix3d whitening = Eigen::Matrix3d::Identity();

@@ -18,7 +18,8 @@
 // hypothesis loop (InitOptions::motion_prior: the VO's constant-velocity prediction; the identity when none,
 // where W = I and the loop is the isotropic one), then re-evaluates it at the best hypothesis for the final
 // score, the classification and the fitted noise model, and at each refined motion in motion-only
-// refinement (refine/refine.h). The cost: one 3x3 solve per row per evaluation, outside the hypothesis loop.
+// refinement (refine/refine.h). The cost: one closed-form U per row per evaluation (PropagatedWhitener below,
+// about 150 flops, four rows at a time), never inside the hypothesis loop.
 #pragma once
 
 #include <Eigen/Core>
