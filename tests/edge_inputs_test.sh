@@ -90,7 +90,10 @@ sensor $'resolution: [1e300, 480]'
 check euroc_resolution_huge 2 "$noisevo" euroc-stats --euroc "$work/eu"
 expect_stderr euroc_resolution_huge "key 'resolution': two whole numbers of px in [1, 100000]"
 check euroc_vo_first 2 "$noisevo" euroc-stats --euroc "$work" --vo bogus/ba
-expect_stderr euroc_vo_first "--vo 'bogus/ba': --init: 'bogus' is not one of"
+expect_stderr euroc_vo_first "--vo: 'bogus/ba': not a configuration name"
+# A name as results write it: one that results never write (a part out of order) is refused too.
+check euroc_vo_order 2 "$noisevo" euroc-stats --euroc "$work" --vo msac/ba@ceres:paper
+expect_stderr euroc_vo_order "--vo: 'msac/ba@ceres:paper': not a configuration name"
 
 # 7. and 11. and 14. and 15. fit-noise.
 "$python" - "$work/dv.csv" <<'PY'

@@ -171,5 +171,45 @@ TEST(OptionTable, AutoResidualNoiseIsPropagatedWhereItAppliesAndNamedSo) {
   EXPECT_NE(erode.Check().find("residual_noise"), std::string::npos);
 }
 
+// ParseConfigurationName is ConfigurationName's inverse: every named option comes back with its effective value,
+// and the name it gives is the name read. (Every shipped sweep's configurations: sweep_names_test.)
+TEST(OptionTable, ConfigurationNamesParseBackToTheirOptions) {
+  const auto round_trip = [](const std::string& name) {
+    EstimatorOptions o;
+    std::vector<std::string> given;
+    EXPECT_EQ(ParseConfigurationName(name, &o, &given), "") << name;
+    return std::make_pair(ConfigurationName(o, given), o);
+  };
+  for (const char* name :
+       {"msac/motion", "msac+propagated/motion", "ransac/none:paper", "msac(T=2)/motion", "magsacpp/motion",
+        "magsacpp(sigma_max=3)/motion", "msac~adaptive/motion(nu=4)", "erode/ba", "viso2/motion+viso2",
+        "lo-msac(T=2.79)+prosac+sprt+propagated~exact[lambdatwist]/ba(squared)+viso2:paper@ceres(nu=fit)(em=plain)",
+        "msac(magsac_irls_iterations=3)/motion(refine_iterations=7)", "acransac(acransac_max_threshold=5)/ba",
+        "msac+propagated~adaptive(confidence=0.99)/window(window=8)", "mlesac/ba_noise(nu=2.5)"})
+    EXPECT_EQ(round_trip(name).first, name);
+  // The absence of +propagated is the isotropic model where auto would propagate; ERODE and LIBVISO2 keep auto
+  // (isotropic there).
+  EXPECT_EQ(round_trip("msac/ba").second.init.residual_noise, ResidualNoise::kIsotropic);
+  EXPECT_EQ(round_trip("msac+propagated/ba").second.init.EffectiveResidualNoise(), ResidualNoise::kPropagated);
+  EXPECT_EQ(round_trip("erode/ba").second.init.residual_noise, ResidualNoise::kAuto);
+  const auto full = round_trip("lo-msac(T=2.5)+sprt~exact/ba+viso2@ceres").second;
+  EXPECT_TRUE(full.init.local_optimisation && full.init.sprt && full.init.adaptive && full.init.viso2_weights);
+  EXPECT_EQ(full.init.stopping, StoppingRule::kExact);
+  EXPECT_EQ(full.init.threshold_px, 2.5);
+  EXPECT_EQ(full.refine.strategy, RefineStrategy::kBundle);
+  EXPECT_EQ(full.refine.backend, SolverBackend::kCeres);
+  // What is not a name, or not the name of what it reads (parts out of order, a default written out), or not a
+  // usable configuration, is refused, saying so.
+  for (const char* bad : {"", "msac", "bogus/ba", "msac/bogus", "msac/ba+viso2+viso2", "msac/motion(T=2)",
+                          "msac+uniform/motion", "msac/ba@ceres:paper", "msac(T=abc)/motion", "msac(T=-1)/motion",
+                          "erode+propagated/motion", "msac/motion ", "msac(confidence=0.5)/motion", "msac~adaptive(confidence=0.999)/motion"}) {
+    EstimatorOptions o;
+    std::vector<std::string> given;
+    const std::string why = ParseConfigurationName(bad, &o, &given);
+    EXPECT_NE(why, "") << bad;
+    EXPECT_EQ(why.rfind("'" + std::string(bad) + "'", 0), 0u) << why;
+  }
+}
+
 }  // namespace
 }  // namespace noisevo

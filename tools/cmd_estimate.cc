@@ -62,6 +62,11 @@ void EstimatorFlags::Set(const std::string& name, const std::string& text) {
   given.push_back(name);
 }
 
+void EstimatorFlags::SetConfigurationName(const std::string& flag, const std::string& name) {
+  const std::string why = ParseConfigurationName(name, &options, &given);
+  if (!why.empty()) throw io::InputError(flag + ": " + why);
+}
+
 // The one validator: the library's Check, its key said as the flag.
 VoConfig ToVoConfig(const EstimatorFlags& f) {
   const std::string why = f.options.Check();

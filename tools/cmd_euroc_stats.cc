@@ -148,16 +148,11 @@ InjectionRow Measure(const std::string& name, const std::vector<EurocMatch>& bas
   return r;
 }
 
-// "INIT/REFINE" (e.g. msac/ba) into estimator options; a bad name is an InputError naming --vo.
+// A configuration name as results write it (ParseConfigurationName, e.g. msac+propagated/ba); a bad name is an
+// InputError naming --vo.
 VoConfig ParseVoConfig(const std::string& text) {
-  const size_t slash = text.find('/');
   EstimatorFlags f;
-  try {
-    f.Set("init", text.substr(0, slash));
-    f.Set("refine", slash == std::string::npos ? "none" : text.substr(slash + 1));
-  } catch (const io::InputError& e) {
-    throw io::InputError("--vo '" + text + "': " + FlagMessage(e.what()));
-  }
+  f.SetConfigurationName("--vo", text);
   try {
     return ToPairConfig(f);  // its messages name the flag already
   } catch (const io::InputError& e) {

@@ -46,24 +46,16 @@ struct Config {
   VoConfig vo;
 };
 
+// A configuration name as results write it (ParseConfigurationName): "msac/ba+viso2" is MSAC under the paper's
+// isotropic residual model (a name without +propagated), BA and the LIBVISO2 weights.
 Config ParseConfig(const std::string& text, std::uint64_t seed) {
-  const bool viso2 = text.size() > 6 && text.compare(text.size() - 6, 6, "+viso2") == 0;
-  const std::string core = viso2 ? text.substr(0, text.size() - 6) : text;
-  const auto slash = core.find('/');
-  if (slash == std::string::npos || slash == 0 || slash + 1 == core.size() || core.find('/', slash + 1) != std::string::npos)
-    throw io::InputError("--configs: '" + text + "' is not init/refine[+viso2] (e.g. msac/ba+viso2)");
   EstimatorFlags flags;
   flags.seed = seed;
+  flags.SetConfigurationName("--configs", text);
   try {
-    flags.Set("init", core.substr(0, slash));
-    flags.Set("refine", core.substr(slash + 1));
-    if (viso2) flags.Set("weights", "viso2");
-    // The twin compares the paper's configurations (docs/real-sequences.md): the isotropic residual model,
-    // not the library's auto default.
-    flags.Set("residual_noise", "isotropic");
     return {text, ToVoConfig(flags)};
   } catch (const io::InputError& e) {
-    throw io::InputError("--configs: '" + text + "': " + FlagMessage(e.what()));
+    throw io::InputError("--configs: '" + text + "': " + e.what());
   }
 }
 

@@ -31,6 +31,9 @@ struct EstimatorFlags {
   // One option by name from text (a flag, a sweep key, a Python keyword); InputError naming it when the
   // name is unknown, the text is not of its type, or it was given before.
   void Set(const std::string& name, const std::string& text);
+  // The options a configuration name shows (ParseConfigurationName, the option table's one parser); InputError
+  // "FLAG: 'NAME': ..." when it is not one. The seed stays as it is.
+  void SetConfigurationName(const std::string& flag, const std::string& name);
 };
 
 // A message "option_name: what" as the command line says it: "--option-name: what".

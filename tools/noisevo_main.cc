@@ -239,7 +239,10 @@ int main(int argc, char** argv) {
   twin_cmd->add_option("--last", tw.frontend.last, "last frame (-1: the last)")->capture_default_str();
   twin_cmd->add_option("--sequence", tw.sequence, "or a matches folder with poses.txt (noisevo matches or simulate)");
   twin_cmd->add_option("--out", tw.out, "output folder")->required();
-  twin_cmd->add_option("--configs", tw_configs, "init/refine[+viso2], comma-separated")->capture_default_str();
+  twin_cmd->add_option("--configs", tw_configs,
+                       "configuration names as results write them (msac/ba: the paper's isotropic model; "
+                       "msac+propagated/ba), comma-separated")
+      ->capture_default_str();
   twin_cmd->add_option("--trials", tw.trials, "simulated trials of the twin per configuration")->capture_default_str();
   twin_cmd->add_option("--threads", tw.threads, "threads (0: every core)")->capture_default_str();
   twin_cmd->add_option("--seed", tw.seed, "the twin's and the estimators' seed")->capture_default_str()->check(kUint64Text);
@@ -316,7 +319,8 @@ int main(int argc, char** argv) {
   euroc_stats->add_option("--temporal-csv", es.temporal_csv, "write the temporal repeated measurements here");
   euroc_stats->add_option("--injection-csv", es.injection_csv, "write the table of injected errors here");
   euroc_stats->add_option("--vo", es.vo,
-                          "run VO with this INIT/REFINE (e.g. msac/ba) under each calibration; repeatable");
+                          "run VO with this configuration, named as results name it (e.g. msac+propagated/ba; "
+                          "msac/ba is the isotropic model) under each calibration; repeatable");
   euroc_stats->add_option("--vo-csv", es.vo_csv, "write the VO table here");
   euroc_stats->add_option("--cut", es.cut_px, "|dv| beyond this is a gross error (px)")
       ->capture_default_str();

@@ -120,10 +120,64 @@ void PartWhenNotDefault(OptionDescriptor* d, std::string format) {
     return text;
   };
 }
-// A row with that name part.
+// The inverse of PartWhenNotDefault: the format's text before "%s", a value of the option, then the text after
+// it; a format without "%s" (a bool's "+sprt") is the non-default value itself.
+void ReadWhenNotDefault(OptionDescriptor* d, std::string format) {
+  d->name_read = [format, row = *d](std::string_view text, EstimatorOptions* o, bool* given) -> std::size_t {
+    const auto at = format.find("%s");
+    if (at == std::string::npos) {
+      if (text.substr(0, format.size()) != format) return 0;
+      static const EstimatorOptions defaults;
+      row.set(OptionValue(!std::get<bool>(row.get(defaults))), o);
+      *given = true;
+      return format.size();
+    }
+    const std::string before = format.substr(0, at), after = format.substr(at + 2);
+    if (text.substr(0, before.size()) != before) return 0;
+    const std::string_view rest = text.substr(before.size());
+    std::string_view value;
+    if (row.type == OptionType::kChoice) {  // the longest value followed by `after`
+      for (const std::string& v : row.values)
+        if (v.size() > value.size() && rest.substr(0, v.size()) == v &&
+            rest.substr(v.size(), after.size()) == after)
+          value = rest.substr(0, v.size());
+    } else if (const auto end = after.empty() ? std::string_view::npos : rest.find(after);
+               end != std::string_view::npos) {
+      value = rest.substr(0, end);
+    }
+    OptionValue v;
+    if (value.empty() || !ParseOptionText(row, value, &v).empty()) return 0;
+    row.set(v, o);
+    *given = true;
+    return before.size() + value.size() + after.size();
+  };
+}
+// A row with that name part, and its reader.
 OptionDescriptor Named(OptionDescriptor d, std::string format) {
-  PartWhenNotDefault(&d, std::move(format));
+  PartWhenNotDefault(&d, format);
+  ReadWhenNotDefault(&d, std::move(format));
   return d;
+}
+
+// The longest of `names` at the start of `text` ("" when none is).
+std::string_view LongestAtStart(std::string_view text, const std::vector<std::string>& names) {
+  std::string_view best;
+  for (const std::string& n : names)
+    if (n.size() > best.size() && text.substr(0, n.size()) == n) best = text.substr(0, n.size());
+  return best;
+}
+
+// "(key=NUMBER)" at the start of `text`: the number's text, or "" when it is not there.
+std::string_view NumberPart(std::string_view text, std::string_view key) {
+  const std::string open = "(" + std::string(key) + "=";
+  if (text.substr(0, open.size()) != open) return {};
+  const auto end = text.find(')', open.size());
+  return end == std::string_view::npos ? std::string_view() : text.substr(open.size(), end - open.size());
+}
+double ReadNumber(std::string_view digits) {
+  double v = 0;
+  const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  return ec == std::errc() && ptr == digits.data() + digits.size() ? v : std::nan("");
 }
 // The rows the table added: "(name=value)" when not the default.
 OptionDescriptor Generic(OptionDescriptor d) {
@@ -143,12 +197,22 @@ std::vector<OptionDescriptor> BuildTable() {
     auto d = Field("init", kInit, &InitOptions::method, "", "all",
                    "robust initialiser (the paper's six, and magsacpp)");
     d.name_part = [](const EO& o, bool) { return std::string(ToString(o.init.method)); };
+    d.name_read = [](std::string_view text, EO* o, bool* given) {
+      const std::string_view name = LongestAtStart(text, EnumNameList<InitMethod>());
+      *given = !name.empty() && ParseEnum(name, &o->init.method);
+      return name.size();
+    };
     t.push_back(d);
   }
   {
     auto d = Field("lo", kInit, &InitOptions::local_optimisation, "", "ransac msac acransac",
                    "local optimisation of each new best model (LO-RANSAC, robust/local_optimisation.h)");
     d.name_part = [](const EO& o, bool) { return std::string(o.init.local_optimisation ? "lo-" : ""); };
+    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      if (text.substr(0, 3) != "lo-") return 0;
+      *given = o->init.local_optimisation = true;
+      return 3;
+    };
     d.name_prefix = true;
     t.push_back(d);
   }
@@ -158,6 +222,13 @@ std::vector<OptionDescriptor> BuildTable() {
         "inlier threshold T on |e| with d = 3 (2.79 is the chi-square 95% value for sigma = 1 px); SPRT's "
         "and the two-view classification's too");
     d.name_part = [](const EO& o, bool given) { return given ? Printf("(T=%g)", o.init.threshold_px) : ""; };
+    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      const std::string_view digits = NumberPart(text, "T");
+      if (digits.empty() || std::isnan(ReadNumber(digits))) return 0;
+      o->init.threshold_px = ReadNumber(digits);
+      *given = true;
+      return digits.size() + 4;
+    };
     t.push_back(d);
   }
   {
@@ -168,6 +239,13 @@ std::vector<OptionDescriptor> BuildTable() {
                      o.init.magsac_sigma_max_px != InitOptions{}.magsac_sigma_max_px
                  ? Printf("(sigma_max=%g)", o.init.magsac_sigma_max_px)
                  : "";
+    };
+    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      const std::string_view digits = NumberPart(text, "sigma_max");
+      if (digits.empty() || std::isnan(ReadNumber(digits))) return 0;
+      o->init.magsac_sigma_max_px = ReadNumber(digits);
+      *given = true;
+      return digits.size() + 12;
     };
     t.push_back(d);
   }
@@ -190,6 +268,16 @@ std::vector<OptionDescriptor> BuildTable() {
     d.name_part = [](const EO& o, bool) {
       return std::string(o.init.EffectiveResidualNoise() == ResidualNoise::kPropagated ? "+propagated" : "");
     };
+    // Its absence says something too: the isotropic model, where auto would have propagated.
+    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      const bool shown = text.substr(0, 11) == "+propagated";
+      const bool propagates = o->init.EffectiveResidualNoise() == ResidualNoise::kPropagated;
+      if (shown != propagates) {
+        o->init.residual_noise = o->refine.residual_noise = shown ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic;
+        *given = true;
+      }
+      return shown ? 11 : 0;
+    };
     t.push_back(d);
   }
   {
@@ -199,6 +287,15 @@ std::vector<OptionDescriptor> BuildTable() {
       return std::string(!o.init.adaptive                          ? ""
                          : o.init.stopping == StoppingRule::kExact ? "~exact"
                                                                    : "~adaptive");
+    };
+    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      for (const std::string_view part : {"~adaptive", "~exact"})
+        if (text.substr(0, part.size()) == part) {
+          *given = o->init.adaptive = true;
+          if (part == "~exact") o->init.stopping = StoppingRule::kExact;
+          return part.size();
+        }
+      return 0;
     };
     t.push_back(d);
   }
@@ -254,6 +351,13 @@ std::vector<OptionDescriptor> BuildTable() {
               "window (two-view BA, then a sliding-window BA over the tracks; vo only), window_noise (BA + "
               "noise, then the window with its inlier noise fitted)");
     d.name_part = [](const EO& o, bool) { return "/" + std::string(ToString(o.refine.strategy)); };
+    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      if (text.substr(0, 1) != "/") return 0;
+      const std::string_view name = LongestAtStart(text.substr(1), EnumNameList<RefineStrategy>());
+      if (name.empty() || !ParseEnum(name, &o->refine.strategy)) return 0;
+      *given = true;
+      return 1 + name.size();
+    };
     t.push_back(d);
   }
   t.push_back(Named(
@@ -284,6 +388,14 @@ std::vector<OptionDescriptor> BuildTable() {
     d.name_part = [](const EO& o, bool) {
       const double nu = o.refine.noise_dof;
       return nu == RefineOptions{}.noise_dof ? "" : nu == 0 ? std::string("(nu=fit)") : Printf("(nu=%g)", nu);
+    };
+    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      const std::string_view digits = NumberPart(text, "nu");
+      const double nu = digits == "fit" ? 0.0 : ReadNumber(digits);
+      if (digits.empty() || std::isnan(nu)) return 0;
+      o->refine.noise_dof = nu;
+      *given = true;
+      return digits.size() + 5;
     };
     t.push_back(d);
   }
@@ -414,6 +526,29 @@ std::string ConfigurationName(const EstimatorOptions& options, const std::vector
     (d.name_prefix ? prefix : rest) += d.name_part(options, was_given);
   }
   return prefix + rest;
+}
+
+std::string ParseConfigurationName(std::string_view name, EstimatorOptions* options,
+                                   std::vector<std::string>* given) {
+  const std::string quoted = "'" + std::string(name) + "'";
+  EstimatorOptions read;
+  std::vector<std::string> named;
+  std::size_t at = 0;
+  for (const bool prefix : {true, false})  // the order ConfigurationName writes them in
+    for (const OptionDescriptor& d : EstimatorOptionTable()) {
+      if (!d.name_read || d.name_prefix != prefix) continue;
+      bool was_given = false;
+      at += d.name_read(name.substr(at), &read, &was_given);
+      if (was_given) named.push_back(d.name);
+    }
+  if (at != name.size() || ConfigurationName(read, named) != name)
+    return quoted + ": not a configuration name (as results name them, e.g. msac+propagated/ba or "
+                    "lo-msac(T=2)+propagated~adaptive/motion+viso2" +
+           (at < name.size() ? "; cannot read '" + std::string(name.substr(at)) + "'" : std::string()) + ")";
+  if (const std::string why = read.Check(); !why.empty()) return quoted + ": " + why;
+  *options = read;
+  *given = named;
+  return "";
 }
 
 }  // namespace noisevo

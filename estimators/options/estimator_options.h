@@ -58,6 +58,10 @@ struct OptionDescriptor {
   // it; prefix parts go before the method's name ("lo-msac"), the others after it, in table order.
   std::function<std::string(const EstimatorOptions&, bool given)> name_part;
   bool name_prefix = false;
+  // The inverse of name_part, declared beside it: reads this option's part at the start of `text` into
+  // `options` (setting `given` when the part names a value) and returns the characters it read; 0 when its
+  // part is not there (the option keeps what the part's absence means).
+  std::function<std::size_t(std::string_view text, EstimatorOptions* options, bool* given)> name_read;
 
   std::string Flag() const;                             // --name-with-dashes
   std::string ValuesText(const char* separator) const;  // kChoice: the values, joined
@@ -79,5 +83,14 @@ std::string SetOption(std::string_view name, std::string_view text, EstimatorOpt
 // "lo-msac(T=2.79)+propagated ~adaptive/motion". `given` are the names the user set (some parts appear only
 // then).
 std::string ConfigurationName(const EstimatorOptions& options, const std::vector<std::string>& given);
+
+// Its inverse, the one parser of configuration names (the twin's --configs, euroc-stats' --vo, Python's
+// parse_configuration): every option the name shows, read by the table's name_read, the rest at their
+// defaults. A name without "+propagated" is the isotropic model where the method would propagate (that is
+// what the name says ran). "" when `name` is exactly ConfigurationName of what was read, and the options
+// pass Check(); else what is wrong ("'NAME': ..."). ParseConfigurationName(ConfigurationName(c)) shows every
+// named option of c with its effective value (tests/options_test.cc, over every shipped configuration).
+std::string ParseConfigurationName(std::string_view name, EstimatorOptions* options,
+                                   std::vector<std::string>* given);
 
 }  // namespace noisevo

@@ -187,3 +187,22 @@ def test_rows_are_selected_by_their_option_columns(tmp_path):
     assert select(rows, D, adaptive=True) == []  # every other option at its default: not the SPRT configuration
     with pytest.raises(ValueError, match="not options"):
         select(rows, D, thresold=2)
+
+
+def test_a_configuration_name_parses_into_the_keywords_that_run_it():
+    """parse_configuration is ConfigurationName's inverse (the C++ table's one parser): the keywords it gives run
+    the configuration the name says, the same estimate as the keywords written out, and a sweep of it writes the
+    same name back."""
+    assert noisevo.parse_configuration("lo-msac(T=2.5)+propagated~adaptive/ba+viso2") == {
+        "lo": True, "init": "msac", "threshold": 2.5, "adaptive": True, "refine": "ba", "weights": "viso2"}
+    # Without +propagated the name is the paper's isotropic model.
+    assert noisevo.parse_configuration("msac/ba") == {"init": "msac", "residual_noise": "isotropic", "refine": "ba"}
+    p = noisevo.simulate(frame=2)
+    a = noisevo.estimate(p["matches"], p["rig"], seed=3, **noisevo.parse_configuration("msac/ba+viso2"))
+    b = noisevo.estimate(p["matches"], p["rig"], seed=3, init="msac", refine="ba", weights="viso2",
+                         residual_noise="isotropic")
+    assert a["success"] and a["t"] == b["t"] and a["R"] == b["R"]
+    assert a["options"]["residual_noise"] == "isotropic"
+    for bad in ("msac", "msac/ba@ceres:paper", "bogus/ba", ""):
+        with pytest.raises(ValueError, match="name: '%s': not a configuration name" % re.escape(bad)):
+            noisevo.parse_configuration(bad)

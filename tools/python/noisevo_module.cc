@@ -274,6 +274,23 @@ py::tuple Sweep(const std::string& path, const std::string& out, const py::objec
 }
 
 // The option table, as `noisevo options --json` prints it: a list of dicts.
+// The options a configuration name shows, as estimate()'s keywords (ParseConfigurationName: the one parser).
+py::dict ParseConfiguration(const std::string& name) {
+  EstimatorOptions o;
+  std::vector<std::string> given;
+  const std::string why = ParseConfigurationName(name, &o, &given);
+  if (!why.empty()) throw io::InputError("name: " + why);
+  py::dict out;
+  for (const std::string& option : given) {
+    const OptionValue v = FindOption(option)->get(o);
+    if (const bool* b = std::get_if<bool>(&v)) out[option.c_str()] = *b;
+    else if (const long long* i = std::get_if<long long>(&v)) out[option.c_str()] = *i;
+    else if (const double* x = std::get_if<double>(&v)) out[option.c_str()] = *x;
+    else out[option.c_str()] = std::get<std::string>(v);
+  }
+  return out;
+}
+
 py::list Options() {
   return py::module_::import("json").attr("loads")(cli::OptionsTableJson().dump()).cast<py::list>();
 }
@@ -306,6 +323,10 @@ PYBIND11_MODULE(_noisevo, m) {
   m.def("options", &Options,
         "Every estimator option (name, flag, type, default, values, applies_to, units, help): the keywords of "
         "estimate(), the keys of a sweep configuration, the flags of `noisevo estimate` and `noisevo vo`.");
+  m.def("parse_configuration", &ParseConfiguration, py::arg("name"),
+        "The options a configuration name shows (as results.csv and the twin name them, e.g. "
+        "'lo-msac(T=2)+propagated~adaptive/ba+viso2'), as estimate()'s keywords: estimate(M, rig, "
+        "**parse_configuration(name)) runs that configuration. A name without +propagated is the isotropic model.");
   m.def("sweep", &Sweep, py::arg("path"), py::arg("out"), py::arg("threads") = 1,
         "Run (or resume) a sweep file into `out`; returns (results, summary) as pandas DataFrames.");
 }

@@ -1,7 +1,7 @@
 """noisevo: simulation and test bench for the noise models of feature-based stereo visual odometry.
 
-simulate(), estimate(), sweep() and options() come from the compiled extension (the command line's own code); testing holds
+simulate(), estimate(), sweep(), options() and parse_configuration() come from the compiled extension (the command line's own code); testing holds
 the known-answer checks for any estimator (docs/python.md).
 """
-from ._noisevo import estimate, options, simulate, sweep  # noqa: F401
+from ._noisevo import estimate, options, parse_configuration, simulate, sweep  # noqa: F401
 from . import testing  # noqa: F401
