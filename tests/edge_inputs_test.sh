@@ -66,6 +66,13 @@ sweep "trials: 1" "overrides: {noise: {sigma_px: 1}}" "axes:" "  - {key: noise.s
 check axis_inside_override 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
 expect_stderr axis_inside_override "axis key 'noise.sigma_px': overlaps 'noise'"
 [ -e "$work/s_out" ] && fail "a refused sweep left output"
+# null is how noisevo writes inf (options --json): a number key reads it back as inf, and its range decides.
+sweep "trials: 1" "configurations: {list: [{init: acransac, refine: none, acransac_max_threshold: null}]}"
+check null_is_inf 0 "$noisevo" sweep "$work/s.yaml" --out "$work/null_out"
+grep -q ",acransac+propagated/none," "$work/null_out/summary.csv" || fail "null_is_inf: not the default configuration"
+sweep "trials: 1" "configurations: {list: [{init: msac, threshold: null}]}"
+check null_threshold 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
+expect_stderr null_threshold "--threshold: must be in (0, 100] px"
 
 # 5. euroc-stats --cut, and fit-noise --cut: a positive, finite number of px, checked before any file is read.
 for cut in 0 -1 nan inf 1e9; do

@@ -104,16 +104,20 @@ std::string Label(const YAML::Node& v) {
 // the YAML scalar's text through the table (the same parsing and messages as the command line and Python).
 void ApplyConfigKey(const std::string& source, const YAML::Node& value, const std::string& key,
                     EstimatorFlags* f) {
-  if (!value.IsScalar())
+  // null is how noisevo writes an infinite number (JSON has no inf: `noisevo options --json`, the options echo),
+  // so a number option reads it back as inf, and its range decides (acransac_max_threshold: no limit).
+  const OptionDescriptor* row = FindOption(key);
+  const bool null_number = value.IsNull() && row && row->type == OptionType::kNumber;
+  if (!value.IsScalar() && !null_number)
     Fail(source, value,
          "configuration key '" + key + "': expects a single value, got '" + Label(value) + "'");
-  std::string text = value.Scalar();
+  std::string text = null_number ? "inf" : value.Scalar();
   // YAML's own spellings of a bool (yes, on, True, ...) and of a number (.inf, ...) are those values here
   // too; a scalar YAML does not read as one is left to the table, which names what it expected.
   if (const OptionDescriptor* d = FindOption(key); d && d->type == OptionType::kBool) {
     bool b = false;
     if (YAML::convert<bool>::decode(value, b)) text = FormatOptionValue(b);
-  } else if (d && d->type == OptionType::kNumber) {
+  } else if (d && d->type == OptionType::kNumber && !null_number) {
     double x = 0;
     if (YAML::convert<double>::decode(value, x)) text = FormatOptionValue(x);
   }

@@ -206,3 +206,18 @@ def test_a_configuration_name_parses_into_the_keywords_that_run_it():
     for bad in ("msac", "msac/ba@ceres:paper", "bogus/ba", ""):
         with pytest.raises(ValueError, match="name: '%s': not a configuration name" % re.escape(bad)):
             noisevo.parse_configuration(bad)
+
+
+def test_every_default_that_options_prints_is_accepted_back():
+    """Infinite values round-trip: options() writes acransac_max_threshold's inf default as None (JSON's null), and
+    estimate() reads None back as inf; so every printed default is accepted, with the default's answer."""
+    p = noisevo.simulate(frame=2)
+    base = noisevo.estimate(p["matches"], p["rig"], seed=3)
+    table = noisevo.options()
+    assert [o["default"] for o in table if o["name"] == "acransac_max_threshold"] == [None]
+    for o in table:
+        r = noisevo.estimate(p["matches"], p["rig"], seed=3, **{o["name"]: o["default"]})
+        assert r["success"] and r["t"] == base["t"], o["name"]
+    # None is inf for every number option: refused where inf is, naming it.
+    with pytest.raises(ValueError, match="--threshold: must be in"):
+        noisevo.estimate(p["matches"], p["rig"], threshold=None)

@@ -212,8 +212,8 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
       case OptionType::kInt:
         text = std::to_string(AsWhole(v, k, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
         break;
-      case OptionType::kNumber:
-        text = FormatOptionValue(AsNumber(v, k));
+      case OptionType::kNumber:  // None is how noisevo writes inf (options(), the JSON echo): read back as inf
+        text = v.is_none() ? "inf" : FormatOptionValue(AsNumber(v, k));
         break;
       case OptionType::kChoice:
         text = AsString(v, k);
