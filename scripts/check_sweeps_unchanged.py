@@ -2,6 +2,10 @@
 """Every shipped sweep gives the same tables from two noisevo binaries, timings aside.
 
     python3 scripts/check_sweeps_unchanged.py OLD_NOISEVO NEW_NOISEVO [--trials 2] [--sweeps a.yaml b.yaml]
+        [--old-sweeps DIR]
+
+--old-sweeps: the old binary runs the file of the same name from DIR (a checkout's scenarios/sweeps), for a
+change that rewrites the sweep files themselves (e.g. pins replaced by a protocol): the tables must still agree.
 
 A refactoring of how options are declared must not change a single number or name. Each sweep of
 scenarios/sweeps/ runs with both binaries with its trials cut to --trials (trial t of a cell is the same draw
@@ -53,30 +57,36 @@ def main():
     ap.add_argument("--trials", type=int, default=2)
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--sweeps", nargs="*", help="sweep files (default: every scenarios/sweeps/*.yaml)")
+    ap.add_argument("--old-sweeps", help="the old binary's sweep folder (default: the same files)")
     a = ap.parse_args()
     if a.trials < 1:
         ap.error("--trials: must be >= 1")
     sweeps = a.sweeps or sorted(os.path.join(ROOT, "scenarios", "sweeps", f)
                                 for f in os.listdir(os.path.join(ROOT, "scenarios", "sweeps")) if f.endswith(".yaml"))
     failed = 0
+    def cut_copy(path, tmp, tag):
+        """The file's own text with two lines changed (re-serialising it would change its labels' style)."""
+        text = open(path).read()
+        trials = min(a.trials, int(yaml.safe_load(text).get("trials", 10)))
+        text, n = re.subn(r"(?m)^trials:.*$", "trials: %d" % trials, text)
+        if n == 0:
+            text += "\ntrials: %d\n" % trials
+        here = os.path.dirname(os.path.abspath(path))
+        text = re.sub(r"(?m)^base: *(\S+) *$",
+                      lambda m: "base: " + (m.group(1) if os.path.isabs(m.group(1)) else os.path.join(here, m.group(1))),
+                      text)
+        out = os.path.join(tmp, os.path.splitext(os.path.basename(path))[0] + tag + ".yaml")
+        with open(out, "w") as f:
+            f.write(text)
+        return out
+
     with tempfile.TemporaryDirectory() as tmp:
         for path in sweeps:
-            # The file's own text with two lines changed (re-serialising it would change its labels' style).
-            text = open(path).read()
-            trials = min(a.trials, int(yaml.safe_load(text).get("trials", 10)))
-            text, n = re.subn(r"(?m)^trials:.*$", "trials: %d" % trials, text)
-            if n == 0:
-                text += "\ntrials: %d\n" % trials
-            here = os.path.dirname(os.path.abspath(path))
-            text = re.sub(r"(?m)^base: *(\S+) *$",
-                          lambda m: "base: " + (m.group(1) if os.path.isabs(m.group(1)) else os.path.join(here, m.group(1))),
-                          text)
             name = os.path.splitext(os.path.basename(path))[0]
-            cut = os.path.join(tmp, name + ".yaml")
-            with open(cut, "w") as f:
-                f.write(text)
+            old_path = os.path.join(a.old_sweeps, os.path.basename(path)) if a.old_sweeps else path
+            cuts = {"old": cut_copy(old_path, tmp, ".old"), "new": cut_copy(path, tmp, ".new")}
             for which, binary in (("old", a.old), ("new", a.new)):
-                r = subprocess.run([binary, "sweep", cut, "--out", os.path.join(tmp, name + "_" + which),
+                r = subprocess.run([binary, "sweep", cuts[which], "--out", os.path.join(tmp, name + "_" + which),
                                     "--threads", str(a.threads)], capture_output=True, text=True)
                 if r.returncode != 0:
                     print("%s: the %s binary failed (exit %d): %s" % (name, which, r.returncode, r.stderr.strip()))

@@ -73,6 +73,16 @@ grep -q ",acransac+propagated/none," "$work/null_out/summary.csv" || fail "null_
 sweep "trials: 1" "configurations: {list: [{init: msac, threshold: null}]}"
 check null_threshold 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
 expect_stderr null_threshold "--threshold: must be in (0, 100] px"
+# A protocol: one of the named ones, once; a sweep key too.
+check protocol_unknown 2 "$noisevo" estimate --calib "$calib" --matches "$m" --protocol bogus
+expect_stderr protocol_unknown "--protocol: 'bogus' is not one of paper, paper_noise"
+sweep "trials: 1" "configurations: {list: [{init: msac, protocol: bogus}]}"
+check protocol_unknown_sweep 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
+expect_stderr protocol_unknown_sweep "configuration key 'protocol': 'bogus' is not one of paper, paper_noise"
+sweep "trials: 1" "configurations: {list: [{init: msac, refine: ba, protocol: paper}]}"
+check protocol_sweep 0 "$noisevo" sweep "$work/s.yaml" --out "$work/protocol_out"
+grep -q ",msac/ba:paper," "$work/protocol_out/summary.csv" || fail "protocol_sweep: not named msac/ba:paper"
+"$python" -c "import json,sys; p=json.load(open(sys.argv[1]))['configuration_protocols']['msac/ba:paper']; assert p == {'protocol': 'paper', 'set': {'adaptive': 'false', 'residual_noise': 'isotropic', 'classification': 'paper'}}, p" "$work/protocol_out/manifest.json" || fail "protocol_sweep: manifest.json's configuration_protocols"
 
 # 5. euroc-stats --cut, and fit-noise --cut: a positive, finite number of px, checked before any file is read.
 for cut in 0 -1 nan inf 1e9; do

@@ -211,5 +211,38 @@ TEST(OptionTable, ConfigurationNamesParseBackToTheirOptions) {
   }
 }
 
+// A named protocol sets each option it fixes that the user did not set, before or after it; an unknown one is
+// refused naming the protocols.
+TEST(OptionTable, AProtocolSetsWhatItFixesButNotWhatTheUserSet) {
+  EstimatorOptions paper;
+  ASSERT_EQ(ApplyProtocol("paper", {}, &paper), "");
+  EXPECT_EQ(paper.init.residual_noise, ResidualNoise::kIsotropic);
+  EXPECT_EQ(paper.refine.residual_noise, ResidualNoise::kIsotropic);
+  EXPECT_EQ(paper.refine.classification, Classification::kPaper);
+  EXPECT_FALSE(paper.init.adaptive);
+  EXPECT_EQ(paper.Check(), "");
+  EXPECT_EQ(ConfigurationName(paper, {}), "msac/motion:paper");
+  EstimatorOptions noise;
+  ASSERT_EQ(ApplyProtocol("paper_noise", {}, &noise), "");
+  EXPECT_EQ(noise.init.residual_noise, ResidualNoise::kIsotropic);
+  EXPECT_EQ(noise.refine.classification, RefineOptions{}.classification);
+  // Given before it: kept.
+  EstimatorOptions o;
+  ASSERT_EQ(SetOption("residual_noise", "propagated", &o), "");
+  ASSERT_EQ(ApplyProtocol("paper", {"residual_noise"}, &o), "");
+  EXPECT_EQ(o.init.residual_noise, ResidualNoise::kPropagated);
+  EXPECT_EQ(o.refine.classification, Classification::kPaper);
+  // Every protocol's settings are options of the table, with values they accept, for every method.
+  for (const Protocol& p : Protocols())
+    for (const InitMethod m : EnumValues<InitMethod>()) {
+      EstimatorOptions e;
+      e.init.method = m;
+      EXPECT_EQ(ApplyProtocol(p.name, {}, &e), "") << p.name;
+      EXPECT_EQ(e.Check(), "") << p.name << " " << ToString(m);
+    }
+  EstimatorOptions bad;
+  EXPECT_EQ(ApplyProtocol("bogus", {}, &bad), "protocol: 'bogus' is not one of paper, paper_noise");
+}
+
 }  // namespace
 }  // namespace noisevo

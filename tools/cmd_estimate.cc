@@ -55,6 +55,12 @@ void PutIfFinite(nlohmann::json& j, const char* key, double v) {
 }  // namespace
 
 void EstimatorFlags::Set(const std::string& name, const std::string& text) {
+  if (name == "protocol") {
+    if (!protocol.empty()) throw io::InputError("protocol: given twice (each option is set once)");
+    if (const std::string why = ApplyProtocol(text, given, &options); !why.empty()) throw io::InputError(why);
+    protocol = text;
+    return;
+  }
   if (std::find(given.begin(), given.end(), name) != given.end())
     throw io::InputError(name + ": given twice (each option is set once)");
   const std::string why = SetOption(name, text, &options);
@@ -161,6 +167,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["residual_noise"] = ToString(options.EffectiveResidualNoise());  // what was scored (auto resolved)
   j["seed"] = flags.seed;
   j["options"] = OptionsJson(flags.options);
+  if (!flags.protocol.empty()) j["protocol"] = flags.protocol;  // its options are in "options"
   if ((f.success || f.diverged) && f.strategy != "none") {
     nlohmann::json g;
     g["cost"] = f.cost;

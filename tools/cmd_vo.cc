@@ -131,6 +131,7 @@ nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& est
   j["seed"] = estimator.seed;
   j["residual_noise"] = ToString(estimator.options.init.EffectiveResidualNoise());  // auto resolved
   j["options"] = OptionsJson(estimator.options);
+  if (!estimator.protocol.empty()) j["protocol"] = estimator.protocol;  // its options are in "options"
   j["failed_pairs"] = result.failed_pairs;
   j["pairs"] = nlohmann::json::array();
   for (size_t k = 0; k < result.pairs.size(); ++k)

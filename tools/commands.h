@@ -25,11 +25,13 @@ int RunDemo(const std::string& out);
 struct EstimatorFlags {
   EstimatorOptions options;        // InitOptions{} and RefineOptions{} until set
   std::vector<std::string> given;  // the option names the user set (configuration names use them)
+  std::string protocol;            // a named protocol (estimator_options.h), "" for none
   std::uint64_t seed =
       InitOptions{}.seed;  // the minimal-sample sequence's seed (a run's input, not an option)
   std::string image_size;  // "WxH"; calib.txt has none
   // One option by name from text (a flag, a sweep key, a Python keyword); InputError naming it when the
   // name is unknown, the text is not of its type, or it was given before.
+  // "protocol" sets a named protocol's options, but not those given before or after it.
   void Set(const std::string& name, const std::string& text);
   // The options a configuration name shows (ParseConfigurationName, the option table's one parser); InputError
   // "FLAG: 'NAME': ..." when it is not one. The seed stays as it is.

@@ -68,6 +68,8 @@ struct EstimatorFlagBinding {
   };
   EstimatorFlags* flags = nullptr;
   std::deque<Bound> bound;  // a deque: CLI11 keeps the texts' addresses
+  CLI::Option* protocol_flag = nullptr;
+  std::string protocol_text;
 
   // After parsing: every flag given, through the table (InputError naming the flag).
   void Apply() const {
@@ -78,6 +80,15 @@ struct EstimatorFlagBinding {
 
       try {
         flags->Set(b.option->name, b.text);
+      } catch (const io::InputError& e) {
+        throw io::InputError(FlagMessage(e.what()));
+      }
+    }
+    // After the flags, so that it sets only what they did not.
+    if (protocol_flag && protocol_flag->count() > 1) throw io::InputError("--protocol: given twice");
+    if (protocol_flag && protocol_flag->count() == 1) {
+      try {
+        flags->Set("protocol", protocol_text);
       } catch (const io::InputError& e) {
         throw io::InputError(FlagMessage(e.what()));
       }
@@ -112,6 +123,12 @@ void AddEstimatorFlags(CLI::App* cmd, EstimatorFlags* f, EstimatorFlagBinding* b
       b.flag = cmd->add_option(d.Flag(), b.text, FlagHelp(d))->default_str(default_text)->type_name(type);
     }
   }
+  // A named protocol, through the same Set (the options it fixes, but not those given as flags).
+  std::string protocols;
+  for (const Protocol& p : Protocols()) protocols += (protocols.empty() ? "" : "; ") + p.name + ": " + p.help;
+  binding->protocol_flag = cmd->add_option("--protocol", binding->protocol_text,
+                                           "a named protocol, setting every option it fixes that no other flag "
+                                           "sets (" + protocols + ")");
   cmd->add_option("--seed", f->seed, "seed of the minimal-sample sequence")
       ->capture_default_str()
       ->check(kUint64Text);

@@ -115,7 +115,7 @@ class Runner:
         est = os.path.join(self.out, "runs", "%s_%s_%s_%s.txt" % (tag, init, refine, weights))
         report = est[:-4] + ".json"
         run([self.noisevo, "vo", "--sequence", folder, "--init", init, "--refine", refine, "--weights", weights,
-             "--residual-noise", "isotropic", "--seed", str(self.seed), "--out", est, "--report", report])
+             "--protocol", "paper_noise", "--seed", str(self.seed), "--out", est, "--report", report])
         return est, json.load(open(report))
 
     def many(self, jobs):

@@ -67,8 +67,8 @@ def main():
                          "the real New Tsukuba scene is static, so the default has none")
     a = ap.parse_args()
     DEFAULTS.update(option_defaults(a.noisevo))
-    # The paper's protocol: every run here gives the isotropic residual model (the library's default is auto), so
-    # rows are selected with it as the baseline.
+    # The paper's protocol (`protocol: paper`, docs/command-line.md#protocols): every run here has the isotropic
+    # residual model (the library's default is auto), so rows are selected with it as the baseline.
     DEFAULTS["residual_noise"] = "isotropic"
     nv, out = a.noisevo, os.path.abspath(a.out)
     if a.report_only:
@@ -163,8 +163,8 @@ def main():
         est = os.path.join(out, "vo", key.replace("|", "_").replace("(", "").replace(")", "").replace("=", "") + ".txt")
         os.makedirs(os.path.dirname(est), exist_ok=True)
         base = init.split("(")[0]
-        cmd = [nv, "vo", "--sequence", seqs[seq], "--init", base, "--refine", refine, "--classification", "paper", "--weights", w,
-               "--residual-noise", "isotropic", "--seed",
+        cmd = [nv, "vo", "--sequence", seqs[seq], "--init", base, "--refine", refine, "--weights", w,
+               "--protocol", "paper", "--seed",
                str(a.seed), "--out", est, "--report", est + ".json"]
         for k, v in extra.items():
             cmd += ["--" + k, v]
@@ -189,13 +189,13 @@ def main():
     }
     R["sweeps"] = {}
     for name, (key, values) in sweeps.items():
-        configs = ["{init: %s, refine: motion, classification: paper, residual_noise: isotropic}" % i for i in ("ransac", "msac", "mlesac", "acransac", "erode")] + \
-                  ["{init: acransac, refine: ba, classification: paper, residual_noise: isotropic}"]
+        configs = ["{init: %s, refine: motion, protocol: paper}" % i for i in ("ransac", "msac", "mlesac", "acransac", "erode")] + \
+                  ["{init: acransac, refine: ba, protocol: paper}"]
         if name == "bias_size":
-            configs = ["{init: msac, refine: motion, classification: paper, residual_noise: isotropic}",
-                       "{init: msac, refine: motion, weights: viso2, classification: paper, residual_noise: isotropic}",
-                       "{init: msac, refine: ba, classification: paper, residual_noise: isotropic}",
-                       "{init: msac, refine: ba, weights: viso2, classification: paper, residual_noise: isotropic}"]
+            configs = ["{init: msac, refine: motion, protocol: paper}",
+                       "{init: msac, refine: motion, weights: viso2, protocol: paper}",
+                       "{init: msac, refine: ba, protocol: paper}",
+                       "{init: msac, refine: ba, weights: viso2, protocol: paper}"]
         text = "name: %s\nbase: %s\nseed: %d\ntrials: %d\naxes:\n  - key: %s\n    values: %s\nconfigurations:\n  list:\n%s\n" % (
             name, os.path.join(out, "scenarios", "kitti_unbiased.yaml" if name != "bias_size" else "kitti.yaml"), a.seed,
             trials, key, json.dumps(values), "\n".join("    - " + c for c in configs))

@@ -139,7 +139,7 @@ def ba_study(nv, out, quick, seed, jobs):
         for refine in ("motion", "ba"):
             est = os.path.join(d, refine + ".txt")
             run([nv, "vo", "--sequence", seq, "--init", "msac", "--refine", refine, "--classification",
-                 flags["classification"], "--weights", flags["weights"], "--residual-noise", "isotropic",
+                 flags["classification"], "--weights", flags["weights"], "--protocol", "paper_noise",
                  "--seed", str(s), "--out", est])
             ev = json.loads(run([nv, "evaluate", "--gt", os.path.join(seq, "poses.txt"), "--est", est,
                                  "--lengths", lengths]))

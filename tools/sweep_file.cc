@@ -147,7 +147,7 @@ constexpr size_t kMaxConfigurations = 10000;
 // A configuration's keys: its name, and every option of the table.
 const std::vector<std::string>& ConfigKeys() {
   static const std::vector<std::string> keys = [] {
-    std::vector<std::string> k = {"name"};
+    std::vector<std::string> k = {"name", "protocol"};
     for (const OptionDescriptor& d : EstimatorOptionTable()) k.push_back(d.name);
     return k;
   }();

@@ -270,6 +270,13 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
   for (const auto& c : s.configs) {
     manifest["configurations"].push_back(c.name);
     manifest["configuration_options"][c.name] = OptionsJson(c.flags.options);
+    // A named protocol, and what it set: its settings less the options the configuration gave itself.
+    if (!c.flags.protocol.empty()) {
+      nlohmann::json set = nlohmann::json::object();
+      for (const auto& [option, text] : FindProtocol(c.flags.protocol)->settings)
+        if (std::find(c.flags.given.begin(), c.flags.given.end(), option) == c.flags.given.end()) set[option] = text;
+      manifest["configuration_protocols"][c.name] = {{"protocol", c.flags.protocol}, {"set", set}};
+    }
   }
   manifest["machine"] = nlohmann::json::parse(MachineJson());
   manifest["scenarios_resolved"] = nlohmann::json::array();

@@ -528,6 +528,41 @@ std::string ConfigurationName(const EstimatorOptions& options, const std::vector
   return prefix + rest;
 }
 
+const std::vector<Protocol>& Protocols() {
+  // The paper's hypothesise-and-test: a fixed number of hypotheses (1000; LIBVISO2 its own 200) scored under
+  // the isotropic residual model. `adaptive: false` is the default today, and is set so that it stays so.
+  static const std::vector<Protocol> protocols = {
+      {"paper",
+       "the paper's study: fixed hypotheses (no adaptive stop), the isotropic residual model, and the "
+       "initialiser's inliers in refinement (classification paper)",
+       {{"adaptive", "false"}, {"residual_noise", "isotropic"}, {"classification", "paper"}}},
+      {"paper_noise",
+       "the paper's noise model in noisevo's pipeline: fixed hypotheses and the isotropic residual model, "
+       "with noisevo's two-view classification in refinement",
+       {{"adaptive", "false"}, {"residual_noise", "isotropic"}}},
+  };
+  return protocols;
+}
+
+const Protocol* FindProtocol(std::string_view name) {
+  for (const Protocol& p : Protocols())
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+std::string ApplyProtocol(std::string_view name, const std::vector<std::string>& given, EstimatorOptions* options) {
+  const Protocol* p = FindProtocol(name);
+  if (!p) {
+    std::string list;
+    for (const Protocol& q : Protocols()) list += (list.empty() ? "" : ", ") + q.name;
+    return "protocol: '" + std::string(name) + "' is not one of " + list;
+  }
+  for (const auto& [option, text] : p->settings)
+    if (std::find(given.begin(), given.end(), option) == given.end())
+      if (std::string why = SetOption(option, text, options); !why.empty()) return why;
+  return "";
+}
+
 std::string ParseConfigurationName(std::string_view name, EstimatorOptions* options,
                                    std::vector<std::string>* given) {
   const std::string quoted = "'" + std::string(name) + "'";

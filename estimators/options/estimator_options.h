@@ -79,6 +79,20 @@ std::string FormatOptionValue(const OptionValue& value);
 // ParseOptionText and set; "" or the message. Unknown names are refused, naming every known one.
 std::string SetOption(std::string_view name, std::string_view text, EstimatorOptions* options);
 
+// Named protocols: presets of the options a study fixes, so that a sweep, a script or a call names the
+// protocol instead of pinning its options one by one, and a change of a library default does not change what
+// it runs. A protocol sets each of its options that the user does not set (an explicit option wins, in any
+// order); the sweep key, flag and Python keyword are `protocol`, and manifest.json records what it set.
+struct Protocol {
+  std::string name, help;
+  std::vector<std::pair<std::string, std::string>> settings;  // option name, value text
+};
+const std::vector<Protocol>& Protocols();
+const Protocol* FindProtocol(std::string_view name);
+// The protocol's settings into `options`, but not those named in `given`; "" or "protocol: 'x' is not one of
+// ...".
+std::string ApplyProtocol(std::string_view name, const std::vector<std::string>& given, EstimatorOptions* options);
+
 // The configuration name of a sweep row or a study: every option's name part, e.g.
 // "lo-msac(T=2.79)+propagated ~adaptive/motion". `given` are the names the user set (some parts appear only
 // then).

@@ -9,9 +9,9 @@ axes:
     values: [gaussian]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [msac, acransac, magsacpp]
     refine: [motion, ba]
   list:
-    - {init: msac, lo: true, refine: motion, residual_noise: isotropic}
-    - {init: msac, lo: true, refine: ba, residual_noise: isotropic}
+    - {init: msac, lo: true, refine: motion, protocol: paper_noise}
+    - {init: msac, lo: true, refine: ba, protocol: paper_noise}

@@ -12,10 +12,10 @@ axes:
     values: [0.25, 0.5, 1.0, 2.0, 3.0]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [msac, acransac, magsacpp]
     refine: [none, motion]
   list:
-    - {init: msac, lo: true, refine: none, residual_noise: isotropic}
-    - {init: msac, lo: true, refine: motion, residual_noise: isotropic}
-    - {init: magsacpp, sigma_max: 3, refine: motion, residual_noise: isotropic}
+    - {init: msac, lo: true, refine: none, protocol: paper_noise}
+    - {init: msac, lo: true, refine: motion, protocol: paper_noise}
+    - {init: magsacpp, sigma_max: 3, refine: motion, protocol: paper_noise}

@@ -14,11 +14,11 @@ axes:
     values: [0.0, 0.2, 0.4, 0.5, 0.6, 0.8]
 configurations:
   list:
-    - {init: msac, adaptive: true, refine: motion, residual_noise: isotropic}
-    - {init: msac, adaptive: true, stopping: exact, refine: motion, residual_noise: isotropic}
-    - {init: msac, adaptive: true, sprt: true, refine: motion, residual_noise: isotropic}
-    - {init: msac, adaptive: true, sampling: prosac, refine: motion, residual_noise: isotropic}
-    - {init: msac, adaptive: true, sampling: prosac, sprt: true, refine: motion, residual_noise: isotropic}
-    - {init: msac, adaptive: true, lo: true, refine: motion, residual_noise: isotropic}
-    - {init: magsacpp, adaptive: true, refine: motion, residual_noise: isotropic}
-    - {init: msac, refine: motion, residual_noise: isotropic}
+    - {init: msac, adaptive: true, refine: motion, protocol: paper_noise}
+    - {init: msac, adaptive: true, stopping: exact, refine: motion, protocol: paper_noise}
+    - {init: msac, adaptive: true, sprt: true, refine: motion, protocol: paper_noise}
+    - {init: msac, adaptive: true, sampling: prosac, refine: motion, protocol: paper_noise}
+    - {init: msac, adaptive: true, sampling: prosac, sprt: true, refine: motion, protocol: paper_noise}
+    - {init: msac, adaptive: true, lo: true, refine: motion, protocol: paper_noise}
+    - {init: magsacpp, adaptive: true, refine: motion, protocol: paper_noise}
+    - {init: msac, refine: motion, protocol: paper_noise}

@@ -13,7 +13,7 @@ axes:
     values: [30, 60, 200, 1000]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [msac]
     adaptive: [true]
     stopping: [standard, exact]

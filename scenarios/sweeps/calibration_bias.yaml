@@ -9,10 +9,10 @@ axes:
     values: [0.0, -0.02, -0.04, -0.08, -0.12]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [ransac, msac, mlesac, amlesac, acransac, erode]
     refine: [motion, ba, ba_noise]
     weights: [none, viso2]
   list:
-    - {init: viso2, refine: none, weights: viso2, residual_noise: isotropic}
-    - {init: viso2, refine: none, weights: none, residual_noise: isotropic}
+    - {init: viso2, refine: none, weights: viso2, protocol: paper_noise}
+    - {init: viso2, refine: none, weights: none, protocol: paper_noise}

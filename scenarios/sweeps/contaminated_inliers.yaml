@@ -15,7 +15,7 @@ axes:
     values: [0.1, 0.2]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [ransac, msac]
     threshold: [6]
     refine: [ba, ba_noise]

@@ -9,13 +9,13 @@ axes:
     values: [0.5, 1.0]
 configurations:
   list:
-    - {init: ransac, refine: motion, residual_noise: isotropic}
-    - {init: ransac, threshold: 2.79, refine: motion, residual_noise: isotropic}
-    - {init: msac, refine: motion, residual_noise: isotropic}
-    - {init: mlesac, refine: motion, residual_noise: isotropic}
-    - {init: amlesac, refine: motion, residual_noise: isotropic}
-    - {init: acransac, refine: motion, residual_noise: isotropic}
-    - {init: erode, refine: motion, residual_noise: isotropic}
-    - {init: msac, refine: ba, residual_noise: isotropic}
-    - {init: acransac, refine: ba, residual_noise: isotropic}
-    - {init: viso2, refine: none, residual_noise: isotropic}
+    - {init: ransac, refine: motion, protocol: paper_noise}
+    - {init: ransac, threshold: 2.79, refine: motion, protocol: paper_noise}
+    - {init: msac, refine: motion, protocol: paper_noise}
+    - {init: mlesac, refine: motion, protocol: paper_noise}
+    - {init: amlesac, refine: motion, protocol: paper_noise}
+    - {init: acransac, refine: motion, protocol: paper_noise}
+    - {init: erode, refine: motion, protocol: paper_noise}
+    - {init: msac, refine: ba, protocol: paper_noise}
+    - {init: acransac, refine: ba, protocol: paper_noise}
+    - {init: viso2, refine: none, protocol: paper_noise}

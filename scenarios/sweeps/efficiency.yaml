@@ -11,9 +11,9 @@ axes:
     values: [gaussian, laplace, student_t]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [ransac, msac, mlesac, amlesac, acransac]
     refine: [motion, ba, ba_noise]
   list:
-    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0, residual_noise: isotropic}
-    - {name: "msac/ba_noise(nu=fit)", init: msac, refine: ba_noise, noise_dof: 0, residual_noise: isotropic}
+    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0, protocol: paper_noise}
+    - {name: "msac/ba_noise(nu=fit)", init: msac, refine: ba_noise, noise_dof: 0, protocol: paper_noise}

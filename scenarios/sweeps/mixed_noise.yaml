@@ -7,8 +7,8 @@ seed: 7
 trials: 200
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [acransac, msac]
     refine: [motion, ba, ba_noise]
   list:
-    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0, residual_noise: isotropic}
+    - {name: "acransac/ba_noise(nu=fit)", init: acransac, refine: ba_noise, noise_dof: 0, protocol: paper_noise}

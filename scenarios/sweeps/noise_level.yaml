@@ -9,11 +9,11 @@ axes:
     values: [0.1, 0.25, 0.5, 1.0, 2.0, 3.0]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [ransac, msac, mlesac, amlesac, acransac, erode]
     refine: [motion, ba, ba_noise]
   list:
-    - {init: ransac, threshold: 2.79, refine: motion, residual_noise: isotropic}
-    - {init: ransac, threshold: 2.79, refine: ba, residual_noise: isotropic}
-    - {init: ransac, threshold: 2.79, refine: ba_noise, residual_noise: isotropic}
-    - {init: viso2, refine: none, residual_noise: isotropic}
+    - {init: ransac, threshold: 2.79, refine: motion, protocol: paper_noise}
+    - {init: ransac, threshold: 2.79, refine: ba, protocol: paper_noise}
+    - {init: ransac, threshold: 2.79, refine: ba_noise, protocol: paper_noise}
+    - {init: viso2, refine: none, protocol: paper_noise}

@@ -10,8 +10,8 @@ axes:
     values: [0.0, 0.2, 0.4, 0.6, 0.8]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [ransac, msac, mlesac, amlesac, acransac, erode]
     refine: [motion, ba, ba_noise]
   list:
-    - {init: viso2, refine: none, residual_noise: isotropic}
+    - {init: viso2, refine: none, protocol: paper_noise}

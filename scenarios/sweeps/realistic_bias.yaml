@@ -10,10 +10,10 @@ axes:
     values: [0.0, -0.00057, -0.005, -0.01, -0.02, -0.04, -0.08]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [msac, acransac]
     refine: [motion, ba]
     weights: [none, viso2]
   list:
-    - {init: viso2, refine: none, weights: viso2, residual_noise: isotropic}
-    - {init: viso2, refine: none, weights: none, residual_noise: isotropic}
+    - {init: viso2, refine: none, weights: viso2, protocol: paper_noise}
+    - {init: viso2, refine: none, weights: none, protocol: paper_noise}

@@ -11,7 +11,7 @@ configurations:
     refine: [motion]
     residual_noise: [isotropic, propagated]
   list:
-    - {init: msac, lo: true, adaptive: true, refine: motion, residual_noise: isotropic}
+    - {init: msac, lo: true, adaptive: true, refine: motion, protocol: paper_noise}
     - {init: msac, lo: true, adaptive: true, refine: motion, residual_noise: propagated}
-    - {init: msac, refine: ba, residual_noise: isotropic}
+    - {init: msac, refine: ba, protocol: paper_noise}
     - {init: msac, refine: ba, residual_noise: propagated}

@@ -19,13 +19,12 @@ axes:
     values: [0.06, 0.3]
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper]  # the paper's study (docs/command-line.md#protocols)
     init: [ransac, msac, mlesac, acransac, erode]
     refine: [none, ba]
-    classification: [paper]
   list:
-    - {init: ransac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
-    - {init: msac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
-    - {init: mlesac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
-    - {init: acransac, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
-    - {init: erode, refine: ba, refine_cost: squared, classification: paper, residual_noise: isotropic}
+    - {init: ransac, refine: ba, refine_cost: squared, protocol: paper}
+    - {init: msac, refine: ba, refine_cost: squared, protocol: paper}
+    - {init: mlesac, refine: ba, refine_cost: squared, protocol: paper}
+    - {init: acransac, refine: ba, refine_cost: squared, protocol: paper}
+    - {init: erode, refine: ba, refine_cost: squared, protocol: paper}

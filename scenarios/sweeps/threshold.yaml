@@ -9,17 +9,17 @@ axes:
     values: [0.5, 1.0]
 configurations:
   list:
-    - {init: ransac, threshold: 0.5, refine: motion, residual_noise: isotropic}
-    - {init: ransac, threshold: 1.0, refine: motion, residual_noise: isotropic}
-    - {init: ransac, threshold: 2.0, refine: motion, residual_noise: isotropic}
-    - {init: ransac, threshold: 2.79, refine: motion, residual_noise: isotropic}
-    - {init: ransac, threshold: 4.0, refine: motion, residual_noise: isotropic}
-    - {init: ransac, threshold: 8.0, refine: motion, residual_noise: isotropic}
-    - {init: msac, threshold: 0.5, refine: motion, residual_noise: isotropic}
-    - {init: msac, threshold: 1.0, refine: motion, residual_noise: isotropic}
-    - {init: msac, threshold: 2.0, refine: motion, residual_noise: isotropic}
-    - {init: msac, threshold: 2.79, refine: motion, residual_noise: isotropic}
-    - {init: msac, threshold: 4.0, refine: motion, residual_noise: isotropic}
-    - {init: msac, threshold: 8.0, refine: motion, residual_noise: isotropic}
-    - {init: acransac, refine: motion, residual_noise: isotropic}
-    - {init: mlesac, refine: motion, residual_noise: isotropic}
+    - {init: ransac, threshold: 0.5, refine: motion, protocol: paper_noise}
+    - {init: ransac, threshold: 1.0, refine: motion, protocol: paper_noise}
+    - {init: ransac, threshold: 2.0, refine: motion, protocol: paper_noise}
+    - {init: ransac, threshold: 2.79, refine: motion, protocol: paper_noise}
+    - {init: ransac, threshold: 4.0, refine: motion, protocol: paper_noise}
+    - {init: ransac, threshold: 8.0, refine: motion, protocol: paper_noise}
+    - {init: msac, threshold: 0.5, refine: motion, protocol: paper_noise}
+    - {init: msac, threshold: 1.0, refine: motion, protocol: paper_noise}
+    - {init: msac, threshold: 2.0, refine: motion, protocol: paper_noise}
+    - {init: msac, threshold: 2.79, refine: motion, protocol: paper_noise}
+    - {init: msac, threshold: 4.0, refine: motion, protocol: paper_noise}
+    - {init: msac, threshold: 8.0, refine: motion, protocol: paper_noise}
+    - {init: acransac, refine: motion, protocol: paper_noise}
+    - {init: mlesac, refine: motion, protocol: paper_noise}

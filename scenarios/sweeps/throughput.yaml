@@ -5,4 +5,4 @@ seed: 1
 trials: 400
 configurations:
   list:
-    - {init: msac, refine: motion, residual_noise: isotropic}
+    - {init: msac, refine: motion, protocol: paper_noise}

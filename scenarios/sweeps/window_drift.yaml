@@ -17,6 +17,6 @@ axes:
       - {}
 configurations:
   grid:
-    residual_noise: [isotropic]  # the paper's model (the default is auto)
+    protocol: [paper_noise]  # the paper's noise model (docs/command-line.md#protocols)
     init: [msac]
     refine: [motion, ba, window, ba_noise, window_noise]

@@ -221,3 +221,19 @@ def test_every_default_that_options_prints_is_accepted_back():
     # None is inf for every number option: refused where inf is, naming it.
     with pytest.raises(ValueError, match="--threshold: must be in"):
         noisevo.estimate(p["matches"], p["rig"], threshold=None)
+
+
+def test_a_protocol_is_a_keyword_that_sets_what_it_fixes():
+    """protocol="paper" is the paper's study: the same estimate as its options written out; an option given beside it
+    wins, in any order; an unknown protocol is ValueError naming it."""
+    p = noisevo.simulate(frame=2)
+    a = noisevo.estimate(p["matches"], p["rig"], seed=3, refine="ba", protocol="paper")
+    b = noisevo.estimate(p["matches"], p["rig"], seed=3, refine="ba", residual_noise="isotropic",
+                         classification="paper", adaptive=False)
+    assert a["t"] == b["t"] and a["protocol"] == "paper" and "protocol" not in b
+    assert a["options"]["residual_noise"] == "isotropic" and a["options"]["classification"] == "paper"
+    c = noisevo.estimate(p["matches"], p["rig"], seed=3, residual_noise="propagated", protocol="paper")
+    d = noisevo.estimate(p["matches"], p["rig"], seed=3, protocol="paper", residual_noise="propagated")
+    assert c["options"]["residual_noise"] == d["options"]["residual_noise"] == "propagated" and c["t"] == d["t"]
+    with pytest.raises(ValueError, match="--protocol: 'bogus' is not one of paper, paper_noise"):
+        noisevo.estimate(p["matches"], p["rig"], protocol="bogus")

@@ -202,6 +202,14 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
       f.seed = AsUnsigned64(v, k);
       continue;
     }
+    if (k == "protocol") {  // a named protocol (options()'s protocols, docs/command-line.md#protocols)
+      try {
+        f.Set(k, AsString(v, k));
+      } catch (const io::InputError& e) {
+        throw io::InputError(cli::FlagMessage(e.what()));
+      }
+      continue;
+    }
     const OptionDescriptor* d = FindOption(k);
     if (!d) throw io::InputError("unknown option '" + k + "' (noisevo.options() lists them, and seed)");
     std::string text;
