@@ -101,7 +101,7 @@ expect_stderr estimate_bad_noise_em "--noise-em: 'fast' is not one of squarem, p
 check estimate_bad_lo 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init mlesac --lo
 expect_stderr estimate_bad_lo "local optimisation applies to the threshold scorers"
 check estimate_bad_sigma_max 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init magsacpp --sigma-max 0
-expect_stderr estimate_bad_sigma_max "sigma_max"
+expect_stderr estimate_bad_sigma_max "--sigma-max: must be in (0, 30] px"
 check estimate_bad_threshold 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --threshold -3
 expect_stderr estimate_bad_threshold "threshold"
 check estimate_bad_size 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --image-size 12by3

@@ -29,7 +29,7 @@ expect_stderr degenerate_message "degenerate consensus"
 
 # 2. MAGSAC++'s sigma_max and the threshold have documented upper ends.
 check sigma_max_huge 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init magsacpp --sigma-max 1000
-expect_stderr sigma_max_huge "sigma_max must be in (0, 30] px"
+expect_stderr sigma_max_huge "--sigma-max: must be in (0, 30] px"
 check sigma_max_top 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init magsacpp --sigma-max 30
 "$python" - "$work/out" <<'PY' || fail "sigma_max 30: the motion must still be forward (t_z < 0)"
 import json, sys

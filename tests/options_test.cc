@@ -244,5 +244,49 @@ TEST(OptionTable, AProtocolSetsWhatItFixesButNotWhatTheUserSet) {
   EXPECT_EQ(ApplyProtocol("bogus", {}, &bad), "protocol: 'bogus' is not one of paper, paper_noise");
 }
 
+// The table's ranges are the ones Check() tests: every number has one, and under options where it applies
+// (its method, adaptive on, its refinement) Check() accepts each end that is closed and the middle, and refuses
+// each end that is open and a step past each end, with the range's own message.
+TEST(OptionTable, EveryNumberHasTheRangeItsCheckTests) {
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    if (d.type != OptionType::kInt && d.type != OptionType::kNumber) continue;
+    ASSERT_NE(d.range, nullptr) << d.name << " has no range";
+    const ValueRange& r = *d.range;
+    EstimatorOptions base;  // where the option applies
+    const std::string applies = d.applies_to;
+    const auto set = [&base](const char* name, const char* value) { ASSERT_EQ(SetOption(name, value, &base), ""); };
+    for (const char* method : {"magsacpp", "mlesac", "amlesac", "acransac", "erode"}) {
+      if (applies.find(method) != std::string::npos && applies.find("msac") == std::string::npos &&
+          applies.find("hypothesise-and-test") == std::string::npos)
+        set("init", method);
+    }
+    if (applies.find("adaptive") != std::string::npos) set("adaptive", "true");
+    if (applies.find("ba_noise") != std::string::npos) set("refine", "ba_noise");
+    if (d.name == "window") set("refine", "window");
+    ASSERT_EQ(base.Check(), "") << d.name;
+    const double step = d.type == OptionType::kInt ? 1.0 : std::max(1e-9, 1e-6 * std::abs(r.hi - r.lo));
+    const double hi = std::isinf(r.hi) ? 1e300 : r.hi;
+    std::vector<std::pair<double, bool>> cases = {{r.lo, !r.lo_open}, {hi, !r.hi_open || std::isinf(r.hi)},
+                                                  {r.lo - step, false}, {(r.lo + hi) / 2, true}};
+    if (!std::isinf(r.hi)) cases.push_back({hi + step, false});
+    if (d.type == OptionType::kInt) cases.back().first = std::min(cases.back().first, 2e9);
+    for (const auto& [value, accepted] : cases) {
+      if (d.type == OptionType::kInt && (value != std::floor(value) || std::abs(value) > 2e9)) continue;
+      EstimatorOptions o = base;
+      const std::string text = d.type == OptionType::kInt ? std::to_string(static_cast<long long>(value))
+                                                          : FormatOptionValue(OptionValue(value));
+      ASSERT_EQ(SetOption(d.name, text, &o), "") << d.name << " " << text;
+      const std::string why = o.Check();
+      if (accepted)
+        EXPECT_EQ(why, "") << d.name << " = " << text;
+      else
+        EXPECT_EQ(why.rfind(d.name + ": must be in " + r.Text(), 0) == 0 ||
+                      why.rfind("iterations: with erode", 0) == 0,
+                  true)
+            << d.name << " = " << text << ": " << why;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace noisevo

@@ -1,5 +1,6 @@
 // `noisevo options`: the estimator's option table (estimators/options/estimator_options.h), for a person
 // (text), a program (json) and the docs (markdown: docs/command-line.md holds it, and a test keeps them equal).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -22,12 +23,12 @@ std::string Cell(std::string text) {
 
 std::string OptionsMarkdown() {
   std::string s =
-      "| option | flag | type | default | values | applies to | help |\n"
-      "|---|---|---|---|---|---|---|\n";
+      "| option | flag | type | default | values | range | applies to | help |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (const OptionDescriptor& d : EstimatorOptionTable()) {
     const std::string units = d.units.empty() ? "" : " (" + d.units + ")";
     s += "| `" + d.name + "` | `" + d.Flag() + "` | " + ToString(d.type) + units + " | `" + d.DefaultText() + "`" + Note(d) + " | " + d.ValuesText(", ") + " | " +
-         d.applies_to + " | " + Cell(d.help) + " |\n";
+         d.RangeText() + " | " + d.applies_to + " | " + Cell(d.help) + " |\n";
   }
   return s;
 }
@@ -40,6 +41,11 @@ nlohmann::json OptionsTableJson() {
                         {"default", defaults[d.name]}, {"values", d.values}, {"applies_to", d.applies_to},
                         {"units", d.units},         {"help", d.help}};
     if (!d.default_note.empty()) o["default_note"] = d.default_note;
+    if (d.range) {  // an infinite end is null, as every infinite number noisevo writes
+      const auto end = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+      o["range"] = {{"lo", end(d.range->lo)}, {"hi", end(d.range->hi)}, {"lo_open", d.range->lo_open},
+                    {"hi_open", d.range->hi_open}, {"text", d.RangeText()}};
+    }
     j.push_back(o);
   }
   return j;
@@ -54,8 +60,9 @@ int RunOptions(const std::string& format) {
     for (const OptionDescriptor& d : EstimatorOptionTable()) {
       std::printf("%-24s %-7s default %s", d.name.c_str(), ToString(d.type), (d.DefaultText() + Note(d)).c_str());
       if (!d.values.empty()) std::printf("; one of %s", d.ValuesText(", ").c_str());
+      if (d.range) std::printf("; in %s", d.RangeText().c_str());
       std::printf("; applies to %s\n    %s%s\n", d.applies_to.c_str(), d.help.c_str(),
-                  d.units.empty() ? "" : (" (" + d.units + ")").c_str());
+                  d.units.empty() || d.range ? "" : (" (" + d.units + ")").c_str());
     }
   }
   return 0;

@@ -98,8 +98,9 @@ struct EstimatorFlagBinding {
 
 std::string FlagHelp(const OptionDescriptor& d) {
   std::string help = d.help;
-  if (!d.units.empty()) help += " (" + d.units + ")";
+  if (!d.units.empty() && !d.range) help += " (" + d.units + ")";  // a range prints its units
   if (d.type == OptionType::kChoice) help += "; one of: " + d.ValuesText(" ");
+  if (d.range) help += "; in " + d.RangeText();
   if (d.applies_to != "all") help += "; applies to: " + d.applies_to;
   return help;
 }

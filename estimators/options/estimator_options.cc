@@ -218,7 +218,7 @@ std::vector<OptionDescriptor> BuildTable() {
   }
   {
     auto d = Field(
-        "threshold", kInit, &InitOptions::threshold_px, "px", "ransac msac viso2 sprt two_view",
+        "threshold", kInit, &InitOptions::threshold_px, "", "ransac msac viso2 sprt two_view",
         "inlier threshold T on |e| with d = 3 (2.79 is the chi-square 95% value for sigma = 1 px); SPRT's "
         "and the two-view classification's too");
     d.name_part = [](const EO& o, bool given) { return given ? Printf("(T=%g)", o.init.threshold_px) : ""; };
@@ -232,7 +232,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, "px", "magsacpp",
+    auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, "", "magsacpp",
                    "largest inlier sigma marginalised over (rows beyond 3.37 sigma_max have no weight)");
     d.name_part = [](const EO& o, bool) {
       return o.init.method == InitMethod::kMagsacPlusPlus &&
@@ -323,14 +323,14 @@ std::vector<OptionDescriptor> BuildTable() {
     };
     t.push_back(d);
   }
-  t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, "px", "mlesac amlesac",
+  t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, "", "mlesac amlesac",
                     "MLESAC's isotropic inlier sigma, and AMLESAC's starting value"));
-  t.push_back(Field("min_depth", kInit, &InitOptions::min_depth_m, "m", "mlesac amlesac acransac",
+  t.push_back(Field("min_depth", kInit, &InitOptions::min_depth_m, "", "mlesac amlesac acransac",
                     "nearest depth of the outlier volume: disparity range D = f B / min_depth"));
   t.push_back(Field("orsa", kInit, &InitOptions::orsa, "", "acransac",
                     "ORSA: the last 10% of samples drawn from the best inliers"));
-  t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, "px", "erode", "ERODE's pseudo-Huber b"));
-  t.push_back(Generic(Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, "px",
+  t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, "", "erode", "ERODE's pseudo-Huber b"));
+  t.push_back(Generic(Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, "",
                             "acransac", "ignore residuals above this (OpenMVG's precision; inf: no limit)")));
   for (auto d : {Field("magsac_irls_iterations", kInit, &InitOptions::magsac_irls_iterations, "", "magsacpp",
                        "rounds of MAGSAC++'s IRLS polish of the best model (0: none)"),
@@ -338,7 +338,7 @@ std::vector<OptionDescriptor> BuildTable() {
                        "EM steps for MLESAC's inlier fraction gamma"),
                  Field("amlesac_em_iterations", kInit, &InitOptions::amlesac_em_iterations, "", "amlesac",
                        "EM steps for AMLESAC's (gamma, Sigma)"),
-                 Field("amlesac_min_sigma", kInit, &InitOptions::amlesac_min_sigma_px, "px", "amlesac",
+                 Field("amlesac_min_sigma", kInit, &InitOptions::amlesac_min_sigma_px, "", "amlesac",
                        "floor of AMLESAC's Sigma eigenvalues, as a sigma"),
                  Field("erode_max_iterations", kInit, &InitOptions::erode_max_iterations, "", "erode",
                        "IRLS iterations of ERODE's pseudo-Huber minimisation")}) {
@@ -413,7 +413,7 @@ std::vector<OptionDescriptor> BuildTable() {
         Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
               "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
               "inliers changed (0: none, the initialiser's inliers are kept)"),
-        Field("window", kRefine, &RefineOptions::window_frames, "frames", "window window_noise",
+        Field("window", kRefine, &RefineOptions::window_frames, "", "window window_noise",
               "frames in the sliding window (the oldest is the gauge; 2: two-view BA)"),
         Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "",
               "motion ba ba_noise window window_noise",
@@ -424,6 +424,33 @@ std::vector<OptionDescriptor> BuildTable() {
               "compute the refined motion's covariance (the JSON's refinement.motion_covariance)")}) {
     t.push_back(Generic(d));
   }
+  // Every number's range: the constant its Check() tests (a number without one fails options_test).
+  const std::pair<const char*, const ValueRange*> ranges[] = {
+      {"threshold", &kThresholdRange},
+      {"sigma_max", &kSigmaMaxRange},
+      {"confidence", &kConfidenceRange},
+      {"iterations", &kIterationsRange},
+      {"sigma", &kMlesacSigmaRange},
+      {"min_depth", &kMinDepthRange},
+      {"erode_b", &kErodeBRange},
+      {"acransac_max_threshold", &kAcransacMaxThresholdRange},
+      {"magsac_irls_iterations", &kMagsacIrlsIterationsRange},
+      {"mlesac_em_iterations", &kEmIterationsRange},
+      {"amlesac_em_iterations", &kEmIterationsRange},
+      {"amlesac_min_sigma", &kAmlesacMinSigmaRange},
+      {"erode_max_iterations", &kErodeIterationsRange},
+      {"noise_dof", &kNoiseDofRange},
+      {"refine_iterations", &kRefineIterationsRange},
+      {"max_reclassifications", &kMaxReclassificationsRange},
+      {"window", &kWindowRange},
+      {"refine_tolerance", &kRefineToleranceRange},
+  };
+  for (OptionDescriptor& d : t)
+    for (const auto& [name, range] : ranges)
+      if (d.name == name) {
+        d.range = range;
+        d.units = range->units;
+      }
   return t;
 }
 
@@ -442,6 +469,11 @@ std::string OptionDescriptor::ValuesText(const char* separator) const {
 }
 
 std::string OptionDescriptor::DefaultText() const { return FormatOptionValue(get(EstimatorOptions{})); }
+
+std::string OptionDescriptor::RangeText() const {
+  if (!range) return "";
+  return range->Text() + (*range->note ? std::string(" (") + range->note + ")" : std::string());
+}
 
 const std::vector<OptionDescriptor>& EstimatorOptionTable() {
   static const std::vector<OptionDescriptor> table = BuildTable();

@@ -47,7 +47,9 @@ using OptionValue = std::variant<bool, long long, double, std::string>;
 struct OptionDescriptor {
   std::string name;  // snake_case; the flag is "--" + name with '-' for '_'
   OptionType type = OptionType::kBool;
-  std::string units;       // "px", "m" or empty
+  std::string units;       // "px", "m" or empty (a ranged row's are its range's)
+  // kInt and kNumber: the values Check() accepts, the constant it tests (robust/initialise.h, refine/refine.h).
+  const ValueRange* range = nullptr;
   std::string applies_to;  // "all", or the methods / strategies it changes, e.g. "ransac msac acransac"
   std::string help;
   std::vector<std::string> values;  // kChoice: every allowed value
@@ -66,6 +68,7 @@ struct OptionDescriptor {
   std::string Flag() const;                             // --name-with-dashes
   std::string ValuesText(const char* separator) const;  // kChoice: the values, joined
   std::string DefaultText() const;                      // of EstimatorOptions{}
+  std::string RangeText() const;                        // "(0, 100] px (note)", "" without a range
 };
 
 const std::vector<OptionDescriptor>& EstimatorOptionTable();

@@ -248,12 +248,14 @@ SolverSettings SettingsOf(const RefineOptions& o) {
 
 std::string RefineOptions::Check() const {
   // "key: what is wrong", as InitOptions::Check.
-  if (max_iterations < 1 || max_iterations > 100000) return "refine_iterations: must be in [1, 100000]";
-  if (!(tolerance > 0 && tolerance < 1)) return "refine_tolerance: must be in (0, 1)";
-  if (max_reclassifications < 0 || max_reclassifications > 100) return "max_reclassifications: must be in [0, 100]";
-  if (max_em_iterations < 1 || max_em_iterations > 100000) return "max_em_iterations: must be in [1, 100000]";
-  if (window_frames < 2 || window_frames > 64) return "window: must be in [2, 64]";
-  if (!(noise_dof >= 0 && noise_dof <= 1000)) return "noise_dof: must be 0 (fitted) or in (0, 1000]";
+  // Each range is its constant's (refine.h), so the message prints what is tested.
+  if (!kRefineIterationsRange.Contains(max_iterations)) return kRefineIterationsRange.Message("refine_iterations");
+  if (!kRefineToleranceRange.Contains(tolerance)) return kRefineToleranceRange.Message("refine_tolerance");
+  if (!kMaxReclassificationsRange.Contains(max_reclassifications))
+    return kMaxReclassificationsRange.Message("max_reclassifications");
+  if (!kMaxEmIterationsRange.Contains(max_em_iterations)) return kMaxEmIterationsRange.Message("max_em_iterations");
+  if (!kWindowRange.Contains(window_frames)) return kWindowRange.Message("window");
+  if (!kNoiseDofRange.Contains(noise_dof)) return kNoiseDofRange.Message("noise_dof");
   if (autodiff && backend != SolverBackend::kCeres) return "backend: automatic differentiation needs the ceres back end";
   return "";
 }

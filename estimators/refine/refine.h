@@ -25,6 +25,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
+#include "estimators/geometry/value_range.h"
 #include "estimators/refine/gauss_newton.h"
 #include "estimators/refine/losses.h"
 #include "estimators/refine/refinement_cost.h"
@@ -95,6 +96,14 @@ struct EnumNameTable<SolverBackend> {
   static constexpr std::pair<SolverBackend, const char*> kNames[] = {{SolverBackend::kGaussNewton, "gauss_newton"},
                                                                      {SolverBackend::kCeres, "ceres"}};
 };
+
+// The ranges of RefineOptions (Check() tests them; the option table prints them).
+constexpr ValueRange kRefineIterationsRange{1, 100000};
+constexpr ValueRange kRefineToleranceRange{0, 1, true, true};
+constexpr ValueRange kMaxReclassificationsRange{0, 100, false, false, "", "0: none"};
+constexpr ValueRange kMaxEmIterationsRange{1, 100000};
+constexpr ValueRange kWindowRange{2, 64, false, false, "frames"};
+constexpr ValueRange kNoiseDofRange{0, 1000, false, false, "", "0: fitted"};
 
 struct RefineOptions {
   RefineStrategy strategy = RefineStrategy::kMotion;

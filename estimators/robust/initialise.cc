@@ -194,38 +194,30 @@ InitReport RunErode(const PreparedMatches& m, InitReport r, const InitOptions& o
 // Each message starts with the option's key (its name in sweep files and Python, with '_'; the command line's
 // flag is the same with '-'), so that every front end can name the option.
 std::string InitOptions::Check() const {
-  const auto positive_px = [](double v, double top) { return v > 0 && v <= top; };  // false for NaN
-  // "key: must be in (lo, hi] unit", the bounds printed from the constants that the checks use.
-  const auto range = [](const char* key, char open, double lo, double hi, const char* unit, const char* what = "") {
-    char buf[120];
-    std::snprintf(buf, sizeof buf, "%s: %smust be in %c%g, %g] %s", key, what, open, lo, hi, unit);
-    return std::string(buf);
-  };
-  if (Iterations() < 1 || Iterations() > 10000000) return "iterations: must be in [1, 10000000]";
-  if (!positive_px(threshold_px, kMaxThresholdPx)) return range("threshold", '(', 0, kMaxThresholdPx, "px");
-  if (!(confidence > 0 && confidence < 1)) return "confidence: must be in (0, 1)";
-  if (!positive_px(mlesac_sigma_px, kMaxMlesacSigmaPx)) return range("sigma", '(', 0, kMaxMlesacSigmaPx, "px");
+  // Each range is its constant's (initialise.h), so the message prints what is tested.
+  const auto outside = [](const ValueRange& r, double v) { return !r.Contains(v); };  // NaN is outside
+  if (outside(kIterationsRange, Iterations())) return kIterationsRange.Message("iterations");
+  if (outside(kThresholdRange, threshold_px)) return kThresholdRange.Message("threshold");
+  if (outside(kConfidenceRange, confidence)) return kConfidenceRange.Message("confidence");
+  if (outside(kMlesacSigmaRange, mlesac_sigma_px)) return kMlesacSigmaRange.Message("sigma");
   if (mlesac_covariance) {
     Eigen::LLT<Eigen::Matrix3d> llt(*mlesac_covariance);
     if (llt.info() != Eigen::Success || !mlesac_covariance->allFinite())
       return "covariance: must be positive definite";
   }
-  if (mlesac_em_iterations < 1 || mlesac_em_iterations > 10000) return "mlesac_em_iterations: must be in [1, 10000]";
-  if (amlesac_em_iterations < 1 || amlesac_em_iterations > 10000)
-    return "amlesac_em_iterations: must be in [1, 10000]";
-  if (!positive_px(amlesac_min_sigma_px, kMaxThresholdPx))
-    return range("amlesac_min_sigma", '(', 0, kMaxThresholdPx, "px");
-  // The disparity range D = f B / min_depth must stay a finite positive number of px (nu = W H D).
-  if (!(min_depth_m >= kMinDepthRangeM.first && min_depth_m <= kMinDepthRangeM.second))
-    return range("min_depth", '[', kMinDepthRangeM.first, kMinDepthRangeM.second, "m");
-  if (!(acransac_max_threshold_px > 0)) return "acransac_max_threshold: must be > 0 px (inf: no limit)";
-  if (!(erode_b_px >= kErodeBRangePx.first && erode_b_px <= kErodeBRangePx.second))
-    return range("erode_b", '[', kErodeBRangePx.first, kErodeBRangePx.second, "px");
-  if (erode_max_iterations < 1 || erode_max_iterations > 100000) return "erode_max_iterations: must be in [1, 100000]";
-  if (!positive_px(magsac_sigma_max_px, kMaxMagsacSigmaPx))
-    return range("sigma_max", '(', 0, kMaxMagsacSigmaPx, "px", "the MAGSAC++ sigma_max ");
-  if (magsac_irls_iterations < 0 || magsac_irls_iterations > 10000)
-    return "magsac_irls_iterations: must be in [0, 10000]";
+  if (outside(kEmIterationsRange, mlesac_em_iterations)) return kEmIterationsRange.Message("mlesac_em_iterations");
+  if (outside(kEmIterationsRange, amlesac_em_iterations)) return kEmIterationsRange.Message("amlesac_em_iterations");
+  if (outside(kAmlesacMinSigmaRange, amlesac_min_sigma_px))
+    return kAmlesacMinSigmaRange.Message("amlesac_min_sigma");
+  if (outside(kMinDepthRange, min_depth_m)) return kMinDepthRange.Message("min_depth");
+  if (outside(kAcransacMaxThresholdRange, acransac_max_threshold_px))
+    return kAcransacMaxThresholdRange.Message("acransac_max_threshold");
+  if (outside(kErodeBRange, erode_b_px)) return kErodeBRange.Message("erode_b");
+  if (outside(kErodeIterationsRange, erode_max_iterations))
+    return kErodeIterationsRange.Message("erode_max_iterations");
+  if (outside(kSigmaMaxRange, magsac_sigma_max_px)) return kSigmaMaxRange.Message("sigma_max");
+  if (outside(kMagsacIrlsIterationsRange, magsac_irls_iterations))
+    return kMagsacIrlsIterationsRange.Message("magsac_irls_iterations");
   // Applicability: an option that the method (or another option) makes meaningless is refused, never ignored.
   const bool sampled = method != InitMethod::kErode && method != InitMethod::kViso2;  // hypothesise-and-test
   const InitOptions defaults;
@@ -239,8 +231,8 @@ std::string InitOptions::Check() const {
   if (method == InitMethod::kErode && iterations && erode_max_iterations != defaults.erode_max_iterations &&
       *iterations != erode_max_iterations)
     return "iterations: with erode it is the optimiser's cap, as erode_max_iterations; give one of them";
-  if (method == InitMethod::kErode && iterations && *iterations > 100000)
-    return "iterations: with erode (the optimiser's cap) must be in [1, 100000]";
+  if (method == InitMethod::kErode && iterations && outside(kErodeIterationsRange, *iterations))
+    return "iterations: with erode (the optimiser's cap) must be in " + kErodeIterationsRange.Text();
   if (!adaptive && stopping != defaults.stopping)
     return "stopping: applies with adaptive (the adaptive rule), which is off";
   if (!adaptive && confidence != defaults.confidence)

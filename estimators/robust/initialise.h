@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "estimators/geometry/stereo_rig.h"
+#include "estimators/geometry/value_range.h"
 #include "estimators/robust/prepared_matches.h"
 #include "estimators/robust/report.h"
 #include "estimators/robust/residual_noise.h"
@@ -49,14 +50,24 @@ constexpr double kThresholdChiSquare95Px = 2.79;
 // the outliers too, a wrong answer reported as a success. MAGSAC++ cuts at kq sigma_max = 3.37 sigma_max.
 constexpr double kMaxThresholdPx = 100.0;
 constexpr double kMaxMagsacSigmaPx = 30.0;
+constexpr ValueRange kThresholdRange{0, kMaxThresholdPx, true, false, "px"};
+constexpr ValueRange kSigmaMaxRange{0, kMaxMagsacSigmaPx, true, false, "px"};
+constexpr ValueRange kAmlesacMinSigmaRange{0, kMaxThresholdPx, true, false, "px"};
 // MLESAC's sigma: past 10 px its Gaussian explains outliers too (measured on kitti_like at 30% outliers: the same
 // motion up to 20 px, 4 cm off at 30 px). ERODE's pseudo-Huber b: below 0.01 px b^2 underflows the IRLS weights, and
 // past 5 px the cost is least squares over the outliers' residuals (at 30% outliers: 2 cm off at b = 1, 5 cm at
 // 5 px, 8 cm at 10 px, a wrong motion reported as a success).
-constexpr double kMaxMlesacSigmaPx = 10.0;
-constexpr std::pair<double, double> kErodeBRangePx = {0.01, 5.0};
-// The nearest depth of the outlier volume (m): D = f B / min_depth px.
-constexpr std::pair<double, double> kMinDepthRangeM = {0.01, 1000.0};
+constexpr ValueRange kMlesacSigmaRange{0, 10.0, true, false, "px"};
+constexpr ValueRange kErodeBRange{0.01, 5.0, false, false, "px"};
+// The nearest depth of the outlier volume (m): D = f B / min_depth px, a finite positive number of px.
+constexpr ValueRange kMinDepthRange{0.01, 1000.0, false, false, "m"};
+// The other ranges of InitOptions (the option table prints them all; docs/command-line.md#estimator-options).
+constexpr ValueRange kIterationsRange{1, 10000000};
+constexpr ValueRange kErodeIterationsRange{1, 100000};  // ERODE's optimiser cap, whichever option sets it
+constexpr ValueRange kConfidenceRange{0, 1, true, true};
+constexpr ValueRange kEmIterationsRange{1, 10000};
+constexpr ValueRange kAcransacMaxThresholdRange{0, INFINITY, true, false, "px", "inf: no limit"};
+constexpr ValueRange kMagsacIrlsIterationsRange{0, 10000, false, false, "", "0: none"};
 
 struct InitOptions {
   InitMethod method = InitMethod::kMsac;

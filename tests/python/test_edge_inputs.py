@@ -38,7 +38,7 @@ def test_numpy_scalars_are_accepted_where_their_kind_fits(pair):
 
 @pytest.mark.parametrize("kw, text", [
     ({"iterations": 0}, "iterations"), ({"iterations": 10**12}, "iterations"), ({"seed": -1}, "seed"),
-    ({"threshold": 1e6}, "--threshold: must be in"), ({"sigma_max": 1000.0, "init": "magsacpp"}, "sigma_max must be in"),
+    ({"threshold": 1e6}, "--threshold: must be in"), ({"sigma_max": 1000.0, "init": "magsacpp"}, "--sigma-max: must be in"),
     ({"threshold": float("nan")}, "threshold"), ({"confidence": float("inf")}, "confidence"),
 ])
 def test_an_out_of_range_value_is_a_value_error_naming_it(pair, kw, text):

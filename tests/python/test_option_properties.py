@@ -112,3 +112,37 @@ def test_a_python_value_is_answered_correctly_or_refused_naming_the_keyword(keyw
         err_t = np.linalg.norm(np.array(d["t"]) - p["t"])
         err_r = rotation_deg(np.array(d["R"]) @ p["R"].T)
         assert err_t < TRANS_M and err_r < ROT_DEG, "%s: a success %.3f m, %.3f deg off" % (where, err_t, err_r)
+
+
+def ranged_options():
+    table = json.loads(subprocess.run([BIN, "options", "--json"], capture_output=True, text=True, check=True).stdout)
+    return [(o["flag"], o["type"], o["range"]) for o in table if "range" in o]
+
+
+@pytest.mark.parametrize("flag,kind,rng", ranged_options(), ids=lambda v: v if isinstance(v, str) else "")
+def test_each_range_of_the_table_is_the_one_the_command_line_keeps(pair, flag, kind, rng):
+    """The table's range (`noisevo options --json`, the constant Check() tests): each closed end and the middle are
+    accepted (exit 0), each open end and a step past each end refused with exit 2 and the range's own text."""
+    calib, matches, _ = pair
+    lo, hi = rng["lo"], rng["hi"] if rng["hi"] is not None else math.inf
+    step = 1 if kind == "int" else max(1e-9, 1e-6 * (hi - lo if math.isfinite(hi) else 1))
+    cases = [(lo, not rng["lo_open"]), (lo - step, False)]
+    if math.isfinite(hi):
+        cases += [(hi, not rng["hi_open"]), (hi + step, False), ((lo + hi) / 2, True)]
+    for value, accepted in cases:
+        if kind == "int":
+            if value != int(value):
+                continue
+            value = int(value)
+            if accepted and value > 1000:
+                continue  # a million hypotheses or iterations: accepted by the same Check, too slow to run here
+        args = [BIN, "estimate", "--calib", str(calib), "--matches", str(matches), "--iterations", "100"]
+        if flag == "--iterations":
+            args = args[:-2]
+        args += APPLIES.get(flag, []) + [flag + "=" + repr(value)]
+        r = subprocess.run(args, capture_output=True, text=True, timeout=120)
+        where = "%s=%r: exit %d, %s" % (flag, value, r.returncode, r.stderr.strip())
+        if accepted:
+            assert r.returncode == 0, where
+        else:
+            assert r.returncode == 2 and (flag + ": must be in " + rng["text"].split(" (")[0]) in r.stderr, where
