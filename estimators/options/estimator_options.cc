@@ -410,6 +410,9 @@ std::vector<OptionDescriptor> BuildTable() {
        {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "",
               "motion ba ba_noise window window_noise",
               "iterations per solve (ba_noise: per BA solve inside its EM)"),
+        Field("max_em_iterations", kRefine, &RefineOptions::max_em_iterations, "", "ba_noise window_noise",
+              "EM iterations of the inlier-noise fit at most; a fit that reaches the cap unconverged is a failed "
+              "refinement"),
         Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
               "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
               "inliers changed (0: none, the initialiser's inliers are kept)"),
@@ -441,6 +444,7 @@ std::vector<OptionDescriptor> BuildTable() {
       {"erode_max_iterations", &kErodeIterationsRange},
       {"noise_dof", &kNoiseDofRange},
       {"refine_iterations", &kRefineIterationsRange},
+      {"max_em_iterations", &kMaxEmIterationsRange},
       {"max_reclassifications", &kMaxReclassificationsRange},
       {"window", &kWindowRange},
       {"refine_tolerance", &kRefineToleranceRange},

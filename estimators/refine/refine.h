@@ -126,8 +126,8 @@ struct RefineOptions {
   // iterations). false: the plain EM, the reference a test compares it with.
   bool accelerate_noise = true;
   // kBundleNoise: EM iterations at most (InlierNoiseSettings::max_em_iterations); a fit that reaches it without
-  // converging is a failed pair. Only the fuzz harness lowers it, so that its inputs reach every branch at 10^6
-  // executions.
+  // converging is a failed pair. An option (max_em_iterations); the fuzz harness lowers it, so that its inputs
+  // reach every branch at 10^6 executions.
   int max_em_iterations = 1000;
   // Motion only, beyond the paper: the residual's propagated noise model (robust/residual_noise.h). Each row's
   // residual is whitened by its covariance propagated from both frames, evaluated at the current motion: the
