@@ -13,7 +13,7 @@ target_link_libraries(noisevo_geometry PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTE
 target_compile_features(noisevo_geometry PUBLIC cxx_std_20)
 
 # noisevo::estimators: minimal solvers, robust initialisers (the noise models), refinement.
-file(GLOB NOISEVO_ESTIMATOR_SOURCES CONFIGURE_DEPENDS solvers/*.cc robust/*.cc refine/*.cc vo/*.cc options/*.cc)
+file(GLOB NOISEVO_ESTIMATOR_SOURCES CONFIGURE_DEPENDS solvers/*.cc kernels/*.cc robust/*.cc refine/*.cc vo/*.cc options/*.cc)
 list(FILTER NOISEVO_ESTIMATOR_SOURCES EXCLUDE REGEX "_test\\.cc$")
 add_library(noisevo_estimators ${NOISEVO_ESTIMATOR_SOURCES})
 add_library(noisevo::estimators ALIAS noisevo_estimators)

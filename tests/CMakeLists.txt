@@ -59,6 +59,8 @@ noisevo_test(early_exit_test SOURCES early_exit_test.cc LIBS noisevo::estimators
 noisevo_test(residual_noise_test SOURCES residual_noise_test.cc LIBS noisevo::eval)
 noisevo_test(scorer_formulas_test SOURCES scorer_formulas_test.cc LIBS noisevo::estimators)
 noisevo_test(options_test SOURCES options_test.cc LIBS noisevo::estimators)
+# The estimator folders include only the folders below them (no cycle; docs/development.md#layout).
+add_test(NAME layering_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py ${PROJECT_SOURCE_DIR})
 # Every shipped configuration's name parses back (ParseConfigurationName): the sweeps' and the twin's.
 noisevo_test(sweep_names_test SOURCES sweep_names_test.cc LIBS noisevo_cli)
 noisevo_test(losses_test SOURCES losses_test.cc LIBS noisevo::estimators)

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <vector>
 
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "sim/simulator.h"
 #include "tests/test_scenarios.h"
 

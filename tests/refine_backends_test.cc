@@ -18,12 +18,12 @@
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/bundle_kernel.h"
-#include "estimators/refine/gauss_newton.h"
-#include "estimators/refine/motion_kernel.h"
+#include "estimators/refine/pair_lm.h"
+#include "estimators/kernels/motion_kernel.h"
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/stereo_costs.h"
 #include "estimators/refine/two_view_kernel.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/geometry/two_view_point.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
@@ -74,7 +74,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
         ro.classification = Classification::kPaper;  // one solve each: the minimum, not the re-classification
         ro.max_iterations = 500;
         ro.tolerance = 1e-15;  // both at the bottom of the valley, not stopped on its slope
-        ro.backend = SolverBackend::kGaussNewton;
+        ro.backend = SolverBackend::kLevenbergMarquardt;
         const RefineReport dedicated = Refine(p.matches, s.rig, init, ro);
         ro.backend = SolverBackend::kCeres;
         const RefineReport reference = Refine(p.matches, s.rig, init, ro);
@@ -97,7 +97,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
   const InitReport init = Initialise(p.matches, s.rig, io);
   RefineOptions ro;
   ro.strategy = RefineStrategy::kBundleNoise;
-  ro.backend = SolverBackend::kGaussNewton;
+  ro.backend = SolverBackend::kLevenbergMarquardt;
   const RefineReport dedicated = Refine(p.matches, s.rig, init, ro);
   ro.backend = SolverBackend::kCeres;
   const RefineReport reference = Refine(p.matches, s.rig, init, ro);
@@ -110,7 +110,7 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
 TEST(Backends, AutomaticDifferentiationNeedsCeres) {
   RefineOptions ro;
   ro.autodiff = true;
-  ro.backend = SolverBackend::kGaussNewton;
+  ro.backend = SolverBackend::kLevenbergMarquardt;
   EXPECT_NE(ro.Check().find("ceres"), std::string::npos);
   ro.backend = SolverBackend::kCeres;
   EXPECT_EQ(ro.Check(), "");
@@ -121,7 +121,7 @@ TEST(Backends, AutomaticDifferentiationNeedsCeres) {
   EXPECT_EQ(EnumNames<SolverBackend>(), "gauss_newton, ceres");
 }
 
-// The four-lane kernels (refine/motion_kernel.h, refine/bundle_kernel.h: the blocks, the damped reduction,
+// The four-lane kernels (kernels/motion_kernel.h, refine/bundle_kernel.h: the blocks, the damped reduction,
 // the back-substitution) against the plain formulas row by row with Eigen: 7 rows (not a multiple of 4, so
 // the padding is exercised), a full whitening, every view's loss and the joint one. A relative 1e-12 allows
 // only for the different order of the sums.

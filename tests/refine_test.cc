@@ -19,12 +19,12 @@
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/bundle_kernel.h"
-#include "estimators/refine/gauss_newton.h"
-#include "estimators/refine/motion_kernel.h"
+#include "estimators/refine/pair_lm.h"
+#include "estimators/kernels/motion_kernel.h"
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/stereo_costs.h"
 #include "estimators/refine/two_view_kernel.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/geometry/two_view_point.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
@@ -310,7 +310,7 @@ TEST(Refine, ARefinementThatLeavesItsStartsSupportIsAFailure) {
   init.threshold_px = 2.0;
   init.inliers = TrueInliers(p);
   for (RefineStrategy strategy : {RefineStrategy::kMotion, RefineStrategy::kBundle}) {
-    for (SolverBackend backend : {SolverBackend::kGaussNewton, SolverBackend::kCeres}) {
+    for (SolverBackend backend : {SolverBackend::kLevenbergMarquardt, SolverBackend::kCeres}) {
       SCOPED_TRACE(std::string(ToString(strategy)) + " " + ToString(backend));
       RefineOptions o;
       o.strategy = strategy;

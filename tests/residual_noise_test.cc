@@ -165,7 +165,7 @@ TEST(ResidualNoise, WhiteningLeavesExactDataExact) {
     EXPECT_EQ(init.residual_noise, "propagated");
     RefineOptions ro;
     ro.residual_noise = ResidualNoise::kPropagated;
-    for (SolverBackend backend : {SolverBackend::kGaussNewton, SolverBackend::kCeres}) {
+    for (SolverBackend backend : {SolverBackend::kLevenbergMarquardt, SolverBackend::kCeres}) {
       ro.backend = backend;
       const RefineReport r = Refine(p.matches, s.rig, init, ro);
       ASSERT_TRUE(r.success) << r.failure;
@@ -250,7 +250,7 @@ TEST(ResidualNoise, TheDedicatedCoreAndCeresReachTheSameWhitenedMinimum) {
       EXPECT_LT((core.curr_from_prev.translation - ceres.curr_from_prev.translation).norm(), 1e-7);
       EXPECT_LT(core.curr_from_prev.rotation.angularDistance(ceres.curr_from_prev.rotation), 1e-8);
       // And the propagated minimum is not the isotropic one: the whitening changed the answer.
-      ro.backend = SolverBackend::kGaussNewton;
+      ro.backend = SolverBackend::kLevenbergMarquardt;
       ro.residual_noise = ResidualNoise::kIsotropic;
       const RefineReport isotropic = Refine(p.matches, s.rig, init, ro);
       EXPECT_GT((core.curr_from_prev.translation - isotropic.curr_from_prev.translation).norm(), 1e-5);

@@ -10,7 +10,7 @@
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/ceres_backend.h"
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 
 namespace noisevo {
 namespace {
@@ -100,7 +100,7 @@ TEST(WindowBundle, ExactDataStaysExactAndIsFoundFromAPerturbedStart) {
     WindowState s = Perturbed(w.truth, seed);
     WindowWorkspace ws;
     const SolverSummary r =
-        SolveWindowGaussNewton(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws);
+        SolveWindowLevenbergMarquardt(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws);
     ASSERT_TRUE(r.usable) << r.message;
     EXPECT_LT(r.final_cost, 1e-16);
     for (int f = 0; f < 5; ++f) EXPECT_LT(PoseError(s.cam_from_ref[f], w.truth.cam_from_ref[f]).norm(), 1e-9);
@@ -108,7 +108,7 @@ TEST(WindowBundle, ExactDataStaysExactAndIsFoundFromAPerturbedStart) {
     // At the truth it does not move.
     WindowState t = w.truth;
     ASSERT_TRUE(
-        SolveWindowGaussNewton(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &t, &ws)
+        SolveWindowLevenbergMarquardt(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &t, &ws)
             .usable);
     for (int f = 0; f < 5; ++f)
       EXPECT_LT(PoseError(t.cam_from_ref[f], w.truth.cam_from_ref[f]).norm(), 1e-12);
@@ -128,12 +128,12 @@ TEST(WindowBundle, AWindowOfTwoIsTwoViewBundleAdjustment) {
     Rigid3 motion = start.cam_from_ref[1];
     std::vector<Eigen::Vector3d> points;
     BundleWorkspace bws;
-    const SolverSummary ba = SolveBundleGaussNewton(rows, w.rig, Eigen::Matrix3d::Identity(), loss, false, {},
+    const SolverSummary ba = SolveBundleLevenbergMarquardt(rows, w.rig, Eigen::Matrix3d::Identity(), loss, false, {},
                                                     &motion, &points, &bws);
     WindowState s = start;
     WindowWorkspace ws;
     const SolverSummary win =
-        SolveWindowGaussNewton(w.obs, w.rig, Eigen::Matrix3d::Identity(), loss, {}, &s, &ws);
+        SolveWindowLevenbergMarquardt(w.obs, w.rig, Eigen::Matrix3d::Identity(), loss, {}, &s, &ws);
     ASSERT_TRUE(ba.usable && win.usable);
     EXPECT_NEAR(win.final_cost, ba.final_cost, 1e-9 * ba.final_cost);
     EXPECT_LT(PoseError(s.cam_from_ref[1], motion).norm(), 1e-9);
@@ -168,7 +168,7 @@ TEST(WindowBundle, TheDedicatedSolverAndCeresReachTheSameMinimumWithEveryLoss) {
       WindowState a = Perturbed(w.truth, seed, 0.2);
       WindowState b = a;
       WindowWorkspace ws;
-      const SolverSummary ra = SolveWindowGaussNewton(w.obs, w.rig, W, loss, tight, &a, &ws);
+      const SolverSummary ra = SolveWindowLevenbergMarquardt(w.obs, w.rig, W, loss, tight, &a, &ws);
       const SolverSummary rb = SolveWindowCeres(w.obs, w.rig, W, loss, ceres_options, &b);
       ASSERT_TRUE(ra.usable && rb.usable) << ra.message << " / " << rb.message;
       EXPECT_NEAR(ra.initial_cost, rb.initial_cost, 1e-9 * rb.initial_cost);
@@ -200,7 +200,7 @@ TEST(WindowBundle, EachPoseIsEfficientAgainstTheWindowCramerRaoBound) {
       o.z += sigma * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal());
     WindowState s = w.truth;
     ASSERT_TRUE(
-        SolveWindowGaussNewton(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
+        SolveWindowLevenbergMarquardt(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
             .usable);
     for (int f = 1; f < frames; ++f)
       mse[f] += PoseError(s.cam_from_ref[f], w.truth.cam_from_ref[f]).tail<3>().squaredNorm() / trials;
@@ -219,23 +219,23 @@ TEST(WindowBundle, BadInputIsAFailedSolveNotACrash) {
   std::vector<WindowObservation> bad = w.obs;
   bad[0].frame = 3;
   EXPECT_FALSE(
-      SolveWindowGaussNewton(bad, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
+      SolveWindowLevenbergMarquardt(bad, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
           .usable);
   EXPECT_FALSE(
       SolveWindowCeres(bad, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s).usable);
   bad = w.obs;
   bad[1].z.x() = NAN;
   EXPECT_FALSE(
-      SolveWindowGaussNewton(bad, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
+      SolveWindowLevenbergMarquardt(bad, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
           .usable);
   s.points[w.obs[0].point].z() = -5.0;  // behind every camera
   EXPECT_FALSE(
-      SolveWindowGaussNewton(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
+      SolveWindowLevenbergMarquardt(w.obs, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &s, &ws)
           .usable);
   WindowState one;
   one.cam_from_ref.push_back(Rigid3::Identity());
   EXPECT_FALSE(
-      SolveWindowGaussNewton({}, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &one, &ws)
+      SolveWindowLevenbergMarquardt({}, w.rig, Eigen::Matrix3d::Identity(), RobustLoss::Squared(), {}, &one, &ws)
           .usable);
 }
 

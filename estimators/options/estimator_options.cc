@@ -379,7 +379,8 @@ std::vector<OptionDescriptor> BuildTable() {
       ":%s"));
   t.push_back(Named(
       Field("backend", kRefine, &RefineOptions::backend, "", "motion ba ba_noise window window_noise",
-            "refinement solver: gauss_newton (the dedicated core) or ceres (Ceres Solver, the reference; the "
+            "refinement solver: gauss_newton (the dedicated Levenberg-Marquardt core, named so since its first "
+            "version) or ceres (Ceres Solver, the reference; the "
             "same minimum)"),
       "@%s"));
   {

@@ -1,5 +1,5 @@
-// The hot loops of two-view BA (refine/gauss_newton.cc), in the style of the motion kernel
-// (refine/motion_kernel.h): four rows at a time, compiled for x86-64-v3 and the baseline with the same
+// The hot loops of two-view BA (refine/pair_lm.cc), in the style of the motion kernel
+// (kernels/motion_kernel.h): four rows at a time, compiled for x86-64-v3 and the baseline with the same
 // numbers, rows and blocks in structure-of-arrays form, no allocation, no virtual call (the loss is a switch
 // per row).
 //
@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "estimators/refine/losses.h"
-#include "estimators/refine/motion_kernel.h"
+#include "estimators/kernels/motion_kernel.h"
 
 namespace noisevo {
 

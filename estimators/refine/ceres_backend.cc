@@ -1,5 +1,5 @@
 // Ceres Solver as refinement's reference back end: the same problems as the dedicated core
-// (refine/gauss_newton.h) with the same analytic Jacobians (refine/stereo_costs.h), or automatic ones.
+// (refine/pair_lm.h) with the same analytic Jacobians (refine/stereo_costs.h), or automatic ones.
 #include "estimators/refine/ceres_backend.h"
 
 #include <ceres/autodiff_cost_function.h>

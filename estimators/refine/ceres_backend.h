@@ -1,5 +1,5 @@
 // Ceres Solver as refinement's reference back end (RefineOptions::backend = kCeres): motion only and two-view
-// BA, the same costs as the dedicated core (refine/gauss_newton.h), analytic Jacobians or, with
+// BA, the same costs as the dedicated core (refine/pair_lm.h), analytic Jacobians or, with
 // RefineOptions::autodiff, automatic ones. Tests show both back ends reach the same minimum.
 #pragma once
 
@@ -8,7 +8,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 #include "estimators/refine/refine.h"
 #include "estimators/refine/window_bundle.h"
 

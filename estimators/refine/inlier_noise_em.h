@@ -26,7 +26,7 @@
 //   and the motion and points: for a fixed Sigma the likelihood's motion and points are the minimum of
 //      sum_i w_i^2 log(1 + m_i) (the IRLS weights (nu + 3) / (nu + m_i) are proportional to log's), which is
 //      two-view BA with one whitened d = 6 residual per row and the Cauchy loss: the refinement core's
-//      (refine/gauss_newton.h, or Ceres).
+//      (refine/pair_lm.h, or Ceres).
 // Sigma and the motion are iterated to a fixed point (relative change of Sigma below 1e-6 and the BA at it
 // converged), parameter-expanded (PX-EM: the scale of tau fitted and divided out, the same fixed point) and
 // accelerated by SQUAREM (the same fixed point again).
@@ -57,7 +57,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 
 namespace noisevo {
 

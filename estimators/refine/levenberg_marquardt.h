@@ -1,4 +1,4 @@
-// The Levenberg-Marquardt driver shared by the dedicated solvers (refine/gauss_newton.h,
+// The Levenberg-Marquardt driver shared by the dedicated solvers (refine/pair_lm.h,
 // refine/window_bundle.h): Ceres' trust region, its step judgement and terminations, for any problem with the
 // interface below.
 #pragma once
@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "estimators/geometry/so3.h"
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 
 namespace noisevo::lm {
 

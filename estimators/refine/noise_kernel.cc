@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "estimators/refine/lanes.h"
+#include "estimators/kernels/lanes.h"
 
 namespace noisevo {
 

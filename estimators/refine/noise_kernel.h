@@ -1,5 +1,5 @@
 // The E and M steps of BA + inlier noise (refine/inlier_noise_em.h) over the rows, four at a time in the
-// style of the bundle kernel (refine/bundle_kernel.h, refine/lanes.h). Per row, at its point Y and Y_c = R Y
+// style of the bundle kernel (refine/bundle_kernel.h, kernels/lanes.h). Per row, at its point Y and Y_c = R Y
 // + t, with the pixel residuals e_0, e_1 of both views, B = dpi/dY at Y, A = dpi/dY at Y_c times R and P =
 // Sigma^-1:
 //   m = e_0^T P e_0 + e_1^T P e_1,  tau = (nu + p) / (nu + m),

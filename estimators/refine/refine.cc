@@ -11,12 +11,12 @@
 #include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/ceres_backend.h"
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/losses.h"
 #include "estimators/refine/two_view_kernel.h"
 #include "estimators/robust/magsac.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/residual_noise.h"
 
 namespace noisevo {
@@ -185,14 +185,14 @@ SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const Refineme
   const bool ceres_backend = o.backend == SolverBackend::kCeres;
   const auto motion_solve = [&](Rigid3* m) {
     return ceres_backend ? SolveMotionCeres(rows, rig, model, o, m)
-                         : SolveMotionGaussNewton(rows, rig, model.whitening, model.loss, SettingsOf(o), m);
+                         : SolveMotionLevenbergMarquardt(rows, rig, model.whitening, model.loss, SettingsOf(o), m);
   };
   if (o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated) {
     const bool settle = propagation_rounds == kPropagationRounds;
     SolverSummary s;
     bool settled = false;
     if (!ceres_backend) {
-      s = SolveMotionPropagatedGaussNewton(&rows, rig, model.whitening, model.loss, SettingsOf(o),
+      s = SolveMotionPropagatedLevenbergMarquardt(&rows, rig, model.whitening, model.loss, SettingsOf(o),
                                            propagation_rounds, motion, &settled);
     } else {
       for (int round = 0; round < propagation_rounds && !settled; ++round) {
@@ -208,7 +208,7 @@ SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const Refineme
   }
   if (o.strategy == RefineStrategy::kMotion) return motion_solve(motion);
   return ceres_backend ? SolveBundleCeres(rows, rig, model.whitening, model.loss, false, o, motion, points)
-                       : SolveBundleGaussNewton(rows, rig, model.whitening, model.loss, false, SettingsOf(o),
+                       : SolveBundleLevenbergMarquardt(rows, rig, model.whitening, model.loss, false, SettingsOf(o),
                                                 motion, points, workspace);
 }
 
@@ -342,7 +342,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
       if (max_iterations > 0) inner.max_iterations = max_iterations;
       return o.backend == SolverBackend::kCeres
                  ? SolveBundleCeres(rows, rig, W, RobustLoss::Cauchy(nu), true, inner, m, y)
-                 : SolveBundleGaussNewton(rows, rig, W, RobustLoss::Cauchy(nu), true, SettingsOf(inner), m, y,
+                 : SolveBundleLevenbergMarquardt(rows, rig, W, RobustLoss::Cauchy(nu), true, SettingsOf(inner), m, y,
                                           &workspace);
     };
     const InlierNoiseFit fit = FitInlierNoise(rows, rig, solve, settings, &motion, &points);

@@ -13,8 +13,8 @@
 // and T keeps its meaning). LIBVISO2 weights, when on, scale each block's cost by w_i^2 (mean-normalised):
 // the same as weighting the residual and the Jacobian, as LIBVISO2 does.
 //
-// Two back ends solve the same problems: kGaussNewton, the dedicated Levenberg-Marquardt core
-// (refine/gauss_newton.h; the default), and kCeres, Ceres Solver with the same analytic Jacobians (the
+// Two back ends solve the same problems: kLevenbergMarquardt, the dedicated Levenberg-Marquardt core
+// (refine/pair_lm.h; the default), and kCeres, Ceres Solver with the same analytic Jacobians (the
 // reference; tests show both reach the same minimum).
 #pragma once
 
@@ -26,12 +26,12 @@
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/geometry/value_range.h"
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 #include "estimators/refine/losses.h"
 #include "estimators/refine/refinement_cost.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/robust/noise_model.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 
 namespace noisevo {
 
@@ -89,11 +89,13 @@ struct EnumNameTable<RefineCostChoice> {
                                                                         {RefineCostChoice::kSquared, "squared"}};
 };
 
-// Which solver minimises the refinement cost: gauss_newton (dedicated, default) or ceres (reference).
-enum class SolverBackend { kGaussNewton, kCeres };
+// Which solver minimises the refinement cost: gauss_newton (the dedicated Levenberg-Marquardt core of
+// refine/pair_lm.h and refine/window_bundle.h, default; the value keeps its first name so that scripts and
+// results keep theirs) or ceres (reference).
+enum class SolverBackend { kLevenbergMarquardt, kCeres };
 template <>
 struct EnumNameTable<SolverBackend> {
-  static constexpr std::pair<SolverBackend, const char*> kNames[] = {{SolverBackend::kGaussNewton, "gauss_newton"},
+  static constexpr std::pair<SolverBackend, const char*> kNames[] = {{SolverBackend::kLevenbergMarquardt, "gauss_newton"},
                                                                      {SolverBackend::kCeres, "ceres"}};
 };
 
@@ -110,7 +112,7 @@ struct RefineOptions {
   Classification classification = Classification::kTwoView;
   int max_reclassifications = 4;  // kTwoView: re-classification rounds, each refitting a changed set (0: none)
   RefineCostChoice cost = RefineCostChoice::kFitted;
-  SolverBackend backend = SolverBackend::kGaussNewton;
+  SolverBackend backend = SolverBackend::kLevenbergMarquardt;
   bool viso2_weights = false;
   int max_iterations = 50;  // per solve (kBundleNoise: per BA solve inside its EM)
   double tolerance = 1e-12;  // function, gradient and parameter tolerance of each solve (both back ends)

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "estimators/refine/lanes.h"
+#include "estimators/kernels/lanes.h"
 
 namespace noisevo {
 

@@ -1,6 +1,6 @@
 // The two-view classification's hot loop (refine.cc's TwoViewInliers): for every row, the squared residual
 // |z_prev - pi(Y)|^2 + |z_curr - pi(R Y + t)|^2 (d = 6) at the row's best point Y for both frames under one
-// motion, four rows at a time in the style of the motion kernel (refine/motion_kernel.h).
+// motion, four rows at a time in the style of the motion kernel (kernels/motion_kernel.h).
 //
 // It is RefinePointTwoView (geometry/two_view_point.h) per lane: Gauss-Newton from the frame k-1 point, at
 // most `iterations` steps, a lane finished once its step is below 1e-12 |Y|, failed when its point is at or
@@ -10,8 +10,8 @@
 
 #include <vector>
 
-#include "estimators/refine/motion_kernel.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/motion_kernel.h"
+#include "estimators/kernels/prepared_matches.h"
 
 namespace noisevo {
 

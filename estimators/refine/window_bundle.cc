@@ -225,7 +225,7 @@ bool WindowWorkspace::Prepare(const std::vector<WindowObservation>& obs, int fra
   return true;
 }
 
-SolverSummary SolveWindowGaussNewton(const std::vector<WindowObservation>& obs, const StereoRig& rig,
+SolverSummary SolveWindowLevenbergMarquardt(const std::vector<WindowObservation>& obs, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss,
                                      const SolverSettings& settings, WindowState* state,
                                      WindowWorkspace* ws) {

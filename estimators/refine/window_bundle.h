@@ -8,7 +8,7 @@
 // with W the noise model's whitening and rho its loss (refine/losses.h): every initialiser's fitted model
 // serves. So a window of two frames is exactly two-view BA (a test checks it).
 //
-// The dedicated solver (SolveWindowGaussNewton) is the Levenberg-Marquardt of refine/gauss_newton.h (the same
+// The dedicated solver (SolveWindowLevenbergMarquardt) is the Levenberg-Marquardt of refine/pair_lm.h (the same
 // trust region, tolerances and terminations) on the iteratively reweighted normal equations. Each
 // observation touches one pose and one point, so the poses' own block is block-diagonal; the points are
 // eliminated by the Schur complement point by point,
@@ -28,7 +28,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 #include "estimators/refine/losses.h"
 
 namespace noisevo {
@@ -74,7 +74,7 @@ struct WindowWorkspace {
 
 // Refines `state` in place (when usable). Failure when an observation is out of range, the start puts a
 // point at or behind a camera, or fewer than two frames.
-SolverSummary SolveWindowGaussNewton(const std::vector<WindowObservation>& obs, const StereoRig& rig,
+SolverSummary SolveWindowLevenbergMarquardt(const std::vector<WindowObservation>& obs, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss,
                                      const SolverSettings& settings, WindowState* state, WindowWorkspace* ws);
 

@@ -12,7 +12,7 @@
 #pragma once
 
 #include "estimators/geometry/rigid3.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 
 namespace noisevo {
 

@@ -21,7 +21,7 @@
 
 #include "estimators/geometry/random.h"
 #include "estimators/robust/local_optimisation.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/prosac.h"
 #include "estimators/robust/residuals.h"
 #include "estimators/robust/sampler.h"

@@ -23,7 +23,7 @@
 
 #include "estimators/geometry/stereo_rig.h"
 #include "estimators/geometry/value_range.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/report.h"
 #include "estimators/robust/residual_noise.h"
 #include "estimators/robust/sampler.h"

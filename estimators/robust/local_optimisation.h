@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "estimators/geometry/random.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/residuals.h"
 #include "estimators/robust/scorers.h"
 #include "estimators/robust/weighted_fit.h"

@@ -22,7 +22,7 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/robust/noise_model.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/report.h"
 #include "estimators/robust/scorers.h"
 

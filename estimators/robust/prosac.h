@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/sampler.h"
 
 namespace noisevo {

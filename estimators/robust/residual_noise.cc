@@ -3,7 +3,7 @@
 #include <Eigen/LU>
 #include <cmath>
 
-#include "estimators/refine/lanes.h"
+#include "estimators/kernels/lanes.h"
 
 namespace noisevo {
 namespace {

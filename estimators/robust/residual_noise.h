@@ -29,7 +29,7 @@
 #include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/stereo_rig.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 
 namespace noisevo {
 

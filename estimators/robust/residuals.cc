@@ -78,7 +78,7 @@ __attribute__((always_inline)) inline bool ScoreKernel(const PreparedMatches& m,
 // row i + l and performs RowResidual::Squared's operations in its order (element-wise IEEE operations, no
 // contraction), so the residuals have the same bits; lane l's accumulator is TruncatedLanes' sum l, so the
 // sums have the same bits too. The selects are bit masks (the same in GCC and Clang). No vector crosses a
-// function boundary: the two compilations pass them differently (refine/lanes.h).
+// function boundary: the two compilations pass them differently (kernels/lanes.h).
 typedef double V4 __attribute__((vector_size(32)));
 typedef long long V4i __attribute__((vector_size(32)));
 

@@ -21,7 +21,7 @@
 
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/rigid3.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/residuals.h"
 
 namespace noisevo {

@@ -19,7 +19,7 @@
 // px (non-positive ones are rejected).
 #pragma once
 
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/report.h"
 
 namespace noisevo {

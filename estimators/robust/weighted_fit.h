@@ -5,7 +5,7 @@
 //
 // Levenberg-Marquardt from `start` on the left tangent (X <- (Exp(w), dt) X), the same Jacobian as ERODE and
 // the refinement core (d pi / d Y_curr [-[Y_curr]x | I]). The normal equations and the cost are the motion
-// refinement's four-lane kernels (refine/motion_kernel.h) over the weighted rows. It runs once per new best
+// refinement's four-lane kernels (kernels/motion_kernel.h) over the weighted rows. It runs once per new best
 // model, never per hypothesis; local optimisation builds the kernels' rows once per loop.
 #pragma once
 
@@ -15,8 +15,8 @@
 
 #include "estimators/geometry/rigid3.h"
 #include "estimators/geometry/so3.h"
-#include "estimators/refine/motion_kernel.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/motion_kernel.h"
+#include "estimators/kernels/prepared_matches.h"
 
 namespace noisevo {
 

@@ -10,7 +10,7 @@
 
 #include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/rigid3.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 #include "estimators/solvers/absolute_orientation.h"
 #include "estimators/solvers/p3p.h"
 

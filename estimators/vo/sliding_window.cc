@@ -10,7 +10,7 @@
 #include "estimators/refine/refine.h"
 #include "estimators/refine/inlier_noise_em.h"
 #include "estimators/refine/refinement_cost.h"
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 
 namespace noisevo {
 WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, const RefineReport& refine,
@@ -136,7 +136,7 @@ WindowReport SlidingWindow::Add(int k, const std::vector<StereoMatch>& matches, 
     if (max_iterations > 0) o.max_iterations = std::min(o.max_iterations, max_iterations);
     return o.backend == SolverBackend::kCeres
                ? SolveWindowCeres(obs, rig_, W, loss, o, s)
-               : SolveWindowGaussNewton(obs, rig_, W, loss, SettingsOf(o), s, &workspace_);
+               : SolveWindowLevenbergMarquardt(obs, rig_, W, loss, SettingsOf(o), s, &workspace_);
   };
   SolverSummary summary = solve(&state);
   report.initial_cost = summary.initial_cost;

@@ -5,7 +5,7 @@
 
 #include <map>
 
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 #include "estimators/refine/refine.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
@@ -58,7 +58,7 @@ void BM_Refine(benchmark::State& state, RefineStrategy strategy, int init_index,
     state.SkipWithError("the refined motion is > 20 mm off the truth");
 }
 
-constexpr SolverBackend kGn = SolverBackend::kGaussNewton;
+constexpr SolverBackend kGn = SolverBackend::kLevenbergMarquardt;
 constexpr SolverBackend kCeres = SolverBackend::kCeres;
 
 #define NOISEVO_REFINE_BENCH(name, strategy, init, backend, autodiff, paper)   \
@@ -101,9 +101,9 @@ void BM_CoreMotion(benchmark::State& state, bool bundle) {
   for (auto _ : state) {
     motion = d.init[1].curr_from_prev;
     points.clear();
-    summary = bundle ? SolveBundleGaussNewton(rows, d.scenario.rig, Eigen::Matrix3d::Identity(), loss, false,
+    summary = bundle ? SolveBundleLevenbergMarquardt(rows, d.scenario.rig, Eigen::Matrix3d::Identity(), loss, false,
                                               SolverSettings{}, &motion, &points, &workspace)
-                     : SolveMotionGaussNewton(rows, d.scenario.rig, Eigen::Matrix3d::Identity(), loss,
+                     : SolveMotionLevenbergMarquardt(rows, d.scenario.rig, Eigen::Matrix3d::Identity(), loss,
                                               SolverSettings{}, &motion);
   }
   state.counters["iterations"] = summary.iterations;

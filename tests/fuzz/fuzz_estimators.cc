@@ -102,7 +102,7 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, size_t size) {
   ro.strategy = static_cast<RefineStrategy>(in.Next() % 4);
   ro.viso2_weights = io.viso2_weights;
   ro.classification = (flags & 8) ? Classification::kPaper : Classification::kTwoView;
-  ro.backend = (flags & 16) ? SolverBackend::kCeres : SolverBackend::kGaussNewton;
+  ro.backend = (flags & 16) ? SolverBackend::kCeres : SolverBackend::kLevenbergMarquardt;
   ro.max_iterations =
       1 + static_cast<int>(in.Next() % 8);  // enough to reach every branch, fast enough for 1e6 runs
   // BA + noise's EM at most 1..16 rounds (its own default, 1000, made a non-converging input cost seconds and

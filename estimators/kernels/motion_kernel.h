@@ -1,4 +1,6 @@
-// The hot loops of motion-only refinement (refine/gauss_newton.cc), in the style of the residual kernel
+// The kernel layer (estimators/kernels/: geometry below it; robust/ and refine/ above, neither including the
+// other's files for it). The hot loops of motion-only refinement (refine/pair_lm.cc), and of the robust
+// scorers' weighted fits (robust/weighted_fit.h), in the style of the residual kernel
 // (robust/residuals.h): rows in structure-of-arrays form, straight branch-free loops compiled twice (x86-64-v3
 // with AVX2, and the baseline) and chosen at load time, no allocation, no virtual call. Both compilations give
 // the same numbers (no floating-point contraction; the sums run in four fixed lanes).

@@ -12,7 +12,7 @@
 #include <cstring>
 #include <vector>
 
-#include "estimators/refine/motion_kernel.h"
+#include "estimators/kernels/motion_kernel.h"
 
 namespace noisevo {
 namespace lanes {

@@ -1,4 +1,4 @@
-#include "estimators/refine/gauss_newton.h"
+#include "estimators/refine/pair_lm.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -9,7 +9,7 @@
 
 #include "estimators/geometry/so3.h"
 #include "estimators/refine/levenberg_marquardt.h"
-#include "estimators/refine/motion_kernel.h"
+#include "estimators/kernels/motion_kernel.h"
 #include "estimators/robust/residual_noise.h"
 
 namespace noisevo {
@@ -30,7 +30,7 @@ struct MotionSystem {
   double cost = 0.0;
 };
 
-// The rows once per solve, in the kernels' form (refine/motion_kernel.h).
+// The rows once per solve, in the kernels' form (kernels/motion_kernel.h).
 // Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row form).
 MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows, const Eigen::Matrix3d& W) {
   MotionRowsSoA m;
@@ -165,9 +165,9 @@ SolverSummary SolveMotionOn(const MotionRowsSoA& m, const StereoRig& rig, const 
 
 }  // namespace
 
-// The rows once per solve, in the kernels' form (refine/motion_kernel.h).
+// The rows once per solve, in the kernels' form (kernels/motion_kernel.h).
 // Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row form).
-SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+SolverSummary SolveMotionLevenbergMarquardt(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss,
                                      const SolverSettings& settings, Rigid3* motion) {
   const MotionRowsSoA m = MotionRowsOf(rows, W);  // the solve's only allocations: these and its buffers
@@ -175,7 +175,7 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
   return SolveMotionOn(m, rig, W, loss, settings, buffers, motion);
 }
 
-SolverSummary SolveMotionPropagatedGaussNewton(std::vector<RefineRow>* rows, const StereoRig& rig,
+SolverSummary SolveMotionPropagatedLevenbergMarquardt(std::vector<RefineRow>* rows, const StereoRig& rig,
                                                const Eigen::Matrix3d& W, const RobustLoss& loss,
                                                const SolverSettings& settings, int max_rounds, Rigid3* motion,
                                                bool* settled) {
@@ -367,7 +367,7 @@ struct BundleProblem {
 
 }  // namespace
 
-SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+SolverSummary SolveBundleLevenbergMarquardt(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss, bool joint,
                                      const SolverSettings& settings, Rigid3* motion,
                                      std::vector<Eigen::Vector3d>* points, BundleWorkspace* ws) {

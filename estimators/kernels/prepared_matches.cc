@@ -1,4 +1,4 @@
-#include "estimators/robust/prepared_matches.h"
+#include "estimators/kernels/prepared_matches.h"
 
 namespace noisevo {
 

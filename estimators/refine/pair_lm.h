@@ -76,7 +76,7 @@ struct SolverSummary {
 };
 
 // Motion only: the points stay at row.point. `motion` is the start and, when usable, the solution.
-SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+SolverSummary SolveMotionLevenbergMarquardt(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss,
                                      const SolverSettings& settings, Rigid3* motion);
 
@@ -84,7 +84,7 @@ SolverSummary SolveMotionGaussNewton(const std::vector<RefineRow>& rows, const S
 // at the current motion and solves, until a solve moves the motion less than 1e-7 (rad + m: the whitening
 // changes by ~1e-7 relative there; *settled) or after max_rounds solves. The rows are put in kernel form once;
 // a round rewrites only their whitening. On return each row holds the whitening of the last solve.
-SolverSummary SolveMotionPropagatedGaussNewton(std::vector<RefineRow>* rows, const StereoRig& rig,
+SolverSummary SolveMotionPropagatedLevenbergMarquardt(std::vector<RefineRow>* rows, const StereoRig& rig,
                                                const Eigen::Matrix3d& W, const RobustLoss& loss,
                                                const SolverSettings& settings, int max_rounds, Rigid3* motion,
                                                bool* settled);
@@ -120,7 +120,7 @@ struct BundleWorkspace {
 };
 
 // Two-view BA. `points` (one per row, frame k-1) is the start; when empty, row.point is.
-SolverSummary SolveBundleGaussNewton(const std::vector<RefineRow>& rows, const StereoRig& rig,
+SolverSummary SolveBundleLevenbergMarquardt(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss, bool joint,
                                      const SolverSettings& settings, Rigid3* motion,
                                      std::vector<Eigen::Vector3d>* points, BundleWorkspace* workspace);

@@ -1,8 +1,8 @@
-#include "estimators/refine/motion_kernel.h"
+#include "estimators/kernels/motion_kernel.h"
 
 #include <limits>
 
-#include "estimators/refine/lanes.h"
+#include "estimators/kernels/lanes.h"
 
 namespace noisevo {
 
