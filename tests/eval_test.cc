@@ -198,7 +198,7 @@ TEST(CramerRao, MaximumLikelihoodCovarianceReachesTheBound) {
     const sim::SimulatedPair p = simulator.SimulatePair(1, trial);
     InitReport init;
     init.success = true;
-    init.method = "ransac";
+    init.method = InitMethod::kRansac;
     init.curr_from_prev =
         p.curr_from_prev;  // start at the truth: the bound is about the estimate, not the search
     for (int i = 0; i < static_cast<int>(p.matches.size()); ++i) init.inliers.push_back(i);

@@ -97,7 +97,7 @@ TEST(Magsac, ExactDataGivesTheExactMotionAndTheTrueInliers) {
       const InitReport r = Initialise(p.matches, s.rig, o);
       SCOPED_TRACE("rate " + std::to_string(rate) + " pair " + std::to_string(k));
       ASSERT_TRUE(r.success) << r.failure;
-      EXPECT_EQ(r.method, "magsacpp");
+      EXPECT_EQ(r.method, InitMethod::kMagsacPlusPlus);
       // Every true inlier is below the cut (27 px); an outlier there is one that happens to fit within 27 px
       // (uniform outliers: a few in a thousand of them).
       const std::vector<int> truth = TrueInliers(p);

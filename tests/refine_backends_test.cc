@@ -80,8 +80,8 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
         const RefineReport reference = Refine(p.matches, s.rig, init, ro);
         ASSERT_TRUE(dedicated.success) << dedicated.failure;
         ASSERT_TRUE(reference.success) << reference.failure;
-        EXPECT_EQ(dedicated.backend, "gauss_newton");
-        EXPECT_EQ(reference.backend, "ceres");
+        EXPECT_EQ(dedicated.backend, SolverBackend::kLevenbergMarquardt);
+        EXPECT_EQ(reference.backend, SolverBackend::kCeres);
         EXPECT_NEAR(dedicated.final_cost, reference.final_cost, 1e-9 * reference.final_cost);
         EXPECT_LT(RotationDistance(dedicated.curr_from_prev, reference.curr_from_prev), 1e-7);
         EXPECT_LT(TranslationDistance(dedicated.curr_from_prev, reference.curr_from_prev), 1e-7);

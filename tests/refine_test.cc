@@ -305,7 +305,7 @@ TEST(Refine, ARefinementThatLeavesItsStartsSupportIsAFailure) {
   ASSERT_GE(inliers, 30);
   InitReport init;
   init.success = true;
-  init.method = "erode";
+  init.method = InitMethod::kErode;
   init.curr_from_prev = p.curr_from_prev;
   init.threshold_px = 2.0;
   init.inliers = TrueInliers(p);

@@ -162,7 +162,7 @@ TEST(ResidualNoise, WhiteningLeavesExactDataExact) {
     const InitReport init = Initialise(p.matches, s.rig, io);
     ASSERT_TRUE(init.success) << ToString(method) << ": " << init.failure;
     EXPECT_LT((init.curr_from_prev.translation - p.curr_from_prev.translation).norm(), 1e-9) << ToString(method);
-    EXPECT_EQ(init.residual_noise, "propagated");
+    EXPECT_EQ(init.residual_noise, ResidualNoise::kPropagated);
     RefineOptions ro;
     ro.residual_noise = ResidualNoise::kPropagated;
     for (SolverBackend backend : {SolverBackend::kLevenbergMarquardt, SolverBackend::kCeres}) {

@@ -51,9 +51,9 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   nlohmann::json j;
   j["success"] = success;
   if (!success) j["failure"] = r.success ? f.failure : r.failure;
-  j["method"] = r.method;
+  j["method"] = ToString(r.method);
   j["solver"] = r.solver;
-  j["refine"] = f.strategy;
+  j["refine"] = ToString(f.strategy);
   j["R"] = Matrix3Json(motion.R());
   j["t"] = {motion.translation.x(), motion.translation.y(), motion.translation.z()};
   j["inliers"] = r.inliers;
@@ -76,7 +76,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["seed"] = flags.seed;
   j["options"] = OptionsJson(flags.options);
   if (!flags.protocol.empty()) j["protocol"] = flags.protocol;  // its options are in "options"
-  if ((f.success || f.diverged) && f.strategy != "none") {
+  if ((f.success || f.diverged) && f.strategy != RefineStrategy::kNone) {
     nlohmann::json g;
     g["cost"] = f.cost;
     // The divergence test (docs/refinement.md#divergence): rows supporting the start and the refined motion.
@@ -91,8 +91,8 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
     g["initial_cost"] = f.initial_cost;
     g["final_cost"] = f.final_cost;
     g["termination"] = f.termination;
-    g["backend"] = f.backend;
-    if (f.strategy == "ba_noise") {
+    g["backend"] = ToString(f.backend);
+    if (f.strategy == RefineStrategy::kBundleNoise) {
       g["em_iterations"] = f.em_iterations;
       g["noise_dof"] = f.noise_dof;
       g["noise_em"] = refine_options.accelerate_noise ? "squarem" : "plain";

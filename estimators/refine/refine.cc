@@ -269,12 +269,11 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
                     const InitReport& init, const RefineOptions& options) {
   const StereoRig& rig = prepared.rig;
   RefineReport r;
-  r.strategy = ToString(options.strategy);
+  r.strategy = options.strategy;
   RefineOptions o = options;
   o.strategy = PairStrategy(options.strategy);  // a window's pairs are refined by two-view BA (+ noise)
   if (o.residual_noise == ResidualNoise::kAuto)  // the initialiser's model
-    o.residual_noise = init.residual_noise == ToString(ResidualNoise::kPropagated) ? ResidualNoise::kPropagated
-                                                                                    : ResidualNoise::kIsotropic;
+    o.residual_noise = init.residual_noise;
   // Motion-only refinement under the propagated residual noise (its rounds, its first-order classification).
   const bool propagated_motion =
       o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated;
@@ -324,7 +323,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     return r;
   }
   for (const Row& row : rows) r.rows.push_back(row.input_row);
-  r.backend = ToString(o.backend);
+  r.backend = o.backend;
   Rigid3 motion = start_motion;
   std::vector<Eigen::Vector3d> points;
   BundleWorkspace workspace;

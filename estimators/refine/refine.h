@@ -147,10 +147,10 @@ struct RefineOptions {
 struct RefineReport {
   bool success = false;
   std::string failure;
-  std::string strategy;  // ToString(RefineStrategy): none, motion, ba, ba_noise, window, window_noise
+  RefineStrategy strategy = RefineStrategy::kNone;  // typed; named only where JSON is written
   std::string cost;      // none, or RefinementCost::name
   Rigid3 curr_from_prev;
-  std::string backend;         // gauss_newton, ceres
+  SolverBackend backend = SolverBackend::kLevenbergMarquardt;
   double initial_cost = 0.0;  // 1/2 sum w^2 rho (of the last solve)
   double final_cost = 0.0;
   int iterations = 0;       // of the last solve, iteration 0 included (Ceres' count)

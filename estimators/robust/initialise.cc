@@ -21,11 +21,11 @@ constexpr int kSampleSize = 4;
 
 InitReport Base(const PreparedMatches& m, int rows_total, const InitOptions& o) {
   InitReport r;
-  r.method = ToString(o.method);
+  r.method = o.method;
   r.solver = o.method == InitMethod::kErode   ? "none"
              : o.method == InitMethod::kViso2 ? "gauss_newton_3"
                                               : ToString(o.solver);
-  r.residual_noise = ToString(o.EffectiveResidualNoise());
+  r.residual_noise = o.EffectiveResidualNoise();
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
   return r;

@@ -25,21 +25,12 @@
 #include "estimators/geometry/value_range.h"
 #include "estimators/kernels/prepared_matches.h"
 #include "estimators/robust/report.h"
+#include "estimators/robust/init_method.h"
 #include "estimators/robust/residual_noise.h"
 #include "estimators/robust/sampler.h"
 #include "estimators/solvers/minimal_solvers.h"
 
 namespace noisevo {
-
-enum class InitMethod { kRansac, kMsac, kMlesac, kAmlesac, kAcRansac, kErode, kViso2, kMagsacPlusPlus };
-
-template <>
-struct EnumNameTable<InitMethod> {
-  static constexpr std::pair<InitMethod, const char*> kNames[] = {
-      {InitMethod::kRansac, "ransac"},     {InitMethod::kMsac, "msac"},   {InitMethod::kMlesac, "mlesac"},
-      {InitMethod::kAmlesac, "amlesac"},   {InitMethod::kAcRansac, "acransac"}, {InitMethod::kErode, "erode"},
-      {InitMethod::kViso2, "viso2"},       {InitMethod::kMagsacPlusPlus, "magsacpp"}};
-};
 
 // The paper's two RANSAC/MSAC thresholds: T = 2 px, and T = 2.79 px, the chi-square 95% value for sigma = 1
 // px (Hartley & Zisserman: sqrt(chi2_3(0.95)) = sqrt(7.81) = 2.79).

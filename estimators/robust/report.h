@@ -8,15 +8,18 @@
 #include <vector>
 
 #include "estimators/geometry/rigid3.h"
+#include "estimators/robust/init_method.h"
 #include "estimators/robust/noise_model.h"
+#include "estimators/robust/residual_noise.h"
 
 namespace noisevo {
 
 struct InitReport {
   bool success = false;
   std::string failure;       // why not, when !success ("too few points: ...", "no meaningful model", ...)
-  std::string method;        // ransac, msac, mlesac, amlesac, acransac, erode, viso2, magsacpp
-  std::string residual_noise = "isotropic";  // the residual noise model scored: isotropic, propagated
+  // Typed; named (ToString) only where JSON is written.
+  InitMethod method = InitMethod::kMsac;
+  ResidualNoise residual_noise = ResidualNoise::kIsotropic;  // the model scored: isotropic or propagated
   std::string solver;        // gao, lambdatwist, stereo3d (none for erode)
   Rigid3 curr_from_prev;     // identity when !success
   std::vector<int> inliers;  // indices into the caller's rows, ascending

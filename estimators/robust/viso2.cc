@@ -85,7 +85,7 @@ bool Viso2Residual(const StereoRig& rig, const Eigen::Matrix3d& R, const Eigen::
 
 InitReport EstimateViso2(const PreparedMatches& m, int rows_total, const Viso2Options& o) {
   InitReport r;
-  r.method = "viso2";
+  r.method = InitMethod::kViso2;
   r.solver = "gauss_newton_3";
   r.rows_used = m.size();
   r.rows_rejected = rows_total - m.size();
