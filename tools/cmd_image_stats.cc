@@ -1,0 +1,143 @@
+// `noisevo stereo-stats` and `noisevo temporal-stats`: what real feature noise looks like, measured on images
+// (docs/real-data.md).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "tools/commands.h"
+#include "tools/frontend/stereo_frontend.h"
+#include "tools/frontend_commands.h"
+#include "tools/io/atomic_file.h"
+#include "tools/io/input_error.h"
+
+namespace noisevo::cli {
+namespace fs = std::filesystem;
+
+using frontend::ReadGrayImage;
+
+int RunStereoStats(const std::string& left, const std::string& right, const std::string& out_csv,
+                   const frontend::FrontendOptions& o) {
+  CheckFrontend(o);
+  std::vector<frontend::StereoFeature> all;
+  const frontend::StereoFrame frame =
+      frontend::DetectStereo(ReadGrayImage(left), ReadGrayImage(right), o, &all);
+  std::vector<double> dv, adv;
+  for (const auto& f : all) dv.push_back(f.vl - f.vr), adv.push_back(std::abs(f.vl - f.vr));
+  // Robust sigma over the plausible matches (|dv| < 5 px): 1.4826 x the median absolute deviation.
+  std::vector<double> core;
+  for (double x : dv)
+    if (std::abs(x) < 5) core.push_back(x);
+  const double med = UpperMedian(core);
+  std::vector<double> dev;
+  for (double x : core) dev.push_back(std::abs(x - med));
+  const double sigma = 1.4826 * UpperMedian(dev);
+  auto frac = [&](double t) {
+    return static_cast<double>(std::count_if(adv.begin(), adv.end(), [&](double x) { return x > t; })) /
+           adv.size();
+  };
+  std::printf("stereo pair %s | %s\n", left.c_str(), right.c_str());
+  std::printf(
+      "  A-KAZE keypoints: %d left, %d right; mutual matches %d; kept by |vL - vR| <= %.1f px and disparity: "
+      "%zu\n",
+      frame.left_keypoints, frame.right_keypoints, frame.mutual_matches, o.max_row_diff_px,
+      frame.features.size());
+  std::printf(
+      "  vL - vR over the mutual matches: median %.3f px, robust sigma %.3f px (1.4826 MAD, |dv| < 5 px)\n",
+      med, sigma);
+  std::printf("  tails: |dv| > 1 px %.1f%%, > 2 px %.1f%%, > 5 px %.1f%% (outliers: the truth is 0)\n",
+              100 * frac(1), 100 * frac(2), 100 * frac(5));
+  std::printf("  matches with |dv| < 1 px: %.0f\n", adv.size() * (1 - frac(1)));
+  if (!out_csv.empty()) {
+    std::string csv = "ul,ur,vl,vr,dv,response,octave\n";
+    char buf[160];
+    for (const auto& f : all) {
+      std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%.4f,%.4f,%.6g,%d\n", f.ul, f.ur, f.vl, f.vr,
+                    f.vl - f.vr, f.response, f.octave);
+      csv += buf;
+    }
+    io::WriteFileAtomic(out_csv, csv);
+    std::printf("  wrote %s\n", out_csv.c_str());
+  }
+  return 0;
+}
+
+// Left-image temporal matches between consecutive images, and the feature tracks they chain into: a match
+// continues its frame k-1 keypoint's track when the keypoint moved at most track_max_px, else the keypoint
+// starts a new one. The track lengths (frames seen) are those of the tracks born after the first image and
+// ended before the last (neither cut by the sequence): the definition of tools/measure_tracks.py, whose
+// number the simulator's tracks.mean_length takes (docs/simulator.md).
+int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& o,
+                     double track_max_px) {
+  CheckFrontend(o);
+  if (images.size() < 2) throw io::InputError("temporal-stats: give at least two images");
+  if (!(track_max_px > 0 && track_max_px <= 10000))
+    throw io::InputError("--track-max-px: must be in (0, 10000] px");
+  std::printf("%-40s %8s %12s %12s %12s\n", "pair", "matches", "median |d|", "p90 |d|", "median dv");
+  frontend::LeftFrame prev = frontend::DetectLeft(ReadGrayImage(images[0]), o);
+  std::vector<std::int64_t> prev_track(prev.keypoints.size());
+  std::vector<int> born, length;  // per track: first image, images seen
+  for (size_t i = 0; i < prev_track.size(); ++i) {
+    prev_track[i] = static_cast<std::int64_t>(born.size());
+    born.push_back(0);
+    length.push_back(1);
+  }
+  std::vector<int> ended;  // lengths of the tracks born and ended inside
+  for (size_t k = 1; k < images.size(); ++k) {
+    frontend::LeftFrame curr = frontend::DetectLeft(ReadGrayImage(images[k]), o);
+    std::vector<double> mag, dv;
+    std::vector<std::int64_t> curr_track(curr.keypoints.size(), -1);
+    for (const auto& [pi, ci] : frontend::MatchLeft(prev, curr)) {
+      const cv::Point2f d = curr.keypoints[ci].pt - prev.keypoints[pi].pt;
+      mag.push_back(std::hypot(d.x, d.y));
+      dv.push_back(d.y);
+      if (mag.back() <= track_max_px) curr_track[ci] = prev_track[pi];
+    }
+    std::vector<char> continued(born.size(), 0);
+    for (std::int64_t t : curr_track)
+      if (t >= 0) continued[t] = 1;
+    for (std::int64_t t : prev_track)
+      if (!continued[t] && born[t] > 0) ended.push_back(length[t]);
+    for (std::int64_t& t : curr_track) {
+      if (t < 0) {
+        t = static_cast<std::int64_t>(born.size());
+        born.push_back(static_cast<int>(k));
+        length.push_back(0);
+      }
+      ++length[t];
+    }
+    std::vector<double> sorted = mag;
+    std::sort(sorted.begin(), sorted.end());
+    const double p90 = sorted.empty() ? NAN : sorted[static_cast<size_t>(0.9 * (sorted.size() - 1))];
+    std::printf(
+        "%-40s %8zu %10.2f px %10.2f px %10.2f px\n",
+        (fs::path(images[k - 1]).filename().string() + " -> " + fs::path(images[k]).filename().string())
+            .c_str(),
+        mag.size(), UpperMedian(mag), p90, UpperMedian(dv));
+    prev = std::move(curr);
+    prev_track = std::move(curr_track);
+  }
+  if (ended.empty()) {
+    std::printf("tracks: none born and ended inside the %zu images\n", images.size());
+    return 0;
+  }
+  double sum = 0, sum2 = 0;
+  int two = 0;
+  for (int l : ended) {
+    sum += l;
+    if (l >= 2) sum2 += l, ++two;
+  }
+  std::vector<double> sorted(ended.begin(), ended.end());
+  std::printf(
+      "tracks: %zu born and ended inside the %zu images; length mean %.2f, median %.0f, share >= 2 frames "
+      "%.2f, mean of those %.2f\n",
+      ended.size(), images.size(), sum / ended.size(), UpperMedian(sorted),
+      static_cast<double>(two) / ended.size(), two ? sum2 / two : NAN);
+  return 0;
+}
+
+}  // namespace noisevo::cli
