@@ -15,11 +15,11 @@ packages=(
   libopengv-dev                         # OpenGV: the second peer (absolute-pose RANSAC) in the benchmarks
   libboost-math-dev                     # Boost.Math: Student-t quantiles for the CIs
   clang libclang-rt-14-dev              # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh); the runtime is only a Recommends
-  python3-scipy                         # independent recomputation of summary.csv in the tests
+  python3-scipy                         # independent recomputation of summary.csv in the tests; tools/tsukuba_budget.py
   python3 python3-matplotlib python3-numpy  # the plot command
   pybind11-dev python3-dev              # the Python module (tools/python)
   python3-pytest python3-pandas python3-yaml  # its tests (scenario files read as YAML), sweeps as DataFrames
-  python3-opencv                        # the Python example that tests OpenCV's PnP with noisevo.testing
+  python3-opencv                        # the Python example that tests OpenCV's PnP with noisevo.testing; tools/tsukuba_budget.py (SGBM, warps)
   slurm-wlm munge                       # the job-array scripts (scripts/slurm), tested on a one-node cluster
 )
 SUDO=""
