@@ -149,6 +149,13 @@ MUTATIONS = [
      "cv::Point2f(static_cast<float>(ur), static_cast<float>(v)), b,",
      "cv::Point2f(static_cast<float>(ur + 2), static_cast<float>(v)), b,",
      r"^(Frontend\.StereoNcc|cli_real_images_test)"),
+    # Issue 39: the table's ranges, the protocols and the configuration-name parser.
+    ("value-range-open-end-closed", "estimators/geometry/value_range.h",
+     "(hi_open ? v < hi : v <= hi)", "(v <= hi)", r"^OptionTable\."),
+    ("protocol-overrides-given-options", "estimators/options/estimator_options.cc",
+     "if (std::find(given.begin(), given.end(), option) == given.end())", "if (true)", r"^OptionTable\."),
+    ("name-without-propagated-keeps-auto", "estimators/options/estimator_options.cc",
+     "if (shown != propagates) {", "if (shown && !propagates) {", r"^(OptionTable|ConfigurationNames)\."),
 ]
 
 
