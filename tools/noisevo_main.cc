@@ -84,8 +84,7 @@ struct EstimatorFlagBinding {
         throw io::InputError(FlagMessage(e.what()));
       }
     }
-    // After the flags, so that it sets only what they did not.
-    if (protocol_flag && protocol_flag->count() > 1) throw io::InputError("--protocol: given twice");
+    // After the flags, so that it sets only what they did not (CLI11 refuses it twice).
     if (protocol_flag && protocol_flag->count() == 1) {
       try {
         flags->Set("protocol", protocol_text);

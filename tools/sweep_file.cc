@@ -114,10 +114,10 @@ void ApplyConfigKey(const std::string& source, const YAML::Node& value, const st
   std::string text = null_number ? "inf" : value.Scalar();
   // YAML's own spellings of a bool (yes, on, True, ...) and of a number (.inf, ...) are those values here
   // too; a scalar YAML does not read as one is left to the table, which names what it expected.
-  if (const OptionDescriptor* d = FindOption(key); d && d->type == OptionType::kBool) {
+  if (row && row->type == OptionType::kBool) {
     bool b = false;
     if (YAML::convert<bool>::decode(value, b)) text = FormatOptionValue(b);
-  } else if (d && d->type == OptionType::kNumber && !null_number) {
+  } else if (row && row->type == OptionType::kNumber && !null_number) {
     double x = 0;
     if (YAML::convert<double>::decode(value, x)) text = FormatOptionValue(x);
   }

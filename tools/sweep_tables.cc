@@ -273,8 +273,8 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
     // A named protocol, and what it set: its settings less the options the configuration gave itself.
     if (!c.flags.protocol.empty()) {
       nlohmann::json set = nlohmann::json::object();
-      for (const auto& [option, text] : FindProtocol(c.flags.protocol)->settings)
-        if (std::find(c.flags.given.begin(), c.flags.given.end(), option) == c.flags.given.end()) set[option] = text;
+      for (const auto& [option, text] : ProtocolSettings(*FindProtocol(c.flags.protocol), c.flags.given))
+        set[option] = text;
       manifest["configuration_protocols"][c.name] = {{"protocol", c.flags.protocol}, {"set", set}};
     }
   }

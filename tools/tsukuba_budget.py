@@ -13,7 +13,7 @@ Prints (and writes budget.md in --out) the table of docs/real-data.md#new-tsukub
   3. MSAC + BA on those matches against the track: every match, the smooth ones only, and the front end's own
      photometric test (--min-stereo-ncc 0.9), against a dense 6-DOF photometric alignment (no features at all).
 Steps are compared as noisevo's vo writes them; the track is read as the left camera's centre
-(tests/tsukuba_convention_test.cc decides it). Each pair's length ratio and direction error are printed; the
+(tests/tsukuba_convention_test.cc decides it), as `noisevo matches` writes it in poses.txt. Each pair's length ratio and direction error are printed; the
 summary is their median and range over the 4 pairs.
 """
 import argparse
@@ -32,22 +32,6 @@ except ImportError as e:  # python3-opencv and python3-scipy are in scripts/setu
 
 F, CX, CY, B = 615.0, 320.0, 240.0, 0.10
 DENSE = ["--akaze-threshold", "0.0001", "--bucket-size", "0"]
-
-
-def read_track(path):
-    """world_from_left_camera, KITTI axes, frame 0 the identity (as tools/frontend/kitti_dataset.cc)."""
-    flip = np.diag([1.0, -1.0, -1.0])
-    poses = []
-    for line in open(path):
-        if not line.strip():
-            continue
-        x, y, z, a, b, c = (float(t) for t in line.replace(",", " ").split())
-        r = Rotation.from_euler("ZYX", [c, b, a], degrees=True).as_matrix()
-        t = np.eye(4)
-        t[:3, :3] = flip @ r @ flip
-        t[:3, 3] = flip @ np.array([x, y, z]) * 0.01
-        poses.append(t)
-    return [np.linalg.inv(poses[0]) @ p for p in poses]
 
 
 def read_poses(path):
@@ -248,8 +232,9 @@ def main():
             "the rows)" % (label, np.median(excess[:, 3]), np.median(excess[:, 4]), 100 * np.mean(excess[:, 5])))
 
     # 2. Temporal matches against the track's prediction from each match's own disparity (frames 201-205).
-    truth = read_track(os.path.join(late, "groundtruth", "camera_track.txt"))
     every = matches_folder(a.noisevo, late, a.out, "frames_201-205", DENSE)
+    # The track as noisevo's reader gives it (the left camera, KITTI axes, frame 201 the identity): not read again here.
+    truth = read_poses(os.path.join(every, "poses.txt"))
     checked = matches_folder(a.noisevo, late, a.out, "frames_201-205_ncc", DENSE + ["--min-stereo-ncc", "0.9"])
     spread = {k: sgbm(*images(late, 201 + k))[1] for k in range(0, 5)}
 

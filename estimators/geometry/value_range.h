@@ -26,10 +26,10 @@ struct ValueRange {
     if (*units) t += std::string(" ") + units;
     return t;
   }
+  // "(0, inf] px (inf: no limit)"
+  std::string TextWithNote() const { return Text() + (*note ? std::string(" (") + note + ")" : std::string()); }
   // "name: must be in (0, 100] px (note)"
-  std::string Message(const std::string& name) const {
-    return name + ": must be in " + Text() + (*note ? std::string(" (") + note + ")" : std::string());
-  }
+  std::string Message(const std::string& name) const { return name + ": must be in " + TextWithNote(); }
 
  private:
   // Whole numbers in digits (10000000, not 1e+07), others as %g, infinity as inf.

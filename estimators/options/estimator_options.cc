@@ -51,14 +51,16 @@ T FromValue(const OptionValue& v) {
   }
 }
 
-// A field of InitOptions or RefineOptions, bound by its member pointer.
+// A field of InitOptions or RefineOptions, bound by its member pointer; a number's `range` is the constant its
+// Check() tests (robust/initialise.h, refine/refine.h), and its units are the range's.
 template <typename Part, typename T>
-OptionDescriptor Field(std::string name, Part EstimatorOptions::*part, T Part::*member, std::string units,
+OptionDescriptor Field(std::string name, Part EstimatorOptions::*part, T Part::*member, const ValueRange* range,
                        std::string applies_to, std::string help) {
   OptionDescriptor d;
   d.name = std::move(name);
   d.type = TypeOf<T>();
-  d.units = std::move(units);
+  d.range = range;
+  if (range) d.units = range->units;
   d.applies_to = std::move(applies_to);
   d.help = std::move(help);
   if constexpr (NamedEnum<T>) d.values = EnumNameList<T>();
@@ -72,8 +74,8 @@ OptionDescriptor Field(std::string name, Part EstimatorOptions::*part, T Part::*
 template <typename T>
 OptionDescriptor Shared(std::string name, T InitOptions::*init_member, T RefineOptions::*refine_member,
                         std::string applies_to, std::string help) {
-  OptionDescriptor d = Field(std::move(name), &EstimatorOptions::init, init_member, "", std::move(applies_to),
-                             std::move(help));
+  OptionDescriptor d = Field(std::move(name), &EstimatorOptions::init, init_member, nullptr,
+                             std::move(applies_to), std::move(help));
   d.set = [init_member, refine_member](const OptionValue& v, EstimatorOptions* o) {
     o->init.*init_member = o->refine.*refine_member = FromValue<T>(v);
   };
@@ -167,17 +169,19 @@ std::string_view LongestAtStart(std::string_view text, const std::vector<std::st
   return best;
 }
 
-// "(key=NUMBER)" at the start of `text`: the number's text, or "" when it is not there.
-std::string_view NumberPart(std::string_view text, std::string_view key) {
+// "(key=NUMBER)" at the start of `text` (as Printf("(key=%g)") writes it): the characters read, with the number
+// in *value; 0 when it is not there.
+std::size_t ReadNumberPart(std::string_view text, std::string_view key, double* value) {
   const std::string open = "(" + std::string(key) + "=";
-  if (text.substr(0, open.size()) != open) return {};
+  if (text.substr(0, open.size()) != open) return 0;
   const auto end = text.find(')', open.size());
-  return end == std::string_view::npos ? std::string_view() : text.substr(open.size(), end - open.size());
-}
-double ReadNumber(std::string_view digits) {
+  if (end == std::string_view::npos) return 0;
+  const std::string_view digits = text.substr(open.size(), end - open.size());
   double v = 0;
   const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-  return ec == std::errc() && ptr == digits.data() + digits.size() ? v : std::nan("");
+  if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size() || std::isnan(v)) return 0;
+  *value = v;
+  return end + 1;
 }
 // The rows the table added: "(name=value)" when not the default.
 OptionDescriptor Generic(OptionDescriptor d) {
@@ -194,7 +198,7 @@ std::vector<OptionDescriptor> BuildTable() {
   // +residual_noise ~adaptive [solver] (generic init parts) / refine (refine_cost) +weights :classification
   // @backend (nu=..) (em=..) (generic refinement parts).
   {
-    auto d = Field("init", kInit, &InitOptions::method, "", "all",
+    auto d = Field("init", kInit, &InitOptions::method, nullptr, "all",
                    "robust initialiser (the paper's six, and magsacpp)");
     d.name_part = [](const EO& o, bool) { return std::string(ToString(o.init.method)); };
     d.name_read = [](std::string_view text, EO* o, bool* given) {
@@ -205,7 +209,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("lo", kInit, &InitOptions::local_optimisation, "", "ransac msac acransac",
+    auto d = Field("lo", kInit, &InitOptions::local_optimisation, nullptr, "ransac msac acransac",
                    "local optimisation of each new best model (LO-RANSAC, robust/local_optimisation.h)");
     d.name_part = [](const EO& o, bool) { return std::string(o.init.local_optimisation ? "lo-" : ""); };
     d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
@@ -217,22 +221,19 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field(
-        "threshold", kInit, &InitOptions::threshold_px, "", "ransac msac viso2 sprt two_view",
+    auto d = Field("threshold", kInit, &InitOptions::threshold_px, &kThresholdRange, "ransac msac viso2 sprt two_view",
         "inlier threshold T on |e| with d = 3 (2.79 is the chi-square 95% value for sigma = 1 px); SPRT's "
         "and the two-view classification's too");
     d.name_part = [](const EO& o, bool given) { return given ? Printf("(T=%g)", o.init.threshold_px) : ""; };
-    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
-      const std::string_view digits = NumberPart(text, "T");
-      if (digits.empty() || std::isnan(ReadNumber(digits))) return 0;
-      o->init.threshold_px = ReadNumber(digits);
-      *given = true;
-      return digits.size() + 4;
+    d.name_read = [](std::string_view text, EO* o, bool* given) {
+      const std::size_t read = ReadNumberPart(text, "T", &o->init.threshold_px);
+      *given = read > 0;
+      return read;
     };
     t.push_back(d);
   }
   {
-    auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, "", "magsacpp",
+    auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, &kSigmaMaxRange, "magsacpp",
                    "largest inlier sigma marginalised over (rows beyond 3.37 sigma_max have no weight)");
     d.name_part = [](const EO& o, bool) {
       return o.init.method == InitMethod::kMagsacPlusPlus &&
@@ -240,20 +241,18 @@ std::vector<OptionDescriptor> BuildTable() {
                  ? Printf("(sigma_max=%g)", o.init.magsac_sigma_max_px)
                  : "";
     };
-    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
-      const std::string_view digits = NumberPart(text, "sigma_max");
-      if (digits.empty() || std::isnan(ReadNumber(digits))) return 0;
-      o->init.magsac_sigma_max_px = ReadNumber(digits);
-      *given = true;
-      return digits.size() + 12;
+    d.name_read = [](std::string_view text, EO* o, bool* given) {
+      const std::size_t read = ReadNumberPart(text, "sigma_max", &o->init.magsac_sigma_max_px);
+      *given = read > 0;
+      return read;
     };
     t.push_back(d);
   }
   t.push_back(
-      Named(Field("sampling", kInit, &InitOptions::sampling, "", "hypothesise-and-test",
+      Named(Field("sampling", kInit, &InitOptions::sampling, nullptr, "hypothesise-and-test",
                   "minimal samples: uniform, or prosac (progressive, by the rows' descriptor distance)"),
             "+%s"));
-  t.push_back(Named(Field("sprt", kInit, &InitOptions::sprt, "", "hypothesise-and-test",
+  t.push_back(Named(Field("sprt", kInit, &InitOptions::sprt, nullptr, "hypothesise-and-test",
                           "SPRT: reject bad hypotheses early (rows consistent within --threshold)"),
                     "+sprt"));
   {
@@ -281,7 +280,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("adaptive", kInit, &InitOptions::adaptive, "", "hypothesise-and-test",
+    auto d = Field("adaptive", kInit, &InitOptions::adaptive, nullptr, "hypothesise-and-test",
                    "stop sampling once --confidence is reached for the best inlier ratio");
     d.name_part = [](const EO& o, bool) {
       return std::string(!o.init.adaptive                          ? ""
@@ -300,19 +299,20 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   t.push_back(
-      Field("stopping", kInit, &InitOptions::stopping, "", "adaptive",
+      Field("stopping", kInit, &InitOptions::stopping, nullptr, "adaptive",
             "the adaptive rule: standard (log(1-p)/log(1-w^4)) or exact (the all-inlier probability without "
             "replacement)"));
-  t.push_back(Generic(Field("confidence", kInit, &InitOptions::confidence, "", "adaptive",
+  t.push_back(Generic(Field("confidence", kInit, &InitOptions::confidence, &kConfidenceRange, "adaptive",
                             "confidence p of the adaptive termination, in (0, 1)")));
   t.push_back(Named(
-      Field("solver", kInit, &InitOptions::solver, "", "hypothesise-and-test",
+      Field("solver", kInit, &InitOptions::solver, nullptr, "hypothesise-and-test",
             "minimal solver: gao (Gao P3P + 4th point, the paper's), lambdatwist (P3P) or stereo3d (3D-3D)"),
       "[%s]"));
   {
     OptionDescriptor d;
     d.name = "iterations";
     d.type = OptionType::kInt;
+    d.range = &kIterationsRange;
     d.applies_to = "hypothesise-and-test viso2 erode";
     d.help = "minimal samples drawn (the most, with --adaptive); erode: its optimiser's iterations, as "
              "erode_max_iterations";
@@ -323,30 +323,30 @@ std::vector<OptionDescriptor> BuildTable() {
     };
     t.push_back(d);
   }
-  t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, "", "mlesac amlesac",
+  t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, &kMlesacSigmaRange, "mlesac amlesac",
                     "MLESAC's isotropic inlier sigma, and AMLESAC's starting value"));
-  t.push_back(Field("min_depth", kInit, &InitOptions::min_depth_m, "", "mlesac amlesac acransac",
+  t.push_back(Field("min_depth", kInit, &InitOptions::min_depth_m, &kMinDepthRange, "mlesac amlesac acransac",
                     "nearest depth of the outlier volume: disparity range D = f B / min_depth"));
-  t.push_back(Field("orsa", kInit, &InitOptions::orsa, "", "acransac",
+  t.push_back(Field("orsa", kInit, &InitOptions::orsa, nullptr, "acransac",
                     "ORSA: the last 10% of samples drawn from the best inliers"));
-  t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, "", "erode", "ERODE's pseudo-Huber b"));
-  t.push_back(Generic(Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, "",
+  t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, &kErodeBRange, "erode", "ERODE's pseudo-Huber b"));
+  t.push_back(Generic(Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, &kAcransacMaxThresholdRange,
                             "acransac", "ignore residuals above this (OpenMVG's precision; inf: no limit)")));
-  for (auto d : {Field("magsac_irls_iterations", kInit, &InitOptions::magsac_irls_iterations, "", "magsacpp",
+  for (auto d : {Field("magsac_irls_iterations", kInit, &InitOptions::magsac_irls_iterations, &kMagsacIrlsIterationsRange, "magsacpp",
                        "rounds of MAGSAC++'s IRLS polish of the best model (0: none)"),
-                 Field("mlesac_em_iterations", kInit, &InitOptions::mlesac_em_iterations, "", "mlesac",
+                 Field("mlesac_em_iterations", kInit, &InitOptions::mlesac_em_iterations, &kEmIterationsRange, "mlesac",
                        "EM steps for MLESAC's inlier fraction gamma"),
-                 Field("amlesac_em_iterations", kInit, &InitOptions::amlesac_em_iterations, "", "amlesac",
+                 Field("amlesac_em_iterations", kInit, &InitOptions::amlesac_em_iterations, &kEmIterationsRange, "amlesac",
                        "EM steps for AMLESAC's (gamma, Sigma)"),
-                 Field("amlesac_min_sigma", kInit, &InitOptions::amlesac_min_sigma_px, "", "amlesac",
+                 Field("amlesac_min_sigma", kInit, &InitOptions::amlesac_min_sigma_px, &kAmlesacMinSigmaRange, "amlesac",
                        "floor of AMLESAC's Sigma eigenvalues, as a sigma"),
-                 Field("erode_max_iterations", kInit, &InitOptions::erode_max_iterations, "", "erode",
+                 Field("erode_max_iterations", kInit, &InitOptions::erode_max_iterations, &kErodeIterationsRange, "erode",
                        "IRLS iterations of ERODE's pseudo-Huber minimisation")}) {
     t.push_back(Generic(d));
   }
   {
     auto d =
-        Field("refine", kRefine, &RefineOptions::strategy, "", "all",
+        Field("refine", kRefine, &RefineOptions::strategy, nullptr, "all",
               "refinement: none, motion (motion only), ba (two-view BA), ba_noise (BA + the inlier noise), "
               "window (two-view BA, then a sliding-window BA over the tracks; vo only), window_noise (BA + "
               "noise, then the window with its inlier noise fitted)");
@@ -361,7 +361,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   t.push_back(Named(
-      Field("refine_cost", kRefine, &RefineOptions::cost, "", "motion ba window",
+      Field("refine_cost", kRefine, &RefineOptions::cost, nullptr, "motion ba window",
             "refinement cost: fitted (the initialiser's own noise model, the paper's) or squared (least "
             "squares on its inliers, the same refinement for every initialiser)"),
       "(%s)"));
@@ -372,31 +372,35 @@ std::vector<OptionDescriptor> BuildTable() {
                 "feature weights in scoring and refinement: none, or viso2 (LIBVISO2's, eq. viso_weight)"),
             "+%s"));
   t.push_back(Named(
-      Field("classification", kRefine, &RefineOptions::classification, "",
+      Field("classification", kRefine, &RefineOptions::classification, nullptr,
             "motion ba ba_noise window window_noise",
             "inliers during refinement: paper (the initialiser's) or two_view (re-classified by the two-view "
             "residual under the refined motion, docs/refinement.md)"),
       ":%s"));
   t.push_back(Named(
-      Field("backend", kRefine, &RefineOptions::backend, "", "motion ba ba_noise window window_noise",
+      Field("backend", kRefine, &RefineOptions::backend, nullptr, "motion ba ba_noise window window_noise",
             "refinement solver: gauss_newton (the dedicated Levenberg-Marquardt core, named so since its first "
             "version) or ceres (Ceres Solver, the reference; the "
             "same minimum)"),
       "@%s"));
   {
-    auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, "", "ba_noise window_noise",
+    auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, &kNoiseDofRange, "ba_noise window_noise",
                    "degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)");
     d.name_part = [](const EO& o, bool) {
       const double nu = o.refine.noise_dof;
       return nu == RefineOptions{}.noise_dof ? "" : nu == 0 ? std::string("(nu=fit)") : Printf("(nu=%g)", nu);
     };
-    d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
-      const std::string_view digits = NumberPart(text, "nu");
-      const double nu = digits == "fit" ? 0.0 : ReadNumber(digits);
-      if (digits.empty() || std::isnan(nu)) return 0;
-      o->refine.noise_dof = nu;
-      *given = true;
-      return digits.size() + 5;
+    d.name_read = [](std::string_view text, EO* o, bool* given) {
+      constexpr std::string_view kFitted = "(nu=fit)";
+      std::size_t read = 0;
+      if (text.substr(0, kFitted.size()) == kFitted) {
+        o->refine.noise_dof = 0;
+        read = kFitted.size();
+      } else {
+        read = ReadNumberPart(text, "nu", &o->refine.noise_dof);
+      }
+      *given = read > 0;
+      return read;
     };
     t.push_back(d);
   }
@@ -408,54 +412,26 @@ std::vector<OptionDescriptor> BuildTable() {
           "point"),
       "(em=%s)"));
   for (auto d :
-       {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, "",
+       {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, &kRefineIterationsRange,
               "motion ba ba_noise window window_noise",
               "iterations per solve (ba_noise: per BA solve inside its EM)"),
-        Field("max_em_iterations", kRefine, &RefineOptions::max_em_iterations, "", "ba_noise window_noise",
+        Field("max_em_iterations", kRefine, &RefineOptions::max_em_iterations, &kMaxEmIterationsRange, "ba_noise window_noise",
               "EM iterations of the inlier-noise fit at most; a fit that reaches the cap unconverged is a failed "
               "refinement"),
-        Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, "", "two_view",
+        Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, &kMaxReclassificationsRange, "two_view",
               "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
               "inliers changed (0: none, the initialiser's inliers are kept)"),
-        Field("window", kRefine, &RefineOptions::window_frames, "", "window window_noise",
+        Field("window", kRefine, &RefineOptions::window_frames, &kWindowRange, "window window_noise",
               "frames in the sliding window (the oldest is the gauge; 2: two-view BA)"),
-        Field("refine_tolerance", kRefine, &RefineOptions::tolerance, "",
+        Field("refine_tolerance", kRefine, &RefineOptions::tolerance, &kRefineToleranceRange,
               "motion ba ba_noise window window_noise",
               "function, gradient and parameter tolerance of each solve (both back ends)"),
-        Field("autodiff", kRefine, &RefineOptions::autodiff, "", "ceres",
+        Field("autodiff", kRefine, &RefineOptions::autodiff, nullptr, "ceres",
               "automatic instead of analytic Jacobians (for comparison and benchmarks)"),
-        Field("motion_covariance", kRefine, &RefineOptions::estimate_covariance, "", "motion ba ba_noise",
+        Field("motion_covariance", kRefine, &RefineOptions::estimate_covariance, nullptr, "motion ba ba_noise",
               "compute the refined motion's covariance (the JSON's refinement.motion_covariance)")}) {
     t.push_back(Generic(d));
   }
-  // Every number's range: the constant its Check() tests (a number without one fails options_test).
-  const std::pair<const char*, const ValueRange*> ranges[] = {
-      {"threshold", &kThresholdRange},
-      {"sigma_max", &kSigmaMaxRange},
-      {"confidence", &kConfidenceRange},
-      {"iterations", &kIterationsRange},
-      {"sigma", &kMlesacSigmaRange},
-      {"min_depth", &kMinDepthRange},
-      {"erode_b", &kErodeBRange},
-      {"acransac_max_threshold", &kAcransacMaxThresholdRange},
-      {"magsac_irls_iterations", &kMagsacIrlsIterationsRange},
-      {"mlesac_em_iterations", &kEmIterationsRange},
-      {"amlesac_em_iterations", &kEmIterationsRange},
-      {"amlesac_min_sigma", &kAmlesacMinSigmaRange},
-      {"erode_max_iterations", &kErodeIterationsRange},
-      {"noise_dof", &kNoiseDofRange},
-      {"refine_iterations", &kRefineIterationsRange},
-      {"max_em_iterations", &kMaxEmIterationsRange},
-      {"max_reclassifications", &kMaxReclassificationsRange},
-      {"window", &kWindowRange},
-      {"refine_tolerance", &kRefineToleranceRange},
-  };
-  for (OptionDescriptor& d : t)
-    for (const auto& [name, range] : ranges)
-      if (d.name == name) {
-        d.range = range;
-        d.units = range->units;
-      }
   return t;
 }
 
@@ -475,10 +451,7 @@ std::string OptionDescriptor::ValuesText(const char* separator) const {
 
 std::string OptionDescriptor::DefaultText() const { return FormatOptionValue(get(EstimatorOptions{})); }
 
-std::string OptionDescriptor::RangeText() const {
-  if (!range) return "";
-  return range->Text() + (*range->note ? std::string(" (") + range->note + ")" : std::string());
-}
+std::string OptionDescriptor::RangeText() const { return range ? range->TextWithNote() : ""; }
 
 const std::vector<OptionDescriptor>& EstimatorOptionTable() {
   static const std::vector<OptionDescriptor> table = BuildTable();
@@ -594,10 +567,17 @@ std::string ApplyProtocol(std::string_view name, const std::vector<std::string>&
     for (const Protocol& q : Protocols()) list += (list.empty() ? "" : ", ") + q.name;
     return "protocol: '" + std::string(name) + "' is not one of " + list;
   }
-  for (const auto& [option, text] : p->settings)
-    if (std::find(given.begin(), given.end(), option) == given.end())
-      if (std::string why = SetOption(option, text, options); !why.empty()) return why;
+  for (const auto& [option, text] : ProtocolSettings(*p, given))
+    if (std::string why = SetOption(option, text, options); !why.empty()) return why;
   return "";
+}
+
+std::vector<std::pair<std::string, std::string>> ProtocolSettings(const Protocol& p,
+                                                                  const std::vector<std::string>& given) {
+  std::vector<std::pair<std::string, std::string>> set;
+  for (const auto& setting : p.settings)
+    if (std::find(given.begin(), given.end(), setting.first) == given.end()) set.push_back(setting);
+  return set;
 }
 
 std::string ParseConfigurationName(std::string_view name, EstimatorOptions* options,

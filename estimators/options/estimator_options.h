@@ -92,8 +92,10 @@ struct Protocol {
 };
 const std::vector<Protocol>& Protocols();
 const Protocol* FindProtocol(std::string_view name);
-// The protocol's settings into `options`, but not those named in `given`; "" or "protocol: 'x' is not one of
-// ...".
+// What a protocol sets when the options named in `given` are the user's: its settings less those.
+std::vector<std::pair<std::string, std::string>> ProtocolSettings(const Protocol& p,
+                                                                  const std::vector<std::string>& given);
+// ProtocolSettings into `options`; "" or "protocol: 'x' is not one of ...".
 std::string ApplyProtocol(std::string_view name, const std::vector<std::string>& given, EstimatorOptions* options);
 
 // The configuration name of a sweep row or a study: every option's name part, e.g.

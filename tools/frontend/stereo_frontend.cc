@@ -53,15 +53,14 @@ double StereoPatchNcc(const cv::Mat& left, const cv::Mat& right, double ul, doub
   cv::getRectSubPix(left, cv::Size(side, side), cv::Point2f(static_cast<float>(ul), static_cast<float>(v)), a, CV_32F);
   cv::getRectSubPix(right, cv::Size(side, side), cv::Point2f(static_cast<float>(ur), static_cast<float>(v)), b,
                     CV_32F);
-  const double mean_a = cv::mean(a)[0], mean_b = cv::mean(b)[0];
-  double ab = 0, aa = 0, bb = 0;
-  for (int y = 0; y < side; ++y)
-    for (int x = 0; x < side; ++x) {
-      const double p = a.at<float>(y, x) - mean_a, q = b.at<float>(y, x) - mean_b;
-      ab += p * q, aa += p * p, bb += q * q;
-    }
-  if (!(aa > 0 && bb > 0)) return std::nan("");
-  return ab / std::sqrt(aa * bb);
+  // A patch without texture has no correlation to judge (OpenCV would answer 1 or 0 for it).
+  cv::Scalar mean, sd_a, sd_b;
+  cv::meanStdDev(a, mean, sd_a);
+  cv::meanStdDev(b, mean, sd_b);
+  if (!(sd_a[0] > 0 && sd_b[0] > 0)) return std::nan("");
+  cv::Mat ncc;
+  cv::matchTemplate(a, b, ncc, cv::TM_CCOEFF_NORMED);  // same-size patches: one value
+  return ncc.at<float>(0, 0);
 }
 
 }  // namespace
