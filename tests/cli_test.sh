@@ -41,8 +41,10 @@ diff -q "$work/exact/matches/000001.csv" "$work/exact2/matches/000001.csv" >/dev
   { echo "FAIL --seed did not change the data"; failures=$((failures + 1)); }
 # estimate: the JSON of CONVENTIONS.md for every method, and clear errors.
 for method in ransac msac mlesac amlesac acransac erode magsacpp; do
+  threshold=()  # where it applies (noisevo options); elsewhere a value other than the default is refused
+  case $method in ransac | msac | erode) threshold=(--threshold 2.79) ;; esac
   check "estimate_$method" 0 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" \
-    --init "$method" --threshold 2.79 --iterations 300 --seed 3
+    --init "$method" "${threshold[@]}" --iterations 300 --seed 3
   "$python" - "$work/out" "$method" <<'PY' || failures=$((failures + 1))
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -99,7 +101,7 @@ assert a["refinement"]["em_iterations"] < b["refinement"]["em_iterations"]
 check estimate_bad_noise_em 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --refine ba_noise --noise-em fast
 expect_stderr estimate_bad_noise_em "--noise-em: 'fast' is not one of squarem, plain"
 check estimate_bad_lo 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init mlesac --lo
-expect_stderr estimate_bad_lo "local optimisation applies to the threshold scorers"
+expect_stderr estimate_bad_lo "--lo: applies to init ransac msac acransac; not to init mlesac"
 check estimate_bad_sigma_max 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --init magsacpp --sigma-max 0
 expect_stderr estimate_bad_sigma_max "--sigma-max: must be in (0, 30] px"
 check estimate_bad_threshold 2 "$noisevo" estimate --calib "$work/seq/calib.txt" --matches "$work/seq/matches/000002.csv" --threshold -3

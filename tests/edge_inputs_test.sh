@@ -232,17 +232,24 @@ for v in 1.5 -0.1 nan; do
   check "stereo_ncc_range_$v" 2 "$noisevo" matches --kitti "$work" --seq 06 --out "$work/ncc_out" --min-stereo-ncc "$v"
   expect_stderr "stereo_ncc_range_$v" "--min-stereo-ncc: must be in [0, 1] (0: off)"
 done
-# Options the method makes meaningless are refused, never ignored.
+# An option given a value where the method makes it meaningless is refused, never ignored (the table's
+# applicability); its default given back is accepted anywhere.
+check threshold_default_mlesac 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init mlesac --threshold 2
+check threshold_mlesac 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init mlesac --threshold 3
+expect_stderr threshold_mlesac "--threshold: applies to init ransac msac erode viso2, or with sprt=true; not to init mlesac"
+check threshold_mlesac_sprt 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init mlesac --threshold 3 --sprt
+check window_with_ba 2 "$noisevo" estimate --calib "$calib" --matches "$m" --refine ba --window 3
+expect_stderr window_with_ba "--window: applies to refine window window_noise; not to refine ba"
 for method in erode viso2; do
   for opt in --adaptive "--solver lambdatwist"; do
     check "inapplicable_${method}_${opt%% *}" 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init $method $opt
-    expect_stderr "inapplicable_${method}_${opt%% *}" "applies to the hypothesise-and-test scorers, not $method"
+    expect_stderr "inapplicable_${method}_${opt%% *}" "${opt%% *}: applies to init hypothesise-and-test; not to init $method"
   done
 done
 check confidence_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --confidence 0.99
-expect_stderr confidence_without_adaptive "confidence: applies with adaptive"
+expect_stderr confidence_without_adaptive "--confidence: applies to init hypothesise-and-test, with adaptive=true; not with adaptive=false"
 check stopping_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --stopping exact
-expect_stderr stopping_without_adaptive "stopping: applies with adaptive"
+expect_stderr stopping_without_adaptive "--stopping: applies to init hypothesise-and-test, with adaptive=true; not with adaptive=false"
 check confidence_with_adaptive 0 "$noisevo" estimate --calib "$calib" --matches "$m" --adaptive --confidence 0.99
 # ERODE's --iterations is its optimiser's cap (CONVENTIONS.md's flag, the report's iterations): it takes effect.
 check erode_iterations 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init erode --iterations 3

@@ -2,6 +2,7 @@
 // exact data, never a worse score than without it, closer to the truth on noisy data, deterministic.
 #include <gtest/gtest.h>
 
+#include "estimators/options/estimator_options.h"
 #include "estimators/robust/initialise.h"
 #include "sim/simulator.h"
 #include "tests/test_scenarios.h"
@@ -66,17 +67,22 @@ TEST(LocalOptimisation, NeverAWorseScoreAndCloserToTheTruthOnNoisyData) {
   }
 }
 
+// LO applies to the threshold scorers (robust/init_method.h's set, the option table's applicability): given with
+// any other, the front ends refuse it naming it, and the library's Initialise is a failed report with the same
+// words (it would otherwise run LO around a scorer it was not made for).
 TEST(LocalOptimisation, OnlyForThresholdScorers) {
   const sim::Scenario s = KittiLike(0.5, 0.3);
   const sim::SimulatedPair p = sim::SequenceSimulator(s).SimulatePair(1);
   for (InitMethod method : {InitMethod::kMlesac, InitMethod::kAmlesac, InitMethod::kErode, InitMethod::kViso2,
                             InitMethod::kMagsacPlusPlus}) {
-    InitOptions o;
-    o.method = method;
-    o.local_optimisation = true;
-    const InitReport r = Initialise(p.matches, s.rig, o);
+    const std::string words = std::string("lo: applies to init ransac msac acransac; not to init ") + ToString(method);
+    EstimatorOptions given;
+    given.init.method = method;
+    given.init.local_optimisation = true;
+    EXPECT_EQ(CheckApplicability(given, {"init", "lo"}), words);
+    const InitReport r = Initialise(p.matches, s.rig, given.init);
     EXPECT_FALSE(r.success) << ToString(method);
-    EXPECT_NE(r.failure.find("local optimisation applies to the threshold scorers"), std::string::npos);
+    EXPECT_NE(r.failure.find(words), std::string::npos) << r.failure;
   }
 }
 

@@ -65,7 +65,7 @@ TEST(OptionTable, EveryRowSetsItsFieldAloneAndTheTextRoundTrips) {
   ASSERT_EQ(SetOption("weights", "viso2", &o), "");
   EXPECT_TRUE(o.init.viso2_weights && o.refine.viso2_weights);
   ASSERT_EQ(SetOption("residual_noise", "propagated", &o), "");
-  EXPECT_TRUE(o.init.residual_noise == ResidualNoise::kPropagated && o.refine.residual_noise == ResidualNoise::kPropagated);
+  EXPECT_EQ(o.init.residual_noise, ResidualNoise::kPropagated);
   ASSERT_EQ(SetOption("noise_em", "plain", &o), "");
   EXPECT_FALSE(o.refine.accelerate_noise);
 }
@@ -88,9 +88,10 @@ TEST(OptionTable, BadTextIsRefusedNamingTheOption) {
   EXPECT_EQ(o.Check(), "threshold: must be in (0, 100] px");
   EstimatorOptions a;
   ASSERT_EQ(SetOption("autodiff", "true", &a), "");
-  EXPECT_EQ(a.Check(), "backend: automatic differentiation needs the ceres back end");
+  EXPECT_EQ(CheckApplicability(a, {"autodiff"}),
+            "autodiff: applies to refine other than none, with backend=ceres; not with backend=gauss_newton");
   ASSERT_EQ(SetOption("backend", "ceres", &a), "");
-  EXPECT_EQ(a.Check(), "");
+  EXPECT_EQ(CheckApplicability(a, {"autodiff", "backend"}), "");
 }
 
 TEST(OptionTable, TheDefaultsAreTheLibrarysAndTheEffectiveValuesAreEchoed) {
@@ -110,7 +111,7 @@ TEST(OptionTable, TheDefaultsAreTheLibrarysAndTheEffectiveValuesAreEchoed) {
 TEST(OptionTable, ConfigurationNamesAreTheSweepsNames) {
   const auto name = [](std::vector<std::pair<std::string, std::string>> set) {
     EstimatorOptions o;
-    o.init.residual_noise = o.refine.residual_noise = ResidualNoise::kIsotropic;
+    o.init.residual_noise = ResidualNoise::kIsotropic;
     std::vector<std::string> given;
     for (const auto& [k, v] : set) {
       EXPECT_EQ(SetOption(k, v, &o), "") << k;
@@ -199,10 +200,12 @@ TEST(OptionTable, ConfigurationNamesParseBackToTheirOptions) {
   EXPECT_EQ(full.refine.strategy, RefineStrategy::kBundle);
   EXPECT_EQ(full.refine.backend, SolverBackend::kCeres);
   // What is not a name, or not the name of what it reads (parts out of order, a default written out), or not a
-  // usable configuration, is refused, saying so.
+  // usable configuration, is refused, saying so. A part of an option without effect (a protocol's ":paper"
+  // under refine none) is read: a name says what was set; the front ends refuse such an option when given.
   for (const char* bad : {"", "msac", "bogus/ba", "msac/bogus", "msac/ba+viso2+viso2", "msac/motion(T=2)",
                           "msac+uniform/motion", "msac/ba@ceres:paper", "msac(T=abc)/motion", "msac(T=-1)/motion",
-                          "erode+propagated/motion", "msac/motion ", "msac(confidence=0.5)/motion", "msac~adaptive(confidence=0.999)/motion"}) {
+                          "erode+propagated/motion", "msac/motion ", "msac(confidence=0.5)~adaptive/motion",
+                          "msac~adaptive(confidence=0.999)/motion"}) {
     EstimatorOptions o;
     std::vector<std::string> given;
     const std::string why = ParseConfigurationName(bad, &o, &given);
@@ -217,7 +220,6 @@ TEST(OptionTable, AProtocolSetsWhatItFixesButNotWhatTheUserSet) {
   EstimatorOptions paper;
   ASSERT_EQ(ApplyProtocol("paper", {}, &paper), "");
   EXPECT_EQ(paper.init.residual_noise, ResidualNoise::kIsotropic);
-  EXPECT_EQ(paper.refine.residual_noise, ResidualNoise::kIsotropic);
   EXPECT_EQ(paper.refine.classification, Classification::kPaper);
   EXPECT_FALSE(paper.init.adaptive);
   EXPECT_EQ(paper.Check(), "");
@@ -244,6 +246,109 @@ TEST(OptionTable, AProtocolSetsWhatItFixesButNotWhatTheUserSet) {
   EXPECT_EQ(ApplyProtocol("bogus", {}, &bad), "protocol: 'bogus' is not one of paper, paper_noise");
 }
 
+// Options under which `d` has an effect, from its Applicability: the first of its methods and strategies, and
+// the values it needs.
+EstimatorOptions WhereItApplies(const OptionDescriptor& d) {
+  EstimatorOptions o;
+  if (!d.applies.methods.empty()) o.init.method = d.applies.methods.front();
+  if (!d.applies.strategies.empty()) o.refine.strategy = d.applies.strategies.front();
+  for (const auto& [option, value] : d.applies.needs) EXPECT_EQ(SetOption(option, value, &o), "") << d.name;
+  return o;
+}
+
+// A value of the option other than its default, set into `o`.
+void SetNonDefault(const OptionDescriptor& d, EstimatorOptions* o) {
+  const OptionValue def = d.stored(EstimatorOptions{});
+  std::string text;
+  if (d.type == OptionType::kBool) {
+    text = std::get<bool>(def) ? "false" : "true";
+  } else if (d.type == OptionType::kChoice) {
+    text = d.values.front() == std::get<std::string>(def) ? d.values.back() : d.values.front();
+  } else {
+    const double v = d.type == OptionType::kInt ? static_cast<double>(std::get<long long>(def)) : std::get<double>(def);
+    const double step = d.type == OptionType::kInt ? 1.0 : std::isfinite(v) ? 0.5 * std::abs(v) : 1.0;
+    const double x = !std::isfinite(v) ? d.range->lo + 1 : d.range->Contains(v + step) ? v + step : v - step;
+    ASSERT_TRUE(d.range->Contains(x)) << d.name;
+    text = d.type == OptionType::kInt ? std::to_string(static_cast<long long>(x)) : FormatOptionValue(OptionValue(x));
+  }
+  ASSERT_EQ(SetOption(d.name, text, o), "") << d.name;
+  ASSERT_NE(d.stored(*o), def) << d.name;
+}
+
+// Applicability as typed sets: every option given where it has an effect is accepted, and a value other than
+// its default given under an initialiser, a strategy or a setting outside its sets is refused by the front
+// ends' check, naming it (the default given back is not: it changes nothing); each or_when setting makes it
+// count outside its sets. The help text is derived from the sets.
+TEST(OptionTable, AnOptionGivenWhereItHasNoEffectIsRefusedNamingIt) {
+  int refusals = 0;
+  for (const OptionDescriptor& d : EstimatorOptionTable()) {
+    EstimatorOptions where = WhereItApplies(d);
+    EXPECT_EQ(CheckApplicability(where, {d.name}), "") << d.name << " at its default";
+    if (d.name != "init" && d.name != "refine") SetNonDefault(d, &where);
+    EXPECT_EQ(WhyNotApplicable(d, where), "") << d.name;
+    EXPECT_EQ(CheckApplicability(where, {d.name}), "") << d.name;
+    if (d.applies.IsAll()) {
+      EXPECT_EQ(d.applies.Text(), "all");
+      continue;
+    }
+    EXPECT_NE(d.applies.Text(), "all") << d.name;
+    const auto refused = [&](const EstimatorOptions& o, const std::string& context) {
+      EXPECT_EQ(CheckApplicability(EstimatorOptions{}, {d.name}), "") << d.name << ": the default is accepted";
+      const std::string why = CheckApplicability(o, {d.name});
+      EXPECT_EQ(why.rfind(d.name + ": applies to " + d.applies.Text() + "; not ", 0), 0u)
+          << d.name << " " << context << ": " << why;
+      ++refusals;
+    };
+    for (const InitMethod m : EnumValues<InitMethod>()) {
+      if (d.applies.methods.empty() ||
+          std::find(d.applies.methods.begin(), d.applies.methods.end(), m) != d.applies.methods.end())
+        continue;
+      EstimatorOptions o = where;
+      o.init.method = m;
+      refused(o, ToString(m));
+      for (const auto& [option, value] : d.applies.or_when) {  // and counted when the setting holds
+        ASSERT_EQ(SetOption(option, value, &o), "");
+        EXPECT_EQ(CheckApplicability(o, {d.name}), "") << d.name << " with " << option << "=" << value;
+      }
+    }
+    for (const RefineStrategy r : EnumValues<RefineStrategy>()) {
+      if (d.applies.strategies.empty() ||
+          std::find(d.applies.strategies.begin(), d.applies.strategies.end(), r) != d.applies.strategies.end())
+        continue;
+      EstimatorOptions o = where;
+      o.refine.strategy = r;
+      refused(o, ToString(r));
+    }
+    for (const auto& [option, value] : d.applies.needs) {
+      const OptionDescriptor* needed = FindOption(option);
+      ASSERT_NE(needed, nullptr) << d.name << " needs " << option;
+      const std::string other = needed->type == OptionType::kBool ? (value == "true" ? "false" : "true")
+                                                                  : needed->values.front() == value
+                                                                        ? needed->values.back()
+                                                                        : needed->values.front();
+      EstimatorOptions o = where;
+      ASSERT_EQ(SetOption(option, other, &o), "");
+      refused(o, option + "=" + other);
+    }
+  }
+  EXPECT_GT(refusals, 60);
+  // The user's options only: a protocol's settings are not refused where they have no effect.
+  EstimatorOptions none;
+  ASSERT_EQ(SetOption("refine", "none", &none), "");
+  ASSERT_EQ(ApplyProtocol("paper", {"refine"}, &none), "");
+  EXPECT_EQ(CheckApplicability(none, {"refine"}), "");
+  EXPECT_EQ(CheckApplicability(none, {"refine", "classification"}).rfind("classification: applies to refine", 0), 0u);
+  EstimatorOptions mlesac;  // threshold at its default, given with every initialiser: accepted
+  ASSERT_EQ(SetOption("init", "mlesac", &mlesac), "");
+  ASSERT_EQ(SetOption("threshold", "2", &mlesac), "");
+  EXPECT_EQ(CheckApplicability(mlesac, {"init", "threshold"}), "");
+  ASSERT_EQ(SetOption("threshold", "2.79", &mlesac), "");
+  EXPECT_EQ(CheckApplicability(mlesac, {"init", "threshold"}),
+            "threshold: applies to init ransac msac erode viso2, or with sprt=true; not to init mlesac");
+  EXPECT_EQ(FindOption("threshold")->applies.Text(), "init ransac msac erode viso2, or with sprt=true");
+  EXPECT_EQ(FindOption("confidence")->applies.Text(), "init hypothesise-and-test, with adaptive=true");
+}
+
 // The table's ranges are the ones Check() tests: every number has one, and under options where it applies
 // (its method, adaptive on, its refinement) Check() accepts each end that is closed and the middle, and refuses
 // each end that is open and a step past each end, with the range's own message.
@@ -252,17 +357,7 @@ TEST(OptionTable, EveryNumberHasTheRangeItsCheckTests) {
     if (d.type != OptionType::kInt && d.type != OptionType::kNumber) continue;
     ASSERT_NE(d.range, nullptr) << d.name << " has no range";
     const ValueRange& r = *d.range;
-    EstimatorOptions base;  // where the option applies
-    const std::string applies = d.applies_to;
-    const auto set = [&base](const char* name, const char* value) { ASSERT_EQ(SetOption(name, value, &base), ""); };
-    for (const char* method : {"magsacpp", "mlesac", "amlesac", "acransac", "erode"}) {
-      if (applies.find(method) != std::string::npos && applies.find("msac") == std::string::npos &&
-          applies.find("hypothesise-and-test") == std::string::npos)
-        set("init", method);
-    }
-    if (applies.find("adaptive") != std::string::npos) set("adaptive", "true");
-    if (applies.find("ba_noise") != std::string::npos) set("refine", "ba_noise");
-    if (d.name == "window") set("refine", "window");
+    const EstimatorOptions base = WhereItApplies(d);
     ASSERT_EQ(base.Check(), "") << d.name;
     const double step = d.type == OptionType::kInt ? 1.0 : std::max(1e-9, 1e-6 * std::abs(r.hi - r.lo));
     const double hi = std::isinf(r.hi) ? 1e300 : r.hi;

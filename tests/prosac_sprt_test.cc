@@ -115,7 +115,7 @@ TEST(Prosac, WithoutDistancesItIsAFailedReportAndBadCombinationsAreRefused) {
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.failure.find("prosac needs a descriptor distance on every row"), std::string::npos);
   o.method = InitMethod::kErode;
-  EXPECT_NE(Initialise(p.matches, s.rig, o).failure.find("sprt and prosac apply"), std::string::npos);
+  EXPECT_NE(Initialise(p.matches, s.rig, o).failure.find("applies to init hypothesise-and-test; not to init"), std::string::npos);
   Sampling sampling;
   EXPECT_TRUE(ParseEnum("prosac", &sampling));
   EXPECT_FALSE(ParseEnum("guided", &sampling));

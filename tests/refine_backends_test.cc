@@ -111,7 +111,7 @@ TEST(Backends, AutomaticDifferentiationNeedsCeres) {
   RefineOptions ro;
   ro.autodiff = true;
   ro.backend = SolverBackend::kLevenbergMarquardt;
-  EXPECT_NE(ro.Check().find("ceres"), std::string::npos);
+  EXPECT_EQ(ro.Check(), "autodiff: applies with backend=ceres; not with backend=gauss_newton");
   ro.backend = SolverBackend::kCeres;
   EXPECT_EQ(ro.Check(), "");
   SolverBackend b;

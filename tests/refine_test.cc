@@ -315,7 +315,6 @@ TEST(Refine, ARefinementThatLeavesItsStartsSupportIsAFailure) {
       RefineOptions o;
       o.strategy = strategy;
       o.backend = backend;
-      o.residual_noise = ResidualNoise::kIsotropic;
       init.noise_model = PseudoHuber{1000.0};
       const RefineReport diverged = Refine(p.matches, s.rig, init, o);
       EXPECT_FALSE(diverged.success);

@@ -163,8 +163,7 @@ TEST(ResidualNoise, WhiteningLeavesExactDataExact) {
     ASSERT_TRUE(init.success) << ToString(method) << ": " << init.failure;
     EXPECT_LT((init.curr_from_prev.translation - p.curr_from_prev.translation).norm(), 1e-9) << ToString(method);
     EXPECT_EQ(init.residual_noise, ResidualNoise::kPropagated);
-    RefineOptions ro;
-    ro.residual_noise = ResidualNoise::kPropagated;
+    RefineOptions ro;  // under init.residual_noise, the propagated model
     for (SolverBackend backend : {SolverBackend::kLevenbergMarquardt, SolverBackend::kCeres}) {
       ro.backend = backend;
       const RefineReport r = Refine(p.matches, s.rig, init, ro);
@@ -239,8 +238,7 @@ TEST(ResidualNoise, TheDedicatedCoreAndCeresReachTheSameWhitenedMinimum) {
       io.residual_noise = ResidualNoise::kPropagated;
       const InitReport init = Initialise(p.matches, s.rig, io);
       ASSERT_TRUE(init.success) << init.failure;
-      RefineOptions ro;
-      ro.residual_noise = ResidualNoise::kPropagated;
+      RefineOptions ro;  // under init.residual_noise, the propagated model
       const RefineReport core = Refine(p.matches, s.rig, init, ro);
       ro.backend = SolverBackend::kCeres;
       const RefineReport ceres = Refine(p.matches, s.rig, init, ro);
@@ -251,8 +249,9 @@ TEST(ResidualNoise, TheDedicatedCoreAndCeresReachTheSameWhitenedMinimum) {
       EXPECT_LT(core.curr_from_prev.rotation.angularDistance(ceres.curr_from_prev.rotation), 1e-8);
       // And the propagated minimum is not the isotropic one: the whitening changed the answer.
       ro.backend = SolverBackend::kLevenbergMarquardt;
-      ro.residual_noise = ResidualNoise::kIsotropic;
-      const RefineReport isotropic = Refine(p.matches, s.rig, init, ro);
+      InitReport isotropic_init = init;  // the same start, refined under the isotropic model
+      isotropic_init.residual_noise = ResidualNoise::kIsotropic;
+      const RefineReport isotropic = Refine(p.matches, s.rig, isotropic_init, ro);
       EXPECT_GT((core.curr_from_prev.translation - isotropic.curr_from_prev.translation).norm(), 1e-5);
     }
   }
@@ -284,8 +283,7 @@ Efficiency MeasureEfficiency(int trials) {
         io.motion_prior = prev.curr_from_prev;
       }
       const InitReport init = Initialise(p.matches, s.rig, io);
-      RefineOptions ro;
-      ro.residual_noise = io.residual_noise;
+      RefineOptions ro;  // under init.residual_noise, io's
       const RefineReport r = Refine(p.matches, s.rig, init, ro);
       EXPECT_TRUE(r.success) << r.failure;
       const double err2 = (r.curr_from_prev.translation - p.curr_from_prev.translation).squaredNorm();
@@ -357,7 +355,6 @@ TEST(ResidualNoise, AdaptiveLoStopsNearTheTheoryAndLosesNothingAgainstAFixedBudg
         if (with_prior) io.motion_prior = prior;
         const InitReport init = Initialise(p.matches, s.rig, io);
         RefineOptions ro;
-        ro.residual_noise = ResidualNoise::kPropagated;
         const RefineReport r = Refine(p.matches, s.rig, init, ro);
         ASSERT_TRUE(r.success) << r.failure;
         const double err = (r.curr_from_prev.translation - p.curr_from_prev.translation).norm();

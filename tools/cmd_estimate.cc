@@ -72,7 +72,7 @@ nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const Stere
   j["rows_used"] = r.rows_used;
   j["rows_rejected"] = r.rows_rejected;
   j["weights"] = options.viso2_weights ? "viso2" : "none";
-  j["residual_noise"] = ToString(options.EffectiveResidualNoise());  // what was scored (auto resolved)
+  j["residual_noise"] = ToString(r.residual_noise);  // what was scored (the report's, auto resolved)
   j["seed"] = flags.seed;
   j["options"] = OptionsJson(flags.options);
   if (!flags.protocol.empty()) j["protocol"] = flags.protocol;  // its options are in "options"

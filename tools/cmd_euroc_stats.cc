@@ -14,6 +14,7 @@
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/noise_fit.h"
 #include "sim/true_camera.h"
+#include "sim/eval/statistics.h"
 #include "tools/commands.h"
 #include "tools/frontend/euroc_dataset.h"
 #include "tools/frontend/stereo_frontend.h"
@@ -76,12 +77,6 @@ struct InjectionRow {
 
 int ThirdBand(double u, int width) { return u < 0.2 * width ? 0 : u > 0.8 * width ? 2 : 1; }
 
-double MedianOf(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 // The simulator's bias for an injected error, from the raw lenses of the sequence (sim/calibration_error.h).
 sim::CalibrationBias SimulatorEquivalent(const frontend::CalibrationError& e, const frontend::EurocSequence& seq,
                                          const StereoRig& rig) {
@@ -110,7 +105,7 @@ void Predict(const std::vector<EurocMatch>& base, const StereoRig& rig, const si
     if (IsCentre(m.ul, rig.width)) cd += change, cdv += dv_change, ++cn;
     band[ThirdBand(m.ul, rig.width)].push_back(m.vl - m.vr + dv_change);
   }
-  for (int k = 0; k < 3; ++k) r->predicted_dv_median_band[k] = MedianOf(band[k]);
+  for (int k = 0; k < 3; ++k) r->predicted_dv_median_band[k] = eval::Median(band[k]);
   if (bn) r->predicted_disparity_change_border = bd / bn, r->predicted_dv_change_border = bdv / bn;
   if (cn) r->predicted_disparity_change_centre = cd / cn, r->predicted_dv_change_centre = cdv / cn;
 }
@@ -137,7 +132,7 @@ InjectionRow Measure(const std::string& name, const std::vector<EurocMatch>& bas
     if (IsBorder(now[i].ul, width)) bs += std::abs(d), bd += change, bdv += dv_change, ++bn;
     if (IsCentre(now[i].ul, width)) cs += std::abs(d), cd += change, cdv += dv_change, ++cn;
   }
-  for (int k = 0; k < 3; ++k) r.dv_median_band[k] = MedianOf(band[k]);
+  for (int k = 0; k < 3; ++k) r.dv_median_band[k] = eval::Median(band[k]);
   if (bn && cn && cs > 0) r.border_over_centre = (bs / bn) / (cs / cn);
   if (bn) r.disparity_change_border = bd / bn, r.dv_change_border = bdv / bn;
   if (cn) r.disparity_change_centre = cd / cn, r.dv_change_centre = cdv / cn;
@@ -193,8 +188,8 @@ void RunVoOnPairs(const std::vector<RawTemporalMatch>& temporal, const frontend:
       r.path_mm += steps_mm.back();
       curr_from_first = step * curr_from_first;
     }
-    r.median_step_mm = MedianOf(steps_mm);
-    r.median_step_deg = MedianOf(steps_deg);
+    r.median_step_mm = eval::Median(steps_mm);
+    r.median_step_deg = eval::Median(steps_deg);
     r.end_mm = 1000 * curr_from_first.translation.norm();
     r.end_deg = RotationDistance(curr_from_first, Rigid3()) * 180.0 / M_PI;
     out->push_back(r);

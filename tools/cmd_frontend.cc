@@ -23,12 +23,6 @@ void CheckFrontend(const frontend::FrontendOptions& o) {
   if (!why.empty()) throw io::InputError(why);
 }
 
-double UpperMedian(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 namespace {
 
 using frontend::ReadGrayImage;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/eval/statistics.h"
 #include "tools/commands.h"
 #include "tools/frontend/stereo_frontend.h"
 #include "tools/frontend_commands.h"
@@ -32,10 +33,10 @@ int RunStereoStats(const std::string& left, const std::string& right, const std:
   std::vector<double> core;
   for (double x : dv)
     if (std::abs(x) < 5) core.push_back(x);
-  const double med = UpperMedian(core);
+  const double med = eval::Median(core);
   std::vector<double> dev;
   for (double x : core) dev.push_back(std::abs(x - med));
-  const double sigma = 1.4826 * UpperMedian(dev);
+  const double sigma = 1.4826 * eval::Median(dev);
   auto frac = [&](double t) {
     return static_cast<double>(std::count_if(adv.begin(), adv.end(), [&](double x) { return x > t; })) /
            adv.size();
@@ -69,7 +70,7 @@ int RunStereoStats(const std::string& left, const std::string& right, const std:
 // Left-image temporal matches between consecutive images, and the feature tracks they chain into: a match
 // continues its frame k-1 keypoint's track when the keypoint moved at most track_max_px, else the keypoint
 // starts a new one. The track lengths (frames seen) are those of the tracks born after the first image and
-// ended before the last (neither cut by the sequence): the definition of tools/measure_tracks.py, whose
+// ended before the last (neither cut by the sequence): the definition of tests/reference/opencv_tracks.py, whose
 // number the simulator's tracks.mean_length takes (docs/simulator.md).
 int RunTemporalStats(const std::vector<std::string>& images, const frontend::FrontendOptions& o,
                      double track_max_px) {
@@ -117,7 +118,7 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
         "%-40s %8zu %10.2f px %10.2f px %10.2f px\n",
         (fs::path(images[k - 1]).filename().string() + " -> " + fs::path(images[k]).filename().string())
             .c_str(),
-        mag.size(), UpperMedian(mag), p90, UpperMedian(dv));
+        mag.size(), eval::Median(mag), p90, eval::Median(dv));
     prev = std::move(curr);
     prev_track = std::move(curr_track);
   }
@@ -135,7 +136,7 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
   std::printf(
       "tracks: %zu born and ended inside the %zu images; length mean %.2f, median %.0f, share >= 2 frames "
       "%.2f, mean of those %.2f\n",
-      ended.size(), images.size(), sum / ended.size(), UpperMedian(sorted),
+      ended.size(), images.size(), sum / ended.size(), eval::Median(sorted),
       static_cast<double>(two) / ended.size(), two ? sum2 / two : NAN);
   return 0;
 }

@@ -28,18 +28,38 @@ std::string OptionsMarkdown() {
   for (const OptionDescriptor& d : EstimatorOptionTable()) {
     const std::string units = d.units.empty() ? "" : " (" + d.units + ")";
     s += "| `" + d.name + "` | `" + d.Flag() + "` | " + ToString(d.type) + units + " | `" + d.DefaultText() + "`" + Note(d) + " | " + d.ValuesText(", ") + " | " +
-         d.RangeText() + " | " + d.applies_to + " | " + Cell(d.help) + " |\n";
+         d.RangeText() + " | " + d.applies.Text() + " | " + Cell(d.help) + " |\n";
   }
   return s;
 }
 
+namespace {
+// The typed sets: {"init": [names], "refine": [names], "needs": {option: value}, "or_when": {option: value}}
+// (an empty list: every one).
+nlohmann::json AppliesJson(const Applicability& a) {
+  nlohmann::json j = {{"init", nlohmann::json::array()}, {"refine", nlohmann::json::array()},
+                      {"needs", nlohmann::json::object()}, {"or_when", nlohmann::json::object()}};
+  for (InitMethod m : a.methods) j["init"].push_back(ToString(m));
+  for (RefineStrategy r : a.strategies) j["refine"].push_back(ToString(r));
+  for (const auto& [option, value] : a.needs) j["needs"][option] = value;
+  for (const auto& [option, value] : a.or_when) j["or_when"][option] = value;
+  return j;
+}
+}  // namespace
+
 nlohmann::json OptionsTableJson() {
   nlohmann::json j = nlohmann::json::array();
-  const nlohmann::json defaults = OptionsJson(EstimatorOptions{});
   for (const OptionDescriptor& d : EstimatorOptionTable()) {
-    nlohmann::json o = {{"name", d.name},           {"flag", d.Flag()},       {"type", ToString(d.type)},
-                        {"default", defaults[d.name]}, {"values", d.values}, {"applies_to", d.applies_to},
-                        {"units", d.units},         {"help", d.help}};
+    // The default as set (auto unresolved), so that it is accepted back under every configuration.
+    nlohmann::json o = {{"name", d.name},
+                        {"flag", d.Flag()},
+                        {"type", ToString(d.type)},
+                        {"default", OptionValueJson(d.stored(EstimatorOptions{}))},
+                        {"values", d.values},
+                        {"applies_to", d.applies.Text()},
+                        {"applies", AppliesJson(d.applies)},
+                        {"units", d.units},
+                        {"help", d.help}};
     if (!d.default_note.empty()) o["default_note"] = d.default_note;
     if (d.range) {  // an infinite end is null, as every infinite number noisevo writes
       const auto end = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
@@ -61,7 +81,7 @@ int RunOptions(const std::string& format) {
       std::printf("%-24s %-7s default %s", d.name.c_str(), ToString(d.type), (d.DefaultText() + Note(d)).c_str());
       if (!d.values.empty()) std::printf("; one of %s", d.ValuesText(", ").c_str());
       if (d.range) std::printf("; in %s", d.RangeText().c_str());
-      std::printf("; applies to %s\n    %s%s\n", d.applies_to.c_str(), d.help.c_str(),
+      std::printf("; applies to %s\n    %s%s\n", d.applies.Text().c_str(), d.help.c_str(),
                   d.units.empty() || d.range ? "" : (" (" + d.units + ")").c_str());
     }
   }

@@ -20,6 +20,7 @@
 #include "sim/eval/twin_fit.h"
 #include "estimators/geometry/random.h"
 #include "sim/simulator.h"
+#include "sim/eval/statistics.h"
 #include "tools/commands.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
@@ -29,7 +30,6 @@
 #include "tools/io/scenario_yaml.h"
 #include "tools/io/sequence_folder.h"
 #include "tools/progress.h"
-#include "tools/sample_stats.h"
 
 namespace noisevo::cli {
 namespace fs = std::filesystem;
@@ -373,7 +373,7 @@ GapStudy RunGapStudy(sim::Scenario ref, const sim::Scenario& twin, const std::ve
     mm[j] = ErrorsOf(sim.world_from_cam(), RunOnTwin(sim, configs[c].vo, t)).trans_mm;
   });
   const auto cell = [&](size_t v, size_t c) {
-    return Describe(std::vector<double>(mm.begin() + v * per_variant + c * trials, mm.begin() + v * per_variant + (c + 1) * trials));
+    return eval::Describe(std::vector<double>(mm.begin() + v * per_variant + c * trials, mm.begin() + v * per_variant + (c + 1) * trials));
   };
   GapStudy g;
   g.csv = "variant,config,trans_err_mm,trans_err_mm_ci95,twin_trans_err_mm,share_of_gap\n";
@@ -385,7 +385,7 @@ GapStudy RunGapStudy(sim::Scenario ref, const sim::Scenario& twin, const std::ve
     std::snprintf(head, sizeof head, "    %-34s", variants[v].c_str());
     std::string line = head;
     for (size_t c = 0; c < configs.size(); ++c) {
-      const SampleStats st = cell(v, c), twin_stats = Describe(twin_mm[c]), reference_stats = cell(0, c);
+      const eval::SampleStats st = cell(v, c), twin_stats = eval::Describe(twin_mm[c]), reference_stats = cell(0, c);
       const double gap = twin_stats.mean - reference_stats.mean;
       // A share of a gap that its own 95% CI does not separate from 0 means nothing: n/a (empty, null).
       const bool has_gap = std::abs(gap) > std::hypot(twin_stats.ci, reference_stats.ci) && std::isfinite(gap);
@@ -600,7 +600,7 @@ int RunTwin(const TwinFlags& flags) {
       const Errors& e = errors[c * per_config + t];
       t_mm.push_back(e.trans_mm), r_deg.push_back(e.rot_deg), steps.push_back(e.step_ratio), failed.push_back(e.failed);
     }
-    const SampleStats tt = Describe(t_mm), tr = Describe(r_deg), ts = Describe(steps), tf = Describe(failed);
+    const eval::SampleStats tt = eval::Describe(t_mm), tr = eval::Describe(r_deg), ts = eval::Describe(steps), tf = eval::Describe(failed);
     std::string file = configs[c].name;
     std::replace(file.begin(), file.end(), '/', '-');
     std::replace(file.begin(), file.end(), '+', '_');
@@ -634,7 +634,7 @@ int RunTwin(const TwinFlags& flags) {
       for (size_t k = 0; k < ra.pair_trans_mm.size(); ++k) real_diff.push_back(ra.pair_trans_mm[k] - rb.pair_trans_mm[k]);
       for (int t = 1; t < per_config; ++t)
         twin_diff.push_back(errors[a * per_config + t].trans_mm - errors[b * per_config + t].trans_mm);
-      const SampleStats rd = Describe(real_diff), td = Describe(twin_diff);
+      const eval::SampleStats rd = eval::Describe(real_diff), td = eval::Describe(twin_diff);
       // Fewer than two pairs give no CI (NaN): not separated, and the row says so with empty fields.
       const bool defined = std::isfinite(rd.ci);
       const bool sep = defined && std::abs(rd.mean) > rd.ci;

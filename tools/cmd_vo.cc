@@ -7,6 +7,8 @@
 
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/kitti_metric.h"
+#include "sim/eval/statistics.h"
+#include "sim/eval/trajectory_metrics.h"
 #include "tools/commands.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
@@ -14,7 +16,6 @@
 #include "tools/io/matches_csv.h"
 #include "tools/io/sequence_folder.h"
 #include "tools/progress.h"
-#include "tools/sample_stats.h"
 
 namespace noisevo::cli {
 namespace fs = std::filesystem;
@@ -59,14 +60,11 @@ nlohmann::json PairJson(int k, const PairEstimate& p) {
 }  // namespace
 
 nlohmann::json AgainstTruth(const std::vector<Rigid3>& world_from_cam_truth, const VoResult& result) {
-  std::vector<double> trans_mm, rot_deg;
-  for (size_t k = 1; k < world_from_cam_truth.size() && k <= result.pairs.size(); ++k) {
-    const Rigid3 true_motion = world_from_cam_truth[k].Inverse() * world_from_cam_truth[k - 1];
-    trans_mm.push_back(1000 * TranslationDistance(result.pairs[k - 1].curr_from_prev, true_motion));
-    rot_deg.push_back(RotationDistance(result.pairs[k - 1].curr_from_prev, true_motion) * 180.0 / M_PI);
-  }
-  const SampleStats t = Describe(trans_mm), r = Describe(rot_deg);
-  const auto ci = [](const SampleStats& s) {
+  std::vector<Rigid3> estimates;
+  for (const auto& pair : result.pairs) estimates.push_back(pair.curr_from_prev);
+  const eval::PairErrors errors = eval::ErrorsAgainstTruth(world_from_cam_truth, estimates);
+  const eval::SampleStats t = eval::Describe(errors.trans_mm), r = eval::Describe(errors.rot_deg);
+  const auto ci = [](const eval::SampleStats& s) {
     return s.n > 1 ? nlohmann::json(s.ci) : nlohmann::json(nullptr);
   };
   nlohmann::json j;
@@ -129,8 +127,8 @@ nlohmann::json VoReportJson(const std::string& source, const EstimatorFlags& est
   j["init"] = ToString(estimator.options.init.method);
   j["refine"] = ToString(estimator.options.refine.strategy);
   j["seed"] = estimator.seed;
-  j["residual_noise"] = ToString(estimator.options.init.EffectiveResidualNoise());  // auto resolved
   j["options"] = OptionsJson(estimator.options);
+  j["residual_noise"] = j["options"]["residual_noise"];  // the table's effective value: auto resolved
   if (!estimator.protocol.empty()) j["protocol"] = estimator.protocol;  // its options are in "options"
   j["failed_pairs"] = result.failed_pairs;
   j["pairs"] = nlohmann::json::array();

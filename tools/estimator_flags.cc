@@ -60,9 +60,11 @@ void EstimatorFlags::SetConfigurationName(const std::string& flag, const std::st
   if (!why.empty()) throw io::InputError(flag + ": " + why);
 }
 
-// The one validator: the library's Check, its key said as the flag.
+// The one validator: the table's applicability of the user's options, then the library's Check, its key said
+// as the flag.
 VoConfig ToVoConfig(const EstimatorFlags& f) {
-  const std::string why = f.options.Check();
+  std::string why = CheckApplicability(f.options, f.given);
+  if (why.empty()) why = f.options.Check();
   if (!why.empty()) throw io::InputError(FlagMessage(why));
   VoConfig config;
   config.init = f.options.init;
@@ -81,19 +83,20 @@ VoConfig ToPairConfig(const EstimatorFlags& f) {
   return config;
 }
 
+nlohmann::json OptionValueJson(const OptionValue& value) {
+  return std::visit(
+      [](const auto& x) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, double>)
+          return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+        else
+          return nlohmann::json(x);
+      },
+      value);
+}
+
 nlohmann::json OptionsJson(const EstimatorOptions& options) {
   nlohmann::json j = nlohmann::json::object();
-  for (const OptionDescriptor& d : EstimatorOptionTable()) {
-    const OptionValue v = d.get(options);
-    std::visit(
-        [&](const auto& x) {
-          if constexpr (std::is_same_v<std::decay_t<decltype(x)>, double>)
-            j[d.name] = std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-          else
-            j[d.name] = x;
-        },
-        v);
-  }
+  for (const OptionDescriptor& d : EstimatorOptionTable()) j[d.name] = OptionValueJson(d.get(options));
   return j;
 }
 

@@ -39,6 +39,8 @@ std::string FlagMessage(const std::string& why);
 // The JSON "options" echo: every option of the table with its effective value (a number that is infinite is
 // null: no limit).
 nlohmann::json OptionsJson(const EstimatorOptions& options);
+// One value as JSON (an infinite number as null, as every infinite number noisevo writes).
+nlohmann::json OptionValueJson(const OptionValue& value);
 // A 3x3 matrix as rows of numbers.
 nlohmann::json Matrix3Json(const Eigen::Matrix3d& M);
 

@@ -13,8 +13,6 @@ namespace noisevo::cli {
 
 // The front-end options' one check (FrontendOptions::Check), as an InputError naming the option.
 void CheckFrontend(const frontend::FrontendOptions& o);
-// The upper median (the middle value, the upper one of an even count; NaN when empty) of the stats commands.
-double UpperMedian(std::vector<double> v);
 // Frames [first, last] of a sequence (last < 0: to the end); InputError naming --first or --last.
 void Range(const frontend::KittiSequence& s, int first, int last, int* a, int* b);
 

@@ -100,7 +100,7 @@ std::string FlagHelp(const OptionDescriptor& d) {
   if (!d.units.empty() && !d.range) help += " (" + d.units + ")";  // a range prints its units
   if (d.type == OptionType::kChoice) help += "; one of: " + d.ValuesText(" ");
   if (d.range) help += "; in " + d.RangeText();
-  if (d.applies_to != "all") help += "; applies to: " + d.applies_to;
+  if (!d.applies.IsAll()) help += "; applies to: " + d.applies.Text();
   return help;
 }
 
@@ -385,7 +385,7 @@ int main(int argc, char** argv) {
   temporal_stats
       ->add_option(
           "--track-max-px", ts_track_max_px,
-          "largest image motion of a match that continues a track (px; tools/measure_tracks.py's --max-px)")
+          "largest image motion of a match that continues a track (px; tests/reference/opencv_tracks.py's --max-px)")
       ->capture_default_str();
 
   std::string gt, est, lengths = "kitti";

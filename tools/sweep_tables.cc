@@ -12,10 +12,10 @@
 #include <sstream>
 #include <thread>
 
+#include "sim/eval/statistics.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
 #include "tools/io/scenario_yaml.h"
-#include "tools/sample_stats.h"
 #include "tools/sweep.h"
 #include "tools/sweep_internal.h"
 
@@ -24,8 +24,10 @@ namespace fs = std::filesystem;
 namespace detail {
 namespace {
 
-// The option columns: every option of the table with the configuration's effective value, so that a table is
-// grouped by columns (pandas: df[df["option.init"] == "msac"]), not by parsing configuration names.
+// The option columns: every option of the table with the configuration's value as set (`stored`: auto is auto,
+// as `options --json` prints the default, so that tools/option_rows.py selects by the defaults; the
+// configuration name says what auto ran), so that a table is grouped by columns (pandas:
+// df[df["option.init"] == "msac"]), not by parsing configuration names.
 std::string OptionHeader() {
   std::string h;
   for (const OptionDescriptor& d : EstimatorOptionTable()) h += ",option." + d.name;
@@ -34,7 +36,7 @@ std::string OptionHeader() {
 
 std::string OptionFields(const EstimatorOptions& o) {
   std::string f;
-  for (const OptionDescriptor& d : EstimatorOptionTable()) f += "," + FormatOptionValue(d.get(o));
+  for (const OptionDescriptor& d : EstimatorOptionTable()) f += "," + FormatOptionValue(d.stored(o));
   return f;
 }
 
@@ -195,12 +197,12 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
         std::string line = std::to_string(cell.index);
         for (const auto& l : cell.labels) line += "," + l;
         line += "," + config.name + "," + std::to_string(g["trial"].size()) +
-                num(Describe(g["failed_pairs"]).mean);
+                num(eval::Describe(g["failed_pairs"]).mean);
         for (const char* m : kSequenceMetrics) {
-          const SampleStats st = Describe(g[m]);
+          const eval::SampleStats st = eval::Describe(g[m]);
           line += num(st.mean) + num(st.median) + num(st.sd) + num(st.mean - st.ci) + num(st.mean + st.ci);
         }
-        summary += line + num(Describe(g["ms_per_pair"]).mean) + OptionFields(config.flags.options) + "\n";
+        summary += line + num(eval::Describe(g["ms_per_pair"]).mean) + OptionFields(config.flags.options) + "\n";
       }
     io::WriteFileAtomic(out / "summary.csv", summary);
   } else {
@@ -226,29 +228,29 @@ int WriteAggregates(const Sweep& s, const fs::path& out, const std::string& extr
         std::string line = std::to_string(cell.index);
         for (const auto& l : cell.labels) line += "," + l;
         line += "," + config.name + "," + std::to_string(n);
-        line += num(Describe(g["success"]).mean);
+        line += num(eval::Describe(g["success"]).mean);
         for (const char* m : {"rot_err_deg", "trans_err_m", "trans_err_percent"}) {
-          const SampleStats st = Describe(g[m]);
+          const eval::SampleStats st = eval::Describe(g[m]);
           line += num(st.mean) + num(st.median) + num(st.rmse) + num(st.sd) + num(st.mean - st.ci) +
                   num(st.mean + st.ci);
         }
         for (const char* c : {"e_wx", "e_wy", "e_wz", "e_tx", "e_ty", "e_tz"}) {
-          const SampleStats st = Describe(g[c]);
+          const eval::SampleStats st = eval::Describe(g[c]);
           line += num(st.mean) + num(st.ci);
         }
         double cov_rot = 0, cov_trans = 0;
-        for (const char* c : {"e_wx", "e_wy", "e_wz"}) cov_rot += std::pow(Describe(g[c]).sd, 2);
-        for (const char* c : {"e_tx", "e_ty", "e_tz"}) cov_trans += std::pow(Describe(g[c]).sd, 2);
-        const double crlb_rot = Describe(g["crlb_rot_trace"]).mean,
-                     crlb_trans = Describe(g["crlb_trans_trace"]).mean;
+        for (const char* c : {"e_wx", "e_wy", "e_wz"}) cov_rot += std::pow(eval::Describe(g[c]).sd, 2);
+        for (const char* c : {"e_tx", "e_ty", "e_tz"}) cov_trans += std::pow(eval::Describe(g[c]).sd, 2);
+        const double crlb_rot = eval::Describe(g["crlb_rot_trace"]).mean,
+                     crlb_trans = eval::Describe(g["crlb_trans_trace"]).mean;
         line += num(cov_rot) + num(cov_trans) + num(crlb_rot) + num(crlb_trans);
         line +=
             num(cov_rot > 0 ? crlb_rot / cov_rot : NAN) + num(cov_trans > 0 ? crlb_trans / cov_trans : NAN);
-        line += num(Describe(g["f1"]).mean) + num(Describe(g["precision"]).mean) +
-                num(Describe(g["recall"]).mean);
-        const SampleStats th = Describe(g["threshold_px"]);
-        line += num(th.mean) + num(th.sd) + num(Describe(g["iterations"]).mean) +
-                num(Describe(g["init_ms"]).mean) + num(Describe(g["refine_ms"]).mean);
+        line += num(eval::Describe(g["f1"]).mean) + num(eval::Describe(g["precision"]).mean) +
+                num(eval::Describe(g["recall"]).mean);
+        const eval::SampleStats th = eval::Describe(g["threshold_px"]);
+        line += num(th.mean) + num(th.sd) + num(eval::Describe(g["iterations"]).mean) +
+                num(eval::Describe(g["init_ms"]).mean) + num(eval::Describe(g["refine_ms"]).mean);
         line +=
             "," + eval::CramerRaoBoundName(cell.scenario);  // the Fisher information the bound was built from
         summary += line + OptionFields(config.flags.options) + "\n";

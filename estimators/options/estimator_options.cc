@@ -55,30 +55,17 @@ T FromValue(const OptionValue& v) {
 // Check() tests (robust/initialise.h, refine/refine.h), and its units are the range's.
 template <typename Part, typename T>
 OptionDescriptor Field(std::string name, Part EstimatorOptions::*part, T Part::*member, const ValueRange* range,
-                       std::string applies_to, std::string help) {
+                       Applicability applies, std::string help) {
   OptionDescriptor d;
   d.name = std::move(name);
   d.type = TypeOf<T>();
   d.range = range;
   if (range) d.units = range->units;
-  d.applies_to = std::move(applies_to);
+  d.applies = std::move(applies);
   d.help = std::move(help);
   if constexpr (NamedEnum<T>) d.values = EnumNameList<T>();
-  d.get = [part, member](const EstimatorOptions& o) { return ToValue((o.*part).*member); };
+  d.get = d.stored = [part, member](const EstimatorOptions& o) { return ToValue((o.*part).*member); };
   d.set = [part, member](const OptionValue& v, EstimatorOptions* o) { (o->*part).*member = FromValue<T>(v); };
-  return d;
-}
-
-// A setting that InitOptions and RefineOptions each hold (the initialiser's and the refinement's copy): read
-// from the initialiser's, written to both.
-template <typename T>
-OptionDescriptor Shared(std::string name, T InitOptions::*init_member, T RefineOptions::*refine_member,
-                        std::string applies_to, std::string help) {
-  OptionDescriptor d = Field(std::move(name), &EstimatorOptions::init, init_member, nullptr,
-                             std::move(applies_to), std::move(help));
-  d.set = [init_member, refine_member](const OptionValue& v, EstimatorOptions* o) {
-    o->init.*init_member = o->refine.*refine_member = FromValue<T>(v);
-  };
   return d;
 }
 
@@ -86,16 +73,16 @@ OptionDescriptor Shared(std::string name, T InitOptions::*init_member, T RefineO
 // that sets it.
 OptionDescriptor BoolChoice(std::string name, std::vector<std::string> values, std::string true_value,
                             std::function<bool(const EstimatorOptions&)> get,
-                            std::function<void(bool, EstimatorOptions*)> set, std::string applies_to,
+                            std::function<void(bool, EstimatorOptions*)> set, Applicability applies,
                             std::string help) {
   OptionDescriptor d;
   d.name = std::move(name);
   d.type = OptionType::kChoice;
-  d.applies_to = std::move(applies_to);
+  d.applies = std::move(applies);
   d.help = std::move(help);
   d.values = values;
   const std::string false_value = values[0] == true_value ? values[1] : values[0];
-  d.get = [true_value, false_value, get](const EstimatorOptions& o) {
+  d.get = d.stored = [true_value, false_value, get](const EstimatorOptions& o) {
     return OptionValue(get(o) ? true_value : false_value);
   };
   d.set = [true_value, set](const OptionValue& v, EstimatorOptions* o) {
@@ -189,6 +176,33 @@ OptionDescriptor Generic(OptionDescriptor d) {
   return Named(std::move(d), format);
 }
 
+// The applicability sets of the rows.
+using enum InitMethod;
+using enum RefineStrategy;
+// robust/init_method.h's sets, as the rows' vectors.
+const std::vector<InitMethod> kSampling(kSamplingMethods.begin(), kSamplingMethods.end());
+const std::vector<InitMethod> kLocalOptimisation(kLocalOptimisationMethods.begin(), kLocalOptimisationMethods.end());
+const std::vector<RefineStrategy> kRefining = {kMotion, kBundle, kBundleNoise, kWindow, kWindowNoise};
+Applicability All() { return {}; }
+Applicability Inits(std::vector<InitMethod> methods) {
+  Applicability a;
+  a.methods = std::move(methods);
+  return a;
+}
+Applicability Strategies(std::vector<RefineStrategy> strategies) {
+  Applicability a;
+  a.strategies = std::move(strategies);
+  return a;
+}
+Applicability Needs(Applicability a, std::string option, std::string value) {
+  a.needs.emplace_back(std::move(option), std::move(value));
+  return a;
+}
+Applicability OrWhen(Applicability a, std::string option, std::string value) {
+  a.or_when.emplace_back(std::move(option), std::move(value));
+  return a;
+}
+
 std::vector<OptionDescriptor> BuildTable() {
   using EO = EstimatorOptions;
   constexpr auto kInit = &EO::init;
@@ -198,7 +212,7 @@ std::vector<OptionDescriptor> BuildTable() {
   // +residual_noise ~adaptive [solver] (generic init parts) / refine (refine_cost) +weights :classification
   // @backend (nu=..) (em=..) (generic refinement parts).
   {
-    auto d = Field("init", kInit, &InitOptions::method, nullptr, "all",
+    auto d = Field("init", kInit, &InitOptions::method, nullptr, All(),
                    "robust initialiser (the paper's six, and magsacpp)");
     d.name_part = [](const EO& o, bool) { return std::string(ToString(o.init.method)); };
     d.name_read = [](std::string_view text, EO* o, bool* given) {
@@ -209,7 +223,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("lo", kInit, &InitOptions::local_optimisation, nullptr, "ransac msac acransac",
+    auto d = Field("lo", kInit, &InitOptions::local_optimisation, nullptr, Inits(kLocalOptimisation),
                    "local optimisation of each new best model (LO-RANSAC, robust/local_optimisation.h)");
     d.name_part = [](const EO& o, bool) { return std::string(o.init.local_optimisation ? "lo-" : ""); };
     d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
@@ -221,7 +235,8 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("threshold", kInit, &InitOptions::threshold_px, &kThresholdRange, "ransac msac viso2 sprt two_view",
+    auto d = Field("threshold", kInit, &InitOptions::threshold_px, &kThresholdRange,
+                   OrWhen(Inits({kRansac, kMsac, kErode, kViso2}), "sprt", "true"),
         "inlier threshold T on |e| with d = 3 (2.79 is the chi-square 95% value for sigma = 1 px); SPRT's "
         "and the two-view classification's too");
     d.name_part = [](const EO& o, bool given) { return given ? Printf("(T=%g)", o.init.threshold_px) : ""; };
@@ -233,7 +248,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, &kSigmaMaxRange, "magsacpp",
+    auto d = Field("sigma_max", kInit, &InitOptions::magsac_sigma_max_px, &kSigmaMaxRange, Inits({kMagsacPlusPlus}),
                    "largest inlier sigma marginalised over (rows beyond 3.37 sigma_max have no weight)");
     d.name_part = [](const EO& o, bool) {
       return o.init.method == InitMethod::kMagsacPlusPlus &&
@@ -249,19 +264,22 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   t.push_back(
-      Named(Field("sampling", kInit, &InitOptions::sampling, nullptr, "hypothesise-and-test",
+      Named(Field("sampling", kInit, &InitOptions::sampling, nullptr, Inits(kSampling),
                   "minimal samples: uniform, or prosac (progressive, by the rows' descriptor distance)"),
             "+%s"));
-  t.push_back(Named(Field("sprt", kInit, &InitOptions::sprt, nullptr, "hypothesise-and-test",
+  t.push_back(Named(Field("sprt", kInit, &InitOptions::sprt, nullptr, Inits(kSampling),
                           "SPRT: reject bad hypotheses early (rows consistent within --threshold)"),
                     "+sprt"));
   {
-    auto d = Shared("residual_noise", &InitOptions::residual_noise, &RefineOptions::residual_noise,
-                    "hypothesise-and-test motion",
+    // One setting for the scorers and motion-only refinement (which refines under the model the initialiser
+    // scored, InitReport::residual_noise). isotropic is meaningful everywhere (ERODE's and LIBVISO2's model);
+    // propagated with them is refused by InitOptions::Check, a value that cannot run.
+    auto d = Field("residual_noise", kInit, &InitOptions::residual_noise, nullptr, All(),
                     "the residual's noise model: propagated (each row whitened by its covariance propagated "
                     "from both frames, at the prior for sampling and at the estimate after; "
                     "docs/noise-models.md#propagated), isotropic (the paper's), or auto");
     d.default_note = "auto: propagated, isotropic for erode and viso2";
+    d.get = [](const EO& o) { return OptionValue(std::string(ToString(o.init.EffectiveResidualNoise()))); };
     // "+propagated" whenever the propagated model runs, given or by auto: a name says what ran, and a name
     // without it is the paper's isotropic model, as it was before auto became the default.
     d.name_part = [](const EO& o, bool) {
@@ -272,7 +290,7 @@ std::vector<OptionDescriptor> BuildTable() {
       const bool shown = text.substr(0, 11) == "+propagated";
       const bool propagates = o->init.EffectiveResidualNoise() == ResidualNoise::kPropagated;
       if (shown != propagates) {
-        o->init.residual_noise = o->refine.residual_noise = shown ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic;
+        o->init.residual_noise = shown ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic;
         *given = true;
       }
       return shown ? 11 : 0;
@@ -280,7 +298,7 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   {
-    auto d = Field("adaptive", kInit, &InitOptions::adaptive, nullptr, "hypothesise-and-test",
+    auto d = Field("adaptive", kInit, &InitOptions::adaptive, nullptr, Inits(kSampling),
                    "stop sampling once --confidence is reached for the best inlier ratio");
     d.name_part = [](const EO& o, bool) {
       return std::string(!o.init.adaptive                          ? ""
@@ -299,13 +317,14 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   t.push_back(
-      Field("stopping", kInit, &InitOptions::stopping, nullptr, "adaptive",
+      Field("stopping", kInit, &InitOptions::stopping, nullptr, Needs(Inits(kSampling), "adaptive", "true"),
             "the adaptive rule: standard (log(1-p)/log(1-w^4)) or exact (the all-inlier probability without "
             "replacement)"));
-  t.push_back(Generic(Field("confidence", kInit, &InitOptions::confidence, &kConfidenceRange, "adaptive",
+  t.push_back(Generic(Field("confidence", kInit, &InitOptions::confidence, &kConfidenceRange,
+                            Needs(Inits(kSampling), "adaptive", "true"),
                             "confidence p of the adaptive termination, in (0, 1)")));
   t.push_back(Named(
-      Field("solver", kInit, &InitOptions::solver, nullptr, "hypothesise-and-test",
+      Field("solver", kInit, &InitOptions::solver, nullptr, Inits(kSampling),
             "minimal solver: gao (Gao P3P + 4th point, the paper's), lambdatwist (P3P) or stereo3d (3D-3D)"),
       "[%s]"));
   {
@@ -313,40 +332,40 @@ std::vector<OptionDescriptor> BuildTable() {
     d.name = "iterations";
     d.type = OptionType::kInt;
     d.range = &kIterationsRange;
-    d.applies_to = "hypothesise-and-test viso2 erode";
+    // every method: the samples, LIBVISO2's own samples, ERODE's optimiser
     d.help = "minimal samples drawn (the most, with --adaptive); erode: its optimiser's iterations, as "
              "erode_max_iterations";
     d.default_note = "viso2: 200, LIBVISO2's";
-    d.get = [](const EO& o) { return OptionValue(static_cast<long long>(o.init.Iterations())); };
+    d.get = d.stored = [](const EO& o) { return OptionValue(static_cast<long long>(o.init.Iterations())); };
     d.set = [](const OptionValue& v, EO* o) {
       o->init.iterations = static_cast<int>(std::get<long long>(v));
     };
     t.push_back(d);
   }
-  t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, &kMlesacSigmaRange, "mlesac amlesac",
+  t.push_back(Field("sigma", kInit, &InitOptions::mlesac_sigma_px, &kMlesacSigmaRange, Inits({kMlesac, kAmlesac}),
                     "MLESAC's isotropic inlier sigma, and AMLESAC's starting value"));
-  t.push_back(Field("min_depth", kInit, &InitOptions::min_depth_m, &kMinDepthRange, "mlesac amlesac acransac",
+  t.push_back(Field("min_depth", kInit, &InitOptions::min_depth_m, &kMinDepthRange, Inits({kMlesac, kAmlesac, kAcRansac}),
                     "nearest depth of the outlier volume: disparity range D = f B / min_depth"));
-  t.push_back(Field("orsa", kInit, &InitOptions::orsa, nullptr, "acransac",
+  t.push_back(Field("orsa", kInit, &InitOptions::orsa, nullptr, Inits({kAcRansac}),
                     "ORSA: the last 10% of samples drawn from the best inliers"));
-  t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, &kErodeBRange, "erode", "ERODE's pseudo-Huber b"));
+  t.push_back(Field("erode_b", kInit, &InitOptions::erode_b_px, &kErodeBRange, Inits({kErode}), "ERODE's pseudo-Huber b"));
   t.push_back(Generic(Field("acransac_max_threshold", kInit, &InitOptions::acransac_max_threshold_px, &kAcransacMaxThresholdRange,
-                            "acransac", "ignore residuals above this (OpenMVG's precision; inf: no limit)")));
-  for (auto d : {Field("magsac_irls_iterations", kInit, &InitOptions::magsac_irls_iterations, &kMagsacIrlsIterationsRange, "magsacpp",
+                            Inits({kAcRansac}), "ignore residuals above this (OpenMVG's precision; inf: no limit)")));
+  for (auto d : {Field("magsac_irls_iterations", kInit, &InitOptions::magsac_irls_iterations, &kMagsacIrlsIterationsRange, Inits({kMagsacPlusPlus}),
                        "rounds of MAGSAC++'s IRLS polish of the best model (0: none)"),
-                 Field("mlesac_em_iterations", kInit, &InitOptions::mlesac_em_iterations, &kEmIterationsRange, "mlesac",
+                 Field("mlesac_em_iterations", kInit, &InitOptions::mlesac_em_iterations, &kEmIterationsRange, Inits({kMlesac}),
                        "EM steps for MLESAC's inlier fraction gamma"),
-                 Field("amlesac_em_iterations", kInit, &InitOptions::amlesac_em_iterations, &kEmIterationsRange, "amlesac",
+                 Field("amlesac_em_iterations", kInit, &InitOptions::amlesac_em_iterations, &kEmIterationsRange, Inits({kAmlesac}),
                        "EM steps for AMLESAC's (gamma, Sigma)"),
-                 Field("amlesac_min_sigma", kInit, &InitOptions::amlesac_min_sigma_px, &kAmlesacMinSigmaRange, "amlesac",
+                 Field("amlesac_min_sigma", kInit, &InitOptions::amlesac_min_sigma_px, &kAmlesacMinSigmaRange, Inits({kAmlesac}),
                        "floor of AMLESAC's Sigma eigenvalues, as a sigma"),
-                 Field("erode_max_iterations", kInit, &InitOptions::erode_max_iterations, &kErodeIterationsRange, "erode",
+                 Field("erode_max_iterations", kInit, &InitOptions::erode_max_iterations, &kErodeIterationsRange, Inits({kErode}),
                        "IRLS iterations of ERODE's pseudo-Huber minimisation")}) {
     t.push_back(Generic(d));
   }
   {
     auto d =
-        Field("refine", kRefine, &RefineOptions::strategy, nullptr, "all",
+        Field("refine", kRefine, &RefineOptions::strategy, nullptr, All(),
               "refinement: none, motion (motion only), ba (two-view BA), ba_noise (BA + the inlier noise), "
               "window (two-view BA, then a sliding-window BA over the tracks; vo only), window_noise (BA + "
               "noise, then the window with its inlier noise fitted)");
@@ -361,30 +380,29 @@ std::vector<OptionDescriptor> BuildTable() {
     t.push_back(d);
   }
   t.push_back(Named(
-      Field("refine_cost", kRefine, &RefineOptions::cost, nullptr, "motion ba window",
+      Field("refine_cost", kRefine, &RefineOptions::cost, nullptr, Strategies({kMotion, kBundle, kWindow}),
             "refinement cost: fitted (the initialiser's own noise model, the paper's) or squared (least "
             "squares on its inliers, the same refinement for every initialiser)"),
       "(%s)"));
   t.push_back(
       Named(BoolChoice(
                 "weights", {"none", "viso2"}, "viso2", [](const EO& o) { return o.init.viso2_weights; },
-                [](bool w, EO* o) { o->init.viso2_weights = o->refine.viso2_weights = w; }, "all",
+                [](bool w, EO* o) { o->init.viso2_weights = o->refine.viso2_weights = w; }, All(),
                 "feature weights in scoring and refinement: none, or viso2 (LIBVISO2's, eq. viso_weight)"),
             "+%s"));
   t.push_back(Named(
-      Field("classification", kRefine, &RefineOptions::classification, nullptr,
-            "motion ba ba_noise window window_noise",
+      Field("classification", kRefine, &RefineOptions::classification, nullptr, Strategies(kRefining),
             "inliers during refinement: paper (the initialiser's) or two_view (re-classified by the two-view "
             "residual under the refined motion, docs/refinement.md)"),
       ":%s"));
   t.push_back(Named(
-      Field("backend", kRefine, &RefineOptions::backend, nullptr, "motion ba ba_noise window window_noise",
+      Field("backend", kRefine, &RefineOptions::backend, nullptr, Strategies(kRefining),
             "refinement solver: gauss_newton (the dedicated Levenberg-Marquardt core, named so since its first "
             "version) or ceres (Ceres Solver, the reference; the "
             "same minimum)"),
       "@%s"));
   {
-    auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, &kNoiseDofRange, "ba_noise window_noise",
+    auto d = Field("noise_dof", kRefine, &RefineOptions::noise_dof, &kNoiseDofRange, Strategies({kBundleNoise, kWindowNoise}),
                    "degrees of freedom of the Student-t noise model (1: the paper's Cauchy; 0: fitted)");
     d.name_part = [](const EO& o, bool) {
       const double nu = o.refine.noise_dof;
@@ -407,28 +425,28 @@ std::vector<OptionDescriptor> BuildTable() {
   t.push_back(Named(
       BoolChoice(
           "noise_em", {"squarem", "plain"}, "squarem", [](const EO& o) { return o.refine.accelerate_noise; },
-          [](bool a, EO* o) { o->refine.accelerate_noise = a; }, "ba_noise",
+          [](bool a, EO* o) { o->refine.accelerate_noise = a; }, Strategies({kBundleNoise, kWindowNoise}),
           "the EM for the inlier covariance: squarem (accelerated) or plain (the reference); the same fixed "
           "point"),
       "(em=%s)"));
   for (auto d :
-       {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, &kRefineIterationsRange,
-              "motion ba ba_noise window window_noise",
+       {Field("refine_iterations", kRefine, &RefineOptions::max_iterations, &kRefineIterationsRange, Strategies(kRefining),
               "iterations per solve (ba_noise: per BA solve inside its EM)"),
-        Field("max_em_iterations", kRefine, &RefineOptions::max_em_iterations, &kMaxEmIterationsRange, "ba_noise window_noise",
+        Field("max_em_iterations", kRefine, &RefineOptions::max_em_iterations, &kMaxEmIterationsRange, Strategies({kBundleNoise, kWindowNoise}),
               "EM iterations of the inlier-noise fit at most; a fit that reaches the cap unconverged is a failed "
               "refinement"),
-        Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, &kMaxReclassificationsRange, "two_view",
+        Field("max_reclassifications", kRefine, &RefineOptions::max_reclassifications, &kMaxReclassificationsRange,
+              Needs(Strategies(kRefining), "classification", "two_view"),
               "rounds of the two-view re-classification, each refitting the inliers-only costs when the "
               "inliers changed (0: none, the initialiser's inliers are kept)"),
-        Field("window", kRefine, &RefineOptions::window_frames, &kWindowRange, "window window_noise",
+        Field("window", kRefine, &RefineOptions::window_frames, &kWindowRange, Strategies({kWindow, kWindowNoise}),
               "frames in the sliding window (the oldest is the gauge; 2: two-view BA)"),
-        Field("refine_tolerance", kRefine, &RefineOptions::tolerance, &kRefineToleranceRange,
-              "motion ba ba_noise window window_noise",
+        Field("refine_tolerance", kRefine, &RefineOptions::tolerance, &kRefineToleranceRange, Strategies(kRefining),
               "function, gradient and parameter tolerance of each solve (both back ends)"),
-        Field("autodiff", kRefine, &RefineOptions::autodiff, nullptr, "ceres",
+        Field("autodiff", kRefine, &RefineOptions::autodiff, nullptr, Needs(Strategies(kRefining), "backend", "ceres"),
               "automatic instead of analytic Jacobians (for comparison and benchmarks)"),
-        Field("motion_covariance", kRefine, &RefineOptions::estimate_covariance, nullptr, "motion ba ba_noise",
+        Field("motion_covariance", kRefine, &RefineOptions::estimate_covariance, nullptr,
+              Strategies({kMotion, kBundle, kBundleNoise}),
               "compute the refined motion's covariance (the JSON's refinement.motion_covariance)")}) {
     t.push_back(Generic(d));
   }
@@ -449,7 +467,55 @@ std::string OptionDescriptor::ValuesText(const char* separator) const {
   return s;
 }
 
-std::string OptionDescriptor::DefaultText() const { return FormatOptionValue(get(EstimatorOptions{})); }
+std::string OptionDescriptor::DefaultText() const { return FormatOptionValue(stored(EstimatorOptions{})); }
+
+std::string Applicability::Text() const {
+  if (IsAll()) return "all";
+  std::string s;
+  const auto add = [&s](const std::string& part) { s += (s.empty() ? "" : ", ") + part; };
+  if (!methods.empty()) add(InitSetText(methods));
+  if (strategies == kRefining) {
+    add("refine other than none");
+  } else if (!strategies.empty()) {
+    std::string names;
+    for (RefineStrategy r : strategies) names += (names.empty() ? "" : " ") + std::string(ToString(r));
+    add("refine " + names);
+  }
+  for (const auto& [option, value] : needs) add("with " + option + "=" + value);
+  for (const auto& [option, value] : or_when) s += (s.empty() ? "with " : ", or with ") + option + "=" + value;
+  return s;
+}
+
+namespace {
+bool Holds(const std::pair<std::string, std::string>& setting, const EstimatorOptions& o) {
+  const OptionDescriptor* d = FindOption(setting.first);
+  return d && FormatOptionValue(d->get(o)) == setting.second;
+}
+}  // namespace
+
+std::string WhyNotApplicable(const OptionDescriptor& d, const EstimatorOptions& o) {
+  const Applicability& a = d.applies;
+  for (const auto& setting : a.or_when)
+    if (Holds(setting, o)) return "";
+  const std::string prefix = d.name + ": applies to " + a.Text() + "; not ";
+  if (!a.methods.empty() && std::find(a.methods.begin(), a.methods.end(), o.init.method) == a.methods.end())
+    return prefix + "to init " + ToString(o.init.method);
+  if (!a.strategies.empty() &&
+      std::find(a.strategies.begin(), a.strategies.end(), o.refine.strategy) == a.strategies.end())
+    return prefix + "to refine " + ToString(o.refine.strategy);
+  for (const auto& setting : a.needs)
+    if (!Holds(setting, o))
+      return prefix + "with " + setting.first + "=" + FormatOptionValue(FindOption(setting.first)->get(o));
+  return "";
+}
+
+std::string CheckApplicability(const EstimatorOptions& options, const std::vector<std::string>& given) {
+  static const EstimatorOptions defaults;
+  for (const OptionDescriptor& d : EstimatorOptionTable())
+    if (std::find(given.begin(), given.end(), d.name) != given.end() && d.stored(options) != d.stored(defaults))
+      if (std::string why = WhyNotApplicable(d, options); !why.empty()) return why;
+  return "";
+}
 
 std::string OptionDescriptor::RangeText() const { return range ? range->TextWithNote() : ""; }
 

@@ -44,17 +44,37 @@ struct EnumNameTable<OptionType> {
 // A value of an option, by its type: kBool bool, kInt long long, kNumber double, kChoice std::string.
 using OptionValue = std::variant<bool, long long, double, std::string>;
 
+// Where an option has an effect, as typed sets: the initialisers and the refinement strategies it changes
+// (empty: every one), the values of other options it needs (confidence needs adaptive=true), and values of
+// other options that make it count whatever the sets say (threshold with sprt=true). The front ends refuse a
+// value other than the default that a user gives where the option has no effect (CheckApplicability); the help text, `noisevo options` and the
+// tests' choice of a configuration to read an option under are derived from it.
+struct Applicability {
+  std::vector<InitMethod> methods;
+  std::vector<RefineStrategy> strategies;
+  std::vector<std::pair<std::string, std::string>> needs;    // (option, value text): each must hold
+  std::vector<std::pair<std::string, std::string>> or_when;  // (option, value text): any one is enough
+
+  bool IsAll() const { return methods.empty() && strategies.empty() && needs.empty() && or_when.empty(); }
+  // "all", or e.g. "init ransac msac erode viso2, or with sprt=true"; "hypothesise-and-test" names the six
+  // sampling initialisers.
+  std::string Text() const;
+};
+
 struct OptionDescriptor {
   std::string name;  // snake_case; the flag is "--" + name with '-' for '_'
   OptionType type = OptionType::kBool;
   std::string units;       // "px", "m" or empty (a ranged row's are its range's)
   // kInt and kNumber: the values Check() accepts, the constant it tests (robust/initialise.h, refine/refine.h).
   const ValueRange* range = nullptr;
-  std::string applies_to;  // "all", or the methods / strategies it changes, e.g. "ransac msac acransac"
+  Applicability applies;
   std::string help;
   std::vector<std::string> values;  // kChoice: every allowed value
   std::string default_note;         // beside the default when it depends on another option
-  std::function<OptionValue(const EstimatorOptions&)> get;  // the effective value
+  // `get`: the effective value (residual_noise's auto resolved by InitOptions::EffectiveResidualNoise, the one
+  // place: what ran), for the JSON echoes and the names. `stored`: the value as set (auto unresolved), what a
+  // user gives back: the defaults `options` prints, results.csv's option columns, the applicability check.
+  std::function<OptionValue(const EstimatorOptions&)> get, stored;
   std::function<void(const OptionValue&, EstimatorOptions*)> set;
   // This option's part of a configuration name ("" for none), given the options and whether the user gave
   // it; prefix parts go before the method's name ("lo-msac"), the others after it, in table order.
@@ -67,12 +87,20 @@ struct OptionDescriptor {
 
   std::string Flag() const;                             // --name-with-dashes
   std::string ValuesText(const char* separator) const;  // kChoice: the values, joined
-  std::string DefaultText() const;                      // of EstimatorOptions{}
+  std::string DefaultText() const;                      // stored, of EstimatorOptions{}
   std::string RangeText() const;                        // "(0, 100] px (note)", "" without a range
 };
 
 const std::vector<OptionDescriptor>& EstimatorOptionTable();
 const OptionDescriptor* FindOption(std::string_view name);
+
+// Whether the option has an effect under `options` (its Applicability), and if not, why:
+// "confidence: applies with adaptive=true, not adaptive=false"; "" when it does.
+std::string WhyNotApplicable(const OptionDescriptor& d, const EstimatorOptions& options);
+// The front ends' applicability check: the first option of `given` (the user's) set to a value other than its
+// default where it has no effect, "" when there is none. The default given back is accepted anywhere (it
+// changes nothing, and `options --json` prints it); an option set by a protocol is not the user's.
+std::string CheckApplicability(const EstimatorOptions& options, const std::vector<std::string>& given);
 
 // Text into a value of the option's type: "" when it is one, else "name: 'text' is not ..." (whole numbers
 // in digits; numbers as strtod reads them, inf allowed, nan refused; bools true/false; choices by name).

@@ -180,14 +180,14 @@ void WhitenRows(const StereoRig& rig, const Eigen::Matrix3d& model_whitening, co
 // motion, or of one within 1e-7 of it (for its covariance); with fewer the motion is only a step of the fixed
 // point, for a re-classification to follow.
 SolverSummary Solve(std::vector<Row>& rows, const StereoRig& rig, const RefinementCost& model,
-                    const RefineOptions& o, Rigid3* motion, std::vector<Eigen::Vector3d>* points,
+                    const RefineOptions& o, bool propagated_motion, Rigid3* motion, std::vector<Eigen::Vector3d>* points,
                     BundleWorkspace* workspace, int propagation_rounds = kPropagationRounds) {
   const bool ceres_backend = o.backend == SolverBackend::kCeres;
   const auto motion_solve = [&](Rigid3* m) {
     return ceres_backend ? SolveMotionCeres(rows, rig, model, o, m)
                          : SolveMotionLevenbergMarquardt(rows, rig, model.whitening, model.loss, SettingsOf(o), m);
   };
-  if (o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated) {
+  if (propagated_motion) {
     const bool settle = propagation_rounds == kPropagationRounds;
     SolverSummary s;
     bool settled = false;
@@ -256,7 +256,8 @@ std::string RefineOptions::Check() const {
   if (!kMaxEmIterationsRange.Contains(max_em_iterations)) return kMaxEmIterationsRange.Message("max_em_iterations");
   if (!kWindowRange.Contains(window_frames)) return kWindowRange.Message("window");
   if (!kNoiseDofRange.Contains(noise_dof)) return kNoiseDofRange.Message("noise_dof");
-  if (autodiff && backend != SolverBackend::kCeres) return "backend: automatic differentiation needs the ceres back end";
+  // The option table's Applicability refuses it first, naming the strategies too; the library says the same.
+  if (autodiff && backend != SolverBackend::kCeres) return "autodiff: applies with backend=ceres; not with backend=gauss_newton";
   return "";
 }
 
@@ -272,11 +273,9 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   r.strategy = options.strategy;
   RefineOptions o = options;
   o.strategy = PairStrategy(options.strategy);  // a window's pairs are refined by two-view BA (+ noise)
-  if (o.residual_noise == ResidualNoise::kAuto)  // the initialiser's model
-    o.residual_noise = init.residual_noise;
   // Motion-only refinement under the propagated residual noise (its rounds, its first-order classification).
   const bool propagated_motion =
-      o.strategy == RefineStrategy::kMotion && o.residual_noise == ResidualNoise::kPropagated;
+      o.strategy == RefineStrategy::kMotion && init.residual_noise == ResidualNoise::kPropagated;
   r.curr_from_prev = init.curr_from_prev;
   r.noise_model = init.noise_model;
   r.inliers = init.inliers;
@@ -362,7 +361,7 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     // whitening round, because the re-classification changes the rows and the fixed point is sought on the
     // new set; it is settled on the final set below.
     first_pass_only = propagated_motion && two_view && model.inliers_only && o.max_reclassifications > 0;
-    summary = Solve(rows, rig, model, o, &motion, &points, &workspace, first_pass_only ? 1 : kPropagationRounds);
+    summary = Solve(rows, rig, model, o, propagated_motion, &motion, &points, &workspace, first_pass_only ? 1 : kPropagationRounds);
   }
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
@@ -373,14 +372,14 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
       const bool changed = inliers != r.inliers;
       r.inliers = std::move(inliers);
       if (!changed && first_pass_only && round == 0)  // the first pass's fixed point, on the same rows
-        summary = Solve(rows, rig, model, o, &motion, &points, &workspace);
+        summary = Solve(rows, rig, model, o, propagated_motion, &motion, &points, &workspace);
       if (!changed || !model.inliers_only || r.inliers.size() < 4) break;
       rows = SelectRows(matches, prepared, &r.inliers, o.viso2_weights);
       r.rows.clear();
       for (const Row& row : rows) r.rows.push_back(row.input_row);
       points.clear();
       ++r.reclassifications;
-      summary = Solve(rows, rig, model, o, &motion, &points, &workspace);
+      summary = Solve(rows, rig, model, o, propagated_motion, &motion, &points, &workspace);
       if (!summary.usable) break;
     }
   }

@@ -72,6 +72,10 @@ struct EnumNameTable<Classification> {
   static constexpr std::pair<Classification, const char*> kNames[] = {{Classification::kPaper, "paper"},
                                                                       {Classification::kTwoView, "two_view"}};
 };
+// Motion only, beyond the paper, under the residual's propagated noise model (robust/residual_noise.h): each
+// row's residual is whitened by its covariance propagated from both frames, evaluated at the current motion, and
+// the solve is repeated with the whitening re-evaluated at its result until the motion stops moving (at most
+// this many solves). BA and BA + noise model the frame k-1 point themselves: there the model changes nothing.
 constexpr int kPropagationRounds = 4;
 
 // Which cost refines an initialiser's result:
@@ -131,12 +135,6 @@ struct RefineOptions {
   // converging is a failed pair. An option (max_em_iterations); the fuzz harness lowers it, so that its inputs
   // reach every branch at 10^6 executions.
   int max_em_iterations = 1000;
-  // Motion only, beyond the paper: the residual's propagated noise model (robust/residual_noise.h). Each row's
-  // residual is whitened by its covariance propagated from both frames, evaluated at the current motion: the
-  // solve is repeated with the whitening re-evaluated at its result until the motion stops moving (at most
-  // kPropagationRounds solves). BA and BA + noise model the frame k-1 point themselves: there it changes nothing.
-  // kAuto (the default): the model the initialiser scored (InitReport::residual_noise).
-  ResidualNoise residual_noise = ResidualNoise::kAuto;
   // kWindow, kWindowNoise: the frames in the sliding window (the oldest is the gauge; K = 2 is two-view BA).
   int window_frames = 5;
 
@@ -191,8 +189,10 @@ SolverSettings SettingsOf(const RefineOptions& options);
 // CostFor, or least squares on the inliers for kSquared and for MSAC under the two-view classification.
 RefinementCost RefinementCostOf(const FittedNoiseModel& model, const RefineOptions& options);
 
-// The cost comes from init.noise_model alone (no method name, no InitOptions). The second form takes the rows
-// as Initialise prepared them, so the pipeline triangulates each row once.
+// The cost comes from init.noise_model alone (no method name, no InitOptions), and the residual's noise model
+// from init.residual_noise (the model the initialiser scored: one setting, InitOptions::residual_noise, with
+// auto resolved once, by InitOptions::EffectiveResidualNoise). The second form takes the rows as Initialise
+// prepared them, so the pipeline triangulates each row once.
 RefineReport Refine(const std::vector<StereoMatch>& matches, const StereoRig& rig, const InitReport& init,
                     const RefineOptions& options);
 RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatches& prepared,

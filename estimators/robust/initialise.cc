@@ -218,14 +218,17 @@ std::string InitOptions::Check() const {
   if (outside(kSigmaMaxRange, magsac_sigma_max_px)) return kSigmaMaxRange.Message("sigma_max");
   if (outside(kMagsacIrlsIterationsRange, magsac_irls_iterations))
     return kMagsacIrlsIterationsRange.Message("magsac_irls_iterations");
-  // Applicability: an option that the method (or another option) makes meaningless is refused, never ignored.
-  const bool sampled = method != InitMethod::kErode && method != InitMethod::kViso2;  // hypothesise-and-test
+  // Combinations the library would run undefined, refused with the option table's words (robust/init_method.h's
+  // sets; the table's Applicability, checked by every front end first, refuses every option given where it has
+  // no effect).
   const InitOptions defaults;
-  if (!sampled && adaptive)
-    return std::string("adaptive: applies to the hypothesise-and-test scorers, not ") + ToString(method);
-  if (!sampled && solver != defaults.solver)
-    return std::string("solver: applies to the hypothesise-and-test scorers, not ") + ToString(method) +
-           (method == InitMethod::kViso2 ? " (its own 3-point Gauss-Newton)" : "");
+  const bool sampled = IsOneOf(method, kSamplingMethods);
+  if (!sampled && adaptive) return NotForMethod("adaptive", kSamplingMethods, method);
+  if (!sampled && solver != defaults.solver) return NotForMethod("solver", kSamplingMethods, method);
+  if (!sampled && sprt) return NotForMethod("sprt", kSamplingMethods, method);
+  if (!sampled && sampling != defaults.sampling) return NotForMethod("sampling", kSamplingMethods, method);
+  if (local_optimisation && !IsOneOf(method, kLocalOptimisationMethods))
+    return NotForMethod("lo", kLocalOptimisationMethods, method);
   // ERODE draws no samples: its iterations are its optimiser's (the report's `iterations` too), so --iterations
   // sets them, as erode_max_iterations does; given both, they must not disagree.
   if (method == InitMethod::kErode && iterations && erode_max_iterations != defaults.erode_max_iterations &&
@@ -233,22 +236,11 @@ std::string InitOptions::Check() const {
     return "iterations: with erode it is the optimiser's cap, as erode_max_iterations; give one of them";
   if (method == InitMethod::kErode && iterations && outside(kErodeIterationsRange, *iterations))
     return "iterations: with erode (the optimiser's cap) must be in " + kErodeIterationsRange.Text();
-  if (!adaptive && stopping != defaults.stopping)
-    return "stopping: applies with adaptive (the adaptive rule), which is off";
-  if (!adaptive && confidence != defaults.confidence)
-    return "confidence: applies with adaptive (the adaptive termination's p), which is off";
-  if ((sprt || sampling != Sampling::kUniform) && (method == InitMethod::kErode || method == InitMethod::kViso2))
-    return std::string(sprt ? "sprt" : "sampling") + ": sprt and prosac apply to the hypothesise-and-test scorers, not " +
-           ToString(method);
   if (residual_noise == ResidualNoise::kPropagated && (method == InitMethod::kErode || method == InitMethod::kViso2))
     return std::string("residual_noise: propagated applies to the hypothesise-and-test scorers, not ") +
            ToString(method);
   if (motion_prior && !(motion_prior->translation.allFinite() && motion_prior->rotation.coeffs().allFinite()))
     return "motion_prior: must be finite";
-  if (local_optimisation && method != InitMethod::kRansac && method != InitMethod::kMsac &&
-      method != InitMethod::kAcRansac)
-    return std::string("lo: local optimisation applies to the threshold scorers ransac, msac and acransac, not ") +
-           ToString(method);
   return "";
 }
 

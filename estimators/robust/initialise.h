@@ -43,12 +43,15 @@ constexpr double kMaxThresholdPx = 100.0;
 constexpr double kMaxMagsacSigmaPx = 30.0;
 constexpr ValueRange kThresholdRange{0, kMaxThresholdPx, true, false, "px"};
 constexpr ValueRange kSigmaMaxRange{0, kMaxMagsacSigmaPx, true, false, "px"};
-constexpr ValueRange kAmlesacMinSigmaRange{0, kMaxThresholdPx, true, false, "px"};
 // MLESAC's sigma: past 10 px its Gaussian explains outliers too (measured on kitti_like at 30% outliers: the same
 // motion up to 20 px, 4 cm off at 30 px). ERODE's pseudo-Huber b: below 0.01 px b^2 underflows the IRLS weights, and
 // past 5 px the cost is least squares over the outliers' residuals (at 30% outliers: 2 cm off at b = 1, 5 cm at
 // 5 px, 8 cm at 10 px, a wrong motion reported as a success).
 constexpr ValueRange kMlesacSigmaRange{0, 10.0, true, false, "px"};
+// AMLESAC's floor of its Sigma's eigenvalues, as a sigma: MLESAC's sigma's range, for the same reason (it was
+// 100 px, and a floor of 100 px put the motion 0.34 m off, reported as a success: found once the property test
+// read the option under AMLESAC, where it applies, instead of MSAC, which ignored it).
+constexpr ValueRange kAmlesacMinSigmaRange = kMlesacSigmaRange;
 constexpr ValueRange kErodeBRange{0.01, 5.0, false, false, "px"};
 // The nearest depth of the outlier volume (m): D = f B / min_depth px, a finite positive number of px.
 constexpr ValueRange kMinDepthRange{0.01, 1000.0, false, false, "m"};

@@ -1,5 +1,7 @@
 #include "sim/eval/noise_fit.h"
 
+#include "sim/eval/statistics.h"
+
 #include <ceres/ceres.h>
 
 #include <algorithm>
@@ -10,15 +12,6 @@
 
 namespace noisevo::eval {
 namespace {
-
-double MedianOf(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(m), v.end());
-  double x = v[m];
-  if (v.size() % 2 == 0) x = 0.5 * (x + *std::max_element(v.begin(), v.begin() + static_cast<long>(m)));
-  return x;
-}
 
 // The q-quantile of sorted values, linear between order statistics.
 double Quantile(const std::vector<double>& sorted, double q) {
@@ -132,7 +125,7 @@ DifferenceStatistics MeasureDifferences(const std::vector<double>& d, double cut
   std::vector<double> plausible;
   for (double x : d)
     if (std::abs(x) < cut_px) plausible.push_back(x);
-  s.median = MedianOf(plausible);
+  s.median = plausible.empty() ? 0.0 : Median(plausible);  // 0: no centre to measure about (core 0)
   std::vector<double> dev;
   for (double x : d)
     if (std::abs(x - s.median) < cut_px) dev.push_back(std::abs(x - s.median));

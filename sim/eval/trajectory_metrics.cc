@@ -62,4 +62,17 @@ TrajectoryErrors CompareTrajectories(const std::vector<Rigid3>& gt, const std::v
   return r;
 }
 
+PairErrors ErrorsAgainstTruth(const std::vector<Rigid3>& world_from_cam_truth,
+                              const std::vector<Rigid3>& curr_from_prev) {
+  PairErrors e;
+  for (size_t k = 1; k < world_from_cam_truth.size() && k <= curr_from_prev.size(); ++k) {
+    const Rigid3 true_motion = world_from_cam_truth[k].Inverse() * world_from_cam_truth[k - 1];
+    const Rigid3& estimate = curr_from_prev[k - 1];
+    e.trans_mm.push_back(1000 * TranslationDistance(estimate, true_motion));
+    e.rot_deg.push_back(RotationDistance(estimate, true_motion) * 180.0 / M_PI);
+    e.step_ratio.push_back(estimate.translation.norm() / true_motion.translation.norm());
+  }
+  return e;
+}
+
 }  // namespace noisevo::eval

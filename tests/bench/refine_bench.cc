@@ -179,7 +179,7 @@ BENCHMARK_CAPTURE(BM_RefineSize, ba_ceres, RefineStrategy::kBundle, kCeres)
 void BM_Pipeline(benchmark::State& state, RefineStrategy strategy) {
   const RefineData& d = TheRefineData();
   VoConfig config;
-  config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kIsotropic;  // unless named
+  config.init.residual_noise = ResidualNoise::kIsotropic;  // unless named
   config.refine.strategy = strategy;
   for (auto _ : state) benchmark::DoNotOptimize(EstimatePair(d.pair.matches, d.scenario.rig, config, 1));
 }
@@ -217,7 +217,7 @@ void TimePipeline(benchmark::State& state, VoConfig config, const sim::Simulated
 void BM_PipelineAdaptive(benchmark::State& state, bool paper, bool sprt = false) {
   const RefineData& d = TheRefineData();
   VoConfig config;
-  config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kIsotropic;  // unless named
+  config.init.residual_noise = ResidualNoise::kIsotropic;  // unless named
   config.init.sprt = sprt;
   if (paper) config.refine.classification = Classification::kPaper;
   TimePipeline(state, config, d.pair, d.scenario.rig, 1, nullptr);
@@ -247,9 +247,9 @@ void BM_PipelineAdaptiveLo(benchmark::State& state, bool propagated, bool lo = t
   }();
   const auto& [scenario, prior, pair] = data;
   VoConfig config;
-  config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kIsotropic;  // unless named
+  config.init.residual_noise = ResidualNoise::kIsotropic;  // unless named
   config.init.local_optimisation = lo;
-  if (propagated) config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kPropagated;
+  if (propagated) config.init.residual_noise = ResidualNoise::kPropagated;
   TimePipeline(state, config, pair, scenario.rig, 2, &prior, confidence);
 }
 BENCHMARK_CAPTURE(BM_PipelineAdaptiveLo, isotropic, false)
@@ -291,7 +291,7 @@ const WindowBenchData& TheWindowBenchData() {
     d.scenario.tracks.enabled = true;
     const sim::SequenceSimulator simulator(d.scenario);
     VoConfig config;
-    config.init.residual_noise = config.refine.residual_noise = ResidualNoise::kIsotropic;  // unless named
+    config.init.residual_noise = ResidualNoise::kIsotropic;  // unless named
     config.refine.strategy = RefineStrategy::kBundle;
     d.matches.resize(simulator.num_frames());
     for (int k = 1; k < simulator.num_frames(); ++k) {

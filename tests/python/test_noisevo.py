@@ -158,3 +158,37 @@ def test_tracks_share_a_frames_measurement_between_consecutive_pairs():
     assert len(shared) > 300
     assert all(np.array_equal(p, c) for p, c in shared)
     assert np.all(noisevo.simulate({"trajectory": {"frames": 8}}, frame=3)["track"] == -1)
+
+
+def test_the_library_numbers_bound_for_the_scripts():
+    """two_view_residuals, pair_errors and describe are the library's own (the scripts compute none of them again):
+    exact rows under the true motion have residual 0 and their true point; a trajectory against itself has error 0, and
+    one shifted by 10 mm a pair has 10 mm; describe has numpy's median and the Student-t CI."""
+    import scipy.stats
+    p = noisevo.simulate({"noise": {"sigma_px": 0}, "outliers": {"rate": 0}}, frame=1)
+    X = np.eye(4)
+    X[:3, :3], X[:3, 3] = p["R"], p["t"]
+    r = noisevo.two_view_residuals(p["clean"], p["rig"], X)
+    assert r["ok"].all() and np.abs(r["residual"]).max() < 1e-6
+    assert np.abs(r["point"] - p["point_prev"]).max() < 1e-6 * np.abs(p["point_prev"]).max()
+    with pytest.raises(ValueError, match="curr_from_prev: not a finite rigid transform"):
+        noisevo.two_view_residuals(p["clean"], p["rig"], 2 * X)
+    poses = []
+    for k in range(5):
+        T = np.eye(4)
+        T[:3, 3] = [0, 0, 1.0 * k]
+        poses.append(T)
+    same = noisevo.pair_errors(poses, poses)
+    assert same["trans_mm"].tolist() == [0] * 4 and same["rot_deg"].tolist() == [0] * 4
+    shifted = [T.copy() for T in poses]
+    for k, T in enumerate(shifted):
+        T[0, 3] = 0.01 * k  # each pair steps 10 mm sideways too
+    e = noisevo.pair_errors(poses, shifted)
+    assert np.allclose(e["trans_mm"], 10) and np.allclose(e["step_ratio"], np.hypot(1, 0.01))
+    x = np.array([3.0, 1.0, 4.0, 1.5])
+    d = noisevo.describe(x)
+    assert d["n"] == 4 and d["median"] == np.median(x) and d["mean"] == pytest.approx(x.mean())
+    assert d["ci95"] == pytest.approx(scipy.stats.t.ppf(0.975, 3) * x.std(ddof=1) / 2, rel=1e-12)
+    one = noisevo.describe(np.array([2.0]))
+    assert one["median"] == 2.0 and one["sd"] is None and one["ci95"] is None
+    assert noisevo.describe(np.array([]))["median"] is None

@@ -15,12 +15,24 @@ import numpy as np
 import pytest
 
 import noisevo
+from applicability import as_flags, needs_a_sequence, where_it_applies
 
 BIN = os.environ.get("NOISEVO_BIN", "noisevo")
-# The initialiser (and refinement) under which an option is read; the others run with MSAC.
-APPLIES = {"--sigma": ["--init", "mlesac"], "--min-depth": ["--init", "acransac"], "--sigma-max": ["--init", "magsacpp"],
-           "--erode-b": ["--init", "erode"], "--acransac-max-threshold": ["--init", "acransac"],
-           "--noise-dof": ["--refine", "ba_noise"], "--confidence": ["--adaptive"]}
+TABLE = {o["flag"]: o for o in json.loads(subprocess.run([BIN, "options", "--json"], capture_output=True, text=True,
+                                                          check=True).stdout)}
+
+
+def command(flag, calib, matches):
+    """The command that reads an option: estimate on the pair, or vo on its sequence for a window's option."""
+    if flag in TABLE and needs_a_sequence(TABLE[flag]):
+        folder = os.path.dirname(calib)
+        return [BIN, "vo", "--sequence", folder, "--out", os.path.join(folder, "vo_poses.txt")]
+    return [BIN, "estimate", "--calib", str(calib), "--matches", str(matches)]
+
+
+def applies(flag):
+    """The flags under which an option is read (its applicability in the table); MSAC and motion otherwise."""
+    return as_flags({k: v for k, v in where_it_applies(TABLE[flag]).items() if "--" + k != flag}) if flag in TABLE else []
 VALUES = ["0", "-1", "1e-300", "0.5", "1", "2", "8", "30", "31", "100", "101", "1e6", "1e308", "nan", "inf", "-inf",
           "abc", "1e3", "2147483648", "1.5"]
 # A correct answer on the test pair (sigma = 0.5 px, 30% outliers, 1000 rows): within 5 cm and 0.5 deg of the truth
@@ -59,8 +71,10 @@ def rotation_deg(R):
 def test_a_cli_value_is_answered_correctly_or_refused_naming_the_option(pair, option):
     calib, matches, truth = pair
     for value in VALUES:
-        args = [BIN, "estimate", "--calib", str(calib), "--matches", str(matches), "--iterations", "300"]
-        args += APPLIES.get(option, []) + [option + "=" + value]
+        args = command(option, calib, matches)
+        if option not in ("--iterations", "--erode-max-iterations"):  # ERODE's cap: one of the two, not both
+            args += ["--iterations", "300"]
+        args += applies(option) + [option + "=" + value]
         r = subprocess.run(args, capture_output=True, text=True, timeout=120)
         where = "%s=%s: exit %d, stderr %r" % (option, value, r.returncode, r.stderr[:300])
         assert r.returncode in (0, 2), where
@@ -68,7 +82,12 @@ def test_a_cli_value_is_answered_correctly_or_refused_naming_the_option(pair, op
             lines = r.stderr.strip().split("\n")
             assert len(lines) == 1 and option.lstrip("-").split("-")[0] in lines[0].replace("_", "-"), where
             continue
-        d = json.loads(r.stdout)
+        if args[1] == "vo":  # the sequence's first pair, from the poses it wrote
+            T = [np.vstack([np.array([float(x) for x in l.split()]).reshape(3, 4), [0, 0, 0, 1]])
+                 for l in open(args[5]) if l.strip()]
+            d = {"success": True, "R": (np.linalg.inv(T[1]) @ T[0])[:3, :3], "t": (np.linalg.inv(T[1]) @ T[0])[:3, 3]}
+        else:
+            d = json.loads(r.stdout)
         if not d["success"]:
             assert d["failure"], where
             continue
@@ -83,8 +102,6 @@ def test_a_cli_value_is_answered_correctly_or_refused_naming_the_option(pair, op
 KEYWORDS = {"threshold": "threshold", "iterations": "iterations", "seed": "seed", "sigma": "sigma",
             "min_depth": "min_depth", "confidence": "confidence", "sigma_max": "sigma_max", "erode_b": "erode_b",
             "noise_dof": "noise_dof", "acransac_max_threshold": "acransac_max_threshold"}
-PY_INIT = {"sigma": "mlesac", "min_depth": "acransac", "sigma_max": "magsacpp", "erode_b": "erode",
-           "acransac_max_threshold": "acransac"}
 PY_VALUES = [0, -1, 1e-300, 0.5, 2, 31, 101, 1e6, 1e308, float("nan"), float("inf"), -float("inf"), "abc", True,
              None, [1], 2**31, 2**64, 1.5, np.float64(2.0), np.int64(300)]
 
@@ -93,11 +110,9 @@ PY_VALUES = [0, -1, 1e-300, 0.5, 2, 31, 101, 1e6, 1e308, float("nan"), float("in
 def test_a_python_value_is_answered_correctly_or_refused_naming_the_keyword(keyword):
     p = noisevo.simulate({"trajectory": {"frames": 3}, "seed": 4}, frame=1)
     for value in PY_VALUES:
-        kw = {"init": PY_INIT.get(keyword, "msac"), "iterations": 300, keyword: value}
-        if keyword == "noise_dof":
-            kw["refine"] = "ba_noise"
-        if keyword == "confidence":
-            kw["adaptive"] = True
+        flag = "--" + keyword.replace("_", "-")
+        kw = {"init": "msac", "iterations": 300, **(where_it_applies(TABLE[flag]) if flag in TABLE else {}),
+              keyword: value}
         where = "%s=%r" % (keyword, value)
         try:
             d = noisevo.estimate(p["matches"], p["rig"], **kw)
@@ -136,10 +151,10 @@ def test_each_range_of_the_table_is_the_one_the_command_line_keeps(pair, flag, k
             value = int(value)
             if accepted and value > 1000:
                 continue  # a million hypotheses or iterations: accepted by the same Check, too slow to run here
-        args = [BIN, "estimate", "--calib", str(calib), "--matches", str(matches), "--iterations", "100"]
-        if flag == "--iterations":
+        args = command(flag, calib, matches) + ["--iterations", "100"]
+        if flag in ("--iterations", "--erode-max-iterations"):  # ERODE's cap: one of the two, not both
             args = args[:-2]
-        args += APPLIES.get(flag, []) + [flag + "=" + repr(value)]
+        args += applies(flag) + [flag + "=" + repr(value)]
         r = subprocess.run(args, capture_output=True, text=True, timeout=120)
         where = "%s=%r: exit %d, %s" % (flag, value, r.returncode, r.stderr.strip())
         if accepted:

@@ -12,15 +12,15 @@ import numpy as np
 import pytest
 
 import noisevo
+from applicability import as_flags, needs_a_sequence, where_it_applies
 
 BIN = os.environ.get("NOISEVO_BIN", "noisevo")
 SRC = os.environ.get("NOISEVO_SOURCE", ".")
 
-# A value other than the default for each option, and what else it needs (autodiff needs the ceres back end).
-# Unlisted numbers are doubled, unlisted ints doubled, bools flipped, choices the first other value.
+# A value other than the default for each option; it is set where it has an effect (its applicability in the table,
+# tests/python/applicability.py). Unlisted numbers are doubled, unlisted ints doubled, bools flipped, choices the
+# first other value.
 OTHER = {"confidence": 0.99, "acransac_max_threshold": 10.0, "iterations": 300, "init": "ransac", "refine": "ba"}
-# An option that applies only with another (docs/command-line.md#ranges) is set with it.
-NEEDS = {"autodiff": {"backend": "ceres"}, "stopping": {"adaptive": True}, "confidence": {"adaptive": True}}
 SKIP_VALUE = {"sampling"}  # prosac needs a descriptor distance per row: tests/prosac_sprt_test.cc
 
 
@@ -61,6 +61,8 @@ def test_the_table_is_whole_and_python_sees_the_same(table):
     assert noisevo.options() == table
     for o in table:
         assert o["flag"] == "--" + o["name"].replace("_", "-") and o["help"] and o["applies_to"]
+        assert set(o["applies"]) == {"init", "refine", "needs", "or_when"}
+        assert (o["applies_to"] == "all") == (not any(o["applies"].values())), o["name"]
         assert o["type"] in ("bool", "int", "number", "choice")
         assert (o["type"] == "choice") == bool(o["values"])
         if o["type"] == "choice":
@@ -106,17 +108,23 @@ def test_a_value_reads_back_the_same_through_every_front_end(table, pair, tmp_pa
     echo = json.loads(base.stdout)["options"]
     assert set(echo) == {o["name"] for o in table}
     sweep_items = []
+    sequence = os.path.dirname(calib)
     for o in table:
         if o["name"] in SKIP_VALUE:
             continue
         v = other_value(o)
-        extra = dict(NEEDS.get(o["name"], {}))
+        extra = {k: x for k, x in where_it_applies(o).items() if k != o["name"]}
         if o["name"] != "iterations":
             extra.setdefault("iterations", 200)
-        cli = ["estimate", "--calib", str(calib), "--matches", str(matches), "%s=%s" % (o["flag"], as_text(v))]
-        for k, x in extra.items():
-            cli += ["--%s=%s" % (k.replace("_", "-"), as_text(x))]
-        r = run(*cli, check=False)
+        if needs_a_sequence(o):  # a window's option: read back through vo's report
+            report = tmp_path / ("%s.json" % o["name"])
+            r = run("vo", "--sequence", sequence, "--out", str(tmp_path / "vo.txt"), "--report", str(report),
+                    "%s=%s" % (o["flag"], as_text(v)), *as_flags(extra), check=False)
+            assert r.returncode == 0, (o["name"], r.stderr)
+            assert json.load(open(report))["options"][o["name"]] == v, o["name"]
+            continue
+        r = run("estimate", "--calib", str(calib), "--matches", str(matches), "%s=%s" % (o["flag"], as_text(v)),
+                *as_flags(extra), check=False)
         assert r.returncode == 0, (o["name"], r.stderr)
         got = json.loads(r.stdout)["options"][o["name"]]
         assert got == v, (o["name"], got, v)
@@ -151,8 +159,11 @@ def test_a_value_given_twice_or_of_the_wrong_type_is_refused_naming_it(pair):
     p = noisevo.simulate({"trajectory": {"frames": 3}, "scene": {"points_per_pair": 300}}, frame=1)
     with pytest.raises(TypeError, match="mlesac_em_iterations"):
         noisevo.estimate(p["matches"], p["rig"], mlesac_em_iterations=2.5)
-    with pytest.raises(ValueError, match="--autodiff: automatic differentiation needs the ceres back end|backend"):
+    with pytest.raises(ValueError, match="--autodiff: applies to refine other than none, with backend=ceres; not with "
+                                         "backend=gauss_newton"):
         noisevo.estimate(p["matches"], p["rig"], autodiff=True)
+    with pytest.raises(ValueError, match="--sigma: applies to init mlesac amlesac; not to init msac"):
+        noisevo.estimate(p["matches"], p["rig"], sigma=2.0)
 
 
 def test_max_reclassifications_bounds_the_two_view_rounds():

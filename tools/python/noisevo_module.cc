@@ -13,7 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "estimators/geometry/two_view_point.h"
 #include "sim/eval/pair_metrics.h"
+#include "sim/eval/statistics.h"
+#include "sim/eval/trajectory_metrics.h"
 #include "sim/simulator.h"
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
@@ -281,7 +284,96 @@ py::tuple Sweep(const std::string& path, const std::string& out, const py::objec
                         pandas.attr("read_csv")((fs::path(out) / "summary.csv").string()));
 }
 
-// The option table, as `noisevo options --json` prints it: a list of dicts.
+// An N x 6 array of rows (ul_prev, ur_prev, v_prev, ul, ur, v) as matches; `name` says which argument it is.
+std::vector<StereoMatch> RowsOf(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
+                                const char* name) {
+  if (a.ndim() != 2 || a.shape(1) != 6)
+    throw io::InputError(std::string(name) + ": expected an N x 6 array (ul_prev, ur_prev, v_prev, ul, ur, v)");
+  std::vector<StereoMatch> rows(a.shape(0));
+  const double* p = a.data();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    rows[i].prev = Eigen::Vector3d(p[6 * i], p[6 * i + 1], p[6 * i + 2]);
+    rows[i].curr = Eigen::Vector3d(p[6 * i + 3], p[6 * i + 4], p[6 * i + 5]);
+  }
+  return rows;
+}
+
+// A 4 x 4 (or 3 x 4) rigid transform.
+Rigid3 TransformOf(const py::handle& h, const std::string& name) {
+  const auto a = py::cast<py::array_t<double, py::array::c_style | py::array::forcecast>>(h);
+  if (a.ndim() != 2 || a.shape(1) != 4 || (a.shape(0) != 3 && a.shape(0) != 4))
+    throw io::InputError(name + ": expected a 4 x 4 (or 3 x 4) transform");
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = a.at(r, c);
+    t(r) = a.at(r, 3);
+  }
+  if (!R.allFinite() || !t.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      R.determinant() < 0)
+    throw io::InputError(name + ": not a finite rigid transform (R must be a rotation)");
+  return Rigid3(Eigen::Quaterniond(R).normalized(), t);
+}
+
+// Each row's two-view point and residual under one motion (geometry/two_view_point.h: the structure half of
+// two-view BA, the one implementation; plot.py's border figures and tools/real_study.py read it).
+py::dict TwoViewResiduals(const py::array_t<double, py::array::c_style | py::array::forcecast>& matches,
+                          const py::dict& rig_dict, const py::object& curr_from_prev) {
+  const std::vector<StereoMatch> rows = RowsOf(matches, "matches");
+  const StereoRig rig = RigOf(rig_dict);
+  const Rigid3 motion = TransformOf(curr_from_prev, "curr_from_prev");
+  const py::ssize_t n = static_cast<py::ssize_t>(rows.size());
+  py::array_t<double> point({n, py::ssize_t{3}}), residual({n, py::ssize_t{6}});
+  py::array_t<bool> ok(n);
+  {
+    auto P = point.mutable_unchecked<2>();
+    auto E = residual.mutable_unchecked<2>();
+    auto K = ok.mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const TwoViewPoint p = RefinePointTwoView(rig, motion, rows[i]);
+      K(i) = p.ok;
+      for (int c = 0; c < 3; ++c) P(i, c) = p.ok ? p.point(c) : NAN;
+      for (int c = 0; c < 6; ++c) E(i, c) = p.ok ? p.residual(c) : NAN;
+    }
+  }
+  py::dict out;
+  out["point"] = point;
+  out["residual"] = residual;
+  out["ok"] = ok;
+  return out;
+}
+
+// Per-pair errors against a ground truth (eval::ErrorsAgainstTruth, what `vo` reports): world_from_cam poses.
+py::dict PairErrorsOf(const py::sequence& truth, const py::sequence& estimate) {
+  std::vector<Rigid3> gt, est;
+  for (size_t k = 0; k < truth.size(); ++k) gt.push_back(TransformOf(truth[k], "truth[" + std::to_string(k) + "]"));
+  for (size_t k = 0; k < estimate.size(); ++k)
+    est.push_back(TransformOf(estimate[k], "estimate[" + std::to_string(k) + "]"));
+  std::vector<Rigid3> motions;
+  for (size_t k = 1; k < est.size(); ++k) motions.push_back(est[k].Inverse() * est[k - 1]);
+  const eval::PairErrors e = eval::ErrorsAgainstTruth(gt, motions);
+  py::dict out;
+  out["trans_mm"] = py::array_t<double>(static_cast<py::ssize_t>(e.trans_mm.size()), e.trans_mm.data());
+  out["rot_deg"] = py::array_t<double>(static_cast<py::ssize_t>(e.rot_deg.size()), e.rot_deg.data());
+  out["step_ratio"] = py::array_t<double>(static_cast<py::ssize_t>(e.step_ratio.size()), e.step_ratio.data());
+  return out;
+}
+
+// eval::Describe: n, mean, median, rmse, sd and the Student-t 95% CI half-width (None where undefined).
+py::dict DescribeOf(const py::array_t<double, py::array::c_style | py::array::forcecast>& values) {
+  if (values.ndim() != 1) throw io::InputError("values: expected a 1-D array");
+  const eval::SampleStats st = eval::Describe(std::vector<double>(values.data(), values.data() + values.shape(0)));
+  const auto number = [](double x) { return std::isnan(x) ? py::object(py::none()) : py::object(py::float_(x)); };
+  py::dict out;
+  out["n"] = st.n;
+  out["mean"] = number(st.n ? st.mean : NAN);
+  out["median"] = number(st.n ? st.median : NAN);
+  out["rmse"] = number(st.n ? st.rmse : NAN);
+  out["sd"] = number(st.sd);
+  out["ci95"] = number(st.ci);
+  return out;
+}
+
 // The options a configuration name shows, as estimate()'s keywords (ParseConfigurationName: the one parser).
 py::dict ParseConfiguration(const std::string& name) {
   EstimatorOptions o;
@@ -329,12 +421,24 @@ PYBIND11_MODULE(_noisevo, m) {
         "Initialise and refine one pair: matches N x 6, rig a dict (f, cx, cy, baseline, width, height), keyword "
         "options those of `noisevo estimate` (init, refine, threshold, seed, ...). Returns the CLI's JSON as a dict.");
   m.def("options", &Options,
-        "Every estimator option (name, flag, type, default, values, applies_to, units, help): the keywords of "
+        "Every estimator option (name, flag, type, default, values, applies_to and applies, units, help): the keywords of "
         "estimate(), the keys of a sweep configuration, the flags of `noisevo estimate` and `noisevo vo`.");
   m.def("parse_configuration", &ParseConfiguration, py::arg("name"),
         "The options a configuration name shows (as results.csv and the twin name them, e.g. "
         "'lo-msac(T=2)+propagated~adaptive/ba+viso2'), as estimate()'s keywords: estimate(M, rig, "
         "**parse_configuration(name)) runs that configuration. A name without +propagated is the isotropic model.");
+  m.def("two_view_residuals", &TwoViewResiduals, py::arg("matches"), py::arg("rig"), py::arg("curr_from_prev"),
+        "Each row's two-view point (in frame k-1) and its 6 residuals (prev uL, uR, v, then curr; measured minus "
+        "projected) under a known motion (4 x 4): the structure half of two-view BA, as the library computes it. "
+        "Returns {point: N x 3, residual: N x 6, ok: N} (a row without a point, e.g. a non-positive disparity, "
+        "has ok False and NaN).");
+  m.def("pair_errors", &PairErrorsOf, py::arg("truth"), py::arg("estimate"),
+        "Per-pair errors of an estimated trajectory against a ground truth (sequences of 4 x 4 world_from_cam "
+        "poses), as `noisevo vo` reports them: {trans_mm, rot_deg, step_ratio}, one value per pair.");
+  m.def("describe", &DescribeOf, py::arg("values"),
+        "n, mean, median (mean of the two middle values for an even count), rmse, sd and ci95 (the half-width of "
+        "the mean's 95% CI by Student's t: the convention for means over trials) of a sample, as summary.csv "
+        "computes them.");
   m.def("sweep", &Sweep, py::arg("path"), py::arg("out"), py::arg("threads") = 1,
         "Run (or resume) a sweep file into `out`; returns (results, summary) as pandas DataFrames.");
 }

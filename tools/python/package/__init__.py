@@ -3,5 +3,6 @@
 simulate(), estimate(), sweep(), options() and parse_configuration() come from the compiled extension (the command line's own code); testing holds
 the known-answer checks for any estimator (docs/python.md).
 """
-from ._noisevo import estimate, options, parse_configuration, simulate, sweep  # noqa: F401
+from ._noisevo import (describe, estimate, options, pair_errors, parse_configuration, simulate, sweep,  # noqa: F401
+                       two_view_residuals)
 from . import testing  # noqa: F401

@@ -1,10 +1,19 @@
-#include "tools/sample_stats.h"
+#include "sim/eval/statistics.h"
 
 #include <algorithm>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
+#include <limits>
 
-namespace noisevo::cli {
+namespace noisevo::eval {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
 
 double T975(int dof) {
   if (dof <= 0) return NAN;
@@ -23,9 +32,8 @@ SampleStats Describe(std::vector<double> v) {
   // never 0, which would read as an exact, significant mean.
   s.sd = n > 1 ? std::sqrt(s.sd / (n - 1)) : NAN;
   s.ci = n > 1 ? T975(n - 1) * s.sd / std::sqrt(n) : NAN;
-  std::sort(v.begin(), v.end());
-  s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  s.median = Median(std::move(v));
   return s;
 }
 
-}  // namespace noisevo::cli
+}  // namespace noisevo::eval
