@@ -7,7 +7,7 @@
 #   calibration bias: the realistic one of scenarios/kitti_realistic_bias.yaml (measured right-camera roll and pitch,
 #     bounds for yaw, k1, focal and baseline), and the twin's border disparity error of 1.0 px (06's fit; 01, from
 #     another calibration day, needs 3 px): what the real frames' border effect and the LIBVISO2 weights' gain need;
-#   tracks: consecutive pairs share features, mean length 5.2 frames (A-KAZE on real KITTI 07, tools/measure_tracks.py);
+#   tracks: consecutive pairs share features, mean length 5.2 frames (A-KAZE on real KITTI 07, tests/reference/opencv_tracks.py);
 #   outliers: 30%, uniform and near misses (repeated texture) 2:1, and a vehicle driving with the camera. The 5.9% of
 #     kitti_measured is the stereo matches' gross share only; temporal matching adds its own (9% on rendered frames,
 #     docs/real-data.md), and the paper's initialisers are compared where outliers matter. The rate is one of the

@@ -93,7 +93,7 @@ set_tests_properties(real_study_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 noisevo_test(frontend_test SOURCES frontend_test.cc LIBS noisevo_frontend)
 # New Tsukuba's track and disparity-map conventions, decided photometrically on ../shared/data (no features).
 noisevo_test(tsukuba_convention_test SOURCES tsukuba_convention_test.cc LIBS noisevo_frontend)
-# Feature tracks on real images: the front end's against tools/measure_tracks.py on KITTI 07, the window on 06's.
+# Feature tracks on real images: the front end's against tests/reference/opencv_tracks.py on KITTI 07, the window on 06's.
 add_test(NAME tracks_real_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tracks_real_test.sh $<TARGET_FILE:noisevo>
                                        ${PROJECT_SOURCE_DIR})
 set_tests_properties(tracks_real_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 LABELS long)

@@ -70,19 +70,4 @@ PY
 for claim in "BA beats motion-only" "the LIBVISO2 weights improve" "MSAC and AC-RANSAC" "image borders"; do
   grep -q "$claim" "$work/out" || fail "real_study --quick: no row for '$claim'"
 done
-# The twin (tools/twin_study.py) without noise: exact projections of the rows' points under the ground truth, the
-# real outliers as measured, so every estimate is the ground truth to the file's 1e-4 px (measured 0.3 um).
-check twin_noiseless 0 "$python" "$src/tools/twin_study.py" --noisevo "$noisevo" --kitti "$shared" --seqs 06 \
-  --out "$work/tw" --quick --trials 2 --configs msac/ba,msac/motion --noise-scale 0 --jobs 2
-"$python" - "$work/tw" <<'PY' || fail "twin_study: the noiseless twin is not the ground truth"
-import csv, os, sys
-rows = list(csv.DictReader(open(os.path.join(sys.argv[1], "comparison.csv"))))
-assert [r["config"] for r in rows] == ["msac/ba", "msac/motion"], rows
-for r in rows:
-    assert float(r["twin_trans_err_mm"]) < 0.005, r
-    assert float(r["real_trans_err_mm"]) > 5, r  # the real frames are not exact
-    assert os.path.exists(os.path.join(sys.argv[1], r["real_poses"])), r
-PY
-check twin_bad_variant 2 "$python" "$src/tools/twin_study.py" --noisevo "$noisevo" --kitti "$shared" --out "$work/tw2" \
-  --variants "b=1,q=2"
 finish

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Feature tracks on real images. usage: tracks_real_test.sh NOISEVO SOURCE_DIR
-# (1) noisevo's front end chains the same left-image tracks as tools/measure_tracks.py (the independent OpenCV
+# (1) noisevo's front end chains the same left-image tracks as tests/reference/opencv_tracks.py (the independent OpenCV
 #     Python implementation whose mean length the simulator's tracks.mean_length takes) on the real KITTI 07 frames:
 #     the same tracks, the same lengths.
 # (2) The sliding window on the front end's tracks of the real KITTI 06 frames 0..15 (vo --kitti, which links them)
@@ -19,9 +19,9 @@ if [ ! -d "$data/seq07_left/image_0" ] || [ ! -d "$data/odometry_51/sequences/06
 fi
 check temporal_stats 0 "$noisevo" temporal-stats "$data"/seq07_left/image_0/*.png
 grep '^tracks:' "$work/out" >"$work/ours"
-check measure_tracks 0 "$python" "$src/tools/measure_tracks.py" "$data/seq07_left/image_0"
+check measure_tracks 0 "$python" "$src/tests/reference/opencv_tracks.py" "$data/seq07_left/image_0"
 cp "$work/out" "$work/theirs"
-"$python" - "$work/ours" "$work/theirs" <<'PY' || fail "the front end's tracks differ from tools/measure_tracks.py's"
+"$python" - "$work/ours" "$work/theirs" <<'PY' || fail "the front end's tracks differ from tests/reference/opencv_tracks.py's"
 import re, sys
 ours, theirs = open(sys.argv[1]).read(), open(sys.argv[2]).read()
 o = re.search(r"tracks: (\d+) born .* length mean ([0-9.]+), median (\d+), share >= 2 frames ([0-9.]+), "
@@ -30,7 +30,7 @@ t = re.search(r"(\d+) tracks ended inside; length mean ([0-9.]+), median (\d+), 
               r"mean of those ([0-9.]+)", theirs)
 assert o and t, (ours, theirs)
 print("noisevo: %s tracks, mean %s, share >= 2 %s, mean of those %s" % (o[1], o[2], o[4], o[5]))
-print("measure_tracks.py: %s tracks, mean %s, share >= 2 %s, mean of those %s" % (t[1], t[2], t[4], t[5]))
+print("opencv_tracks.py: %s tracks, mean %s, share >= 2 %s, mean of those %s" % (t[1], t[2], t[4], t[5]))
 assert [o[i] for i in range(1, 6)] == [t[i] for i in range(1, 6)]
 PY
 for refine in ba window; do

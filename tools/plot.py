@@ -216,10 +216,6 @@ def read_calib(path):
     return f, cx, cy, -rows["P1"][3] / rows["P1"][0]
 
 
-def project(f, cx, cy, B, Y):
-    return np.stack([f * Y[:, 0] / Y[:, 2] + cx, f * (Y[:, 0] - B) / Y[:, 2] + cx, f * Y[:, 1] / Y[:, 2] + cy], 1)
-
-
 def read_poses(path):
     """Every pose of a KITTI poses file as a 4x4 world_from_cam."""
     poses = []
@@ -231,14 +227,28 @@ def read_poses(path):
     return poses
 
 
+def noisevo_module():
+    """The noisevo Python module: importable as is (PYTHONPATH), or the one the quickstart builds
+    (build/release/python beside this checkout)."""
+    try:
+        import noisevo
+    except ImportError:
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "release", "python"))
+        import noisevo
+    return noisevo
+
+
 def two_view_residuals(seq, poses=None, inliers_only=True):
     """The two-view residual (docs/geometry.md) of every row of SEQ/matches under the motion of `poses` (default
-    SEQ/poses.txt, the truth): each row's point is fitted to both views by Gauss-Newton with the motion fixed.
-    Returns a dict of per-row arrays: pair, row (its index among the pair's rows read), ul and v (current), ul_prev
-    and v_prev, disparity (previous), point (n x 3: the fitted point in frame k-1), residual (n x 6: prev uL, uR, v,
-    then curr uL, uR, v; measured minus projected). Rows with a non-positive disparity have no point and are left out;
-    inliers_only keeps the rows whose `inlier` column is 1 (real matches have none: every row)."""
+    SEQ/poses.txt, the truth): each row's point fitted to both views with the motion fixed, by the library's own
+    RefinePointTwoView (noisevo.two_view_residuals). Returns a dict of per-row arrays: pair, row (its index among
+    the pair's rows read), ul and v (current), ul_prev and v_prev, disparity (previous), point (n x 3: the fitted
+    point in frame k-1), residual (n x 6: prev uL, uR, v, then curr uL, uR, v; measured minus projected). Rows
+    without a point (a non-positive disparity, a point behind a camera) are left out; inliers_only keeps the rows
+    whose `inlier` column is 1 (real matches have none: every row)."""
+    noisevo = noisevo_module()
     f, cx, cy, B = read_calib(os.path.join(seq, "calib.txt"))
+    rig = {"f": f, "cx": cx, "cy": cy, "baseline": B}
     if poses is None:
         poses = read_poses(os.path.join(seq, "poses.txt"))
     out = {"pair": [], "row": [], "ul": [], "v": [], "ul_prev": [], "v_prev": [], "disparity": [], "residual": [],
@@ -250,48 +260,18 @@ def two_view_residuals(seq, poses=None, inliers_only=True):
         rows = [r for r in read_csv(path) if not inliers_only or r.get("inlier", "1") == "1"]
         if not rows:
             continue
-        z0 = np.array([[float(r[c]) for c in ("ul_prev", "ur_prev", "v_prev")] for r in rows])
-        z1 = np.array([[float(r[c]) for c in ("ul", "ur", "v")] for r in rows])
-        X = np.linalg.inv(poses[k]) @ poses[k - 1]
-        R, t = X[:3, :3], X[:3, 3]
-        d = z0[:, 0] - z0[:, 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            Z = f * B / d
-        Y = np.stack([(z0[:, 0] - cx) * Z / f, (z0[:, 2] - cy) * Z / f, Z], 1)
-        for _ in range(5):  # Gauss-Newton on each point, both views, motion fixed
-            Yc = Y @ R.T + t
-            r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
-            def jac(P):
-                iz = 1 / P[:, 2]
-                J = np.zeros((len(P), 3, 3))
-                J[:, 0, 0] = f * iz
-                J[:, 0, 2] = -f * P[:, 0] * iz * iz
-                J[:, 1, 0] = f * iz
-                J[:, 1, 2] = -f * (P[:, 0] - B) * iz * iz
-                J[:, 2, 1] = f * iz
-                J[:, 2, 2] = -f * P[:, 1] * iz * iz
-                return J
-            J = np.concatenate([jac(Y), jac(Yc) @ R], 1)
-            H = np.einsum("nki,nkj->nij", J, J)
-            # A far point's depth column can vanish (a singular H): a relative damping of 1e-12 keeps the
-            # solve defined without moving any well-posed point.
-            H += 1e-12 * np.trace(H, axis1=1, axis2=2)[:, None, None] * np.eye(3)
-            ok = (d > 0) & np.isfinite(H).all(axis=(1, 2))
-            step = np.zeros_like(Y)
-            step[ok] = np.linalg.solve(H[ok], np.einsum("nki,nk->ni", J, r)[ok][..., None])[..., 0]
-            Y = Y + step
-        Yc = Y @ R.T + t
-        r = np.concatenate([z0 - project(f, cx, cy, B, Y), z1 - project(f, cx, cy, B, Yc)], 1)
-        ok = np.isfinite(r).all(axis=1) & (d > 0)  # a row without a point (non-positive disparity) has no error
+        z = np.array([[float(r[c]) for c in ("ul_prev", "ur_prev", "v_prev", "ul", "ur", "v")] for r in rows])
+        res = noisevo.two_view_residuals(z, rig, np.linalg.inv(poses[k]) @ poses[k - 1])
+        ok = res["ok"]
         out["pair"].append(np.full(ok.sum(), k))
         out["row"].append(np.flatnonzero(ok))
-        out["point"].append(Y[ok])
-        out["ul"].append(z1[ok, 0])
-        out["v"].append(z1[ok, 2])
-        out["ul_prev"].append(z0[ok, 0])
-        out["v_prev"].append(z0[ok, 2])
-        out["disparity"].append(d[ok])
-        out["residual"].append(r[ok])
+        out["point"].append(res["point"][ok])
+        out["ul"].append(z[ok, 3])
+        out["v"].append(z[ok, 5])
+        out["ul_prev"].append(z[ok, 0])
+        out["v_prev"].append(z[ok, 2])
+        out["disparity"].append(z[ok, 0] - z[ok, 1])
+        out["residual"].append(res["residual"][ok])
     if not out["pair"]:
         return {k: np.zeros((0, 6) if k == "residual" else (0, 3) if k == "point" else 0) for k in out}
     return {k: np.concatenate(v) for k, v in out.items()}

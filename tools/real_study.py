@@ -5,9 +5,10 @@
                 [--seed S] [--jobs N]
 
 For each KITTI sequence: the front end once (`noisevo matches`), then every initialiser x refinement, without and with
-the LIBVISO2 weights, through `noisevo vo --sequence` on those matches. Every per-pair error is recomputed here from
-the pose files (curr_from_prev of the estimate against the ground truth's), with percentile-bootstrap 95% CIs over
-pairs; comparisons of two configurations resample the pairs jointly. Then the border effect under the ground-truth
+the LIBVISO2 weights, through `noisevo vo --sequence` on those matches. Every per-pair error is the library's
+(noisevo.pair_errors on the pose files, checked against each run's report), with paired percentile-bootstrap 95% CIs
+over pairs (the convention for real sequences, docs/evaluation.md#confidence-intervals): comparisons of two
+configurations resample the pairs jointly. Then the border effect under the ground-truth
 motion, the experiments on where the LIBVISO2 weights' gain comes from (border rows dropped; near against far points),
 and what the ground truth's own error can hold. Writes DIR/real_study.json (every number), DIR/figures/*.png and,
 with --doc, the generated part of that markdown file (between its real_study markers). --quick: frames 0-10 and four
@@ -55,14 +56,10 @@ def rel(poses):
 
 
 def pair_errors(gt, est):
-    """Per pair: translation error (mm), rotation error (deg), and the step-length ratio |t_est| / |t_gt|."""
-    t, r, s = [], [], []
-    for G, E in zip(rel(gt), rel(est)):
-        t.append(1000 * np.linalg.norm(E[:3, 3] - G[:3, 3]))
-        c = (np.trace(E[:3, :3] @ G[:3, :3].T) - 1) / 2
-        r.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
-        s.append(np.linalg.norm(E[:3, 3]) / np.linalg.norm(G[:3, 3]))
-    return np.array(t), np.array(r), np.array(s)
+    """Per pair: translation error (mm), rotation error (deg), and the step-length ratio |t_est| / |t_gt|: the
+    library's own (noisevo.pair_errors, what `noisevo vo` reports)."""
+    e = plot.noisevo_module().pair_errors(gt, est)
+    return e["trans_mm"], e["rot_deg"], e["step_ratio"]
 
 
 def boot_indices(n, seed):
@@ -126,9 +123,9 @@ class Runner:
 def summarise(gt, est_path, report, idx):
     t, r, s = pair_errors(gt, plot.read_poses(est_path))
     a = report["against_truth"]
-    # Two implementations of the same numbers: noisevo's against_truth and this recomputation from the pose files.
+    # The report and the pose file it wrote describe the same run (a stale or mixed-up file shows here).
     if abs(a["trans_err_mm_mean"] - t.mean()) > 1e-3 or abs(a["rot_err_deg_mean"] - r.mean()) > 1e-5:
-        sys.exit("real_study: %s: noisevo's per-pair errors %.6f mm, %.6f deg differ from the recomputation %.6f, %.6f"
+        sys.exit("real_study: %s: the report's per-pair errors %.6f mm, %.6f deg are not its poses' %.6f, %.6f"
                  % (est_path, a["trans_err_mm_mean"], a["rot_err_deg_mean"], t.mean(), r.mean()))
     return {"t": t, "r": r, "s": s, "trans_mm": mean_ci(t, idx), "rot_deg": mean_ci(r, idx),
             "step_ratio": mean_ci(s, idx), "kitti_t_err_percent": a["kitti_t_err_percent"],

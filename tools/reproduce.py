@@ -61,7 +61,7 @@ def main():
                          "default ../shared/data/kitti/odometry_51)")
     ap.add_argument("--no-tracks", action="store_true",
                     help="every pair an independent draw (the earlier reproduction), instead of feature tracks shared by "
-                         "consecutive pairs (mean length 5.2 frames, measured on real KITTI 07 by tools/measure_tracks.py)")
+                         "consecutive pairs (mean length 5.2 frames, measured on real KITTI 07 by tests/reference/opencv_tracks.py)")
     ap.add_argument("--tsukuba-moving-object", action="store_true",
                     help="put a moving object (a cluster of rows with their own motion) into the Tsukuba-like scene; "
                          "the real New Tsukuba scene is static, so the default has none")

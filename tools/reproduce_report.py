@@ -140,7 +140,7 @@ def write_report(R, path, out):
                  R["frames"]["kitti"], R["frames"]["tsukuba"],
                  " with a moving object (--tsukuba-moving-object)" if R.get("tsukuba_moving_object") else "",
                  "Consecutive pairs share feature tracks (mean length 5.2 frames, what A-KAZE tracks on real KITTI 07, "
-                 "tools/measure_tracks.py): a frame's measurement is the curr of one pair and the prev of the next."
+                 "tests/reference/opencv_tracks.py): a frame's measurement is the curr of one pair and the prev of the next."
                  if R.get("tracks") else "Every pair is an independent draw (--no-tracks).",
                  "**Quick run**: short sequences, so the KITTI metric uses segments of 4, 8, 16 m and 5, 10, 20 cm, not "
                  "the paper's lengths; absolute numbers are not comparable with the paper's, the comparisons are."

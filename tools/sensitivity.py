@@ -184,19 +184,24 @@ def run_sweep(nv, out, name, quick, jobs):
 
 
 def cell_stats(sdir, axes):
-    """Per (cell, configuration): mean translation error (mm) and its 95% CI, rotation error, gross-failure rate."""
+    """Per (cell, configuration): mean translation error (mm) and its 95% CI, rotation error and F1, as the sweep's
+    summary.csv computed them (Student-t over the trials, the C++ Describe: one implementation), and the
+    gross-failure rate, this study's own definition (FAIL_ROT_DEG, FAIL_TRANS_PERCENT), from results.csv."""
     import pandas as pd
-    d = pd.read_csv(os.path.join(sdir, "results.csv"))
-    d["config"] = d["config"].str.replace(":paper", "", regex=False)
-    d["fail"] = (d["rot_err_deg"] > FAIL_ROT_DEG) | (d["trans_err_percent"] > FAIL_TRANS_PERCENT) | (d["success"] == 0)
-    d["t_mm"] = 1e3 * d["trans_err_m"]
+    summary = pd.read_csv(os.path.join(sdir, "summary.csv"))
+    results = pd.read_csv(os.path.join(sdir, "results.csv"))
+    for d in (summary, results):
+        d["config"] = d["config"].str.replace(":paper", "", regex=False)
+    results["fail"] = ((results["rot_err_deg"] > FAIL_ROT_DEG) | (results["trans_err_percent"] > FAIL_TRANS_PERCENT)
+                       | (results["success"] == 0))
+    fail = results.groupby(axes + ["config"], sort=False)["fail"].mean()
     out = []
-    for key, g in d.groupby(axes + ["config"], sort=False):
-        n = len(g)
-        sd = g["t_mm"].std(ddof=1) if n > 1 else 0.0
-        half = 1.96 * sd / math.sqrt(n) if n > 1 else float("inf")
-        out.append(dict(zip(axes + ["config"], key), t_mm=g["t_mm"].mean(), t_half=half,
-                        r_deg=g["rot_err_deg"].mean(), fail=g["fail"].mean(), f1=g["f1"].mean(), trials=n))
+    for _, row in summary.iterrows():
+        key = tuple(row[a] for a in axes + ["config"])
+        n = int(row["trials"])
+        half = 1e3 * (row["trans_err_m_ci95_hi"] - row["trans_err_m_mean"]) if n > 1 else float("inf")
+        out.append(dict(zip(axes + ["config"], key), t_mm=1e3 * row["trans_err_m_mean"], t_half=half,
+                        r_deg=row["rot_err_deg_mean"], fail=float(fail[key]), f1=row["f1_mean"], trials=n))
     return out
 
 

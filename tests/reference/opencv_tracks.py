@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Feature-track lengths of a real front end (docs/simulator.md, "Feature tracks"): A-KAZE with mutual brute-force
-Hamming matching between consecutive images, as noisevo's front end matches left(k-1) <-> left(k), chained into
-tracks. Prints the mean length (frames a feature is seen in) of the tracks born and ended inside the sequence.
-usage: measure_tracks.py IMAGE_FOLDER [--max-features N] [--max-px D]"""
+"""A test's independent reference (tests/tracks_real_test.sh), not a tool: feature-track lengths of a real front end
+written with OpenCV's Python API alone (docs/simulator.md, "Feature tracks"), against which `noisevo temporal-stats`
+(the one track linker a user runs) is checked. A-KAZE with mutual brute-force Hamming matching between consecutive
+images, as noisevo's front end matches left(k-1) <-> left(k), chained into tracks. Prints the mean length (frames a feature is seen in) of the tracks born and ended inside the sequence.
+usage: opencv_tracks.py IMAGE_FOLDER [--max-features N] [--max-px D]"""
 import argparse
 import glob
 import os
