@@ -154,7 +154,7 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
   // end, frame by frame (RunVo asks for pairs in order).
   frontend::StereoFrame prev =
       frontend::DetectStereo(ReadGrayImage(s.left[a]), ReadGrayImage(s.right[a]), f.options);
-  TrackLinker linker{std::vector<std::int64_t>(prev.features.size(), -1)};  // for the sliding window
+  TrackLinker linker(prev.features.size());  // for the sliding window
   Progress progress("vo", b - a);
   const VoResult result = RunVo(
       b - a + 1,

@@ -80,37 +80,18 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
     throw io::InputError("--track-max-px: must be in (0, 10000] px");
   std::printf("%-40s %8s %12s %12s %12s\n", "pair", "matches", "median |d|", "p90 |d|", "median dv");
   frontend::LeftFrame prev = frontend::DetectLeft(ReadGrayImage(images[0]), o);
-  std::vector<std::int64_t> prev_track(prev.keypoints.size());
-  std::vector<int> born, length;  // per track: first image, images seen
-  for (size_t i = 0; i < prev_track.size(); ++i) {
-    prev_track[i] = static_cast<std::int64_t>(born.size());
-    born.push_back(0);
-    length.push_back(1);
-  }
-  std::vector<int> ended;  // lengths of the tracks born and ended inside
+  TrackLinker linker(prev.keypoints.size());
   for (size_t k = 1; k < images.size(); ++k) {
     frontend::LeftFrame curr = frontend::DetectLeft(ReadGrayImage(images[k]), o);
     std::vector<double> mag, dv;
-    std::vector<std::int64_t> curr_track(curr.keypoints.size(), -1);
+    std::vector<int> index, prev_index;  // the matches that continue a track
     for (const auto& [pi, ci] : frontend::MatchLeft(prev, curr)) {
       const cv::Point2f d = curr.keypoints[ci].pt - prev.keypoints[pi].pt;
       mag.push_back(std::hypot(d.x, d.y));
       dv.push_back(d.y);
-      if (mag.back() <= track_max_px) curr_track[ci] = prev_track[pi];
+      if (mag.back() <= track_max_px) index.push_back(ci), prev_index.push_back(pi);
     }
-    std::vector<char> continued(born.size(), 0);
-    for (std::int64_t t : curr_track)
-      if (t >= 0) continued[t] = 1;
-    for (std::int64_t t : prev_track)
-      if (!continued[t] && born[t] > 0) ended.push_back(length[t]);
-    for (std::int64_t& t : curr_track) {
-      if (t < 0) {
-        t = static_cast<std::int64_t>(born.size());
-        born.push_back(static_cast<int>(k));
-        length.push_back(0);
-      }
-      ++length[t];
-    }
+    linker.Link(index, prev_index, curr.keypoints.size());
     std::vector<double> sorted = mag;
     std::sort(sorted.begin(), sorted.end());
     const double p90 = sorted.empty() ? NAN : sorted[static_cast<size_t>(0.9 * (sorted.size() - 1))];
@@ -120,8 +101,8 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
             .c_str(),
         mag.size(), eval::Median(mag), p90, eval::Median(dv));
     prev = std::move(curr);
-    prev_track = std::move(curr_track);
   }
+  const std::vector<int>& ended = linker.ended_lengths;
   if (ended.empty()) {
     std::printf("tracks: none born and ended inside the %zu images\n", images.size());
     return 0;

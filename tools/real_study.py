@@ -7,7 +7,7 @@
 For each KITTI sequence: the front end once (`noisevo matches`), then every initialiser x refinement, without and with
 the LIBVISO2 weights, through `noisevo vo --sequence` on those matches. Every per-pair error is the library's
 (noisevo.pair_errors on the pose files, checked against each run's report), with paired percentile-bootstrap 95% CIs
-over pairs (the convention for real sequences, docs/evaluation.md#confidence-intervals): comparisons of two
+over pairs (the convention for real sequences, docs/evaluation.md#medians-and-confidence-intervals): comparisons of two
 configurations resample the pairs jointly. Then the border effect under the ground-truth
 motion, the experiments on where the LIBVISO2 weights' gain comes from (border rows dropped; near against far points),
 and what the ground truth's own error can hold. Writes DIR/real_study.json (every number), DIR/figures/*.png and,
