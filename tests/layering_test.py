@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The estimator folders' include graph is acyclic, and in the documented order (docs/development.md#layout):
 geometry < kernels < solvers < robust < refine < vo, with options above robust and refine. A folder may include
-only folders below it; sim/ may include the estimators, never tools/; no library includes tools/."""
+only folders below it; the simulator (sim/ but sim/eval/, which evaluates the estimators, and sim/testing/) includes
+only estimators/geometry/, the library of its own (noisevo::geometry, Eigen only) both build on; no library includes
+tools/."""
 import os
 import re
 import sys
@@ -24,6 +26,9 @@ for top in ("estimators", "sim"):
                     continue
                 if m.group(1) == "tools/":
                     problems.append("%s:%d: a library includes tools/" % (rel, line_no))
+                elif (top == "sim" and m.group(2) and m.group(2) != "geometry" and
+                      not rel.startswith((os.path.join("sim", "eval"), os.path.join("sim", "testing")))):
+                    problems.append("%s:%d: the simulator includes estimators/%s (only geometry/)" % (rel, line_no, m.group(2)))
                 elif top == "estimators" and m.group(1) == "sim/":
                     problems.append("%s:%d: the estimators include sim/" % (rel, line_no))
                 elif top == "estimators" and m.group(2) and m.group(2) != folder:

@@ -21,7 +21,7 @@ configure_file(embedded_sweep.cc.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.c
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/sweeps/demo.yaml)
 # noisevo_cli: the subcommands (everything of the program but main), so the fuzz harnesses can call the sweep
 # parser. Not installed.
-add_library(noisevo_cli STATIC estimator_flags.cc progress.cc cmd_image_stats.cc cmd_render.cc sweep_file.cc sweep_run.cc sweep_tables.cc cmd_simulate.cc cmd_estimate.cc cmd_options.cc
+add_library(noisevo_cli STATIC command_flags.cc estimator_flags.cc progress.cc cmd_image_stats.cc cmd_render.cc sweep_file.cc sweep_run.cc sweep_tables.cc cmd_simulate.cc cmd_estimate.cc cmd_options.cc
                                cmd_vo.cc cmd_evaluate.cc cmd_sweep.cc cmd_frontend.cc
                                cmd_euroc_stats.cc cmd_fit_noise.cc cmd_twin.cc
                                ${CMAKE_CURRENT_BINARY_DIR}/embedded_sweep.cc)

@@ -1,4 +1,7 @@
 #include <algorithm>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -8,6 +11,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
@@ -125,6 +130,23 @@ int RunEstimate(const std::string& calib, const std::string& matches_path, const
   if (!success)
     std::fprintf(stderr, "noisevo: estimate failed: %s\n", j["failure"].get<std::string>().c_str());
   return 0;
+}
+
+Command AddEstimateCommand(CLI::App* app) {
+  struct Flags {
+    std::string calib, matches;
+    EstimatorFlags estimator;
+    EstimatorFlagBinding binding;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app->add_subcommand("estimate", "estimate one pair's motion from a matches file; prints JSON");
+  cmd->add_option("--calib", f->calib, "KITTI calib.txt (P0, P1)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--matches", f->matches, "matches CSV")->required()->check(CLI::ExistingFile);
+  AddEstimatorFlags(cmd, &f->estimator, &f->binding);
+  return {cmd, [f] {
+            f->binding.Apply();
+            return RunEstimate(f->calib, f->matches, f->estimator);
+          }};
 }
 
 }  // namespace noisevo::cli

@@ -1,6 +1,9 @@
 // `noisevo euroc-stats`: real feature noise on the EuRoC pairs, with known calibration errors injected at
 // rectification, beside the simulator's prediction for each (sim/calibration_error.h; docs/real-data.md).
 #include <algorithm>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +18,8 @@
 #include "sim/eval/noise_fit.h"
 #include "sim/true_camera.h"
 #include "sim/eval/statistics.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/frontend/euroc_dataset.h"
 #include "tools/frontend/stereo_frontend.h"
@@ -375,6 +380,31 @@ int RunEurocStats(const EurocStatsFlags& flags) {
     std::printf("  wrote %s\n", flags.injection_csv.c_str());
   }
   return 0;
+}
+
+Command AddEurocStatsCommand(CLI::App* app) {
+  auto f = std::make_shared<EurocStatsFlags>();
+  EurocStatsFlags& es = *f;
+  CLI::App* cmd = app->add_subcommand(
+      "euroc-stats",
+      "real feature noise on EuRoC (ASL layout) stereo pairs, rectified from sensor.yaml, with "
+      "known calibration errors injected");
+  cmd->add_option("--euroc", es.root, "the folder holding mav0/")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--first", es.first, "first pair")->capture_default_str();
+  cmd->add_option("--last", es.last, "last pair (-1: the last)")->capture_default_str();
+  cmd->add_option("--inject", es.inject,
+                  "a calibration error to rectify with, e.g. k1=0.01 or roll_deg=0.05,cx_px=0.5 "
+                  "(keys k1, k1_left, k1_right, pitch_deg, yaw_deg, roll_deg, baseline_rel, cx_px, cy_px); repeatable");
+  cmd->add_option("--csv", es.csv, "write every mutual stereo match (calibration as given) here");
+  cmd->add_option("--temporal-csv", es.temporal_csv, "write the temporal repeated measurements here");
+  cmd->add_option("--injection-csv", es.injection_csv, "write the table of injected errors here");
+  cmd->add_option("--vo", es.vo,
+                  "run VO with this configuration, named as results name it (e.g. msac+propagated/ba; "
+                  "msac/ba is the isotropic model) under each calibration; repeatable");
+  cmd->add_option("--vo-csv", es.vo_csv, "write the VO table here");
+  cmd->add_option("--cut", es.cut_px, "|dv| beyond this is a gross error (px)")->capture_default_str();
+  AddFrontendFlags(cmd, &es.options);
+  return {cmd, [f] { return RunEurocStats(*f); }};
 }
 
 }  // namespace noisevo::cli

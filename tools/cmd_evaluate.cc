@@ -1,10 +1,15 @@
 #include <algorithm>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "sim/eval/kitti_metric.h"
 #include "sim/eval/trajectory_metrics.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
 #include "tools/io/kitti_files.h"
@@ -63,6 +68,24 @@ int RunEvaluate(const std::string& gt_path, const std::string& est_path, const s
   j["rpe_rot_rmse_deg"] = t.rpe_rot_rmse_deg;
   std::cout << j.dump(2) << "\n";
   return 0;
+}
+
+Command AddEvaluateCommand(CLI::App* app) {
+  struct Flags {
+    std::string gt, est, lengths = "kitti";
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd =
+      app->add_subcommand("evaluate", "KITTI odometry metric (and ATE/RPE) of estimated poses; prints JSON");
+  cmd->add_option("--gt", f->gt, "ground-truth poses (KITTI format)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--est", f->est, "estimated poses (KITTI format), same frame count")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--lengths", f->lengths,
+                  "segment lengths: kitti (100..800 m), paper (100, 150, ..., 800 m), "
+                  "tsukuba (0.05, 0.1, 0.5, 1, ..., 4 m) or L1,L2,... in m")
+      ->capture_default_str();
+  return {cmd, [f] { return RunEvaluate(f->gt, f->est, f->lengths); }};
 }
 
 }  // namespace noisevo::cli

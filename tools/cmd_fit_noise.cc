@@ -1,6 +1,9 @@
 // `noisevo fit-noise`: the simulator's noise model fitted to measured differences of two detections (vL - vR
 // of stereo-stats or euroc-stats, or a frontend-noise column), written as a scenario (docs/real-data.md).
 #include <algorithm>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +11,8 @@
 #include <sstream>
 
 #include "sim/eval/noise_fit.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/csv_columns.h"
@@ -171,6 +176,33 @@ int RunFitNoise(const FitNoiseFlags& flags) {
               "px/1000 columns; wrote %s\n",
               best.Name().c_str(), best.sigma_px, 100 * measured.gross_rate, s.outliers.rate, offset.intercept_px, offset.slope * 1000, flags.out.c_str());
   return 0;
+}
+
+Command AddFitNoiseCommand(CLI::App* app, std::string command_line) {
+  auto f = std::make_shared<FitNoiseFlags>();
+  FitNoiseFlags& fit = *f;
+  fit.command_line = std::move(command_line);
+  CLI::App* cmd = app->add_subcommand(
+      "fit-noise", "fit the simulator's noise model to measured vL - vR (and temporal) differences; writes a scenario");
+  cmd->add_option("--stereo", fit.stereo_csv,
+                  "CSV with a dv column (vL - vR) and optionally ul, octave "
+                  "(stereo-stats --csv, euroc-stats --csv)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--temporal", fit.temporal_csv, "CSV with du, dv columns (euroc-stats --temporal-csv)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--base", fit.base, "scenario whose rig, scene and trajectory the output keeps")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", fit.out, "scenario YAML to write")->required();
+  cmd->add_option("--report", fit.report, "JSON with the measured statistics, their bootstrap SEs, every fit");
+  cmd->add_option("--name", fit.name, "the scenario's name");
+  cmd->add_option("--column", fit.column,
+                  "the difference of two detections to fit: dv (vL - vR; its row offset becomes a roll and "
+                  "pitch), or another, e.g. e_disparity of frontend-noise --csv")
+      ->capture_default_str();
+  cmd->add_option("--note", fit.note, "a line for the scenario's header (e.g. how the CSV was made)");
+  cmd->add_option("--cut", fit.cut_px, "|dv - median| beyond this is a gross error (px)")->capture_default_str();
+  return {cmd, [f] { return RunFitNoise(*f); }};
 }
 
 }  // namespace noisevo::cli

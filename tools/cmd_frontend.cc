@@ -1,4 +1,7 @@
 #include <algorithm>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -7,6 +10,8 @@
 
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/kitti_metric.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/frontend_commands.h"
 #include "tools/frontend/kitti_dataset.h"
@@ -186,6 +191,21 @@ int RunVoKitti(const VoFlags& flags, const FrontendFlags& f) {
               flags.report.empty() ? "" : " and ", flags.report.c_str());
   if (!s.ground_truth.empty()) PrintAgainstTruth(against);
   return 0;
+}
+
+Command AddMatchesCommand(CLI::App* app) {
+  auto f = std::make_shared<FrontendFlags>();
+  CLI::App* cmd =
+      app->add_subcommand("matches", "the A-KAZE front end's matches of a KITTI sequence, as a sequence folder");
+  cmd->add_option("--kitti", f->kitti_root, "KITTI Odometry root");
+  cmd->add_option("--seq", f->seq, "sequence number, e.g. 00");
+  cmd->add_option("--tsukuba", f->tsukuba_root, "or a New Tsukuba root");
+  cmd->add_option("--illumination", f->illumination, "New Tsukuba illumination")->capture_default_str();
+  cmd->add_option("--out", f->out, "output sequence folder")->required();
+  cmd->add_option("--first", f->first, "first frame")->capture_default_str();
+  cmd->add_option("--last", f->last, "last frame (-1: the last)")->capture_default_str();
+  AddFrontendFlags(cmd, &f->options);
+  return {cmd, [f] { return RunMatches(*f); }};
 }
 
 }  // namespace noisevo::cli

@@ -1,6 +1,9 @@
 // `noisevo stereo-stats` and `noisevo temporal-stats`: what real feature noise looks like, measured on images
 // (docs/real-data.md).
 #include <algorithm>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +13,8 @@
 #include <vector>
 
 #include "sim/eval/statistics.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/frontend/stereo_frontend.h"
 #include "tools/frontend_commands.h"
@@ -120,6 +125,38 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
       ended.size(), images.size(), sum / ended.size(), eval::Median(sorted),
       static_cast<double>(two) / ended.size(), two ? sum2 / two : NAN);
   return 0;
+}
+
+Command AddStereoStatsCommand(CLI::App* app) {
+  struct Flags {
+    std::string left, right, csv;
+    frontend::FrontendOptions options;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app->add_subcommand(
+      "stereo-stats", "real feature noise: vL - vR of the A-KAZE stereo matches of a rectified pair");
+  cmd->add_option("--left", f->left, "left image")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--right", f->right, "right image")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--csv", f->csv, "write every mutual match here");
+  AddFrontendFlags(cmd, &f->options);
+  return {cmd, [f] { return RunStereoStats(f->left, f->right, f->csv, f->options); }};
+}
+
+Command AddTemporalStatsCommand(CLI::App* app) {
+  struct Flags {
+    std::vector<std::string> images;
+    frontend::FrontendOptions options;
+    double track_max_px = 60.0;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app->add_subcommand("temporal-stats", "A-KAZE left-image matches between consecutive images");
+  cmd->add_option("images", f->images, "images in order")->required()->check(CLI::ExistingFile);
+  AddFrontendFlags(cmd, &f->options);
+  cmd->add_option("--track-max-px", f->track_max_px,
+                  "largest image motion of a match that continues a track (px; tests/reference/opencv_tracks.py's "
+                  "--max-px)")
+      ->capture_default_str();
+  return {cmd, [f] { return RunTemporalStats(f->images, f->options, f->track_max_px); }};
 }
 
 }  // namespace noisevo::cli

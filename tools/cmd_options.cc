@@ -1,10 +1,15 @@
 // `noisevo options`: the estimator's option table (estimators/options/estimator_options.h), for a person
 // (text), a program (json) and the docs (markdown: docs/command-line.md holds it, and a test keeps them equal).
 #include <cmath>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 
 namespace noisevo::cli {
@@ -86,6 +91,18 @@ int RunOptions(const std::string& format) {
     }
   }
   return 0;
+}
+
+Command AddOptionsCommand(CLI::App* app) {
+  auto format = std::make_shared<std::string>("text");
+  CLI::App* cmd = app->add_subcommand(
+      "options",
+      "the estimator options (of estimate, vo, sweep configurations and Python): name, type, default, "
+      "values, applies_to, help");
+  cmd->add_flag("--json{json},--markdown{markdown}", *format,
+                "print as JSON, or as the Markdown table of "
+                "docs/command-line.md");
+  return {cmd, [format] { return RunOptions(*format); }};
 }
 
 }  // namespace noisevo::cli

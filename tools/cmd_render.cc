@@ -1,11 +1,16 @@
 // `noisevo render` (a simulated scene as stereo images) and `noisevo frontend-noise` (the A-KAZE front end's
 // localisation noise against those images' exact projections).
 #include <cmath>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/frontend/kitti_dataset.h"
 #include "tools/frontend/stereo_frontend.h"
@@ -163,6 +168,54 @@ int RunFrontendNoise(const FrontendFlags& f, const std::string& out_csv) {
     std::printf("  wrote %s\n", out_csv.c_str());
   }
   return 0;
+}
+
+Command AddRenderCommand(CLI::App* app) {
+  struct Flags {
+    std::string scenario, out;
+    std::optional<std::uint64_t> seed;
+    frontend::RenderOptions options;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app->add_subcommand("render", "render stereo images of a simulated street in the KITTI layout");
+  cmd->add_option("scenario", f->scenario, "scenario YAML (trajectory, rig, calibration bias)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", f->out, "KITTI Odometry root to write")->required();
+  cmd->add_option("--seed", f->seed, "replaces the scenario's seed")->check(kUint64Text);
+  cmd->add_option("--sensor-noise", f->options.sensor_noise, "pixel noise sigma (gray levels)")->capture_default_str();
+  cmd->add_option("--blur", f->options.blur_sigma_px, "Gaussian blur sigma (px)")->capture_default_str();
+  cmd->add_option("--exposure-jitter", f->options.exposure_jitter, "per-frame gain sd")->capture_default_str();
+  cmd->add_option("--texture", f->options.texture_path,
+                  "texture image (default: KITTI 07 frame 0 if present, "
+                  "else procedural)");
+  cmd->add_option("--texture-scale", f->options.texture_px_per_m, "texture pixels per metre")->capture_default_str();
+  return {cmd, [f] {
+            if (f->options.texture_path.empty()) {
+              const std::string kitti07 = std::string(NOISEVO_SHARED_DATA) + "/kitti/seq07_left/image_0/000000.png";
+              if (fs::exists(kitti07)) f->options.texture_path = kitti07;
+            }
+            return RunRender(f->scenario, f->out, f->options, f->seed);
+          }};
+}
+
+Command AddFrontendNoiseCommand(CLI::App* app) {
+  struct Flags {
+    FrontendFlags frontend;
+    std::string csv;
+  };
+  auto f = std::make_shared<Flags>();
+  FrontendFlags& fn = f->frontend;
+  fn.seq = "00";
+  CLI::App* cmd = app->add_subcommand(
+      "frontend-noise", "A-KAZE localisation error on a rendered sequence against exact projections");
+  cmd->add_option("--kitti", fn.kitti_root, "root written by noisevo render")->required();
+  cmd->add_option("--seq", fn.seq, "sequence")->capture_default_str();
+  cmd->add_option("--first", fn.first, "first frame")->capture_default_str();
+  cmd->add_option("--last", fn.last, "last frame (-1: the last)")->capture_default_str();
+  cmd->add_option("--csv", f->csv, "write every match's errors here");
+  AddFrontendFlags(cmd, &fn.options);
+  return {cmd, [f] { return RunFrontendNoise(f->frontend, f->csv); }};
 }
 
 }  // namespace noisevo::cli

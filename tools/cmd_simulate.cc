@@ -1,7 +1,12 @@
 #include <cstdio>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <filesystem>
 
 #include "sim/simulator.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/io/scenario_yaml.h"
 #include "tools/io/sequence_folder.h"
@@ -40,6 +45,20 @@ int RunSimulate(const std::string& scenario_path, const std::string& out, std::o
   const io::SequenceSummary summary = io::WriteSequence(simulator, out);
   PrintSummary(s, summary, out);
   return 0;
+}
+
+Command AddSimulateCommand(CLI::App* app) {
+  struct Flags {
+    std::string scenario_path, out;
+    std::optional<std::uint64_t> seed;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app->add_subcommand("simulate", "simulate a stereo sequence (CONVENTIONS.md sequence folder)");
+  cmd->add_option("scenario", f->scenario_path, "scenario YAML (default: the embedded kitti_like scenario)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", f->out, "output sequence folder")->required();
+  cmd->add_option("--seed", f->seed, "replaces the scenario's seed")->check(kUint64Text);
+  return {cmd, [f] { return RunSimulate(f->scenario_path, f->out, f->seed); }};
 }
 
 }  // namespace noisevo::cli

@@ -1,6 +1,11 @@
 #include <cstdio>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <filesystem>
 
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/io/input_error.h"
 #include "tools/sweep.h"
@@ -78,6 +83,52 @@ int RunDemo(const std::string& out) {
       "column\n",
       o.out.c_str());
   return 0;
+}
+
+Command AddDemoCommand(CLI::App* app) {
+  auto out = std::make_shared<std::string>("results/demo");
+  CLI::App* cmd = app->add_subcommand("demo", "the main job: the embedded default scenario, simulated and summarised");
+  cmd->add_option("--out", *out, "output folder")->capture_default_str();
+  return {cmd, [out] { return RunDemo(*out); }};
+}
+
+Command AddSweepCommand(CLI::App* app) {
+  struct Flags {
+    std::string path, out, shard;
+    int threads = 0;
+    bool check = false;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd =
+      app->add_subcommand("sweep", "run a Monte-Carlo sweep (docs/sweeps.md); resumes an interrupted one");
+  cmd->add_option("sweep", f->path, "sweep YAML")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", f->out, "output folder (required unless --check)");
+  cmd->add_flag("--check", f->check,
+                "only parse and check the sweep file (every cell's scenario, every configuration); nothing runs");
+  cmd->add_option("--threads", f->threads, "worker threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--shard", f->shard, "I/N: run the cells with index % N == I (0 <= I < N), e.g. on a Slurm array");
+  return {cmd, [f] {
+            if (f->check) return RunSweepCheck(f->path);
+            if (f->out.empty()) throw io::InputError("--out is required (or --check)");
+            return RunSweepCommand(f->path, f->out, f->threads, f->shard);
+          }};
+}
+
+Command AddMergeCommand(CLI::App* app) {
+  struct Flags {
+    std::vector<std::string> dirs;
+    std::string out;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd =
+      app->add_subcommand("merge", "join the folders of a sharded sweep; checks that no cell is missing or doubled");
+  cmd->add_option("dirs", f->dirs, "shard output folders")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", f->out, "merged folder (default: the first folder's name + _merged)");
+  return {cmd, [f] {
+            std::string first = f->dirs.front();
+            while (first.size() > 1 && first.back() == '/') first.pop_back();
+            return RunMergeCommand(f->dirs, f->out.empty() ? first + "_merged" : f->out);
+          }};
 }
 
 }  // namespace noisevo::cli

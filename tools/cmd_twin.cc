@@ -3,6 +3,9 @@
 // fitted on them against the ground truth (sim/eval/twin_fit.h); every configuration then runs on the real
 // matches and on N simulated trials of the twin, and the two are compared pair by pair against the ground truth.
 #include <algorithm>
+
+#include <CLI/CLI.hpp>
+#include <memory>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -21,6 +24,8 @@
 #include "estimators/geometry/random.h"
 #include "sim/simulator.h"
 #include "sim/eval/statistics.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
@@ -702,6 +707,51 @@ int RunTwin(const TwinFlags& flags) {
               seconds(t0, Clock::now()), seconds(t0, t_frontend), seconds(t_frontend, t_fit), seconds(t_fit, t_runs),
               seconds(t_runs, t_factors), flags.out.c_str(), gap.csv.empty() ? "" : " factors.csv,");
   return 0;
+}
+
+Command AddTwinCommand(CLI::App* app) {
+  struct Flags {
+    TwinFlags twin;
+    std::string configs = "msac/motion,msac/ba,msac/ba_noise,acransac/ba,msac/motion+viso2,msac/ba+viso2";
+  };
+  auto f = std::make_shared<Flags>();
+  TwinFlags& tw = f->twin;
+  CLI::App* cmd = app->add_subcommand(
+      "twin", "the simulated twin of a real sequence: real against twin per configuration (docs/real-sequences.md)");
+  cmd->add_option("--kitti", tw.frontend.kitti_root, "KITTI Odometry root (the front end runs once)");
+  cmd->add_option("--seq", tw.frontend.seq, "sequence number, e.g. 06");
+  cmd->add_option("--first", tw.frontend.first, "first frame")->capture_default_str();
+  cmd->add_option("--last", tw.frontend.last, "last frame (-1: the last)")->capture_default_str();
+  cmd->add_option("--sequence", tw.sequence, "or a matches folder with poses.txt (noisevo matches or simulate)");
+  cmd->add_option("--out", tw.out, "output folder")->required();
+  cmd->add_option("--configs", f->configs,
+                  "configuration names as results write them (msac/ba: the paper's isotropic model; "
+                  "msac+propagated/ba), comma-separated")
+      ->capture_default_str();
+  cmd->add_option("--trials", tw.trials, "simulated trials of the twin per configuration")->capture_default_str();
+  cmd->add_option("--threads", tw.threads, "threads (0: every core)")->capture_default_str();
+  cmd->add_option("--seed", tw.seed, "the twin's and the estimators' seed")->capture_default_str()->check(kUint64Text);
+  cmd->add_option("--cut", tw.cut_px, "inlier bound on a row's two-view residual (px)")->capture_default_str();
+  cmd->add_option("--calibration", tw.calibration,
+                  "fit: fit the border disparity error and the step scale to the real step ratios; none")
+      ->capture_default_str();
+  cmd->add_flag("--noiseless", tw.noiseless,
+                "the geometry alone: exact rows, no outliers, the nominal calibration (the twin's self-test)");
+  cmd->add_option("--reference", tw.reference,
+                  "a scenario (e.g. scenarios/kitti_calibrated.yaml): its prediction, and the twin with one factor "
+                  "at a time from it (factors.csv)")
+      ->check(CLI::ExistingFile);
+  AddFrontendFlags(cmd, &tw.frontend.options);
+  return {cmd, [f] {
+            TwinFlags& t = f->twin;
+            t.configs.clear();
+            const std::string& list = f->configs;
+            for (size_t a = 0, b; a <= list.size(); a = b + 1) {
+              b = std::min(list.find(',', a), list.size());
+              if (b > a) t.configs.push_back(list.substr(a, b - a));
+            }
+            return RunTwin(t);
+          }};
 }
 
 }  // namespace noisevo::cli

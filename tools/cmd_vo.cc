@@ -1,5 +1,8 @@
 #include <yaml-cpp/yaml.h>
 
+#include <CLI/CLI.hpp>
+#include <memory>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +12,8 @@
 #include "sim/eval/kitti_metric.h"
 #include "sim/eval/statistics.h"
 #include "sim/eval/trajectory_metrics.h"
+#include "tools/command_flags.h"
+#include "tools/command_registry.h"
 #include "tools/commands.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/input_error.h"
@@ -181,6 +186,51 @@ int RunVoCommand(const VoFlags& flags) {
   std::printf("  wrote %s%s%s\n", flags.out.c_str(), flags.report.empty() ? "" : " and ",
               flags.report.c_str());
   return 0;
+}
+
+Command AddVoCommand(CLI::App* app) {
+  struct Flags {
+    VoFlags vo;
+    EstimatorFlagBinding binding;
+    FrontendFlags frontend;
+    std::vector<CLI::Option*> frontend_flags;  // read by --kitti and --tsukuba only
+    CLI::Option* seq = nullptr;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app->add_subcommand("vo", "run stereo VO pair by pair over a sequence; writes the estimated poses");
+  cmd->add_option("--sequence", f->vo.sequence, "sequence folder (CONVENTIONS.md: calib.txt, matches/)");
+  cmd->add_option("--kitti", f->vo.kitti_root, "KITTI Odometry root (with --seq)");
+  f->seq = cmd->add_option("--seq", f->vo.seq, "KITTI sequence number, e.g. 00");
+  cmd->add_option("--out", f->vo.out, "estimated poses file (KITTI format)")->required();
+  cmd->add_option("--report", f->vo.report, "also write a per-pair JSON report here");
+  AddEstimatorFlags(cmd, &f->vo.estimator, &f->binding);
+  cmd->add_option("--tsukuba", f->frontend.tsukuba_root,
+                  "New Tsukuba root (illumination/..., groundtruth/camera_track.txt)");
+  CLI::Option* illumination =
+      cmd->add_option("--illumination", f->frontend.illumination, "New Tsukuba illumination")->capture_default_str();
+  f->frontend_flags = AddFrontendFlags(cmd, &f->frontend.options);
+  f->frontend_flags.push_back(
+      cmd->add_option("--first", f->frontend.first, "--kitti, --tsukuba: first frame")->capture_default_str());
+  f->frontend_flags.push_back(
+      cmd->add_option("--last", f->frontend.last, "--kitti, --tsukuba: last frame (-1: the last)")
+          ->capture_default_str());
+  f->frontend_flags.push_back(illumination);
+  return {cmd, [f] {
+            // One source, and no flag that only another source reads (it would be ignored).
+            const VoFlags& vo = f->vo;
+            const int sources = !vo.sequence.empty() + !vo.kitti_root.empty() + !f->frontend.tsukuba_root.empty();
+            if (sources > 1) throw io::InputError("vo: give one of --sequence, --kitti ROOT --seq NN or --tsukuba ROOT");
+            if (!vo.sequence.empty())
+              for (const CLI::Option* o : f->frontend_flags)
+                if (o->count() > 0)
+                  throw io::InputError(o->get_name() +
+                                       ": applies to --kitti and --tsukuba (a sequence folder is taken whole, "
+                                       "with its matches)");
+            if (f->seq->count() > 0 && vo.kitti_root.empty()) throw io::InputError("--seq: applies to --kitti");
+            f->binding.Apply();
+            return vo.kitti_root.empty() && f->frontend.tsukuba_root.empty() ? RunVoCommand(vo)
+                                                                              : RunVoKitti(vo, f->frontend);
+          }};
 }
 
 }  // namespace noisevo::cli

@@ -3,7 +3,7 @@
 //   Median      the middle value; an even count's is the mean of the two middle ones (numpy's np.median); NaN
 //               when empty;
 //   Describe    n, mean, median, RMSE, sd and the 95% CI half-width of the mean by Student's t: the convention
-//               for a mean over Monte-Carlo trials (docs/evaluation.md#confidence-intervals). Over the pairs of a
+//               for a mean over Monte-Carlo trials (docs/evaluation.md#medians-and-confidence-intervals). Over the pairs of a
 //               real sequence the convention is the paired bootstrap (tools/real_study.py), because a pair's
 //               errors are not independent draws of one distribution.
 #pragma once
