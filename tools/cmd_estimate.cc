@@ -1,12 +1,11 @@
 #include <algorithm>
-
-#include <CLI/CLI.hpp>
-#include <memory>
 #include <charconv>
 #include <chrono>
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <type_traits>
 #include <variant>

@@ -1,17 +1,16 @@
 // `noisevo euroc-stats`: real feature noise on the EuRoC pairs, with known calibration errors injected at
 // rectification, beside the simulator's prediction for each (sim/calibration_error.h; docs/real-data.md).
 #include <algorithm>
-
 #include <CLI/CLI.hpp>
-#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <optional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
+#include <optional>
 #include <sstream>
 
 #include "estimators/vo/stereo_vo.h"

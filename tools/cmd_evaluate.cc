@@ -1,9 +1,8 @@
 #include <algorithm>
-
 #include <CLI/CLI.hpp>
-#include <memory>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "sim/eval/kitti_metric.h"

@@ -1,12 +1,11 @@
 // `noisevo fit-noise`: the simulator's noise model fitted to measured differences of two detections (vL - vR
 // of stereo-stats or euroc-stats, or a frontend-noise column), written as a scenario (docs/real-data.md).
 #include <algorithm>
-
 #include <CLI/CLI.hpp>
-#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 

@@ -1,11 +1,10 @@
 #include <algorithm>
-
 #include <CLI/CLI.hpp>
-#include <memory>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 
 #include "estimators/vo/stereo_vo.h"

@@ -1,13 +1,12 @@
 // `noisevo stereo-stats` and `noisevo temporal-stats`: what real feature noise looks like, measured on images
 // (docs/real-data.md).
 #include <algorithm>
-
 #include <CLI/CLI.hpp>
-#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>

@@ -1,11 +1,10 @@
 // `noisevo options`: the estimator's option table (estimators/options/estimator_options.h), for a person
 // (text), a program (json) and the docs (markdown: docs/command-line.md holds it, and a test keeps them equal).
-#include <cmath>
-
 #include <CLI/CLI.hpp>
-#include <memory>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "tools/command_flags.h"

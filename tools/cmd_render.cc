@@ -1,12 +1,11 @@
 // `noisevo render` (a simulated scene as stereo images) and `noisevo frontend-noise` (the A-KAZE front end's
 // localisation noise against those images' exact projections).
-#include <cmath>
-
 #include <CLI/CLI.hpp>
-#include <memory>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 
 #include "tools/command_flags.h"

@@ -1,8 +1,7 @@
-#include <cstdio>
-
 #include <CLI/CLI.hpp>
-#include <memory>
+#include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "sim/simulator.h"
 #include "tools/command_flags.h"

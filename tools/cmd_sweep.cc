@@ -1,8 +1,7 @@
-#include <cstdio>
-
 #include <CLI/CLI.hpp>
-#include <memory>
+#include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "tools/command_flags.h"
 #include "tools/command_registry.h"

@@ -3,27 +3,27 @@
 // fitted on them against the ground truth (sim/eval/twin_fit.h); every configuration then runs on the real
 // matches and on N simulated trials of the twin, and the two are compared pair by pair against the ground truth.
 #include <algorithm>
-
-#include <CLI/CLI.hpp>
-#include <memory>
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
+#include "estimators/geometry/random.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/noise_fit.h"
-#include "sim/eval/twin_fit.h"
-#include "estimators/geometry/random.h"
-#include "sim/simulator.h"
 #include "sim/eval/statistics.h"
+#include "sim/eval/trajectory_metrics.h"
+#include "sim/eval/twin_fit.h"
+#include "sim/simulator.h"
 #include "tools/command_flags.h"
 #include "tools/command_registry.h"
 #include "tools/commands.h"
@@ -91,17 +91,18 @@ struct Errors {
 };
 Errors ErrorsOf(const std::vector<Rigid3>& truth, const VoResult& r) {
   Errors e;
+  std::vector<Rigid3> estimates;
+  for (const auto& pair : r.pairs) estimates.push_back(pair.curr_from_prev);
+  const eval::PairErrors pair = eval::ErrorsAgainstTruth(truth, estimates);  // vo's per-pair errors
   double steps = 0;
   int moving = 0;
   const size_t n = r.pairs.size();
-  for (size_t k = 1; k <= n; ++k) {
-    const Rigid3 motion = truth[k].Inverse() * truth[k - 1];
-    const Rigid3& est = r.pairs[k - 1].curr_from_prev;
-    e.pair_trans_mm.push_back(1000 * TranslationDistance(est, motion));
-    e.trans_mm += e.pair_trans_mm.back();
-    e.rot_deg += RotationDistance(est, motion) * 180 / M_PI;
-    if (motion.translation.norm() > 0.01) steps += est.translation.norm() / motion.translation.norm(), ++moving;
+  for (size_t k = 0; k < n; ++k) {
+    e.trans_mm += pair.trans_mm[k];
+    e.rot_deg += pair.rot_deg[k];
+    if (pair.true_step_m[k] > 0.01) steps += pair.step_ratio[k], ++moving;
   }
+  e.pair_trans_mm = pair.trans_mm;
   e.trans_mm /= static_cast<double>(n);
   e.rot_deg /= static_cast<double>(n);
   if (moving > 0) e.step_ratio = steps / moving;

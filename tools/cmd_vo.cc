@@ -1,7 +1,6 @@
-#include <yaml-cpp/yaml.h>
-
 #include <CLI/CLI.hpp>
 #include <memory>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>

@@ -71,6 +71,7 @@ PairErrors ErrorsAgainstTruth(const std::vector<Rigid3>& world_from_cam_truth,
     e.trans_mm.push_back(1000 * TranslationDistance(estimate, true_motion));
     e.rot_deg.push_back(RotationDistance(estimate, true_motion) * 180.0 / M_PI);
     e.step_ratio.push_back(estimate.translation.norm() / true_motion.translation.norm());
+    e.true_step_m.push_back(true_motion.translation.norm());
   }
   return e;
 }

@@ -23,12 +23,14 @@ struct TrajectoryErrors {
 TrajectoryErrors CompareTrajectories(const std::vector<Rigid3>& gt, const std::vector<Rigid3>& est);
 
 // Each pair's error against a ground truth: pair k's estimated curr_from_prev against the truth's
-// G_k^-1 G_{k-1} (world_from_cam poses), the errors `vo`'s against_truth, the twin and tools/real_study.py
-// report (Python: noisevo.pair_errors). Pairs up to the shorter of the two.
+// G_k^-1 G_{k-1} (world_from_cam poses), the errors `vo`'s against_truth (and so a sweep's `unit: sequence`
+// rows), the twin and tools/real_study.py report (Python: noisevo.pair_errors). Pairs up to the shorter of the
+// two.
 struct PairErrors {
-  std::vector<double> trans_mm;    // |t_est - t_true| in mm
-  std::vector<double> rot_deg;     // angle of R_est R_true^T
-  std::vector<double> step_ratio;  // |t_est| / |t_true| (inf or NaN for a true step of 0)
+  std::vector<double> trans_mm;     // |t_est - t_true| in mm
+  std::vector<double> rot_deg;      // angle of R_est R_true^T
+  std::vector<double> step_ratio;   // |t_est| / |t_true| (inf or NaN for a true step of 0)
+  std::vector<double> true_step_m;  // |t_true|
 };
 PairErrors ErrorsAgainstTruth(const std::vector<Rigid3>& world_from_cam_truth,
                               const std::vector<Rigid3>& curr_from_prev);
