@@ -18,9 +18,17 @@ else()
   message(STATUS "OpenGV not found: the benchmark binary runs without its OpenGV peer")
 endif()
 
+# The steady-state allocation count (issue 38): a binary of its own, because it replaces malloc to count.
+add_executable(noisevo_alloc_bench allocation_bench.cc)
+target_link_libraries(noisevo_alloc_bench PRIVATE noisevo::sim noisevo::estimators benchmark::benchmark
+                                                  benchmark::benchmark_main noisevo_warnings)
+
 # CI runs every benchmark once, with a minimal time, so that one that crashes or gives a wrong answer fails.
 if(NOISEVO_BUILD_TESTS)
   add_test(NAME bench_smoke_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.py
                                          $<TARGET_FILE:noisevo_bench>)
   set_tests_properties(bench_smoke_test PROPERTIES TIMEOUT 600 ENVIRONMENT "NOISEVO_SHARED_DATA=${NOISEVO_SHARED_DATA}")
+  add_test(NAME alloc_bench_smoke_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.py
+                                               $<TARGET_FILE:noisevo_alloc_bench>)
+  set_tests_properties(alloc_bench_smoke_test PROPERTIES TIMEOUT 600)
 endif()
