@@ -325,7 +325,11 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   r.backend = o.backend;
   Rigid3 motion = start_motion;
   std::vector<Eigen::Vector3d> points;
-  BundleWorkspace workspace;
+  // The solver's buffers, kept per thread between calls (issue 38): allocated anew for each pair, glibc gave them
+  // back to the system when they were freed and the next pair faulted them in again (159 page faults a BA call at
+  // N = 1000, 2.2x its time; tests/bench/allocation_bench.cc). Every solve resizes and overwrites them, so no
+  // value carries from one call to the next; the recursive least-squares start above has returned before this.
+  thread_local BundleWorkspace workspace;
   SolverSummary summary;
   bool first_pass_only = false;
   if (noise) {
