@@ -117,11 +117,11 @@ int RunTemporalStats(const std::vector<std::string>& images, const frontend::Fro
     sum += l;
     if (l >= 2) sum2 += l, ++two;
   }
-  std::vector<double> sorted(ended.begin(), ended.end());
+  const std::vector<double> lengths(ended.begin(), ended.end());
   std::printf(
       "tracks: %zu born and ended inside the %zu images; length mean %.2f, median %.0f, share >= 2 frames "
       "%.2f, mean of those %.2f\n",
-      ended.size(), images.size(), sum / ended.size(), eval::Median(sorted),
+      ended.size(), images.size(), sum / ended.size(), eval::Median(lengths),
       static_cast<double>(two) / ended.size(), two ? sum2 / two : NAN);
   return 0;
 }

@@ -182,7 +182,12 @@ using enum RefineStrategy;
 // robust/init_method.h's sets, as the rows' vectors.
 const std::vector<InitMethod> kSampling(kSamplingMethods.begin(), kSamplingMethods.end());
 const std::vector<InitMethod> kLocalOptimisation(kLocalOptimisationMethods.begin(), kLocalOptimisationMethods.end());
-const std::vector<RefineStrategy> kRefining = {kMotion, kBundle, kBundleNoise, kWindow, kWindowNoise};
+// Every strategy that refines (all but none).
+const std::vector<RefineStrategy> kRefining = [] {
+  std::vector<RefineStrategy> v = EnumValues<RefineStrategy>();
+  v.erase(std::find(v.begin(), v.end(), kNone));
+  return v;
+}();
 Applicability All() { return {}; }
 Applicability Inits(std::vector<InitMethod> methods) {
   Applicability a;

@@ -236,7 +236,7 @@ std::string InitOptions::Check() const {
     return "iterations: with erode it is the optimiser's cap, as erode_max_iterations; give one of them";
   if (method == InitMethod::kErode && iterations && outside(kErodeIterationsRange, *iterations))
     return "iterations: with erode (the optimiser's cap) must be in " + kErodeIterationsRange.Text();
-  if (residual_noise == ResidualNoise::kPropagated && (method == InitMethod::kErode || method == InitMethod::kViso2))
+  if (residual_noise == ResidualNoise::kPropagated && !sampled)
     return std::string("residual_noise: propagated applies to the hypothesise-and-test scorers, not ") +
            ToString(method);
   if (motion_prior && !(motion_prior->translation.allFinite() && motion_prior->rotation.coeffs().allFinite()))

@@ -113,8 +113,7 @@ struct InitOptions {
   // The model scored: residual_noise with kAuto resolved for the method.
   ResidualNoise EffectiveResidualNoise() const {
     if (residual_noise != ResidualNoise::kAuto) return residual_noise;
-    return method == InitMethod::kErode || method == InitMethod::kViso2 ? ResidualNoise::kIsotropic
-                                                                          : ResidualNoise::kPropagated;
+    return IsOneOf(method, kSamplingMethods) ? ResidualNoise::kPropagated : ResidualNoise::kIsotropic;
   }
 
   // Empty when usable, else "key: what is wrong", the key being the option's name (docs/command-line.md#ranges).

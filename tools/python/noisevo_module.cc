@@ -239,20 +239,27 @@ cli::EstimatorFlags FlagsOf(const py::kwargs& kw) {
   return f;
 }
 
-py::dict Estimate(const py::array_t<double, py::array::c_style | py::array::forcecast>& matches,
-                  const py::dict& rig_dict, const py::object& distance, const py::kwargs& kw) {
-  if (matches.ndim() != 2 || matches.shape(1) != 6)
-    throw io::InputError("matches: expected an N x 6 array (ul_prev, ur_prev, v_prev, ul, ur, v)");
-  const StereoRig rig = RigOf(rig_dict);
-  const cli::EstimatorFlags flags = FlagsOf(kw);
-  const py::ssize_t n = matches.shape(0);
-  if (n == 0) throw io::InputError("matches: no rows");
-  std::vector<StereoMatch> rows(n);
-  const double* p = matches.data();
-  for (py::ssize_t i = 0; i < n; ++i) {
+// An N x 6 array of rows (ul_prev, ur_prev, v_prev, ul, ur, v) as matches; `name` says which argument it is.
+std::vector<StereoMatch> RowsOf(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
+                                const char* name) {
+  if (a.ndim() != 2 || a.shape(1) != 6)
+    throw io::InputError(std::string(name) + ": expected an N x 6 array (ul_prev, ur_prev, v_prev, ul, ur, v)");
+  std::vector<StereoMatch> rows(a.shape(0));
+  const double* p = a.data();
+  for (size_t i = 0; i < rows.size(); ++i) {
     rows[i].prev = Eigen::Vector3d(p[6 * i], p[6 * i + 1], p[6 * i + 2]);
     rows[i].curr = Eigen::Vector3d(p[6 * i + 3], p[6 * i + 4], p[6 * i + 5]);
   }
+  return rows;
+}
+
+py::dict Estimate(const py::array_t<double, py::array::c_style | py::array::forcecast>& matches,
+                  const py::dict& rig_dict, const py::object& distance, const py::kwargs& kw) {
+  std::vector<StereoMatch> rows = RowsOf(matches, "matches");
+  const StereoRig rig = RigOf(rig_dict);
+  const cli::EstimatorFlags flags = FlagsOf(kw);
+  const py::ssize_t n = static_cast<py::ssize_t>(rows.size());
+  if (n == 0) throw io::InputError("matches: no rows");
   if (!distance.is_none()) {
     const auto d = distance.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
     if (d.ndim() != 1 || d.shape(0) != n) throw io::InputError("distance: expected one value per row");
@@ -282,20 +289,6 @@ py::tuple Sweep(const std::string& path, const std::string& out, const py::objec
   const py::module_ pandas = py::module_::import("pandas");
   return py::make_tuple(pandas.attr("read_csv")((fs::path(out) / "results.csv").string()),
                         pandas.attr("read_csv")((fs::path(out) / "summary.csv").string()));
-}
-
-// An N x 6 array of rows (ul_prev, ur_prev, v_prev, ul, ur, v) as matches; `name` says which argument it is.
-std::vector<StereoMatch> RowsOf(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
-                                const char* name) {
-  if (a.ndim() != 2 || a.shape(1) != 6)
-    throw io::InputError(std::string(name) + ": expected an N x 6 array (ul_prev, ur_prev, v_prev, ul, ur, v)");
-  std::vector<StereoMatch> rows(a.shape(0));
-  const double* p = a.data();
-  for (size_t i = 0; i < rows.size(); ++i) {
-    rows[i].prev = Eigen::Vector3d(p[6 * i], p[6 * i + 1], p[6 * i + 2]);
-    rows[i].curr = Eigen::Vector3d(p[6 * i + 3], p[6 * i + 4], p[6 * i + 5]);
-  }
-  return rows;
 }
 
 // A 4 x 4 (or 3 x 4) rigid transform.
