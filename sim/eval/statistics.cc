@@ -8,7 +8,10 @@
 namespace noisevo::eval {
 
 double Median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  // NaN has no place in an order (nth_element's result would be unspecified): a sample holding one has no median,
+  // as numpy's np.median says.
+  if (v.empty() || std::any_of(v.begin(), v.end(), [](double x) { return std::isnan(x); }))
+    return std::numeric_limits<double>::quiet_NaN();
   const auto mid = v.begin() + static_cast<long>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   if (v.size() % 2) return *mid;

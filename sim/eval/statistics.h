@@ -1,7 +1,7 @@
 // The summary numbers of a sample, one implementation each, for the sweeps' summary.csv, `vo`'s errors against a
 // ground truth, the twin, the image statistics and the noise fit (and Python's noisevo.describe):
 //   Median      the middle value; an even count's is the mean of the two middle ones (numpy's np.median); NaN
-//               when empty;
+//               when empty or when a value is NaN;
 //   Describe    n, mean, median, RMSE, sd and the 95% CI half-width of the mean by Student's t: the convention
 //               for a mean over Monte-Carlo trials (docs/evaluation.md#medians-and-confidence-intervals). Over the pairs of a
 //               real sequence the convention is the paired bootstrap (tools/real_study.py), because a pair's

@@ -192,3 +192,6 @@ def test_the_library_numbers_bound_for_the_scripts():
     one = noisevo.describe(np.array([2.0]))
     assert one["median"] == 2.0 and one["sd"] is None and one["ci95"] is None
     assert noisevo.describe(np.array([]))["median"] is None
+    assert noisevo.describe(np.array([1.0, np.nan, 2.0]))["median"] is None  # numpy: nan
+    with pytest.raises(ValueError, match="estimate: 2 poses, truth 5"):
+        noisevo.pair_errors(poses, poses[:2])

@@ -338,6 +338,9 @@ py::dict TwoViewResiduals(const py::array_t<double, py::array::c_style | py::arr
 
 // Per-pair errors against a ground truth (eval::ErrorsAgainstTruth, what `vo` reports): world_from_cam poses.
 py::dict PairErrorsOf(const py::sequence& truth, const py::sequence& estimate) {
+  if (truth.size() != estimate.size())
+    throw io::InputError("estimate: " + std::to_string(estimate.size()) + " poses, truth " +
+                         std::to_string(truth.size()) + " (one pose a frame in both)");
   std::vector<Rigid3> gt, est;
   for (size_t k = 0; k < truth.size(); ++k) gt.push_back(TransformOf(truth[k], "truth[" + std::to_string(k) + "]"));
   for (size_t k = 0; k < estimate.size(); ++k)
