@@ -69,7 +69,7 @@ expect_stderr axis_inside_override "axis key 'noise.sigma_px': overlaps 'noise'"
 # null is how noisevo writes inf (options --json): a number key reads it back as inf, and its range decides.
 sweep "trials: 1" "configurations: {list: [{init: acransac, refine: none, acransac_max_threshold: null}]}"
 check null_is_inf 0 "$noisevo" sweep "$work/s.yaml" --out "$work/null_out"
-grep -q ",acransac+propagated/none," "$work/null_out/summary.csv" || fail "null_is_inf: not the default configuration"
+grep -q ",acransac+propagated~adaptive/none," "$work/null_out/summary.csv" || fail "null_is_inf: not the default configuration"
 sweep "trials: 1" "configurations: {list: [{init: msac, threshold: null}]}"
 check null_threshold 2 "$noisevo" sweep "$work/s.yaml" --out "$work/s_out"
 expect_stderr null_threshold "--threshold: must be in (0, 100] px"
@@ -241,16 +241,20 @@ check threshold_mlesac_sprt 0 "$noisevo" estimate --calib "$calib" --matches "$m
 check window_with_ba 2 "$noisevo" estimate --calib "$calib" --matches "$m" --refine ba --window 3
 expect_stderr window_with_ba "--window: applies to refine window window_noise; not to refine ba"
 for method in erode viso2; do
-  for opt in --adaptive "--solver lambdatwist"; do
-    check "inapplicable_${method}_${opt%% *}" 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init $method $opt
-    expect_stderr "inapplicable_${method}_${opt%% *}" "${opt%% *}: applies to init hypothesise-and-test; not to init $method"
+  # adaptive=false (the default, true, given back is accepted: below)
+  for opt in --adaptive=false "--solver lambdatwist"; do
+    name=${opt%% *}; name=${name%%=*}
+    check "inapplicable_${method}_$name" 2 "$noisevo" estimate --calib "$calib" --matches "$m" --init $method $opt
+    expect_stderr "inapplicable_${method}_$name" "$name: applies to init hypothesise-and-test; not to init $method"
   done
+  check "default_adaptive_${method}" 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init $method --adaptive
 done
-check confidence_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --confidence 0.99
+check confidence_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --adaptive=false --confidence 0.99
 expect_stderr confidence_without_adaptive "--confidence: applies to init hypothesise-and-test, with adaptive=true; not with adaptive=false"
-check stopping_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --stopping exact
+check stopping_without_adaptive 2 "$noisevo" estimate --calib "$calib" --matches "$m" --adaptive=false --stopping exact
 expect_stderr stopping_without_adaptive "--stopping: applies to init hypothesise-and-test, with adaptive=true; not with adaptive=false"
 check confidence_with_adaptive 0 "$noisevo" estimate --calib "$calib" --matches "$m" --adaptive --confidence 0.99
+check confidence_by_default 0 "$noisevo" estimate --calib "$calib" --matches "$m" --confidence 0.99  # adaptive is the default
 # ERODE's --iterations is its optimiser's cap (CONVENTIONS.md's flag, the report's iterations): it takes effect.
 check erode_iterations 0 "$noisevo" estimate --calib "$calib" --matches "$m" --init erode --iterations 3
 "$python" -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d["iterations"] <= 3 else 1)' "$work/out" ||

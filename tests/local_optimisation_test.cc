@@ -47,6 +47,7 @@ TEST(LocalOptimisation, NeverAWorseScoreAndCloserToTheTruthOnNoisyData) {
       InitOptions o;
       o.method = method;
       o.seed = k;
+      o.adaptive = false;  // the same samples with and without LO (with the adaptive stop LO ends sooner)
       const InitReport plain = Initialise(p.matches, s.rig, o);
       o.local_optimisation = true;
       const InitReport lo = Initialise(p.matches, s.rig, o);

@@ -107,11 +107,13 @@ TEST(OptionTable, TheDefaultsAreTheLibrarysAndTheEffectiveValuesAreEchoed) {
 }
 
 // The names the sweeps wrote before the table (tools/sweep_file.cc's DefaultName), character for character,
-// under the isotropic residual model they all ran (the default was isotropic then; it is auto now, below).
+// under the isotropic residual model and the fixed hypotheses they all ran (the defaults were those then; they
+// are auto and the adaptive stop now, below).
 TEST(OptionTable, ConfigurationNamesAreTheSweepsNames) {
   const auto name = [](std::vector<std::pair<std::string, std::string>> set) {
     EstimatorOptions o;
     o.init.residual_noise = ResidualNoise::kIsotropic;
+    o.init.adaptive = false;
     std::vector<std::string> given;
     for (const auto& [k, v] : set) {
       EXPECT_EQ(SetOption(k, v, &o), "") << k;
@@ -154,12 +156,12 @@ TEST(OptionTable, AutoResidualNoiseIsPropagatedWhereItAppliesAndNamedSo) {
   EXPECT_EQ(EstimatorOptions{}.init.residual_noise, ResidualNoise::kAuto);
   EXPECT_EQ(FindOption("residual_noise")->DefaultText(), "auto");
   const auto [msac, msac_options] = configured({});
-  EXPECT_EQ(msac, "msac+propagated/motion");
+  EXPECT_EQ(msac, "msac+propagated~adaptive/motion");
   EXPECT_EQ(msac_options.init.EffectiveResidualNoise(), ResidualNoise::kPropagated);
-  EXPECT_EQ(configured({{"residual_noise", "propagated"}}).first, "msac+propagated/motion");
-  EXPECT_EQ(configured({{"residual_noise", "isotropic"}}).first, "msac/motion");
+  EXPECT_EQ(configured({{"residual_noise", "propagated"}}).first, "msac+propagated~adaptive/motion");
+  EXPECT_EQ(configured({{"residual_noise", "isotropic"}}).first, "msac~adaptive/motion");
   EXPECT_EQ(configured({{"residual_noise", "auto"}, {"init", "acransac"}, {"refine", "ba"}}).first,
-            "acransac+propagated/ba");
+            "acransac+propagated~adaptive/ba");
   for (const char* method : {"erode", "viso2"}) {
     const auto [n, o] = configured({{"init", method}});
     EXPECT_EQ(o.init.EffectiveResidualNoise(), ResidualNoise::kIsotropic) << method;
@@ -170,6 +172,48 @@ TEST(OptionTable, AutoResidualNoiseIsPropagatedWhereItAppliesAndNamedSo) {
   ASSERT_EQ(SetOption("init", "erode", &erode), "");
   ASSERT_EQ(SetOption("residual_noise", "propagated", &erode), "");
   EXPECT_NE(erode.Check().find("residual_noise"), std::string::npos);
+}
+
+// adaptive defaults to true (the stop at confidence 0.999; docs/performance.md#the-defaults-adaptive-stop). A name
+// marks it ("~adaptive", "~exact") for the hypothesise-and-test scorers, and a sampling name without it is the
+// paper's fixed hypotheses, so every shipped result keeps its name and its meaning. ERODE and LIBVISO2 draw no
+// adaptive samples: their names never carry it, the library ignores it there, and a user's adaptive=false given
+// with them is refused as an option without effect (the default given back is accepted).
+TEST(OptionTable, AdaptiveIsTheDefaultAndANameWithoutItIsFixed) {
+  EXPECT_TRUE(EstimatorOptions{}.init.adaptive);
+  EXPECT_EQ(FindOption("adaptive")->DefaultText(), "true");
+  EXPECT_EQ(ConfigurationName(EstimatorOptions{}, {}), "msac+propagated~adaptive/motion");
+  const auto parsed = [](const std::string& name) {
+    EstimatorOptions o;
+    std::vector<std::string> given;
+    EXPECT_EQ(ParseConfigurationName(name, &o, &given), "") << name;
+    return o;
+  };
+  EXPECT_FALSE(parsed("msac/ba").init.adaptive);
+  EXPECT_FALSE(parsed("acransac+propagated/motion").init.adaptive);
+  EXPECT_TRUE(parsed("msac~adaptive/ba").init.adaptive);
+  EXPECT_EQ(parsed("msac~exact/ba").init.stopping, StoppingRule::kExact);
+  EXPECT_TRUE(parsed("erode/ba").init.adaptive);  // untouched: it has no effect there
+  // The library ignores it where nothing is sampled, either way.
+  for (const InitMethod method : {InitMethod::kErode, InitMethod::kViso2})
+    for (const bool adaptive : {true, false}) {
+      InitOptions o;
+      o.method = method;
+      o.adaptive = adaptive;
+      EXPECT_EQ(o.Check(), "") << ToString(method) << " " << adaptive;
+    }
+  // The front ends: the default given back is accepted anywhere, its opposite only where it has an effect.
+  for (const char* method : {"erode", "viso2"}) {
+    EstimatorOptions o;
+    ASSERT_EQ(SetOption("init", method, &o), "");
+    EXPECT_EQ(CheckApplicability(o, {"init", "adaptive"}), "") << method;
+    ASSERT_EQ(SetOption("adaptive", "false", &o), "");
+    EXPECT_NE(CheckApplicability(o, {"init", "adaptive"}).find("adaptive"), std::string::npos) << method;
+  }
+  EstimatorOptions fixed;
+  ASSERT_EQ(SetOption("adaptive", "false", &fixed), "");
+  EXPECT_EQ(CheckApplicability(fixed, {"adaptive"}), "");
+  EXPECT_EQ(ConfigurationName(fixed, {"adaptive"}), "msac+propagated/motion");
 }
 
 // ParseConfigurationName is ConfigurationName's inverse: every named option comes back with its effective value,

@@ -117,6 +117,7 @@ TEST(Initialise, AmlesacRecoversTheInlierNoise) {
     const sim::SimulatedPair p = simulator.SimulatePair(k);
     InitOptions o;
     o.method = InitMethod::kAmlesac;
+    o.adaptive = false;  // the best of the paper's 1000 hypotheses (adaptive, ~100: measured 1.32, not 1.0)
     o.seed = k;
     const InitReport r = Initialise(p.matches, s.rig, o);
     ASSERT_TRUE(r.success) << r.failure;
@@ -174,6 +175,7 @@ TEST(AcRansac, PrunedSearchFindsExactlyTheBestOfTheFullComputation) {
   o.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
   o.method = InitMethod::kAcRansac;
   o.iterations = 300;
+  o.adaptive = false;  // all 300, as the brute force draws them
   o.seed = 9;
   const InitReport r = Initialise(m, m.size(), o);
   ASSERT_TRUE(r.success);
@@ -256,6 +258,7 @@ Versus ErodeVersusMsac(const sim::Scenario& s, int pairs) {
     const sim::SimulatedPair p = simulator.SimulatePair(k);
     InitOptions o;
     o.seed = k;
+    o.adaptive = false;  // the paper's comparison of initialisers: MSAC's best of 1000 hypotheses
     o.method = InitMethod::kErode;
     const InitReport e = Initialise(p.matches, s.rig, o);
     o.method = InitMethod::kMsac;
@@ -297,6 +300,7 @@ TEST(Initialise, SameSeedSameReportAndEveryScorerSeesTheSameSamples) {
   const PreparedMatches m = PrepareMatches(p.matches, s.rig, false);
   InitOptions o;
   o.seed = 42;
+  o.adaptive = false;  // every scorer draws all 1000 (the adaptive stop ends each where its support says)
   const std::uint64_t expected = SampleSequence(42, m.size(), 4, o.Iterations()).Hash();
   for (InitMethod method : kSampling) {
     o.method = method;

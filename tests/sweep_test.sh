@@ -169,7 +169,7 @@ assert len(rows) == 2 * 2 * 2, len(rows)
 assert {r["noise"] for r in rows} == {"{distribution: gaussian; sigma_px: 0.5}", "{distribution: laplace; sigma_px: 0.5}"}, rows[0]["noise"]
 # The option columns: every configuration's effective options, so tables group by columns, not by names.
 assert {(r["config"], r["option.init"], r["option.refine"], r["option.iterations"], r["option.threshold"]) for r in rows} == {
-    ("msac+propagated/none", "msac", "none", "50", "2"), ("ransac+propagated/none", "ransac", "none", "50", "2")}
+    ("msac+propagated~adaptive/none", "msac", "none", "50", "2"), ("ransac+propagated~adaptive/none", "ransac", "none", "50", "2")}
 assert list(rows[0])[-2:] == ["init_ms", "refine_ms"]  # the timings stay the last columns
 summary = list(csv.DictReader(open(sys.argv[1] + "/summary.csv")))
 assert len(summary) == 4 and all(r["option.init"] in r["config"] for r in summary)

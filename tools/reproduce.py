@@ -68,8 +68,10 @@ def main():
     a = ap.parse_args()
     DEFAULTS.update(option_defaults(a.noisevo))
     # The paper's protocol (`protocol: paper`, docs/command-line.md#protocols): every run here has the isotropic
-    # residual model (the library's default is auto), so rows are selected with it as the baseline.
+    # residual model and fixed hypotheses (the library's defaults are auto and the adaptive stop), so rows are
+    # selected with them as the baseline.
     DEFAULTS["residual_noise"] = "isotropic"
+    DEFAULTS["adaptive"] = False
     nv, out = a.noisevo, os.path.abspath(a.out)
     if a.report_only:
         R = json.load(open(os.path.join(out, "results.json")))

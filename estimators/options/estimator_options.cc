@@ -304,19 +304,26 @@ std::vector<OptionDescriptor> BuildTable() {
   }
   {
     auto d = Field("adaptive", kInit, &InitOptions::adaptive, nullptr, Inits(kSampling),
-                   "stop sampling once --confidence is reached for the best inlier ratio");
+                   "stop sampling once --confidence is reached for the best inlier ratio (false: the paper's "
+                   "fixed --iterations hypotheses)");
+    // A name marks the adaptive stop ("~adaptive", "~exact") and a sampling method's name without it is the
+    // paper's fixed hypotheses, as it was before adaptive became the default: shipped results keep their names.
     d.name_part = [](const EO& o, bool) {
-      return std::string(!o.init.adaptive                          ? ""
-                         : o.init.stopping == StoppingRule::kExact ? "~exact"
-                                                                   : "~adaptive");
+      if (!IsOneOf(o.init.method, kSamplingMethods) || !o.init.adaptive) return std::string();
+      return std::string(o.init.stopping == StoppingRule::kExact ? "~exact" : "~adaptive");
     };
     d.name_read = [](std::string_view text, EO* o, bool* given) -> std::size_t {
+      if (!IsOneOf(o->init.method, kSamplingMethods)) return 0;
       for (const std::string_view part : {"~adaptive", "~exact"})
         if (text.substr(0, part.size()) == part) {
-          *given = o->init.adaptive = true;
+          o->init.adaptive = true;
           if (part == "~exact") o->init.stopping = StoppingRule::kExact;
+          *given = true;
           return part.size();
         }
+      // Its absence says something too: fixed hypotheses, where the default would stop adaptively.
+      o->init.adaptive = false;
+      *given = true;
       return 0;
     };
     t.push_back(d);
@@ -611,7 +618,7 @@ std::string ConfigurationName(const EstimatorOptions& options, const std::vector
 
 const std::vector<Protocol>& Protocols() {
   // The paper's hypothesise-and-test: a fixed number of hypotheses (1000; LIBVISO2 its own 200) scored under
-  // the isotropic residual model. `adaptive: false` is the default today, and is set so that it stays so.
+  // the isotropic residual model. Both set `adaptive: false`: the library's default is the adaptive stop.
   static const std::vector<Protocol> protocols = {
       {"paper",
        "the paper's study: fixed hypotheses (no adaptive stop), the isotropic residual model, and the "

@@ -223,7 +223,6 @@ std::string InitOptions::Check() const {
   // no effect).
   const InitOptions defaults;
   const bool sampled = IsOneOf(method, kSamplingMethods);
-  if (!sampled && adaptive) return NotForMethod("adaptive", kSamplingMethods, method);
   if (!sampled && solver != defaults.solver) return NotForMethod("solver", kSamplingMethods, method);
   if (!sampled && sprt) return NotForMethod("sprt", kSamplingMethods, method);
   if (!sampled && sampling != defaults.sampling) return NotForMethod("sampling", kSamplingMethods, method);

@@ -69,7 +69,11 @@ struct InitOptions {
   // Samples drawn; unset: the method's own default, 1000 (the paper) or 200 for kViso2 (LIBVISO2's).
   std::optional<int> iterations;
   int Iterations() const { return iterations ? *iterations : method == InitMethod::kViso2 ? 200 : 1000; }
-  bool adaptive = false;  // stop early once `confidence` is reached for the best inlier ratio
+  // Stop early once `confidence` is reached for the best inlier ratio (the default, at p = 0.999: 117 samples
+  // instead of 1000 at 30% outliers, at the same efficiency; docs/performance.md#the-defaults-adaptive-stop).
+  // The paper's fixed 1000 hypotheses are adaptive = false (the protocols paper and paper_noise). ERODE and
+  // LIBVISO2 draw no adaptive samples: they ignore it.
+  bool adaptive = true;
   StoppingRule stopping = StoppingRule::kStandard;  // the adaptive rule: standard (w^Ns) or exact
   double confidence = 0.999;
   // Beyond the paper: PROSAC sampling by descriptor distance (robust/prosac.h; needs StereoMatch::distance on

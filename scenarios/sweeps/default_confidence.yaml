@@ -12,10 +12,10 @@ axes:
     values: [0.3, 0.5]
 configurations:
   list:
-    - {init: msac, refine: motion}
+    - {init: msac, refine: motion, adaptive: false}
     - {init: msac, refine: motion, adaptive: true, confidence: 0.99}
     - {init: msac, refine: motion, adaptive: true, confidence: 0.999}
     - {init: msac, refine: motion, adaptive: true, confidence: 0.9999}
     - {init: msac, lo: true, refine: motion, adaptive: true, confidence: 0.999}
-    - {init: msac, refine: ba}
+    - {init: msac, refine: ba, adaptive: false}
     - {init: msac, refine: ba, adaptive: true, confidence: 0.999}

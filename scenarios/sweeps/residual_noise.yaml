@@ -10,8 +10,9 @@ configurations:
     init: [ransac, msac, mlesac, amlesac, acransac, magsacpp]
     refine: [motion]
     residual_noise: [isotropic, propagated]
+    adaptive: [false]  # the paper's fixed 1000 hypotheses (the default stops adaptively)
   list:
     - {init: msac, lo: true, adaptive: true, refine: motion, protocol: paper_noise}
     - {init: msac, lo: true, adaptive: true, refine: motion, residual_noise: propagated}
     - {init: msac, refine: ba, protocol: paper_noise}
-    - {init: msac, refine: ba, residual_noise: propagated}
+    - {init: msac, refine: ba, residual_noise: propagated, adaptive: false}

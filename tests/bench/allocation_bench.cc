@@ -51,7 +51,7 @@ void BM_SteadyStateAllocations(benchmark::State& state, RefineStrategy strategy,
   sim::Scenario scenario;
   scenario.trajectory.frames = 3;
   const sim::SimulatedPair pair = sim::SequenceSimulator(scenario).SimulatePair(1);
-  VoConfig config;  // the library's defaults (propagated residual noise, MSAC, 1000 hypotheses) unless named
+  VoConfig config;  // the library's defaults (propagated residual noise, MSAC) unless named
   config.refine.strategy = strategy;
   config.init.adaptive = adaptive;
   constexpr int kCalls = 99;

@@ -26,6 +26,7 @@ const RefineData& TheRefineData() {
     d.scenario.trajectory.frames = 3;
     d.pair = sim::SequenceSimulator(d.scenario).SimulatePair(1);  // 1000 rows, sigma 0.5 px, 30% outliers
     d.init_options.residual_noise = ResidualNoise::kIsotropic;  // the paper's model
+    d.init_options.adaptive = false;                           // and its 1000 hypotheses
     d.init_options.method = InitMethod::kRansac;
     d.init[0] = Initialise(d.pair.matches, d.scenario.rig, d.init_options);
     d.init_options.method = InitMethod::kMsac;
@@ -126,6 +127,7 @@ const RefineData& SizedRefineData(int rows) {
   d.scenario.trajectory.frames = 3;
   d.scenario.scene.points_per_pair = rows;
   d.pair = sim::SequenceSimulator(d.scenario).SimulatePair(1);
+  d.init_options.adaptive = false;
   d.init_options.method = InitMethod::kMsac;
   d.init[1] = Initialise(d.pair.matches, d.scenario.rig, d.init_options);
   return d;
@@ -175,11 +177,12 @@ BENCHMARK_CAPTURE(BM_RefineSize, ba_ceres, RefineStrategy::kBundle, kCeres)
     ->Arg(4000)
     ->Unit(benchmark::kMillisecond);
 
-// The whole pipeline for one pair: MSAC (1000 iterations) + refinement.
+// The whole pipeline for one pair: MSAC (1000 fixed hypotheses, the paper's isotropic model) + refinement.
 void BM_Pipeline(benchmark::State& state, RefineStrategy strategy) {
   const RefineData& d = TheRefineData();
   VoConfig config;
   config.init.residual_noise = ResidualNoise::kIsotropic;  // unless named
+  config.init.adaptive = false;
   config.refine.strategy = strategy;
   for (auto _ : state) benchmark::DoNotOptimize(EstimatePair(d.pair.matches, d.scenario.rig, config, 1));
 }
@@ -191,6 +194,26 @@ BENCHMARK_CAPTURE(BM_Pipeline, ba, RefineStrategy::kBundle)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Pipeline, ba_noise, RefineStrategy::kBundleNoise)
     ->Name("pipeline/msac+ba_noise")
+    ->Unit(benchmark::kMillisecond);
+
+// The pipeline a user gets: VoConfig{} untouched (MSAC, the propagated residual noise, the adaptive stop at
+// 0.999, motion-only refinement with the two-view classification), on the benchmark pair without a prior.
+void BM_PipelineDefault(benchmark::State& state, RefineStrategy strategy) {
+  const RefineData& d = TheRefineData();
+  VoConfig config;
+  config.refine.strategy = strategy;
+  PairEstimate e;
+  for (auto _ : state) e = EstimatePair(d.pair.matches, d.scenario.rig, config, 1);
+  state.counters["iterations"] = e.init.iterations;
+  state.counters["trans_err_mm"] = 1e3 * TranslationDistance(e.curr_from_prev, d.pair.curr_from_prev);
+  if (!e.success || !(state.counters["trans_err_mm"] < 20.0))
+    state.SkipWithError("the pipeline failed or is > 20 mm off");
+}
+BENCHMARK_CAPTURE(BM_PipelineDefault, motion, RefineStrategy::kMotion)
+    ->Name("pipeline/default")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineDefault, ba, RefineStrategy::kBundle)
+    ->Name("pipeline/default+ba")
     ->Unit(benchmark::kMillisecond);
 
 // Adaptive MSAC (confidence 0.99999) + motion-only refinement, one timed EstimatePair per iteration, and the
@@ -292,6 +315,7 @@ const WindowBenchData& TheWindowBenchData() {
     const sim::SequenceSimulator simulator(d.scenario);
     VoConfig config;
     config.init.residual_noise = ResidualNoise::kIsotropic;  // unless named
+    config.init.adaptive = false;
     config.refine.strategy = RefineStrategy::kBundle;
     d.matches.resize(simulator.num_frames());
     for (int k = 1; k < simulator.num_frames(); ++k) {

@@ -150,6 +150,7 @@ void BM_Initialise(benchmark::State& state, InitMethod method) {
   const Data& d = TheData();
   InitOptions o;
   o.residual_noise = ResidualNoise::kIsotropic;  // the paper's model unless named
+  o.adaptive = false;                            // and its 1000 hypotheses
   o.method = method;
   InitReport r;
   for (auto _ : state) r = Initialise(d.prepared, d.prepared.size(), o);
@@ -184,6 +185,7 @@ void BM_InitialisePropagated(benchmark::State& state) {
   const Data& d = TheData();
   InitOptions o;
   o.residual_noise = ResidualNoise::kPropagated;
+  o.adaptive = false;  // 1000 hypotheses, as initialise/msac
   o.motion_prior = d.pair.curr_from_prev;
   InitReport r;
   for (auto _ : state) r = Initialise(d.prepared, d.prepared.size(), o);

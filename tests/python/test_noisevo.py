@@ -83,7 +83,7 @@ def test_a_sweep_returns_its_tables_as_dataframes(tmp_path):
     assert {"config", "trans_err_m", "iterations", "init_ms"} <= set(results.columns)
     by = results.groupby("config")["trans_err_m"].mean()
     # refine unset: the library's default, motion; residual_noise unset: auto, propagated for these scorers
-    assert by["msac+propagated/motion"] < 0.02 and by["magsacpp+propagated/motion"] < 0.02
+    assert by["msac+propagated~adaptive/motion"] < 0.02 and by["magsacpp+propagated~adaptive/motion"] < 0.02
     # One thread or two: the same numbers (timings aside).
     r1, _ = noisevo.sweep(str(sweep), str(tmp_path / "out1"), threads=1)
     assert np.array_equal(r1.sort_values(["cell", "config", "trial"])["trans_err_m"].to_numpy(),
@@ -99,7 +99,7 @@ def test_the_example_runs(tmp_path):
                          capture_output=True, text=True, env=dict(os.environ))
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "ex" / "trans_err_vs_sigma.png").stat().st_size > 1000
-    assert "magsacpp+propagated/motion" in out.stdout
+    assert "magsacpp+propagated~adaptive/motion" in out.stdout
 
 
 # noisevo.testing: the known-answer kit from Python.

@@ -193,9 +193,9 @@ def test_rows_are_selected_by_their_option_columns(tmp_path):
     rows = list(csv.DictReader(open(tmp_path / "out" / "summary.csv")))
     D = option_defaults(BIN)
     assert one(rows, D, {"outliers.rate": 0.3}, lo=True)["config"] == "whatever"  # found whatever its name
-    assert one(rows, D, {"outliers.rate": 0.1})["config"] == "msac+propagated/motion"  # iterations 1000 is the default
+    assert one(rows, D, {"outliers.rate": 0.1})["config"] == "msac+propagated~adaptive/motion"  # iterations 1000 is the default
     assert len(select(rows, D, adaptive=True, sprt=True, refine="none")) == 2
-    assert select(rows, D, adaptive=True) == []  # every other option at its default: not the SPRT configuration
+    assert select(rows, D, sprt=True) == []  # every other option at its default: not the SPRT configuration
     with pytest.raises(ValueError, match="not options"):
         select(rows, D, thresold=2)
 
@@ -206,12 +206,14 @@ def test_a_configuration_name_parses_into_the_keywords_that_run_it():
     same name back."""
     assert noisevo.parse_configuration("lo-msac(T=2.5)+propagated~adaptive/ba+viso2") == {
         "lo": True, "init": "msac", "threshold": 2.5, "adaptive": True, "refine": "ba", "weights": "viso2"}
-    # Without +propagated the name is the paper's isotropic model.
-    assert noisevo.parse_configuration("msac/ba") == {"init": "msac", "residual_noise": "isotropic", "refine": "ba"}
+    # Without +propagated the name is the paper's isotropic model, and without ~adaptive its fixed hypotheses.
+    assert noisevo.parse_configuration("msac/ba") == {"init": "msac", "residual_noise": "isotropic", "adaptive": False,
+                                                      "refine": "ba"}
+    assert noisevo.parse_configuration("erode/ba") == {"init": "erode", "refine": "ba"}  # nothing sampled
     p = noisevo.simulate(frame=2)
     a = noisevo.estimate(p["matches"], p["rig"], seed=3, **noisevo.parse_configuration("msac/ba+viso2"))
     b = noisevo.estimate(p["matches"], p["rig"], seed=3, init="msac", refine="ba", weights="viso2",
-                         residual_noise="isotropic")
+                         residual_noise="isotropic", adaptive=False)
     assert a["success"] and a["t"] == b["t"] and a["R"] == b["R"]
     assert a["options"]["residual_noise"] == "isotropic"
     for bad in ("msac", "msac/ba@ceres:paper", "bogus/ba", ""):
