@@ -5,8 +5,22 @@ namespace noisevo {
 PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig,
                                bool viso2_weights) {
   PreparedMatches p;
+  PrepareMatchesInto(matches, rig, viso2_weights, &p);
+  return p;
+}
+
+void PrepareMatchesInto(const std::vector<StereoMatch>& matches, const StereoRig& rig, bool viso2_weights,
+                        PreparedMatches* out) {
+  PreparedMatches& p = *out;
   p.rig = rig;
   p.weighted = viso2_weights;
+  p.rows_rejected = 0;
+  p.whitened = false;
+  for (auto* v : {&p.X, &p.Y, &p.Z, &p.ul, &p.ur, &p.v, &p.weight, &p.distance, &p.w00, &p.w01, &p.w02, &p.w11,
+                  &p.w12, &p.w22})
+    v->clear();
+  p.row.clear();
+  for (auto* v : {&p.bearing, &p.point_prev, &p.point_curr}) v->clear();
   const size_t n = matches.size();
   for (auto* v : {&p.X, &p.Y, &p.Z, &p.ul, &p.ur, &p.v, &p.weight}) v->reserve(n);
   p.row.reserve(n);
@@ -43,7 +57,6 @@ PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const St
     const double scale = p.size() / weight_sum;
     for (double& w : p.weight) w *= scale;
   }
-  return p;
 }
 
 }  // namespace noisevo

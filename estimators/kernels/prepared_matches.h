@@ -53,6 +53,10 @@ constexpr double kMaxCoordinatePx = 1e7;
 
 PreparedMatches PrepareMatches(const std::vector<StereoMatch>& matches, const StereoRig& rig,
                                bool viso2_weights);
+// The same into *out, whose vectors keep their capacity (a caller's buffers reused from pair to pair allocate
+// nothing in steady state; EstimatePair's).
+void PrepareMatchesInto(const std::vector<StereoMatch>& matches, const StereoRig& rig, bool viso2_weights,
+                        PreparedMatches* out);
 
 // The LIBVISO2 feature weight of a left-image column (paper eq. viso_weight), unnormalised.
 inline double Viso2Weight(double ul, double cx) { return 1.0 / (std::abs(ul - cx) / std::abs(cx) + 0.05); }

@@ -98,10 +98,15 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
   const Eigen::Matrix3d R = motion.R();
   const double p = restricted ? 3.0 : 6.0;  // the residual's dimension the tau weights see
   // The E step and the sums of the M step, four rows at a time (refine/noise_kernel.h).
-  BundleRowsSoA soa;
+  // This thread's buffers, kept between calls (an EM fit makes tens of M steps a pair; issue 38): FillBundleRows
+  // and NoiseStep write every padded row before it is read.
+  thread_local BundleRowsSoA soa;
+  thread_local std::vector<double> m;
+  thread_local std::vector<char> in_front, pinv;
   FillBundleRows(rows, &soa);
-  std::vector<double> m(soa.padded);
-  std::vector<char> in_front(soa.padded), pinv(soa.padded);
+  m.resize(soa.padded);
+  in_front.resize(soa.padded);
+  pinv.resize(soa.padded);
   double P_rows[9];
   for (int k = 0; k < 9; ++k) P_rows[k] = P(k / 3, k % 3);
   NoiseStepSums sums;
@@ -111,7 +116,7 @@ Eigen::Matrix3d InlierNoiseMStep(const std::vector<RefineRow>& rows, const Stere
   S << sums.S[0], sums.S[1], sums.S[2], sums.S[1], sums.S[3], sums.S[4], sums.S[2], sums.S[4], sums.S[5];
   std::vector<double>* ms = nu_update ? &nu_update->m : nullptr;
   std::vector<double>* ws = nu_update ? &nu_update->w2 : nullptr;
-  if (ms) ms->clear(), ws->clear();
+  if (ms) ms->clear(), ws->clear(), ms->reserve(soa.n), ws->reserve(soa.n);
   int used = 0;
   for (int i = 0; i < soa.n; ++i) {
     if (!in_front[i]) continue;

@@ -30,10 +30,11 @@ struct MotionSystem {
   double cost = 0.0;
 };
 
-// The rows once per solve, in the kernels' form (kernels/motion_kernel.h).
-// Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row form).
-MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows, const Eigen::Matrix3d& W) {
-  MotionRowsSoA m;
+// The rows once per solve, in the kernels' form (kernels/motion_kernel.h), into *out (its vectors resized, every
+// padded row overwritten). Rows with their own whitening get W_i = row_whitening W per row (the kernels' per-row
+// form).
+void MotionRowsOf(const std::vector<RefineRow>& rows, const Eigen::Matrix3d& W, MotionRowsSoA* out) {
+  MotionRowsSoA& m = *out;
   m.n = static_cast<int>(rows.size());
   m.padded = (m.n + 3) / 4 * 4;
   for (std::vector<double>* v : {&m.X, &m.Y, &m.Z, &m.ul, &m.ur, &m.v, &m.w2}) v->resize(m.padded);
@@ -50,16 +51,33 @@ MotionRowsSoA MotionRowsOf(const std::vector<RefineRow>& rows, const Eigen::Matr
       for (int k = 0; k < 9; ++k) m.row_w[k][i] = Wi(k / 3, k % 3);
     }
   }
-  return m;
 }
 
 // A solve's buffers of m.padded: the squared residuals s, the IRLS weights c, and the rows with c != 0.
 struct MotionBuffers {
-  explicit MotionBuffers(int padded) : s(padded), c(padded), active(padded) {}
+  void Resize(int padded) {
+    s.resize(padded);
+    c.resize(padded);
+    active.resize(padded);
+    num_active = 0;
+  }
   std::vector<double> s, c;
   std::vector<int> active;
   int num_active = 0;
 };
+
+// A thread's motion-only buffers, kept between solves as BundleWorkspace is: a pair's solves and the next
+// pair's reuse them, so that steady-state calls allocate nothing here (issue 38, tests/bench/allocation_bench.cc).
+// Each solve resizes them and overwrites what it reads; no solve calls another while it holds them.
+struct MotionWorkspace {
+  MotionRowsSoA rows;
+  MotionBuffers buffers;
+  RowWhitenings whitening;
+};
+MotionWorkspace& ThreadMotionWorkspace() {
+  thread_local MotionWorkspace workspace;
+  return workspace;
+}
 
 // The cost at p's (R, t), the rows' IRLS weights c and the rows with c != 0. False when a point is at or
 // behind the camera or the cost is not finite.
@@ -170,9 +188,10 @@ SolverSummary SolveMotionOn(const MotionRowsSoA& m, const StereoRig& rig, const 
 SolverSummary SolveMotionLevenbergMarquardt(const std::vector<RefineRow>& rows, const StereoRig& rig,
                                      const Eigen::Matrix3d& W, const RobustLoss& loss,
                                      const SolverSettings& settings, Rigid3* motion) {
-  const MotionRowsSoA m = MotionRowsOf(rows, W);  // the solve's only allocations: these and its buffers
-  MotionBuffers buffers(m.padded);
-  return SolveMotionOn(m, rig, W, loss, settings, buffers, motion);
+  MotionWorkspace& ws = ThreadMotionWorkspace();
+  MotionRowsOf(rows, W, &ws.rows);
+  ws.buffers.Resize(ws.rows.padded);
+  return SolveMotionOn(ws.rows, rig, W, loss, settings, ws.buffers, motion);
 }
 
 SolverSummary SolveMotionPropagatedLevenbergMarquardt(std::vector<RefineRow>* rows, const StereoRig& rig,
@@ -181,9 +200,13 @@ SolverSummary SolveMotionPropagatedLevenbergMarquardt(std::vector<RefineRow>* ro
                                                bool* settled) {
   *settled = false;
   for (RefineRow& row : *rows) row.whitened = true;
-  MotionRowsSoA m = MotionRowsOf(*rows, W);  // once: each round rewrites only the rows' whitening
-  MotionBuffers buffers(m.padded);
-  RowWhitenings whitening(m.n);
+  MotionWorkspace& ws = ThreadMotionWorkspace();
+  MotionRowsSoA& m = ws.rows;
+  MotionRowsOf(*rows, W, &m);  // once: each round rewrites only the rows' whitening
+  MotionBuffers& buffers = ws.buffers;
+  buffers.Resize(m.padded);
+  RowWhitenings& whitening = ws.whitening;
+  whitening.Resize(m.n);
   double* const* U = whitening.U;
   const bool plain = W.isIdentity(0.0);
   SolverSummary s;
@@ -208,10 +231,13 @@ SolverSummary SolveMotionPropagatedLevenbergMarquardt(std::vector<RefineRow>* ro
 bool MotionInformation(const std::vector<RefineRow>& rows, const StereoRig& rig, const Eigen::Matrix3d& W,
                        const RobustLoss& loss, const Rigid3& motion, Matrix6d* H, double* weighted_r2,
                        int* residuals) {
-  const MotionRowsSoA m = MotionRowsOf(rows, W);
+  MotionWorkspace& ws = ThreadMotionWorkspace();
+  const MotionRowsSoA& m = ws.rows;
+  MotionRowsOf(rows, W, &ws.rows);
   for (int i = 0; i < m.n; ++i)
     if (!(m.Z[i] > kMinDepth)) return false;
-  MotionBuffers b(m.padded);
+  MotionBuffers& b = ws.buffers;
+  b.Resize(m.padded);
   const MotionKernelParams p = MakeMotionKernelParams(motion.R(), motion.translation, W, rig);
   MotionSystem sys;
   if (!MotionCost(m, p, loss, &b, &sys.cost)) return false;
@@ -283,9 +309,11 @@ bool BundleInformation(const std::vector<RefineRow>& rows, const StereoRig& rig,
                        int* residual_dof) {
   const size_t n = rows.size();
   if (points.size() != n) return false;
-  BundleRowsSoA soa;
+  // This thread's buffers, kept between calls (issue 38; about 150 KB at N = 1000, which glibc returned to the
+  // system after each pair): FillBundleRows and BundleNormalEquations write every padded row.
+  thread_local BundleRowsSoA soa;
+  thread_local BundleBlocksSoA b;
   FillBundleRows(rows, &soa);
-  BundleBlocksSoA b;
   b.Resize(soa.padded);
   BundleSums sums;
   if (!BundleNormalEquations(soa, MakeMotionKernelParams(motion.R(), motion.translation, W, rig), loss, joint,

@@ -28,14 +28,16 @@ using Row = RefineRow;
 
 namespace {
 
-// The rows to refine: `inliers` (input row indices), or every usable row when null.
-std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const PreparedMatches& m,
-                            const std::vector<int>* inliers, bool viso2_weights) {
-  std::vector<char> keep(matches.size(), inliers == nullptr);
+// The rows to refine into *rows (its capacity kept): `inliers` (input row indices), or every usable row when null.
+void SelectRows(const std::vector<StereoMatch>& matches, const PreparedMatches& m, const std::vector<int>* inliers,
+                bool viso2_weights, std::vector<Row>* selected) {
+  thread_local std::vector<char> keep;  // this call's only, kept between calls (issue 38: no allocation)
+  keep.assign(matches.size(), inliers == nullptr);
   if (inliers)
     for (int i : *inliers)
       if (i >= 0 && i < static_cast<int>(matches.size())) keep[i] = 1;
-  std::vector<Row> rows;
+  std::vector<Row>& rows = *selected;
+  rows.clear();
   rows.reserve(inliers ? inliers->size() : m.size());
   double weight_sum = 0;
   for (int j = 0; j < m.size(); ++j) {
@@ -46,7 +48,12 @@ std::vector<Row> SelectRows(const std::vector<StereoMatch>& matches, const Prepa
     weight_sum += w;
   }
   for (Row& r : rows) r.weight *= rows.size() / weight_sum;
-  return rows;
+}
+
+// The input rows of `rows` into *out (RefineReport::rows).
+void InputRowsOf(const std::vector<Row>& rows, std::vector<int>* out) {
+  out->resize(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) (*out)[i] = rows[i].input_row;
 }
 
 // The motion's Gauss-Newton covariance in the (w, t) tangent at the solution, points marginalised for BA.
@@ -108,13 +115,17 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
                                 const Rigid3& motion, double threshold_px) {
   // Each row's best point for both frames (RefinePointTwoView), four rows at a time
   // (refine/two_view_kernel.h).
-  const TwoViewRowsSoA soa = TwoViewRowsOf(matches, m);
-  std::vector<double> s(soa.padded);
+  // This thread's buffers, kept between calls (issue 38): every padded row is written before it is read.
+  thread_local TwoViewRowsSoA soa;
+  thread_local std::vector<double> s;
+  TwoViewRowsInto(matches, m, &soa);
+  s.resize(soa.padded);
   if (soa.n > 0)
     TwoViewSquaredResiduals(
         soa, MakeMotionKernelParams(motion.R(), motion.translation, Eigen::Matrix3d::Identity(), m.rig), 5,
         s.data());
   std::vector<int> inliers;
+  inliers.reserve(soa.n);
   const double t2 = threshold_px * threshold_px;
   for (int j = 0; j < soa.n; ++j)
     if (s[j] < t2) inliers.push_back(m.row[j]);  // NaN (no two-view point) is never below
@@ -131,7 +142,8 @@ std::vector<int> TwoViewInliers(const std::vector<StereoMatch>& matches, const P
 template <class F>
 void ForEachFirstOrderTwoViewInlier(const PreparedMatches& m, const Rigid3& motion, double threshold_px, F f) {
   const int n = m.size();
-  RowWhitenings whitening(n);
+  thread_local RowWhitenings whitening;  // kept between calls (issue 38); every row is written before it is read
+  whitening.Resize(n);
   PropagatedWhitener(m.rig, motion).Apply(m.X.data(), m.Y.data(), m.Z.data(), &whitening);
   double* const* U = whitening.U;
   const Eigen::Matrix3d R = motion.R();
@@ -149,6 +161,7 @@ void ForEachFirstOrderTwoViewInlier(const PreparedMatches& m, const Rigid3& moti
 // The inliers in Classification::kTwoView's first-order form (input row indices, ascending).
 std::vector<int> PropagatedTwoViewInliers(const PreparedMatches& m, const Rigid3& motion, double threshold_px) {
   std::vector<int> inliers;
+  inliers.reserve(m.size());
   ForEachFirstOrderTwoViewInlier(m, motion, threshold_px, [&](int j) { inliers.push_back(m.row[j]); });
   std::sort(inliers.begin(), inliers.end());
   return inliers;
@@ -315,13 +328,17 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
     if (bundle.success) start_motion = bundle.curr_from_prev;
     r.inliers = start_inliers;
   }
-  std::vector<Row> rows =
-      SelectRows(matches, prepared, noise || model.inliers_only ? &start_inliers : nullptr, o.viso2_weights);
+  // The rows (about 200 B each: 150 KB at N = 1000, beyond glibc's mmap threshold, so a vector made anew was
+  // mapped and unmapped each pair, 20 page faults a call) are this thread's, kept between calls as the BA
+  // workspace below is: SelectRows overwrites every row, and the recursive least-squares start above has
+  // returned before this.
+  thread_local std::vector<Row> rows;
+  SelectRows(matches, prepared, noise || model.inliers_only ? &start_inliers : nullptr, o.viso2_weights, &rows);
   if (rows.size() < 4) {
     r.failure = "too few rows to refine: " + std::to_string(rows.size());
     return r;
   }
-  for (const Row& row : rows) r.rows.push_back(row.input_row);
+  InputRowsOf(rows, &r.rows);
   r.backend = o.backend;
   Rigid3 motion = start_motion;
   std::vector<Eigen::Vector3d> points;
@@ -378,9 +395,8 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
       if (!changed && first_pass_only && round == 0)  // the first pass's fixed point, on the same rows
         summary = Solve(rows, rig, model, o, propagated_motion, &motion, &points, &workspace);
       if (!changed || !model.inliers_only || r.inliers.size() < 4) break;
-      rows = SelectRows(matches, prepared, &r.inliers, o.viso2_weights);
-      r.rows.clear();
-      for (const Row& row : rows) r.rows.push_back(row.input_row);
+      SelectRows(matches, prepared, &r.inliers, o.viso2_weights, &rows);
+      InputRowsOf(rows, &r.rows);
       points.clear();
       ++r.reclassifications;
       summary = Solve(rows, rig, model, o, propagated_motion, &motion, &points, &workspace);

@@ -11,6 +11,12 @@ using lanes::V4;
 
 TwoViewRowsSoA TwoViewRowsOf(const std::vector<StereoMatch>& matches, const PreparedMatches& m) {
   TwoViewRowsSoA soa;
+  TwoViewRowsInto(matches, m, &soa);
+  return soa;
+}
+
+void TwoViewRowsInto(const std::vector<StereoMatch>& matches, const PreparedMatches& m, TwoViewRowsSoA* out) {
+  TwoViewRowsSoA& soa = *out;
   soa.n = m.size();
   soa.padded = (soa.n + 3) / 4 * 4;
   for (std::vector<double>* v :
@@ -23,7 +29,6 @@ TwoViewRowsSoA TwoViewRowsOf(const std::vector<StereoMatch>& matches, const Prep
     soa.ul0[i] = match.prev.x(), soa.ur0[i] = match.prev.y(), soa.v0[i] = match.prev.z();
     soa.ul1[i] = match.curr.x(), soa.ur1[i] = match.curr.y(), soa.v1[i] = match.curr.z();
   }
-  return soa;
 }
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void TwoViewSquaredResiduals(

@@ -25,6 +25,8 @@ struct TwoViewRowsSoA {
 
 // The usable rows of `prepared` (their frame k-1 points) with their measurements from `matches`.
 TwoViewRowsSoA TwoViewRowsOf(const std::vector<StereoMatch>& matches, const PreparedMatches& prepared);
+// The same into *out, whose vectors keep their capacity (every padded row is overwritten).
+void TwoViewRowsInto(const std::vector<StereoMatch>& matches, const PreparedMatches& prepared, TwoViewRowsSoA* out);
 
 // s[i] = the squared two-view residual of row i (padded length), NaN where RefinePointTwoView is not ok.
 // p's whitening is ignored (pixel residuals).

@@ -51,6 +51,9 @@ struct LoopOptions {
 // Residual buffers sized once for n rows.
 struct ResidualBuffers {
   explicit ResidualBuffers(int n) : sq(n), eu(n), er(n), ev(n) {}
+  void Resize(int n) {
+    for (std::vector<double>* b : {&sq, &eu, &er, &ev}) b->resize(n);
+  }
   std::vector<double> sq, eu, er, ev;
   ResidualView View(const PreparedMatches& m) const {
     return {sq.data(), eu.data(), er.data(), ev.data(), m.weighted ? m.weight.data() : nullptr, m.size()};

@@ -58,6 +58,7 @@ bool SpansMoreThanALine(const PreparedMatches& m, const std::vector<int>& rows) 
 
 void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitReport* r) {
   r->inliers.clear();
+  r->inliers.reserve(std::count(mask.begin(), mask.end(), 1));
   for (int i = 0; i < m.size(); ++i)
     if (mask[i]) r->inliers.push_back(m.row[i]);
   std::sort(r->inliers.begin(), r->inliers.end());
@@ -68,11 +69,15 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   // The propagated residual noise: the rows whitened at the prior (robust/residual_noise.h). One copy of the
   // rows per pair, outside the hypothesis loop. Without a prior the prior is the identity, where M = I and
   // W = I exactly: the loop runs on the rows as they are (the isotropic loop, without the rounding of I).
+  // The copy and the residual buffers are this thread's, kept between calls (their capacity: no allocation in
+  // steady state, issue 38); Initialise never calls itself, and every value read is written first.
   const bool propagated = o.EffectiveResidualNoise() == ResidualNoise::kPropagated;
-  std::optional<PreparedMatches> whitened;
+  thread_local PreparedMatches whitened_rows;
+  PreparedMatches* whitened = nullptr;
   if (propagated) {
-    whitened.emplace(prepared);
-    if (o.motion_prior) SetPropagatedWhitening(&*whitened, *o.motion_prior);
+    whitened_rows = prepared;
+    whitened = &whitened_rows;
+    if (o.motion_prior) SetPropagatedWhitening(whitened, *o.motion_prior);
   }
   const PreparedMatches& m = whitened ? *whitened : prepared;
   std::vector<int> order;  // PROSAC's ranking
@@ -88,7 +93,8 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   const SampleSequence samples = o.sampling == Sampling::kProsac
                                      ? ProsacSequence(o.seed, order, Solver::kSampleSize, o.Iterations())
                                      : SampleSequence(o.seed, m.size(), Solver::kSampleSize, o.Iterations());
-  ResidualBuffers buffers(m.size());
+  thread_local ResidualBuffers buffers(0);
+  buffers.Resize(m.size());
   LoopOptions loop;
   loop.prosac_order = order.empty() ? nullptr : &order;
   loop.sprt = o.sprt;

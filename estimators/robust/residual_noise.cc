@@ -168,7 +168,11 @@ void PropagatedWhitener::Apply(const double* X, const double* Y, const double* Z
   WhitenRows(params_, out->size(), X, Y, Z, out->U);
 }
 
-RowWhitenings::RowWhitenings(int n) : n_(n), store_(6 * static_cast<size_t>(n)) {
+RowWhitenings::RowWhitenings(int n) { Resize(n); }
+
+void RowWhitenings::Resize(int n) {
+  n_ = n;
+  store_.resize(6 * static_cast<size_t>(n));
   for (int k = 0; k < 6; ++k) U[k] = store_.data() + k * static_cast<size_t>(n);
 }
 

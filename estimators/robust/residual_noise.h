@@ -61,9 +61,10 @@ Eigen::Matrix3d PropagatedWhitening(const StereoRig& rig, const Eigen::Vector3d&
 // Many rows' upper-triangular whitenings: U[0..6) = (u00, u01, u02, u11, u12, u22), arrays of n.
 class RowWhitenings {
  public:
-  explicit RowWhitenings(int n);
+  explicit RowWhitenings(int n = 0);
   RowWhitenings(const RowWhitenings&) = delete;  // U points into store_
   RowWhitenings& operator=(const RowWhitenings&) = delete;
+  void Resize(int n);  // n rows, keeping the storage's capacity (a workspace reused between solves)
   int size() const { return n_; }
   Eigen::Matrix3d operator()(int i) const;  // row i's U
   double* U[6];

@@ -22,8 +22,11 @@ PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoR
   init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial,
                       static_cast<std::uint64_t>(RngPurpose::kSampler));
   auto start = std::chrono::steady_clock::now();
-  // The rows are prepared (triangulated) once, for the initialiser and the refinement.
-  const PreparedMatches prepared = PrepareMatches(matches, rig, init.viso2_weights);
+  // The rows are prepared (triangulated) once, for the initialiser and the refinement, into this thread's
+  // buffers, kept from pair to pair so that steady-state calls allocate none (issue 38). Nothing returned
+  // refers to them, and EstimatePair never calls itself.
+  thread_local PreparedMatches prepared;
+  PrepareMatchesInto(matches, rig, init.viso2_weights, &prepared);
   p.init = Initialise(prepared, static_cast<int>(matches.size()), init);
   p.init_ms = MsSince(start);
   if (!p.init.success) {
