@@ -88,6 +88,42 @@ for r in rows:
         assert abs(float(r["trans_err_mm"]) - twin) < 1e-3, (r, twin)  # the twin itself, unchanged
     assert r["share_of_gap"] == "", r
 PY
+# --from: another twin's noise and calibration on this sequence's geometry, refitting neither. Known answer: a
+# twin taken --from a twin of the same frames is that twin, byte for byte (its noise, its calibration, its runs).
+check twin_from_itself 0 "$noisevo" twin --sequence "$work/base" --out "$work/twfrom" --trials 3 --configs msac/ba,msac/motion \
+  --threads 2 --from "$work/tw"
+for f in comparison.csv ranking.csv twin.yaml twin_points.csv; do
+  cmp -s "$work/tw/$f" "$work/twfrom/$f" || fail "twin --from its own twin: $f differs"
+done
+grep -q "noise from $work/tw" "$work/out" || fail "twin --from: the terminal should say where the noise is from"
+# --validate: each part's twin, fitted on it, predicts every part (validation.csv: configs x parts x parts rows).
+check twin_validate 0 "$noisevo" twin --sequence "$work/base" --out "$work/twv" --trials 3 --configs msac/ba,msac/motion \
+  --calibration none --threads 2 --validate halves
+"$python" - "$work/twv/validation.csv" "$work/twv" <<'PY' || fail "twin --validate halves"
+import csv, math, os, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 2 * 2 * 2, len(rows)
+assert {(r["fitted_frames"], r["predicted_frames"]) for r in rows} == {("0-5", "0-5"), ("0-5", "5-11"), ("5-11", "0-5"), ("5-11", "5-11")}
+for r in rows:
+    assert r["in_sample"] == ("1" if r["fitted_frames"] == r["predicted_frames"] else "0"), r
+    # A simulated sequence is what its twin models (Laplace 0.4 px, 15% outliers): a prediction within 2x of it
+    # on either part, in or out of sample (11 pairs, 3 trials: loose, but a part rebased wrongly gives 3-10x).
+    assert 0.5 < float(r["twin_over_real"]) < 2, r
+    assert math.isclose(float(r["twin_trans_err_mm"]) / float(r["real_trans_err_mm"]), float(r["twin_over_real"]), rel_tol=1e-3), r
+for part in ("0-5", "5-11", "5-11_from_0-5", "0-5_from_5-11"):
+    assert os.path.isfile(os.path.join(sys.argv[2], "parts", part, "twin.yaml")), part
+PY
+# A part's twin puts its rows where the real rows are: the twin of frames 5-11, simulated, has pair 1's rows at
+# real pair 6's image positions (within the 0.4 px noise; the part's poses are rebased to its first frame, as its
+# world points are: without it they land metres away, tens of px).
+check simulate_part 0 "$noisevo" simulate "$work/twv/parts/5-11/twin.yaml" --out "$work/twvsim"
+"$python" - "$work/twvsim/matches/000001.csv" "$work/base/matches/000006.csv" <<'PY' || fail "a part's twin is not where its frames are"
+import csv, statistics, sys
+sim = [r for r in csv.DictReader(open(sys.argv[1])) if r["kind"] == "none"]
+real = [(float(r["ul_prev"]), float(r["v_prev"])) for r in csv.DictReader(open(sys.argv[2]))]
+near = [min((float(r["ul_prev"]) - u) ** 2 + (float(r["v_prev"]) - v) ** 2 for u, v in real) ** 0.5 for r in sim]
+assert len(sim) > 100 and statistics.median(near) < 2.0, (len(sim), statistics.median(near))
+PY
 # Bad inputs: exit 2, one line naming the flag; nothing written.
 check trials_1 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --trials 1
 expect_stderr trials_1 "--trials"
@@ -105,6 +141,18 @@ check both_inputs 2 "$noisevo" twin --sequence "$work/base" --kitti "$work" --se
 expect_stderr both_inputs "one of them"
 check first_with_sequence 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --last 5
 expect_stderr first_with_sequence "--first/--last"
+check validate_one 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --validate 1
+expect_stderr validate_one "--validate: '1'"
+check validate_word 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --validate thirds
+expect_stderr validate_word "--validate: 'thirds'"
+check validate_short_parts 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --validate 3 --calibration none
+expect_stderr validate_short_parts "--validate: 11 pairs make parts of fewer than 5 pairs"
+check from_not_a_twin 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --from "$work/base"
+expect_stderr from_not_a_twin "--from: $work/base/twin.yaml: not found"
+check from_noiseless 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --from "$work/tw" --noiseless
+expect_stderr from_noiseless "--from: not with --noiseless"
+check from_and_validate 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --from "$work/tw" --validate halves
+expect_stderr from_and_validate "--validate: not with --from"
 mkdir -p "$work/nogt/matches" && cp "$work/base/calib.txt" "$work/nogt/" && cp "$work/base/matches/000001.csv" "$work/nogt/matches/"
 check no_ground_truth 2 "$noisevo" twin --sequence "$work/nogt" --out "$work/bad"
 expect_stderr no_ground_truth "poses.txt"

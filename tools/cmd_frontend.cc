@@ -140,7 +140,8 @@ RealMatches LoadFrontendMatches(const FrontendFlags& f, int row_every, bool requ
   for (int k = a; row_every > 0 && k <= b; k += row_every) {
     std::vector<frontend::StereoFeature> mutual;
     frontend::DetectStereo(ReadGrayImage(s.left[k]), ReadGrayImage(s.right[k]), f.options, &mutual);
-    for (const frontend::StereoFeature& m : mutual) real.row_dv.push_back(m.vl - m.vr), real.row_ul.push_back(m.ul);
+    for (const frontend::StereoFeature& m : mutual)
+      real.row_dv.push_back(m.vl - m.vr), real.row_ul.push_back(m.ul), real.row_frame.push_back(k - a);
   }
   return real;
 }

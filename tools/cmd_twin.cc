@@ -45,6 +45,7 @@ constexpr int kRowEvery = 10;  // frames whose stereo rows measure the rectifica
 constexpr double kBorderGrid[] = {0.0, 0.35, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0};
 constexpr double kScaleGrid[] = {0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
 constexpr int kFitTrials = 2;
+constexpr int kMinValidatePairs = 5;  // a part's real error is a mean over its pairs
 
 struct Config {
   std::string name;  // init/refine[+viso2]
@@ -410,62 +411,82 @@ GapStudy RunGapStudy(sim::Scenario ref, const sim::Scenario& twin, const std::ve
 
 }  // namespace
 
-int RunTwin(const TwinFlags& flags) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  const bool kitti = !flags.frontend.kitti_root.empty() || !flags.frontend.tsukuba_root.empty();
-  if (kitti == !flags.sequence.empty()) throw io::InputError("twin: give --kitti ROOT --seq NN or --sequence DIR (one of them)");
-  if (!kitti && (flags.frontend.first != 0 || flags.frontend.last != -1))
-    throw io::InputError("--first/--last: apply to --kitti (a matches folder is taken whole)");
-  if (flags.trials < 2 || flags.trials > 10000) throw io::InputError("--trials: must be a whole number in [2, 10000] (the twin's CI needs two)");
-  if (flags.threads < 0 || flags.threads > 256) throw io::InputError("--threads: must be in [0, 256] (0: every core)");
-  CheckCutPx(flags.cut_px);
-  if (flags.calibration != "fit" && flags.calibration != "none")
-    throw io::InputError("--calibration: '" + flags.calibration + "' is not fit or none");
-  if (flags.configs.empty()) throw io::InputError("--configs: give at least one init/refine[+viso2]");
-  std::vector<Config> configs;
-  for (const std::string& c : flags.configs) {
-    for (const Config& d : configs)
-      if (d.name == c) throw io::InputError("--configs: '" + c + "' given twice");
-    configs.push_back(ParseConfig(c, flags.seed));
-  }
-  const int threads = flags.threads > 0 ? flags.threads : std::max(1u, std::thread::hardware_concurrency());
-  // Every input that can be refused cheaply is read before the front end and the fits run.
-  std::optional<sim::Scenario> reference_scenario;
-  if (!flags.reference.empty()) reference_scenario = io::LoadScenarioFile(flags.reference);
-  io::StagedDirectory staged(flags.out, "twin.yaml");  // refuses a --out that is someone else's folder, before any work
-  const fs::path dir = staged.path();
+// What a twin carries to frames it was not fitted on (--from, --validate): its noise and its calibration (the
+// border disparity error, the baseline, the rectification's roll and pitch), as its twin.yaml has them. The
+// geometry, the outlier mix and the rows are always those of the frames it predicts.
+struct TwinModel {
+  std::string source;  // the twin folder, or the part, it was fitted on
+  sim::NoiseOptions noise;
+  sim::CalibrationBias bias;
+};
 
-  // 1. The real matches, once.
-  const RealMatches real =
-      kitti ? LoadFrontendMatches(flags.frontend, kRowEvery, /*require_truth=*/true) : LoadMatchesFolder(flags.sequence);
-  if (real.truth.empty()) throw io::InputError(real.source + ": the twin needs the ground truth (poses/NN.txt)");
-  if (real.truth.size() != real.pairs.size() + 1)
-    throw io::InputError(real.source + ": " + std::to_string(real.truth.size()) + " poses for " +
-                         std::to_string(real.pairs.size()) + " pairs (expected pairs + 1)");
+TwinModel LoadTwinModel(const std::string& folder) {
+  const fs::path yaml = fs::path(folder) / "twin.yaml";
+  if (!fs::is_regular_file(yaml))
+    throw io::InputError("--from: " + yaml.string() + ": not found (give the --out folder of a noisevo twin run)");
+  const sim::Scenario fitted = io::LoadScenarioFile(yaml.string());  // names the file and line when malformed
+  return {fs::absolute(folder).lexically_normal().string(), fitted.noise, fitted.bias};
+}
+
+// Pairs [first, first + count) of a sequence, with their poses (first .. first + count, rebased so that the first
+// is the identity: the replayed trajectory starts there, and the twin's world points are in its frame) and the
+// rectification rows of their frames.
+RealMatches PartOf(const RealMatches& real, int first, int count) {
+  RealMatches part;
+  part.source = real.source;
+  part.rig = real.rig;
+  part.pairs.assign(real.pairs.begin() + first, real.pairs.begin() + first + count);
+  const Rigid3 first_from_world = real.truth[first].Inverse();
+  for (int k = first; k <= first + count; ++k) part.truth.push_back(first_from_world * real.truth[k]);
+  for (size_t i = 0; i < real.row_frame.size(); ++i)
+    if (real.row_frame[i] >= first && real.row_frame[i] <= first + count)
+      part.row_dv.push_back(real.row_dv[i]), part.row_ul.push_back(real.row_ul[i]),
+          part.row_frame.push_back(real.row_frame[i] - first);
+  return part;
+}
+
+// The twin of some frames: their geometry (rows, tracks, outliers; from MSAC + BA's estimate on them), and the
+// noise and calibration fitted on them, or `given`'s. Writes its twin.yaml, poses.txt and twin_points.csv into
+// `dir` and reads the scenario back as `noisevo simulate` reads it.
+struct TwinPart {
+  VoResult reference_run;  // MSAC + BA on the real pairs: the motion the rows are classified about
+  eval::TwinGeometry geometry;
+  eval::TwinNoise noise, closed_form;  // noise.noise is the scenario's, fitted or given
+  eval::RowOffset row_offset;
+  nlohmann::json candidates = nlohmann::json::array();
+  nlohmann::json calibration;
+  double border_px = 0, step_scale = 1;
+  Errors real_reference, real_reference_viso2;
+  sim::Scenario scenario;
+};
+
+TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs::path& dir, const TwinModel* given,
+                       int threads) {
+  TwinPart part;
   const std::vector<Rigid3>& truth = real.truth;
   const std::string source = fs::absolute(real.source).lexically_normal().string();
-  const auto t_frontend = Clock::now();
-
-  // 2. The estimated motion the noise is measured about (MSAC + BA), then the geometry and the noise.
+  // The estimated motion the noise is measured about (MSAC + BA), then the geometry and the noise.
   const Config reference = ParseConfig("msac/ba", flags.seed);
-  const VoResult reference_run = RunOnPairs(real.pairs, real.rig, reference.vo);
+  part.reference_run = RunOnPairs(real.pairs, real.rig, reference.vo);
   std::vector<Rigid3> estimated;
-  for (const PairEstimate& p : reference_run.pairs) estimated.push_back(p.curr_from_prev);
+  for (const PairEstimate& p : part.reference_run.pairs) estimated.push_back(p.curr_from_prev);
   eval::TwinOptions twin_options;
   twin_options.cut_px = flags.cut_px;
-  eval::TwinGeometry geometry = eval::BuildTwinGeometry(real.rig, truth, real.pairs, estimated, twin_options);
-  eval::TwinNoise noise, closed_form;
-  try {
-    noise = eval::FitTwinNoise(real.rig, geometry, flags.cut_px);
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError(real.source + ": " + e.what());
+  part.geometry = eval::BuildTwinGeometry(real.rig, truth, real.pairs, estimated, twin_options);
+  const eval::TwinGeometry& geometry = part.geometry;
+  const bool fit = !given && !flags.noiseless;
+  if (fit) {
+    try {
+      part.noise = eval::FitTwinNoise(real.rig, geometry, flags.cut_px);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError(real.source + ": " + e.what());
+    }
+    if (real.row_dv.size() >= 20)
+      part.row_offset = eval::FitRowOffset(real.row_dv, real.row_ul, real.rig.cx, flags.cut_px);
   }
-  eval::RowOffset row_offset;
-  if (real.row_dv.size() >= 20) row_offset = eval::FitRowOffset(real.row_dv, real.row_ul, real.rig.cx, flags.cut_px);
 
-  // 3. The twin scenario: its files first, read back as `noisevo simulate` will read them.
-  sim::Scenario s;
+  // The twin scenario: its files first, read back as `noisevo simulate` will read them.
+  sim::Scenario& s = part.scenario;
   s.name = "twin";
   s.description = "the simulated twin of " + source + " (noisevo twin)";
   s.seed = flags.seed;
@@ -485,7 +506,7 @@ int RunTwin(const TwinFlags& flags) {
     s.noise.sigma_px = 0;
     s.outliers.rate = 0;
   } else {
-    s.noise = noise.noise;
+    s.noise = given ? given->noise : part.noise.noise;
     const int outliers = geometry.uniform + geometry.near_miss + geometry.wrong_disparity;
     s.outliers.rate = static_cast<double>(outliers) / std::max<size_t>(1, geometry.points.size());
     s.outliers.weight_uniform = geometry.uniform;
@@ -496,45 +517,52 @@ int RunTwin(const TwinFlags& flags) {
     s.outliers.near_miss_max_px = geometry.near_miss_px[1];
     s.outliers.wrong_disparity_min_px = geometry.wrong_disparity_px[0];
     s.outliers.wrong_disparity_max_px = geometry.wrong_disparity_px[1];
-    if (row_offset.used > 0)
+    if (given)
+      s.bias = given->bias;
+    else if (part.row_offset.used > 0)
       s.bias.right_rotation_deg =
-          Eigen::Vector3d(row_offset.intercept_px / s.rig.f, 0.0, -row_offset.slope) * (180.0 / M_PI);
+          Eigen::Vector3d(part.row_offset.intercept_px / s.rig.f, 0.0, -part.row_offset.slope) * (180.0 / M_PI);
   }
+  fs::create_directories(dir);
   io::WriteFileAtomic(dir / "poses.txt", io::FormatPoses(truth));
   io::WriteFileAtomic(dir / "twin_points.csv", io::FormatScenePoints(points));
   s.trajectory.replay_world_from_cam = io::ReadPoses((dir / "poses.txt").string());
   s.scene.points = io::ReadScenePoints((dir / "twin_points.csv").string());
   // The noise fitted by simulation, from the closed-form fit (sim/eval/twin_fit.h).
-  nlohmann::json candidates_json = nlohmann::json::array();
-  if (!flags.noiseless) {
-    const eval::TwinNoiseCalibration calibrated = eval::CalibrateTwinNoise(s, geometry, noise, twin_options);
+  if (fit) {
+    const eval::TwinNoiseCalibration calibrated = eval::CalibrateTwinNoise(s, geometry, part.noise, twin_options);
     for (const eval::TwinNoiseCandidate& c : calibrated.candidates)
-      candidates_json.push_back({{"name", c.name}, {"sigma_px", c.noise.sigma_px}, {"radial_gain", c.noise.radial_gain},
+      part.candidates.push_back({{"name", c.name}, {"sigma_px", c.noise.sigma_px}, {"radial_gain", c.noise.radial_gain},
                                  {"q95_ratio", c.q95_ratio}, {"q99_ratio", c.q99_ratio},
                                  {"band_rms_log_ratio", c.band_rms_log_ratio}});
-    closed_form = noise;
-    noise = calibrated.chosen;
-    s.noise = noise.noise;
+    part.closed_form = part.noise;
+    part.noise = calibrated.chosen;
+    s.noise = part.noise.noise;
+  } else {
+    part.noise.noise = s.noise;
   }
 
-  // 4. The calibration: the border disparity error and the step scale whose twin gives MSAC + BA's mean step
+  // The calibration: the border disparity error and the step scale whose twin gives MSAC + BA's mean step
   // ratio, without and with the LIBVISO2 weights, closest to the real ones (least squares on their logs).
   const Config reference_viso2 = ParseConfig("msac/ba+viso2", flags.seed);
-  const Errors real_reference = ErrorsOf(truth, reference_run);
-  const Errors real_reference_viso2 = ErrorsOf(truth, RunOnPairs(real.pairs, real.rig, reference_viso2.vo));
-  nlohmann::json calibration_json = {{"mode", flags.noiseless ? "none (noiseless)" : flags.calibration},
-                                     {"real_step_ratio", real_reference.step_ratio},
-                                     {"real_step_ratio_viso2", real_reference_viso2.step_ratio}};
-  double chosen_b = 0, chosen_s = 1;
-  if (flags.calibration == "fit" && !flags.noiseless) {
-    calibration_json["grid"] = FitBorderAndScale(s, truth, {real_reference.step_ratio, real_reference_viso2.step_ratio},
-                                                 {&reference, &reference_viso2}, threads, &chosen_b, &chosen_s);
-    s.bias.border_disparity_px = chosen_b;
-    s.bias.baseline_m = s.rig.baseline * (1 / chosen_s - 1);
+  part.real_reference = ErrorsOf(truth, part.reference_run);
+  part.real_reference_viso2 = ErrorsOf(truth, RunOnPairs(real.pairs, real.rig, reference_viso2.vo));
+  part.calibration = {{"mode", flags.noiseless ? "none (noiseless)" : given ? "from " + given->source : flags.calibration},
+                      {"real_step_ratio", part.real_reference.step_ratio},
+                      {"real_step_ratio_viso2", part.real_reference_viso2.step_ratio}};
+  if (fit && flags.calibration == "fit") {
+    part.calibration["grid"] =
+        FitBorderAndScale(s, truth, {part.real_reference.step_ratio, part.real_reference_viso2.step_ratio},
+                          {&reference, &reference_viso2}, threads, &part.border_px, &part.step_scale);
+    s.bias.border_disparity_px = part.border_px;
+    s.bias.baseline_m = s.rig.baseline * (1 / part.step_scale - 1);
+  } else if (given) {
+    part.border_px = s.bias.border_disparity_px;
+    part.step_scale = 1 / (1 + s.bias.baseline_m / s.rig.baseline);
   }
-  calibration_json["border_disparity_px"] = chosen_b;
-  calibration_json["step_scale"] = chosen_s;
-  calibration_json["baseline_m"] = s.bias.baseline_m;
+  part.calibration["border_disparity_px"] = part.border_px;
+  part.calibration["step_scale"] = part.step_scale;
+  part.calibration["baseline_m"] = s.bias.baseline_m;
   {
     const std::string why = sim::CheckScenario(s);
     if (!why.empty()) throw std::invalid_argument(why);
@@ -546,24 +574,161 @@ int RunTwin(const TwinFlags& flags) {
   io::WriteFileAtomic(dir / "twin.yaml",
                       "# The simulated twin of " + source + " (noisevo twin): noisevo simulate twin.yaml --out DIR\n" +
                           io::ScenarioToYaml(written));
-  const auto t_fit = Clock::now();
+  return part;
+}
 
-  // 5. Every configuration on the real matches and on the twin's trials.
-  const sim::SequenceSimulator twin(s);
-  const int per_config = 1 + flags.trials;
+// Every configuration on the part's real matches (index c * (1 + trials)) and on its twin's trials 0 .. trials - 1
+// (the indices after it); `real_poses`, when given, gets each configuration's real trajectory.
+std::vector<Errors> RunConfigs(const RealMatches& real, const TwinPart& part, const std::vector<Config>& configs,
+                               int trials, int threads, std::vector<std::vector<Rigid3>>* real_poses) {
+  const sim::SequenceSimulator twin(part.scenario);
+  const int per_config = 1 + trials;
   std::vector<Errors> errors(configs.size() * per_config);
-  std::vector<std::vector<Rigid3>> real_poses(configs.size());
   ParallelFor(static_cast<int>(errors.size()), threads, "twin", [&](int j) {
     const Config& config = configs[j / per_config];
     const int within = j % per_config;
     if (within == 0) {
       const VoResult r = RunOnPairs(real.pairs, real.rig, config.vo);
-      real_poses[j / per_config] = r.world_from_cam;
-      errors[j] = ErrorsOf(truth, r);
+      if (real_poses) (*real_poses)[j / per_config] = r.world_from_cam;
+      errors[j] = ErrorsOf(real.truth, r);
     } else {
-      errors[j] = ErrorsOf(truth, RunOnTwin(twin, config.vo, within - 1));
+      errors[j] = ErrorsOf(real.truth, RunOnTwin(twin, config.vo, within - 1));
     }
   });
+  return errors;
+}
+
+// --validate K: the sequence cut into K consecutive parts; each part's twin is fitted on it (parts/N/) and
+// predicts every part, itself (in sample) and the others (out of sample: its noise and calibration on their
+// geometry, refitting nothing). validation.csv has one row per configuration and (fitted on, predicted) pair.
+void Validate(const RealMatches& real, const TwinFlags& flags, const std::vector<Config>& configs, const fs::path& dir,
+              int threads, std::string* csv, nlohmann::json* json, std::string* text) {
+  const int K = flags.validate_parts, n = static_cast<int>(real.pairs.size());  // n / K >= kMinValidatePairs (RunTwin)
+  std::vector<RealMatches> parts;
+  std::vector<std::string> names;
+  for (int i = 0; i < K; ++i) {
+    const int first = i * n / K, last = (i + 1) * n / K;  // pairs [first, last): frames first .. last
+    parts.push_back(PartOf(real, first, last - first));
+    names.push_back(std::to_string(first) + "-" + std::to_string(last));
+  }
+  std::vector<TwinPart> fitted;
+  std::vector<TwinModel> models;
+  for (int i = 0; i < K; ++i) {
+    fitted.push_back(BuildTwinPart(parts[i], flags, dir / "parts" / names[i], nullptr, threads));
+    models.push_back({"frames " + names[i], fitted[i].scenario.noise, fitted[i].scenario.bias});
+  }
+  *csv = "config,fitted_frames,predicted_frames,in_sample,real_trans_err_mm,twin_trans_err_mm,twin_trans_err_mm_ci95,"
+         "twin_over_real,real_rot_err_deg,twin_rot_err_deg\n";
+  *json = nlohmann::json::array();
+  char line[512];
+  std::snprintf(line, sizeof line, "  validation: %d parts of about %d pairs, each twin fitted on one and predicting each (%d trials)\n",
+                K, n / K, flags.trials);
+  *text = line;
+  std::snprintf(line, sizeof line, "  %-22s %-9s %-9s %10s %22s %9s\n", "config", "fitted", "predicted", "real (mm)",
+                "twin (mm, 95% CI)", "twin/real");
+  *text += line;
+  for (int i = 0; i < K; ++i) {
+    for (int j = 0; j < K; ++j) {
+      // In sample: the part's own twin; out of sample: part i's model on part j's geometry.
+      const TwinPart predicted =
+          i == j ? TwinPart{} : BuildTwinPart(parts[j], flags, dir / "parts" / (names[j] + "_from_" + names[i]),
+                                              &models[i], threads);
+      const TwinPart& twin = i == j ? fitted[i] : predicted;
+      const std::vector<Errors> e = RunConfigs(parts[j], twin, configs, flags.trials, threads, nullptr);
+      for (size_t c = 0; c < configs.size(); ++c) {
+        const Errors& r = e[c * (1 + flags.trials)];
+        std::vector<double> t_mm, r_deg;
+        for (int t = 1; t <= flags.trials; ++t)
+          t_mm.push_back(e[c * (1 + flags.trials) + t].trans_mm), r_deg.push_back(e[c * (1 + flags.trials) + t].rot_deg);
+        const eval::SampleStats tt = eval::Describe(t_mm), tr = eval::Describe(r_deg);
+        const double ratio = tt.mean / r.trans_mm;
+        *csv += configs[c].name + "," + names[i] + "," + names[j] + "," + (i == j ? "1" : "0") + "," + Fixed(r.trans_mm, 4) +
+                "," + Fixed(tt.mean, 4) + "," + FixedOrEmpty(tt.ci, 4) + "," + Fixed(ratio, 4) + "," + Fixed(r.rot_deg, 6) +
+                "," + Fixed(tr.mean, 6) + "\n";
+        json->push_back({{"config", configs[c].name}, {"fitted_frames", names[i]}, {"predicted_frames", names[j]},
+                         {"in_sample", i == j}, {"real_trans_err_mm", r.trans_mm}, {"twin_trans_err_mm", tt.mean},
+                         {"twin_trans_err_mm_ci95", JsonNumber(tt.ci)}, {"twin_over_real", ratio}});
+        std::snprintf(line, sizeof line, "  %-22s %-9s %-9s %10.2f %13.2f +- %6.2f %8.2fx%s\n", configs[c].name.c_str(),
+                      names[i].c_str(), names[j].c_str(), r.trans_mm, tt.mean, tt.ci, ratio, i == j ? " (in sample)" : "");
+        *text += line;
+      }
+    }
+  }
+  for (int i = 0; i < K; ++i)
+  {
+    std::snprintf(line, sizeof line, "  part %s: border disparity %.2f px, step scale %.3f, noise sigma %.3f px (gain %.3f)\n",
+                  names[i].c_str(), fitted[i].border_px, fitted[i].step_scale, fitted[i].scenario.noise.sigma_px,
+                  fitted[i].scenario.noise.radial_gain);
+    *text += line;
+  }
+}
+
+int RunTwin(const TwinFlags& flags) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const bool kitti = !flags.frontend.kitti_root.empty() || !flags.frontend.tsukuba_root.empty();
+  if (kitti == !flags.sequence.empty()) throw io::InputError("twin: give --kitti ROOT --seq NN or --sequence DIR (one of them)");
+  if (!kitti && (flags.frontend.first != 0 || flags.frontend.last != -1))
+    throw io::InputError("--first/--last: apply to --kitti (a matches folder is taken whole)");
+  if (flags.trials < 2 || flags.trials > 10000) throw io::InputError("--trials: must be a whole number in [2, 10000] (the twin's CI needs two)");
+  if (flags.threads < 0 || flags.threads > 256) throw io::InputError("--threads: must be in [0, 256] (0: every core)");
+  CheckCutPx(flags.cut_px);
+  if (flags.calibration != "fit" && flags.calibration != "none")
+    throw io::InputError("--calibration: '" + flags.calibration + "' is not fit or none");
+  if (flags.configs.empty()) throw io::InputError("--configs: give at least one init/refine[+viso2]");
+  if (!flags.from.empty() && flags.noiseless) throw io::InputError("--from: not with --noiseless (which has no noise to take)");
+  if (!flags.from.empty() && flags.calibration != "fit")
+    throw io::InputError("--calibration: not with --from (the calibration is the other twin's)");
+  if (!flags.from.empty() && flags.validate_parts > 0)
+    throw io::InputError("--validate: not with --from (each part's twin is fitted on it)");
+  if (flags.noiseless && flags.validate_parts > 0) throw io::InputError("--validate: not with --noiseless");
+  std::vector<Config> configs;
+  for (const std::string& c : flags.configs) {
+    for (const Config& d : configs)
+      if (d.name == c) throw io::InputError("--configs: '" + c + "' given twice");
+    configs.push_back(ParseConfig(c, flags.seed));
+  }
+  const int threads = flags.threads > 0 ? flags.threads : std::max(1u, std::thread::hardware_concurrency());
+  // Every input that can be refused cheaply is read before the front end and the fits run.
+  std::optional<sim::Scenario> reference_scenario;
+  if (!flags.reference.empty()) reference_scenario = io::LoadScenarioFile(flags.reference);
+  io::StagedDirectory staged(flags.out, "twin.yaml");  // refuses a --out that is someone else's folder, before any work
+  const fs::path dir = staged.path();
+
+  // 1. The real matches, once.
+  const RealMatches loaded =
+      kitti ? LoadFrontendMatches(flags.frontend, kRowEvery, /*require_truth=*/true) : LoadMatchesFolder(flags.sequence);
+  if (loaded.truth.empty()) throw io::InputError(loaded.source + ": the twin needs the ground truth (poses/NN.txt)");
+  if (loaded.truth.size() != loaded.pairs.size() + 1)
+    throw io::InputError(loaded.source + ": " + std::to_string(loaded.truth.size()) + " poses for " +
+                         std::to_string(loaded.pairs.size()) + " pairs (expected pairs + 1)");
+  if (flags.validate_parts > 0 && static_cast<int>(loaded.pairs.size()) / flags.validate_parts < kMinValidatePairs)
+    throw io::InputError("--validate: " + std::to_string(loaded.pairs.size()) + " pairs make parts of fewer than " +
+                         std::to_string(kMinValidatePairs) + " pairs");
+  // Its poses rebased to the first (a poses file need not start at the identity; the replay does, PartOf).
+  const RealMatches real = PartOf(loaded, 0, static_cast<int>(loaded.pairs.size()));
+  const std::string source = fs::absolute(real.source).lexically_normal().string();
+  const auto t_frontend = Clock::now();
+
+  // 2-4. The twin of the whole sequence: its geometry, and its noise and calibration fitted on it, or (--from)
+  // another twin's.
+  std::optional<TwinModel> from;
+  if (!flags.from.empty()) from = LoadTwinModel(flags.from);
+  const TwinPart whole = BuildTwinPart(real, flags, dir, from ? &*from : nullptr, threads);
+  const sim::Scenario& s = whole.scenario;
+  const eval::TwinGeometry& geometry = whole.geometry;
+  const eval::TwinNoise& noise = whole.noise;
+  const auto t_fit = Clock::now();
+
+  // 5. Every configuration on the real matches and on the twin's trials.
+  const int per_config = 1 + flags.trials;
+  std::vector<std::vector<Rigid3>> real_poses(configs.size());
+  const std::vector<Errors> errors = RunConfigs(real, whole, configs, flags.trials, threads, &real_poses);
+  // 5a. Out of sample (--validate): each part's twin predicts the others, on their geometry.
+  std::string validation_csv, validation_text;
+  nlohmann::json validation_json;
+  if (flags.validate_parts > 0)
+    Validate(real, flags, configs, dir, threads, &validation_csv, &validation_json, &validation_text);
   const auto t_runs = Clock::now();
 
   // 5b. The gap (with --reference): the reference scenario's own prediction, and the twin with one factor at a
@@ -593,11 +758,13 @@ int RunTwin(const TwinFlags& flags) {
   else
     std::printf("  noise %s, sigma %.3f px at the centre, radial gain %.3f; outliers %.1f%% (uniform %d, near miss %d, "
                 "wrong disparity %d)\n",
-                noise.family.Name().c_str(), noise.noise.sigma_px, noise.noise.radial_gain, 100 * s.outliers.rate,
-                geometry.uniform, geometry.near_miss, geometry.wrong_disparity);
-  std::printf("  calibration: border disparity %.2f px, step scale %.2f (baseline %+.4f m); real step ratio %.4f "
+                from ? ("from " + from->source).c_str() : noise.family.Name().c_str(), noise.noise.sigma_px,
+                noise.noise.radial_gain, 100 * s.outliers.rate, geometry.uniform, geometry.near_miss,
+                geometry.wrong_disparity);
+  std::printf("  calibration%s: border disparity %.2f px, step scale %.2f (baseline %+.4f m); real step ratio %.4f "
               "(%.4f with the weights)\n",
-              chosen_b, chosen_s, s.bias.baseline_m, real_reference.step_ratio, real_reference_viso2.step_ratio);
+              from ? " (given)" : "", whole.border_px, whole.step_scale, s.bias.baseline_m,
+              whole.real_reference.step_ratio, whole.real_reference_viso2.step_ratio);
   std::printf("  %-22s %12s %22s %8s\n", "config", "real (mm)", "twin (mm, 95% CI)", "twin/real");
   for (size_t c = 0; c < configs.size(); ++c) {
     const Errors& r = errors[c * per_config];
@@ -655,7 +822,9 @@ int RunTwin(const TwinFlags& flags) {
     }
   }
   io::WriteFileAtomic(dir / "ranking.csv", ranking);
+  if (!validation_csv.empty()) io::WriteFileAtomic(dir / "validation.csv", validation_csv);
   std::fputs(gap.text.c_str(), stdout);
+  std::fputs(validation_text.c_str(), stdout);
   if (undefined > 0)
     std::printf("  ranking: no real CI from %zu pair%s (a CI needs two): no pair of configurations is separated\n",
                 real.pairs.size(), real.pairs.size() == 1 ? "" : "s");
@@ -688,14 +857,16 @@ int RunTwin(const TwinFlags& flags) {
        {{"family", noise.family.Name()}, {"sigma_px", noise.noise.sigma_px}, {"radial_gain", noise.noise.radial_gain},
         {"component_sigma_px", noise.component_sigma_px}, {"bands", band}, {"samples", noise.samples},
         {"reproduces", noise.family.reproduces}, {"misfit", noise.family.misfit},
-        {"closed_form", {{"family", closed_form.family.Name()}, {"sigma_px", closed_form.noise.sigma_px},
-                         {"radial_gain", closed_form.noise.radial_gain}}},
-        {"candidates", candidates_json}}},
+        {"closed_form", {{"family", whole.closed_form.family.Name()}, {"sigma_px", whole.closed_form.noise.sigma_px},
+                         {"radial_gain", whole.closed_form.noise.radial_gain}}},
+        {"candidates", whole.candidates}}},
       {"row_offset",
-       {{"intercept_px", row_offset.intercept_px}, {"slope", row_offset.slope}, {"used", row_offset.used},
+       {{"intercept_px", whole.row_offset.intercept_px}, {"slope", whole.row_offset.slope}, {"used", whole.row_offset.used},
         {"right_rotation_deg",
          {s.bias.right_rotation_deg.x(), s.bias.right_rotation_deg.y(), s.bias.right_rotation_deg.z()}}}},
-      {"calibration", calibration_json},
+      {"calibration", whole.calibration},
+      {"from", from ? nlohmann::json(from->source) : nlohmann::json(nullptr)},
+      {"validation", flags.validate_parts > 0 ? validation_json : nlohmann::json(nullptr)},
       {"factors", gap.json},
       {"configs", configs_json},
       {"seconds",
@@ -704,9 +875,10 @@ int RunTwin(const TwinFlags& flags) {
   io::WriteFileAtomic(dir / "twin.json", j.dump(1) + "\n");
   staged.Commit();
   std::printf("  %.0f s (front end %.0f s, fit %.0f s, runs %.0f s, factors %.0f s); wrote %s/{twin.yaml, twin_points.csv, "
-              "poses.txt, comparison.csv, ranking.csv,%s twin.json, twin_real_vs_twin.svg, real_poses/}\n",
+              "poses.txt, comparison.csv, ranking.csv,%s%s twin.json, twin_real_vs_twin.svg, real_poses/}\n",
               seconds(t0, Clock::now()), seconds(t0, t_frontend), seconds(t_frontend, t_fit), seconds(t_fit, t_runs),
-              seconds(t_runs, t_factors), flags.out.c_str(), gap.csv.empty() ? "" : " factors.csv,");
+              seconds(t_runs, t_factors), flags.out.c_str(), gap.csv.empty() ? "" : " factors.csv,",
+              validation_csv.empty() ? "" : " validation.csv, parts/,");
   return 0;
 }
 
@@ -714,6 +886,7 @@ Command AddTwinCommand(CLI::App* app) {
   struct Flags {
     TwinFlags twin;
     std::string configs = "msac/motion,msac/ba,msac/ba_noise,acransac/ba,msac/motion+viso2,msac/ba+viso2";
+    std::string validate;
   };
   auto f = std::make_shared<Flags>();
   TwinFlags& tw = f->twin;
@@ -742,9 +915,27 @@ Command AddTwinCommand(CLI::App* app) {
                   "a scenario (e.g. scenarios/kitti_calibrated.yaml): its prediction, and the twin with one factor "
                   "at a time from it (factors.csv)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--from", tw.from,
+                  "another twin's --out folder: its noise and calibration on this sequence's geometry, refitting "
+                  "neither (prediction on frames it was not fitted on)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--validate", f->validate,
+                  "halves, or K (2-10) consecutive parts: each part's twin fitted on it predicts the others "
+                  "(validation.csv, parts/)");
   AddFrontendFlags(cmd, &tw.frontend.options);
   return {cmd, [f] {
             TwinFlags& t = f->twin;
+            if (!f->validate.empty()) {
+              int k = 0;
+              const std::string& v = f->validate;
+              if (v == "halves") {
+                k = 2;
+              } else if (v.size() <= 2 && std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+                k = std::stoi(v);
+              }
+              if (k < 2 || k > 10) throw io::InputError("--validate: '" + v + "' is not halves or a whole number in [2, 10]");
+              t.validate_parts = k;
+            }
             t.configs.clear();
             const std::string& list = f->configs;
             for (size_t a = 0, b; a <= list.size(); a = b + 1) {

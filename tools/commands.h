@@ -76,6 +76,7 @@ struct RealMatches {
   // vL - vR and uL of every mutual stereo match (before the epipolar test) of every `row_every`-th frame: the
   // rectification's roll and pitch (eval::FitRowOffset). Empty for a matches folder.
   std::vector<double> row_dv, row_ul;
+  std::vector<int> row_frame;  // the frame of each (0: the first frame taken)
 };
 // The front end over a KITTI (or New Tsukuba) sequence, frames [first, last].
 RealMatches LoadFrontendMatches(const FrontendFlags& flags, int row_every, bool require_truth = false);
@@ -93,6 +94,8 @@ struct TwinFlags {
   std::string calibration = "fit";  // fit: the border disparity error and the baseline fitted; none: as given
   bool noiseless = false;           // the geometry alone: exact rows, no outliers, the nominal calibration
   std::string reference;            // a scenario: the gap study (its prediction, one factor at a time from it)
+  std::string from;                 // another twin's folder: its noise and calibration, refitting neither
+  int validate_parts = 0;           // K >= 2: fitted on each of K consecutive parts, predicting the others
 };
 int RunTwin(const TwinFlags& flags);
 
