@@ -35,6 +35,10 @@ set_tests_properties(cli_real_images_test PROPERTIES TIMEOUT 600 SKIP_RETURN_COD
 add_test(NAME twin_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/twin_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                     ${Python3_EXECUTABLE})
 set_tests_properties(twin_cli_test PROPERTIES TIMEOUT 600)
+# The ground truth's own error against a known answer: KITTI 06's truth perturbed by a seeded 10 mm, 0.02 deg a pair.
+add_test(NAME truth_error_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/truth_error_cli_test.sh $<TARGET_FILE:noisevo>
+                                          ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
+set_tests_properties(truth_error_cli_test PROPERTIES TIMEOUT 900 LABELS long)
 
 # Another CMake project finds the installed noisevo and links noisevo::estimators.
 add_test(NAME find_package_consumer_test
@@ -76,6 +80,7 @@ endif()
 noisevo_test(eval_test SOURCES eval_test.cc LIBS noisevo::eval)
 noisevo_test(noise_fit_test SOURCES noise_fit_test.cc LIBS noisevo::eval)
 noisevo_test(twin_test SOURCES twin_test.cc LIBS noisevo::eval)
+noisevo_test(truth_error_test SOURCES truth_error_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})
 set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)

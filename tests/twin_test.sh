@@ -29,7 +29,7 @@ done
 # The rig's image size is the sequence's (scenario.yaml), as vo --sequence reads it, not calib.txt's 2 cx x 2 cy.
 grep -q "width: 1241" "$work/tw/twin.yaml" && grep -q "height: 376" "$work/tw/twin.yaml" ||
   fail "twin.yaml's rig is not the sequence's 1241 x 376"
-head -1 "$work/tw/comparison.csv" | grep -q '^config,real_trans_err_mm,real_rot_err_deg,twin_trans_err_mm,twin_trans_err_mm_ci95,twin_rot_err_deg,' ||
+head -1 "$work/tw/comparison.csv" | grep -q '^config,real_trans_err_mm,real_rot_err_deg,twin_trans_err_mm,twin_trans_err_mm_ci95,twin_rot_err_deg,.*,real_poses,twin_truth_trans_err_mm,twin_truth_rot_err_deg$' ||
   fail "comparison.csv header: $(head -1 "$work/tw/comparison.csv")"
 # The same on one thread: the same bytes (every draw is seeded from (seed, frame, trial), whatever thread runs it).
 check twin_one_thread 0 "$noisevo" twin --sequence "$work/base" --out "$work/tw1" --trials 3 --configs msac/ba,msac/motion \
@@ -45,7 +45,7 @@ check vo_on_twin 0 "$noisevo" vo --sequence "$work/twsim" --init msac --refine b
 import json, sys
 twin = json.load(open(sys.argv[1]))
 vo = json.load(open(sys.argv[2]))
-a = twin["configs"]["msac/ba"]["twin_trans_err_mm"][0]
+a = twin["configs"]["msac/ba"]["twin_truth_trans_err_mm"][0]  # against the twin's exact truth
 b = vo["against_truth"]["trans_err_mm_mean"]
 assert abs(a - b) < 1e-5 * a, (a, b)  # matches files keep 1e-6 px; another trial would differ by percents
 # The twin of a Laplace sequence finds a Laplace-like noise of about its sigma (sim/eval/twin_fit.h; the unit test
@@ -80,7 +80,7 @@ grep -q "(n/a)" "$work/out" || fail "twin_self_reference: the terminal should sa
 "$python" - "$work/twself/factors.csv" "$work/twself/comparison.csv" <<'PY' || fail "twin_self_reference factors"
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-twin = float(next(csv.DictReader(open(sys.argv[2])))["twin_trans_err_mm"])
+twin = float(next(csv.DictReader(open(sys.argv[2])))["twin_truth_trans_err_mm"])  # the factors' truth is exact
 names = [r["variant"] for r in rows]
 assert "twin_with_reference_depth" in names, names  # its own points scene: the depth factor is defined
 for r in rows:

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,8 +21,10 @@
 #include "estimators/geometry/random.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/noise_fit.h"
+#include "sim/eval/pair_metrics.h"
 #include "sim/eval/statistics.h"
 #include "sim/eval/trajectory_metrics.h"
+#include "sim/eval/truth_error.h"
 #include "sim/eval/twin_fit.h"
 #include "sim/simulator.h"
 #include "tools/command_flags.h"
@@ -418,6 +421,7 @@ struct TwinModel {
   std::string source;  // the twin folder, or the part, it was fitted on
   sim::NoiseOptions noise;
   sim::CalibrationBias bias;
+  double truth_trans_sd_mm = 0, truth_rot_sd_deg = 0;  // its ground-truth error model (per pair and axis)
 };
 
 TwinModel LoadTwinModel(const std::string& folder) {
@@ -425,7 +429,25 @@ TwinModel LoadTwinModel(const std::string& folder) {
   if (!fs::is_regular_file(yaml))
     throw io::InputError("--from: " + yaml.string() + ": not found (give the --out folder of a noisevo twin run)");
   const sim::Scenario fitted = io::LoadScenarioFile(yaml.string());  // names the file and line when malformed
-  return {fs::absolute(folder).lexically_normal().string(), fitted.noise, fitted.bias};
+  TwinModel model{fs::absolute(folder).lexically_normal().string(), fitted.noise, fitted.bias};
+  // The ground-truth error model is twin.json's (a twin written before it had one: none).
+  const fs::path json_path = fs::path(folder) / "twin.json";
+  if (fs::is_regular_file(json_path)) {
+    try {
+      std::ifstream in(json_path);
+      const nlohmann::json j = nlohmann::json::parse(in);
+      if (j.contains("truth_error")) {
+        model.truth_trans_sd_mm = j.at("truth_error").at("trans_sd_mm").get<double>();
+        model.truth_rot_sd_deg = j.at("truth_error").at("rot_sd_deg").get<double>();
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw io::InputError("--from: " + json_path.string() + ": " + e.what());
+    }
+    if (!(model.truth_trans_sd_mm >= 0 && model.truth_rot_sd_deg >= 0 && std::isfinite(model.truth_trans_sd_mm) &&
+          std::isfinite(model.truth_rot_sd_deg)))
+      throw io::InputError("--from: " + json_path.string() + ": truth_error is not two finite numbers >= 0");
+  }
+  return model;
 }
 
 // Pairs [first, first + count) of a sequence, with their poses (first .. first + count, rebased so that the first
@@ -457,8 +479,39 @@ struct TwinPart {
   nlohmann::json calibration;
   double border_px = 0, step_scale = 1;
   Errors real_reference, real_reference_viso2;
+  // The ground truth's own error: MSAC + BA's spread on the real pairs beyond what its twin (the estimator alone,
+  // on the same geometry, noise and calibration, against an exact truth) makes, and beyond its covariances (an
+  // upper bound).
+  eval::TruthErrorEstimate truth_error, truth_error_covariance;
+  // The ground-truth error model the twin predicts against: its own estimate, or the given model's.
+  double truth_trans_sd_mm = 0, truth_rot_sd_deg = 0;
   sim::Scenario scenario;
 };
+
+// Each pair's tangent error (eval::TangentError) of a run against a truth; NaN for a failed pair.
+std::vector<Vector6d> TangentErrorsOf(const std::vector<Rigid3>& world_from_cam, const VoResult& run) {
+  std::vector<Vector6d> d;
+  for (size_t k = 0; k < run.pairs.size(); ++k)
+    d.push_back(run.pairs[k].success
+                    ? eval::TangentError(run.pairs[k].curr_from_prev, world_from_cam[k + 1].Inverse() * world_from_cam[k])
+                    : Vector6d::Constant(NAN));
+  return d;
+}
+
+// The ground truth's own error (sim/eval/truth_error.h) from MSAC + BA's estimates and covariances on the real
+// pairs; failed pairs are left out.
+eval::TruthErrorEstimate TruthErrorOf(const std::vector<Rigid3>& world_from_cam, const VoResult& run,
+                                      std::uint64_t seed) {
+  std::vector<Rigid3> truth, estimate;
+  std::vector<Matrix6d> covariance;
+  for (size_t k = 0; k < run.pairs.size(); ++k) {
+    const PairEstimate& p = run.pairs[k];
+    truth.push_back(world_from_cam[k + 1].Inverse() * world_from_cam[k]);
+    estimate.push_back(p.curr_from_prev);
+    covariance.push_back(p.success ? p.refine.motion_covariance : Matrix6d::Constant(NAN));
+  }
+  return eval::EstimateTruthError(truth, estimate, covariance, seed);
+}
 
 TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs::path& dir, const TwinModel* given,
                        int threads) {
@@ -468,6 +521,7 @@ TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs
   // The estimated motion the noise is measured about (MSAC + BA), then the geometry and the noise.
   const Config reference = ParseConfig("msac/ba", flags.seed);
   part.reference_run = RunOnPairs(real.pairs, real.rig, reference.vo);
+  part.truth_error_covariance = TruthErrorOf(real.truth, part.reference_run, flags.seed);
   std::vector<Rigid3> estimated;
   for (const PairEstimate& p : part.reference_run.pairs) estimated.push_back(p.curr_from_prev);
   eval::TwinOptions twin_options;
@@ -560,6 +614,18 @@ TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs
     part.border_px = s.bias.border_disparity_px;
     part.step_scale = 1 / (1 + s.bias.baseline_m / s.rig.baseline);
   }
+  // The ground truth's own error against the twin of MSAC + BA (trials 0 .. trials - 1, as the comparison's).
+  if (!flags.noiseless) {
+    const sim::SequenceSimulator simulator(s);
+    std::vector<std::vector<Vector6d>> twin_d(flags.trials);
+    ParallelFor(flags.trials, threads, "twin truth error", [&](int t) {
+      twin_d[t] = TangentErrorsOf(truth, RunOnTwin(simulator, reference.vo, t));
+    });
+    part.truth_error =
+        eval::EstimateTruthErrorAgainstTwin(TangentErrorsOf(truth, part.reference_run), twin_d, flags.seed);
+    part.truth_trans_sd_mm = given ? given->truth_trans_sd_mm : part.truth_error.trans_sd_mm;
+    part.truth_rot_sd_deg = given ? given->truth_rot_sd_deg : part.truth_error.rot_sd_deg;
+  }
   part.calibration["border_disparity_px"] = part.border_px;
   part.calibration["step_scale"] = part.step_scale;
   part.calibration["baseline_m"] = s.bias.baseline_m;
@@ -577,13 +643,32 @@ TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs
   return part;
 }
 
+// A ground truth drawn from the part's ground-truth error model around the exact one (trial t's: every
+// configuration's trial t is measured against the same draw), chained from the first pose.
+std::vector<Rigid3> DrawnTruth(const std::vector<Rigid3>& world_from_cam, const TwinPart& part, std::uint64_t seed,
+                               int trial) {
+  if (part.truth_trans_sd_mm == 0 && part.truth_rot_sd_deg == 0) return world_from_cam;
+  std::vector<Rigid3> drawn = {world_from_cam[0]};
+  for (size_t k = 1; k < world_from_cam.size(); ++k) {
+    const Rigid3 motion = world_from_cam[k].Inverse() * world_from_cam[k - 1];
+    const Rigid3 noisy = eval::PerturbMotion(motion, 1e-3 * part.truth_trans_sd_mm, part.truth_rot_sd_deg * M_PI / 180,
+                                             seed, static_cast<int>(k), static_cast<std::uint64_t>(trial));
+    drawn.push_back(drawn.back() * noisy.Inverse());
+  }
+  return drawn;
+}
+
 // Every configuration on the part's real matches (index c * (1 + trials)) and on its twin's trials 0 .. trials - 1
-// (the indices after it); `real_poses`, when given, gets each configuration's real trajectory.
+// (the indices after it). A twin trial's errors are against a ground truth drawn from the part's ground-truth
+// error model (the prediction of what the real column measures); `exact`, when given, gets them against the
+// twin's exact truth (the estimator alone). `real_poses`, when given, gets each configuration's real trajectory.
 std::vector<Errors> RunConfigs(const RealMatches& real, const TwinPart& part, const std::vector<Config>& configs,
-                               int trials, int threads, std::vector<std::vector<Rigid3>>* real_poses) {
+                               int trials, int threads, std::uint64_t seed, std::vector<std::vector<Rigid3>>* real_poses,
+                               std::vector<Errors>* exact = nullptr) {
   const sim::SequenceSimulator twin(part.scenario);
   const int per_config = 1 + trials;
   std::vector<Errors> errors(configs.size() * per_config);
+  if (exact) exact->assign(errors.size(), Errors{});
   ParallelFor(static_cast<int>(errors.size()), threads, "twin", [&](int j) {
     const Config& config = configs[j / per_config];
     const int within = j % per_config;
@@ -591,8 +676,11 @@ std::vector<Errors> RunConfigs(const RealMatches& real, const TwinPart& part, co
       const VoResult r = RunOnPairs(real.pairs, real.rig, config.vo);
       if (real_poses) (*real_poses)[j / per_config] = r.world_from_cam;
       errors[j] = ErrorsOf(real.truth, r);
+      if (exact) (*exact)[j] = errors[j];
     } else {
-      errors[j] = ErrorsOf(real.truth, RunOnTwin(twin, config.vo, within - 1));
+      const VoResult r = RunOnTwin(twin, config.vo, within - 1);
+      errors[j] = ErrorsOf(DrawnTruth(real.truth, part, seed, within - 1), r);
+      if (exact) (*exact)[j] = ErrorsOf(real.truth, r);
     }
   });
   return errors;
@@ -615,7 +703,8 @@ void Validate(const RealMatches& real, const TwinFlags& flags, const std::vector
   std::vector<TwinModel> models;
   for (int i = 0; i < K; ++i) {
     fitted.push_back(BuildTwinPart(parts[i], flags, dir / "parts" / names[i], nullptr, threads));
-    models.push_back({"frames " + names[i], fitted[i].scenario.noise, fitted[i].scenario.bias});
+    models.push_back({"frames " + names[i], fitted[i].scenario.noise, fitted[i].scenario.bias,
+                      fitted[i].truth_trans_sd_mm, fitted[i].truth_rot_sd_deg});
   }
   *csv = "config,fitted_frames,predicted_frames,in_sample,real_trans_err_mm,twin_trans_err_mm,twin_trans_err_mm_ci95,"
          "twin_over_real,real_rot_err_deg,twin_rot_err_deg\n";
@@ -634,7 +723,7 @@ void Validate(const RealMatches& real, const TwinFlags& flags, const std::vector
           i == j ? TwinPart{} : BuildTwinPart(parts[j], flags, dir / "parts" / (names[j] + "_from_" + names[i]),
                                               &models[i], threads);
       const TwinPart& twin = i == j ? fitted[i] : predicted;
-      const std::vector<Errors> e = RunConfigs(parts[j], twin, configs, flags.trials, threads, nullptr);
+      const std::vector<Errors> e = RunConfigs(parts[j], twin, configs, flags.trials, threads, flags.seed, nullptr);
       for (size_t c = 0; c < configs.size(); ++c) {
         const Errors& r = e[c * (1 + flags.trials)];
         std::vector<double> t_mm, r_deg;
@@ -656,11 +745,28 @@ void Validate(const RealMatches& real, const TwinFlags& flags, const std::vector
   }
   for (int i = 0; i < K; ++i)
   {
-    std::snprintf(line, sizeof line, "  part %s: border disparity %.2f px, step scale %.3f, noise sigma %.3f px (gain %.3f)\n",
+    std::snprintf(line, sizeof line,
+                  "  part %s: border disparity %.2f px, step scale %.3f, noise sigma %.3f px (gain %.3f), ground truth's "
+                  "error %.2f mm [%.2f, %.2f] and %.4f deg a pair per axis\n",
                   names[i].c_str(), fitted[i].border_px, fitted[i].step_scale, fitted[i].scenario.noise.sigma_px,
-                  fitted[i].scenario.noise.radial_gain);
+                  fitted[i].scenario.noise.radial_gain, fitted[i].truth_error.trans_sd_mm,
+                  fitted[i].truth_error.trans_sd_ci_mm[0], fitted[i].truth_error.trans_sd_ci_mm[1],
+                  fitted[i].truth_error.rot_sd_deg);
     *text += line;
   }
+}
+
+nlohmann::json TruthErrorJson(const eval::TruthErrorEstimate& g) {
+  return {{"pairs", g.pairs},
+          {"skipped", g.skipped},
+          {"trans_sd_mm", g.trans_sd_mm},
+          {"trans_sd_ci95_mm", g.trans_sd_ci_mm},
+          {"rot_sd_deg", g.rot_sd_deg},
+          {"rot_sd_ci95_deg", g.rot_sd_ci_deg},
+          {"trans_spread_ratio", g.trans_spread_ratio},
+          {"rot_spread_ratio", g.rot_spread_ratio},
+          {"trans_bias_mm", {g.trans_bias_mm.x(), g.trans_bias_mm.y(), g.trans_bias_mm.z()}},
+          {"trans_lag1", g.trans_lag1}};
 }
 
 int RunTwin(const TwinFlags& flags) {
@@ -723,7 +829,9 @@ int RunTwin(const TwinFlags& flags) {
   // 5. Every configuration on the real matches and on the twin's trials.
   const int per_config = 1 + flags.trials;
   std::vector<std::vector<Rigid3>> real_poses(configs.size());
-  const std::vector<Errors> errors = RunConfigs(real, whole, configs, flags.trials, threads, &real_poses);
+  std::vector<Errors> exact_errors;
+  const std::vector<Errors> errors =
+      RunConfigs(real, whole, configs, flags.trials, threads, flags.seed, &real_poses, &exact_errors);
   // 5a. Out of sample (--validate): each part's twin predicts the others, on their geometry.
   std::string validation_csv, validation_text;
   nlohmann::json validation_json;
@@ -737,7 +845,8 @@ int RunTwin(const TwinFlags& flags) {
   if (!flags.reference.empty()) {
     std::vector<std::vector<double>> twin_mm(configs.size());
     for (size_t c = 0; c < configs.size(); ++c)
-      for (int t = 1; t < per_config; ++t) twin_mm[c].push_back(errors[c * per_config + t].trans_mm);
+      for (int t = 1; t < per_config; ++t)  // the factors are simulations against their exact truth: so is the twin
+        twin_mm[c].push_back(exact_errors[c * per_config + t].trans_mm);
     gap = RunGapStudy(*reference_scenario, s, configs, twin_mm, flags.trials, threads);
   }
   const auto t_factors = Clock::now();
@@ -746,7 +855,8 @@ int RunTwin(const TwinFlags& flags) {
   fs::create_directory(dir / "real_poses");
   std::string csv =
       "config,real_trans_err_mm,real_rot_err_deg,twin_trans_err_mm,twin_trans_err_mm_ci95,twin_rot_err_deg,"
-      "twin_over_real,real_step_ratio,twin_step_ratio,real_failed_pairs,twin_failed_pairs_mean,real_poses\n";
+      "twin_over_real,real_step_ratio,twin_step_ratio,real_failed_pairs,twin_failed_pairs_mean,real_poses,"
+      "twin_truth_trans_err_mm,twin_truth_rot_err_deg\n";
   nlohmann::json configs_json = nlohmann::json::object();
   std::vector<std::string> names;
   std::vector<double> real_bar, twin_bar, twin_ci;
@@ -765,14 +875,28 @@ int RunTwin(const TwinFlags& flags) {
               "(%.4f with the weights)\n",
               from ? " (given)" : "", whole.border_px, whole.step_scale, s.bias.baseline_m,
               whole.real_reference.step_ratio, whole.real_reference_viso2.step_ratio);
-  std::printf("  %-22s %12s %22s %8s\n", "config", "real (mm)", "twin (mm, 95% CI)", "twin/real");
+  if (!flags.noiseless) {
+    const eval::TruthErrorEstimate& g = whole.truth_error;
+    const eval::TruthErrorEstimate& c = whole.truth_error_covariance;
+    std::printf("  ground truth's own error (MSAC + BA's spread beyond its twin's, %d pairs): %.2f mm [%.2f, %.2f] and "
+                "%.4f deg [%.4f, %.4f] a pair per axis (spread real / twin %.2f, %.2f; lag-1 correlation %+.2f); "
+                "beyond its covariances (a bound): %.2f mm, %.4f deg\n",
+                g.pairs, g.trans_sd_mm, g.trans_sd_ci_mm[0], g.trans_sd_ci_mm[1], g.rot_sd_deg, g.rot_sd_ci_deg[0],
+                g.rot_sd_ci_deg[1], g.trans_spread_ratio, g.rot_spread_ratio, g.trans_lag1, c.trans_sd_mm,
+                c.rot_sd_deg);
+  }
+  std::printf("  %-22s %12s %22s %8s %18s\n", "config", "real (mm)", "twin (mm, 95% CI)", "twin/real",
+              "twin, exact truth");
   for (size_t c = 0; c < configs.size(); ++c) {
     const Errors& r = errors[c * per_config];
-    std::vector<double> t_mm, r_deg, steps, failed;
+    std::vector<double> t_mm, r_deg, steps, failed, exact_mm, exact_deg;
     for (int t = 1; t < per_config; ++t) {
       const Errors& e = errors[c * per_config + t];
       t_mm.push_back(e.trans_mm), r_deg.push_back(e.rot_deg), steps.push_back(e.step_ratio), failed.push_back(e.failed);
+      exact_mm.push_back(exact_errors[c * per_config + t].trans_mm);
+      exact_deg.push_back(exact_errors[c * per_config + t].rot_deg);
     }
+    const eval::SampleStats te = eval::Describe(exact_mm), tre = eval::Describe(exact_deg);
     const eval::SampleStats tt = eval::Describe(t_mm), tr = eval::Describe(r_deg), ts = eval::Describe(steps), tf = eval::Describe(failed);
     std::string file = configs[c].name;
     std::replace(file.begin(), file.end(), '/', '-');
@@ -782,13 +906,16 @@ int RunTwin(const TwinFlags& flags) {
     const double ratio = tt.mean / r.trans_mm;
     csv += configs[c].name + "," + Fixed(r.trans_mm, 4) + "," + Fixed(r.rot_deg, 6) + "," + Fixed(tt.mean, 4) + "," +
            FixedOrEmpty(tt.ci, 4) + "," + Fixed(tr.mean, 6) + "," + Fixed(ratio, 4) + "," + Fixed(r.step_ratio, 5) + "," +
-           Fixed(ts.mean, 5) + "," + std::to_string(r.failed) + "," + Fixed(tf.mean, 2) + "," + rel + "\n";
+           Fixed(ts.mean, 5) + "," + std::to_string(r.failed) + "," + Fixed(tf.mean, 2) + "," + rel + "," +
+           Fixed(te.mean, 4) + "," + Fixed(tre.mean, 6) + "\n";
     configs_json[configs[c].name] = {{"real_trans_err_mm", r.trans_mm}, {"real_rot_err_deg", r.rot_deg},
                                      {"real_step_ratio", r.step_ratio}, {"twin_trans_err_mm", t_mm},
                                      {"twin_rot_err_deg", r_deg},       {"twin_step_ratio", steps},
-                                     {"twin_over_real", ratio}};
+                                     {"twin_over_real", ratio},         {"twin_truth_trans_err_mm", exact_mm},
+                                     {"twin_truth_rot_err_deg", exact_deg}};
     names.push_back(configs[c].name), real_bar.push_back(r.trans_mm), twin_bar.push_back(tt.mean), twin_ci.push_back(tt.ci);
-    std::printf("  %-22s %12.2f %13.2f +- %6.2f %8.2fx\n", configs[c].name.c_str(), r.trans_mm, tt.mean, tt.ci, ratio);
+    std::printf("  %-22s %12.2f %13.2f +- %6.2f %8.2fx %18.2f\n", configs[c].name.c_str(), r.trans_mm, tt.mean, tt.ci,
+                ratio, te.mean);
   }
   io::WriteFileAtomic(dir / "comparison.csv", csv);
   if (!gap.csv.empty()) io::WriteFileAtomic(dir / "factors.csv", gap.csv);
@@ -866,6 +993,8 @@ int RunTwin(const TwinFlags& flags) {
          {s.bias.right_rotation_deg.x(), s.bias.right_rotation_deg.y(), s.bias.right_rotation_deg.z()}}}},
       {"calibration", whole.calibration},
       {"from", from ? nlohmann::json(from->source) : nlohmann::json(nullptr)},
+      {"truth_error", TruthErrorJson(whole.truth_error)},
+      {"truth_error_covariance_bound", TruthErrorJson(whole.truth_error_covariance)},
       {"validation", flags.validate_parts > 0 ? validation_json : nlohmann::json(nullptr)},
       {"factors", gap.json},
       {"configs", configs_json},

@@ -22,6 +22,8 @@ enum class RngPurpose : std::uint64_t {
   kMatchDistance = 8,
   kTracks = 9,      // a frame's track births: lengths and points
   kTrackNoise = 10,  // one observation of one track
+  kBootstrap = 11,   // resampling the pairs of a real sequence (eval::EstimateTruthError's CIs)
+  kTruthError = 12,  // a ground-truth error drawn from its model (the twin's prediction against it)
 };
 
 class Rng {
