@@ -56,11 +56,15 @@ def claims(R):
         b["kitti_stress"] > 1.5 and b["kitti_unbiased"] < 1.2 and b["tsukuba"] < 1.2, True,
         "border/centre ratio: stress-biased KITTI-like %.2f, unbiased %.2f, Tsukuba-like %.2f" % (
             b["kitti_stress"], b["kitti_unbiased"], b["tsukuba"]))
+    # The real frames' own ratio, from section 9 of the same run when it ran (docs/real-sequences.md otherwise).
+    real06 = R.get("real", {}).get("06", {})
+    real_ratio = ("%.2f" % real06["border_truth"]["median"][0]) if isinstance(real06, dict) and "border_truth" in real06 \
+        else "docs/real-sequences.md"
     add("border errors grow with a calibration bias of realistic size", b["kitti"] > 1.5, False,
-        "border/centre ratio on the calibrated KITTI-like scene: %.2f (the real 06 frames: 3.9). Its lens and "
+        ("border/centre ratio on the calibrated KITTI-like scene: %.2f (the real 06 frames: " + real_ratio + "). Its lens and "
         "rectification errors of realistic size (0.3 px of residual distortion at the corners, the measured roll and "
         "pitch) are below the noise; the border disparity error the real frames' twin measured (1.0 px at the edges) "
-        "and their noise's growth toward the corners are what make it (docs/real-sequences.md#the-twin)" % b["kitti"])
+        "and their noise's growth toward the corners are what make it (docs/real-sequences.md#the-twin)") % b["kitti"])
     wb = [err(R, "kitti_stress", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti_stress", "msac", r, "none")["t_err_percent"]
           for r in ("motion", "ba")]
     wu = [err(R, s, "msac", r, "viso2")["t_err_percent"] / err(R, s, "msac", r, "none")["t_err_percent"]

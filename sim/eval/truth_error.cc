@@ -36,6 +36,19 @@ Moments MomentsOf(const std::vector<Vector6d>& d, const std::vector<Matrix6d>& S
   return m;
 }
 
+// The lag-1 autocorrelation of the centred translation errors of the pairs `use`, in their order.
+double TranslationLag1(const std::vector<Vector6d>& d, const std::vector<int>& use) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int k : use) mean += d[k].tail<3>() / static_cast<double>(use.size());
+  double lag = 0, var = 0;
+  for (size_t j = 0; j < use.size(); ++j) {
+    const Eigen::Vector3d a = d[use[j]].tail<3>() - mean;
+    var += a.squaredNorm();
+    if (j + 1 < use.size()) lag += a.dot(d[use[j + 1]].tail<3>() - mean);
+  }
+  return var > 0 ? lag / var : 0.0;
+}
+
 double Percentile(std::vector<double> v, double q) {  // linear between order statistics, numpy's default
   std::sort(v.begin(), v.end());
   const double at = q * (v.size() - 1);
@@ -73,13 +86,7 @@ TruthErrorEstimate EstimateTruthError(const std::vector<Rigid3>& truth, const st
   r.trans_spread_ratio = m.t_ratio;
   r.rot_spread_ratio = m.w_ratio;
   r.trans_bias_mm = 1e3 * m.t_mean;
-  double lag = 0, var = 0;
-  for (size_t k = 0; k < d.size(); ++k) {
-    const Eigen::Vector3d a = d[k].tail<3>() - m.t_mean;
-    var += a.squaredNorm();
-    if (k + 1 < d.size()) lag += a.dot(d[k + 1].tail<3>() - m.t_mean);
-  }
-  r.trans_lag1 = var > 0 ? lag / var : 0.0;
+  r.trans_lag1 = TranslationLag1(d, all);
   // The percentile bootstrap over the pairs, one seeded stream.
   Rng rng = Rng::For(seed, 0, 0, RngPurpose::kBootstrap);
   std::vector<double> t_sd, w_sd;
@@ -146,13 +153,7 @@ TruthErrorEstimate EstimateTruthErrorAgainstTwin(const std::vector<Vector6d>& re
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (int k : all) mean += real[k].tail<3>() / r.pairs;
   r.trans_bias_mm = 1e3 * mean;
-  double lag = 0, var = 0;
-  for (size_t j = 0; j < all.size(); ++j) {
-    const Eigen::Vector3d a = real[all[j]].tail<3>() - mean;
-    var += a.squaredNorm();
-    if (j + 1 < all.size()) lag += a.dot(real[all[j + 1]].tail<3>() - mean);
-  }
-  r.trans_lag1 = var > 0 ? lag / var : 0.0;
+  r.trans_lag1 = TranslationLag1(real, all);
   Rng rng = Rng::For(seed, 0, 1, RngPurpose::kBootstrap);
   std::vector<double> t_sd, w_sd;
   std::vector<int> use(all.size());
