@@ -1,6 +1,8 @@
 #include "sim/scenario.h"
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 namespace noisevo::sim {
 
@@ -23,6 +25,22 @@ const char* ToString(OutlierKind kind) {
 std::optional<ScenarioIssue> FindScenarioIssue(const Scenario& s) {
   std::string why;
   if (!s.rig.IsValid(&why)) return ScenarioIssue{"rig", why};
+  // Every calibration error is a finite number (found by fuzzing: k1 = .inf was accepted, and the scenario it
+  // wrote back was refused).
+  const CalibrationBias& b = s.bias;
+  const std::pair<const char*, double> shared[] = {
+      {"focal_px", b.focal_px}, {"cx_px", b.cx_px},  {"cy_px", b.cy_px},   {"baseline_m", b.baseline_m},
+      {"k1", b.k1},             {"k2", b.k2},        {"right_rotation_deg", b.right_rotation_deg.x()},
+      {"right_rotation_deg", b.right_rotation_deg.y()}, {"right_rotation_deg", b.right_rotation_deg.z()}};
+  for (const auto& [key, value] : shared)
+    if (!std::isfinite(value)) return ScenarioIssue{std::string("calibration_bias.") + key, "must be a finite number"};
+  for (const auto& [camera, c] : {std::pair<const char*, const CameraBias*>{"left", &b.left}, {"right", &b.right}}) {
+    const std::pair<const char*, double> own[] = {
+        {"focal_px", c->focal_px}, {"cx_px", c->cx_px}, {"cy_px", c->cy_px}, {"k1", c->k1}, {"k2", c->k2}};
+    for (const auto& [key, value] : own)
+      if (!std::isfinite(value))
+        return ScenarioIssue{std::string("calibration_bias.") + camera + "." + key, "must be a finite number"};
+  }
   if (!(s.rig.f + s.bias.focal_px > 0))
     return ScenarioIssue{"calibration_bias.focal_px", "leaves a non-positive true focal length"};
   if (!(s.rig.f + s.bias.focal_px + s.bias.left.focal_px > 0))

@@ -186,6 +186,10 @@ expect_stderr iterations_exponent "--iterations: '1e3' is not a whole number"
 check seed_negative 2 "$noisevo" estimate --calib "$calib" --matches "$m" --seed -1
 expect_stderr seed_negative "--seed"
 check simulate_seed_negative 2 "$noisevo" simulate "$work/short.yaml" --out "$work/neg" --seed -3
+# Found by fuzzing: a calibration error of .inf was accepted (and the scenario written back was refused).
+printf 'calibration_bias: {k1: +.INF}\n' >"$work/k1_inf.yaml"
+check calibration_bias_inf 2 "$noisevo" simulate "$work/k1_inf.yaml" --out "$work/k1_inf"
+expect_stderr calibration_bias_inf "calibration_bias.k1"
 check sprt_tiny_threshold 0 "$noisevo" estimate --calib "$calib" --matches "$m" --sprt --threshold 1e-9
 expect_stderr sprt_tiny_threshold "SPRT rejected all"
 # The residual's noise model (issue 25): a value out of its names, and propagated where it has no meaning.
