@@ -23,6 +23,8 @@ seed=${FUZZ_SEED:-1}
 jobs=${FUZZ_JOBS:-$(nproc)}  # harnesses run at once (FUZZ_JOBS=1 leaves the other core free)
 run_one() {
   local h=$1
+  # This run's crashes only: an earlier run's (fixed since, and kept as a seed in tests/fuzz/corpus) is not one.
+  rm -rf "$out/crashes/$h"
   mkdir -p "$out/corpus/$h" "$out/crashes/$h"
   local log="$out/fuzz_$h.log"
   # -timeout: an input taking over 10 s is a hang; -rss_limit_mb: 4 GB is a leak or a runaway allocation.
