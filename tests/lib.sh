@@ -24,6 +24,13 @@ expect_stderr() {  # expect_stderr NAME TEXT: stderr is one line and holds TEXT
 }
 # A CSV without its last two columns (init_ms, refine_ms): the only ones that differ between identical runs.
 no_timings() { awk -F, -v OFS=, '{NF -= 2; print}' "$1"; }
+# skip_absent DIR WHAT: true (after "skip: WHAT is absent") when DIR is missing outside CI; in CI a missing DIR is a
+# failure (exit 1): CI has ../shared/data.
+skip_absent() {
+  [ -d "$1" ] && return 1
+  if [ "${CI:-}" = true ]; then echo "FAIL $2 is absent in CI"; exit 1; fi
+  echo "skip: $2 is absent"
+}
 finish() {
   echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
   [ "$failures" -eq 0 ]

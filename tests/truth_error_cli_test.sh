@@ -9,9 +9,7 @@ src=$2
 python=$3
 source "$src/tests/lib.sh"
 kitti="$src/../shared/data/kitti/odometry_51"
-if [ ! -d "$kitti" ]; then
-  if [ "${CI:-}" = true ]; then echo "FAIL ../shared/data is absent in CI"; exit 1; fi
-  echo "skip: ../shared/data is absent"
+if skip_absent "$kitti" "../shared/data/kitti/odometry_51"; then
   finish
   exit $?
 fi

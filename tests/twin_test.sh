@@ -153,6 +153,16 @@ check from_noiseless 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad"
 expect_stderr from_noiseless "--from: not with --noiseless"
 check from_and_validate 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --from "$work/tw" --validate halves
 expect_stderr from_and_validate "--validate: not with --from"
+# A twin folder whose ground-truth error model is not two finite numbers >= 0 is refused, naming its file.
+cp -r "$work/tw" "$work/tw_badjson"
+"$python" - "$work/tw_badjson/twin.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["truth_error"]["trans_sd_mm"] = -1
+json.dump(j, open(sys.argv[1], "w"))
+PY
+check from_bad_truth_error 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --from "$work/tw_badjson"
+expect_stderr from_bad_truth_error "twin.json: truth_error is not two finite numbers >= 0"
 mkdir -p "$work/nogt/matches" && cp "$work/base/calib.txt" "$work/nogt/" && cp "$work/base/matches/000001.csv" "$work/nogt/matches/"
 check no_ground_truth 2 "$noisevo" twin --sequence "$work/nogt" --out "$work/bad"
 expect_stderr no_ground_truth "poses.txt"
@@ -164,9 +174,7 @@ check foreign_out 2 "$noisevo" twin --sequence "$work/base" --out "$work/someone
 # --- 2. real KITTI 06
 shared="$src/../shared/data"
 kitti="$shared/kitti/odometry_51"
-if [ ! -d "$shared" ]; then
-  if [ "${CI:-}" = true ]; then echo "FAIL ../shared/data is absent in CI"; exit 1; fi
-  echo "skip: ../shared/data is absent (the real-data half)"
+if skip_absent "$shared" "../shared/data (the real-data half)"; then
   finish
   exit $?
 fi

@@ -669,6 +669,8 @@ std::vector<Errors> RunConfigs(const RealMatches& real, const TwinPart& part, co
   const int per_config = 1 + trials;
   std::vector<Errors> errors(configs.size() * per_config);
   if (exact) exact->assign(errors.size(), Errors{});
+  std::vector<std::vector<Rigid3>> drawn(trials);  // once a trial, for every configuration
+  for (int t = 0; t < trials; ++t) drawn[t] = DrawnTruth(real.truth, part, seed, t);
   ParallelFor(static_cast<int>(errors.size()), threads, "twin", [&](int j) {
     const Config& config = configs[j / per_config];
     const int within = j % per_config;
@@ -679,7 +681,7 @@ std::vector<Errors> RunConfigs(const RealMatches& real, const TwinPart& part, co
       if (exact) (*exact)[j] = errors[j];
     } else {
       const VoResult r = RunOnTwin(twin, config.vo, within - 1);
-      errors[j] = ErrorsOf(DrawnTruth(real.truth, part, seed, within - 1), r);
+      errors[j] = ErrorsOf(drawn[within - 1], r);
       if (exact) (*exact)[j] = ErrorsOf(real.truth, r);
     }
   });

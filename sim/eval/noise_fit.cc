@@ -13,15 +13,6 @@
 namespace noisevo::eval {
 namespace {
 
-// The q-quantile of sorted values, linear between order statistics.
-double Quantile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0.0;
-  const double pos = q * static_cast<double>(sorted.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  if (i + 1 >= sorted.size()) return sorted.back();
-  return sorted[i] + (pos - static_cast<double>(i)) * (sorted[i + 1] - sorted[i]);
-}
-
 // P(|d| < x) under one family with parameters p = (s, f, k) (f, k: mixture only).
 double CoreCdf(sim::NoiseDistribution family, const double* p, double x) {
   const double s = p[0];
@@ -132,9 +123,9 @@ DifferenceStatistics MeasureDifferences(const std::vector<double>& d, double cut
   s.core = static_cast<int>(dev.size());
   s.gross_rate = 1.0 - static_cast<double>(dev.size()) / static_cast<double>(d.size());
   std::sort(dev.begin(), dev.end());
-  s.robust_sigma = 1.4826 * Quantile(dev, 0.5);
-  s.q95 = Quantile(dev, 0.95);
-  s.q99 = Quantile(dev, 0.99);
+  s.robust_sigma = 1.4826 * SortedQuantile(dev, 0.5);
+  s.q95 = SortedQuantile(dev, 0.95);
+  s.q99 = SortedQuantile(dev, 0.99);
   return s;
 }
 

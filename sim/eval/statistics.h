@@ -1,5 +1,6 @@
 // The summary numbers of a sample, one implementation each, for the sweeps' summary.csv, `vo`'s errors against a
 // ground truth, the twin, the image statistics and the noise fit (and Python's noisevo.describe):
+//   SortedQuantile  a quantile of sorted values (numpy's linear);
 //   Median      the middle value; an even count's is the mean of the two middle ones (numpy's np.median); NaN
 //               when empty or when a value is NaN;
 //   Describe    n, mean, median, RMSE, sd and the 95% CI half-width of the mean by Student's t: the convention
@@ -13,6 +14,10 @@
 namespace noisevo::eval {
 
 double Median(std::vector<double> v);
+
+// The q-quantile (0 <= q <= 1) of values sorted ascending, linear between order statistics (numpy's default);
+// 0 when empty. The noise fit's quantiles and the bootstraps' percentile CIs.
+double SortedQuantile(const std::vector<double>& sorted, double q);
 
 // Two-sided 95% Student-t quantile t_{0.975, dof}, from Boost.Math (no approximation); NaN for dof <= 0.
 double T975(int dof);
