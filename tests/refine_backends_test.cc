@@ -25,6 +25,7 @@
 #include "estimators/refine/two_view_kernel.h"
 #include "estimators/kernels/prepared_matches.h"
 #include "estimators/geometry/two_view_point.h"
+#include "estimators/robust/initialise.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
 #include "tests/test_scenarios.h"
@@ -105,6 +106,43 @@ TEST(Backends, TheDedicatedCoreReachesCeresMinimumWithEveryLoss) {
   // (The EM stops when Sigma changes by < 1e-6 per iteration; the two runs stop within a few of that.)
   EXPECT_LT((dedicated.sigma - reference.sigma).norm(), 1e-5 * reference.sigma.norm());
   EXPECT_LT(TranslationDistance(dedicated.curr_from_prev, reference.curr_from_prev), 1e-7);
+}
+
+// Two-view BA's iteration count does not grow with the rows (issue 38): the tolerances are relative to the
+// cost, which grows with N as the decrease of a step does. A single pair is no measure (its start's error
+// sets its count: 11 at N = 4000 on frame 1, 7 on frames 2 and 3), so 6 pairs of each size are averaged; the
+// mean at N = 4000 is within 1.5 iterations of the mean at N = 250 (measured: 7.3 and 8.2), and Ceres on the
+// same problems takes one fewer at each size (6.3 and 7.2).
+TEST(Backends, BundleIterationsAreFlatInTheRows) {
+  double mean[2][2] = {};  // [size][back end]
+  const int sizes[2] = {250, 4000};
+  for (int k = 0; k < 2; ++k) {
+    sim::Scenario s;
+    s.trajectory.frames = 7;
+    s.scene.points_per_pair = sizes[k];
+    const sim::SequenceSimulator simulator(s);
+    for (int frame = 1; frame <= 6; ++frame) {
+      const sim::SimulatedPair p = simulator.SimulatePair(frame);
+      InitOptions io;
+      io.adaptive = false;
+      const InitReport init = Initialise(p.matches, s.rig, io);
+      RefineOptions ro;
+      ro.strategy = RefineStrategy::kBundle;
+      ro.classification = Classification::kPaper;  // one solve: its own iterations
+      for (int b = 0; b < 2; ++b) {
+        ro.backend = b == 0 ? SolverBackend::kLevenbergMarquardt : SolverBackend::kCeres;
+        const RefineReport r = Refine(p.matches, s.rig, init, ro);
+        ASSERT_TRUE(r.success) << r.failure;
+        EXPECT_LT(TranslationDistance(r.curr_from_prev, p.curr_from_prev), 0.02) << sizes[k] << " " << frame;
+        mean[k][b] += r.iterations / 6.0;
+      }
+    }
+  }
+  EXPECT_LT(mean[1][0], mean[0][0] + 1.5) << "N = 250: " << mean[0][0] << ", N = 4000: " << mean[1][0];
+  EXPECT_LT(mean[1][0], 12.0);
+  std::cout << "mean iterations: N = 250 " << mean[0][0] << " (Ceres " << mean[0][1] << "), N = 4000 " << mean[1][0]
+            << " (Ceres " << mean[1][1] << ")\n";
+  EXPECT_LT(mean[1][0], mean[1][1] + 2.0) << "Ceres takes " << mean[1][1];
 }
 
 TEST(Backends, AutomaticDifferentiationNeedsCeres) {

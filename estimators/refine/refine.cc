@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "estimators/geometry/enum_names.h"
 #include "estimators/geometry/so3.h"
@@ -386,10 +387,14 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   }
   // Re-classification against the two-view residual under the refined motion (Classification::kTwoView), and
   // for the inliers-only costs a refit on the new set, until it stops changing.
+  // The motion of the last first-order classification, whose inlier count is the divergence test's support
+  // at that motion and threshold (the same rows, the same test): the test below does not whiten every row again.
+  std::optional<Rigid3> classified_at;
   if (two_view && !noise && summary.usable) {
     for (int round = 0; round < o.max_reclassifications; ++round) {
       std::vector<int> inliers = propagated_motion ? PropagatedTwoViewInliers(prepared, motion, threshold)
                                                    : TwoViewInliers(matches, prepared, motion, threshold);
+      if (propagated_motion) classified_at = motion;
       const bool changed = inliers != r.inliers;
       r.inliers = std::move(inliers);
       if (!changed && first_pass_only && round == 0)  // the first pass's fixed point, on the same rows
@@ -420,7 +425,11 @@ RefineReport Refine(const std::vector<StereoMatch>& matches, const PreparedMatch
   // covariance cannot serve: when the points escape it grows with them (0.44 m sd on that pair).
   {
     const double support_t = SupportThresholdOf(init.noise_model, init.threshold_px);
-    r.support_refined = TwoViewSupport(prepared, motion, support_t);
+    const bool classified_here = classified_at && support_t == threshold &&
+                                 classified_at->translation == motion.translation &&
+                                 classified_at->rotation.coeffs() == motion.rotation.coeffs();
+    r.support_refined =
+        classified_here ? static_cast<int>(r.inliers.size()) : TwoViewSupport(prepared, motion, support_t);
     // The start's support is at most the usable rows: a refined support of half of them or more passes
     // whatever it is (the usual case), and the start is not evaluated (-1).
     r.support_start =

@@ -133,6 +133,23 @@ const RefineData& SizedRefineData(int rows) {
   return d;
 }
 
+// The mean iteration count of one solve over 8 pairs of `rows` rows (frames 1-8): one pair's count is set by
+// its start, so only a mean says whether the count grows with N.
+double MeanIterations(int rows, const RefineOptions& o) {
+  sim::Scenario scenario;
+  scenario.trajectory.frames = 9;
+  scenario.scene.points_per_pair = rows;
+  const sim::SequenceSimulator simulator(scenario);
+  InitOptions io;
+  io.adaptive = false;
+  double sum = 0.0;
+  for (int frame = 1; frame <= 8; ++frame) {
+    const sim::SimulatedPair pair = simulator.SimulatePair(frame);
+    sum += Refine(pair.matches, scenario.rig, Initialise(pair.matches, scenario.rig, io), o).iterations;
+  }
+  return sum / 8.0;
+}
+
 void BM_RefineSize(benchmark::State& state, RefineStrategy strategy, SolverBackend backend) {
   const RefineData& d = SizedRefineData(static_cast<int>(state.range(0)));
   RefineOptions o;
@@ -142,6 +159,7 @@ void BM_RefineSize(benchmark::State& state, RefineStrategy strategy, SolverBacke
   RefineReport r;
   for (auto _ : state) r = Refine(d.pair.matches, d.scenario.rig, d.init[1], o);
   state.counters["iterations"] = r.iterations;
+  state.counters["mean_iterations_8_pairs"] = MeanIterations(static_cast<int>(state.range(0)), o);
   state.counters["trans_err_mm"] = 1e3 * TranslationDistance(r.curr_from_prev, d.pair.curr_from_prev);
   // Time per row per solver iteration: flat in N when the solve is linear in its rows. (The total is not: the
   // pairs of each size need different iteration counts to reach the 1e-12 tolerance, Ceres alike.)
