@@ -124,6 +124,41 @@ real = [(float(r["ul_prev"]), float(r["v_prev"])) for r in csv.DictReader(open(s
 near = [min((float(r["ul_prev"]) - u) ** 2 + (float(r["v_prev"]) - v) ** 2 for u, v in real) ** 0.5 for r in sim]
 assert len(sim) > 100 and statistics.median(near) < 2.0, (len(sim), statistics.median(near))
 PY
+# The physical calibration (sim/eval/calibration_fit.h), a known answer: a sequence simulated with a border term of
+# 2 px and a right principal point 0.5 px off. The rows, each pair's motion free, give both back within their CIs;
+# --calibration physical puts the kept model's values into twin.yaml (the step scale still fitted).
+cat >"$work/biased.yaml" <<'YAML'
+name: twin_biased
+seed: 5
+trajectory: {frames: 13}
+scene: {points_per_pair: 400}
+noise: {sigma_px: 0.4}
+outliers: {rate: 0.1}
+calibration_bias: {border_disparity_px: 2.0, right: {cx_px: 0.5}}
+YAML
+check simulate_biased 0 "$noisevo" simulate "$work/biased.yaml" --out "$work/biased"
+check twin_physical 0 "$noisevo" twin --sequence "$work/biased" --out "$work/twp" --trials 2 --configs msac/ba \
+  --calibration physical --threads 2
+grep -q "physical calibration (from the rows" "$work/out" || fail "twin: the terminal should give the physical calibration"
+"$python" - "$work/twp/twin.json" "$work/twp/twin.yaml" <<'PY' || fail "twin: the physical calibration of a known bias"
+import json, sys, yaml
+j = json.load(open(sys.argv[1]))["calibration"]
+assert j["mode"] == "physical", j["mode"]
+p = j["physical"]
+c = {x["name"]: x for x in p["candidates"]}
+both = c["offset+border"]["whole"]
+for key, truth in (("right_cx_px", 0.5), ("border_disparity_px", 2.0)):
+    lo, hi = both[key]["ci95"]
+    half = hi - lo
+    assert lo - half / 2 < truth < hi + half / 2, (key, both[key])
+assert c["offset+border"]["stable"], c["offset+border"]
+# The border alone cannot explain an offset too: the model kept has both.
+assert p["kept"].startswith("offset+border"), p["kept"]
+bias = yaml.safe_load(open(sys.argv[2]))["calibration_bias"]
+kept = c[p["kept"]]["whole"]
+assert abs(bias["border_disparity_px"] - kept["border_disparity_px"]["value"]) < 1e-9, bias
+assert abs(bias["right"]["cx_px"] - kept["right_cx_px"]["value"]) < 1e-9, bias
+PY
 # Bad inputs: exit 2, one line naming the flag; nothing written.
 check trials_1 2 "$noisevo" twin --sequence "$work/base" --out "$work/bad" --trials 1
 expect_stderr trials_1 "--trials"

@@ -20,6 +20,7 @@
 
 #include "estimators/geometry/random.h"
 #include "estimators/vo/stereo_vo.h"
+#include "sim/eval/calibration_fit.h"
 #include "sim/eval/noise_fit.h"
 #include "sim/eval/pair_metrics.h"
 #include "sim/eval/statistics.h"
@@ -47,6 +48,9 @@ constexpr int kRowEvery = 10;  // frames whose stereo rows measure the rectifica
 // The calibration grid: the border disparity error b (px) and the step scale s (the baseline error B (1/s - 1)).
 constexpr double kBorderGrid[] = {0.0, 0.35, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0};
 constexpr double kScaleGrid[] = {0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
+// With the physical border (--calibration physical) the scale alone is searched, on a wider grid: a border term
+// larger than the grid's lengthens the steps, which a scale below 0.99 must take back (06: 1.29 px, 0.99 at the edge).
+constexpr double kScaleGridPhysical[] = {0.95, 0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
 constexpr int kFitTrials = 2;
 constexpr int kMinValidatePairs = 5;  // a part's real error is a mean over its pairs
 
@@ -322,15 +326,20 @@ std::string FigureSvg(const std::string& title, const std::vector<std::string>& 
 // The border disparity error b and the step scale s (as a baseline error B (1/s - 1)) on a grid, whose twin gives
 // MSAC + BA's mean step ratio, without and with the LIBVISO2 weights (`configs`), closest to the real ones `real`
 // (least squares on their logs; kFitTrials trials of each, trials 1000 + t). Returns the grid as JSON.
+// `borders`: the border values searched (kBorderGrid; or the physical calibration's one, --calibration physical,
+// which leaves only the scale to the grid, kScaleGridPhysical).
 nlohmann::json FitBorderAndScale(const sim::Scenario& twin, const std::vector<Rigid3>& truth,
                                  const std::array<double, 2>& real, const std::array<const Config*, 2>& configs,
-                                 int threads, double* chosen_b, double* chosen_s) {
+                                 const std::vector<double>& borders, int threads, double* chosen_b, double* chosen_s) {
   struct Cell {
     double b, s;
   };
   std::vector<Cell> cells;
-  for (double b : kBorderGrid)
-    for (double sc : kScaleGrid) cells.push_back({b, sc});
+  const std::vector<double> scales = borders.size() == 1
+                                         ? std::vector<double>(std::begin(kScaleGridPhysical), std::end(kScaleGridPhysical))
+                                         : std::vector<double>(std::begin(kScaleGrid), std::end(kScaleGrid));
+  for (double b : borders)
+    for (double sc : scales) cells.push_back({b, sc});
   const int per_cell = 2 * kFitTrials;
   std::vector<double> ratio(cells.size() * per_cell, NAN);
   ParallelFor(static_cast<int>(ratio.size()), threads, "twin calibration", [&](int j) {
@@ -475,6 +484,7 @@ struct TwinPart {
   eval::TwinGeometry geometry;
   eval::TwinNoise noise, closed_form;  // noise.noise is the scenario's, fitted or given
   eval::RowOffset row_offset;
+  eval::PhysicalCalibration physical;  // the rows' own calibration, each pair's motion free (calibration_fit.h)
   nlohmann::json candidates = nlohmann::json::array();
   nlohmann::json calibration;
   double border_px = 0, step_scale = 1;
@@ -513,6 +523,56 @@ eval::TruthErrorEstimate TruthErrorOf(const std::vector<Rigid3>& world_from_cam,
   return eval::EstimateTruthError(truth, estimate, covariance, seed);
 }
 
+// The physical calibration's candidates, each on the whole and on each half, their agreement and the one kept.
+nlohmann::json PhysicalCalibrationJson(const eval::PhysicalCalibration& pc, const StereoRig& rig) {
+  const auto estimate = [](const eval::CalibrationEstimate& e) {
+    nlohmann::json j = {{"ok", e.ok}, {"pairs", e.pairs}, {"rows", e.rows}, {"rms_before_px", JsonNumber(e.rms_before_px)},
+                        {"rms_after_px", JsonNumber(e.rms_after_px)}};
+    if (!e.ok) j["failure"] = e.failure;
+    for (size_t p = 0; p < e.value.size(); ++p)
+      j[eval::CalibrationParameterName(e.model.parameters[p])] = {
+          {"value", e.value[p]}, {"sd", JsonNumber(e.sd[p])}, {"ci95", {JsonNumber(e.ci95[p][0]), JsonNumber(e.ci95[p][1])}}};
+    return j;
+  };
+  nlohmann::json candidates = nlohmann::json::array();
+  for (size_t c = 0; c < pc.whole.size(); ++c) {
+    nlohmann::json j = {{"name", pc.whole[c].model.name}, {"stable", static_cast<bool>(pc.stable[c])},
+                        {"supported", static_cast<bool>(pc.supported[c])},
+                        {"halves_worst_ratio", JsonNumber(pc.worst[c])}, {"whole", estimate(pc.whole[c])}};
+    if (pc.halves_judged) j["first_half"] = estimate(pc.first_half[c]), j["second_half"] = estimate(pc.second_half[c]);
+    candidates.push_back(j);
+  }
+  nlohmann::json j = {{"motion", "free (each pair's motion profiled out with the points)"},
+                      {"halves_judged", pc.halves_judged},
+                      {"kept", pc.Kept() ? nlohmann::json(pc.Kept()->model.name) : nlohmann::json(nullptr)},
+                      {"candidates", candidates}};
+  if (const eval::CalibrationEstimate* k = pc.Kept()) {
+    for (size_t p = 0; p < k->value.size(); ++p)
+      if (k->model.parameters[p] == eval::CalibrationParameter::kBorder)
+        j["border_as_right_yaw_deg"] = eval::BorderAsRightYawDeg(k->value[p], rig);
+  }
+  return j;
+}
+
+// One line: the kept physical calibration with its CIs and its halves' values, or why there is none.
+std::string PhysicalCalibrationLine(const eval::PhysicalCalibration& pc) {
+  const eval::CalibrationEstimate* k = pc.Kept();
+  if (!k) return "no candidate is stable between the halves and supported by its parameters";
+  std::string line = k->model.name + " (rms " + Fixed(k->rms_before_px, 3) + " -> " + Fixed(k->rms_after_px, 3) + " px):";
+  for (size_t p = 0; p < k->value.size(); ++p) {
+    const int digits = std::abs(k->value[p]) < 0.01 ? 5 : 3;
+    line += std::string(" ") + eval::CalibrationParameterName(k->model.parameters[p]) + " " + Fixed(k->value[p], digits) +
+            " [" + Fixed(k->ci95[p][0], digits) + ", " + Fixed(k->ci95[p][1], digits) + "]";
+    if (pc.halves_judged)
+      line += " (halves " + Fixed(pc.first_half[pc.kept].value[p], digits) + ", " +
+              Fixed(pc.second_half[pc.kept].value[p], digits) + ")";
+  }
+  int stable = 0, supported = 0;
+  for (size_t c = 0; c < pc.stable.size(); ++c) stable += pc.stable[c], supported += pc.stable[c] && pc.supported[c];
+  return line + "; of " + std::to_string(pc.stable.size()) + " candidates " + std::to_string(stable) + " stable, " +
+         std::to_string(supported) + " of them supported";
+}
+
 TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs::path& dir, const TwinModel* given,
                        int threads) {
   TwinPart part;
@@ -537,6 +597,10 @@ TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs
     }
     if (real.row_dv.size() >= 20)
       part.row_offset = eval::FitRowOffset(real.row_dv, real.row_ul, real.rig.cx, flags.cut_px);
+    eval::CalibrationFitOptions calibration_options;
+    calibration_options.cut_px = flags.cut_px;
+    calibration_options.seed = flags.seed;
+    part.physical = eval::FitPhysicalCalibration(real.rig, truth, real.pairs, calibration_options);
   }
 
   // The twin scenario: its files first, read back as `noisevo simulate` will read them.
@@ -604,10 +668,29 @@ TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs
   part.calibration = {{"mode", flags.noiseless ? "none (noiseless)" : given ? "from " + given->source : flags.calibration},
                       {"real_step_ratio", part.real_reference.step_ratio},
                       {"real_step_ratio_viso2", part.real_reference_viso2.step_ratio}};
-  if (fit && flags.calibration == "fit") {
+  if (fit) part.calibration["physical"] = PhysicalCalibrationJson(part.physical, real.rig);
+  // --calibration physical: the kept physical parameters (the border term, a right principal point, ...) as the
+  // rows measure them, and only the step scale from the step ratios (the rows cannot see a scale).
+  const eval::CalibrationEstimate* physical =
+      fit && flags.calibration == "physical" ? part.physical.Kept() : nullptr;
+  if (fit && flags.calibration == "physical" && !physical) {  // the grid's border and scale instead, said so
+    part.calibration["mode"] = "fit (physical asked: no candidate is stable and supported)";
+    std::fprintf(stderr, "twin: %s: --calibration physical: no candidate calibration is stable between the halves "
+                 "and supported; the border and the step scale are fitted to the step ratios instead\n",
+                 real.source.c_str());
+  }
+  if (physical) {
+    const sim::CalibrationBias b = physical->AsBias(real.rig);
+    s.bias.right.cx_px = b.right.cx_px, s.bias.right.focal_px = b.right.focal_px, s.bias.right.k1 = b.right.k1;
+    s.bias.k1 = b.k1;
+  }
+  if (fit && flags.calibration != "none") {
+    const std::vector<double> borders =
+        physical ? std::vector<double>{physical->AsBias(real.rig).border_disparity_px}
+                 : std::vector<double>(std::begin(kBorderGrid), std::end(kBorderGrid));
     part.calibration["grid"] =
         FitBorderAndScale(s, truth, {part.real_reference.step_ratio, part.real_reference_viso2.step_ratio},
-                          {&reference, &reference_viso2}, threads, &part.border_px, &part.step_scale);
+                          {&reference, &reference_viso2}, borders, threads, &part.border_px, &part.step_scale);
     s.bias.border_disparity_px = part.border_px;
     s.bias.baseline_m = s.rig.baseline * (1 / part.step_scale - 1);
   } else if (given) {
@@ -692,7 +775,7 @@ std::vector<Errors> RunConfigs(const RealMatches& real, const TwinPart& part, co
 // predicts every part, itself (in sample) and the others (out of sample: its noise and calibration on their
 // geometry, refitting nothing). validation.csv has one row per configuration and (fitted on, predicted) pair.
 void Validate(const RealMatches& real, const TwinFlags& flags, const std::vector<Config>& configs, const fs::path& dir,
-              int threads, std::string* csv, nlohmann::json* json, std::string* text) {
+              int threads, std::string* csv, nlohmann::json* json, nlohmann::json* agreement, std::string* text) {
   const int K = flags.validate_parts, n = static_cast<int>(real.pairs.size());  // n / K >= kMinValidatePairs (RunTwin)
   std::vector<RealMatches> parts;
   std::vector<std::string> names;
@@ -746,6 +829,23 @@ void Validate(const RealMatches& real, const TwinFlags& flags, const std::vector
     }
   }
   for (int i = 0; i < K; ++i)
+    *text += "  part " + names[i] + ": physical calibration " + PhysicalCalibrationLine(fitted[i].physical) + "\n";
+  // Whether each candidate's values on the parts agree (every pair of parts), beside each part's own halves.
+  for (size_t c = 0; K >= 2 && c < eval::CalibrationCandidates().size(); ++c) {
+    bool all = true;
+    double worst = 0;
+    for (int i = 0; i < K; ++i)
+      for (int j = i + 1; j < K; ++j) {
+        double w = NAN;
+        all = eval::CalibrationsAgree(fitted[i].physical.whole[c], fitted[j].physical.whole[c], &w) && all;
+        if (std::isfinite(w)) worst = std::max(worst, w);
+      }
+    *text += "  calibration " + eval::CalibrationCandidates()[c].name + ": the parts " + (all ? "agree" : "disagree") +
+             " (largest difference / its 95% bound " + Fixed(worst, 2) + ")\n";
+    agreement->push_back({{"candidate", eval::CalibrationCandidates()[c].name}, {"parts_agree", all},
+                          {"worst_ratio", worst}});
+  }
+  for (int i = 0; i < K; ++i)
   {
     std::snprintf(line, sizeof line,
                   "  part %s: border disparity %.2f px, step scale %.3f, noise sigma %.3f px (gain %.3f), ground truth's "
@@ -781,8 +881,8 @@ int RunTwin(const TwinFlags& flags) {
   if (flags.trials < 2 || flags.trials > 10000) throw io::InputError("--trials: must be a whole number in [2, 10000] (the twin's CI needs two)");
   if (flags.threads < 0 || flags.threads > 256) throw io::InputError("--threads: must be in [0, 256] (0: every core)");
   CheckCutPx(flags.cut_px);
-  if (flags.calibration != "fit" && flags.calibration != "none")
-    throw io::InputError("--calibration: '" + flags.calibration + "' is not fit or none");
+  if (flags.calibration != "fit" && flags.calibration != "physical" && flags.calibration != "none")
+    throw io::InputError("--calibration: '" + flags.calibration + "' is not fit, physical or none");
   if (flags.configs.empty()) throw io::InputError("--configs: give at least one init/refine[+viso2]");
   if (!flags.from.empty() && flags.noiseless) throw io::InputError("--from: not with --noiseless (which has no noise to take)");
   if (!flags.from.empty() && flags.calibration != "fit")
@@ -836,9 +936,10 @@ int RunTwin(const TwinFlags& flags) {
       RunConfigs(real, whole, configs, flags.trials, threads, flags.seed, &real_poses, &exact_errors);
   // 5a. Out of sample (--validate): each part's twin predicts the others, on their geometry.
   std::string validation_csv, validation_text;
-  nlohmann::json validation_json;
+  nlohmann::json validation_json, calibration_agreement = nlohmann::json::array();
   if (flags.validate_parts > 0)
-    Validate(real, flags, configs, dir, threads, &validation_csv, &validation_json, &validation_text);
+    Validate(real, flags, configs, dir, threads, &validation_csv, &validation_json, &calibration_agreement,
+             &validation_text);
   const auto t_runs = Clock::now();
 
   // 5b. The gap (with --reference): the reference scenario's own prediction, and the twin with one factor at a
@@ -877,6 +978,9 @@ int RunTwin(const TwinFlags& flags) {
               "(%.4f with the weights)\n",
               from ? " (given)" : "", whole.border_px, whole.step_scale, s.bias.baseline_m,
               whole.real_reference.step_ratio, whole.real_reference_viso2.step_ratio);
+  if (!flags.noiseless && !from)
+    std::printf("  physical calibration (from the rows, each pair's motion free): %s\n",
+                PhysicalCalibrationLine(whole.physical).c_str());
   if (!flags.noiseless) {
     const eval::TruthErrorEstimate& g = whole.truth_error;
     const eval::TruthErrorEstimate& c = whole.truth_error_covariance;
@@ -998,6 +1102,8 @@ int RunTwin(const TwinFlags& flags) {
       {"truth_error", TruthErrorJson(whole.truth_error)},
       {"truth_error_covariance_bound", TruthErrorJson(whole.truth_error_covariance)},
       {"validation", flags.validate_parts > 0 ? validation_json : nlohmann::json(nullptr)},
+      {"calibration_agreement_between_parts",
+       flags.validate_parts > 0 ? calibration_agreement : nlohmann::json(nullptr)},
       {"factors", gap.json},
       {"configs", configs_json},
       {"seconds",
@@ -1038,7 +1144,9 @@ Command AddTwinCommand(CLI::App* app) {
   cmd->add_option("--seed", tw.seed, "the twin's and the estimators' seed")->capture_default_str()->check(kUint64Text);
   cmd->add_option("--cut", tw.cut_px, "inlier bound on a row's two-view residual (px)")->capture_default_str();
   cmd->add_option("--calibration", tw.calibration,
-                  "fit: fit the border disparity error and the step scale to the real step ratios; none")
+                  "fit: fit the border disparity error and the step scale to the real step ratios; physical: the "
+                  "calibration the rows measure (a border term, a right principal point, ...; stable between the "
+                  "halves), the step scale fitted; none")
       ->capture_default_str();
   cmd->add_flag("--noiseless", tw.noiseless,
                 "the geometry alone: exact rows, no outliers, the nominal calibration (the twin's self-test)");

@@ -152,6 +152,9 @@ bool Step(const std::vector<PairSystem>& systems, const std::vector<int>& use, V
   return delta->allFinite();
 }
 
+constexpr double kSignificantSds = 3.0;  // a parameter kept is this many bootstrap sds from 0 ...
+constexpr double kMaterialPx = 0.1;      // ... and moves a measurement at the image corner by at least this much
+
 }  // namespace
 
 const char* CalibrationParameterName(CalibrationParameter p) {
@@ -330,6 +333,13 @@ double BorderAsRightYawDeg(double border_px, const StereoRig& rig) {
   return border_px / (rig.f * (rig.cx / rig.f) * (rig.cx / rig.f)) * (180.0 / M_PI);
 }
 
+double CornerEffectPx(CalibrationParameter p, const StereoRig& rig) {
+  Vector6d z;
+  const double uL = rig.width - 1.0, uR = uL - 20.0, v = rig.height - 1.0;
+  z << uL, uR, v, uL, uR, v;
+  return Column(p, rig, z).cwiseAbs().maxCoeff();
+}
+
 PhysicalCalibration FitPhysicalCalibration(const StereoRig& rig, const std::vector<Rigid3>& world_from_cam_truth,
                                            const std::vector<std::vector<StereoMatch>>& pairs,
                                            CalibrationFitOptions options, int min_half_pairs) {
@@ -358,8 +368,14 @@ PhysicalCalibration FitPhysicalCalibration(const StereoRig& rig, const std::vect
     r.worst.push_back(worst);
   }
   for (size_t c = 0; c < r.whole.size(); ++c) {
-    if (!r.stable[c]) continue;
-    if (r.kept < 0 || r.whole[c].rms_after_px < 0.99 * r.whole[r.kept].rms_after_px) r.kept = static_cast<int>(c);
+    const CalibrationEstimate& e = r.whole[c];
+    bool supported = e.ok;
+    for (size_t j = 0; supported && j < e.value.size(); ++j)
+      supported = std::abs(e.value[j]) >= kSignificantSds * e.sd[j] &&
+                  CornerEffectPx(e.model.parameters[j], rig) * std::abs(e.value[j]) >= kMaterialPx;
+    r.supported.push_back(supported);
+    if (!r.stable[c] || !supported) continue;
+    if (r.kept < 0 || e.rms_after_px < r.whole[r.kept].rms_after_px) r.kept = static_cast<int>(c);
   }
   return r;
 }

@@ -89,15 +89,20 @@ bool CalibrationsAgree(const CalibrationEstimate& a, const CalibrationEstimate& 
 // gives psi = b / (f (cx / f)^2).
 double BorderAsRightYawDeg(double border_px, const StereoRig& rig);
 
+// How far one unit of the parameter moves a measurement at the image corner (px; the largest of the six).
+double CornerEffectPx(CalibrationParameter p, const StereoRig& rig);
+
 // The physical calibration of a sequence (issue 36): every candidate fitted with each pair's motion free
 // (free_motion: the ground truth's own error cannot enter), on the whole sequence and on each half. A candidate
 // is stable when both halves are fitted and agree (CalibrationsAgree); with fewer than 2 min_half_pairs pairs
-// the halves are not judged and every candidate fitted on the whole counts as stable. The one kept is the
-// stable candidate of the lowest residual on the whole, a later (larger) candidate replacing an earlier only
-// when it lowers the rms by more than 1%; none (kept = -1) when no candidate is stable.
+// the halves are not judged and every candidate fitted on the whole counts as stable. It is supported when each
+// of its parameters is at least 3 bootstrap sds from 0 and moves a measurement at the image corner (uL = width -
+// 1, v = height - 1, a disparity of 20 px) by at least 0.1 px: thousands of rows make any parameter
+// "significant", so a parameter must also matter. The one kept is the stable, supported candidate of the lowest
+// residual on the whole; none (kept = -1) when there is none.
 struct PhysicalCalibration {
   std::vector<CalibrationEstimate> whole, first_half, second_half;  // per candidate (CalibrationCandidates())
-  std::vector<bool> stable;
+  std::vector<bool> stable, supported;
   std::vector<double> worst;  // per candidate: the largest |difference| / its bound between the halves
   bool halves_judged = false;
   int kept = -1;
