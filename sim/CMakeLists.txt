@@ -7,7 +7,7 @@ target_link_libraries(noisevo_sim PUBLIC noisevo_geometry PRIVATE $<BUILD_INTERF
 # noisevo::eval: metrics against exact truth (per pair, KITTI odometry, ATE/RPE, Cramer-Rao bound).
 add_library(noisevo_eval eval/kitti_metric.cc eval/trajectory_metrics.cc eval/pair_metrics.cc eval/noise_fit.cc eval/twin_fit.cc eval/statistics.cc
             eval/truth_error.cc
-            eval/calibration_fit.cc)
+            eval/calibration_fit.cc eval/monte_carlo.cc eval/twin/twin.cc)
 add_library(noisevo::eval ALIAS noisevo_eval)
 set_target_properties(noisevo_eval PROPERTIES EXPORT_NAME eval POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(noisevo_eval PUBLIC noisevo_sim noisevo_estimators PRIVATE $<BUILD_INTERFACE:noisevo_warnings>)

@@ -82,6 +82,7 @@ noisevo_test(noise_fit_test SOURCES noise_fit_test.cc LIBS noisevo::eval)
 noisevo_test(twin_test SOURCES twin_test.cc LIBS noisevo::eval)
 noisevo_test(truth_error_test SOURCES truth_error_test.cc LIBS noisevo::eval)
 noisevo_test(calibration_fit_test SOURCES calibration_fit_test.cc LIBS noisevo::eval)
+noisevo_test(twin_library_test SOURCES twin_library_test.cc LIBS noisevo::eval)
 add_test(NAME sweep_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:noisevo> ${PROJECT_SOURCE_DIR}
                                  ${Python3_EXECUTABLE})
 set_tests_properties(sweep_test PROPERTIES TIMEOUT 900)

@@ -45,19 +45,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kRowEvery = 10;  // frames whose stereo rows measure the rectification's roll and pitch
-// The calibration grid: the border disparity error b (px) and the step scale s (the baseline error B (1/s - 1)).
-constexpr double kBorderGrid[] = {0.0, 0.35, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0};
-constexpr double kScaleGrid[] = {0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
-// With the physical border (--calibration physical) the scale alone is searched, on a wider grid: a border term
-// larger than the grid's lengthens the steps, which a scale below 0.99 must take back (06: 1.29 px, 0.99 at the edge).
-constexpr double kScaleGridPhysical[] = {0.95, 0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
-constexpr int kFitTrials = 2;
-constexpr int kMinValidatePairs = 5;  // a part's real error is a mean over its pairs
-
-struct Config {
-  std::string name;  // init/refine[+viso2]
-  VoConfig vo;
-};
+using Config = eval::TwinConfig;
+using eval::kMinValidatePairs;
 
 // A configuration name as results write it (ParseConfigurationName): "msac/ba+viso2" is MSAC under the paper's
 // isotropic residual model (a name without +propagated), BA and the LIBVISO2 weights.
@@ -90,75 +79,6 @@ RealMatches LoadMatchesFolder(const std::string& folder) {
   return real;
 }
 
-// Per-pair errors of an estimate against the ground truth: mean translation (mm) and rotation (deg) error, and
-// the mean step ratio |t_est| / |t_true| over the pairs that move (> 1 cm).
-struct Errors {
-  double trans_mm = 0, rot_deg = 0, step_ratio = NAN;
-  int failed = 0;
-  std::vector<double> pair_trans_mm;  // each pair's
-};
-Errors ErrorsOf(const std::vector<Rigid3>& truth, const VoResult& r) {
-  Errors e;
-  std::vector<Rigid3> estimates;
-  for (const auto& pair : r.pairs) estimates.push_back(pair.curr_from_prev);
-  const eval::PairErrors pair = eval::ErrorsAgainstTruth(truth, estimates);  // vo's per-pair errors
-  double steps = 0;
-  int moving = 0;
-  const size_t n = r.pairs.size();
-  for (size_t k = 0; k < n; ++k) {
-    e.trans_mm += pair.trans_mm[k];
-    e.rot_deg += pair.rot_deg[k];
-    if (pair.true_step_m[k] > 0.01) steps += pair.step_ratio[k], ++moving;
-  }
-  e.pair_trans_mm = pair.trans_mm;
-  e.trans_mm /= static_cast<double>(n);
-  e.rot_deg /= static_cast<double>(n);
-  if (moving > 0) e.step_ratio = steps / moving;
-  e.failed = r.failed_pairs;
-  return e;
-}
-
-VoResult RunOnPairs(const std::vector<std::vector<StereoMatch>>& pairs, const StereoRig& rig, const VoConfig& config) {
-  return RunVo(static_cast<int>(pairs.size()) + 1, [&](int k) { return pairs[k - 1]; }, rig, config);
-}
-
-VoResult RunOnTwin(const sim::SequenceSimulator& twin, const VoConfig& config, std::uint64_t trial) {
-  return RunVo(
-      twin.num_frames(), [&](int k) { return twin.SimulatePair(k, trial).matches; }, twin.nominal_rig(), config, {},
-      trial);
-}
-
-// Runs jobs 0 .. n-1 on `threads` threads; each writes its own result, so the order of running changes nothing.
-template <typename F>
-void ParallelFor(int n, int threads, const char* what, F job) {
-  Progress progress(what, n);
-  std::atomic<int> next{0}, done{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&] {
-    for (int i; (i = next++) < n;) {
-      try {
-        job(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-      progress.Update(++done);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  progress.Finish();
-  if (failure) std::rethrow_exception(failure);
-}
-
-// The factors of the gap study (docs/real-sequences.md#the-twin), each the twin with one factor taken from the
-// reference scenario instead (its noise, calibration, outliers, rows per pair, depths), and the twin without the
-// correlation along its tracks.
-constexpr const char* kFactors[] = {"noise", "calibration", "outliers", "rows", "depth", "tracks"};
-
 std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -167,119 +87,6 @@ std::string Fixed(double v, int digits) {
 // An empty CSV field and a JSON null for what is not defined (a CI from one sample, a share of no gap).
 std::string FixedOrEmpty(double v, int digits) { return std::isfinite(v) ? Fixed(v, digits) : std::string(); }
 nlohmann::json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-// Whether the reference's value of `factor` is the twin's own: the twin with that part replaced by the
-// reference's writes the same scenario and points. Such a factor is the twin itself, unchanged (a resampled copy
-// of the same outlier rate, rows per pair or depths would only add noise to a gap of zero).
-bool FactorIsTheTwins(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref) {
-  sim::Scenario v = twin;
-  if (factor == "noise") v.noise = ref.noise;
-  if (factor == "calibration") v.bias = ref.bias;
-  if (factor == "outliers") v.outliers = ref.outliers;
-  if (factor == "rows") v.scene.points_per_pair = ref.scene.points_per_pair;
-  if (factor == "depth") {
-    v.scene = ref.scene;
-    v.scene.points_file = twin.scene.points_file;  // where the points came from is not the scene
-  }
-  if (factor == "tracks") return false;  // the twin without its tracks' correlation, whatever the reference
-  return io::ScenarioToYaml(v) == io::ScenarioToYaml(twin) &&
-         io::FormatScenePoints(v.scene.points) == io::FormatScenePoints(twin.scene.points);
-}
-
-// The depth factor needs the reference's depth along a ray: a points scene has none (its points are its own
-// sequence's), so from a points reference that is not the twin's own scene the factor is not defined.
-bool FactorDefined(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref) {
-  return factor != std::string("depth") || ref.scene.type != sim::SceneType::kPoints ||
-         FactorIsTheTwins(factor, twin, ref);
-}
-
-sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin, const sim::Scenario& ref,
-                            const std::vector<Rigid3>& world_from_cam) {
-  if (FactorIsTheTwins(factor, twin, ref)) return twin;
-  sim::Scenario v = twin;
-  std::vector<sim::ScenePoint>& points = v.scene.points;
-  const int pairs = static_cast<int>(world_from_cam.size()) - 1;
-  if (factor == "noise") {
-    v.noise = ref.noise;
-  } else if (factor == "calibration") {
-    v.bias = ref.bias;
-  } else if (factor == "tracks") {
-    for (sim::ScenePoint& p : points) p.track = -1;  // the same points, each pair's noise its own
-  } else if (factor == "outliers") {
-    // The twin's inliers, and per pair the reference's share of outliers made from them, of its kinds (a moving
-    // cluster, which a points scene has not, as uniform); its kinds' ranges too.
-    const sim::OutlierOptions& o = ref.outliers;
-    v.outliers = o;
-    v.outliers.weight_uniform += o.weight_cluster;
-    v.outliers.weight_cluster = 0;
-    std::vector<sim::ScenePoint> kept;
-    for (int k = 1; k <= pairs; ++k) {
-      std::vector<sim::ScenePoint> in;
-      for (const sim::ScenePoint& p : points)
-        if (p.pair == k && p.kind == sim::OutlierKind::kNone) in.push_back(p);
-      kept.insert(kept.end(), in.begin(), in.end());
-      if (in.empty() || !(o.rate < 1)) continue;
-      const int outliers = static_cast<int>(std::lround(o.rate / (1 - o.rate) * static_cast<double>(in.size())));
-      Rng rng = Rng::For(twin.seed, k, 0, RngPurpose::kOutliers);
-      const double total = o.weight_uniform + o.weight_near_miss + o.weight_wrong_disparity + o.weight_cluster;
-      for (int j = 0; j < outliers; ++j) {
-        sim::ScenePoint p = in[rng.NextU64() % in.size()];
-        p.track = -1;
-        double x = rng.Uniform01() * total;
-        p.kind = (x -= o.weight_uniform + o.weight_cluster) < 0 ? sim::OutlierKind::kUniform
-                 : (x -= o.weight_near_miss) < 0                ? sim::OutlierKind::kNearMiss
-                                                                : sim::OutlierKind::kWrongDisparity;
-        kept.push_back(p);
-      }
-    }
-    points = kept;
-  } else if (factor == "rows") {
-    // The reference's rows per pair: each pair's rows drawn again (with their status) until it has that many;
-    // a copy is a row of its pair alone (a track has one row a pair).
-    std::vector<sim::ScenePoint> grown;
-    for (int k = 1; k <= pairs; ++k) {
-      std::vector<sim::ScenePoint> rows;
-      for (const sim::ScenePoint& p : points)
-        if (p.pair == k) rows.push_back(p);
-      grown.insert(grown.end(), rows.begin(), rows.end());
-      Rng rng = Rng::For(twin.seed, k, 0, RngPurpose::kScene);
-      for (int j = static_cast<int>(rows.size()); !rows.empty() && j < ref.scene.points_per_pair; ++j) {
-        sim::ScenePoint p = rows[rng.NextU64() % rows.size()];
-        p.track = -1;
-        grown.push_back(p);
-      }
-    }
-    points = grown;
-  } else if (factor == "depth") {
-    // Each point moved along its first frame's ray to the reference scene's depth there (a track moves once, so
-    // it stays one point); kept where the reference has no surface or the moved point leaves a camera of any
-    // pair that uses it.
-    std::map<std::int64_t, std::pair<int, int>> span;  // track -> its first and last pair
-    for (const sim::ScenePoint& p : points)
-      if (p.track >= 0) {
-        auto [it, fresh] = span.emplace(p.track, std::pair{p.pair, p.pair});
-        if (!fresh) it->second.first = std::min(it->second.first, p.pair), it->second.second = std::max(it->second.second, p.pair);
-      }
-    std::map<std::int64_t, Eigen::Vector3d> moved;  // track -> its new point
-    for (size_t i = 0; i < points.size(); ++i) {
-      sim::ScenePoint& p = points[i];
-      if (p.track >= 0 && moved.count(p.track)) {
-        p.world = moved[p.track];
-        continue;
-      }
-      const auto [first, last] = p.track >= 0 ? span[p.track] : std::pair{p.pair, p.pair};
-      const Eigen::Vector3d Y = world_from_cam[first - 1].Inverse() * p.world;
-      Rng rng = Rng::For(twin.seed, i, 0, RngPurpose::kScene);
-      const double depth = sim::SceneDepthAlongRay(ref.scene, Y / Y.z(), rng.Uniform01());
-      const Eigen::Vector3d world = world_from_cam[first - 1] * (Y / Y.z() * depth);
-      bool seen = depth > 0;
-      for (int f = first - 1; seen && f <= last; ++f) seen = (world_from_cam[f].Inverse() * world).z() > 0.1;
-      if (seen) p.world = world;
-      if (p.track >= 0) moved[p.track] = p.world;
-    }
-  }
-  return v;
-}
 
 // Real against twin per configuration, as grouped bars with the twin's 95% CI (an SVG: no plotting library).
 std::string FigureSvg(const std::string& title, const std::vector<std::string>& names, const std::vector<double>& real,
@@ -323,122 +130,15 @@ std::string FigureSvg(const std::string& title, const std::vector<std::string>& 
   return s;
 }
 
-// The border disparity error b and the step scale s (as a baseline error B (1/s - 1)) on a grid, whose twin gives
-// MSAC + BA's mean step ratio, without and with the LIBVISO2 weights (`configs`), closest to the real ones `real`
-// (least squares on their logs; kFitTrials trials of each, trials 1000 + t). Returns the grid as JSON.
-// `borders`: the border values searched (kBorderGrid; or the physical calibration's one, --calibration physical,
-// which leaves only the scale to the grid, kScaleGridPhysical).
-nlohmann::json FitBorderAndScale(const sim::Scenario& twin, const std::vector<Rigid3>& truth,
-                                 const std::array<double, 2>& real, const std::array<const Config*, 2>& configs,
-                                 const std::vector<double>& borders, int threads, double* chosen_b, double* chosen_s) {
-  struct Cell {
-    double b, s;
-  };
-  std::vector<Cell> cells;
-  const std::vector<double> scales = borders.size() == 1
-                                         ? std::vector<double>(std::begin(kScaleGridPhysical), std::end(kScaleGridPhysical))
-                                         : std::vector<double>(std::begin(kScaleGrid), std::end(kScaleGrid));
-  for (double b : borders)
-    for (double sc : scales) cells.push_back({b, sc});
-  const int per_cell = 2 * kFitTrials;
-  std::vector<double> ratio(cells.size() * per_cell, NAN);
-  ParallelFor(static_cast<int>(ratio.size()), threads, "twin calibration", [&](int j) {
-    const Cell& c = cells[j / per_cell];
-    sim::Scenario cell = twin;
-    cell.bias.border_disparity_px = c.b;
-    cell.bias.baseline_m = twin.rig.baseline * (1 / c.s - 1);
-    const sim::SequenceSimulator simulator(cell);
-    const int within = j % per_cell;
-    ratio[j] = ErrorsOf(truth, RunOnTwin(simulator, configs[within / kFitTrials]->vo, 1000 + within % kFitTrials)).step_ratio;
-  });
-  double best = INFINITY;
-  nlohmann::json grid = nlohmann::json::array();
-  for (size_t c = 0; c < cells.size(); ++c) {
-    double mean[2] = {0, 0};
-    for (int w = 0; w < 2; ++w)
-      for (int t = 0; t < kFitTrials; ++t) mean[w] += ratio[c * per_cell + w * kFitTrials + t] / kFitTrials;
-    const double loss = std::pow(std::log(mean[0] / real[0]), 2) + std::pow(std::log(mean[1] / real[1]), 2);
-    grid.push_back({{"border_disparity_px", cells[c].b}, {"step_scale", cells[c].s}, {"step_ratio", mean[0]},
-                    {"step_ratio_viso2", mean[1]}, {"loss", loss}});
-    if (loss < best) best = loss, *chosen_b = cells[c].b, *chosen_s = cells[c].s;
-  }
-  return grid;
-}
-
-// The gap study (--reference): the reference's own prediction, and the twin with one factor at a time from it.
-struct GapStudy {
-  std::string csv, text;  // factors.csv, and the lines printed
-  nlohmann::json json = nlohmann::json::object();
-};
-
-GapStudy RunGapStudy(sim::Scenario ref, const sim::Scenario& twin, const std::vector<Config>& configs,
-                     const std::vector<std::vector<double>>& twin_mm, int trials, int threads) {
-  const std::vector<Rigid3>& world_from_cam = twin.trajectory.replay_world_from_cam;
-  if (ref.trajectory.type != sim::TrajectoryType::kReplay) ref.trajectory.frames = static_cast<int>(world_from_cam.size());
-  std::vector<std::string> variants{"reference"};
-  std::vector<sim::SequenceSimulator> simulators;
-  simulators.emplace_back(ref);
-  for (const char* f : kFactors) {
-    if (!FactorDefined(f, twin, ref)) continue;
-    // Without tracks is not the reference's value (it has tracks too) but the twin without the correlation.
-    variants.push_back(std::string(f) == "tracks" ? "twin_without_tracks" : std::string("twin_with_reference_") + f);
-    simulators.emplace_back(FactorVariant(f, twin, ref, world_from_cam));
-  }
-  const int per_variant = static_cast<int>(configs.size()) * trials;
-  std::vector<double> mm(variants.size() * per_variant, NAN);
-  ParallelFor(static_cast<int>(mm.size()), threads, "twin factors", [&](int j) {
-    const sim::SequenceSimulator& sim = simulators[j / per_variant];
-    const int c = (j % per_variant) / trials, t = j % trials;
-    mm[j] = ErrorsOf(sim.world_from_cam(), RunOnTwin(sim, configs[c].vo, t)).trans_mm;
-  });
-  const auto cell = [&](size_t v, size_t c) {
-    return eval::Describe(std::vector<double>(mm.begin() + v * per_variant + c * trials, mm.begin() + v * per_variant + (c + 1) * trials));
-  };
-  GapStudy g;
-  g.csv = "variant,config,trans_err_mm,trans_err_mm_ci95,twin_trans_err_mm,share_of_gap\n";
-  g.text = "  the gap: what the reference " + ref.name +
-           " predicts (mm), and the twin with one factor from it (its share of the twin-to-reference gap):\n";
-  for (size_t v = 0; v < variants.size(); ++v) {
-    nlohmann::json per = nlohmann::json::object();
-    char head[64];
-    std::snprintf(head, sizeof head, "    %-34s", variants[v].c_str());
-    std::string line = head;
-    for (size_t c = 0; c < configs.size(); ++c) {
-      const eval::SampleStats st = cell(v, c), twin_stats = eval::Describe(twin_mm[c]), reference_stats = cell(0, c);
-      const double gap = twin_stats.mean - reference_stats.mean;
-      // A share of a gap that its own 95% CI does not separate from 0 means nothing: n/a (empty, null).
-      const bool has_gap = std::abs(gap) > std::hypot(twin_stats.ci, reference_stats.ci) && std::isfinite(gap);
-      const double share = has_gap ? (twin_stats.mean - st.mean) / gap : NAN;
-      g.csv += variants[v] + "," + configs[c].name + "," + Fixed(st.mean, 4) + "," + FixedOrEmpty(st.ci, 4) + "," +
-               Fixed(twin_stats.mean, 4) + "," + FixedOrEmpty(share, 4) + "\n";
-      per[configs[c].name] = {{"trans_err_mm", st.mean}, {"ci95", JsonNumber(st.ci)}, {"share_of_gap", JsonNumber(share)}};
-      line += "  " + configs[c].name + " " + Fixed(st.mean, 2) +
-              (v ? (has_gap ? " (" + Fixed(100 * share, 0) + "%)" : " (n/a)") : "");
-    }
-    g.json[variants[v]] = per;
-    g.text += line + "\n";
-  }
-  return g;
-}
-
 }  // namespace
 
-// What a twin carries to frames it was not fitted on (--from, --validate): its noise and its calibration (the
-// border disparity error, the baseline, the rectification's roll and pitch), as its twin.yaml has them. The
-// geometry, the outlier mix and the rows are always those of the frames it predicts.
-struct TwinModel {
-  std::string source;  // the twin folder, or the part, it was fitted on
-  sim::NoiseOptions noise;
-  sim::CalibrationBias bias;
-  double truth_trans_sd_mm = 0, truth_rot_sd_deg = 0;  // its ground-truth error model (per pair and axis)
-};
 
-TwinModel LoadTwinModel(const std::string& folder) {
+eval::TwinModel LoadTwinModel(const std::string& folder) {
   const fs::path yaml = fs::path(folder) / "twin.yaml";
   if (!fs::is_regular_file(yaml))
     throw io::InputError("--from: " + yaml.string() + ": not found (give the --out folder of a noisevo twin run)");
   const sim::Scenario fitted = io::LoadScenarioFile(yaml.string());  // names the file and line when malformed
-  TwinModel model{fs::absolute(folder).lexically_normal().string(), fitted.noise, fitted.bias};
+  eval::TwinModel model{fs::absolute(folder).lexically_normal().string(), fitted.noise, fitted.bias};
   // The ground-truth error model is twin.json's (a twin written before it had one: none).
   const fs::path json_path = fs::path(folder) / "twin.json";
   if (fs::is_regular_file(json_path)) {
@@ -457,70 +157,6 @@ TwinModel LoadTwinModel(const std::string& folder) {
       throw io::InputError("--from: " + json_path.string() + ": truth_error is not two finite numbers >= 0");
   }
   return model;
-}
-
-// Pairs [first, first + count) of a sequence, with their poses (first .. first + count, rebased so that the first
-// is the identity: the replayed trajectory starts there, and the twin's world points are in its frame) and the
-// rectification rows of their frames.
-RealMatches PartOf(const RealMatches& real, int first, int count) {
-  RealMatches part;
-  part.source = real.source;
-  part.rig = real.rig;
-  part.pairs.assign(real.pairs.begin() + first, real.pairs.begin() + first + count);
-  const Rigid3 first_from_world = real.truth[first].Inverse();
-  for (int k = first; k <= first + count; ++k) part.truth.push_back(first_from_world * real.truth[k]);
-  for (size_t i = 0; i < real.row_frame.size(); ++i)
-    if (real.row_frame[i] >= first && real.row_frame[i] <= first + count)
-      part.row_dv.push_back(real.row_dv[i]), part.row_ul.push_back(real.row_ul[i]),
-          part.row_frame.push_back(real.row_frame[i] - first);
-  return part;
-}
-
-// The twin of some frames: their geometry (rows, tracks, outliers; from MSAC + BA's estimate on them), and the
-// noise and calibration fitted on them, or `given`'s. Writes its twin.yaml, poses.txt and twin_points.csv into
-// `dir` and reads the scenario back as `noisevo simulate` reads it.
-struct TwinPart {
-  VoResult reference_run;  // MSAC + BA on the real pairs: the motion the rows are classified about
-  eval::TwinGeometry geometry;
-  eval::TwinNoise noise, closed_form;  // noise.noise is the scenario's, fitted or given
-  eval::RowOffset row_offset;
-  eval::PhysicalCalibration physical;  // the rows' own calibration, each pair's motion free (calibration_fit.h)
-  nlohmann::json candidates = nlohmann::json::array();
-  nlohmann::json calibration;
-  double border_px = 0, step_scale = 1;
-  Errors real_reference, real_reference_viso2;
-  // The ground truth's own error: MSAC + BA's spread on the real pairs beyond what its twin (the estimator alone,
-  // on the same geometry, noise and calibration, against an exact truth) makes, and beyond its covariances (an
-  // upper bound).
-  eval::TruthErrorEstimate truth_error, truth_error_covariance;
-  // The ground-truth error model the twin predicts against: its own estimate, or the given model's.
-  double truth_trans_sd_mm = 0, truth_rot_sd_deg = 0;
-  sim::Scenario scenario;
-};
-
-// Each pair's tangent error (eval::TangentError) of a run against a truth; NaN for a failed pair.
-std::vector<Vector6d> TangentErrorsOf(const std::vector<Rigid3>& world_from_cam, const VoResult& run) {
-  std::vector<Vector6d> d;
-  for (size_t k = 0; k < run.pairs.size(); ++k)
-    d.push_back(run.pairs[k].success
-                    ? eval::TangentError(run.pairs[k].curr_from_prev, world_from_cam[k + 1].Inverse() * world_from_cam[k])
-                    : Vector6d::Constant(NAN));
-  return d;
-}
-
-// The ground truth's own error (sim/eval/truth_error.h) from MSAC + BA's estimates and covariances on the real
-// pairs; failed pairs are left out.
-eval::TruthErrorEstimate TruthErrorOf(const std::vector<Rigid3>& world_from_cam, const VoResult& run,
-                                      std::uint64_t seed) {
-  std::vector<Rigid3> truth, estimate;
-  std::vector<Matrix6d> covariance;
-  for (size_t k = 0; k < run.pairs.size(); ++k) {
-    const PairEstimate& p = run.pairs[k];
-    truth.push_back(world_from_cam[k + 1].Inverse() * world_from_cam[k]);
-    estimate.push_back(p.curr_from_prev);
-    covariance.push_back(p.success ? p.refine.motion_covariance : Matrix6d::Constant(NAN));
-  }
-  return eval::EstimateTruthError(truth, estimate, covariance, seed);
 }
 
 // The physical calibration's candidates, each on the whole and on each half, their agreement and the one kept.
@@ -573,291 +209,6 @@ std::string PhysicalCalibrationLine(const eval::PhysicalCalibration& pc) {
          std::to_string(supported) + " of them supported";
 }
 
-TwinPart BuildTwinPart(const RealMatches& real, const TwinFlags& flags, const fs::path& dir, const TwinModel* given,
-                       int threads) {
-  TwinPart part;
-  const std::vector<Rigid3>& truth = real.truth;
-  const std::string source = fs::absolute(real.source).lexically_normal().string();
-  // The estimated motion the noise is measured about (MSAC + BA), then the geometry and the noise.
-  const Config reference = ParseConfig("msac/ba", flags.seed);
-  part.reference_run = RunOnPairs(real.pairs, real.rig, reference.vo);
-  part.truth_error_covariance = TruthErrorOf(real.truth, part.reference_run, flags.seed);
-  std::vector<Rigid3> estimated;
-  for (const PairEstimate& p : part.reference_run.pairs) estimated.push_back(p.curr_from_prev);
-  eval::TwinOptions twin_options;
-  twin_options.cut_px = flags.cut_px;
-  part.geometry = eval::BuildTwinGeometry(real.rig, truth, real.pairs, estimated, twin_options);
-  const eval::TwinGeometry& geometry = part.geometry;
-  const bool fit = !given && !flags.noiseless;
-  if (fit) {
-    try {
-      part.noise = eval::FitTwinNoise(real.rig, geometry, flags.cut_px);
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError(real.source + ": " + e.what());
-    }
-    if (real.row_dv.size() >= 20)
-      part.row_offset = eval::FitRowOffset(real.row_dv, real.row_ul, real.rig.cx, flags.cut_px);
-    eval::CalibrationFitOptions calibration_options;
-    calibration_options.cut_px = flags.cut_px;
-    calibration_options.seed = flags.seed;
-    part.physical = eval::FitPhysicalCalibration(real.rig, truth, real.pairs, calibration_options);
-  }
-
-  // The twin scenario: its files first, read back as `noisevo simulate` will read them.
-  sim::Scenario& s = part.scenario;
-  s.name = "twin";
-  s.description = "the simulated twin of " + source + " (noisevo twin)";
-  s.seed = flags.seed;
-  s.rig = real.rig;
-  s.trajectory.type = sim::TrajectoryType::kReplay;
-  s.trajectory.poses_file = "poses.txt";
-  s.trajectory.first_frame = 0;
-  s.trajectory.last_frame = static_cast<int>(truth.size()) - 1;
-  s.trajectory.frames = static_cast<int>(truth.size());
-  s.scene.type = sim::SceneType::kPoints;
-  s.scene.points_file = "twin_points.csv";
-  s.scene.points_per_pair = std::max(1, static_cast<int>(geometry.points.size() / real.pairs.size()));
-  std::vector<sim::ScenePoint> points = geometry.points;
-  if (flags.noiseless) {
-    std::erase_if(points, [](const sim::ScenePoint& p) { return p.kind != sim::OutlierKind::kNone; });
-    s.noise = sim::NoiseOptions{};
-    s.noise.sigma_px = 0;
-    s.outliers.rate = 0;
-  } else {
-    s.noise = given ? given->noise : part.noise.noise;
-    const int outliers = geometry.uniform + geometry.near_miss + geometry.wrong_disparity;
-    s.outliers.rate = static_cast<double>(outliers) / std::max<size_t>(1, geometry.points.size());
-    s.outliers.weight_uniform = geometry.uniform;
-    s.outliers.weight_near_miss = geometry.near_miss;
-    s.outliers.weight_wrong_disparity = geometry.wrong_disparity;
-    if (outliers == 0) s.outliers.weight_uniform = 1;
-    s.outliers.near_miss_min_px = geometry.near_miss_px[0];
-    s.outliers.near_miss_max_px = geometry.near_miss_px[1];
-    s.outliers.wrong_disparity_min_px = geometry.wrong_disparity_px[0];
-    s.outliers.wrong_disparity_max_px = geometry.wrong_disparity_px[1];
-    if (given)
-      s.bias = given->bias;
-    else if (part.row_offset.used > 0)
-      s.bias.right_rotation_deg =
-          Eigen::Vector3d(part.row_offset.intercept_px / s.rig.f, 0.0, -part.row_offset.slope) * (180.0 / M_PI);
-  }
-  fs::create_directories(dir);
-  io::WriteFileAtomic(dir / "poses.txt", io::FormatPoses(truth));
-  io::WriteFileAtomic(dir / "twin_points.csv", io::FormatScenePoints(points));
-  s.trajectory.replay_world_from_cam = io::ReadPoses((dir / "poses.txt").string());
-  s.scene.points = io::ReadScenePoints((dir / "twin_points.csv").string());
-  // The noise fitted by simulation, from the closed-form fit (sim/eval/twin_fit.h).
-  if (fit) {
-    const eval::TwinNoiseCalibration calibrated = eval::CalibrateTwinNoise(s, geometry, part.noise, twin_options);
-    for (const eval::TwinNoiseCandidate& c : calibrated.candidates)
-      part.candidates.push_back({{"name", c.name}, {"sigma_px", c.noise.sigma_px}, {"radial_gain", c.noise.radial_gain},
-                                 {"q95_ratio", c.q95_ratio}, {"q99_ratio", c.q99_ratio},
-                                 {"band_rms_log_ratio", c.band_rms_log_ratio}});
-    part.closed_form = part.noise;
-    part.noise = calibrated.chosen;
-    s.noise = part.noise.noise;
-  } else {
-    part.noise.noise = s.noise;
-  }
-
-  // The calibration: the border disparity error and the step scale whose twin gives MSAC + BA's mean step
-  // ratio, without and with the LIBVISO2 weights, closest to the real ones (least squares on their logs).
-  const Config reference_viso2 = ParseConfig("msac/ba+viso2", flags.seed);
-  part.real_reference = ErrorsOf(truth, part.reference_run);
-  part.real_reference_viso2 = ErrorsOf(truth, RunOnPairs(real.pairs, real.rig, reference_viso2.vo));
-  part.calibration = {{"mode", flags.noiseless ? "none (noiseless)" : given ? "from " + given->source : flags.calibration},
-                      {"real_step_ratio", part.real_reference.step_ratio},
-                      {"real_step_ratio_viso2", part.real_reference_viso2.step_ratio}};
-  if (fit) part.calibration["physical"] = PhysicalCalibrationJson(part.physical, real.rig);
-  // --calibration physical: the kept physical parameters (the border term, a right principal point, ...) as the
-  // rows measure them, and only the step scale from the step ratios (the rows cannot see a scale).
-  const eval::CalibrationEstimate* physical =
-      fit && flags.calibration == "physical" ? part.physical.Kept() : nullptr;
-  if (fit && flags.calibration == "physical" && !physical) {  // the grid's border and scale instead, said so
-    part.calibration["mode"] = "fit (physical asked: no candidate is stable and supported)";
-    std::fprintf(stderr, "twin: %s: --calibration physical: no candidate calibration is stable between the halves "
-                 "and supported; the border and the step scale are fitted to the step ratios instead\n",
-                 real.source.c_str());
-  }
-  if (physical) {
-    const sim::CalibrationBias b = physical->AsBias(real.rig);
-    s.bias.right.cx_px = b.right.cx_px, s.bias.right.focal_px = b.right.focal_px, s.bias.right.k1 = b.right.k1;
-    s.bias.k1 = b.k1;
-  }
-  if (fit && flags.calibration != "none") {
-    const std::vector<double> borders =
-        physical ? std::vector<double>{physical->AsBias(real.rig).border_disparity_px}
-                 : std::vector<double>(std::begin(kBorderGrid), std::end(kBorderGrid));
-    part.calibration["grid"] =
-        FitBorderAndScale(s, truth, {part.real_reference.step_ratio, part.real_reference_viso2.step_ratio},
-                          {&reference, &reference_viso2}, borders, threads, &part.border_px, &part.step_scale);
-    s.bias.border_disparity_px = part.border_px;
-    s.bias.baseline_m = s.rig.baseline * (1 / part.step_scale - 1);
-  } else if (given) {
-    part.border_px = s.bias.border_disparity_px;
-    part.step_scale = 1 / (1 + s.bias.baseline_m / s.rig.baseline);
-  }
-  // The ground truth's own error against the twin of MSAC + BA (trials 0 .. trials - 1, as the comparison's).
-  if (!flags.noiseless) {
-    const sim::SequenceSimulator simulator(s);
-    std::vector<std::vector<Vector6d>> twin_d(flags.trials);
-    ParallelFor(flags.trials, threads, "twin truth error", [&](int t) {
-      twin_d[t] = TangentErrorsOf(truth, RunOnTwin(simulator, reference.vo, t));
-    });
-    part.truth_error =
-        eval::EstimateTruthErrorAgainstTwin(TangentErrorsOf(truth, part.reference_run), twin_d, flags.seed);
-    part.truth_trans_sd_mm = given ? given->truth_trans_sd_mm : part.truth_error.trans_sd_mm;
-    part.truth_rot_sd_deg = given ? given->truth_rot_sd_deg : part.truth_error.rot_sd_deg;
-  }
-  part.calibration["border_disparity_px"] = part.border_px;
-  part.calibration["step_scale"] = part.step_scale;
-  part.calibration["baseline_m"] = s.bias.baseline_m;
-  {
-    const std::string why = sim::CheckScenario(s);
-    if (!why.empty()) throw std::invalid_argument(why);
-  }
-  // twin.yaml names its side files relative to itself.
-  sim::Scenario written = s;
-  written.trajectory.poses_file = "poses.txt";
-  written.scene.points_file = "twin_points.csv";
-  io::WriteFileAtomic(dir / "twin.yaml",
-                      "# The simulated twin of " + source + " (noisevo twin): noisevo simulate twin.yaml --out DIR\n" +
-                          io::ScenarioToYaml(written));
-  return part;
-}
-
-// A ground truth drawn from the part's ground-truth error model around the exact one (trial t's: every
-// configuration's trial t is measured against the same draw), chained from the first pose.
-std::vector<Rigid3> DrawnTruth(const std::vector<Rigid3>& world_from_cam, const TwinPart& part, std::uint64_t seed,
-                               int trial) {
-  if (part.truth_trans_sd_mm == 0 && part.truth_rot_sd_deg == 0) return world_from_cam;
-  std::vector<Rigid3> drawn = {world_from_cam[0]};
-  for (size_t k = 1; k < world_from_cam.size(); ++k) {
-    const Rigid3 motion = world_from_cam[k].Inverse() * world_from_cam[k - 1];
-    const Rigid3 noisy = eval::PerturbMotion(motion, 1e-3 * part.truth_trans_sd_mm, part.truth_rot_sd_deg * M_PI / 180,
-                                             seed, static_cast<int>(k), static_cast<std::uint64_t>(trial));
-    drawn.push_back(drawn.back() * noisy.Inverse());
-  }
-  return drawn;
-}
-
-// Every configuration on the part's real matches (index c * (1 + trials)) and on its twin's trials 0 .. trials - 1
-// (the indices after it). A twin trial's errors are against a ground truth drawn from the part's ground-truth
-// error model (the prediction of what the real column measures); `exact`, when given, gets them against the
-// twin's exact truth (the estimator alone). `real_poses`, when given, gets each configuration's real trajectory.
-std::vector<Errors> RunConfigs(const RealMatches& real, const TwinPart& part, const std::vector<Config>& configs,
-                               int trials, int threads, std::uint64_t seed, std::vector<std::vector<Rigid3>>* real_poses,
-                               std::vector<Errors>* exact = nullptr) {
-  const sim::SequenceSimulator twin(part.scenario);
-  const int per_config = 1 + trials;
-  std::vector<Errors> errors(configs.size() * per_config);
-  if (exact) exact->assign(errors.size(), Errors{});
-  std::vector<std::vector<Rigid3>> drawn(trials);  // once a trial, for every configuration
-  for (int t = 0; t < trials; ++t) drawn[t] = DrawnTruth(real.truth, part, seed, t);
-  ParallelFor(static_cast<int>(errors.size()), threads, "twin", [&](int j) {
-    const Config& config = configs[j / per_config];
-    const int within = j % per_config;
-    if (within == 0) {
-      const VoResult r = RunOnPairs(real.pairs, real.rig, config.vo);
-      if (real_poses) (*real_poses)[j / per_config] = r.world_from_cam;
-      errors[j] = ErrorsOf(real.truth, r);
-      if (exact) (*exact)[j] = errors[j];
-    } else {
-      const VoResult r = RunOnTwin(twin, config.vo, within - 1);
-      errors[j] = ErrorsOf(drawn[within - 1], r);
-      if (exact) (*exact)[j] = ErrorsOf(real.truth, r);
-    }
-  });
-  return errors;
-}
-
-// --validate K: the sequence cut into K consecutive parts; each part's twin is fitted on it (parts/N/) and
-// predicts every part, itself (in sample) and the others (out of sample: its noise and calibration on their
-// geometry, refitting nothing). validation.csv has one row per configuration and (fitted on, predicted) pair.
-void Validate(const RealMatches& real, const TwinFlags& flags, const std::vector<Config>& configs, const fs::path& dir,
-              int threads, std::string* csv, nlohmann::json* json, nlohmann::json* agreement, std::string* text) {
-  const int K = flags.validate_parts, n = static_cast<int>(real.pairs.size());  // n / K >= kMinValidatePairs (RunTwin)
-  std::vector<RealMatches> parts;
-  std::vector<std::string> names;
-  for (int i = 0; i < K; ++i) {
-    const int first = i * n / K, last = (i + 1) * n / K;  // pairs [first, last): frames first .. last
-    parts.push_back(PartOf(real, first, last - first));
-    names.push_back(std::to_string(first) + "-" + std::to_string(last));
-  }
-  std::vector<TwinPart> fitted;
-  std::vector<TwinModel> models;
-  for (int i = 0; i < K; ++i) {
-    fitted.push_back(BuildTwinPart(parts[i], flags, dir / "parts" / names[i], nullptr, threads));
-    models.push_back({"frames " + names[i], fitted[i].scenario.noise, fitted[i].scenario.bias,
-                      fitted[i].truth_trans_sd_mm, fitted[i].truth_rot_sd_deg});
-  }
-  *csv = "config,fitted_frames,predicted_frames,in_sample,real_trans_err_mm,twin_trans_err_mm,twin_trans_err_mm_ci95,"
-         "twin_over_real,real_rot_err_deg,twin_rot_err_deg\n";
-  *json = nlohmann::json::array();
-  char line[512];
-  std::snprintf(line, sizeof line, "  validation: %d parts of about %d pairs, each twin fitted on one and predicting each (%d trials)\n",
-                K, n / K, flags.trials);
-  *text = line;
-  std::snprintf(line, sizeof line, "  %-22s %-9s %-9s %10s %22s %9s\n", "config", "fitted", "predicted", "real (mm)",
-                "twin (mm, 95% CI)", "twin/real");
-  *text += line;
-  for (int i = 0; i < K; ++i) {
-    for (int j = 0; j < K; ++j) {
-      // In sample: the part's own twin; out of sample: part i's model on part j's geometry.
-      const TwinPart predicted =
-          i == j ? TwinPart{} : BuildTwinPart(parts[j], flags, dir / "parts" / (names[j] + "_from_" + names[i]),
-                                              &models[i], threads);
-      const TwinPart& twin = i == j ? fitted[i] : predicted;
-      const std::vector<Errors> e = RunConfigs(parts[j], twin, configs, flags.trials, threads, flags.seed, nullptr);
-      for (size_t c = 0; c < configs.size(); ++c) {
-        const Errors& r = e[c * (1 + flags.trials)];
-        std::vector<double> t_mm, r_deg;
-        for (int t = 1; t <= flags.trials; ++t)
-          t_mm.push_back(e[c * (1 + flags.trials) + t].trans_mm), r_deg.push_back(e[c * (1 + flags.trials) + t].rot_deg);
-        const eval::SampleStats tt = eval::Describe(t_mm), tr = eval::Describe(r_deg);
-        const double ratio = tt.mean / r.trans_mm;
-        *csv += configs[c].name + "," + names[i] + "," + names[j] + "," + (i == j ? "1" : "0") + "," + Fixed(r.trans_mm, 4) +
-                "," + Fixed(tt.mean, 4) + "," + FixedOrEmpty(tt.ci, 4) + "," + Fixed(ratio, 4) + "," + Fixed(r.rot_deg, 6) +
-                "," + Fixed(tr.mean, 6) + "\n";
-        json->push_back({{"config", configs[c].name}, {"fitted_frames", names[i]}, {"predicted_frames", names[j]},
-                         {"in_sample", i == j}, {"real_trans_err_mm", r.trans_mm}, {"twin_trans_err_mm", tt.mean},
-                         {"twin_trans_err_mm_ci95", JsonNumber(tt.ci)}, {"twin_over_real", ratio}});
-        std::snprintf(line, sizeof line, "  %-22s %-9s %-9s %10.2f %13.2f +- %6.2f %8.2fx%s\n", configs[c].name.c_str(),
-                      names[i].c_str(), names[j].c_str(), r.trans_mm, tt.mean, tt.ci, ratio, i == j ? " (in sample)" : "");
-        *text += line;
-      }
-    }
-  }
-  for (int i = 0; i < K; ++i)
-    *text += "  part " + names[i] + ": physical calibration " + PhysicalCalibrationLine(fitted[i].physical) + "\n";
-  // Whether each candidate's values on the parts agree (every pair of parts), beside each part's own halves.
-  for (size_t c = 0; K >= 2 && c < eval::CalibrationCandidates().size(); ++c) {
-    bool all = true;
-    double worst = 0;
-    for (int i = 0; i < K; ++i)
-      for (int j = i + 1; j < K; ++j) {
-        double w = NAN;
-        all = eval::CalibrationsAgree(fitted[i].physical.whole[c], fitted[j].physical.whole[c], &w) && all;
-        if (std::isfinite(w)) worst = std::max(worst, w);
-      }
-    *text += "  calibration " + eval::CalibrationCandidates()[c].name + ": the parts " + (all ? "agree" : "disagree") +
-             " (largest difference / its 95% bound " + Fixed(worst, 2) + ")\n";
-    agreement->push_back({{"candidate", eval::CalibrationCandidates()[c].name}, {"parts_agree", all},
-                          {"worst_ratio", worst}});
-  }
-  for (int i = 0; i < K; ++i)
-  {
-    std::snprintf(line, sizeof line,
-                  "  part %s: border disparity %.2f px, step scale %.3f, noise sigma %.3f px (gain %.3f), ground truth's "
-                  "error %.2f mm [%.2f, %.2f] and %.4f deg a pair per axis\n",
-                  names[i].c_str(), fitted[i].border_px, fitted[i].step_scale, fitted[i].scenario.noise.sigma_px,
-                  fitted[i].scenario.noise.radial_gain, fitted[i].truth_error.trans_sd_mm,
-                  fitted[i].truth_error.trans_sd_ci_mm[0], fitted[i].truth_error.trans_sd_ci_mm[1],
-                  fitted[i].truth_error.rot_sd_deg);
-    *text += line;
-  }
-}
-
 nlohmann::json TruthErrorJson(const eval::TruthErrorEstimate& g) {
   return {{"pairs", g.pairs},
           {"skipped", g.skipped},
@@ -869,6 +220,158 @@ nlohmann::json TruthErrorJson(const eval::TruthErrorEstimate& g) {
           {"rot_spread_ratio", g.rot_spread_ratio},
           {"trans_bias_mm", {g.trans_bias_mm.x(), g.trans_bias_mm.y(), g.trans_bias_mm.z()}},
           {"trans_lag1", g.trans_lag1}};
+}
+
+// twin.json's calibration block (the same keys as before the twin became a library).
+nlohmann::json CalibrationJson(const eval::TwinPart& part, const StereoRig& rig) {
+  const eval::TwinCalibration& c = part.calibration;
+  nlohmann::json j = {{"mode", c.mode}, {"real_step_ratio", c.real_step_ratio},
+                      {"real_step_ratio_viso2", c.real_step_ratio_viso2}, {"border_disparity_px", c.border_px},
+                      {"step_scale", c.step_scale}, {"baseline_m", c.baseline_m}};
+  if (c.physical_fitted) j["physical"] = PhysicalCalibrationJson(part.physical, rig);
+  if (!c.grid.empty()) {
+    nlohmann::json grid = nlohmann::json::array();
+    for (const eval::TwinGridCell& g : c.grid)
+      grid.push_back({{"border_disparity_px", g.border_px}, {"step_scale", g.step_scale}, {"step_ratio", g.step_ratio},
+                      {"step_ratio_viso2", g.step_ratio_viso2}, {"loss", g.loss}});
+    j["grid"] = grid;
+  }
+  return j;
+}
+
+nlohmann::json NoiseCandidatesJson(const std::vector<eval::TwinNoiseCandidate>& candidates) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const eval::TwinNoiseCandidate& c : candidates)
+    j.push_back({{"name", c.name}, {"sigma_px", c.noise.sigma_px}, {"radial_gain", c.noise.radial_gain},
+                 {"q95_ratio", c.q95_ratio}, {"q99_ratio", c.q99_ratio}, {"band_rms_log_ratio", c.band_rms_log_ratio}});
+  return j;
+}
+
+// The twin's files under `dir`: each part's poses.txt and twin_points.csv written and read back, as `noisevo
+// simulate twin.yaml` will read them (the twin simulated is the one its files give), and its twin.yaml.
+eval::TwinStore FileStore(const fs::path& dir) {
+  eval::TwinStore store;
+  store.round_trip = [dir](const std::string& folder, sim::Scenario* s) {
+    const fs::path d = folder.empty() ? dir : dir / folder;
+    fs::create_directories(d);
+    io::WriteFileAtomic(d / "poses.txt", io::FormatPoses(s->trajectory.replay_world_from_cam));
+    io::WriteFileAtomic(d / "twin_points.csv", io::FormatScenePoints(s->scene.points));
+    s->trajectory.replay_world_from_cam = io::ReadPoses((d / "poses.txt").string());
+    s->scene.points = io::ReadScenePoints((d / "twin_points.csv").string());
+  };
+  store.write = [dir](const std::string& folder, const sim::Scenario& s) {
+    const fs::path d = folder.empty() ? dir : dir / folder;
+    // twin.yaml names its side files relative to itself.
+    sim::Scenario written = s;
+    written.trajectory.poses_file = "poses.txt";
+    written.scene.points_file = "twin_points.csv";
+    // The header is the description ("the simulated twin of SOURCE (noisevo twin)"), capitalised.
+    io::WriteFileAtomic(d / "twin.yaml", "# T" + s.description.substr(1) + ": noisevo simulate twin.yaml --out DIR\n" +
+                                              io::ScenarioToYaml(written));
+  };
+  return store;
+}
+
+// A progress bar on stderr per loop (tools/progress.h).
+eval::ProgressFactory ProgressBars() {
+  return [](const std::string& what, long total) {
+    auto bar = std::make_shared<Progress>(what, total);
+    return [bar, total](long done) {
+      bar->Update(done);
+      if (done == total) bar->Finish();
+    };
+  };
+}
+
+// Two scenarios are the same when they write the same scenario and points (the gap study's factor variants).
+bool SameScenario(const sim::Scenario& a, const sim::Scenario& b) {
+  return io::ScenarioToYaml(a) == io::ScenarioToYaml(b) &&
+         io::FormatScenePoints(a.scene.points) == io::FormatScenePoints(b.scene.points);
+}
+
+// The library's part, its input errors (a sequence the noise cannot be fitted on) as the command's: exit 2.
+eval::TwinPart BuildPart(const RealMatches& real, const eval::TwinSettings& settings, const eval::TwinModel* given,
+                         const eval::TwinStore& store, const std::string& folder) {
+  try {
+    return eval::BuildTwinPart(real, settings, given, store, folder);
+  } catch (const eval::TwinInputError& e) {
+    throw io::InputError(e.what());
+  }
+}
+
+// validation.csv, twin.json's validation and calibration agreement, and the lines printed, of --validate K.
+void FormatValidation(const eval::Validation& v, int K, int n, int trials, std::string* csv, nlohmann::json* json,
+                      nlohmann::json* agreement, std::string* text) {
+  *csv = "config,fitted_frames,predicted_frames,in_sample,real_trans_err_mm,twin_trans_err_mm,twin_trans_err_mm_ci95,"
+         "twin_over_real,real_rot_err_deg,twin_rot_err_deg\n";
+  *json = nlohmann::json::array();
+  char line[512];
+  std::snprintf(line, sizeof line, "  validation: %d parts of about %d pairs, each twin fitted on one and predicting each (%d trials)\n",
+                K, n / K, trials);
+  *text = line;
+  std::snprintf(line, sizeof line, "  %-22s %-9s %-9s %10s %22s %9s\n", "config", "fitted", "predicted", "real (mm)",
+                "twin (mm, 95% CI)", "twin/real");
+  *text += line;
+  for (const eval::ValidationRow& r : v.rows) {
+    *csv += r.config + "," + r.fitted + "," + r.predicted + "," + (r.in_sample ? "1" : "0") + "," + Fixed(r.real_trans_mm, 4) +
+            "," + Fixed(r.twin_trans_mm, 4) + "," + FixedOrEmpty(r.twin_trans_ci, 4) + "," + Fixed(r.ratio, 4) + "," +
+            Fixed(r.real_rot_deg, 6) + "," + Fixed(r.twin_rot_deg, 6) + "\n";
+    json->push_back({{"config", r.config}, {"fitted_frames", r.fitted}, {"predicted_frames", r.predicted},
+                     {"in_sample", r.in_sample}, {"real_trans_err_mm", r.real_trans_mm}, {"twin_trans_err_mm", r.twin_trans_mm},
+                     {"twin_trans_err_mm_ci95", JsonNumber(r.twin_trans_ci)}, {"twin_over_real", r.ratio}});
+    std::snprintf(line, sizeof line, "  %-22s %-9s %-9s %10.2f %13.2f +- %6.2f %8.2fx%s\n", r.config.c_str(),
+                  r.fitted.c_str(), r.predicted.c_str(), r.real_trans_mm, r.twin_trans_mm, r.twin_trans_ci, r.ratio,
+                  r.in_sample ? " (in sample)" : "");
+    *text += line;
+  }
+  for (int i = 0; i < K; ++i)
+    *text += "  part " + v.names[i] + ": physical calibration " + PhysicalCalibrationLine(v.fitted[i].physical) + "\n";
+  for (const eval::CalibrationAgreement& a : v.agreement) {
+    *text += "  calibration " + a.candidate + ": the parts " + (a.parts_agree ? "agree" : "disagree") +
+             " (largest difference / its 95% bound " + Fixed(a.worst_ratio, 2) + ")\n";
+    agreement->push_back({{"candidate", a.candidate}, {"parts_agree", a.parts_agree}, {"worst_ratio", a.worst_ratio}});
+  }
+  for (int i = 0; i < K; ++i) {
+    const eval::TwinPart& f = v.fitted[i];
+    std::snprintf(line, sizeof line,
+                  "  part %s: border disparity %.2f px, step scale %.3f, noise sigma %.3f px (gain %.3f), ground truth's "
+                  "error %.2f mm [%.2f, %.2f] and %.4f deg a pair per axis\n",
+                  v.names[i].c_str(), f.calibration.border_px, f.calibration.step_scale, f.scenario.noise.sigma_px,
+                  f.scenario.noise.radial_gain, f.truth_error.trans_sd_mm, f.truth_error.trans_sd_ci_mm[0],
+                  f.truth_error.trans_sd_ci_mm[1], f.truth_error.rot_sd_deg);
+    *text += line;
+  }
+}
+
+// The gap study's factors.csv, twin.json block and lines printed.
+struct GapText {
+  std::string csv, text;
+  nlohmann::json json = nlohmann::json::object();
+};
+GapText FormatGap(const eval::GapStudy& g, const std::string& reference_name, const std::vector<Config>& configs) {
+  GapText t;
+  t.csv = "variant,config,trans_err_mm,trans_err_mm_ci95,twin_trans_err_mm,share_of_gap\n";
+  t.text = "  the gap: what the reference " + reference_name +
+           " predicts (mm), and the twin with one factor from it (its share of the twin-to-reference gap):\n";
+  for (size_t v = 0; v < g.variants.size(); ++v) {
+    nlohmann::json per = nlohmann::json::object();
+    char head[64];
+    std::snprintf(head, sizeof head, "    %-34s", g.variants[v].c_str());
+    std::string line = head;
+    for (size_t c = 0; c < configs.size(); ++c) {
+      const eval::GapCell& cell = g.cells[v][c];
+      t.csv += g.variants[v] + "," + configs[c].name + "," + Fixed(cell.trans_mm, 4) + "," + FixedOrEmpty(cell.ci, 4) + "," +
+               Fixed(g.twin_mean[c], 4) + "," + FixedOrEmpty(cell.share_of_gap, 4) + "\n";
+      per[configs[c].name] = {{"trans_err_mm", cell.trans_mm}, {"ci95", JsonNumber(cell.ci)},
+                              {"share_of_gap", JsonNumber(cell.share_of_gap)}};
+      const bool has_gap = std::isfinite(cell.share_of_gap);
+      line += "  " + configs[c].name + " " + Fixed(cell.trans_mm, 2) +
+              (v ? (has_gap ? " (" + Fixed(100 * cell.share_of_gap, 0) + "%)" : " (n/a)") : "");
+    }
+    t.json[g.variants[v]] = per;
+    t.text += line + "\n";
+  }
+  return t;
 }
 
 int RunTwin(const TwinFlags& flags) {
@@ -913,16 +416,32 @@ int RunTwin(const TwinFlags& flags) {
   if (flags.validate_parts > 0 && static_cast<int>(loaded.pairs.size()) / flags.validate_parts < kMinValidatePairs)
     throw io::InputError("--validate: " + std::to_string(loaded.pairs.size()) + " pairs make parts of fewer than " +
                          std::to_string(kMinValidatePairs) + " pairs");
-  // Its poses rebased to the first (a poses file need not start at the identity; the replay does, PartOf).
-  const RealMatches real = PartOf(loaded, 0, static_cast<int>(loaded.pairs.size()));
-  const std::string source = fs::absolute(real.source).lexically_normal().string();
+  // Its poses rebased to the first (a poses file need not start at the identity; the replay does, PartOf), and
+  // named by its absolute path.
+  RealMatches real = eval::PartOf(loaded, 0, static_cast<int>(loaded.pairs.size()));
+  real.source = fs::absolute(real.source).lexically_normal().string();
+  const std::string& source = real.source;
   const auto t_frontend = Clock::now();
+
+  eval::TwinSettings settings;
+  settings.seed = flags.seed;
+  settings.trials = flags.trials;
+  settings.cut_px = flags.cut_px;
+  settings.calibration = flags.calibration == "fit"        ? eval::TwinCalibrationMode::kFit
+                         : flags.calibration == "physical" ? eval::TwinCalibrationMode::kPhysical
+                                                           : eval::TwinCalibrationMode::kNone;
+  settings.noiseless = flags.noiseless;
+  settings.threads = threads;
+  settings.reference = ParseConfig("msac/ba", flags.seed);
+  settings.reference_viso2 = ParseConfig("msac/ba+viso2", flags.seed);
+  settings.progress = ProgressBars();
+  const eval::TwinStore store = FileStore(dir);
 
   // 2-4. The twin of the whole sequence: its geometry, and its noise and calibration fitted on it, or (--from)
   // another twin's.
-  std::optional<TwinModel> from;
+  std::optional<eval::TwinModel> from;
   if (!flags.from.empty()) from = LoadTwinModel(flags.from);
-  const TwinPart whole = BuildTwinPart(real, flags, dir, from ? &*from : nullptr, threads);
+  const eval::TwinPart whole = BuildPart(real, settings, from ? &*from : nullptr, store, "");
   const sim::Scenario& s = whole.scenario;
   const eval::TwinGeometry& geometry = whole.geometry;
   const eval::TwinNoise& noise = whole.noise;
@@ -930,27 +449,35 @@ int RunTwin(const TwinFlags& flags) {
 
   // 5. Every configuration on the real matches and on the twin's trials.
   const int per_config = 1 + flags.trials;
-  std::vector<std::vector<Rigid3>> real_poses(configs.size());
-  std::vector<Errors> exact_errors;
-  const std::vector<Errors> errors =
-      RunConfigs(real, whole, configs, flags.trials, threads, flags.seed, &real_poses, &exact_errors);
+  std::vector<std::vector<Rigid3>> real_poses;
+  std::vector<eval::TwinErrors> exact_errors;
+  const std::vector<eval::TwinErrors> errors =
+      eval::RunTwinConfigs(real, whole, configs, settings, &real_poses, &exact_errors);
   // 5a. Out of sample (--validate): each part's twin predicts the others, on their geometry.
   std::string validation_csv, validation_text;
   nlohmann::json validation_json, calibration_agreement = nlohmann::json::array();
-  if (flags.validate_parts > 0)
-    Validate(real, flags, configs, dir, threads, &validation_csv, &validation_json, &calibration_agreement,
-             &validation_text);
+  if (flags.validate_parts > 0) {
+    eval::Validation v;
+    try {
+      v = eval::ValidateTwin(real, flags.validate_parts, configs, settings, store);
+    } catch (const eval::TwinInputError& e) {
+      throw io::InputError(e.what());
+    }
+    FormatValidation(v, flags.validate_parts, static_cast<int>(real.pairs.size()), flags.trials, &validation_csv,
+                     &validation_json, &calibration_agreement, &validation_text);
+  }
   const auto t_runs = Clock::now();
 
   // 5b. The gap (with --reference): the reference scenario's own prediction, and the twin with one factor at a
   // time taken from the reference.
-  GapStudy gap;
+  GapText gap;
   if (!flags.reference.empty()) {
     std::vector<std::vector<double>> twin_mm(configs.size());
     for (size_t c = 0; c < configs.size(); ++c)
       for (int t = 1; t < per_config; ++t)  // the factors are simulations against their exact truth: so is the twin
         twin_mm[c].push_back(exact_errors[c * per_config + t].trans_mm);
-    gap = RunGapStudy(*reference_scenario, s, configs, twin_mm, flags.trials, threads);
+    gap = FormatGap(eval::RunGapStudy(*reference_scenario, s, configs, twin_mm, settings, SameScenario),
+                    reference_scenario->name, configs);
   }
   const auto t_factors = Clock::now();
 
@@ -976,7 +503,7 @@ int RunTwin(const TwinFlags& flags) {
                 geometry.wrong_disparity);
   std::printf("  calibration%s: border disparity %.2f px, step scale %.2f (baseline %+.4f m); real step ratio %.4f "
               "(%.4f with the weights)\n",
-              from ? " (given)" : "", whole.border_px, whole.step_scale, s.bias.baseline_m,
+              from ? " (given)" : "", whole.calibration.border_px, whole.calibration.step_scale, s.bias.baseline_m,
               whole.real_reference.step_ratio, whole.real_reference_viso2.step_ratio);
   if (!flags.noiseless && !from)
     std::printf("  physical calibration (from the rows, each pair's motion free): %s\n",
@@ -994,10 +521,10 @@ int RunTwin(const TwinFlags& flags) {
   std::printf("  %-22s %12s %22s %8s %18s\n", "config", "real (mm)", "twin (mm, 95% CI)", "twin/real",
               "twin, exact truth");
   for (size_t c = 0; c < configs.size(); ++c) {
-    const Errors& r = errors[c * per_config];
+    const eval::TwinErrors& r = errors[c * per_config];
     std::vector<double> t_mm, r_deg, steps, failed, exact_mm, exact_deg;
     for (int t = 1; t < per_config; ++t) {
-      const Errors& e = errors[c * per_config + t];
+      const eval::TwinErrors& e = errors[c * per_config + t];
       t_mm.push_back(e.trans_mm), r_deg.push_back(e.rot_deg), steps.push_back(e.step_ratio), failed.push_back(e.failed);
       exact_mm.push_back(exact_errors[c * per_config + t].trans_mm);
       exact_deg.push_back(exact_errors[c * per_config + t].rot_deg);
@@ -1034,8 +561,8 @@ int RunTwin(const TwinFlags& flags) {
   std::string disagreements;
   for (size_t a = 0; a < configs.size(); ++a) {
     for (size_t b = a + 1; b < configs.size(); ++b) {
-      const Errors& ra = errors[a * per_config];
-      const Errors& rb = errors[b * per_config];
+      const eval::TwinErrors& ra = errors[a * per_config];
+      const eval::TwinErrors& rb = errors[b * per_config];
       std::vector<double> real_diff, twin_diff;
       for (size_t k = 0; k < ra.pair_trans_mm.size(); ++k) real_diff.push_back(ra.pair_trans_mm[k] - rb.pair_trans_mm[k]);
       for (int t = 1; t < per_config; ++t)
@@ -1092,12 +619,12 @@ int RunTwin(const TwinFlags& flags) {
         {"reproduces", noise.family.reproduces}, {"misfit", noise.family.misfit},
         {"closed_form", {{"family", whole.closed_form.family.Name()}, {"sigma_px", whole.closed_form.noise.sigma_px},
                          {"radial_gain", whole.closed_form.noise.radial_gain}}},
-        {"candidates", whole.candidates}}},
+        {"candidates", NoiseCandidatesJson(whole.noise_candidates)}}},
       {"row_offset",
        {{"intercept_px", whole.row_offset.intercept_px}, {"slope", whole.row_offset.slope}, {"used", whole.row_offset.used},
         {"right_rotation_deg",
          {s.bias.right_rotation_deg.x(), s.bias.right_rotation_deg.y(), s.bias.right_rotation_deg.z()}}}},
-      {"calibration", whole.calibration},
+      {"calibration", CalibrationJson(whole, real.rig)},
       {"from", from ? nlohmann::json(from->source) : nlohmann::json(nullptr)},
       {"truth_error", TruthErrorJson(whole.truth_error)},
       {"truth_error_covariance_bound", TruthErrorJson(whole.truth_error_covariance)},

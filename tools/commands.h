@@ -13,6 +13,7 @@
 #include "estimators/refine/refine.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/vo/stereo_vo.h"
+#include "sim/eval/twin/twin.h"
 #include "tools/frontend/renderer.h"
 #include "tools/frontend/stereo_frontend.h"
 
@@ -66,18 +67,8 @@ int RunRender(const std::string& scenario, const std::string& out, const fronten
               std::optional<std::uint64_t> seed);
 int RunFrontendNoise(const FrontendFlags& flags, const std::string& out_csv);
 
-// A real sequence's temporal matches in memory (with their feature tracks), its rig and its ground truth
-// (rebased: the first frame is the identity; empty when the dataset has none).
-struct RealMatches {
-  std::string source;
-  StereoRig rig;
-  std::vector<Rigid3> truth;
-  std::vector<std::vector<StereoMatch>> pairs;  // pairs[k - 1]: frames k-1 -> k
-  // vL - vR and uL of every mutual stereo match (before the epipolar test) of every `row_every`-th frame: the
-  // rectification's roll and pitch (eval::FitRowOffset). Empty for a matches folder.
-  std::vector<double> row_dv, row_ul;
-  std::vector<int> row_frame;  // the frame of each (0: the first frame taken)
-};
+// A real sequence's temporal matches in memory, its rig and its ground truth (sim/eval/twin/twin.h).
+using RealMatches = eval::RealSequence;
 // The front end over a KITTI (or New Tsukuba) sequence, frames [first, last].
 RealMatches LoadFrontendMatches(const FrontendFlags& flags, int row_every, bool require_truth = false);
 

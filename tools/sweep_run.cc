@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "sim/eval/monte_carlo.h"
 #include "sim/eval/pair_metrics.h"
 #include "sim/eval/trajectory_metrics.h"
 #include "tools/io/atomic_file.h"
@@ -168,81 +169,66 @@ SweepRunSummary RunSweep(const Sweep& s, const SweepRunOptions& o) {
     remaining[c] = std::make_unique<std::atomic<int>>(s.trials);
   }
   const long tasks = static_cast<long>(todo.size()) * s.trials;
-  std::atomic<long> next{0}, done{0};
   std::atomic<int> cells_written{0};
-  std::atomic<bool> stop{false};
-  std::mutex error_mutex;
-  std::exception_ptr error;
-  auto worker = [&]() {
-    while (!stop && !g_signal) {
-      const long task = next.fetch_add(1);
-      if (task >= tasks) return;
-      const int c = todo[task / s.trials];
-      const int trial = static_cast<int>(task % s.trials);
-      try {
-        const sim::SequenceSimulator& simulator = *simulators[c];
-        if (sequences) {
-          // The whole of Monte-Carlo draw `trial`, each configuration's VO over it (pair k seeded from
-          // (seed, k, trial), as for pairs).
-          std::vector<std::vector<StereoMatch>> pairs(simulator.num_frames());
-          for (int k = 1; k < simulator.num_frames(); ++k)
-            pairs[k] = simulator.SimulatePair(k, static_cast<std::uint64_t>(trial)).matches;
-          for (int j = 0; j < nconf; ++j) {
-            const auto t0 = std::chrono::steady_clock::now();
-            const VoResult vo = RunVo(
-                simulator.num_frames(), [&](int k) { return pairs[k]; }, s.cells[c].scenario.rig, configs[j],
-                {}, static_cast<std::uint64_t>(trial));
-            const double ms =
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-            sequence_results[c][static_cast<size_t>(j) * s.trials + trial] =
-                SequenceRowOf(j, trial, simulator.world_from_cam(), vo, ms);
-          }
-          if (remaining[c]->fetch_sub(1) == 1) {
-            io::WriteFileAtomic(CellPath(out, c), SequenceCellCsv(s, s.cells[c], sequence_results[c]));
-            ++cells_written;
-          }
-          ++done;
-          continue;
-        }
-        const int k = 1 + trial % (simulator.num_frames() - 1);
-        const sim::SimulatedPair pair = simulator.SimulatePair(k, static_cast<std::uint64_t>(trial));
-        const Matrix6d crlb = eval::PairCramerRaoBound(s.cells[c].scenario, pair);
-        for (int j = 0; j < nconf; ++j) {
-          const PairEstimate estimate = EstimatePair(pair.matches, s.cells[c].scenario.rig, configs[j], k,
-                                                     static_cast<std::uint64_t>(trial));
-          TrialRow& row = results[c][static_cast<size_t>(j) * s.trials + trial];
-          row.config = j;
-          row.trial = trial;
-          row.frame = k;
-          row.m = eval::EvaluatePair(pair, estimate);
-          row.crlb_rot = crlb.topLeftCorner<3, 3>().trace();
-          row.crlb_trans = crlb.bottomRightCorner<3, 3>().trace();
-        }
-        if (remaining[c]->fetch_sub(1) == 1) {
-          io::WriteFileAtomic(CellPath(out, c), CellCsv(s, s.cells[c], results[c]));
-          ++cells_written;
-        }
-        ++done;
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        stop = true;
+  // One task per (cell, trial), on the pool shared with the twin (sim/eval/monte_carlo.h): a task writes only its
+  // own rows, and the last of a cell writes the cell's file. After a failure or a stop signal no task starts;
+  // finished cells stay on disk, and rerunning resumes.
+  const auto task = [&](long t) {
+    const int c = todo[t / s.trials];
+    const int trial = static_cast<int>(t % s.trials);
+    const sim::SequenceSimulator& simulator = *simulators[c];
+    if (sequences) {
+      // The whole of Monte-Carlo draw `trial`, each configuration's VO over it (pair k seeded from
+      // (seed, k, trial), as for pairs).
+      const std::vector<std::vector<StereoMatch>> pairs =
+          eval::SimulateTrialPairs(simulator, static_cast<std::uint64_t>(trial));
+      for (int j = 0; j < nconf; ++j) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const VoResult vo = eval::RunVoOnTrial(simulator, configs[j], static_cast<std::uint64_t>(trial), &pairs);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        sequence_results[c][static_cast<size_t>(j) * s.trials + trial] =
+            SequenceRowOf(j, trial, simulator.world_from_cam(), vo, ms);
       }
+      if (remaining[c]->fetch_sub(1) == 1) {
+        io::WriteFileAtomic(CellPath(out, c), SequenceCellCsv(s, s.cells[c], sequence_results[c]));
+        ++cells_written;
+      }
+      return;
+    }
+    const int k = 1 + trial % (simulator.num_frames() - 1);
+    const sim::SimulatedPair pair = simulator.SimulatePair(k, static_cast<std::uint64_t>(trial));
+    const Matrix6d crlb = eval::PairCramerRaoBound(s.cells[c].scenario, pair);
+    for (int j = 0; j < nconf; ++j) {
+      const PairEstimate estimate =
+          EstimatePair(pair.matches, s.cells[c].scenario.rig, configs[j], k, static_cast<std::uint64_t>(trial));
+      TrialRow& row = results[c][static_cast<size_t>(j) * s.trials + trial];
+      row.config = j;
+      row.trial = trial;
+      row.frame = k;
+      row.m = eval::EvaluatePair(pair, estimate);
+      row.crlb_rot = crlb.topLeftCorner<3, 3>().trace();
+      row.crlb_trans = crlb.bottomRightCorner<3, 3>().trace();
+    }
+    if (remaining[c]->fetch_sub(1) == 1) {
+      io::WriteFileAtomic(CellPath(out, c), CellCsv(s, s.cells[c], results[c]));
+      ++cells_written;
     }
   };
   int threads =
       o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = static_cast<int>(std::min<long>(threads, std::max<long>(1, tasks)));
   Progress progress("sweep", tasks);
-  std::vector<std::thread> pool;
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-  while (done < tasks && !stop && !g_signal) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (!o.quiet) progress.Update(done);
+  eval::ParallelOptions parallel;
+  parallel.threads = threads;
+  if (!o.quiet) parallel.progress = [&progress](long done) { progress.Update(done); };
+  parallel.stop = [] { return g_signal != 0; };
+  try {
+    eval::ParallelFor(tasks, parallel, task);
+  } catch (...) {
+    if (!o.quiet) progress.Finish();
+    throw;  // finished cells stay on disk; rerunning resumes
   }
-  for (auto& t : pool) t.join();
   if (!o.quiet) progress.Finish();
-  if (error) std::rethrow_exception(error);  // finished cells stay on disk; rerunning resumes
   if (g_signal) throw SweepInterrupted(g_signal, cells_written);
   summary.cells_run = static_cast<int>(todo.size());
   summary.trials_run = tasks;
