@@ -115,6 +115,25 @@ TEST(CalibrationFit, TheGroundTruthsOwnErrorDoesNotEnterTheFreeMotionFit) {
   EXPECT_GT(fixed_fit.rms_after_px, 1.2 * free_fit.rms_after_px);  // the truth's error is in its residuals
 }
 
+// A known rectification roll and pitch (what the stereo rows measure) moves uR too; given as known, it is taken
+// out of the rows first and the border term comes back unbiased.
+TEST(CalibrationFit, AKnownRectificationErrorIsTakenOutFirst) {
+  sim::CalibrationBias bias;
+  bias.border_disparity_px = 1.5;
+  bias.right_rotation_deg = Eigen::Vector3d(0.05, 0.0, -0.08);  // pitch, yaw, roll
+  const Sequence q = Simulate(bias, 30, 17);
+  eval::CalibrationFitOptions o;
+  o.free_motion = true;
+  const eval::CalibrationModel model{"offset+border", {P::kRightCx, P::kBorder}};
+  const eval::CalibrationEstimate plain = eval::FitCalibration(q.rig, q.truth, q.pairs, model, o);
+  o.known.right_rotation_deg = bias.right_rotation_deg;
+  const eval::CalibrationEstimate corrected = eval::FitCalibration(q.rig, q.truth, q.pairs, model, o);
+  ExpectRecovered(corrected, 0, 0.0, "right_cx_px");
+  ExpectRecovered(corrected, 1, 1.5, "border_disparity_px");
+  ASSERT_TRUE(plain.ok);
+  EXPECT_LT(corrected.rms_after_px, plain.rms_after_px);
+}
+
 TEST(CalibrationFit, PhysicalCalibrationKeepsAStableCandidate) {
   sim::CalibrationBias bias;
   bias.border_disparity_px = 2.0;

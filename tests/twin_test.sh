@@ -230,7 +230,11 @@ import csv, json, sys
 j = json.load(open(sys.argv[1]))
 rows = list(csv.DictReader(open(sys.argv[2])))
 assert j["pairs"] == 6 and j["geometry"]["rows"] > 500, j["geometry"]
-assert j["calibration"]["mode"] == "fit" and len(j["calibration"]["grid"]) > 10
+# 6 pairs: halves of 3, not judged (calibration.physical.halves_judged false), so the best supported candidate is
+# kept; the step scale is solved for in two evaluations.
+c = j["calibration"]
+assert c["mode"] == "physical" and not c["physical"]["halves_judged"] and c["physical"]["kept"], c["physical"]["kept"]
+assert len(c["grid"]) == 2 and 0.9 < c["step_scale"] < 1.1, c
 for r in rows:
     assert 0.2 < float(r["twin_over_real"]) < 5, r
     assert r["real_poses"].startswith("real_poses/")

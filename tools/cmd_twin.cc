@@ -388,7 +388,7 @@ int RunTwin(const TwinFlags& flags) {
     throw io::InputError("--calibration: '" + flags.calibration + "' is not fit, physical or none");
   if (flags.configs.empty()) throw io::InputError("--configs: give at least one init/refine[+viso2]");
   if (!flags.from.empty() && flags.noiseless) throw io::InputError("--from: not with --noiseless (which has no noise to take)");
-  if (!flags.from.empty() && flags.calibration != "fit")
+  if (!flags.from.empty() && flags.calibration != "physical")
     throw io::InputError("--calibration: not with --from (the calibration is the other twin's)");
   if (!flags.from.empty() && flags.validate_parts > 0)
     throw io::InputError("--validate: not with --from (each part's twin is fitted on it)");
@@ -671,9 +671,10 @@ Command AddTwinCommand(CLI::App* app) {
   cmd->add_option("--seed", tw.seed, "the twin's and the estimators' seed")->capture_default_str()->check(kUint64Text);
   cmd->add_option("--cut", tw.cut_px, "inlier bound on a row's two-view residual (px)")->capture_default_str();
   cmd->add_option("--calibration", tw.calibration,
-                  "fit: fit the border disparity error and the step scale to the real step ratios; physical: the "
-                  "calibration the rows measure (a border term, a right principal point, ...; stable between the "
-                  "halves), the step scale fitted; none")
+                  "physical: the calibration the rows measure, each pair's motion free (a border term, a right "
+                  "principal point, ...; the model stable between the halves), and the step scale solved for the "
+                  "real step ratios; fit: the border disparity error and the step scale on a grid against the step "
+                  "ratios; none")
       ->capture_default_str();
   cmd->add_flag("--noiseless", tw.noiseless,
                 "the geometry alone: exact rows, no outliers, the nominal calibration (the twin's self-test)");

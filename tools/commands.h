@@ -82,7 +82,9 @@ struct TwinFlags {
   int threads = 0;  // 0: every core
   std::uint64_t seed = 1;
   double cut_px = 3.0;
-  std::string calibration = "fit";  // fit: the border disparity error and the baseline fitted; none: as given
+  // physical: the rows' calibration (stable between halves) and the step scale solved for; fit: the border
+  // disparity error and the step scale on a grid against the step ratios; none: as given
+  std::string calibration = "physical";
   bool noiseless = false;           // the geometry alone: exact rows, no outliers, the nominal calibration
   std::string reference;            // a scenario: the gap study (its prediction, one factor at a time from it)
   std::string from;                 // another twin's folder: its noise and calibration, refitting neither

@@ -4,12 +4,14 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "estimators/geometry/random.h"
 #include "estimators/geometry/so3.h"
 #include "estimators/geometry/two_view_point.h"
 #include "sim/eval/statistics.h"
+#include "sim/true_camera.h"
 
 namespace noisevo::eval {
 namespace {
@@ -79,7 +81,7 @@ struct PairSystem {
 
 PairSystem PairNormalEquations(const StereoRig& rig, const Rigid3& curr_from_prev, const std::vector<StereoMatch>& rows,
                                const std::vector<CalibrationParameter>& parameters, const VectorX& theta,
-                               double cut_px, bool free_motion) {
+                               double cut_px, bool free_motion, const sim::TrueStereoCamera* known) {
   const int p = static_cast<int>(parameters.size());
   PairSystem s;
   s.free_motion = free_motion;
@@ -92,6 +94,14 @@ PairSystem PairNormalEquations(const StereoRig& rig, const Rigid3& curr_from_pre
     Vector6d z;
     z << m.prev, m.curr;
     if (!z.allFinite()) continue;
+    if (known) {  // the known error's effect at the row's frame k-1 triangulation, taken out of both views
+      Eigen::Vector3d Y;
+      if (!rig.Triangulate(m.prev, &Y)) continue;
+      const Eigen::Vector3d X = R * Y + curr_from_prev.translation;
+      if (!(X.z() > 0.1)) continue;
+      z.head<3>() -= known->Project(Y) - rig.Project(Y);
+      z.tail<3>() -= known->Project(X) - rig.Project(X);
+    }
     for (int j = 0; j < p; ++j) phi.col(j) = Column(parameters[j], rig, z);
     const Vector6d corrected = z - phi * theta;
     StereoMatch c = m;
@@ -239,12 +249,14 @@ CalibrationEstimate FitCalibration(const StereoRig& rig, const std::vector<Rigid
   for (int k = 0; k < n; ++k) motion[k] = world_from_cam_truth[k + 1].Inverse() * world_from_cam_truth[k];
   VectorX theta = VectorX::Zero(p);
   std::vector<PairSystem> systems(n);
+  std::optional<sim::TrueStereoCamera> known;
+  if (!options.known.IsZero()) known.emplace(rig, options.known);
   const auto evaluate = [&] {
     int rows = 0;
     double e2 = 0;
     for (int k = 0; k < n; ++k) {
-      systems[k] =
-          PairNormalEquations(rig, motion[k], pairs[k], model.parameters, theta, options.cut_px, options.free_motion);
+      systems[k] = PairNormalEquations(rig, motion[k], pairs[k], model.parameters, theta, options.cut_px,
+                                       options.free_motion, known ? &*known : nullptr);
       rows += systems[k].rows, e2 += systems[k].e2;
     }
     r.rows = rows;

@@ -59,6 +59,10 @@ struct CalibrationFitOptions {
   // truth's and profiled out with the points (the calibration from the rows' geometry alone; a parameter that only
   // scales the reconstruction, the baseline, is then not determined and its model is refused as singular).
   bool free_motion = false;
+  // A calibration error already known (e.g. the rectification's roll and pitch measured on the stereo rows): each
+  // row's measurements are corrected by what it does (the true camera's projection of the row's triangulated point
+  // less the nominal one, sim/true_camera.h) before the fit, so the parameters fitted are what is left.
+  sim::CalibrationBias known;
 };
 
 struct CalibrationEstimate {

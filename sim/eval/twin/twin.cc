@@ -18,9 +18,6 @@ namespace {
 // The calibration grid: the border disparity error b (px) and the step scale s (the baseline error B (1/s - 1)).
 constexpr double kBorderGrid[] = {0.0, 0.35, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0};
 constexpr double kScaleGrid[] = {0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
-// With the physical border (kPhysical) the scale alone is searched, on a wider grid: a border term larger than the
-// grid's lengthens the steps, which a scale below 0.99 must take back (06: 1.29 px, 0.99 at the edge).
-constexpr double kScaleGridPhysical[] = {0.95, 0.96, 0.97, 0.98, 0.99, 1.0, 1.01, 1.02, 1.03, 1.04, 1.06, 1.08};
 constexpr int kFitTrials = 2;
 
 // The factors of the gap study (docs/real-sequences.md#the-twin), each the twin with one factor taken from the
@@ -183,17 +180,13 @@ sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin
 
 // The border disparity error b and the step scale s (as a baseline error B (1/s - 1)) on a grid, whose twin gives
 // the reference's mean step ratio, without and with the LIBVISO2 weights, closest to the real ones `real` (least
-// squares on their logs; kFitTrials trials of each, trials 1000 + t). `borders`: the border values searched
-// (kBorderGrid; or the physical calibration's one, which leaves only the scale, on kScaleGridPhysical).
+// squares on their logs; kFitTrials trials of each, trials 1000 + t) over `borders` (kBorderGrid).
 std::vector<TwinGridCell> FitBorderAndScale(const sim::Scenario& twin, const std::vector<Rigid3>& truth,
                                             const std::array<double, 2>& real, const TwinSettings& settings,
                                             const std::vector<double>& borders, double* chosen_b, double* chosen_s) {
   std::vector<TwinGridCell> cells;
-  const std::vector<double> scales = borders.size() == 1
-                                         ? std::vector<double>(std::begin(kScaleGridPhysical), std::end(kScaleGridPhysical))
-                                         : std::vector<double>(std::begin(kScaleGrid), std::end(kScaleGrid));
   for (double b : borders)
-    for (double sc : scales) cells.push_back({b, sc});
+    for (double sc : kScaleGrid) cells.push_back({b, sc});
   const std::array<const TwinConfig*, 2> configs = {&settings.reference, &settings.reference_viso2};
   const int per_cell = 2 * kFitTrials;
   std::vector<double> ratio(cells.size() * per_cell, NAN);
@@ -216,6 +209,44 @@ std::vector<TwinGridCell> FitBorderAndScale(const sim::Scenario& twin, const std
     cells[c].step_ratio = mean[0], cells[c].step_ratio_viso2 = mean[1];
     if (cells[c].loss < best) best = cells[c].loss, *chosen_b = cells[c].border_px, *chosen_s = cells[c].step_scale;
   }
+  return cells;
+}
+
+// The step scale for a given calibration (kPhysical): a baseline error B (1/s - 1) scales every depth, so every
+// step, by s, and the twin's step ratio is s times its ratio at s = 1 (to first order; its robust parts aside).
+// The scale is solved for, not searched on a grid (whose 1% steps moved 06's twin errors by 50%): s = exp(mean_i
+// log(real_i / twin_i)) over the reference without and with the LIBVISO2 weights, twin_i at the current s
+// (kScaleTrials trials each, trials 1000 + t), from s = 1, then once more at that s. The cells are the two
+// evaluations.
+constexpr int kScaleTrials = 6;
+std::vector<TwinGridCell> SolveScale(const sim::Scenario& twin, const std::vector<Rigid3>& truth,
+                                     const std::array<double, 2>& real, const TwinSettings& settings, double border_px,
+                                     double* chosen_s) {
+  const std::array<const TwinConfig*, 2> configs = {&settings.reference, &settings.reference_viso2};
+  std::vector<TwinGridCell> cells;
+  double scale = 1.0;
+  for (int round = 0; round < 2; ++round) {
+    sim::Scenario cell = twin;
+    cell.bias.border_disparity_px = border_px;
+    cell.bias.baseline_m = twin.rig.baseline * (1 / scale - 1);
+    const sim::SequenceSimulator simulator(cell);
+    std::vector<double> ratio(2 * kScaleTrials, NAN);
+    Parallel(settings, static_cast<long>(ratio.size()), "twin calibration", [&](long j) {
+      ratio[j] = TwinErrorsOf(truth, RunVoOnTrial(simulator, configs[j / kScaleTrials]->vo,
+                                                  1000 + static_cast<std::uint64_t>(j % kScaleTrials)))
+                     .step_ratio;
+    });
+    double mean[2] = {0, 0};
+    for (int w = 0; w < 2; ++w)
+      for (int t = 0; t < kScaleTrials; ++t) mean[w] += ratio[w * kScaleTrials + t] / kScaleTrials;
+    TwinGridCell c{border_px, scale, mean[0], mean[1], 0};
+    c.loss = std::pow(std::log(mean[0] / real[0]), 2) + std::pow(std::log(mean[1] / real[1]), 2);
+    cells.push_back(c);
+    const double step = 0.5 * (std::log(real[0] / mean[0]) + std::log(real[1] / mean[1]));
+    if (!std::isfinite(step)) break;
+    scale *= std::exp(std::clamp(step, -0.2, 0.2));
+  }
+  *chosen_s = scale;
   return cells;
 }
 
@@ -281,6 +312,11 @@ TwinPart BuildTwinPart(const RealSequence& real, const TwinSettings& settings, c
     CalibrationFitOptions calibration_options;
     calibration_options.cut_px = settings.cut_px;
     calibration_options.seed = settings.seed;
+    // The rectification's roll and pitch the stereo rows measure (the twin's right_rotation_deg below) move uR
+    // too: the physical parameters are fitted on what they leave.
+    if (part.row_offset.used > 0)
+      calibration_options.known.right_rotation_deg =
+          Eigen::Vector3d(part.row_offset.intercept_px / real.rig.f, 0.0, -part.row_offset.slope) * (180.0 / M_PI);
     part.physical = FitPhysicalCalibration(real.rig, truth, real.pairs, calibration_options);
   }
 
@@ -363,12 +399,16 @@ TwinPart BuildTwinPart(const RealSequence& real, const TwinSettings& settings, c
     s.bias.right.cx_px = b.right.cx_px, s.bias.right.focal_px = b.right.focal_px, s.bias.right.k1 = b.right.k1;
     s.bias.k1 = b.k1;
   }
-  if (fit && settings.calibration != TwinCalibrationMode::kNone) {
-    const std::vector<double> borders =
-        physical ? std::vector<double>{physical->AsBias(real.rig).border_disparity_px}
-                 : std::vector<double>(std::begin(kBorderGrid), std::end(kBorderGrid));
-    calibration.grid = FitBorderAndScale(s, truth, {part.real_reference.step_ratio, part.real_reference_viso2.step_ratio},
-                                         settings, borders, &calibration.border_px, &calibration.step_scale);
+  const std::array<double, 2> real_ratios = {part.real_reference.step_ratio, part.real_reference_viso2.step_ratio};
+  if (physical) {
+    calibration.border_px = physical->AsBias(real.rig).border_disparity_px;
+    calibration.grid = SolveScale(s, truth, real_ratios, settings, calibration.border_px, &calibration.step_scale);
+    s.bias.border_disparity_px = calibration.border_px;
+    s.bias.baseline_m = s.rig.baseline * (1 / calibration.step_scale - 1);
+  } else if (fit && settings.calibration != TwinCalibrationMode::kNone) {
+    const std::vector<double> borders(std::begin(kBorderGrid), std::end(kBorderGrid));
+    calibration.grid =
+        FitBorderAndScale(s, truth, real_ratios, settings, borders, &calibration.border_px, &calibration.step_scale);
     s.bias.border_disparity_px = calibration.border_px;
     s.bias.baseline_m = s.rig.baseline * (1 / calibration.step_scale - 1);
   } else if (given) {

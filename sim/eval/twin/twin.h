@@ -85,7 +85,7 @@ struct TwinSettings {
   std::uint64_t seed = 1;  // the twin's and the estimators' (each job seeded from (seed, frame, trial))
   int trials = 20;
   double cut_px = 3.0;
-  TwinCalibrationMode calibration = TwinCalibrationMode::kFit;
+  TwinCalibrationMode calibration = TwinCalibrationMode::kPhysical;
   bool noiseless = false;  // the geometry alone: exact rows, no outliers, the nominal calibration
   int threads = 1;
   // The estimate the rows are classified about and the calibration's two step ratios (msac/ba, msac/ba+viso2).
