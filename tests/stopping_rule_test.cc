@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "estimators/robust/hypothesise_and_test.h"
 #include "estimators/robust/initialise.h"
 #include "estimators/robust/sampler.h"
+#include "estimators/vo/stereo_vo.h"
 #include "sim/simulator.h"
 #include "tests/test_scenarios.h"
 
@@ -139,6 +141,32 @@ TEST(StoppingRule, InTheLoopItDrawsAtLeastAsManyAndStaysExact) {
   EXPECT_EQ(rule, StoppingRule::kExact);
   EXPECT_FALSE(ParseEnum("soon", &rule));
   EXPECT_EQ(EnumNames<StoppingRule>(), "standard, exact");
+}
+
+// The trusted support (robust/initialise.cc, docs/performance.md#the-stopping-rules-trusted-support): without a
+// prior, MSAC's adaptive stop counts the best's inliers under the propagated whitening at the best, on a probe of
+// 128 rows. On 5 kitti_like pairs (1000 rows, 30% outliers) it stops within 120 samples (measured 43-104; the
+// loop's own support, counted at the identity's whitening, gave 185 on pair 1, the benchmark pair), and
+// motion-only refinement from its best reaches the motion of the 1000 fixed hypotheses to 1e-7 m and 1e-8 rad
+// (the refinement's own tolerance: the errors are about 1.5 mm).
+TEST(StoppingRule, TheTrustedSupportStopsSoonerAtTheSameRefinedMotion) {
+  sim::Scenario s;
+  s.trajectory.frames = 6;
+  const sim::SequenceSimulator simulator(s);
+  for (int k = 1; k <= 5; ++k) {
+    const sim::SimulatedPair pair = simulator.SimulatePair(k);
+    VoConfig adaptive;  // the defaults: MSAC, propagated, adaptive at 0.999, motion-only
+    VoConfig fixed = adaptive;
+    fixed.init.adaptive = false;
+    const PairEstimate a = EstimatePair(pair.matches, s.rig, adaptive, k);
+    const PairEstimate f = EstimatePair(pair.matches, s.rig, fixed, k);
+    ASSERT_TRUE(a.success && f.success) << k;
+    EXPECT_LT(a.init.iterations, 120) << k;
+    std::cout << "pair " << k << ": " << a.init.iterations << " samples\n";
+    EXPECT_EQ(f.init.iterations, 1000);
+    EXPECT_LT(TranslationDistance(a.curr_from_prev, f.curr_from_prev), 1e-7) << k;
+    EXPECT_LT(RotationDistance(a.curr_from_prev, f.curr_from_prev), 1e-8) << k;
+  }
 }
 
 }  // namespace

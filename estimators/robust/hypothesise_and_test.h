@@ -46,6 +46,11 @@ struct LoopOptions {
   // The propagated residual noise under local optimisation: re-evaluates the rows' whitening (the loop's rows,
   // which the caller owns) at a locally optimised best model. Called once per new best, never per hypothesis.
   std::function<void(const Rigid3&)> rewhiten;
+  // The inlier ratio the stopping rule may trust at a new best, when larger than the best's own (the propagated
+  // residual noise without a prior: the loop scores at the identity's whitening, where a near point's error is
+  // counted as an outlier; this counts under the whitening at the best, on a probe of the rows). Called once per
+  // new best, never per hypothesis. Empty: the best's own ratio.
+  std::function<double(const Rigid3&)> trusted_ratio;
 };
 
 // Residual buffers sized once for n rows.
@@ -234,7 +239,8 @@ LoopResult<Scorer> HypothesiseAndTest(const PreparedMatches& m, const SampleSequ
       max_iterations =
           ProsacIterations(in_order, prosac_growth, k, options.confidence, it + 1, max_iterations);
     } else if (options.adaptive) {  // never more than the current budget
-      const double ratio = scorer.InlierRatio(result.support, n);
+      double ratio = scorer.InlierRatio(result.support, n);
+      if (options.trusted_ratio) ratio = std::max(ratio, options.trusted_ratio(result.best));
       // A good sample must also survive SPRT: P (1 - 1/A).
       const double survival = sprt ? sprt->GoodModelSurvival() : 1.0;
       const double all_inliers =

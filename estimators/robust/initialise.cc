@@ -64,6 +64,25 @@ void FillInliers(const PreparedMatches& m, const std::vector<char>& mask, InitRe
   std::sort(r->inliers.begin(), r->inliers.end());
 }
 
+constexpr int kProbeRows = 128;
+
+// Rows 0, step, 2 step, ... of m into *out (unwhitened, as m is), its vectors' capacity kept.
+void SelectEvery(const PreparedMatches& m, int step, PreparedMatches* out) {
+  out->rig = m.rig;
+  out->weighted = m.weighted;
+  out->whitened = false;
+  const auto pick = [&](const auto& from, auto* to) {
+    to->clear();
+    for (int i = 0; i < m.size(); i += step) to->push_back(from[i]);
+  };
+  pick(m.row, &out->row);
+  pick(m.X, &out->X), pick(m.Y, &out->Y), pick(m.Z, &out->Z);
+  pick(m.ul, &out->ul), pick(m.ur, &out->ur), pick(m.v, &out->v);
+  pick(m.bearing, &out->bearing), pick(m.point_prev, &out->point_prev), pick(m.point_curr, &out->point_curr);
+  pick(m.weight, &out->weight);
+  if (!m.distance.empty()) pick(m.distance, &out->distance);
+}
+
 template <typename Solver, typename Scorer>
 InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOptions& o, Scorer& scorer) {
   // The propagated residual noise: the rows whitened at the prior (robust/residual_noise.h). One copy of the
@@ -109,6 +128,27 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   // isotropic model's). With the VO's prior it stays at the prior, which an early best is no closer to than.
   if (propagated && o.local_optimisation && !o.motion_prior)
     loop.rewhiten = [&whitened](const Rigid3& best) { SetPropagatedWhitening(&*whitened, best); };
+  // Without a prior and without LO, the adaptive stop of RANSAC and MSAC counts the best's inliers under the
+  // whitening at the best, on a probe of every (n / kProbeRows)-th row (every row below 2 kProbeRows): the loop's
+  // own support, counted at the identity's whitening, calls near points outliers, and it ran 185 samples on the
+  // benchmark pair (30% outliers) where 4-point samples of 70% inliers need 25. The scoring, the best and so the
+  // refined motion came out the same; only the stop moves (adaptive_cost.yaml: 122 -> 61 samples at 30%, 438 -> 225
+  // at 50%, every refined error the same; issue 38). The probe is this thread's, as the rows are.
+  thread_local PreparedMatches probe;
+  thread_local ResidualBuffers probe_buffers(0);
+  if constexpr (std::is_base_of_v<ThresholdScorer, Scorer>) {
+    if (propagated && !o.motion_prior && !o.local_optimisation && o.adaptive && m.size() >= 16) {
+      SelectEvery(prepared, std::max(1, m.size() / kProbeRows), &probe);
+      probe_buffers.Resize(probe.size());
+      loop.trusted_ratio = [&scorer](const Rigid3& best) {
+        SetPropagatedWhitening(&probe, best);
+        Residuals<Scorer>(probe, best, &probe_buffers);
+        int inliers = 0;
+        for (int i = 0; i < probe.size(); ++i) inliers += probe_buffers.sq[i] < scorer.threshold_sq();
+        return static_cast<double>(inliers) / probe.size();
+      };
+    }
+  }
   LoopResult<Scorer> result = HypothesiseAndTest<Solver>(m, samples, scorer, loop, &buffers);
   if (propagated && result.found) {
     // Re-evaluated at the best hypothesis, which is far closer to the motion than the prior: its score, the

@@ -73,6 +73,9 @@ struct InitOptions {
   // instead of 1000 at 30% outliers, at the same efficiency; docs/performance.md#the-defaults-adaptive-stop).
   // The paper's fixed 1000 hypotheses are adaptive = false (the protocols paper and paper_noise). ERODE and
   // LIBVISO2 draw no adaptive samples: they ignore it.
+  // With the propagated residual noise, no prior and no LO, RANSAC's and MSAC's stop counts the best's inliers
+  // under the whitening at the best, on a probe of 128 rows (robust/initialise.cc): half the samples, the same
+  // refined motion (docs/performance.md#the-stopping-rules-trusted-support).
   bool adaptive = true;
   StoppingRule stopping = StoppingRule::kStandard;  // the adaptive rule: standard (w^Ns) or exact
   double confidence = 0.999;

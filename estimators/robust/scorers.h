@@ -51,6 +51,7 @@ class ThresholdScorer {
   // Inliers and the threshold of the final classification.
   double Classify(const ResidualView& r, const Support& s, std::vector<char>* inlier) const;
   void Describe(const Support& s, InitReport* report) const { report->score = s.cost; }
+  double threshold_sq() const { return t2_; }
 
  protected:
   double t2_, t_;
