@@ -5,8 +5,13 @@
 #     (radial gain 3.3). It replaces the mixture fitted to vL - vR of the KITTI 00 pair (scenarios/kitti_measured.yaml:
 #     s 0.311 px, 13.9% at 10.1x), which is every mutual stereo match's spread, not that of the rows the estimators see;
 #   calibration bias: the realistic one of scenarios/kitti_realistic_bias.yaml (measured right-camera roll and pitch,
-#     bounds for yaw, k1, focal and baseline), and the twin's border disparity error of 1.0 px (06's fit; 01, from
-#     another calibration day, needs 3 px): what the real frames' border effect and the LIBVISO2 weights' gain need;
+#     bounds for yaw, k1, focal and baseline), and the border disparity error the real 06 rows measure, 1.38 px
+#     [1.31, 1.44] (noisevo twin's physical calibration, each pair's motion free: 1.46 and 1.31 px on its halves; a
+#     right-camera yaw of 0.15 deg with its constant part in the principal point; docs/real-sequences.md#the-physical-
+#     calibration). It was 1.0 px, the step-ratio grid's fit. 01, of another calibration day, measures 2.8 px. The
+#     baseline error is the twin's step scale under that border term (0.994 against 06's ground truth: +3.0 mm),
+#     in place of the realistic bias's bound (+1.07 mm): the rows cannot see a scale, and without it the border
+#     term's longer steps are not taken back;
 #   tracks: consecutive pairs share features, mean length 5.2 frames (A-KAZE on real KITTI 07, tests/reference/opencv_tracks.py);
 #   outliers: 30%, uniform and near misses (repeated texture) 2:1, and a vehicle driving with the camera. The 5.9% of
 #     kitti_measured is the stereo matches' gross share only; temporal matching adds its own (9% on rendered frames,
@@ -19,10 +24,10 @@ rig:
   preset: kitti
 calibration_bias:
   focal_px: 0.72
-  baseline_m: 0.00107
+  baseline_m: 0.0030
   k1: -0.00057
   right_rotation_deg: [0.0239, 0.01, -0.0442]
-  border_disparity_px: 1.0
+  border_disparity_px: 1.38
 trajectory:
   type: car
   frames: 400

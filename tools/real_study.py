@@ -33,13 +33,13 @@ BOOT = 4000
 BORDER, CENTRE = (0.1, 0.9), (0.4, 0.6)  # outer 20% and central 20% of the columns, as the synthetic study's
 # The synthetic verdicts beside each claim: docs/reproduction.md of 2026-12-17 (calibrated KITTI-like scene, 400
 # frames). tools/reproduce.py replaces them with its own run's when it runs this study.
-SYNTHETIC = {  # docs/reproduction.md's verdicts (2026-12-24, kitti_calibrated recalibrated by the twin of 06)
-    "ba_vs_motion": "not reproduced: +15.1% mean over the initialisers (-1.7 to +24.8%); 25 conditions: -25 to +84%",
-    "ba_noise_vs_ba": "reproduced: AC-RANSAC 1.339% -> 0.888% t_err",
-    "weights": "reproduced: t_err with/without 0.76 (motion), 0.71 (BA) at VO level",
-    "initialisers": "not reproduced: ERODE 1.18%, MSAC 1.55%, AMLESAC 1.74% t_err (raw)",
-    "erode": "not reproduced: ERODE/MSAC t_err 0.77 (Tsukuba-like: 6.44)",
-    "border": "reproduced: border/centre 3.76 (the twin's border disparity error and noise growth)",
+SYNTHETIC = {  # docs/reproduction.md's verdicts (2026-12-25, kitti_calibrated on 06's physical calibration)
+    "ba_vs_motion": "not reproduced: +19.3% mean over the initialisers (+1.4 to +30.2%); 25 conditions: -25 to +84%",
+    "ba_noise_vs_ba": "reproduced: AC-RANSAC 1.467% -> 0.758% t_err",
+    "weights": "reproduced: t_err with/without 0.71 (motion), 0.65 (BA) at VO level",
+    "initialisers": "not reproduced: ERODE 1.22%, MSAC 1.67%, AMLESAC 1.87% t_err (raw)",
+    "erode": "not reproduced: ERODE/MSAC t_err 0.73 (Tsukuba-like: 6.44)",
+    "border": "reproduced: border/centre 4.07 (the rows' border disparity error, 1.38 px, and noise growth)",
 }
 
 

@@ -63,7 +63,7 @@ def claims(R):
     add("border errors grow with a calibration bias of realistic size", b["kitti"] > 1.5, False,
         ("border/centre ratio on the calibrated KITTI-like scene: %.2f (the real 06 frames: " + real_ratio + "). Its lens and "
         "rectification errors of realistic size (0.3 px of residual distortion at the corners, the measured roll and "
-        "pitch) are below the noise; the border disparity error the real frames' twin measured (1.0 px at the edges) "
+        "pitch) are below the noise; the border disparity error the real frames' rows measure (1.38 px at the edges, docs/real-sequences.md#the-physical-calibration) "
         "and their noise's growth toward the corners are what make it (docs/real-sequences.md#the-twin)") % b["kitti"])
     wb = [err(R, "kitti_stress", "msac", r, "viso2")["t_err_percent"] / err(R, "kitti_stress", "msac", r, "none")["t_err_percent"]
           for r in ("motion", "ba")]
@@ -131,9 +131,10 @@ def write_report(R, path, out):
              "(`scenarios/kitti_calibrated.yaml`, %d frames, 1 m/frame), recalibrated on the real KITTI 06 frames by their "
              "twin (`noisevo twin`, docs/real-sequences.md#the-twin): their inlier noise (a Gaussian mixture, s = 0.10 px "
              "at the centre, 10%% of the measurements at 6×, growing toward the corners with a radial gain of 3.3) and "
-             "their border disparity error (1.0 px at the left and right edges), on top of a calibration bias of "
-             "realistic size (the measured right-camera roll and pitch; bounds for yaw, residual distortion, focal and "
-             "baseline; docs/real-data.md), and 30%% outliers (uniform, near misses, a vehicle driving with the camera). "
+             "their border disparity error as the rows measure it (1.38 px at the left and right edges: the physical "
+             "calibration, docs/real-sequences.md#the-physical-calibration) with the step scale the twin solves for "
+             "under it (a baseline error of +3.0 mm), on top of a calibration bias of realistic size (the measured "
+             "right-camera roll and pitch; bounds for yaw, residual distortion and focal; docs/real-data.md), and 30%% outliers (uniform, near misses, a vehicle driving with the camera). "
              "**KITTI-like stress test** (`kitti_stress`, the scene of the earlier reproductions): Laplace noise "
              "σ = 0.5 px, the same outliers, and the kitti_border_bias bias (k1 = −0.08 and a 0.02° yaw: 20-100× a "
              "realistic calibration); `kitti_unbiased` is it without bias. **Tsukuba-like**: %d frames of 1 cm/frame, "
