@@ -492,8 +492,13 @@ TEST(Vo, EachPairIsInitialisedWithThePreviousPairsMotionAsItsPrior) {
     EXPECT_EQ(r.pairs[k - 1].init.score, with.init.score) << "pair " << k;
     EXPECT_EQ(r.pairs[k - 1].init.inliers, with.init.inliers) << "pair " << k;
     // Whitened at the prior, not the identity, the true inliers' support shows sooner (measured: 27-50 samples
-    // against 74-111).
-    EXPECT_LT(with.init.iterations, without.init.iterations) << "pair " << k;
+    // against 74-111) than the loop's own support at the identity's whitening (with the initial inliers kept, the
+    // paper's classification, the stop trusts nothing else: InitOptions::reclassified_after).
+    VoConfig kept = config;
+    kept.refine.classification = Classification::kPaper;
+    const PairEstimate identity = EstimatePair(m, s.rig, kept, k, 0, nullptr);
+    EXPECT_LT(with.init.iterations, identity.init.iterations) << "pair " << k;
+    EXPECT_LE(without.init.iterations, identity.init.iterations) << "pair " << k;  // the trusted support's stop
     EXPECT_EQ(TranslationDistance(r.pairs[k - 1].curr_from_prev, with.curr_from_prev), 0.0) << "pair " << k;
   }
 }

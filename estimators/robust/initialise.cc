@@ -128,8 +128,8 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   // isotropic model's). With the VO's prior it stays at the prior, which an early best is no closer to than.
   if (propagated && o.local_optimisation && !o.motion_prior)
     loop.rewhiten = [&whitened](const Rigid3& best) { SetPropagatedWhitening(&*whitened, best); };
-  // Without a prior and without LO, the adaptive stop of RANSAC and MSAC counts the best's inliers under the
-  // whitening at the best, on a probe of every (n / kProbeRows)-th row (every row below 2 kProbeRows): the loop's
+  // Without a prior and without LO, and with a re-classifying refinement to follow (InitOptions::
+  // reclassified_after), the adaptive stop of RANSAC and MSAC counts the best's inliers under the whitening at the best, on a probe of every (n / kProbeRows)-th row (every row below 2 kProbeRows): the loop's
   // own support, counted at the identity's whitening, calls near points outliers, and it ran 185 samples on the
   // benchmark pair (30% outliers) where 4-point samples of 70% inliers need 25. The scoring, the best and so the
   // refined motion came out the same; only the stop moves (adaptive_cost.yaml: 122 -> 61 samples at 30%, 438 -> 225
@@ -137,7 +137,8 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   thread_local PreparedMatches probe;
   thread_local ResidualBuffers probe_buffers(0);
   if constexpr (std::is_base_of_v<ThresholdScorer, Scorer>) {
-    if (propagated && !o.motion_prior && !o.local_optimisation && o.adaptive && m.size() >= 16) {
+    if (propagated && !o.motion_prior && !o.local_optimisation && o.adaptive && o.reclassified_after &&
+        m.size() >= 16) {
       SelectEvery(prepared, std::max(1, m.size() / kProbeRows), &probe);
       probe_buffers.Resize(probe.size());
       loop.trusted_ratio = [&scorer](const Rigid3& best) {

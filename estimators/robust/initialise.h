@@ -73,9 +73,10 @@ struct InitOptions {
   // instead of 1000 at 30% outliers, at the same efficiency; docs/performance.md#the-defaults-adaptive-stop).
   // The paper's fixed 1000 hypotheses are adaptive = false (the protocols paper and paper_noise). ERODE and
   // LIBVISO2 draw no adaptive samples: they ignore it.
-  // With the propagated residual noise, no prior and no LO, RANSAC's and MSAC's stop counts the best's inliers
-  // under the whitening at the best, on a probe of 128 rows (robust/initialise.cc): half the samples, the same
-  // refined motion (docs/performance.md#the-stopping-rules-trusted-support).
+  // With the propagated residual noise, no prior, no LO and a re-classifying refinement after it
+  // (reclassified_after), RANSAC's and MSAC's stop counts the best's inliers under the whitening at the best, on a
+  // probe of 128 rows (robust/initialise.cc): half the samples, the same refined motion
+  // (docs/performance.md#the-stopping-rules-trusted-support).
   bool adaptive = true;
   StoppingRule stopping = StoppingRule::kStandard;  // the adaptive rule: standard (w^Ns) or exact
   double confidence = 0.999;
@@ -116,6 +117,12 @@ struct InitOptions {
   // default: propagated for them, isotropic for ERODE and LIBVISO2 (the paper's protocol is kIsotropic).
   ResidualNoise residual_noise = ResidualNoise::kAuto;
   std::optional<Rigid3> motion_prior;
+  // Set by EstimatePair, not an option: a refinement follows that re-classifies the rows from its own motion (the
+  // two-view classification), so the refined motion does not hang on the initial inliers. Only then does the
+  // adaptive stop trust the support under the whitening at the best (robust/initialise.cc): with the initial
+  // inliers kept, the best of fewer samples keeps fewer of them (the propagated covariance's Monte-Carlo check
+  // went 0.99 -> 0.76 with it), and the raw initialiser is less accurate.
+  bool reclassified_after = false;
 
   // The model scored: residual_noise with kAuto resolved for the method.
   ResidualNoise EffectiveResidualNoise() const {
