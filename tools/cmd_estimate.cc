@@ -29,7 +29,8 @@ void PutIfFinite(nlohmann::json& j, const char* key, double v) {
 nlohmann::json EstimateJson(const std::vector<StereoMatch>& matches, const StereoRig& rig,
                             const EstimatorFlags& flags) {
   const VoConfig config = ToPairConfig(flags);
-  const InitOptions& options = config.init;
+  InitOptions options = config.init;
+  options.reclassified_after = ReclassifiesFromItsOwnMotion(config.refine);  // as EstimatePair
   const RefineOptions& refine_options = config.refine;
   // PROSAC can never succeed without a ranking: the user's input, so exit 2 (not a failed estimate).
   if (options.sampling == Sampling::kProsac) {

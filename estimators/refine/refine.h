@@ -178,6 +178,13 @@ struct RefineReport {
   FittedNoiseModel noise_model;
 };
 
+// Whether this refinement re-classifies the rows from its own motion (the two-view classification), so that its
+// motion does not hang on the initialiser's inliers: then the initialiser's adaptive stop may trust the support
+// under the whitening at the best (InitOptions::reclassified_after).
+inline bool ReclassifiesFromItsOwnMotion(const RefineOptions& o) {
+  return o.strategy != RefineStrategy::kNone && o.classification == Classification::kTwoView;
+}
+
 // The T of the divergence test: the model's threshold (ThresholdOf), else the initialiser's threshold_px (ERODE's
 // inlier test, MLESAC's posterior-0.5 radius), else the paper's 2 px.
 double SupportThresholdOf(const FittedNoiseModel& model, double threshold_px);

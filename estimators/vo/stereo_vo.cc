@@ -19,8 +19,7 @@ PairEstimate EstimatePair(const std::vector<StereoMatch>& matches, const StereoR
   PairEstimate p;
   InitOptions init = config.init;
   if (motion_prior && init.EffectiveResidualNoise() == ResidualNoise::kPropagated) init.motion_prior = *motion_prior;
-  init.reclassified_after =
-      config.refine.strategy != RefineStrategy::kNone && config.refine.classification == Classification::kTwoView;
+  init.reclassified_after = ReclassifiesFromItsOwnMotion(config.refine);
   init.seed = HashKey(config.seed, static_cast<std::uint64_t>(frame), trial,
                       static_cast<std::uint64_t>(RngPurpose::kSampler));
   auto start = std::chrono::steady_clock::now();
