@@ -4,27 +4,22 @@
 // matches and on N simulated trials of the twin, and the two are compared pair by pair against the ground truth.
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
-#include "estimators/geometry/random.h"
 #include "estimators/vo/stereo_vo.h"
 #include "sim/eval/calibration_fit.h"
 #include "sim/eval/noise_fit.h"
 #include "sim/eval/pair_metrics.h"
 #include "sim/eval/statistics.h"
-#include "sim/eval/trajectory_metrics.h"
 #include "sim/eval/truth_error.h"
 #include "sim/eval/twin_fit.h"
 #include "sim/simulator.h"

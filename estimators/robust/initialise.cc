@@ -80,6 +80,7 @@ void SelectEvery(const PreparedMatches& m, int step, PreparedMatches* out) {
   pick(m.ul, &out->ul), pick(m.ur, &out->ur), pick(m.v, &out->v);
   pick(m.bearing, &out->bearing), pick(m.point_prev, &out->point_prev), pick(m.point_curr, &out->point_curr);
   pick(m.weight, &out->weight);
+  out->distance.clear();  // PROSAC's ranking: not the probe's business, and never a stale one
   if (!m.distance.empty()) pick(m.distance, &out->distance);
 }
 
@@ -128,12 +129,13 @@ InitReport RunWith(const PreparedMatches& prepared, InitReport r, const InitOpti
   // isotropic model's). With the VO's prior it stays at the prior, which an early best is no closer to than.
   if (propagated && o.local_optimisation && !o.motion_prior)
     loop.rewhiten = [&whitened](const Rigid3& best) { SetPropagatedWhitening(&*whitened, best); };
-  // Without a prior and without LO, and with a re-classifying refinement to follow (InitOptions::
-  // reclassified_after), the adaptive stop of RANSAC and MSAC counts the best's inliers under the whitening at the best, on a probe of every (n / kProbeRows)-th row (every row below 2 kProbeRows): the loop's
+  // Without a prior and without LO, and with a re-classifying refinement to follow
+  // (InitOptions::reclassified_after), the adaptive stop of RANSAC and MSAC counts the best's inliers under the
+  // whitening at the best, on a probe of every (n / kProbeRows)-th row (every row below 2 kProbeRows): the loop's
   // own support, counted at the identity's whitening, calls near points outliers, and it ran 185 samples on the
-  // benchmark pair (30% outliers) where 4-point samples of 70% inliers need 25. The scoring, the best and so the
-  // refined motion came out the same; only the stop moves (adaptive_cost.yaml: 122 -> 61 samples at 30%, 438 -> 225
-  // at 50%, every refined error the same; issue 38). The probe is this thread's, as the rows are.
+  // benchmark pair (30% outliers) where 4-point samples of 70% inliers need 25. Only the stop moves; the refined
+  // motion came out the same (adaptive_cost.yaml: 122 -> 61 samples at 30%, 438 -> 225 at 50%, every refined error
+  // the same; issue 38). The probe is this thread's, as the rows are.
   thread_local PreparedMatches probe;
   thread_local ResidualBuffers probe_buffers(0);
   if constexpr (std::is_base_of_v<ThresholdScorer, Scorer>) {

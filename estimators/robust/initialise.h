@@ -121,7 +121,7 @@ struct InitOptions {
   // two-view classification), so the refined motion does not hang on the initial inliers. Only then does the
   // adaptive stop trust the support under the whitening at the best (robust/initialise.cc): with the initial
   // inliers kept, the best of fewer samples keeps fewer of them (the propagated covariance's Monte-Carlo check
-  // went 0.99 -> 0.76 with it), and the raw initialiser is less accurate.
+  // went 0.88 -> 0.76 with it), and the raw initialiser is less accurate.
   bool reclassified_after = false;
 
   // The model scored: residual_noise with kAuto resolved for the method.

@@ -63,14 +63,13 @@ Vector6d Column(CalibrationParameter p, const StereoRig& rig, const Vector6d& z)
 
 // One pair's normal equations at theta, its points (and with a free motion, the motion) eliminated:
 // G = sum Phi^T Q Phi, h = sum Phi^T Q e over its rows within the cut, less the motion's part
-// G_tm G_mm^-1 (G_mt, h_m) when the motion is free. `motion_step` (free motion): the motion's Gauss-Newton step
-// for a step delta of theta, motion_step(delta) = G_mm^-1 (h_m - G_mt delta).
+// G_tm G_mm^-1 (G_mt, h_m) when the motion is free. MotionStep (free motion): the motion's Gauss-Newton step
+// for a step delta of theta, G_mm^-1 (h_m - G_mt delta).
 struct PairSystem {
   MatrixX G;
   VectorX h;
   double e2 = 0;  // sum |e|^2
   int rows = 0;
-  bool free_motion = false;
   MatrixX G_tm;  // p x 6
   Matrix6d G_mm = Matrix6d::Zero();
   Vector6d h_m = Vector6d::Zero();
@@ -84,7 +83,6 @@ PairSystem PairNormalEquations(const StereoRig& rig, const Rigid3& curr_from_pre
                                double cut_px, bool free_motion, const sim::TrueStereoCamera* known) {
   const int p = static_cast<int>(parameters.size());
   PairSystem s;
-  s.free_motion = free_motion;
   s.G = MatrixX::Zero(p, p);
   s.h = VectorX::Zero(p);
   s.G_tm = MatrixX::Zero(p, 6);
@@ -269,7 +267,7 @@ CalibrationEstimate FitCalibration(const StereoRig& rig, const std::vector<Rigid
       if (systems[k].rows > 0) used.push_back(k);
     r.pairs = static_cast<int>(used.size());
   };
-  r.rms_before_px = evaluate();
+  r.rms_before_px = r.rms_after_px = evaluate();  // after: until a step is taken
   for (int it = 0; it < options.iterations; ++it) {
     used_pairs();
     VectorX delta;

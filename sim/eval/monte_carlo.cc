@@ -55,10 +55,8 @@ VoResult RunVoOnPairs(const std::vector<std::vector<StereoMatch>>& pairs, const 
 
 VoResult RunVoOnTrial(const sim::SequenceSimulator& simulator, const VoConfig& config, std::uint64_t trial,
                       const std::vector<std::vector<StereoMatch>>* pairs) {
-  if (pairs) return RunVo(simulator.num_frames(), [&](int k) { return (*pairs)[k]; }, simulator.nominal_rig(), config, {}, trial);
-  return RunVo(
-      simulator.num_frames(), [&](int k) { return simulator.SimulatePair(k, trial).matches; }, simulator.nominal_rig(),
-      config, {}, trial);
+  const auto load = [&](int k) { return pairs ? (*pairs)[k] : simulator.SimulatePair(k, trial).matches; };
+  return RunVo(simulator.num_frames(), load, simulator.nominal_rig(), config, {}, trial);
 }
 
 }  // namespace noisevo::eval

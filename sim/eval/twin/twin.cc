@@ -181,34 +181,45 @@ sim::Scenario FactorVariant(const std::string& factor, const sim::Scenario& twin
 // The border disparity error b and the step scale s (as a baseline error B (1/s - 1)) on a grid, whose twin gives
 // the reference's mean step ratio, without and with the LIBVISO2 weights, closest to the real ones `real` (least
 // squares on their logs; kFitTrials trials of each, trials 1000 + t) over `borders` (kBorderGrid).
+// Each cell's mean step ratios of the reference without and with the LIBVISO2 weights on the twin under the cell's
+// border term and step scale (`trials` trials of each, trials 1000 + t), and their loss against the real ones `real`
+// (least squares on their logs); all cells' runs in one pool.
+void EvaluateCells(const sim::Scenario& twin, const std::vector<Rigid3>& truth, const std::array<double, 2>& real,
+                   const TwinSettings& settings, int trials, std::vector<TwinGridCell>* cells) {
+  const std::array<const TwinConfig*, 2> configs = {&settings.reference, &settings.reference_viso2};
+  const int per_cell = 2 * trials;
+  std::vector<double> ratio(cells->size() * per_cell, NAN);
+  Parallel(settings, static_cast<long>(ratio.size()), "twin calibration", [&](long j) {
+    const TwinGridCell& c = (*cells)[j / per_cell];
+    sim::Scenario cell = twin;
+    cell.bias.border_disparity_px = c.border_px;
+    cell.bias.baseline_m = twin.rig.baseline * (1 / c.step_scale - 1);
+    const sim::SequenceSimulator simulator(cell);
+    const int within = static_cast<int>(j % per_cell);
+    ratio[j] = TwinErrorsOf(truth, RunVoOnTrial(simulator, configs[within / trials]->vo,
+                                                1000 + static_cast<std::uint64_t>(within % trials)))
+                   .step_ratio;
+  });
+  for (size_t c = 0; c < cells->size(); ++c) {
+    double mean[2] = {0, 0};
+    for (int w = 0; w < 2; ++w)
+      for (int t = 0; t < trials; ++t) mean[w] += ratio[c * per_cell + w * trials + t] / trials;
+    TwinGridCell& cell = (*cells)[c];
+    cell.loss = std::pow(std::log(mean[0] / real[0]), 2) + std::pow(std::log(mean[1] / real[1]), 2);
+    cell.step_ratio = mean[0], cell.step_ratio_viso2 = mean[1];
+  }
+}
+
 std::vector<TwinGridCell> FitBorderAndScale(const sim::Scenario& twin, const std::vector<Rigid3>& truth,
                                             const std::array<double, 2>& real, const TwinSettings& settings,
                                             const std::vector<double>& borders, double* chosen_b, double* chosen_s) {
   std::vector<TwinGridCell> cells;
   for (double b : borders)
     for (double sc : kScaleGrid) cells.push_back({b, sc});
-  const std::array<const TwinConfig*, 2> configs = {&settings.reference, &settings.reference_viso2};
-  const int per_cell = 2 * kFitTrials;
-  std::vector<double> ratio(cells.size() * per_cell, NAN);
-  Parallel(settings, static_cast<long>(ratio.size()), "twin calibration", [&](long j) {
-    const TwinGridCell& c = cells[j / per_cell];
-    sim::Scenario cell = twin;
-    cell.bias.border_disparity_px = c.border_px;
-    cell.bias.baseline_m = twin.rig.baseline * (1 / c.step_scale - 1);
-    const sim::SequenceSimulator simulator(cell);
-    const int within = static_cast<int>(j % per_cell);
-    ratio[j] = TwinErrorsOf(truth, RunVoOnTrial(simulator, configs[within / kFitTrials]->vo, 1000 + within % kFitTrials))
-                   .step_ratio;
-  });
+  EvaluateCells(twin, truth, real, settings, kFitTrials, &cells);
   double best = INFINITY;
-  for (size_t c = 0; c < cells.size(); ++c) {
-    double mean[2] = {0, 0};
-    for (int w = 0; w < 2; ++w)
-      for (int t = 0; t < kFitTrials; ++t) mean[w] += ratio[c * per_cell + w * kFitTrials + t] / kFitTrials;
-    cells[c].loss = std::pow(std::log(mean[0] / real[0]), 2) + std::pow(std::log(mean[1] / real[1]), 2);
-    cells[c].step_ratio = mean[0], cells[c].step_ratio_viso2 = mean[1];
-    if (cells[c].loss < best) best = cells[c].loss, *chosen_b = cells[c].border_px, *chosen_s = cells[c].step_scale;
-  }
+  for (const TwinGridCell& c : cells)
+    if (c.loss < best) best = c.loss, *chosen_b = c.border_px, *chosen_s = c.step_scale;
   return cells;
 }
 
@@ -216,33 +227,18 @@ std::vector<TwinGridCell> FitBorderAndScale(const sim::Scenario& twin, const std
 // step, by s, and the twin's step ratio is s times its ratio at s = 1 (to first order; its robust parts aside).
 // The scale is solved for, not searched on a grid (whose 1% steps moved 06's twin errors by 50%): s = exp(mean_i
 // log(real_i / twin_i)) over the reference without and with the LIBVISO2 weights, twin_i at the current s
-// (kScaleTrials trials each, trials 1000 + t), from s = 1, then once more at that s. The cells are the two
-// evaluations.
+// (kScaleTrials trials each), from s = 1, then once more at that s. The cells are the two evaluations.
 constexpr int kScaleTrials = 6;
 std::vector<TwinGridCell> SolveScale(const sim::Scenario& twin, const std::vector<Rigid3>& truth,
                                      const std::array<double, 2>& real, const TwinSettings& settings, double border_px,
                                      double* chosen_s) {
-  const std::array<const TwinConfig*, 2> configs = {&settings.reference, &settings.reference_viso2};
   std::vector<TwinGridCell> cells;
   double scale = 1.0;
   for (int round = 0; round < 2; ++round) {
-    sim::Scenario cell = twin;
-    cell.bias.border_disparity_px = border_px;
-    cell.bias.baseline_m = twin.rig.baseline * (1 / scale - 1);
-    const sim::SequenceSimulator simulator(cell);
-    std::vector<double> ratio(2 * kScaleTrials, NAN);
-    Parallel(settings, static_cast<long>(ratio.size()), "twin calibration", [&](long j) {
-      ratio[j] = TwinErrorsOf(truth, RunVoOnTrial(simulator, configs[j / kScaleTrials]->vo,
-                                                  1000 + static_cast<std::uint64_t>(j % kScaleTrials)))
-                     .step_ratio;
-    });
-    double mean[2] = {0, 0};
-    for (int w = 0; w < 2; ++w)
-      for (int t = 0; t < kScaleTrials; ++t) mean[w] += ratio[w * kScaleTrials + t] / kScaleTrials;
-    TwinGridCell c{border_px, scale, mean[0], mean[1], 0};
-    c.loss = std::pow(std::log(mean[0] / real[0]), 2) + std::pow(std::log(mean[1] / real[1]), 2);
-    cells.push_back(c);
-    const double step = 0.5 * (std::log(real[0] / mean[0]) + std::log(real[1] / mean[1]));
+    std::vector<TwinGridCell> cell = {{border_px, scale}};
+    EvaluateCells(twin, truth, real, settings, kScaleTrials, &cell);
+    cells.push_back(cell[0]);
+    const double step = 0.5 * (std::log(real[0] / cell[0].step_ratio) + std::log(real[1] / cell[0].step_ratio_viso2));
     if (!std::isfinite(step)) break;
     scale *= std::exp(std::clamp(step, -0.2, 0.2));
   }
